@@ -1,0 +1,191 @@
+//! The command line: `sph1d [run] [SCENE] [options]`.
+//!
+//! With no subcommand, or no scene, it runs the built-in seed scene `sod`. Options
+//! override the scene's values; the result is validated as a whole before anything is
+//! written. Exit codes: 0 success, 1 a run that became unstable (or failed to write its
+//! output), 2 bad input.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+
+use crate::integrate::Instability;
+use crate::run::{self, RunError};
+use crate::scene::{FinderKind, Scene, SceneError};
+
+/// Fast, parallel 1D SPH for shock tubes and Riemann problems.
+#[derive(Debug, Parser)]
+#[command(name = "sph1d", version, about)]
+pub struct Cli {
+    /// What to do (default: `run sod`).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scene to its end time, writing snapshots and summary.json.
+    Run(RunArgs),
+}
+
+/// Options of `sph1d run`.
+#[derive(Debug, Default, Args)]
+pub struct RunArgs {
+    /// A built-in scene name (`sod`) or a path to a scene TOML file.
+    #[arg(default_value = "sod")]
+    pub scene: String,
+    /// Output folder [default: output/SCENE-NAME].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Total particle count N.
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Neighbour count k.
+    #[arg(long)]
+    pub neighbors: Option<usize>,
+    /// Neighbour finder.
+    #[arg(long, value_enum)]
+    pub finder: Option<FinderKind>,
+    /// End time.
+    #[arg(long)]
+    pub t_end: Option<f64>,
+    /// Interval between snapshots.
+    #[arg(long)]
+    pub snapshot_every: Option<f64>,
+    /// Worker threads [default: all cores].
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// Do not draw a progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Bad input found after parsing: exit code 2.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+impl RunArgs {
+    /// The scene with the command-line overrides applied and validated.
+    pub fn scene(&self) -> Result<Scene, SceneError> {
+        let mut scene = Scene::load(&self.scene)?;
+        if let Some(n) = self.particles {
+            scene.particles = n;
+        }
+        if let Some(k) = self.neighbors {
+            scene.sph.neighbors = k;
+        }
+        if let Some(finder) = self.finder {
+            scene.sph.finder = finder;
+        }
+        if let Some(t) = self.t_end {
+            scene.t_end = t;
+        }
+        if let Some(dt) = self.snapshot_every {
+            scene.snapshot_every = dt;
+        }
+        scene.validate()?;
+        Ok(scene)
+    }
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    let args = match cli.command {
+        Some(Command::Run(args)) => args,
+        None => RunArgs {
+            scene: "sod".to_string(),
+            ..RunArgs::default()
+        },
+    };
+    let scene = args.scene()?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("output").join(&scene.name));
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = args.threads {
+        pool = pool.num_threads(threads as usize);
+    }
+    let pool = pool.build().context("cannot start the worker threads")?;
+    let summary = pool.install(|| run::run(&scene, &out, !args.quiet))?;
+    println!(
+        "{}: N = {}, k = {}, finder {}, {} threads: t = {} in {} steps",
+        summary.scene,
+        summary.particles,
+        summary.neighbors,
+        summary.finder,
+        summary.threads,
+        summary.time,
+        summary.steps
+    );
+    println!(
+        "  step loop {:.3} s ({:.3e} particle-updates/s), total {:.3} s",
+        summary.wall_seconds, summary.particle_updates_per_second, summary.total_wall_seconds
+    );
+    println!(
+        "  energy change {:.3e} (relative), momentum change {:.3e} (relative to sum m|v|)",
+        summary.energy_relative_change, summary.momentum_relative_change
+    );
+    println!(
+        "  {} snapshots and summary.json in {}",
+        summary.snapshots,
+        out.display()
+    );
+    Ok(())
+}
+
+/// The process exit code for an error: 1 for an unstable run or failed output, 2 for
+/// bad input.
+pub fn exit_code(error: &anyhow::Error) -> u8 {
+    if error.downcast_ref::<Instability>().is_some() {
+        return 1;
+    }
+    match error.downcast_ref::<RunError>() {
+        Some(RunError::Unstable(_)) | Some(RunError::Snapshot(_)) => 1,
+        Some(RunError::Output { .. }) => 2,
+        None => 2,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn overrides_apply_and_are_validated() {
+        let cli = Cli::try_parse_from([
+            "sph1d",
+            "run",
+            "sod",
+            "--particles",
+            "1000",
+            "--neighbors",
+            "8",
+        ])
+        .unwrap();
+        let Some(Command::Run(args)) = cli.command else {
+            panic!("not a run")
+        };
+        let scene = args.scene().unwrap();
+        assert_eq!((scene.particles, scene.sph.neighbors), (1000, 8));
+
+        let cli = Cli::try_parse_from(["sph1d", "run", "--neighbors", "2000"]).unwrap();
+        let Some(Command::Run(args)) = cli.command else {
+            panic!("not a run")
+        };
+        let err = args.scene().unwrap_err().to_string();
+        assert!(err.contains("particles"), "{err}");
+
+        assert!(Cli::try_parse_from(["sph1d", "run", "--threads", "0"]).is_err());
+        assert!(Cli::try_parse_from(["sph1d", "run", "--finder", "octree"]).is_err());
+    }
+}

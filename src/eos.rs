@@ -1,0 +1,57 @@
+//! Ideal-gas equation of state.
+//!
+//! $$P = (\gamma - 1)\,\rho\,u, \qquad c = \sqrt{\gamma P / \rho}, \qquad
+//! u = \frac{P}{(\gamma - 1)\rho}.$$
+//!
+//! ```
+//! let gas = sph1d::eos::IdealGas { gamma: 1.4 };
+//! assert!((gas.pressure(1.0, 2.5) - 1.0).abs() < 1e-15);
+//! ```
+
+use rayon::prelude::*;
+
+/// An ideal gas with adiabatic index $\gamma$.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IdealGas {
+    /// Adiabatic index $\gamma > 1$.
+    pub gamma: f64,
+}
+
+impl IdealGas {
+    /// Pressure $P = (\gamma - 1)\rho u$.
+    #[inline]
+    pub fn pressure(&self, density: f64, specific_energy: f64) -> f64 {
+        (self.gamma - 1.0) * density * specific_energy
+    }
+
+    /// Sound speed $c = \sqrt{\gamma P / \rho}$.
+    #[inline]
+    pub fn sound_speed(&self, density: f64, pressure: f64) -> f64 {
+        (self.gamma * pressure / density).sqrt()
+    }
+
+    /// Specific internal energy $u = P / ((\gamma - 1)\rho)$.
+    #[inline]
+    pub fn specific_energy(&self, density: f64, pressure: f64) -> f64 {
+        pressure / ((self.gamma - 1.0) * density)
+    }
+
+    /// Pressure and sound speed of every particle (a parallel gather).
+    pub fn pressure_and_sound_speed_into(
+        &self,
+        density: &[f64],
+        specific_energy: &[f64],
+        pressure: &mut [f64],
+        sound_speed: &mut [f64],
+    ) {
+        pressure
+            .par_iter_mut()
+            .zip(sound_speed.par_iter_mut())
+            .zip(density.par_iter().zip(specific_energy.par_iter()))
+            .with_min_len(crate::PAR_MIN_LEN)
+            .for_each(|((p, c), (&rho, &u))| {
+                *p = self.pressure(rho, u);
+                *c = self.sound_speed(rho, *p);
+            });
+    }
+}

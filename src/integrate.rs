@@ -1,0 +1,328 @@
+//! Kick-drift-kick leapfrog with a signal-velocity time step.
+//!
+//! One step of length $\Delta t$, with $a^n, \dot u^n$ from the previous force pass:
+//! $$v^{n+1/2} = v^n + \tfrac{\Delta t}{2} a^n, \quad u^{n+1/2} = u^n + \tfrac{\Delta t}{2}\dot u^n,
+//! \quad x^{n+1} = x^n + \Delta t\, v^{n+1/2},$$
+//! then the force pass at $x^{n+1}$ with the predicted $\tilde v = v^{n+1/2} +
+//! \tfrac{\Delta t}{2} a^n$ and $\tilde u = u^{n+1/2} + \tfrac{\Delta t}{2}\dot u^n$, and
+//! $$v^{n+1} = v^{n+1/2} + \tfrac{\Delta t}{2} a^{n+1}, \quad
+//! u^{n+1} = u^{n+1/2} + \tfrac{\Delta t}{2}\dot u^{n+1}.$$
+//!
+//! A force pass: restore cyclic position order (counting sort, only when particles have
+//! overtaken each other), smoothing lengths from the neighbour finder, density by
+//! summation, the equation of state, then forces.
+//!
+//! Time step: the Courant condition on the signal velocity,
+//! $$\Delta t = C \min_i \frac{h_i}{v^{\rm sig}_i}.$$
+//! With $h$ set by a neighbour count, $h_i \approx (k/4)\,\Delta x_i$ (16 spacings at
+//! $k = 64$). Particles do overtake each other at the contact at $k = 64$, but a step
+//! limited by the spacing $m_i/\rho_i$ instead (16 times smaller) gives the same
+//! crossings and the same profile (README, "Time step"): the crossing comes from the
+//! contact's pressure blip, not from the integration. The finder and the force loop stay
+//! exact through it, since the slots are re-sorted whenever the order changes.
+
+use rayon::prelude::*;
+
+use crate::eos::IdealGas;
+use crate::hydro::{self, ForceInput, ForceOutput, Viscosity};
+use crate::kernel::{CubicSpline, SUPPORT};
+use crate::neighbors::grid::{cyclic_descents, CellGrid};
+use crate::neighbors::{self, NeighborFinder};
+use crate::particles::Particles;
+use crate::scene::{KernelKind, Scene};
+
+/// A run that left the physical regime, found by the checks after every force pass.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unstable at step {step}, t = {time:.6e}: particle id {id} at x = {position:.6e}: {what}")]
+pub struct Instability {
+    /// Step number at which the check failed.
+    pub step: u64,
+    /// Simulation time.
+    pub time: f64,
+    /// Id of the first offending particle (by slot).
+    pub id: u32,
+    /// Its position.
+    pub position: f64,
+    /// The quantity and its value.
+    pub what: String,
+}
+
+/// Scratch space owned by the simulation: sized once, reused every step.
+#[derive(Clone, Debug, Default)]
+struct Workspace {
+    velocity_half: Vec<f64>,
+    energy_half: Vec<f64>,
+    scratch: Vec<f64>,
+    scratch_u32: Vec<u32>,
+}
+
+/// A simulation: the scene, the particles and the time.
+pub struct Simulation {
+    /// The scene being run.
+    pub scene: Scene,
+    /// The particle state; forces are always those of the current positions.
+    pub particles: Particles,
+    /// Simulation time.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Number of times the counting sort reordered the slots.
+    pub reorders: u64,
+    gas: IdealGas,
+    viscosity: Viscosity,
+    grid: CellGrid,
+    finder: Box<dyn NeighborFinder>,
+    workspace: Workspace,
+}
+
+impl Simulation {
+    /// Sets up the scene's initial conditions and the first force pass.
+    pub fn new(scene: &Scene) -> Result<Simulation, Instability> {
+        let particles = Particles::from_scene(scene);
+        Simulation::from_state(scene, particles, 0.0, 0)
+    }
+
+    /// Starts from positions, velocities, energies and masses at `time` after `step`
+    /// steps; densities and forces are computed from them.
+    pub fn from_state(
+        scene: &Scene,
+        particles: Particles,
+        time: f64,
+        step: u64,
+    ) -> Result<Simulation, Instability> {
+        let mut simulation = Simulation::resume(scene, particles, time, step);
+        simulation.force_pass()?;
+        Ok(simulation)
+    }
+
+    /// Continues from a complete state (a snapshot written by this code) as it is: the
+    /// stored forces and signal velocities are those the next step uses, so the run
+    /// goes on exactly as if it had never stopped.
+    pub fn resume(scene: &Scene, particles: Particles, time: f64, step: u64) -> Simulation {
+        let n = particles.len();
+        let mut simulation = Simulation {
+            scene: scene.clone(),
+            particles,
+            time,
+            step,
+            reorders: 0,
+            gas: IdealGas { gamma: scene.gamma },
+            viscosity: Viscosity {
+                alpha: scene.sph.alpha,
+                beta: scene.sph.beta,
+                epsilon: scene.sph.epsilon,
+            },
+            grid: CellGrid::default(),
+            finder: neighbors::finder(scene.sph.finder),
+            workspace: Workspace::default(),
+        };
+        let ws = &mut simulation.workspace;
+        for buffer in [&mut ws.velocity_half, &mut ws.energy_half, &mut ws.scratch] {
+            buffer.resize(n, 0.0);
+        }
+        ws.scratch_u32.resize(n, 0);
+        simulation
+    }
+
+    /// Order, smoothing lengths, density, EOS and forces at the current positions.
+    fn force_pass(&mut self) -> Result<(), Instability> {
+        let length = self.scene.length;
+        let k = self.scene.sph.neighbors;
+        let p = &mut self.particles;
+        if cyclic_descents(&p.position, &p.id) > 1 {
+            let order = self.grid.position_order(&p.position, &p.id, length);
+            p.permute(
+                order,
+                &mut self.workspace.scratch,
+                &mut self.workspace.scratch_u32,
+            );
+            self.reorders += 1;
+        }
+        self.finder
+            .smoothing_lengths_into(&p.position, &p.id, length, k, &mut p.smoothing_length);
+        let max_smoothing_length = p
+            .smoothing_length
+            .par_iter()
+            .copied()
+            .reduce(|| 0.0, f64::max);
+        let reach = SUPPORT * max_smoothing_length;
+        if reach.is_nan() || reach >= 0.5 * length {
+            let slot = p
+                .smoothing_length
+                .iter()
+                .position(|&h| h == max_smoothing_length || h.is_nan())
+                .unwrap_or(0);
+            return Err(self.instability(
+                slot,
+                format!(
+                    "smoothing length h = {max_smoothing_length:.6e}: the kernel support 2h reaches \
+                     half the domain (L/2 = {:.6e}); use fewer neighbours or more particles",
+                    0.5 * length
+                ),
+            ));
+        }
+        let p = &mut self.particles;
+        match self.scene.sph.kernel {
+            KernelKind::CubicSpline => hydro::density_into(
+                &CubicSpline,
+                &p.position,
+                &p.mass,
+                &p.smoothing_length,
+                length,
+                &mut p.density,
+            ),
+        }
+        self.gas.pressure_and_sound_speed_into(
+            &p.density,
+            &p.specific_energy,
+            &mut p.pressure,
+            &mut p.sound_speed,
+        );
+        self.check_state()?;
+        let p = &mut self.particles;
+        let input = ForceInput {
+            position: &p.position,
+            velocity: &p.velocity,
+            mass: &p.mass,
+            density: &p.density,
+            pressure: &p.pressure,
+            sound_speed: &p.sound_speed,
+            smoothing_length: &p.smoothing_length,
+            max_smoothing_length,
+            neighbors: k,
+            length,
+        };
+        let output = ForceOutput {
+            acceleration: &mut p.acceleration,
+            energy_rate: &mut p.energy_rate,
+            signal_velocity: &mut p.signal_velocity,
+            neighbors: &mut p.neighbors,
+        };
+        match self.scene.sph.kernel {
+            KernelKind::CubicSpline => {
+                hydro::forces_into(&CubicSpline, &self.viscosity, &input, output)
+            }
+        }
+        Ok(())
+    }
+
+    /// The first slot whose density, energy or pressure is not finite and positive.
+    fn check_state(&self) -> Result<(), Instability> {
+        let p = &self.particles;
+        let bad = (0..p.len())
+            .into_par_iter()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .find_first(|&i| {
+                !(p.density[i] > 0.0
+                    && p.density[i].is_finite()
+                    && p.specific_energy[i] >= 0.0
+                    && p.specific_energy[i].is_finite()
+                    && p.velocity[i].is_finite()
+                    && p.position[i].is_finite())
+            });
+        match bad {
+            None => Ok(()),
+            Some(i) => {
+                let what = if !p.position[i].is_finite() {
+                    format!("position x = {}", p.position[i])
+                } else if !p.velocity[i].is_finite() {
+                    format!("velocity v = {}", p.velocity[i])
+                } else if !(p.density[i] > 0.0 && p.density[i].is_finite()) {
+                    format!("density rho = {}", p.density[i])
+                } else {
+                    format!("specific internal energy u = {}", p.specific_energy[i])
+                };
+                Err(self.instability(i, what))
+            }
+        }
+    }
+
+    fn instability(&self, slot: usize, what: String) -> Instability {
+        Instability {
+            step: self.step,
+            time: self.time,
+            id: self.particles.id.get(slot).copied().unwrap_or(0),
+            position: self
+                .particles
+                .position
+                .get(slot)
+                .copied()
+                .unwrap_or(f64::NAN),
+            what,
+        }
+    }
+
+    /// The largest stable time step of the current state:
+    /// $C \min_i h_i / v^{\rm sig}_i$.
+    pub fn courant_time_step(&self) -> f64 {
+        let p = &self.particles;
+        let cfl = self.scene.sph.cfl;
+        p.smoothing_length
+            .par_iter()
+            .zip(p.signal_velocity.par_iter())
+            .with_min_len(crate::PAR_MIN_LEN)
+            .map(|(&h, &vsig)| cfl * h / vsig)
+            .reduce(|| f64::INFINITY, f64::min)
+    }
+
+    /// Advances by one kick-drift-kick step of length `dt`.
+    pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
+        let length = self.scene.length;
+        let half = 0.5 * dt;
+        let p = &mut self.particles;
+        let ws = &mut self.workspace;
+        p.position
+            .par_iter_mut()
+            .zip(p.velocity.par_iter_mut())
+            .zip(p.specific_energy.par_iter_mut())
+            .zip(ws.velocity_half.par_iter_mut())
+            .zip(ws.energy_half.par_iter_mut())
+            .zip(p.acceleration.par_iter().zip(p.energy_rate.par_iter()))
+            .with_min_len(crate::PAR_MIN_LEN)
+            .for_each(|(((((x, v), u), v_half), u_half), (&a, &dudt))| {
+                *v_half = *v + half * a;
+                *u_half = *u + half * dudt;
+                let mut moved = *x + dt * *v_half;
+                if moved >= length {
+                    moved -= length;
+                } else if moved < 0.0 {
+                    moved += length;
+                }
+                // Rounding can put x - L + L back at L.
+                *x = if moved >= length { 0.0 } else { moved };
+                *v = *v_half + half * a;
+                *u = *u_half + half * dudt;
+            });
+        self.time += dt;
+        self.step += 1;
+        // The force pass may reorder slots: carry the half-step values along.
+        let needs_order = cyclic_descents(&p.position, &p.id) > 1;
+        if needs_order {
+            let order = self.grid.position_order(&p.position, &p.id, length);
+            p.permute(order, &mut ws.scratch, &mut ws.scratch_u32);
+            for field in [&mut ws.velocity_half, &mut ws.energy_half] {
+                ws.scratch
+                    .par_iter_mut()
+                    .zip(order.par_iter())
+                    .with_min_len(crate::PAR_MIN_LEN)
+                    .for_each(|(o, &from)| *o = field[from as usize]);
+                std::mem::swap(field, &mut ws.scratch);
+            }
+            self.reorders += 1;
+        }
+        self.force_pass()?;
+        let p = &mut self.particles;
+        let ws = &self.workspace;
+        p.velocity
+            .par_iter_mut()
+            .zip(p.specific_energy.par_iter_mut())
+            .zip(ws.velocity_half.par_iter().zip(ws.energy_half.par_iter()))
+            .zip(p.acceleration.par_iter().zip(p.energy_rate.par_iter()))
+            .with_min_len(crate::PAR_MIN_LEN)
+            .for_each(|(((v, u), (&v_half, &u_half)), (&a, &dudt))| {
+                *v = v_half + half * a;
+                *u = u_half + half * dudt;
+            });
+        self.check_state()
+    }
+}

@@ -1,0 +1,23 @@
+//! sph1d: fast, data-oriented, parallel 1D Smoothed Particle Hydrodynamics.
+//!
+//! Data flows one way, and the modules depend on each other in that order:
+//! [`scene`] (TOML) → [`particles`] (structure of arrays) → [`neighbors`] and smoothing
+//! lengths → density ([`hydro`]) and [`eos`] → forces ([`hydro`]) → [`integrate`]
+//! (kick-drift-kick) → [`snapshot`] and [`run`] summaries; [`cli`] drives it.
+#![deny(missing_docs)]
+
+pub mod cli;
+pub mod eos;
+pub mod hydro;
+pub mod integrate;
+pub mod kernel;
+pub mod neighbors;
+pub mod particles;
+pub mod riemann;
+pub mod run;
+pub mod scene;
+pub mod snapshot;
+
+/// Smallest number of particles a rayon task handles in the per-particle loops: enough
+/// work to amortise the task's cost, small enough to balance two cores at N = 3600.
+pub const PAR_MIN_LEN: usize = 512;

@@ -1,0 +1,176 @@
+//! The counting-sort cell grid and the window finder it enables.
+//!
+//! **Ordering.** The domain is cut into $N_c = N$ cells of width $L/N_c$; particles are
+//! binned by $c_i = \lfloor x_i N_c / L \rfloor$ with a counting sort (histogram, prefix
+//! sum, stable scatter of slot numbers), then each cell's few particles are sorted by
+//! $(x, \mathrm{id})$. The result is a permutation that puts the slots in position
+//! order, in $O(N)$. The integrator applies it whenever the slots are no longer in
+//! cyclic position order (checked every step, $O(N)$), which in 1D is rare: particles
+//! seldom overtake each other, and a particle wrapping round $0 \equiv L$ keeps the
+//! cyclic order.
+//!
+//! **Finding.** With slots in cyclic position order, the $k$ nearest of slot $r$ are a
+//! contiguous run of slots $r - a, \dots, r + b$ with $a + b = k$: walking out from $r$,
+//! the next-nearest is always the nearer of the two frontier slots $r - a - 1$ and
+//! $r + b + 1$ (ties to the smaller id). That is $O(k)$ per particle, with no candidate
+//! outside the run ever examined, instead of scanning whole adjacent cells (at an 8:1
+//! density contrast a cell of width $2h_{\max}$ holds about ten times $k$ candidates).
+//! Exactly coincident particles are the one case where the run may differ from the
+//! reference's choice among equals.
+
+use rayon::prelude::*;
+
+use super::{nearer, periodic_distance, NeighborFinder, NeighborList};
+
+/// Counting sort of particles into cells, producing a position-order permutation.
+#[derive(Clone, Debug, Default)]
+pub struct CellGrid {
+    /// First entry of each cell in `order`; length $N_c + 1$.
+    cell_start: Vec<usize>,
+    /// Cell of each slot.
+    cell_of: Vec<u32>,
+    /// Slots in position order.
+    order: Vec<u32>,
+}
+
+impl CellGrid {
+    /// The permutation that sorts slots by `(position, id)`: slot `s` of the sorted
+    /// state is slot `order[s]` of the current one. Positions must lie in `[0, length)`.
+    pub fn position_order(&mut self, position: &[f64], id: &[u32], length: f64) -> &[u32] {
+        let n = position.len();
+        let cells = n.max(1);
+        let scale = cells as f64 / length;
+        self.cell_of.resize(n, 0);
+        self.cell_of
+            .par_iter_mut()
+            .zip(position.par_iter())
+            .with_min_len(crate::PAR_MIN_LEN)
+            .for_each(|(c, &x)| *c = ((x * scale) as usize).min(cells - 1) as u32);
+        self.cell_start.clear();
+        self.cell_start.resize(cells + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.order.resize(n, 0);
+        // Scatter with a moving cursor per cell: reuse `cell_start[c]` and restore after.
+        for (slot, &c) in self.cell_of.iter().enumerate() {
+            let cursor = &mut self.cell_start[c as usize];
+            self.order[*cursor] = slot as u32;
+            *cursor += 1;
+        }
+        for c in (1..=cells).rev() {
+            self.cell_start[c] = self.cell_start[c - 1];
+        }
+        self.cell_start[0] = 0;
+        let key = |s: u32| (position[s as usize], id[s as usize]);
+        for c in 0..cells {
+            let run = &mut self.order[self.cell_start[c]..self.cell_start[c + 1]];
+            // Insertion sort: cells hold a handful of particles.
+            for a in 1..run.len() {
+                let mut b = a;
+                while b > 0 && key(run[b]) < key(run[b - 1]) {
+                    run.swap(b, b - 1);
+                    b -= 1;
+                }
+            }
+        }
+        &self.order
+    }
+}
+
+/// Number of places where the cyclic sequence of `(position, id)` descends. A sequence
+/// is in cyclic position order exactly when this is at most 1.
+pub fn cyclic_descents(position: &[f64], id: &[u32]) -> usize {
+    let n = position.len();
+    (0..n)
+        .into_par_iter()
+        .with_min_len(crate::PAR_MIN_LEN)
+        .filter(|&s| {
+            let t = if s + 1 == n { 0 } else { s + 1 };
+            (position[t], id[t]) < (position[s], id[s])
+        })
+        .count()
+}
+
+/// Visits the `k` nearest of slot `r`, nearest first, as `(slot, distance)`.
+/// Requires cyclic position order and `2k < N`.
+#[inline]
+pub fn visit_k_nearest(
+    position: &[f64],
+    id: &[u32],
+    length: f64,
+    k: usize,
+    r: usize,
+    mut visit: impl FnMut(usize, f64),
+) {
+    let n = position.len();
+    let x = position[r];
+    let mut left = if r == 0 { n - 1 } else { r - 1 };
+    let mut right = if r + 1 == n { 0 } else { r + 1 };
+    let mut d_left = periodic_distance(x, position[left], length);
+    let mut d_right = periodic_distance(x, position[right], length);
+    for _ in 0..k {
+        if nearer(d_left, id[left], d_right, id[right]) {
+            visit(left, d_left);
+            left = if left == 0 { n - 1 } else { left - 1 };
+            d_left = periodic_distance(x, position[left], length);
+        } else {
+            visit(right, d_right);
+            right = if right + 1 == n { 0 } else { right + 1 };
+            d_right = periodic_distance(x, position[right], length);
+        }
+    }
+}
+
+/// The window finder over slots kept in position order by [`CellGrid`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GridFinder;
+
+impl NeighborFinder for GridFinder {
+    fn smoothing_lengths_into(
+        &mut self,
+        position: &[f64],
+        id: &[u32],
+        length: f64,
+        k: usize,
+        smoothing_length: &mut [f64],
+    ) {
+        smoothing_length
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .for_each(|(r, h)| {
+                let mut farthest = 0.0;
+                visit_k_nearest(position, id, length, k, r, |_, d| farthest = d);
+                *h = 0.5 * farthest;
+            });
+    }
+
+    fn neighbor_lists_into(
+        &mut self,
+        position: &[f64],
+        id: &[u32],
+        length: f64,
+        k: usize,
+        list: &mut NeighborList,
+    ) {
+        let n = position.len();
+        list.offsets.clear();
+        list.offsets.extend((0..=n).map(|i| i * k));
+        list.indices.resize(n * k, 0);
+        list.indices
+            .par_chunks_mut(k.max(1))
+            .enumerate()
+            .for_each(|(r, out)| {
+                let mut next = out.iter_mut();
+                visit_k_nearest(position, id, length, k, r, |slot, _| {
+                    if let Some(o) = next.next() {
+                        *o = slot as u32;
+                    }
+                });
+            });
+    }
+}

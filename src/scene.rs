@@ -1,0 +1,384 @@
+//! Scenes: the TOML description of a 1D Riemann problem on a periodic tube.
+//!
+//! A scene puts a `left` state on $[0, x_0)$ and a `right` state on $[x_0, L)$ of the
+//! periodic domain $[0, L)$, both ideal gases with the same $\gamma$. Unknown keys are
+//! rejected, every value is checked before a run starts, and the built-in scenes in
+//! `data/scenes/` are compiled into the binary and chosen by name.
+//!
+//! The particle count $N$ is split in proportion to mass: with
+//! $M_L = \rho_L x_0$, $M_R = \rho_R (L - x_0)$ and equal masses $m = (M_L + M_R)/N$,
+//! the left part gets $N_L = \mathrm{round}(N M_L / (M_L + M_R))$ particles. The seed
+//! (`sod`) gives $m = 1.5625\times10^{-4}$, $N_L = 3200$, $N_R = 400$.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+/// Built-in scenes, by name, with their TOML text.
+pub const BUILT_IN: &[(&str, &str)] = &[("sod", include_str!("../data/scenes/sod.toml"))];
+
+/// Why a scene could not be read or is not valid.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The scene file could not be read.
+    #[error("cannot read scene file {path}: {source}")]
+    Read {
+        /// The file that was asked for.
+        path: String,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The text is not valid TOML or does not match the scene schema.
+    #[error("invalid scene {origin}: {message}")]
+    Parse {
+        /// Where the text came from (a path or a built-in name).
+        origin: String,
+        /// The parser's message, which names the key and line.
+        message: String,
+    },
+    /// A value is outside its valid range.
+    #[error("invalid scene value: `{key}` = {value} ({expected})")]
+    Invalid {
+        /// The key, with its table, e.g. `left.density`.
+        key: String,
+        /// The value that was given.
+        value: String,
+        /// The valid range.
+        expected: String,
+    },
+    /// Neither a built-in scene name nor an existing file.
+    #[error("unknown scene `{0}`: not a built-in scene ({built_in}) and no such file", built_in = built_in_names())]
+    Unknown(String),
+}
+
+fn built_in_names() -> String {
+    BUILT_IN
+        .iter()
+        .map(|(name, _)| *name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One uniform ideal-gas state.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidState {
+    /// Mass density $\rho$.
+    pub density: f64,
+    /// Velocity $v$.
+    pub velocity: f64,
+    /// Pressure $P$.
+    pub pressure: f64,
+}
+
+impl FluidState {
+    /// A state from density, velocity and pressure.
+    pub const fn new(density: f64, velocity: f64, pressure: f64) -> Self {
+        FluidState {
+            density,
+            velocity,
+            pressure,
+        }
+    }
+
+    /// Specific internal energy $u = P / ((\gamma - 1)\rho)$.
+    pub fn specific_energy(&self, gamma: f64) -> f64 {
+        crate::eos::IdealGas { gamma }.specific_energy(self.density, self.pressure)
+    }
+}
+
+/// The SPH smoothing kernel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelKind {
+    /// The M4 cubic spline.
+    CubicSpline,
+}
+
+/// Which neighbour finder computes the smoothing lengths.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum FinderKind {
+    /// The counting-sort cell grid (fast, default).
+    Grid,
+    /// The reference sort finder: all N distances per particle, sorted.
+    Sort,
+}
+
+impl FinderKind {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            FinderKind::Grid => "grid",
+            FinderKind::Sort => "sort",
+        }
+    }
+}
+
+/// Numerical settings: the scene's optional `[sph]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SphSettings {
+    /// Smoothing kernel.
+    pub kernel: KernelKind,
+    /// Neighbour count $k$: $2h_i$ is the distance to the $k$-th nearest particle.
+    pub neighbors: usize,
+    /// Neighbour finder.
+    pub finder: FinderKind,
+    /// Monaghan viscosity, linear coefficient $\alpha$.
+    pub alpha: f64,
+    /// Monaghan viscosity, quadratic coefficient $\beta$.
+    pub beta: f64,
+    /// Monaghan viscosity softening $\epsilon$ in $\mu_{ij}$.
+    pub epsilon: f64,
+    /// Courant number of the signal-velocity time step.
+    pub cfl: f64,
+}
+
+impl Default for SphSettings {
+    fn default() -> Self {
+        SphSettings {
+            kernel: KernelKind::CubicSpline,
+            neighbors: 64,
+            finder: FinderKind::Grid,
+            alpha: 1.0,
+            beta: 2.0,
+            epsilon: 0.01,
+            cfl: 0.3,
+        }
+    }
+}
+
+fn default_gamma() -> f64 {
+    1.4
+}
+
+/// A 1D Riemann problem on a periodic tube, with its run and SPH settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Name, used for the default output folder.
+    pub name: String,
+    /// Length $L$ of the periodic domain $[0, L)$.
+    pub length: f64,
+    /// Position $x_0$ of the left|right interface.
+    pub interface: f64,
+    /// Total particle count $N$.
+    pub particles: usize,
+    /// Adiabatic index $\gamma$.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// End time of the run.
+    pub t_end: f64,
+    /// Interval between snapshots.
+    pub snapshot_every: f64,
+    /// State on $[0, x_0)$.
+    pub left: FluidState,
+    /// State on $[x_0, L)$.
+    pub right: FluidState,
+    /// Numerical settings.
+    #[serde(default)]
+    pub sph: SphSettings,
+}
+
+fn invalid(key: &str, value: impl std::fmt::Display, expected: &str) -> SceneError {
+    SceneError::Invalid {
+        key: key.to_string(),
+        value: value.to_string(),
+        expected: expected.to_string(),
+    }
+}
+
+fn positive(key: &str, value: f64) -> Result<(), SceneError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(key, value, "must be finite and > 0"))
+    }
+}
+
+fn non_negative(key: &str, value: f64) -> Result<(), SceneError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(key, value, "must be finite and >= 0"))
+    }
+}
+
+impl Scene {
+    /// Parses and validates a scene from TOML text; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
+            origin: origin.to_string(),
+            message: e.to_string(),
+        })?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// A built-in scene by name, or a scene file by path.
+    pub fn load(name_or_path: &str) -> Result<Scene, SceneError> {
+        if let Some((name, text)) = BUILT_IN.iter().find(|(name, _)| *name == name_or_path) {
+            return Scene::from_toml(text, &format!("built-in `{name}`"));
+        }
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            return Err(SceneError::Unknown(name_or_path.to_string()));
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Scene::from_toml(&text, &path.display().to_string())
+    }
+
+    /// The built-in seed scene (`sod`).
+    pub fn seed() -> Scene {
+        // The built-in text is part of the binary and covered by a test.
+        Scene::load("sod").unwrap_or_else(|e| unreachable!("built-in seed scene is invalid: {e}"))
+    }
+
+    /// The scene as TOML text (recorded in every snapshot).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| unreachable!("a scene always serialises: {e}"))
+    }
+
+    /// Mass on the left and right of the interface, $(\rho_L x_0, \rho_R (L - x_0))$.
+    pub fn part_masses(&self) -> (f64, f64) {
+        (
+            self.left.density * self.interface,
+            self.right.density * (self.length - self.interface),
+        )
+    }
+
+    /// Particle counts $(N_L, N_R)$, split in proportion to mass.
+    pub fn part_counts(&self) -> (usize, usize) {
+        let (mass_left, mass_right) = self.part_masses();
+        let left = (self.particles as f64 * mass_left / (mass_left + mass_right)).round() as usize;
+        (left, self.particles - left)
+    }
+
+    /// Checks every value; the error names the key, the value and the valid range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if self.name.trim().is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        {
+            return Err(invalid(
+                "name",
+                format!("{:?}", self.name),
+                "non-empty, letters, digits, `-`, `_` or `.`",
+            ));
+        }
+        positive("length", self.length)?;
+        if !(self.interface > 0.0 && self.interface < self.length) {
+            return Err(invalid(
+                "interface",
+                self.interface,
+                &format!("must lie strictly inside (0, length = {})", self.length),
+            ));
+        }
+        if !(self.gamma > 1.0 && self.gamma.is_finite()) {
+            return Err(invalid("gamma", self.gamma, "must be finite and > 1"));
+        }
+        positive("t_end", self.t_end)?;
+        positive("snapshot_every", self.snapshot_every)?;
+        for (side, state) in [("left", &self.left), ("right", &self.right)] {
+            positive(&format!("{side}.density"), state.density)?;
+            positive(&format!("{side}.pressure"), state.pressure)?;
+            if !state.velocity.is_finite() {
+                return Err(invalid(
+                    &format!("{side}.velocity"),
+                    state.velocity,
+                    "must be finite",
+                ));
+            }
+        }
+        let sph = &self.sph;
+        if sph.neighbors < 2 {
+            return Err(invalid("sph.neighbors", sph.neighbors, "must be >= 2"));
+        }
+        // Each particle looks at most k places to either side in position order; the two
+        // sides must not overlap on the periodic ring.
+        let min_particles = 2 * sph.neighbors + 1;
+        if self.particles < min_particles {
+            return Err(invalid(
+                "particles",
+                self.particles,
+                &format!("must be >= 2 * sph.neighbors + 1 = {min_particles} on a periodic tube"),
+            ));
+        }
+        let (left, right) = self.part_counts();
+        if left == 0 || right == 0 {
+            return Err(invalid(
+                "particles",
+                self.particles,
+                &format!("too few to put a particle on both sides (split {left} | {right})"),
+            ));
+        }
+        if u32::try_from(self.particles).is_err() {
+            return Err(invalid("particles", self.particles, "must be < 2^32"));
+        }
+        non_negative("sph.alpha", sph.alpha)?;
+        non_negative("sph.beta", sph.beta)?;
+        positive("sph.epsilon", sph.epsilon)?;
+        if !(sph.cfl > 0.0 && sph.cfl <= 1.0) {
+            return Err(invalid("sph.cfl", sph.cfl, "must be in (0, 1]"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_scene_matches_the_brief() {
+        let scene = Scene::seed();
+        assert_eq!(scene.part_counts(), (3200, 400));
+        let (ml, mr) = scene.part_masses();
+        assert!(((ml + mr) / scene.particles as f64 - 0.00015625).abs() < 1e-18);
+        assert_eq!(scene.sph, SphSettings::default());
+        assert!((scene.left.specific_energy(scene.gamma) - 2.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        let scene = Scene::seed();
+        let again = Scene::from_toml(&scene.to_toml(), "round trip").unwrap();
+        assert_eq!(scene, again);
+    }
+
+    #[test]
+    fn rejects_unknown_keys_and_bad_values() {
+        let base = Scene::seed().to_toml();
+        let unknown = format!("colour = 3\n{base}");
+        let err = Scene::from_toml(&unknown, "t").unwrap_err().to_string();
+        assert!(err.contains("colour"), "{err}");
+
+        let bad = base.replace("gamma = 1.4", "gamma = 1.0");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("gamma") && err.contains("> 1"), "{err}");
+
+        let bad = base.replace("particles = 3600", "particles = 100");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("particles") && err.contains("129"), "{err}");
+
+        let bad = base.replace("interface = 0.5", "interface = 1.5");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("interface"), "{err}");
+
+        let bad = base.replace("density = 0.125", "density = nan");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("right.density"), "{err}");
+    }
+
+    #[test]
+    fn unknown_scene_name_lists_built_ins() {
+        let err = Scene::load("no-such-scene").unwrap_err().to_string();
+        assert!(err.contains("sod"), "{err}");
+    }
+}

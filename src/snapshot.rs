@@ -1,0 +1,413 @@
+//! Snapshots: one NPY file holding a single record whose fields are the SoA columns.
+//!
+//! Layout (NPY format 1.0, little-endian): the 6-byte magic `\x93NUMPY`, version
+//! `1 0`, a `u16` header length, and a Python-literal header
+//! `{'descr': [...], 'fortran_order': False, 'shape': (), }` padded with spaces to a
+//! multiple of 64 bytes; then one packed record of
+//! - scalars `time` (`<f8`), `step` (`<u8`), `gamma` (`<f8`), `length` (`<f8`);
+//! - `<f8` arrays of length $N$: `x v u m rho p c h a dudt vsig`;
+//! - `<u4` arrays of length $N$: `id neighbors`;
+//! - `scene`: the scene's TOML text as bytes (`|S<n>`), so a snapshot is self-contained.
+//!
+//! Every `f8` column starts on an 8-byte boundary, so the columns are written and read
+//! through a memory map with `bytemuck` casts of whole slices. numpy reads it with no
+//! project code: `s = np.load(path, mmap_mode="r"); s["x"], float(s["time"])`.
+//!
+//! Writes are atomic: the file is built under a temporary name in the same folder,
+//! flushed and fsynced, then renamed. Reads check magic, version, header, field set and
+//! file length before mapping anything.
+
+use std::fs::{File, OpenOptions};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use memmap2::{Mmap, MmapMut};
+
+use crate::particles::Particles;
+
+#[cfg(target_endian = "big")]
+compile_error!("snapshots are written as little-endian memory images");
+
+const MAGIC: &[u8; 6] = b"\x93NUMPY";
+const PREAMBLE: usize = 10;
+const SCALARS: [(&str, &str); 4] = [
+    ("time", "<f8"),
+    ("step", "<u8"),
+    ("gamma", "<f8"),
+    ("length", "<f8"),
+];
+const U32_FIELD_NAMES: [&str; 2] = ["id", "neighbors"];
+
+/// Why a snapshot could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum SnapshotError {
+    /// A file system operation failed.
+    #[error("{path}: {action}: {source}")]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// What was being done.
+        action: &'static str,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not a complete sph1d snapshot.
+    #[error("{path}: not a valid sph1d snapshot: {reason}")]
+    Invalid {
+        /// The file concerned.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+/// Run-level values stored beside the particle columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SnapshotMeta {
+    /// Simulation time.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Adiabatic index.
+    pub gamma: f64,
+    /// Domain length.
+    pub length: f64,
+    /// The scene's TOML text.
+    pub scene: String,
+}
+
+/// A snapshot read back: its run-level values and the particle state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    /// Run-level values.
+    pub meta: SnapshotMeta,
+    /// Every particle field.
+    pub particles: Particles,
+}
+
+/// The fields of a record: name, NPY dtype, element count (0 for a scalar).
+fn fields(n: usize, scene_bytes: usize) -> Vec<(String, String, usize)> {
+    let mut fields: Vec<(String, String, usize)> = SCALARS
+        .iter()
+        .map(|(name, dtype)| (name.to_string(), dtype.to_string(), 0))
+        .collect();
+    for name in Particles::FLOAT_FIELD_NAMES {
+        fields.push((name.to_string(), "<f8".to_string(), n));
+    }
+    for name in U32_FIELD_NAMES {
+        fields.push((name.to_string(), "<u4".to_string(), n));
+    }
+    fields.push(("scene".to_string(), format!("|S{scene_bytes}"), 0));
+    fields
+}
+
+/// The NPY header text, padded so that the data starts on a 64-byte boundary.
+fn header(n: usize, scene_bytes: usize) -> String {
+    let descr: Vec<String> = fields(n, scene_bytes)
+        .iter()
+        .map(|(name, dtype, count)| match count {
+            0 => format!("('{name}', '{dtype}')"),
+            _ => format!("('{name}', '{dtype}', ({count},))"),
+        })
+        .collect();
+    let mut text = format!(
+        "{{'descr': [{}], 'fortran_order': False, 'shape': (), }}",
+        descr.join(", ")
+    );
+    let unpadded = PREAMBLE + text.len() + 1;
+    text.extend(std::iter::repeat_n(
+        ' ',
+        unpadded.next_multiple_of(64) - unpadded,
+    ));
+    text.push('\n');
+    text
+}
+
+fn record_bytes(n: usize, scene_bytes: usize) -> usize {
+    8 * SCALARS.len()
+        + n * (8 * Particles::FLOAT_FIELD_NAMES.len() + 4 * U32_FIELD_NAMES.len())
+        + scene_bytes
+}
+
+fn io<'a>(
+    path: &'a Path,
+    action: &'static str,
+) -> impl FnOnce(std::io::Error) -> SnapshotError + 'a {
+    move |source| SnapshotError::Io {
+        path: path.to_path_buf(),
+        action,
+        source,
+    }
+}
+
+/// Writes a snapshot atomically: to `<path>.tmp` in the same folder, then renamed.
+pub fn write(path: &Path, meta: &SnapshotMeta, particles: &Particles) -> Result<(), SnapshotError> {
+    let n = particles.len();
+    // NUL padding is stripped by numpy; pad the text to 8 bytes to keep sizes tidy.
+    let scene_bytes = meta.scene.len().next_multiple_of(8).max(8);
+    let header = header(n, scene_bytes);
+    let total = PREAMBLE + header.len() + record_bytes(n, scene_bytes);
+    let mut temporary = path.as_os_str().to_owned();
+    temporary.push(".tmp");
+    let temporary = PathBuf::from(temporary);
+    let file = OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(&temporary)
+        .map_err(io(&temporary, "create"))?;
+    file.set_len(total as u64)
+        .map_err(io(&temporary, "resize"))?;
+    // SAFETY: the file was just created under a private temporary name and sized to
+    // `total`; no other process maps or resizes it while this map lives.
+    let mut map = unsafe { MmapMut::map_mut(&file) }.map_err(io(&temporary, "map"))?;
+    let mut cursor = 0;
+    let mut put = |bytes: &[u8]| {
+        map[cursor..cursor + bytes.len()].copy_from_slice(bytes);
+        cursor += bytes.len();
+    };
+    put(MAGIC);
+    put(&[1, 0]);
+    put(&(header.len() as u16).to_le_bytes());
+    put(header.as_bytes());
+    put(&meta.time.to_le_bytes());
+    put(&meta.step.to_le_bytes());
+    put(&meta.gamma.to_le_bytes());
+    put(&meta.length.to_le_bytes());
+    for column in particles.float_fields() {
+        put(bytemuck::cast_slice(column));
+    }
+    put(bytemuck::cast_slice(&particles.id));
+    put(bytemuck::cast_slice(&particles.neighbors));
+    let mut scene = meta.scene.as_bytes().to_vec();
+    scene.resize(scene_bytes, 0);
+    put(&scene);
+    map.flush().map_err(io(&temporary, "flush"))?;
+    drop(map);
+    file.sync_all().map_err(io(&temporary, "fsync"))?;
+    drop(file);
+    std::fs::rename(&temporary, path).map_err(io(path, "rename into place"))?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        // Make the rename itself durable; not all file systems allow opening a folder.
+        if let Ok(dir) = File::open(dir) {
+            let _ = dir.sync_all();
+        }
+    }
+    Ok(())
+}
+
+/// Reads and validates a snapshot.
+pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
+    let invalid = |reason: String| SnapshotError::Invalid {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let mut file = File::open(path).map_err(io(path, "open"))?;
+    let file_len = file.metadata().map_err(io(path, "stat"))?.len() as usize;
+    let mut preamble = [0u8; PREAMBLE];
+    if file_len < PREAMBLE {
+        return Err(invalid(format!(
+            "{file_len} bytes is too short for an NPY file"
+        )));
+    }
+    file.read_exact(&mut preamble).map_err(io(path, "read"))?;
+    if &preamble[..6] != MAGIC {
+        return Err(invalid("no NPY magic (not a .npy file)".to_string()));
+    }
+    if preamble[6..8] != [1, 0] {
+        return Err(invalid(format!(
+            "NPY version {}.{}, expected 1.0",
+            preamble[6], preamble[7]
+        )));
+    }
+    let header_len = u16::from_le_bytes([preamble[8], preamble[9]]) as usize;
+    if PREAMBLE + header_len > file_len {
+        return Err(invalid(format!(
+            "header of {header_len} bytes runs past the end of the {file_len}-byte file"
+        )));
+    }
+    let mut header_bytes = vec![0u8; header_len];
+    file.read_exact(&mut header_bytes)
+        .map_err(io(path, "read"))?;
+    let text = std::str::from_utf8(&header_bytes)
+        .map_err(|_| invalid("header is not text".to_string()))?;
+    let (n, scene_bytes) = parse_header(text).map_err(invalid)?;
+    let expected_len = PREAMBLE + header_len + record_bytes(n, scene_bytes);
+    if file_len != expected_len {
+        return Err(invalid(format!(
+            "file is {file_len} bytes, but its header describes {expected_len} (truncated or damaged)"
+        )));
+    }
+    // SAFETY: the file's length was checked against the header just above; sph1d writes
+    // snapshots only under temporary names and renames them into place, so no writer
+    // of ours changes a file under this name while it is mapped.
+    let map = unsafe { Mmap::map(&file) }.map_err(io(path, "map"))?;
+    let mut cursor = PREAMBLE + header_len;
+    let mut take = |bytes: usize| {
+        let slice = &map[cursor..cursor + bytes];
+        cursor += bytes;
+        slice
+    };
+    let scalar = |b: &[u8]| {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(b);
+        a
+    };
+    let time = f64::from_le_bytes(scalar(take(8)));
+    let step = u64::from_le_bytes(scalar(take(8)));
+    let gamma = f64::from_le_bytes(scalar(take(8)));
+    let length = f64::from_le_bytes(scalar(take(8)));
+    let mut particles = Particles::default();
+    particles.resize(n);
+    for (column, name) in particles
+        .float_fields_mut()
+        .into_iter()
+        .zip(Particles::FLOAT_FIELD_NAMES)
+    {
+        let values: &[f64] = bytemuck::try_cast_slice(take(8 * n))
+            .map_err(|e| invalid(format!("column `{name}` is misaligned: {e}")))?;
+        column.copy_from_slice(values);
+    }
+    for (column, name) in [&mut particles.id, &mut particles.neighbors]
+        .into_iter()
+        .zip(U32_FIELD_NAMES)
+    {
+        let values: &[u32] = bytemuck::try_cast_slice(take(4 * n))
+            .map_err(|e| invalid(format!("column `{name}` is misaligned: {e}")))?;
+        column.copy_from_slice(values);
+    }
+    let scene_raw = take(scene_bytes);
+    let scene_end = scene_raw
+        .iter()
+        .position(|&b| b == 0)
+        .unwrap_or(scene_bytes);
+    let scene = std::str::from_utf8(&scene_raw[..scene_end])
+        .map_err(|_| invalid("scene text is not UTF-8".to_string()))?
+        .to_string();
+    Ok(Snapshot {
+        meta: SnapshotMeta {
+            time,
+            step,
+            gamma,
+            length,
+            scene,
+        },
+        particles,
+    })
+}
+
+/// Checks a header against the snapshot schema; returns $N$ and the scene's byte size.
+fn parse_header(text: &str) -> Result<(usize, usize), String> {
+    let text = text.trim_end();
+    let descr_start = text
+        .find("'descr':")
+        .ok_or("header has no 'descr' (not an sph1d snapshot)")?;
+    // The particle count is the length of the `x` column; the scene size is in its dtype.
+    let n = text[descr_start..]
+        .split("('x', '<f8', (")
+        .nth(1)
+        .and_then(|rest| rest.split(',').next())
+        .and_then(|count| count.trim().parse::<usize>().ok())
+        .ok_or("header has no `x` column of <f8 (not an sph1d snapshot)")?;
+    let scene_bytes = text
+        .split("('scene', '|S")
+        .nth(1)
+        .and_then(|rest| rest.split('\'').next())
+        .and_then(|size| size.parse::<usize>().ok())
+        .ok_or("header has no `scene` field (not an sph1d snapshot)")?;
+    let expected = header(n, scene_bytes);
+    if normalise(text) != normalise(&expected) {
+        return Err(format!(
+            "header does not describe the sph1d record layout for N = {n}: found {}",
+            text.chars().take(300).collect::<String>()
+        ));
+    }
+    Ok((n, scene_bytes))
+}
+
+/// A header with all white space removed, for comparison.
+fn normalise(text: &str) -> String {
+    text.chars().filter(|c| !c.is_whitespace()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    fn sample() -> (SnapshotMeta, Particles) {
+        let scene = Scene::seed();
+        let mut particles = Particles::from_scene(&scene);
+        for (k, field) in particles.float_fields_mut().into_iter().enumerate() {
+            for (i, value) in field.iter_mut().enumerate() {
+                *value += (k * 1000 + i) as f64 * 0.25;
+            }
+        }
+        particles
+            .neighbors
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, c)| *c = i as u32 % 70);
+        let meta = SnapshotMeta {
+            time: 0.0125,
+            step: 42,
+            gamma: scene.gamma,
+            length: scene.length,
+            scene: scene.to_toml(),
+        };
+        (meta, particles)
+    }
+
+    #[test]
+    fn round_trip_keeps_every_field() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("snapshot_0001.npy");
+        let (meta, particles) = sample();
+        write(&path, &meta, &particles).unwrap();
+        let back = read(&path).unwrap();
+        assert_eq!(back.meta, meta);
+        assert_eq!(back.particles, particles);
+        assert!(!dir.path().join("snapshot_0001.npy.tmp").exists());
+    }
+
+    #[test]
+    fn header_is_aligned() {
+        for n in [1, 7, 3600] {
+            let h = header(n, 16);
+            assert_eq!((PREAMBLE + h.len()) % 64, 0);
+            assert!(h.ends_with('\n'));
+        }
+    }
+
+    #[test]
+    fn damaged_files_give_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.npy");
+        let (meta, particles) = sample();
+        write(&path, &meta, &particles).unwrap();
+        let good = std::fs::read(&path).unwrap();
+        let cases: Vec<(&str, Vec<u8>)> = vec![
+            ("empty", vec![]),
+            ("too short", good[..5].to_vec()),
+            ("truncated", good[..good.len() - 1].to_vec()),
+            ("header only", good[..200].to_vec()),
+            ("foreign", b"hello, this is not a snapshot at all".to_vec()),
+            ("bad magic", [b"\x93NUMPX", &good[6..]].concat()),
+            ("bad version", [&good[..6], &[3, 0], &good[8..]].concat()),
+            ("extra byte", [&good[..], &[0]].concat()),
+        ];
+        for (what, bytes) in cases {
+            std::fs::write(&path, &bytes).unwrap();
+            let err = read(&path).expect_err(what).to_string();
+            assert!(err.contains("s.npy"), "{what}: {err}");
+        }
+        let mut renamed = good.clone();
+        let at = good.windows(5).position(|w| w == b"'rho'").unwrap();
+        renamed[at + 1..at + 4].copy_from_slice(b"rhx");
+        std::fs::write(&path, &renamed).unwrap();
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.contains("record layout"), "{err}");
+        assert!(read(&dir.path().join("missing.npy")).is_err());
+    }
+}

@@ -1,0 +1,128 @@
+//! Whole runs: conservation, determinism across threads and finders, the seed scene.
+
+use std::path::Path;
+
+use sph1d::run::{run, snapshot_name, RunSummary};
+use sph1d::scene::{FinderKind, Scene};
+use sph1d::snapshot;
+
+fn small_scene(particles: usize, neighbors: usize, t_end: f64) -> Scene {
+    let mut scene = Scene::seed();
+    scene.particles = particles;
+    scene.sph.neighbors = neighbors;
+    scene.t_end = t_end;
+    scene.snapshot_every = t_end / 2.0;
+    scene.validate().unwrap();
+    scene
+}
+
+fn run_in(scene: &Scene, dir: &Path, threads: usize) -> RunSummary {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| run(scene, dir, false)).unwrap()
+}
+
+#[test]
+fn seed_scene_runs_to_the_end_physically() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Scene::seed();
+    let summary = run_in(&scene, dir.path(), 2);
+    assert_eq!(summary.time, 0.1);
+    assert_eq!(summary.snapshots, 11);
+    let last = snapshot::read(&dir.path().join(snapshot_name(10))).unwrap();
+    assert_eq!(last.meta.time, 0.1);
+    let p = &last.particles;
+    assert_eq!(p.len(), 3600);
+    for i in 0..p.len() {
+        assert!(p.density[i] > 0.0 && p.density[i].is_finite(), "rho[{i}]");
+        assert!(p.pressure[i] > 0.0 && p.pressure[i].is_finite(), "p[{i}]");
+        assert!(p.specific_energy[i] > 0.0, "u[{i}]");
+    }
+    // Momentum is conserved to round-off; energy within the integrator's error.
+    assert!(
+        summary.momentum_relative_change.abs() < 1e-12,
+        "{summary:?}"
+    );
+    assert!(summary.energy_relative_change.abs() < 1e-4, "{summary:?}");
+    // Far from both fans the initial states are untouched.
+    for i in 0..p.len() {
+        if (p.position[i] - 0.3).abs() < 0.02 {
+            assert!((p.density[i] - 1.0).abs() < 1e-6, "rho = {}", p.density[i]);
+        }
+    }
+    let summary_json = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
+    for key in [
+        "particles",
+        "steps",
+        "wall_seconds",
+        "particle_updates_per_second",
+        "time",
+    ] {
+        assert!(
+            summary_json.contains(&format!("\"{key}\"")),
+            "{key} missing"
+        );
+    }
+}
+
+#[test]
+fn momentum_is_conserved_with_moving_states() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut scene = small_scene(1200, 16, 0.05);
+    scene.left.velocity = 0.7;
+    scene.right.velocity = -0.3;
+    let summary = run_in(&scene, dir.path(), 2);
+    assert!(summary.momentum_initial.abs() > 0.1);
+    let change = (summary.momentum_final - summary.momentum_initial) / summary.momentum_initial;
+    assert!(change.abs() < 1e-12, "relative momentum change {change}");
+}
+
+#[test]
+fn energy_drift_shrinks_with_the_courant_number() {
+    // KDK is second order: halving the Courant number must cut the drift well down.
+    let mut drift = Vec::new();
+    for cfl in [0.3, 0.15] {
+        let dir = tempfile::tempdir().unwrap();
+        let mut scene = small_scene(1800, 16, 0.05);
+        scene.sph.cfl = cfl;
+        drift.push(run_in(&scene, dir.path(), 2).energy_relative_change.abs());
+    }
+    assert!(drift[0] < 1e-4, "{drift:?}");
+    assert!(drift[1] < 0.5 * drift[0], "{drift:?}");
+}
+
+fn snapshot_bytes(dir: &Path, index: usize) -> Vec<u8> {
+    std::fs::read(dir.join(snapshot_name(index))).unwrap()
+}
+
+#[test]
+fn snapshots_are_bitwise_identical_on_one_and_two_threads() {
+    let scene = small_scene(3600, 64, 0.02);
+    let (one, two) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let s1 = run_in(&scene, one.path(), 1);
+    let s2 = run_in(&scene, two.path(), 2);
+    assert_eq!(s1.steps, s2.steps);
+    for index in 0..=2 {
+        assert_eq!(
+            snapshot_bytes(one.path(), index),
+            snapshot_bytes(two.path(), index),
+            "snapshot {index} differs between 1 and 2 threads"
+        );
+    }
+}
+
+#[test]
+fn sort_and_grid_finders_give_identical_runs() {
+    let mut scene = small_scene(600, 16, 0.02);
+    let grid = tempfile::tempdir().unwrap();
+    run_in(&scene, grid.path(), 2);
+    scene.sph.finder = FinderKind::Sort;
+    let sort = tempfile::tempdir().unwrap();
+    run_in(&scene, sort.path(), 2);
+    let a = snapshot::read(&grid.path().join(snapshot_name(2))).unwrap();
+    let b = snapshot::read(&sort.path().join(snapshot_name(2))).unwrap();
+    assert_eq!(a.meta.step, b.meta.step);
+    assert_eq!(a.particles, b.particles);
+}
