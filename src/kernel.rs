@@ -7,6 +7,14 @@
 //! $$\frac{\partial W}{\partial r} = \frac{\sigma}{h} \begin{cases} -3q + \tfrac94 q^2 & 0 \le q < 1 \\
 //! -\tfrac34 (2 - q)^2 & 1 \le q < 2 \\ 0 & q \ge 2. \end{cases}$$
 //!
+//! The other kernels are written with $H = 2h$ (support) and $q = r/H$:
+//! - quintic spline M6, the usual support-$3h'$ form with $h' = H/3$:
+//!   $W = \frac{1}{120 h'}\,[(3 - s)_+^5 - 6(2 - s)_+^5 + 15(1 - s)_+^5]$, $s = r/h'$;
+//! - Wendland C2 (1D): $W = \frac{5}{4H}(1 - q)_+^3 (1 + 3q)$;
+//! - Wendland C4 (1D): $W = \frac{3}{2H}(1 - q)_+^5 (1 + 5q + 8q^2)$;
+//!
+//! each normalised so that $\int W\,dx = 1$ (tested).
+//!
 //! ```
 //! use sph1d::kernel::{CubicSpline, Kernel};
 //! assert!((CubicSpline.value(0.0, 1.0) - 2.0 / 3.0).abs() < 1e-15);
@@ -58,6 +66,94 @@ impl Kernel for CubicSpline {
     }
 }
 
+/// The M6 quintic spline, rescaled to support $2h$.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct QuinticSpline;
+
+impl Kernel for QuinticSpline {
+    #[inline]
+    fn value(&self, r: f64, h: f64) -> f64 {
+        let h3 = SUPPORT * h / 3.0;
+        let s = r / h3;
+        let p = |a: f64| {
+            let t = (a - s).max(0.0);
+            let t2 = t * t;
+            t2 * t2 * t
+        };
+        (p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)) / (120.0 * h3)
+    }
+
+    #[inline]
+    fn derivative(&self, r: f64, h: f64) -> f64 {
+        let h3 = SUPPORT * h / 3.0;
+        let s = r / h3;
+        let p = |a: f64| {
+            let t = (a - s).max(0.0);
+            let t2 = t * t;
+            t2 * t2
+        };
+        -5.0 * (p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)) / (120.0 * h3 * h3)
+    }
+}
+
+/// The Wendland C2 kernel in 1D, support $2h$.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WendlandC2;
+
+impl Kernel for WendlandC2 {
+    #[inline]
+    fn value(&self, r: f64, h: f64) -> f64 {
+        let support = SUPPORT * h;
+        let q = r / support;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let t = 1.0 - q;
+        1.25 / support * t * t * t * (1.0 + 3.0 * q)
+    }
+
+    #[inline]
+    fn derivative(&self, r: f64, h: f64) -> f64 {
+        let support = SUPPORT * h;
+        let q = r / support;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let t = 1.0 - q;
+        -15.0 / (support * support) * q * t * t
+    }
+}
+
+/// The Wendland C4 kernel in 1D, support $2h$.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WendlandC4;
+
+impl Kernel for WendlandC4 {
+    #[inline]
+    fn value(&self, r: f64, h: f64) -> f64 {
+        let support = SUPPORT * h;
+        let q = r / support;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let t = 1.0 - q;
+        let t2 = t * t;
+        1.5 / support * t2 * t2 * t * (1.0 + 5.0 * q + 8.0 * q * q)
+    }
+
+    #[inline]
+    fn derivative(&self, r: f64, h: f64) -> f64 {
+        let support = SUPPORT * h;
+        let q = r / support;
+        if q >= 1.0 {
+            return 0.0;
+        }
+        let t = 1.0 - q;
+        let t2 = t * t;
+        -21.0 / (support * support) * q * t2 * t2 * (1.0 + 4.0 * q)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -71,12 +167,50 @@ mod tests {
             .sum()
     }
 
-    #[test]
-    fn cubic_spline_integrates_to_one() {
+    fn integrates_to_one<K: Kernel>(kernel: K, name: &str) {
         for h in [0.01, 0.3, 2.0] {
-            let total = integral(|x| CubicSpline.value(x.abs(), h), h);
-            assert!((total - 1.0).abs() < 1e-9, "h = {h}: {total}");
+            let total = integral(|x| kernel.value(x.abs(), h), h);
+            assert!((total - 1.0).abs() < 1e-9, "{name}, h = {h}: {total}");
         }
+    }
+
+    fn vanishes_at_support_and_matches_derivative<K: Kernel>(kernel: K, name: &str) {
+        let h = 0.37;
+        for r in [2.0 * h, 2.0 * h + 1e-12, 5.0 * h] {
+            assert_eq!(kernel.value(r, h), 0.0, "{name}");
+            assert_eq!(kernel.derivative(r, h), 0.0, "{name}");
+        }
+        assert!(
+            kernel.value(2.0 * h - 1e-6, h) < 1e-12,
+            "{name} is not continuous at 2h"
+        );
+        for i in 1..74 {
+            let r = i as f64 * 0.01;
+            let d = 1e-6;
+            let fd = (kernel.value(r + d, h) - kernel.value(r - d, h)) / (2.0 * d);
+            let exact = kernel.derivative(r, h);
+            assert!(
+                (fd - exact).abs() < 1e-6,
+                "{name}, r = {r}: {fd} vs {exact}"
+            );
+            assert!(exact <= 0.0, "{name} increases at r = {r}");
+        }
+    }
+
+    #[test]
+    fn every_kernel_integrates_to_one() {
+        integrates_to_one(CubicSpline, "cubic spline");
+        integrates_to_one(QuinticSpline, "quintic spline");
+        integrates_to_one(WendlandC2, "Wendland C2");
+        integrates_to_one(WendlandC4, "Wendland C4");
+    }
+
+    #[test]
+    fn every_kernel_vanishes_at_its_support_and_has_the_right_derivative() {
+        vanishes_at_support_and_matches_derivative(CubicSpline, "cubic spline");
+        vanishes_at_support_and_matches_derivative(QuinticSpline, "quintic spline");
+        vanishes_at_support_and_matches_derivative(WendlandC2, "Wendland C2");
+        vanishes_at_support_and_matches_derivative(WendlandC4, "Wendland C4");
     }
 
     #[test]
@@ -90,18 +224,6 @@ mod tests {
         for r in [h, 2.0 * h] {
             let jump = CubicSpline.value(r - eps, h) - CubicSpline.value(r + eps, h);
             assert!(jump.abs() < 1e-8, "W jumps at r = {r}");
-        }
-    }
-
-    #[test]
-    fn derivative_matches_finite_differences() {
-        let h = 0.37;
-        for i in 1..80 {
-            let r = i as f64 * 0.01;
-            let d = 1e-6;
-            let fd = (CubicSpline.value(r + d, h) - CubicSpline.value(r - d, h)) / (2.0 * d);
-            let exact = CubicSpline.derivative(r, h);
-            assert!((fd - exact).abs() < 1e-6, "r = {r}: {fd} vs {exact}");
         }
     }
 }
