@@ -232,6 +232,50 @@ impl Scene {
         Scene::from_toml(&text, &path.display().to_string())
     }
 
+    /// The scene with `KEY=VALUE` overrides applied, such as `sph.neighbors=8` or
+    /// `left.density=2`, then validated. A value is read as TOML (number, boolean,
+    /// quoted string), or as a bare string (`sph.finder=sort`) when it is not TOML.
+    pub fn with_overrides<S: AsRef<str>>(&self, overrides: &[S]) -> Result<Scene, SceneError> {
+        let mut table = toml::Table::try_from(self).map_err(|e| SceneError::Parse {
+            origin: "scene".to_string(),
+            message: e.to_string(),
+        })?;
+        for item in overrides {
+            let item = item.as_ref();
+            let Some((key, raw)) = item.split_once('=') else {
+                return Err(invalid(
+                    "--set",
+                    item,
+                    "must be KEY=VALUE, e.g. sph.neighbors=8",
+                ));
+            };
+            let (key, raw) = (key.trim(), raw.trim());
+            let value = toml::from_str::<toml::Table>(&format!("value = {raw}"))
+                .ok()
+                .and_then(|mut t| t.remove("value"))
+                .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+            let mut path: Vec<&str> = key.split('.').collect();
+            let Some(last) = path.pop().filter(|k| !k.is_empty()) else {
+                return Err(invalid("--set", item, "the key must not be empty"));
+            };
+            let mut target = &mut table;
+            for part in path {
+                target = target
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .ok_or_else(|| invalid(key, raw, &format!("`{part}` is not a table")))?;
+            }
+            target.insert(last.to_string(), value);
+        }
+        let origin = format!("`{}` with overrides", self.name);
+        let text = toml::to_string(&table).map_err(|e| SceneError::Parse {
+            origin: origin.clone(),
+            message: e.to_string(),
+        })?;
+        Scene::from_toml(&text, &origin)
+    }
+
     /// The built-in seed scene (`sod`).
     pub fn seed() -> Scene {
         // The built-in text is part of the binary and covered by a test.
@@ -374,6 +418,39 @@ mod tests {
         let bad = base.replace("density = 0.125", "density = nan");
         let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
         assert!(err.contains("right.density"), "{err}");
+    }
+
+    #[test]
+    fn overrides_set_nested_keys_and_are_checked() {
+        let scene = Scene::seed()
+            .with_overrides(&[
+                "sph.neighbors=8",
+                "sph.finder=sort",
+                "left.density = 2.0",
+                "t_end=0.05",
+            ])
+            .unwrap();
+        assert_eq!(scene.sph.neighbors, 8);
+        assert_eq!(scene.sph.finder, FinderKind::Sort);
+        assert_eq!(scene.left.density, 2.0);
+        assert_eq!(scene.t_end, 0.05);
+        let err = Scene::seed()
+            .with_overrides(&["sph.colour=1"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("colour"), "{err}");
+        let err = Scene::seed()
+            .with_overrides(&["gamma=0.5"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("gamma"), "{err}");
+        let err = Scene::seed()
+            .with_overrides(&["sph.neighbors=many"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("neighbors"), "{err}");
+        assert!(Scene::seed().with_overrides(&["no-equals-sign"]).is_err());
+        assert!(Scene::seed().with_overrides(&["gamma.x=1"]).is_err());
     }
 
     #[test]
