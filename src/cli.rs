@@ -11,6 +11,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 
 use crate::integrate::Instability;
+use crate::postprocess::{self, CompareArgs, ExactArgs, PlotArgs};
 use crate::run::{self, RunError};
 use crate::scene::{FinderKind, Scene, SceneError};
 
@@ -28,6 +29,12 @@ pub struct Cli {
 pub enum Command {
     /// Run a scene to its end time, writing snapshots and summary.json.
     Run(RunArgs),
+    /// Write a scene's exact solution at a time as NPY (snapshot layout) or CSV.
+    Exact(ExactArgs),
+    /// L1 norms of a snapshot against the exact solution, printed and written as JSON.
+    Compare(CompareArgs),
+    /// Draw a snapshot (or a run folder's last snapshot) as a 2x2 PNG.
+    Plot(PlotArgs),
 }
 
 /// Options of `sph1d run`.
@@ -95,6 +102,9 @@ impl RunArgs {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     let args = match cli.command {
         Some(Command::Run(args)) => args,
+        Some(Command::Exact(args)) => return postprocess::exact(&args),
+        Some(Command::Compare(args)) => return postprocess::compare(&args),
+        Some(Command::Plot(args)) => return postprocess::plot(&args),
         None => RunArgs {
             scene: "sod".to_string(),
             ..RunArgs::default()
@@ -129,6 +139,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         "  energy change {:.3e} (relative), momentum change {:.3e} (relative to sum m|v|)",
         summary.energy_relative_change, summary.momentum_relative_change
     );
+    match (&summary.l1, &summary.l1_note) {
+        (Some(l1), _) => println!(
+            "  L1 against the exact solution: rho {:.4e}, v {:.4e}, p {:.4e}, u {:.4e}",
+            l1.rho, l1.v, l1.p, l1.u
+        ),
+        (None, Some(note)) => println!("  {note}"),
+        (None, None) => {}
+    }
     println!(
         "  {} snapshots and summary.json in {}",
         summary.snapshots,

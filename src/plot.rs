@@ -14,13 +14,13 @@
 //! destination directory and then renamed over the destination.
 
 use std::fs;
-use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
 
-use plotters::coord::Shift;
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::coord::Shift;
 use plotters::element::{DashedPathElement, Drawable, PointCollection};
 use plotters::prelude::*;
 use plotters::style::register_font;
@@ -734,7 +734,11 @@ impl Axis {
     }
 
     fn transform(&self, v: f64) -> f64 {
-        if self.log { v.log10() } else { v }
+        if self.log {
+            v.log10()
+        } else {
+            v
+        }
     }
 }
 
@@ -889,7 +893,11 @@ fn ensure_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED
         .get_or_init(|| register_font("sans-serif", FontStyle::Normal, FONT_BYTES).is_ok());
-    if ok { Ok(()) } else { Err(PlotError::Font) }
+    if ok {
+        Ok(())
+    } else {
+        Err(PlotError::Font)
+    }
 }
 
 /// Renders with `draw` into a temporary PNG next to `path`, then renames it

@@ -69,7 +69,10 @@ pub enum RiemannError {
         pressure: f64,
     },
     /// The requested time is past the moment the two fans of a periodic tube meet.
-    #[error("time {time} is beyond the validity time {validity_time} of the superposed solution")]
+    #[error(
+        "time {time} is beyond the validity time {validity_time} of the periodic tube's exact \
+         solution (the waves of its two Riemann problems meet then)"
+    )]
     BeyondValidity {
         /// Requested time.
         time: f64,

@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::diagnostics::{self, L1Norms};
 use crate::integrate::{Instability, Simulation};
 use crate::particles::Totals;
 use crate::scene::Scene;
@@ -76,6 +77,13 @@ pub struct RunSummary {
     pub momentum_final: f64,
     /// $(p_{\rm end} - p_0) / \sum_i m_i |v_i|$ at the end (0 if nothing moves).
     pub momentum_relative_change: f64,
+    /// L1 norms of the final state against the exact solution, when it is valid then.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub l1: Option<L1Norms>,
+    /// Why `l1` is missing (the end time is past the exact solution's validity, or the
+    /// scene has no exact solution).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub l1_note: Option<String>,
 }
 
 /// The file name of snapshot number `index`.
@@ -167,6 +175,11 @@ fn summarise(
     snapshots: usize,
 ) -> RunSummary {
     let n = simulation.particles.len();
+    let (l1, l1_note) =
+        match diagnostics::compare(scene, &simulation.particles, simulation.time, None) {
+            Ok(comparison) => (Some(comparison.l1), None),
+            Err(error) => (None, Some(format!("no L1 norms: {error}"))),
+        };
     let momentum_scale = finals.momentum_scale.max(initial.momentum_scale);
     RunSummary {
         scene: scene.name.clone(),
@@ -195,6 +208,8 @@ fn summarise(
         } else {
             0.0
         },
+        l1,
+        l1_note,
     }
 }
 

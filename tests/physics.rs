@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use sph1d::diagnostics;
 use sph1d::run::{run, snapshot_name, RunSummary};
 use sph1d::scene::{FinderKind, Scene};
 use sph1d::snapshot;
@@ -52,7 +53,20 @@ fn seed_scene_runs_to_the_end_physically() {
             assert!((p.density[i] - 1.0).abs() < 1e-6, "rho = {}", p.density[i]);
         }
     }
+    // The L1 norms against the exact solution are in the summary, computed from the
+    // final state (the last snapshot); measured 0.0058, 0.014, 0.0065, 0.018.
+    let l1 = summary.l1.expect("t_end = 0.1 is within the validity time");
+    let comparison = diagnostics::compare(&scene, p, 0.1, None).unwrap();
+    assert_eq!(comparison.l1, l1);
+    assert!(l1.rho > 0.0 && l1.rho < 0.01, "{l1:?}");
+    assert!(l1.v > 0.0 && l1.v < 0.03, "{l1:?}");
+    assert!(l1.p > 0.0 && l1.p < 0.01, "{l1:?}");
+    assert!(l1.u > 0.0 && l1.u < 0.03, "{l1:?}");
     let summary_json = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
+    let parsed: serde_json::Value = serde_json::from_str(&summary_json).unwrap();
+    for (q, value) in [("rho", l1.rho), ("v", l1.v), ("p", l1.p), ("u", l1.u)] {
+        assert_eq!(parsed["l1"][q].as_f64(), Some(value), "l1.{q}");
+    }
     for key in [
         "particles",
         "steps",

@@ -1,0 +1,344 @@
+//! The post-processing subcommands: `exact`, `compare` and `plot`.
+//!
+//! - `exact SCENE --time T` samples the scene's exact solution (the superposition of
+//!   the periodic tube's two Riemann problems, [`crate::riemann::PeriodicTube`]) on the
+//!   uniform grid $x_j = (j + \tfrac12) L / M$ and writes it as a snapshot-format NPY file
+//!   ([`crate::diagnostics::exact_profile`] says which columns hold what) or as CSV.
+//! - `compare SNAPSHOT` computes the L1 norms of a snapshot against the exact solution at
+//!   its time ([`crate::diagnostics`]), prints them and writes them as JSON.
+//! - `plot SNAPSHOT|DIR` draws the 2×2 profile figure ([`crate::plot`]) of a snapshot,
+//!   of the last snapshot of a run folder, or of every snapshot (`--all`), with the exact
+//!   solution as a line wherever it is valid.
+//!
+//! The scene of a snapshot is the TOML text stored in it, so a snapshot is compared and
+//! plotted against exactly the problem that produced it. This is the command-line edge:
+//! errors are `anyhow` chains carrying the library's typed errors.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+
+use crate::diagnostics::{self, Comparison, DiagnosticsError, Window};
+use crate::particles::Particles;
+use crate::plot::{self, Profile, Units};
+use crate::riemann::{ExactRiemann, RiemannError};
+use crate::scene::Scene;
+use crate::snapshot::{self, Snapshot, SnapshotMeta};
+
+/// Grid points of the exact line drawn in a figure.
+pub const EXACT_PLOT_POINTS: usize = 4000;
+
+/// Options of `sph1d exact`.
+#[derive(Debug, Args)]
+pub struct ExactArgs {
+    /// A built-in scene name (`sod`) or a path to a scene TOML file.
+    pub scene: String,
+    /// Time at which to sample the exact solution.
+    #[arg(long)]
+    pub time: f64,
+    /// Output file [default: output/SCENE-NAME/exact_tT.npy, or .csv with --csv].
+    #[arg(short, long)]
+    pub out: Option<PathBuf>,
+    /// Write CSV (header `x,rho,v,p,u`) instead of NPY.
+    #[arg(long)]
+    pub csv: bool,
+    /// Number M of uniformly spaced sample points x_j = (j + 1/2) L / M.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
+    pub points: u32,
+}
+
+/// Options of `sph1d compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// A snapshot file (`snapshot_NNNN.npy`).
+    pub snapshot: PathBuf,
+    /// Average only over the particles with A < x < B.
+    #[arg(long, num_args = 2, value_names = ["A", "B"], allow_negative_numbers = true)]
+    pub window: Option<Vec<f64>>,
+    /// JSON output file [default: the snapshot's name with `.l1.json` for `.npy`].
+    #[arg(short, long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Units of a figure.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum UnitsArg {
+    /// Code units, as simulated.
+    #[default]
+    Code,
+    /// Pressure in Pa and specific energy in J/kg (code values times 1e5).
+    Si,
+}
+
+/// Options of `sph1d plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// A snapshot file, or a run folder (its last snapshot is drawn).
+    pub input: PathBuf,
+    /// Output PNG [default: the snapshot's name with `.png` for `.npy`].
+    #[arg(short, long, conflicts_with = "all")]
+    pub out: Option<PathBuf>,
+    /// Units of pressure and energy.
+    #[arg(long, value_enum, default_value_t = UnitsArg::Code)]
+    pub units: UnitsArg,
+    /// With a run folder: one PNG per snapshot, each next to its snapshot.
+    #[arg(long)]
+    pub all: bool,
+}
+
+/// A time for titles and messages: four decimals, or three significant digits when small.
+fn format_time(t: f64) -> String {
+    if t == 0.0 || (1e-3..1e4).contains(&t.abs()) {
+        format!("{t:.4}")
+    } else {
+        format!("{t:.3e}")
+    }
+}
+
+/// `path` with its extension replaced by `extension` (e.g. `l1.json`).
+fn sibling(path: &Path, extension: &str) -> PathBuf {
+    path.with_extension(extension)
+}
+
+/// Runs `sph1d exact`.
+pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
+    let scene = Scene::load(&args.scene)?;
+    let time = args.time;
+    if !(time >= 0.0 && time.is_finite()) {
+        bail!("--time {time}: must be finite and >= 0");
+    }
+    let tube = diagnostics::exact_tube(&scene)
+        .with_context(|| format!("scene `{}` has no exact solution", scene.name))?;
+    let profile =
+        diagnostics::exact_profile(&scene, time, args.points as usize).with_context(|| {
+            format!(
+                "cannot give the exact solution of scene `{}` at t = {time}",
+                scene.name
+            )
+        })?;
+    let extension = if args.csv { "csv" } else { "npy" };
+    let out = args.out.clone().unwrap_or_else(|| {
+        PathBuf::from("output")
+            .join(&scene.name)
+            .join(format!("exact_t{time}.{extension}"))
+    });
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create folder {}", dir.display()))?;
+    }
+    if args.csv {
+        std::fs::write(&out, exact_csv(&profile))
+            .with_context(|| format!("cannot write {}", out.display()))?;
+    } else {
+        let meta = SnapshotMeta {
+            time,
+            step: 0,
+            gamma: scene.gamma,
+            length: scene.length,
+            scene: scene.to_toml(),
+        };
+        snapshot::write(&out, &meta, &profile)?;
+    }
+    let interface = ExactRiemann::new(scene.left, scene.right, scene.gamma)?;
+    println!(
+        "{}: exact solution at t = {time} on {} points, valid until t = {:.6}",
+        scene.name,
+        profile.len(),
+        tube.validity_time()
+    );
+    println!(
+        "  at the interface: p* = {:.6}, u* = {:.6}, rho*L = {:.6}, rho*R = {:.6}",
+        interface.star_pressure(),
+        interface.star_velocity(),
+        interface.star_density_left(),
+        interface.star_density_right()
+    );
+    println!("  wrote {}", out.display());
+    Ok(())
+}
+
+/// The columns `x,rho,v,p,u` of an exact profile as CSV, shortest round-trip decimals.
+fn exact_csv(profile: &Particles) -> String {
+    let mut text = String::from("x,rho,v,p,u\n");
+    for i in 0..profile.len() {
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{}",
+            profile.position[i],
+            profile.density[i],
+            profile.velocity[i],
+            profile.pressure[i],
+            profile.specific_energy[i]
+        );
+    }
+    text
+}
+
+/// A snapshot and the scene it was run from.
+fn read_with_scene(path: &Path) -> anyhow::Result<(Snapshot, Scene)> {
+    let snapshot = snapshot::read(path)?;
+    let scene = Scene::from_toml(&snapshot.meta.scene, &path.display().to_string())
+        .with_context(|| format!("{}: the stored scene is not valid", path.display()))?;
+    Ok((snapshot, scene))
+}
+
+/// What `sph1d compare` writes as JSON.
+#[derive(Debug, Serialize)]
+struct CompareReport<'a> {
+    snapshot: String,
+    scene: &'a str,
+    validity_time: f64,
+    #[serde(flatten)]
+    comparison: Comparison,
+}
+
+/// Runs `sph1d compare`.
+pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
+    let window = match args.window.as_deref() {
+        Some(&[lower, upper]) => Some(Window::new(lower, upper)?),
+        Some(other) => bail!("--window takes two numbers A B, got {other:?}"),
+        None => None,
+    };
+    let path = &args.snapshot;
+    let (snapshot, scene) = read_with_scene(path)?;
+    let time = snapshot.meta.time;
+    let tube = diagnostics::exact_tube(&scene)
+        .with_context(|| format!("scene `{}` has no exact solution", scene.name))?;
+    let comparison = diagnostics::compare(&scene, &snapshot.particles, time, window)
+        .with_context(|| format!("cannot compare {} with the exact solution", path.display()))?;
+    let report = CompareReport {
+        snapshot: path.display().to_string(),
+        scene: &scene.name,
+        validity_time: tube.validity_time(),
+        comparison,
+    };
+    let out = args.out.clone().unwrap_or_else(|| sibling(path, "l1.json"));
+    let json = serde_json::to_string_pretty(&report).context("cannot encode the report")?;
+    std::fs::write(&out, json + "\n").with_context(|| format!("cannot write {}", out.display()))?;
+    let within = match window {
+        Some(w) => format!(" with {} < x < {}", w.lower, w.upper),
+        None => String::new(),
+    };
+    println!(
+        "{}: {} at t = {}, {} of {} particles{within}",
+        path.display(),
+        scene.name,
+        format_time(time),
+        comparison.particles,
+        snapshot.particles.len()
+    );
+    let l1 = comparison.l1;
+    println!(
+        "  L1  rho {:.4e}  v {:.4e}  p {:.4e}  u {:.4e}",
+        l1.rho, l1.v, l1.p, l1.u
+    );
+    println!("  wrote {}", out.display());
+    Ok(())
+}
+
+/// The snapshots of a run folder, in order of their number.
+pub fn run_snapshots(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))?;
+    let mut numbered = Vec::new();
+    for entry in entries {
+        let path = entry
+            .with_context(|| format!("cannot list {}", dir.display()))?
+            .path();
+        let number = path
+            .file_name()
+            .and_then(|name| name.to_str())
+            .and_then(|name| name.strip_prefix("snapshot_")?.strip_suffix(".npy"))
+            .and_then(|digits| digits.parse::<u64>().ok());
+        if let Some(number) = number {
+            numbered.push((number, path));
+        }
+    }
+    numbered.sort();
+    if numbered.is_empty() {
+        bail!(
+            "{}: no snapshot_NNNN.npy files in this folder",
+            dir.display()
+        );
+    }
+    Ok(numbered.into_iter().map(|(_, path)| path).collect())
+}
+
+/// The plotted columns of a particle state.
+fn view(q: &Particles) -> Profile<'_> {
+    Profile {
+        x: &q.position,
+        density: &q.density,
+        velocity: &q.velocity,
+        pressure: &q.pressure,
+        specific_energy: &q.specific_energy,
+    }
+}
+
+/// Runs `sph1d plot`.
+pub fn plot(args: &PlotArgs) -> anyhow::Result<()> {
+    let input = &args.input;
+    let snapshots = if input.is_dir() {
+        let all = run_snapshots(input)?;
+        match args.all {
+            true => all,
+            false => all.into_iter().last().into_iter().collect(),
+        }
+    } else if args.all {
+        bail!(
+            "--all needs a run folder, but {} is not one",
+            input.display()
+        );
+    } else {
+        vec![input.clone()]
+    };
+    let units = match args.units {
+        UnitsArg::Code => Units::Code,
+        UnitsArg::Si => Units::Si,
+    };
+    for path in &snapshots {
+        let out = match &args.out {
+            Some(out) => out.clone(),
+            None => sibling(path, "png"),
+        };
+        let note = plot_snapshot(path, &out, units)?;
+        println!("wrote {}{note}", out.display());
+    }
+    Ok(())
+}
+
+/// Draws one snapshot into `out`; returns a note for the user (empty if none).
+pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<String> {
+    let (snapshot, scene) = read_with_scene(path)?;
+    let time = snapshot.meta.time;
+    let p = &snapshot.particles;
+    let mut title = format!(
+        "{} — t = {} — N = {}, {} finder, k = {}",
+        scene.name,
+        format_time(time),
+        p.len(),
+        scene.sph.finder.name(),
+        scene.sph.neighbors
+    );
+    let (exact, note) = match diagnostics::exact_profile(&scene, time, EXACT_PLOT_POINTS) {
+        Ok(exact) => (Some(exact), String::new()),
+        Err(DiagnosticsError::Exact(RiemannError::BeyondValidity { validity_time, .. })) => {
+            let _ = write!(
+                title,
+                " (exact valid to t = {})",
+                format_time(validity_time)
+            );
+            let note = format!(
+                " (no exact line: t = {time} is past the validity time {validity_time:.6})"
+            );
+            (None, note)
+        }
+        Err(error) => (None, format!(" (no exact line: {error})")),
+    };
+    let exact_view = exact.as_ref().map(view);
+    plot::plot_profiles(out, &title, &view(p), exact_view.as_ref(), units)?;
+    Ok(note)
+}

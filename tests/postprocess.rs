@@ -1,0 +1,230 @@
+//! The `exact`, `compare` and `plot` subcommands, driven through the command line.
+
+use std::path::Path;
+
+use clap::Parser;
+use sph1d::cli::{self, Cli};
+use sph1d::diagnostics::{self, Window};
+use sph1d::run::{run, snapshot_name};
+use sph1d::scene::Scene;
+use sph1d::snapshot;
+
+fn sph1d(args: &[&str]) -> anyhow::Result<()> {
+    let cli = Cli::try_parse_from(std::iter::once("sph1d").chain(args.iter().copied()))?;
+    cli::run(cli)
+}
+
+fn small_run(dir: &Path, t_end: f64, snapshot_every: f64) -> sph1d::run::RunSummary {
+    let mut scene = Scene::seed();
+    scene.particles = 600;
+    scene.sph.neighbors = 16;
+    scene.t_end = t_end;
+    scene.snapshot_every = snapshot_every;
+    scene.validate().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| run(&scene, dir, false)).unwrap()
+}
+
+/// Width and height from a PNG's IHDR chunk.
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap();
+    assert_eq!(
+        &bytes[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{} is not a PNG",
+        path.display()
+    );
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let word = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
+    (word(16), word(20))
+}
+
+fn path_str(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn exact_past_the_validity_time_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("late.npy");
+    let err = sph1d(&["exact", "sod", "--time", "0.2", "-o", path_str(&out)]).unwrap_err();
+    let message = format!("{err:#}");
+    // The seed's validity time is 0.142681... (the two shocks meet).
+    assert!(message.contains("0.2"), "{message}");
+    assert!(message.contains("validity time 0.14268"), "{message}");
+    assert_eq!(cli::exit_code(&err), 2);
+    assert!(!out.exists());
+    let err = sph1d(&["exact", "sod", "--time", "-1", "-o", path_str(&out)]).unwrap_err();
+    assert!(format!("{err:#}").contains("-1"), "{err:#}");
+}
+
+#[test]
+fn exact_profile_is_a_snapshot_with_zero_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let npy = dir.path().join("exact.npy");
+    sph1d(&[
+        "exact",
+        "sod",
+        "--time",
+        "0.1",
+        "--points",
+        "500",
+        "-o",
+        path_str(&npy),
+    ])
+    .unwrap();
+    let exact = snapshot::read(&npy).unwrap();
+    assert_eq!(exact.meta.time, 0.1);
+    assert_eq!(exact.particles.len(), 500);
+    assert!((exact.particles.position[0] - 0.001).abs() < 1e-15);
+    // Against itself, through `compare`: all four norms are zero.
+    let json = dir.path().join("exact.json");
+    sph1d(&["compare", path_str(&npy), "-o", path_str(&json)]).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for q in ["rho", "v", "p", "u"] {
+        assert_eq!(report["l1"][q], 0.0, "{q}: {report}");
+    }
+    assert_eq!(report["particles"], 500);
+
+    let csv = dir.path().join("exact.csv");
+    sph1d(&[
+        "exact",
+        "sod",
+        "--time",
+        "0.1",
+        "--points",
+        "500",
+        "--csv",
+        "-o",
+        path_str(&csv),
+    ])
+    .unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("x,rho,v,p,u"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 500);
+    for (i, row) in rows.iter().enumerate() {
+        let p = &exact.particles;
+        let want = [p.position[i], p.density[i], p.velocity[i], p.pressure[i]];
+        assert_eq!(row[..4], want, "row {i}");
+        assert_eq!(row[4], p.specific_energy[i], "row {i}");
+    }
+}
+
+#[test]
+fn compare_window_restricts_the_mean() {
+    let dir = tempfile::tempdir().unwrap();
+    small_run(dir.path(), 0.02, 0.01);
+    let snap = dir.path().join(snapshot_name(2));
+    let json = dir.path().join("all.json");
+    sph1d(&["compare", path_str(&snap), "-o", path_str(&json)]).unwrap();
+    let all: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(all["particles"], 600);
+    assert!(all["window"].is_null());
+    // Default output: next to the snapshot.
+    sph1d(&["compare", path_str(&snap)]).unwrap();
+    assert!(dir.path().join("snapshot_0002.l1.json").exists());
+
+    // At t = 0.02 both fans are within 0.03 of x = 0 and x = 0.5: 0.2 < x < 0.3 holds
+    // the undisturbed left state. SPH keeps v = 0 and u there to round-off; its density
+    // carries only the lattice summation error of k = 16 (6.25e-4), far below the error
+    // at the waves.
+    let json = dir.path().join("window.json");
+    sph1d(&[
+        "compare",
+        path_str(&snap),
+        "--window",
+        "0.2",
+        "0.3",
+        "-o",
+        path_str(&json),
+    ])
+    .unwrap();
+    let quiet: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let s = snapshot::read(&snap).unwrap();
+    let inside = s
+        .particles
+        .position
+        .iter()
+        .filter(|&&x| 0.2 < x && x < 0.3)
+        .count();
+    assert_eq!(quiet["particles"], inside as u64);
+    assert_eq!(quiet["window"]["lower"], 0.2);
+    let quiet_rho = quiet["l1"]["rho"].as_f64().unwrap();
+    let all_rho = all["l1"]["rho"].as_f64().unwrap();
+    for q in ["v", "u"] {
+        assert!(quiet["l1"][q].as_f64().unwrap() < 1e-12, "{q}: {quiet}");
+    }
+    assert!(quiet_rho < 1e-3, "{quiet}");
+    assert!(all_rho > 10.0 * quiet_rho, "{all} vs {quiet}");
+    // The same numbers as the library's comparison.
+    let scene = Scene::from_toml(&s.meta.scene, "stored").unwrap();
+    let window = Some(Window::new(0.2, 0.3).unwrap());
+    let direct = diagnostics::compare(&scene, &s.particles, s.meta.time, window).unwrap();
+    assert_eq!(quiet["l1"]["p"].as_f64().unwrap(), direct.l1.p);
+
+    let err = sph1d(&["compare", path_str(&snap), "--window", "0.3", "0.2"]).unwrap_err();
+    assert!(format!("{err:#}").contains("0.3 < x < 0.2"), "{err:#}");
+    let err = sph1d(&["compare", path_str(&snap), "--window", "0.2001", "0.2002"]).unwrap_err();
+    assert!(format!("{err:#}").contains("none of the 600"), "{err:#}");
+    assert!(sph1d(&["compare", path_str(&snap), "--window", "0.2"]).is_err());
+}
+
+#[test]
+fn plot_draws_large_pngs_from_real_snapshots() {
+    let dir = tempfile::tempdir().unwrap();
+    // Past the validity time (0.1427): the run reports no L1 and says why.
+    let summary = small_run(dir.path(), 0.15, 0.05);
+    assert!(summary.l1.is_none());
+    let note = summary.l1_note.clone().unwrap();
+    assert!(note.contains("validity time 0.14268"), "{note}");
+    let json = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
+    assert!(!json.contains("\"l1\""), "{json}");
+    assert!(json.contains("\"l1_note\""), "{json}");
+
+    // A folder: its last snapshot, past validity (drawn without the exact line).
+    sph1d(&["plot", path_str(dir.path())]).unwrap();
+    let last = dir.path().join("snapshot_0003.png");
+    let (w, h) = png_size(&last);
+    assert!(w >= 1200 && h >= 900, "{w}x{h}");
+    assert!(!dir.path().join("snapshot_0002.png").exists());
+
+    // One snapshot within validity, SI units, to a named file.
+    let named = dir.path().join("t005.png");
+    sph1d(&[
+        "plot",
+        path_str(&dir.path().join(snapshot_name(1))),
+        "--units",
+        "si",
+        "-o",
+        path_str(&named),
+    ])
+    .unwrap();
+    let (w, h) = png_size(&named);
+    assert!(w >= 1200 && h >= 900, "{w}x{h}");
+
+    sph1d(&["plot", path_str(dir.path()), "--all"]).unwrap();
+    for index in 0..=3 {
+        let png = dir.path().join(format!("snapshot_{index:04}.png"));
+        assert!(png_size(&png).0 >= 1200, "{}", png.display());
+    }
+
+    assert!(sph1d(&["plot", path_str(dir.path()), "--all", "-o", "x.png"]).is_err());
+    let empty = tempfile::tempdir().unwrap();
+    let err = sph1d(&["plot", path_str(empty.path())]).unwrap_err();
+    assert!(
+        format!("{err:#}").contains("no snapshot_NNNN.npy"),
+        "{err:#}"
+    );
+    let err = sph1d(&["plot", path_str(&dir.path().join("summary.json"))]).unwrap_err();
+    assert!(format!("{err:#}").contains("summary.json"), "{err:#}");
+}
