@@ -142,15 +142,13 @@ pub fn compare(
         count += 1;
     }
     if count == 0 {
-        // `count` is only zero with a window, as `particles` is not empty.
-        let w = window.unwrap_or(Window {
-            lower: f64::NAN,
-            upper: f64::NAN,
-        });
-        return Err(DiagnosticsError::EmptyWindow {
-            lower: w.lower,
-            upper: w.upper,
-            particles: particles.len(),
+        return Err(match window {
+            Some(w) => DiagnosticsError::EmptyWindow {
+                lower: w.lower,
+                upper: w.upper,
+                particles: particles.len(),
+            },
+            None => DiagnosticsError::NoParticles,
         });
     }
     let mean = |sum: f64| sum / count as f64;
