@@ -123,10 +123,25 @@ fn header(n: usize, scene_bytes: usize) -> String {
     text
 }
 
-fn record_bytes(n: usize, scene_bytes: usize) -> usize {
-    8 * SCALARS.len()
-        + n * (8 * Particles::FLOAT_FIELD_NAMES.len() + 4 * U32_FIELD_NAMES.len())
-        + scene_bytes
+/// Bytes of one particle across all columns.
+const PARTICLE_BYTES: usize = 8 * Particles::FLOAT_FIELD_NAMES.len() + 4 * U32_FIELD_NAMES.len();
+
+/// Size of the record, or `None` if a (damaged) header describes more than `usize` holds.
+fn record_bytes(n: usize, scene_bytes: usize) -> Option<usize> {
+    n.checked_mul(PARTICLE_BYTES)?
+        .checked_add(8 * SCALARS.len())?
+        .checked_add(scene_bytes)
+}
+
+/// The size of the snapshot file of `n` particles with a scene text of `scene_len` bytes.
+pub fn file_bytes(n: usize, scene_len: usize) -> usize {
+    let scene_bytes = scene_field_bytes(scene_len);
+    PREAMBLE + header(n, scene_bytes).len() + n * PARTICLE_BYTES + 8 * SCALARS.len() + scene_bytes
+}
+
+/// The scene text is stored NUL-padded (numpy strips the padding) to a multiple of 8.
+fn scene_field_bytes(scene_len: usize) -> usize {
+    scene_len.next_multiple_of(8).max(8)
 }
 
 fn io<'a>(
@@ -140,16 +155,26 @@ fn io<'a>(
     }
 }
 
-/// Writes a snapshot atomically: to `<path>.tmp` in the same folder, then renamed.
-pub fn write(path: &Path, meta: &SnapshotMeta, particles: &Particles) -> Result<(), SnapshotError> {
-    let n = particles.len();
-    // NUL padding is stripped by numpy; pad the text to 8 bytes to keep sizes tidy.
-    let scene_bytes = meta.scene.len().next_multiple_of(8).max(8);
-    let header = header(n, scene_bytes);
-    let total = PREAMBLE + header.len() + record_bytes(n, scene_bytes);
+/// The temporary name a snapshot is built under: `<path>.tmp`, which never matches
+/// `snapshot_*.npy`.
+pub fn temporary_path(path: &Path) -> PathBuf {
     let mut temporary = path.as_os_str().to_owned();
     temporary.push(".tmp");
-    let temporary = PathBuf::from(temporary);
+    PathBuf::from(temporary)
+}
+
+/// Writes a snapshot atomically: to `<path>.tmp` in the same folder, flushed and
+/// fsynced, then renamed over `path`. Returns the file's size in bytes.
+pub fn write(
+    path: &Path,
+    meta: &SnapshotMeta,
+    particles: &Particles,
+) -> Result<usize, SnapshotError> {
+    let n = particles.len();
+    let scene_bytes = scene_field_bytes(meta.scene.len());
+    let header = header(n, scene_bytes);
+    let total = file_bytes(n, meta.scene.len());
+    let temporary = temporary_path(path);
     let file = OpenOptions::new()
         .read(true)
         .write(true)
@@ -194,7 +219,7 @@ pub fn write(path: &Path, meta: &SnapshotMeta, particles: &Particles) -> Result<
             let _ = dir.sync_all();
         }
     }
-    Ok(())
+    Ok(total)
 }
 
 /// Reads and validates a snapshot.
@@ -233,7 +258,14 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     let text = std::str::from_utf8(&header_bytes)
         .map_err(|_| invalid("header is not text".to_string()))?;
     let (n, scene_bytes) = parse_header(text).map_err(invalid)?;
-    let expected_len = PREAMBLE + header_len + record_bytes(n, scene_bytes);
+    let expected_len = record_bytes(n, scene_bytes)
+        .and_then(|record| record.checked_add(PREAMBLE + header_len))
+        .ok_or_else(|| {
+            invalid(format!(
+                "header describes N = {n} particles and a {scene_bytes}-byte scene, \
+                 more than any file can hold"
+            ))
+        })?;
     if file_len != expected_len {
         return Err(invalid(format!(
             "file is {file_len} bytes, but its header describes {expected_len} (truncated or damaged)"
@@ -260,22 +292,14 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     let length = f64::from_le_bytes(scalar(take(8)));
     let mut particles = Particles::default();
     particles.resize(n);
-    for (column, name) in particles
-        .float_fields_mut()
-        .into_iter()
-        .zip(Particles::FLOAT_FIELD_NAMES)
-    {
-        let values: &[f64] = bytemuck::try_cast_slice(take(8 * n))
-            .map_err(|e| invalid(format!("column `{name}` is misaligned: {e}")))?;
-        column.copy_from_slice(values);
+    // Copy bytes into the (aligned) columns, so the file's own alignment never matters.
+    for column in particles.float_fields_mut() {
+        let bytes: &mut [u8] = bytemuck::cast_slice_mut(column.as_mut_slice());
+        bytes.copy_from_slice(take(8 * n));
     }
-    for (column, name) in [&mut particles.id, &mut particles.neighbors]
-        .into_iter()
-        .zip(U32_FIELD_NAMES)
-    {
-        let values: &[u32] = bytemuck::try_cast_slice(take(4 * n))
-            .map_err(|e| invalid(format!("column `{name}` is misaligned: {e}")))?;
-        column.copy_from_slice(values);
+    for column in [&mut particles.id, &mut particles.neighbors] {
+        let bytes: &mut [u8] = bytemuck::cast_slice_mut(column.as_mut_slice());
+        bytes.copy_from_slice(take(4 * n));
     }
     let scene_raw = take(scene_bytes);
     let scene_end = scene_raw
@@ -409,5 +433,145 @@ mod tests {
         let err = read(&path).unwrap_err().to_string();
         assert!(err.contains("record layout"), "{err}");
         assert!(read(&dir.path().join("missing.npy")).is_err());
+    }
+
+    /// `good` with its header replaced by `text` (the length field follows the text).
+    fn with_header(good: &[u8], text: &str) -> Vec<u8> {
+        let header_len = u16::from_le_bytes([good[8], good[9]]) as usize;
+        let mut bytes = good[..8].to_vec();
+        bytes.extend_from_slice(&(text.len() as u16).to_le_bytes());
+        bytes.extend_from_slice(text.as_bytes());
+        bytes.extend_from_slice(&good[PREAMBLE + header_len..]);
+        bytes
+    }
+
+    #[test]
+    fn hand_damaged_headers_give_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.npy");
+        let (meta, particles) = sample();
+        write(&path, &meta, &particles).unwrap();
+        let good = std::fs::read(&path).unwrap();
+        let n = particles.len();
+        let scene_bytes = scene_field_bytes(meta.scene.len());
+        let header_len = u16::from_le_bytes([good[8], good[9]]) as usize;
+        let past_end = [&good[..8], &u16::MAX.to_le_bytes(), &good[10..200]].concat();
+        let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+            (
+                "N larger than the file",
+                with_header(&good, &header(n + 1000, scene_bytes)),
+                "truncated or damaged",
+            ),
+            (
+                "N beyond any file",
+                with_header(&good, &header(usize::MAX / 4, scene_bytes)),
+                "more than any file can hold",
+            ),
+            (
+                "N not a number",
+                with_header(&good, &header(n, scene_bytes).replace("(3600,)", "(36x0,)")),
+                "no `x` column",
+            ),
+            ("header length past the end", past_end, "runs past the end"),
+            (
+                "header length too short",
+                [
+                    &good[..8],
+                    &((header_len - 64) as u16).to_le_bytes(),
+                    &good[10..],
+                ]
+                .concat(),
+                "",
+            ),
+            (
+                "header not text",
+                [&good[..PREAMBLE], &[0xff, 0xfe], &good[PREAMBLE + 2..]].concat(),
+                "not text",
+            ),
+            (
+                "one column shorter",
+                with_header(
+                    &good,
+                    &header(n, scene_bytes).replacen(
+                        "('v', '<f8', (3600,))",
+                        "('v', '<f8', (3599,))",
+                        1,
+                    ),
+                ),
+                "record layout",
+            ),
+            (
+                "fortran order",
+                with_header(&good, &header(n, scene_bytes).replace("False", "True")),
+                "record layout",
+            ),
+            (
+                "scene size larger than the file",
+                with_header(&good, &header(n, scene_bytes + 8)),
+                "truncated or damaged",
+            ),
+        ];
+        for (what, bytes, message) in cases {
+            std::fs::write(&path, &bytes).unwrap();
+            let err = read(&path).expect_err(what).to_string();
+            assert!(
+                err.contains("s.npy") && err.contains(message),
+                "{what}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn foreign_numpy_file_is_refused() {
+        // The exact bytes of `np.save("a.npy", np.arange(10))` (numpy 2.4).
+        let mut header = "{'descr': '<i8', 'fortran_order': False, 'shape': (10,), }".to_string();
+        header.extend(std::iter::repeat_n(' ', 128 - PREAMBLE - header.len() - 1));
+        header.push('\n');
+        let mut bytes = b"\x93NUMPY\x01\x00\x76\x00".to_vec();
+        bytes.extend_from_slice(header.as_bytes());
+        for i in 0..10i64 {
+            bytes.extend_from_slice(&i.to_le_bytes());
+        }
+        assert_eq!(bytes.len(), 208);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.npy");
+        std::fs::write(&path, &bytes).unwrap();
+        let err = read(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("a.npy") && err.contains("not an sph1d snapshot"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn other_padding_still_reads() {
+        // numpy accepts (and other writers may use) any padding of the header; the
+        // reader copies the columns, so even a data offset that is not a multiple of 8
+        // reads back every value. (numpy's own re-save of a snapshot is byte-identical:
+        // tests/python/check_snapshot.py checks that.)
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.npy");
+        let (meta, particles) = sample();
+        write(&path, &meta, &particles).unwrap();
+        let good = std::fs::read(&path).unwrap();
+        let scene_bytes = scene_field_bytes(meta.scene.len());
+        let text = header(particles.len(), scene_bytes);
+        let repadded = format!("{}   \n", text.trim_end());
+        assert_ne!((PREAMBLE + repadded.len()) % 8, 0);
+        std::fs::write(&path, with_header(&good, &repadded)).unwrap();
+        let back = read(&path).unwrap();
+        assert_eq!(back.meta, meta);
+        assert_eq!(back.particles, particles);
+    }
+
+    #[test]
+    fn file_bytes_is_the_written_size() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.npy");
+        let (meta, particles) = sample();
+        let written = write(&path, &meta, &particles).unwrap();
+        let on_disk = std::fs::metadata(&path).unwrap().len() as usize;
+        assert_eq!(written, on_disk);
+        assert_eq!(file_bytes(particles.len(), meta.scene.len()), on_disk);
     }
 }
