@@ -2,7 +2,9 @@
 //!
 //! With no subcommand, or no scene, it runs the built-in seed scene `sod`. Options
 //! override the scene's values; the result is validated as a whole before anything is
-//! written. Exit codes: 0 success, 1 a run that became unstable (or failed to write its
+//! written. `run --restart SNAPSHOT` continues a run from one of its snapshots instead:
+//! the scene comes from the snapshot, only `--t-end` may change it (other scene options
+//! are refused), and `--out` defaults to the snapshot's folder. Exit codes: 0 success, 1 a run that became unstable (or failed to write its
 //! output), 2 bad input.
 
 use std::path::PathBuf;
@@ -67,6 +69,17 @@ pub struct RunArgs {
     /// Do not draw a progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Continue the run that wrote SNAPSHOT: scene and settings come from the snapshot,
+    /// only --t-end may change; --out defaults to the snapshot's folder.
+    #[arg(
+        long,
+        value_name = "SNAPSHOT",
+        conflicts_with_all = ["scene", "particles", "neighbors", "finder", "snapshot_every"]
+    )]
+    pub restart: Option<PathBuf>,
+    /// Write a row of conservation.csv every N steps.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    pub log_every: u64,
 }
 
 /// Bad input found after parsing: exit code 2.
@@ -110,17 +123,33 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             ..RunArgs::default()
         },
     };
-    let scene = args.scene()?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("output").join(&scene.name));
+    let options = run::RunOptions {
+        progress: !args.quiet,
+        log_every: args.log_every.max(1),
+    };
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = args.threads {
         pool = pool.num_threads(threads as usize);
     }
     let pool = pool.build().context("cannot start the worker threads")?;
-    let summary = pool.install(|| run::run(&scene, &out, !args.quiet))?;
+    let (summary, out) = match &args.restart {
+        Some(snapshot) => {
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| run::snapshot_folder(snapshot));
+            let summary = pool.install(|| run::resume(snapshot, args.t_end, &out, &options))?;
+            (summary, out)
+        }
+        None => {
+            let scene = args.scene()?;
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("output").join(&scene.name));
+            (pool.install(|| run::run_with(&scene, &out, &options))?, out)
+        }
+    };
     println!(
         "{}: N = {}, k = {}, finder {}, {} threads: t = {} in {} steps",
         summary.scene,
@@ -148,8 +177,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         (None, None) => {}
     }
     println!(
-        "  {} snapshots and summary.json in {}",
+        "  {} snapshots ({:.3} GB/s), conservation.csv and summary.json in {}",
         summary.snapshots,
+        summary.snapshot_gigabytes_per_second,
         out.display()
     );
     Ok(())
@@ -162,8 +192,8 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         return 1;
     }
     match error.downcast_ref::<RunError>() {
-        Some(RunError::Unstable(_)) | Some(RunError::Snapshot(_)) => 1,
-        Some(RunError::Output { .. }) => 2,
+        Some(RunError::Unstable(_)) | Some(RunError::Snapshot(_)) | Some(RunError::Log(_)) => 1,
+        Some(RunError::Output { .. }) | Some(RunError::Restart(_)) => 2,
         None => 2,
     }
 }
@@ -204,6 +234,41 @@ mod tests {
         assert!(err.contains("particles"), "{err}");
 
         assert!(Cli::try_parse_from(["sph1d", "run", "--threads", "0"]).is_err());
+        assert!(Cli::try_parse_from(["sph1d", "run", "--log-every", "0"]).is_err());
         assert!(Cli::try_parse_from(["sph1d", "run", "--finder", "octree"]).is_err());
+    }
+
+    #[test]
+    fn restart_takes_only_the_end_time_and_output() {
+        let cli = Cli::try_parse_from([
+            "sph1d",
+            "run",
+            "--restart",
+            "out/snapshot_0003.npy",
+            "--t-end",
+            "0.2",
+            "--threads",
+            "1",
+        ])
+        .unwrap();
+        let Some(Command::Run(args)) = cli.command else {
+            panic!("not a run")
+        };
+        assert_eq!(args.t_end, Some(0.2));
+        for conflicting in [
+            &["sod"][..],
+            &["--particles", "100"],
+            &["--neighbors", "8"],
+            &["--finder", "sort"],
+            &["--snapshot-every", "0.1"],
+        ] {
+            let mut argv = vec!["sph1d", "run", "--restart", "s.npy"];
+            argv.extend_from_slice(conflicting);
+            let err = Cli::try_parse_from(&argv).unwrap_err().to_string();
+            assert!(
+                err.contains("cannot be used with"),
+                "{conflicting:?}: {err}"
+            );
+        }
     }
 }

@@ -252,6 +252,21 @@ impl Simulation {
         }
     }
 
+    /// Pressure and sound speed of the current density and energy. The force pass
+    /// evaluates them with the predicted energies $\tilde u$, which the closing kick
+    /// replaces by $u^{n+1}$; output calls this so that a snapshot's $P$ and $c$ are
+    /// those of its own $\rho$ and $u$. The next force pass recomputes both, so the run
+    /// itself does not change.
+    pub fn refresh_equation_of_state(&mut self) {
+        let p = &mut self.particles;
+        self.gas.pressure_and_sound_speed_into(
+            &p.density,
+            &p.specific_energy,
+            &mut p.pressure,
+            &mut p.sound_speed,
+        );
+    }
+
     /// The largest stable time step of the current state:
     /// $C \min_i h_i / v^{\rm sig}_i$.
     pub fn courant_time_step(&self) -> f64 {

@@ -3,12 +3,14 @@
 //! Data flows one way, and the modules depend on each other in that order:
 //! [`scene`] (TOML) → [`particles`] (structure of arrays) → [`neighbors`] and smoothing
 //! lengths → density ([`hydro`]) and [`eos`] → forces ([`hydro`]) → [`integrate`]
-//! (kick-drift-kick) → [`snapshot`] and [`run`] summaries; [`cli`] drives it. The exact
+//! (kick-drift-kick) → [`snapshot`], the [`conservation`] log and [`run`] summaries;
+//! [`restart`] continues a run from a snapshot; [`cli`] drives it. The exact
 //! solution ([`riemann`]) gives the error norms of [`diagnostics`]; [`postprocess`] holds
 //! the `exact`, `compare` and `plot` subcommands, which draw with [`plot`].
 #![deny(missing_docs)]
 
 pub mod cli;
+pub mod conservation;
 pub mod diagnostics;
 pub mod eos;
 pub mod hydro;
@@ -18,6 +20,7 @@ pub mod neighbors;
 pub mod particles;
 pub mod plot;
 pub mod postprocess;
+pub mod restart;
 pub mod riemann;
 pub mod run;
 pub mod scene;

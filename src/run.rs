@@ -1,7 +1,10 @@
-//! The run loop: steps to the end time, snapshots on schedule, and the run summary.
+//! The run loop: steps to the end time, snapshots on schedule, the conservation log and
+//! the run summary.
 //!
 //! Snapshots are taken at $t = 0$, at every multiple of `snapshot_every` and at
-//! `t_end`; a step that would pass one of these times is shortened to land on it. The
+//! `t_end`; a step that would pass one of these times is shortened to land on it.
+//! Snapshot $i$ is the one at $i \cdot$ `snapshot_every` (the last one at `t_end`), so a
+//! run resumed from a snapshot numbers the later ones from its time. The
 //! summary reports the step loop's own wall time (start-up and output excluded) and the
 //! throughput $N \times \text{steps} / t_{\rm wall}$ in particle-updates per second,
 //! with the relative change of total energy and of total momentum; the latter is judged
@@ -13,9 +16,11 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::conservation::{ConservationLog, LogError};
 use crate::diagnostics::{self, L1Norms};
 use crate::integrate::{Instability, Simulation};
 use crate::particles::Totals;
+use crate::restart::{self, RestartError};
 use crate::scene::Scene;
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 
@@ -28,6 +33,12 @@ pub enum RunError {
     /// A snapshot could not be written.
     #[error(transparent)]
     Snapshot(#[from] SnapshotError),
+    /// The conservation log could not be written.
+    #[error(transparent)]
+    Log(#[from] LogError),
+    /// The snapshot to restart from cannot be used.
+    #[error(transparent)]
+    Restart(#[from] RestartError),
     /// The output folder could not be used.
     #[error("output folder {path}: {message}")]
     Output {
@@ -59,7 +70,7 @@ pub struct RunSummary {
     pub wall_seconds: f64,
     /// Wall time of the whole run including set-up and output, in seconds.
     pub total_wall_seconds: f64,
-    /// Particles times steps divided by `wall_seconds`.
+    /// Particles times the steps of this run divided by `wall_seconds`.
     pub particle_updates_per_second: f64,
     /// Snapshots written.
     pub snapshots: usize,
@@ -84,6 +95,21 @@ pub struct RunSummary {
     /// scene has no exact solution).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub l1_note: Option<String>,
+    /// The snapshot this run was restarted from, if any; the initial values above are
+    /// then those of that snapshot.
+    pub restarted_from: Option<String>,
+    /// Simulation time at which this run started.
+    pub start_time: f64,
+    /// Step count at which this run started (`steps` counts from the original start).
+    pub start_step: u64,
+    /// Wall time spent writing snapshots, in seconds.
+    pub snapshot_seconds: f64,
+    /// Bytes of snapshots written.
+    pub snapshot_bytes: u64,
+    /// `snapshot_bytes` / `snapshot_seconds`, in GB/s (10^9 bytes).
+    pub snapshot_gigabytes_per_second: f64,
+    /// Wall time spent on the conservation log (totals, formatting, writing), in seconds.
+    pub log_seconds: f64,
 }
 
 /// The file name of snapshot number `index`.
@@ -91,28 +117,156 @@ pub fn snapshot_name(index: usize) -> String {
     format!("snapshot_{index:04}.npy")
 }
 
-/// Runs `scene` to its end time, writing snapshots and `summary.json` into `out`.
+/// The number of the first snapshot after `time`: the smallest $i \ge 1$ with
+/// $i \cdot$ `snapshot_every` $>$ `time`. Snapshot times are stored exactly as computed,
+/// $i \cdot$ `snapshot_every`, so a restart from snapshot $i$ goes on with $i + 1$.
+pub fn next_snapshot_index(time: f64, snapshot_every: f64) -> usize {
+    let mut index = ((time / snapshot_every).floor() as usize).max(1);
+    while index > 1 && (index - 1) as f64 * snapshot_every > time {
+        index -= 1;
+    }
+    while index as f64 * snapshot_every <= time {
+        index += 1;
+    }
+    index
+}
+
+/// Settings of a run that are not part of the scene.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Draw a progress bar on stderr when it is a terminal.
+    pub progress: bool,
+    /// Write a row of `conservation.csv` every this many steps (at least 1).
+    pub log_every: u64,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            progress: false,
+            log_every: 1,
+        }
+    }
+}
+
+/// Runs `scene` to its end time, writing snapshots, `conservation.csv` and
+/// `summary.json` into `out`.
 pub fn run(scene: &Scene, out: &Path, progress: bool) -> Result<RunSummary, RunError> {
+    let options = RunOptions {
+        progress,
+        ..RunOptions::default()
+    };
+    run_with(scene, out, &options)
+}
+
+/// [`run`] with every option.
+pub fn run_with(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     prepare_output(out)?;
-    let mut simulation = Simulation::new(scene)?;
-    let initial = simulation.particles.totals();
+    let simulation = Simulation::new(scene)?;
+    drive(simulation, None, out, options, started)
+}
+
+/// Continues the run that wrote `snapshot` to its end time (or to `t_end`), writing
+/// the snapshots after it into `out` (see [`crate::restart`]). In `out`, later
+/// snapshots are replaced as the run reaches them and the conservation log is kept up
+/// to the snapshot's step, so a run killed and resumed in its own folder leaves the
+/// same snapshots and log as an uninterrupted one.
+pub fn resume(
+    snapshot: &Path,
+    t_end: Option<f64>,
+    out: &Path,
+    options: &RunOptions,
+) -> Result<RunSummary, RunError> {
+    let started = Instant::now();
+    let simulation = restart::load(snapshot, t_end)?;
+    prepare_output(out)?;
+    drive(simulation, Some(snapshot), out, options, started)
+}
+
+/// The folder a restart writes into by default: the snapshot's own.
+pub fn snapshot_folder(snapshot: &Path) -> PathBuf {
+    match snapshot.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Wall time and volume of the output, kept out of the step loop's timing.
+#[derive(Default)]
+struct OutputCost {
+    snapshot_seconds: f64,
+    snapshot_bytes: usize,
+    log_seconds: f64,
+}
+
+/// Where a run started, what it cost, and how it ended: everything the summary needs.
+struct Record<'a> {
+    restarted_from: Option<&'a Path>,
+    start_time: f64,
+    start_step: u64,
+    initial: Totals,
+    step_seconds: f64,
+    cost: OutputCost,
+    snapshots: usize,
+    started: Instant,
+}
+
+fn drive(
+    mut simulation: Simulation,
+    restarted_from: Option<&Path>,
+    out: &Path,
+    options: &RunOptions,
+    started: Instant,
+) -> Result<RunSummary, RunError> {
+    let scene = simulation.scene.clone();
+    let scene_text = scene.to_toml();
     let meta = |simulation: &Simulation| SnapshotMeta {
         time: simulation.time,
         step: simulation.step,
         gamma: scene.gamma,
         length: scene.length,
-        scene: scene.to_toml(),
+        scene: scene_text.clone(),
     };
-    snapshot::write(
-        &out.join(snapshot_name(0)),
-        &meta(&simulation),
+    let mut record = Record {
+        restarted_from,
+        start_time: simulation.time,
+        start_step: simulation.step,
+        initial: simulation.particles.totals(),
+        step_seconds: 0.0,
+        cost: OutputCost::default(),
+        snapshots: 0,
+        started,
+    };
+    let cost = &mut record.cost;
+    let clock = Instant::now();
+    let mut log = ConservationLog::start(
+        out,
+        options.log_every,
+        restarted_from.is_some(),
+        simulation.step,
+        simulation.time,
         &simulation.particles,
     )?;
-    let mut snapshots = 1;
-    let bar = progress_bar(progress);
-    let mut step_seconds = 0.0;
-    let mut index = 1;
+    cost.log_seconds += clock.elapsed().as_secs_f64();
+    let write_snapshot = |simulation: &mut Simulation, index: usize, cost: &mut OutputCost| {
+        let clock = Instant::now();
+        simulation.refresh_equation_of_state();
+        let bytes = snapshot::write(
+            &out.join(snapshot_name(index)),
+            &meta(simulation),
+            &simulation.particles,
+        )?;
+        cost.snapshot_seconds += clock.elapsed().as_secs_f64();
+        cost.snapshot_bytes += bytes;
+        Ok::<(), RunError>(())
+    };
+    if restarted_from.is_none() {
+        write_snapshot(&mut simulation, 0, cost)?;
+        record.snapshots += 1;
+    }
+    let bar = progress_bar(options.progress);
+    let mut index = next_snapshot_index(simulation.time, scene.snapshot_every);
     while simulation.time < scene.t_end {
         let mut target = index as f64 * scene.snapshot_every;
         if target > scene.t_end || scene.t_end - target < 1e-9 * scene.t_end {
@@ -125,15 +279,23 @@ pub fn run(scene: &Scene, out: &Path, progress: bool) -> Result<RunSummary, RunE
         }
         let clock = Instant::now();
         simulation.step(dt)?;
-        step_seconds += clock.elapsed().as_secs_f64();
+        record.step_seconds += clock.elapsed().as_secs_f64();
         if lands {
             simulation.time = target;
-            snapshot::write(
-                &out.join(snapshot_name(index)),
-                &meta(&simulation),
-                &simulation.particles,
-            )?;
-            snapshots += 1;
+        }
+        let clock = Instant::now();
+        if log.wants(simulation.step) {
+            let totals = simulation.particles.totals();
+            log.record(simulation.step, simulation.time, dt, &totals)?;
+        }
+        if lands {
+            // Rows first: a snapshot on disk always has its log rows on disk.
+            log.flush()?;
+        }
+        cost.log_seconds += clock.elapsed().as_secs_f64();
+        if lands {
+            write_snapshot(&mut simulation, index, cost)?;
+            record.snapshots += 1;
             index += 1;
         }
         if let Some(bar) = &bar {
@@ -144,19 +306,11 @@ pub fn run(scene: &Scene, out: &Path, progress: bool) -> Result<RunSummary, RunE
             ));
         }
     }
+    log.flush()?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
-    let finals = simulation.particles.totals();
-    let summary = summarise(
-        scene,
-        &simulation,
-        initial,
-        finals,
-        step_seconds,
-        started,
-        snapshots,
-    );
+    let summary = summarise(&simulation, record);
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     std::fs::write(out.join("summary.json"), json + "\n").map_err(|e| RunError::Output {
         path: out.to_path_buf(),
@@ -165,22 +319,19 @@ pub fn run(scene: &Scene, out: &Path, progress: bool) -> Result<RunSummary, RunE
     Ok(summary)
 }
 
-fn summarise(
-    scene: &Scene,
-    simulation: &Simulation,
-    initial: Totals,
-    finals: Totals,
-    step_seconds: f64,
-    started: Instant,
-    snapshots: usize,
-) -> RunSummary {
+fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
+    let scene = &simulation.scene;
     let n = simulation.particles.len();
     let (l1, l1_note) =
         match diagnostics::compare(scene, &simulation.particles, simulation.time, None) {
             Ok(comparison) => (Some(comparison.l1), None),
             Err(error) => (None, Some(format!("no L1 norms: {error}"))),
         };
+    let (initial, finals) = (record.initial, simulation.particles.totals());
     let momentum_scale = finals.momentum_scale.max(initial.momentum_scale);
+    let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
+    let steps_taken = simulation.step - record.start_step;
+    let cost = &record.cost;
     RunSummary {
         scene: scene.name.clone(),
         particles: n,
@@ -189,27 +340,29 @@ fn summarise(
         threads: rayon::current_num_threads(),
         steps: simulation.step,
         time: simulation.time,
-        wall_seconds: step_seconds,
-        total_wall_seconds: started.elapsed().as_secs_f64(),
-        particle_updates_per_second: if step_seconds > 0.0 {
-            n as f64 * simulation.step as f64 / step_seconds
-        } else {
-            0.0
-        },
-        snapshots,
+        wall_seconds: record.step_seconds,
+        total_wall_seconds: record.started.elapsed().as_secs_f64(),
+        particle_updates_per_second: ratio(n as f64 * steps_taken as f64, record.step_seconds),
+        snapshots: record.snapshots,
         reorders: simulation.reorders,
         energy_initial: initial.energy(),
         energy_final: finals.energy(),
         energy_relative_change: (finals.energy() - initial.energy()) / initial.energy(),
         momentum_initial: initial.momentum,
         momentum_final: finals.momentum,
-        momentum_relative_change: if momentum_scale > 0.0 {
-            (finals.momentum - initial.momentum) / momentum_scale
-        } else {
-            0.0
-        },
+        momentum_relative_change: ratio(finals.momentum - initial.momentum, momentum_scale),
         l1,
         l1_note,
+        restarted_from: record.restarted_from.map(|p| p.display().to_string()),
+        start_time: record.start_time,
+        start_step: record.start_step,
+        snapshot_seconds: cost.snapshot_seconds,
+        snapshot_bytes: cost.snapshot_bytes as u64,
+        snapshot_gigabytes_per_second: ratio(
+            cost.snapshot_bytes as f64 / 1e9,
+            cost.snapshot_seconds,
+        ),
+        log_seconds: cost.log_seconds,
     }
 }
 

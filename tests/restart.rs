@@ -1,0 +1,209 @@
+//! Restart: a run continued from one of its snapshots writes, from then on, the same
+//! bytes as the uninterrupted run; bad restarts give clear errors.
+
+use std::path::Path;
+use std::process::Command;
+
+use sph1d::conservation;
+use sph1d::run::{self, run_with, snapshot_name, RunOptions, RunSummary};
+use sph1d::scene::Scene;
+
+/// Snapshot interval: a power of two, so that `i * every` is exact and a run that ends
+/// at `3 * every` lands on the same times as a longer one.
+const EVERY: f64 = 1.0 / 256.0;
+
+fn scene(t_end: f64) -> Scene {
+    let mut scene = Scene::seed();
+    scene.particles = 900;
+    scene.sph.neighbors = 16;
+    scene.left.velocity = 0.3;
+    scene.t_end = t_end;
+    scene.snapshot_every = EVERY;
+    scene.validate().unwrap();
+    scene
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+fn bytes(dir: &Path, name: &str) -> Vec<u8> {
+    std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
+}
+
+fn resume_in(snapshot: &Path, t_end: Option<f64>, out: &Path, threads: usize) -> RunSummary {
+    in_pool(threads, || {
+        run::resume(snapshot, t_end, out, &RunOptions::default())
+    })
+    .unwrap()
+}
+
+#[test]
+fn restarted_runs_write_the_uninterrupted_bytes() {
+    let full = tempfile::tempdir().unwrap();
+    let t_end = 6.0 * EVERY;
+    let summary = in_pool(2, || {
+        run_with(&scene(t_end), full.path(), &RunOptions::default())
+    })
+    .unwrap();
+    assert_eq!(summary.snapshots, 7);
+    let full_log = String::from_utf8(bytes(full.path(), conservation::FILE_NAME)).unwrap();
+    assert_eq!(full_log.lines().count() as u64, summary.steps + 2);
+
+    // Restart from snapshot 2 into another folder, on a different thread count.
+    let other = tempfile::tempdir().unwrap();
+    let restarted = resume_in(&full.path().join(snapshot_name(2)), None, other.path(), 1);
+    assert_eq!(restarted.steps, summary.steps);
+    assert_eq!(restarted.snapshots, 4);
+    assert!(!other.path().join(snapshot_name(2)).exists());
+    for index in 3..=6 {
+        let name = snapshot_name(index);
+        assert!(
+            bytes(full.path(), &name) == bytes(other.path(), &name),
+            "{name} differs after a restart from snapshot 2"
+        );
+    }
+    // Its log starts with the restart state (dt = 0), then the same rows.
+    let log = String::from_utf8(bytes(other.path(), conservation::FILE_NAME)).unwrap();
+    let first = log.lines().nth(1).unwrap();
+    let step2 = restarted.start_step;
+    assert!(first.starts_with(&format!("{step2},")) && first.split(',').nth(2) == Some("0e0"));
+    let after = |text: &str| -> Vec<String> {
+        text.lines()
+            .skip(1)
+            .filter(|row| row.split(',').next().unwrap().parse::<u64>().unwrap() > step2)
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(after(&log), after(&full_log));
+
+    // A shorter run extended in its own folder: the snapshots after the restart and
+    // the whole log are those of the longer run.
+    let short = tempfile::tempdir().unwrap();
+    in_pool(2, || {
+        run_with(&scene(3.0 * EVERY), short.path(), &RunOptions::default())
+    })
+    .unwrap();
+    assert_ne!(
+        bytes(short.path(), &snapshot_name(3)),
+        bytes(full.path(), &snapshot_name(3))
+    );
+    resume_in(
+        &short.path().join(snapshot_name(3)),
+        Some(t_end),
+        short.path(),
+        2,
+    );
+    for index in 4..=6 {
+        let name = snapshot_name(index);
+        assert!(
+            bytes(full.path(), &name) == bytes(short.path(), &name),
+            "{name} differs after extending a run"
+        );
+    }
+    assert_eq!(
+        bytes(short.path(), conservation::FILE_NAME),
+        full_log.as_bytes()
+    );
+}
+
+#[test]
+fn next_snapshot_index_follows_the_time() {
+    assert_eq!(run::next_snapshot_index(0.0, 0.01), 1);
+    for i in 1..200 {
+        let time = i as f64 * 0.01;
+        assert_eq!(run::next_snapshot_index(time, 0.01), i + 1, "at {time}");
+        assert_eq!(
+            run::next_snapshot_index(time - 1e-6, 0.01),
+            i,
+            "before {time}"
+        );
+    }
+    // A run that ended off the schedule (t_end = 0.025) goes on with snapshot 3.
+    assert_eq!(run::next_snapshot_index(0.025, 0.01), 3);
+}
+
+fn sph1d(args: &[&str]) -> (Option<i32>, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_sph1d"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_binary_restarts_and_refuses_bad_restarts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let out_s = out.to_str().unwrap();
+    let (code, err) = sph1d(&[
+        "run",
+        "sod",
+        "--particles",
+        "600",
+        "--neighbors",
+        "8",
+        "--t-end",
+        "0.004",
+        "--snapshot-every",
+        "0.001",
+        "--out",
+        out_s,
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let last = bytes(&out, &snapshot_name(4));
+    let from = out.join(snapshot_name(2));
+    let from_s = from.to_str().unwrap();
+    // No --out: the run goes on in the snapshot's own folder.
+    std::fs::remove_file(out.join(snapshot_name(4))).unwrap();
+    let (code, err) = sph1d(&["run", "--restart", from_s, "--quiet"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        bytes(&out, &snapshot_name(4)) == last,
+        "restart in place differs"
+    );
+
+    // Conflicting options are refused by the parser (exit 2), naming both.
+    let (code, err) = sph1d(&["run", "--restart", from_s, "--particles", "700"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("--restart") && err.contains("--particles"),
+        "{err}"
+    );
+    // An end time not after the snapshot's time.
+    let (code, err) = sph1d(&["run", "--restart", from_s, "--t-end", "0.002", "--quiet"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("not after") && err.contains("snapshot_0002.npy"),
+        "{err}"
+    );
+    // A damaged snapshot.
+    let damaged = dir.path().join("damaged.npy");
+    let good = bytes(&out, &snapshot_name(2));
+    std::fs::write(&damaged, &good[..good.len() / 2]).unwrap();
+    let (code, err) = sph1d(&["run", "--restart", damaged.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("damaged.npy") && err.contains("truncated"),
+        "{err}"
+    );
+    // A valid snapshot file whose state was tampered with (an id repeated).
+    let mut snapshot = sph1d::snapshot::read(&from).unwrap();
+    snapshot.particles.id[1] = snapshot.particles.id[0];
+    let tampered = dir.path().join("tampered.npy");
+    sph1d::snapshot::write(&tampered, &snapshot.meta, &snapshot.particles).unwrap();
+    let (code, err) = sph1d(&["run", "--restart", tampered.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("tampered.npy") && err.contains("permutation"),
+        "{err}"
+    );
+}
