@@ -1,7 +1,8 @@
 //! Atomic snapshots under SIGKILL: a real run is killed many times at seeded random
 //! moments and resumed each time from its latest snapshot. Every `snapshot_*.npy` left
-//! behind must read back as a complete snapshot, and the run finished after the last
-//! kill must leave exactly the snapshots and conservation log of an uninterrupted run.
+//! behind must read back and equal the uninterrupted run's file, and the run finished
+//! after the last kill must leave exactly the snapshots and conservation log of the
+//! uninterrupted run.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -123,13 +124,22 @@ fn killed_runs_leave_only_complete_snapshots() {
             kills += 1;
         }
         child.wait().unwrap();
-        // Every snapshot this round may have touched must be complete.
+        // Every snapshot this round may have touched must be complete: it reads, and
+        // (the run being deterministic) it is the uninterrupted run's file, byte for
+        // byte. The second check also catches a torn write of the right length, which
+        // the reader cannot tell from a complete one.
         let indices = snapshot_indices(&killed);
         for &index in indices.iter().filter(|&&i| i >= checked_from) {
             let path = killed.join(snapshot_name(index));
             if let Err(e) = snapshot::read(&path) {
                 panic!("after kill {kills}: {e}");
             }
+            let reference = std::fs::read(reference.join(snapshot_name(index))).unwrap();
+            assert!(
+                std::fs::read(&path).unwrap() == reference,
+                "after kill {kills}: {} is not the complete snapshot",
+                path.display()
+            );
         }
         checked_from = indices.last().copied().unwrap_or(0);
         interrupted_writes += remove_temporaries(&killed);
