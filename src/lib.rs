@@ -3,8 +3,9 @@
 //! Data flows one way, and the modules depend on each other in that order:
 //! [`scene`] (TOML) → [`particles`] (structure of arrays) → [`neighbors`] and smoothing
 //! lengths → density ([`hydro`]) and [`eos`] → forces ([`hydro`]) → [`integrate`]
-//! (kick-drift-kick) → [`snapshot`], the [`conservation`] log and [`run`] summaries;
-//! [`restart`] continues a run from a snapshot; [`cli`] drives it. The exact
+//! (kick-drift-kick) → [`snapshot`] (written by [`output`]), the [`conservation`] log
+//! and [`run`] summaries; [`restart`] continues a run from a snapshot; [`cli`] drives it.
+//! The exact
 //! solution ([`riemann`]) gives the error norms of [`diagnostics`]; [`postprocess`] holds
 //! the `exact`, `compare` and `plot` subcommands, which draw with [`plot`].
 #![deny(missing_docs)]
@@ -17,6 +18,7 @@ pub mod hydro;
 pub mod integrate;
 pub mod kernel;
 pub mod neighbors;
+pub mod output;
 pub mod particles;
 pub mod plot;
 pub mod postprocess;

@@ -19,10 +19,11 @@ use serde::Serialize;
 use crate::conservation::{ConservationLog, LogError};
 use crate::diagnostics::{self, L1Norms};
 use crate::integrate::{Instability, Simulation};
+use crate::output::SnapshotWriter;
 use crate::particles::Totals;
 use crate::restart::{self, RestartError};
 use crate::scene::Scene;
-use crate::snapshot::{self, SnapshotError, SnapshotMeta};
+use crate::snapshot::{SnapshotError, SnapshotMeta};
 
 /// Why a run stopped early.
 #[derive(Debug, thiserror::Error)]
@@ -102,12 +103,16 @@ pub struct RunSummary {
     pub start_time: f64,
     /// Step count at which this run started (`steps` counts from the original start).
     pub start_step: u64,
-    /// Wall time spent writing snapshots, in seconds.
+    /// Wall time of the snapshot writes, in seconds (on the writer thread, overlapping
+    /// the steps).
     pub snapshot_seconds: f64,
     /// Bytes of snapshots written.
     pub snapshot_bytes: u64,
     /// `snapshot_bytes` / `snapshot_seconds`, in GB/s (10^9 bytes).
     pub snapshot_gigabytes_per_second: f64,
+    /// Wall time the run loop was held up by snapshots (copying the state for the
+    /// writer thread, waiting for the previous write), in seconds.
+    pub snapshot_wait_seconds: f64,
     /// Wall time spent on the conservation log (totals, formatting, writing), in seconds.
     pub log_seconds: f64,
 }
@@ -197,6 +202,7 @@ pub fn snapshot_folder(snapshot: &Path) -> PathBuf {
 struct OutputCost {
     snapshot_seconds: f64,
     snapshot_bytes: usize,
+    snapshot_wait_seconds: f64,
     log_seconds: f64,
 }
 
@@ -249,20 +255,14 @@ fn drive(
         &simulation.particles,
     )?;
     cost.log_seconds += clock.elapsed().as_secs_f64();
-    let write_snapshot = |simulation: &mut Simulation, index: usize, cost: &mut OutputCost| {
-        let clock = Instant::now();
+    let mut writer = SnapshotWriter::default();
+    let mut write_snapshot = |simulation: &mut Simulation, index: usize| {
         simulation.refresh_equation_of_state();
-        let bytes = snapshot::write(
-            &out.join(snapshot_name(index)),
-            &meta(simulation),
-            &simulation.particles,
-        )?;
-        cost.snapshot_seconds += clock.elapsed().as_secs_f64();
-        cost.snapshot_bytes += bytes;
-        Ok::<(), RunError>(())
+        let path = out.join(snapshot_name(index));
+        writer.submit(path, meta(simulation), &simulation.particles)
     };
     if restarted_from.is_none() {
-        write_snapshot(&mut simulation, 0, cost)?;
+        write_snapshot(&mut simulation, 0)?;
         record.snapshots += 1;
     }
     let bar = progress_bar(options.progress);
@@ -294,7 +294,7 @@ fn drive(
         }
         cost.log_seconds += clock.elapsed().as_secs_f64();
         if lands {
-            write_snapshot(&mut simulation, index, cost)?;
+            write_snapshot(&mut simulation, index)?;
             record.snapshots += 1;
             index += 1;
         }
@@ -307,6 +307,9 @@ fn drive(
         }
     }
     log.flush()?;
+    writer.finish()?;
+    (cost.snapshot_seconds, cost.snapshot_bytes) = (writer.write_seconds, writer.bytes);
+    cost.snapshot_wait_seconds = writer.wait_seconds;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
@@ -362,6 +365,7 @@ fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
             cost.snapshot_bytes as f64 / 1e9,
             cost.snapshot_seconds,
         ),
+        snapshot_wait_seconds: cost.snapshot_wait_seconds,
         log_seconds: cost.log_seconds,
     }
 }
