@@ -24,7 +24,8 @@
 //! The pair $(i, j)$ interacts when $r_{ij} < 2\max(h_i, h_j)$. Since $2h_j$ is the
 //! distance from $j$ to its $k$-th nearest, a particle with $k$ or more others between
 //! it and $i$ lies outside both supports, so slot $i$ looks at most $k$ slots to each
-//! side, and stops earlier once $r_{ij} \ge 2 h_{\max}$.
+//! side, and stops earlier once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the
+//! largest smoothing length among those $k$ slots (bounded from above by block maxima).
 //!
 //! The loop also records each particle's largest signal velocity
 //! $v^{\rm sig}_i = \max_j (c_i + c_j - 3\min(0, v_{ij} x_{ij}/r_{ij}))$ for the time step.
@@ -33,6 +34,42 @@ use rayon::prelude::*;
 
 use crate::kernel::{Kernel, SUPPORT};
 use crate::neighbors::periodic_separation;
+
+/// Slots evaluated together in the pair loops: a fixed-size chunk the compiler can
+/// vectorise. Their terms are still summed one by one, nearest first, so the sums are
+/// the same as a slot-by-slot loop's, bit for bit.
+const LANES: usize = 8;
+
+/// The slot `s` steps from `i`, forward or backward, on a ring of `n` slots (`s < n`).
+#[inline]
+fn ring_slot(n: usize, i: usize, s: usize, forward: bool) -> usize {
+    if forward {
+        if i + s >= n {
+            i + s - n
+        } else {
+            i + s
+        }
+    } else if i >= s {
+        i - s
+    } else {
+        i + n - s
+    }
+}
+
+/// First slot of the chunk of `LANES` slots at steps `s .. s + LANES` from `i` on one
+/// side, when those slots are contiguous in memory and at most `limit` steps away.
+/// Forward, the chunk's slots ascend with the step; backward, they descend.
+#[inline]
+fn chunk_start(n: usize, i: usize, s: usize, forward: bool, limit: usize) -> Option<usize> {
+    let last = s + LANES - 1;
+    if last > limit {
+        None
+    } else if forward {
+        (i + last < n).then_some(i + s)
+    } else {
+        (i >= last).then(|| i - last)
+    }
+}
 
 /// Summed density of every slot. Slots must be in cyclic position order and every
 /// support shorter than half the domain.
@@ -54,23 +91,38 @@ pub fn density_into<K: Kernel>(
             let reach = SUPPORT * h;
             let x = position[i];
             let mut sum = mass[i] * kernel.value(0.0, h);
-            let mut j = i;
-            for _ in 1..n {
-                j = if j + 1 == n { 0 } else { j + 1 };
-                let r = periodic_separation(x, position[j], length).abs();
-                if r >= reach {
-                    break;
+            for forward in [true, false] {
+                // Out from slot i until the first slot at r >= 2h (at most n - 1 steps).
+                let mut s = 1;
+                'side: while s < n {
+                    if let Some(start) = chunk_start(n, i, s, forward, n - 1) {
+                        let xs = &position[start..][..LANES];
+                        let ms = &mass[start..][..LANES];
+                        let mut within = [false; LANES];
+                        let mut terms = [0.0; LANES];
+                        for l in 0..LANES {
+                            let r = periodic_separation(x, xs[l], length).abs();
+                            within[l] = r < reach;
+                            terms[l] = ms[l] * kernel.value(r, h);
+                        }
+                        for step in 0..LANES {
+                            let l = if forward { step } else { LANES - 1 - step };
+                            if !within[l] {
+                                break 'side;
+                            }
+                            sum += terms[l];
+                        }
+                        s += LANES;
+                    } else {
+                        let j = ring_slot(n, i, s, forward);
+                        let r = periodic_separation(x, position[j], length).abs();
+                        if r >= reach {
+                            break;
+                        }
+                        sum += mass[j] * kernel.value(r, h);
+                        s += 1;
+                    }
                 }
-                sum += mass[j] * kernel.value(r, h);
-            }
-            let mut j = i;
-            for _ in 1..n {
-                j = if j == 0 { n - 1 } else { j - 1 };
-                let r = periodic_separation(x, position[j], length).abs();
-                if r >= reach {
-                    break;
-                }
-                sum += mass[j] * kernel.value(r, h);
             }
             *rho = sum;
         });
@@ -117,8 +169,6 @@ pub struct ForceInput<'a> {
     pub sound_speed: &'a [f64],
     /// Smoothing lengths.
     pub smoothing_length: &'a [f64],
-    /// Largest smoothing length.
-    pub max_smoothing_length: f64,
     /// Neighbour count $k$ that set the smoothing lengths.
     pub neighbors: usize,
     /// Domain length $L$.
@@ -138,16 +188,165 @@ pub struct ForceOutput<'a> {
     pub neighbors: &'a mut [u32],
 }
 
+/// Scratch of the force loop, owned by the caller and reused every step: the per-particle
+/// factors each pair would otherwise recompute ($P_j/\rho_j^2$ and the kernel
+/// gradient's $h_j$ factor), and the largest $h$ of each block of slots, which bounds how
+/// far out from slot $i$ a pair can still interact.
+#[derive(Clone, Debug, Default)]
+pub struct ForceWorkspace {
+    pressure_term: Vec<f64>,
+    derivative_scale: Vec<f64>,
+    block_max_smoothing_length: Vec<f64>,
+}
+
+/// The particle whose forces are being summed.
+#[derive(Clone, Copy)]
+struct Own {
+    x: f64,
+    v: f64,
+    h: f64,
+    rho: f64,
+    c: f64,
+    pressure_term: f64,
+    derivative_scale: f64,
+    reach: f64,
+}
+
+/// One pair's contributions: `within` is false from the first slot beyond reach on.
+#[derive(Clone, Copy, Default)]
+struct PairTerms {
+    within: bool,
+    interacts: bool,
+    force: f64,
+    heating: f64,
+    signal: f64,
+}
+
+/// The terms of pair $(i, j)$, zero when the pair does not interact ($W'$ vanishes for
+/// both smoothing lengths, or the particles coincide). Branch-free, so that a chunk of
+/// pairs vectorises.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn pair_terms<K: Kernel>(
+    kernel: &K,
+    viscosity: &Viscosity,
+    own: &Own,
+    length: f64,
+    xj: f64,
+    vj: f64,
+    hj: f64,
+    rhoj: f64,
+    cj: f64,
+    pressure_term_j: f64,
+    derivative_scale_j: f64,
+    mj: f64,
+) -> PairTerms {
+    let dx = periodic_separation(own.x, xj, length);
+    let r = dx.abs();
+    let dw = 0.5
+        * (kernel.derivative_scaled(r, own.h, own.derivative_scale)
+            + kernel.derivative_scaled(r, hj, derivative_scale_j));
+    let interacts = !(dw == 0.0 || r == 0.0);
+    let grad = dw * dx / r;
+    let vij = own.v - vj;
+    let approach = vij * dx;
+    let pi = viscosity.pi(
+        approach,
+        r,
+        0.5 * (own.h + hj),
+        0.5 * (own.c + cj),
+        0.5 * (own.rho + rhoj),
+    );
+    let f = mj * (own.pressure_term + pressure_term_j + pi) * grad;
+    let w = (approach / r).min(0.0);
+    PairTerms {
+        within: r < own.reach,
+        interacts,
+        force: if interacts { f } else { 0.0 },
+        heating: if interacts { 0.5 * f * vij } else { 0.0 },
+        signal: if interacts {
+            own.c + cj - 3.0 * w
+        } else {
+            f64::NEG_INFINITY
+        },
+    }
+}
+
+/// Running sums of one particle's pairs, in the order the pairs are visited.
+struct Sums {
+    acceleration: f64,
+    energy_rate: f64,
+    signal_velocity: f64,
+    pairs: u32,
+}
+
+impl Sums {
+    #[inline(always)]
+    fn add(&mut self, t: &PairTerms) {
+        self.acceleration -= t.force;
+        self.energy_rate += t.heating;
+        self.signal_velocity = self.signal_velocity.max(t.signal);
+        self.pairs += u32::from(t.interacts);
+    }
+}
+
 /// Accelerations, energy rates, signal velocities and pair counts of every slot.
+///
+/// Slot $i$ visits the slots on each side, nearest first, up to $k$ of them and until
+/// $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the maximum over the blocks of slots that the
+/// side's $k$ slots touch: beyond that no pair can interact.
 pub fn forces_into<K: Kernel>(
     kernel: &K,
     viscosity: &Viscosity,
     input: &ForceInput,
+    workspace: &mut ForceWorkspace,
     output: ForceOutput,
 ) {
     let n = input.position.len();
     let side = input.neighbors.min((n - 1) / 2);
-    let max_reach = SUPPORT * input.max_smoothing_length;
+    let block = (side / 2).max(1);
+    let blocks = n.div_ceil(block);
+    let ws = workspace;
+    ws.pressure_term.resize(n, 0.0);
+    ws.derivative_scale.resize(n, 0.0);
+    ws.block_max_smoothing_length.resize(blocks, 0.0);
+    ws.block_max_smoothing_length
+        .par_iter_mut()
+        .zip(ws.pressure_term.par_chunks_mut(block))
+        .zip(ws.derivative_scale.par_chunks_mut(block))
+        .enumerate()
+        .with_min_len((crate::PAR_MIN_LEN / block).max(1))
+        .for_each(|(b, ((h_max, pressure_term), derivative_scale))| {
+            let first = b * block;
+            *h_max = 0.0;
+            for (s, (pt, ds)) in pressure_term
+                .iter_mut()
+                .zip(derivative_scale.iter_mut())
+                .enumerate()
+            {
+                let h = input.smoothing_length[first + s];
+                let rho = input.density[first + s];
+                *pt = input.pressure[first + s] / (rho * rho);
+                *ds = kernel.derivative_scale(h);
+                *h_max = f64::max(*h_max, h);
+            }
+        });
+    let block_max = &ws.block_max_smoothing_length;
+    // Largest h over slots first..=last (cyclically), by whole blocks.
+    let max_over = |first: usize, last: usize| {
+        let (a, b) = (first / block, last / block);
+        if first <= last {
+            block_max[a..=b].iter().copied().fold(0.0, f64::max)
+        } else {
+            block_max[a..]
+                .iter()
+                .chain(&block_max[..=b])
+                .copied()
+                .fold(0.0, f64::max)
+        }
+    };
+    let pressure_term = &ws.pressure_term;
+    let derivative_scale = &ws.derivative_scale;
     output
         .acceleration
         .par_iter_mut()
@@ -157,61 +356,100 @@ pub fn forces_into<K: Kernel>(
         .enumerate()
         .with_min_len(crate::PAR_MIN_LEN)
         .for_each(|(i, (((acc, dudt), vsig), count))| {
-            let x = input.position[i];
-            let v = input.velocity[i];
             let h = input.smoothing_length[i];
-            let rho = input.density[i];
             let c = input.sound_speed[i];
-            let pressure_term = input.pressure[i] / (rho * rho);
-            let mut a_sum = 0.0;
-            let mut du_sum = 0.0;
-            let mut vsig_max = 2.0 * c;
-            let mut pairs = 0u32;
+            let mut own = Own {
+                x: input.position[i],
+                v: input.velocity[i],
+                h,
+                rho: input.density[i],
+                c,
+                pressure_term: pressure_term[i],
+                derivative_scale: derivative_scale[i],
+                reach: 0.0,
+            };
+            let mut sums = Sums {
+                acceleration: 0.0,
+                energy_rate: 0.0,
+                signal_velocity: 2.0 * c,
+                pairs: 0,
+            };
+            let terms_of = |own: &Own, j: usize| {
+                pair_terms(
+                    kernel,
+                    viscosity,
+                    own,
+                    input.length,
+                    input.position[j],
+                    input.velocity[j],
+                    input.smoothing_length[j],
+                    input.density[j],
+                    input.sound_speed[j],
+                    pressure_term[j],
+                    derivative_scale[j],
+                    input.mass[j],
+                )
+            };
             for forward in [true, false] {
-                let mut j = i;
-                for _ in 0..side {
-                    j = match (forward, j) {
-                        (true, j) if j + 1 == n => 0,
-                        (true, j) => j + 1,
-                        (false, 0) => n - 1,
-                        (false, j) => j - 1,
-                    };
-                    let dx = periodic_separation(x, input.position[j], input.length);
-                    let r = dx.abs();
-                    if r >= max_reach {
-                        break;
+                if side == 0 {
+                    break;
+                }
+                let (first, last) = if forward {
+                    (ring_slot(n, i, 1, true), ring_slot(n, i, side, true))
+                } else {
+                    (ring_slot(n, i, side, false), ring_slot(n, i, 1, false))
+                };
+                own.reach = SUPPORT * f64::max(h, max_over(first, last));
+                let mut s = 1;
+                'side: while s <= side {
+                    if let Some(start) = chunk_start(n, i, s, forward, side) {
+                        let mut terms = [PairTerms::default(); LANES];
+                        let xs = &input.position[start..][..LANES];
+                        let vs = &input.velocity[start..][..LANES];
+                        let hs = &input.smoothing_length[start..][..LANES];
+                        let rhos = &input.density[start..][..LANES];
+                        let cs = &input.sound_speed[start..][..LANES];
+                        let pts = &pressure_term[start..][..LANES];
+                        let dss = &derivative_scale[start..][..LANES];
+                        let ms = &input.mass[start..][..LANES];
+                        for l in 0..LANES {
+                            terms[l] = pair_terms(
+                                kernel,
+                                viscosity,
+                                &own,
+                                input.length,
+                                xs[l],
+                                vs[l],
+                                hs[l],
+                                rhos[l],
+                                cs[l],
+                                pts[l],
+                                dss[l],
+                                ms[l],
+                            );
+                        }
+                        for step in 0..LANES {
+                            let t = &terms[if forward { step } else { LANES - 1 - step }];
+                            if !t.within {
+                                break 'side;
+                            }
+                            sums.add(t);
+                        }
+                        s += LANES;
+                    } else {
+                        let t = terms_of(&own, ring_slot(n, i, s, forward));
+                        if !t.within {
+                            break;
+                        }
+                        sums.add(&t);
+                        s += 1;
                     }
-                    let hj = input.smoothing_length[j];
-                    let dw = 0.5 * (kernel.derivative(r, h) + kernel.derivative(r, hj));
-                    if dw == 0.0 || r == 0.0 {
-                        continue;
-                    }
-                    pairs += 1;
-                    let grad = dw * dx / r;
-                    let rhoj = input.density[j];
-                    let cj = input.sound_speed[j];
-                    let vij = v - input.velocity[j];
-                    let approach = vij * dx;
-                    let pi = viscosity.pi(
-                        approach,
-                        r,
-                        0.5 * (h + hj),
-                        0.5 * (c + cj),
-                        0.5 * (rho + rhoj),
-                    );
-                    let f = input.mass[j]
-                        * (pressure_term + input.pressure[j] / (rhoj * rhoj) + pi)
-                        * grad;
-                    a_sum -= f;
-                    du_sum += 0.5 * f * vij;
-                    let w = (approach / r).min(0.0);
-                    vsig_max = vsig_max.max(c + cj - 3.0 * w);
                 }
             }
-            *acc = a_sum;
-            *dudt = du_sum;
-            *vsig = vsig_max;
-            *count = pairs;
+            *acc = sums.acceleration;
+            *dudt = sums.energy_rate;
+            *vsig = sums.signal_velocity;
+            *count = sums.pairs;
         });
 }
 

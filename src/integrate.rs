@@ -54,6 +54,7 @@ struct Workspace {
     energy_half: Vec<f64>,
     scratch: Vec<f64>,
     scratch_u32: Vec<u32>,
+    forces: hydro::ForceWorkspace,
 }
 
 /// A simulation: the scene, the particles and the time.
@@ -188,7 +189,6 @@ impl Simulation {
             pressure: &p.pressure,
             sound_speed: &p.sound_speed,
             smoothing_length: &p.smoothing_length,
-            max_smoothing_length,
             neighbors: k,
             length,
         };
@@ -200,7 +200,13 @@ impl Simulation {
         };
         match self.scene.sph.kernel {
             KernelKind::CubicSpline => {
-                hydro::forces_into(&CubicSpline, &self.viscosity, &input, output)
+                hydro::forces_into(
+                    &CubicSpline,
+                    &self.viscosity,
+                    &input,
+                    &mut self.workspace.forces,
+                    output,
+                )
             }
         }
         Ok(())

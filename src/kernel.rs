@@ -26,7 +26,16 @@ pub trait Kernel: Copy + Send + Sync {
     /// $W(r, h)$ for $r \ge 0$.
     fn value(&self, r: f64, h: f64) -> f64;
     /// $\partial W / \partial r$ for $r \ge 0$ (non-positive).
-    fn derivative(&self, r: f64, h: f64) -> f64;
+    #[inline]
+    fn derivative(&self, r: f64, h: f64) -> f64 {
+        self.derivative_scaled(r, h, self.derivative_scale(h))
+    }
+    /// The factor of $\partial W/\partial r$ that depends on $h$ alone ($\sigma/h$), so
+    /// that a loop over pairs can compute it once per particle.
+    fn derivative_scale(&self, h: f64) -> f64;
+    /// $\partial W / \partial r$ given `scale` $=$ [`Kernel::derivative_scale`]`(h)`;
+    /// bitwise equal to [`Kernel::derivative`].
+    fn derivative_scaled(&self, r: f64, h: f64, scale: f64) -> f64;
 }
 
 /// Support radius in units of $h$, shared by every kernel.
@@ -52,9 +61,13 @@ impl Kernel for CubicSpline {
     }
 
     #[inline]
-    fn derivative(&self, r: f64, h: f64) -> f64 {
+    fn derivative_scale(&self, h: f64) -> f64 {
+        2.0 / (3.0 * h * h)
+    }
+
+    #[inline]
+    fn derivative_scaled(&self, r: f64, h: f64, sigma: f64) -> f64 {
         let q = r / h;
-        let sigma = 2.0 / (3.0 * h * h);
         if q < 1.0 {
             sigma * (-3.0 * q + 2.25 * q * q)
         } else if q < 2.0 {
