@@ -38,7 +38,7 @@ use crate::neighbors::periodic_separation;
 /// Slots evaluated together in the pair loops: a fixed-size chunk the compiler can
 /// vectorise. Their terms are still summed one by one, nearest first, so the sums are
 /// the same as a slot-by-slot loop's, bit for bit.
-const LANES: usize = 8;
+const LANES: usize = 16;
 
 /// The slot `s` steps from `i`, forward or backward, on a ring of `n` slots (`s < n`).
 #[inline]
@@ -213,7 +213,7 @@ struct Own {
 }
 
 /// One pair's contributions: `within` is false from the first slot beyond reach on.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy)]
 struct PairTerms {
     within: bool,
     interacts: bool,
@@ -269,6 +269,29 @@ fn pair_terms<K: Kernel>(
         } else {
             f64::NEG_INFINITY
         },
+    }
+}
+
+/// The terms of a chunk of pairs, one array per term.
+#[derive(Default)]
+struct Lanes {
+    within: [bool; LANES],
+    interacts: [bool; LANES],
+    force: [f64; LANES],
+    heating: [f64; LANES],
+    signal: [f64; LANES],
+}
+
+impl Lanes {
+    #[inline(always)]
+    fn get(&self, l: usize) -> PairTerms {
+        PairTerms {
+            within: self.within[l],
+            interacts: self.interacts[l],
+            force: self.force[l],
+            heating: self.heating[l],
+            signal: self.signal[l],
+        }
     }
 }
 
@@ -374,10 +397,12 @@ pub fn forces_into<K: Kernel>(
                 signal_velocity: 2.0 * c,
                 pairs: 0,
             };
+            // By value, so that the vectorised chunk loop reads no memory conditionally.
+            let viscosity = *viscosity;
             let terms_of = |own: &Own, j: usize| {
                 pair_terms(
                     kernel,
-                    viscosity,
+                    &viscosity,
                     own,
                     input.length,
                     input.position[j],
@@ -403,7 +428,6 @@ pub fn forces_into<K: Kernel>(
                 let mut s = 1;
                 'side: while s <= side {
                     if let Some(start) = chunk_start(n, i, s, forward, side) {
-                        let mut terms = [PairTerms::default(); LANES];
                         let xs = &input.position[start..][..LANES];
                         let vs = &input.velocity[start..][..LANES];
                         let hs = &input.smoothing_length[start..][..LANES];
@@ -412,10 +436,12 @@ pub fn forces_into<K: Kernel>(
                         let pts = &pressure_term[start..][..LANES];
                         let dss = &derivative_scale[start..][..LANES];
                         let ms = &input.mass[start..][..LANES];
+                        // Lane by lane into separate arrays, so that the loop vectorises.
+                        let mut lanes = Lanes::default();
                         for l in 0..LANES {
-                            terms[l] = pair_terms(
+                            let t = pair_terms(
                                 kernel,
-                                viscosity,
+                                &viscosity,
                                 &own,
                                 input.length,
                                 xs[l],
@@ -427,13 +453,18 @@ pub fn forces_into<K: Kernel>(
                                 dss[l],
                                 ms[l],
                             );
+                            lanes.within[l] = t.within;
+                            lanes.interacts[l] = t.interacts;
+                            lanes.force[l] = t.force;
+                            lanes.heating[l] = t.heating;
+                            lanes.signal[l] = t.signal;
                         }
                         for step in 0..LANES {
-                            let t = &terms[if forward { step } else { LANES - 1 - step }];
-                            if !t.within {
+                            let l = if forward { step } else { LANES - 1 - step };
+                            if !lanes.within[l] {
                                 break 'side;
                             }
-                            sums.add(t);
+                            sums.add(&lanes.get(l));
                         }
                         s += LANES;
                     } else {
