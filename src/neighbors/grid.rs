@@ -95,8 +95,9 @@ pub fn cyclic_descents(position: &[f64], id: &[u32]) -> usize {
         .count()
 }
 
-/// Visits the `k` nearest of slot `r`, nearest first, as `(slot, distance)`.
-/// Requires cyclic position order and `2k < N`.
+/// Visits the `k` nearest of slot `r`, nearest first, as `(slot, distance)`, and returns
+/// how many of them lie before `r` (the rest lie after it). Requires cyclic position
+/// order and `2k < N`.
 #[inline]
 pub fn visit_k_nearest(
     position: &[f64],
@@ -105,8 +106,9 @@ pub fn visit_k_nearest(
     k: usize,
     r: usize,
     mut visit: impl FnMut(usize, f64),
-) {
+) -> usize {
     let n = position.len();
+    let mut taken_left = 0;
     let x = position[r];
     let mut left = if r == 0 { n - 1 } else { r - 1 };
     let mut right = if r + 1 == n { 0 } else { r + 1 };
@@ -115,12 +117,108 @@ pub fn visit_k_nearest(
     for _ in 0..k {
         if nearer(d_left, id[left], d_right, id[right]) {
             visit(left, d_left);
+            taken_left += 1;
             left = if left == 0 { n - 1 } else { left - 1 };
             d_left = periodic_distance(x, position[left], length);
         } else {
             visit(right, d_right);
             right = if right + 1 == n { 0 } else { right + 1 };
             d_right = periodic_distance(x, position[right], length);
+        }
+    }
+    taken_left
+}
+
+/// Slots whose windows one task finds by sliding from its first slot's merged window.
+const WINDOW_RUN: usize = 1024;
+
+/// The $k$ nearest of a slot $r$ as the run of slots $r - a, \dots, r + b$ with
+/// $a + b = k$ ($r$ itself excluded); `left` is $a$.
+#[derive(Clone, Copy, Debug)]
+struct Window {
+    left: usize,
+}
+
+/// The slot `s < n` steps before slot `r` on the ring of `n` slots.
+#[inline]
+fn before(n: usize, r: usize, s: usize) -> usize {
+    if r >= s {
+        r - s
+    } else {
+        r + n - s
+    }
+}
+
+/// The slot `s < n` steps after slot `r` on the ring of `n` slots.
+#[inline]
+fn after(n: usize, r: usize, s: usize) -> usize {
+    if r + s >= n {
+        r + s - n
+    } else {
+        r + s
+    }
+}
+
+impl Window {
+    /// The window of slot `r` by the two-sided merge.
+    fn merged(position: &[f64], id: &[u32], length: f64, k: usize, r: usize) -> Window {
+        Window {
+            left: visit_k_nearest(position, id, length, k, r, |_, _| {}),
+        }
+    }
+
+    /// The window of slot `r`, found from the window `self` of slot `r - 1`: shifted by
+    /// one slot, then moved right while the slot just beyond its right end comes before
+    /// its left end in the order of `r`'s neighbours, or else left while the slot just
+    /// beyond its left end comes before its right end. It ends as the run whose slots
+    /// all come before the two slots just outside it, which (with distances increasing
+    /// slot by slot on each side) is the set of the $k$ nearest the merge finds.
+    /// $O(1)$ amortised, since windows move right with $r$.
+    fn slid(self, position: &[f64], id: &[u32], length: f64, k: usize, r: usize) -> Window {
+        let n = position.len();
+        let x = position[r];
+        let precedes = |a: usize, b: usize| {
+            nearer(
+                periodic_distance(x, position[a], length),
+                id[a],
+                periodic_distance(x, position[b], length),
+                id[b],
+            )
+        };
+        let mut left = (self.left + 1).min(k);
+        let mut moved = false;
+        while left > 0 && precedes(after(n, r, k - left + 1), before(n, r, left)) {
+            left -= 1;
+            moved = true;
+        }
+        if !moved {
+            while left < k && precedes(before(n, r, left + 1), after(n, r, k - left)) {
+                left += 1;
+            }
+        }
+        Window { left }
+    }
+
+    /// Distance from slot `r` to the last of its $k$ nearest: the later in order of the
+    /// window's two ends.
+    #[inline]
+    fn farthest(self, position: &[f64], id: &[u32], length: f64, k: usize, r: usize) -> f64 {
+        let n = position.len();
+        let x = position[r];
+        let right = k - self.left;
+        let distance = |slot: usize| periodic_distance(x, position[slot], length);
+        match (self.left, right) {
+            (0, _) => distance(after(n, r, right)),
+            (_, 0) => distance(before(n, r, self.left)),
+            (left, right) => {
+                let (l, rr) = (before(n, r, left), after(n, r, right));
+                let (dl, dr) = (distance(l), distance(rr));
+                if nearer(dl, id[l], dr, id[rr]) {
+                    dr
+                } else {
+                    dl
+                }
+            }
         }
     }
 }
@@ -139,13 +237,18 @@ impl NeighborFinder for GridFinder {
         smoothing_length: &mut [f64],
     ) {
         smoothing_length
-            .par_iter_mut()
+            .par_chunks_mut(WINDOW_RUN)
             .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN)
-            .for_each(|(r, h)| {
-                let mut farthest = 0.0;
-                visit_k_nearest(position, id, length, k, r, |_, d| farthest = d);
-                *h = 0.5 * farthest;
+            .for_each(|(chunk, hs)| {
+                let first = chunk * WINDOW_RUN;
+                let mut window = Window::merged(position, id, length, k, first);
+                for (s, h) in hs.iter_mut().enumerate() {
+                    let r = first + s;
+                    if s > 0 {
+                        window = window.slid(position, id, length, k, r);
+                    }
+                    *h = 0.5 * window.farthest(position, id, length, k, r);
+                }
             });
     }
 
