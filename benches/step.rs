@@ -51,10 +51,11 @@ fn step(c: &mut Criterion) {
                             let mut elapsed = Duration::ZERO;
                             for _ in 0..iters {
                                 if simulation.time > 0.05 {
-                                    simulation = pool.install(|| {
-                                        Simulation::from_state(&scene, start.clone(), 0.0, 0)
-                                    })
-                                    .unwrap();
+                                    simulation = pool
+                                        .install(|| {
+                                            Simulation::from_state(&scene, start.clone(), 0.0, 0)
+                                        })
+                                        .unwrap();
                                 }
                                 let dt = simulation.courant_time_step();
                                 let clock = Instant::now();

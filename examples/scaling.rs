@@ -39,9 +39,9 @@ fn subdirs(dir: &Path) -> Vec<PathBuf> {
 /// Least-squares slope of $\log t$ against $\log N$.
 fn exponent(points: &[(f64, f64)]) -> f64 {
     let m = points.len() as f64;
-    let (sx, sy) = points.iter().fold((0.0, 0.0), |(sx, sy), &(n, t)| {
-        (sx + n.ln(), sy + t.ln())
-    });
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(sx, sy), &(n, t)| (sx + n.ln(), sy + t.ln()));
     let (mx, my) = (sx / m, sy / m);
     let (mut num, mut den) = (0.0, 0.0);
     for &(n, t) in points {

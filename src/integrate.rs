@@ -199,15 +199,13 @@ impl Simulation {
             neighbors: &mut p.neighbors,
         };
         match self.scene.sph.kernel {
-            KernelKind::CubicSpline => {
-                hydro::forces_into(
-                    &CubicSpline,
-                    &self.viscosity,
-                    &input,
-                    &mut self.workspace.forces,
-                    output,
-                )
-            }
+            KernelKind::CubicSpline => hydro::forces_into(
+                &CubicSpline,
+                &self.viscosity,
+                &input,
+                &mut self.workspace.forces,
+                output,
+            ),
         }
         Ok(())
     }

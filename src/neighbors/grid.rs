@@ -15,6 +15,10 @@
 //! $r + b + 1$ (ties to the smaller id). That is $O(k)$ per particle, with no candidate
 //! outside the run ever examined, instead of scanning whole adjacent cells (at an 8:1
 //! density contrast a cell of width $2h_{\max}$ holds about ten times $k$ candidates).
+//! The smoothing lengths need only the run's ends, and the run of slot $r + 1$ is that
+//! of slot $r$ moved right by a few slots: each task merges once, for the first slot of
+//! its range, then slides the run slot by slot (until every slot in it comes before the
+//! two slots just outside it), $O(1)$ amortised per particle.
 //! Exactly coincident particles are the one case where the run may differ from the
 //! reference's choice among equals.
 
