@@ -30,8 +30,8 @@ pub trait Kernel: Copy + Send + Sync {
     fn derivative(&self, r: f64, h: f64) -> f64 {
         self.derivative_scaled(r, h, self.derivative_scale(h))
     }
-    /// The factor of $\partial W/\partial r$ that depends on $h$ alone ($\sigma/h$), so
-    /// that a loop over pairs can compute it once per particle.
+    /// The factor of $\partial W/\partial r$ that depends on $h$ alone (for the cubic
+    /// spline $\sigma/h$), so that a loop over pairs can compute it once per particle.
     fn derivative_scale(&self, h: f64) -> f64;
     /// $\partial W / \partial r$ given `scale` $=$ [`Kernel::derivative_scale`]`(h)`;
     /// bitwise equal to [`Kernel::derivative`].
@@ -97,7 +97,13 @@ impl Kernel for QuinticSpline {
     }
 
     #[inline]
-    fn derivative(&self, r: f64, h: f64) -> f64 {
+    fn derivative_scale(&self, h: f64) -> f64 {
+        let h3 = SUPPORT * h / 3.0;
+        120.0 * h3 * h3
+    }
+
+    #[inline]
+    fn derivative_scaled(&self, r: f64, h: f64, denominator: f64) -> f64 {
         let h3 = SUPPORT * h / 3.0;
         let s = r / h3;
         let p = |a: f64| {
@@ -105,7 +111,7 @@ impl Kernel for QuinticSpline {
             let t2 = t * t;
             t2 * t2
         };
-        -5.0 * (p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)) / (120.0 * h3 * h3)
+        -5.0 * (p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)) / denominator
     }
 }
 
@@ -126,14 +132,20 @@ impl Kernel for WendlandC2 {
     }
 
     #[inline]
-    fn derivative(&self, r: f64, h: f64) -> f64 {
+    fn derivative_scale(&self, h: f64) -> f64 {
+        let support = SUPPORT * h;
+        -15.0 / (support * support)
+    }
+
+    #[inline]
+    fn derivative_scaled(&self, r: f64, h: f64, scale: f64) -> f64 {
         let support = SUPPORT * h;
         let q = r / support;
         if q >= 1.0 {
             return 0.0;
         }
         let t = 1.0 - q;
-        -15.0 / (support * support) * q * t * t
+        scale * q * t * t
     }
 }
 
@@ -155,7 +167,13 @@ impl Kernel for WendlandC4 {
     }
 
     #[inline]
-    fn derivative(&self, r: f64, h: f64) -> f64 {
+    fn derivative_scale(&self, h: f64) -> f64 {
+        let support = SUPPORT * h;
+        -21.0 / (support * support)
+    }
+
+    #[inline]
+    fn derivative_scaled(&self, r: f64, h: f64, scale: f64) -> f64 {
         let support = SUPPORT * h;
         let q = r / support;
         if q >= 1.0 {
@@ -163,7 +181,7 @@ impl Kernel for WendlandC4 {
         }
         let t = 1.0 - q;
         let t2 = t * t;
-        -21.0 / (support * support) * q * t2 * t2 * (1.0 + 4.0 * q)
+        scale * q * t2 * t2 * (1.0 + 4.0 * q)
     }
 }
 
