@@ -10,6 +10,11 @@
 //! error. The buffer comes back from the thread, so after the first snapshot nothing is
 //! allocated. Atomicity is the writer's own (temporary name, then rename), so a killed
 //! run still leaves only complete snapshots.
+//!
+//! Above [`BACKGROUND_LIMIT`] particles the snapshot is written in the foreground with
+//! no copy: there the write is disk-bound and long against the copy it would overlap,
+//! and the copy's 96 bytes per particle would take the run past its memory budget of
+//! 300 bytes per particle (docs/performance.md).
 
 use std::path::PathBuf;
 use std::thread::JoinHandle;
@@ -17,6 +22,9 @@ use std::time::Instant;
 
 use crate::particles::Particles;
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
+
+/// Largest particle count whose snapshots are written from a copy in the background.
+pub const BACKGROUND_LIMIT: usize = 1 << 20;
 
 /// What a finished write hands back.
 struct Written {
@@ -50,6 +58,14 @@ impl SnapshotWriter {
     ) -> Result<(), SnapshotError> {
         let clock = Instant::now();
         self.wait()?;
+        if particles.len() > BACKGROUND_LIMIT {
+            let result = snapshot::write(&path, &meta, particles);
+            let seconds = clock.elapsed().as_secs_f64();
+            self.write_seconds += seconds;
+            self.wait_seconds += seconds;
+            self.bytes += result?;
+            return Ok(());
+        }
         let mut copy = std::mem::take(&mut self.spare);
         copy_state(particles, &mut copy);
         self.pending = Some(std::thread::spawn(move || {
@@ -145,6 +161,29 @@ mod tests {
             writer.bytes,
             2 * snapshot::file_bytes(3600, meta.scene.len())
         );
+    }
+
+    #[test]
+    fn large_states_are_written_in_the_foreground_without_a_copy() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut scene = crate::scene::Scene::seed();
+        scene.particles = BACKGROUND_LIMIT + 1;
+        let particles = Particles::from_scene(&scene);
+        let meta = SnapshotMeta {
+            time: 0.0,
+            step: 0,
+            gamma: scene.gamma,
+            length: scene.length,
+            scene: String::new(),
+        };
+        let mut writer = SnapshotWriter::default();
+        let path = dir.path().join("big.npy");
+        writer.submit(path.clone(), meta, &particles).unwrap();
+        // Written before submit returns, and no spare copy was made.
+        assert!(path.exists());
+        assert!(writer.pending.is_none() && writer.spare.is_empty());
+        writer.finish().unwrap();
+        assert_eq!(snapshot::read(&path).unwrap().particles, particles);
     }
 
     #[test]
