@@ -37,6 +37,8 @@ pub enum Command {
     Compare(CompareArgs),
     /// Draw a snapshot (or a run folder's last snapshot) as a 2x2 PNG.
     Plot(PlotArgs),
+    /// Run every combination of settings; write sweep.csv and sweep.png (L1 vs time).
+    Sweep(crate::sweep::SweepArgs),
 }
 
 /// Options of `sph1d run`.
@@ -66,6 +68,10 @@ pub struct RunArgs {
     /// Worker threads [default: all cores].
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
+    /// Override any scene key, e.g. `--set sph.kernel=wendland-c4` (repeatable; applied
+    /// after the other options).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Do not draw a progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -106,8 +112,7 @@ impl RunArgs {
         if let Some(dt) = self.snapshot_every {
             scene.snapshot_every = dt;
         }
-        scene.validate()?;
-        Ok(scene)
+        scene.with_overrides(&self.set)
     }
 }
 
@@ -118,6 +123,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Exact(args)) => return postprocess::exact(&args),
         Some(Command::Compare(args)) => return postprocess::compare(&args),
         Some(Command::Plot(args)) => return postprocess::plot(&args),
+        Some(Command::Sweep(args)) => return crate::sweep::sweep(&args),
         None => RunArgs {
             scene: "sod".to_string(),
             ..RunArgs::default()
@@ -170,8 +176,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     );
     match (&summary.l1, &summary.l1_note) {
         (Some(l1), _) => println!(
-            "  L1 against the exact solution: rho {:.4e}, v {:.4e}, p {:.4e}, u {:.4e}",
-            l1.rho, l1.v, l1.p, l1.u
+            "  L1 against the exact solution{}: rho {:.4e}, v {:.4e}, p {:.4e}, u {:.4e}",
+            summary
+                .l1_window
+                .map(|w| format!(" over {} < x < {}", w.lower, w.upper))
+                .unwrap_or_default(),
+            l1.rho,
+            l1.v,
+            l1.p,
+            l1.u
         ),
         (None, Some(note)) => println!("  {note}"),
         (None, None) => {}
@@ -232,6 +245,27 @@ mod tests {
         };
         let err = args.scene().unwrap_err().to_string();
         assert!(err.contains("particles"), "{err}");
+
+        let cli = Cli::try_parse_from([
+            "sph1d",
+            "run",
+            "--set",
+            "sph.kernel=wendland-c2",
+            "--set",
+            "sph.cfl=0.2",
+        ])
+        .unwrap();
+        let Some(Command::Run(args)) = cli.command else {
+            panic!("not a run")
+        };
+        let scene = args.scene().unwrap();
+        assert_eq!(scene.sph.kernel, crate::scene::KernelKind::WendlandC2);
+        assert_eq!(scene.sph.cfl, 0.2);
+        let cli = Cli::try_parse_from(["sph1d", "run", "--set", "sph.cfl=2"]).unwrap();
+        let Some(Command::Run(args)) = cli.command else {
+            panic!("not a run")
+        };
+        assert!(args.scene().unwrap_err().to_string().contains("sph.cfl"));
 
         assert!(Cli::try_parse_from(["sph1d", "run", "--threads", "0"]).is_err());
         assert!(Cli::try_parse_from(["sph1d", "run", "--log-every", "0"]).is_err());

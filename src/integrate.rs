@@ -25,7 +25,7 @@ use rayon::prelude::*;
 
 use crate::eos::IdealGas;
 use crate::hydro::{self, ForceInput, ForceOutput, Viscosity};
-use crate::kernel::{CubicSpline, SUPPORT};
+use crate::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
 use crate::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::neighbors::{self, NeighborFinder};
 use crate::particles::Particles;
@@ -162,17 +162,34 @@ impl Simulation {
                 ),
             ));
         }
-        let p = &mut self.particles;
         match self.scene.sph.kernel {
-            KernelKind::CubicSpline => hydro::density_into(
-                &CubicSpline,
-                &p.position,
-                &p.mass,
-                &p.smoothing_length,
-                length,
-                &mut p.density,
-            ),
+            KernelKind::CubicSpline => self.density_and_forces(&CubicSpline, max_smoothing_length),
+            KernelKind::QuinticSpline => {
+                self.density_and_forces(&QuinticSpline, max_smoothing_length)
+            }
+            KernelKind::WendlandC2 => self.density_and_forces(&WendlandC2, max_smoothing_length),
+            KernelKind::WendlandC4 => self.density_and_forces(&WendlandC4, max_smoothing_length),
         }
+    }
+
+    /// Density, EOS and forces with one kernel: the kernel is chosen once per pass, and
+    /// each loop is compiled for it.
+    fn density_and_forces<K: Kernel>(
+        &mut self,
+        kernel: &K,
+        max_smoothing_length: f64,
+    ) -> Result<(), Instability> {
+        let length = self.scene.length;
+        let k = self.scene.sph.neighbors;
+        let p = &mut self.particles;
+        hydro::density_into(
+            kernel,
+            &p.position,
+            &p.mass,
+            &p.smoothing_length,
+            length,
+            &mut p.density,
+        );
         self.gas.pressure_and_sound_speed_into(
             &p.density,
             &p.specific_energy,
@@ -198,15 +215,13 @@ impl Simulation {
             signal_velocity: &mut p.signal_velocity,
             neighbors: &mut p.neighbors,
         };
-        match self.scene.sph.kernel {
-            KernelKind::CubicSpline => hydro::forces_into(
-                &CubicSpline,
-                &self.viscosity,
-                &input,
-                &mut self.workspace.forces,
-                output,
-            ),
-        }
+        hydro::forces_into(
+            kernel,
+            &self.viscosity,
+            &input,
+            &mut self.workspace.forces,
+            output,
+        );
         Ok(())
     }
 

@@ -7,7 +7,8 @@
 //! and [`run`] summaries; [`restart`] continues a run from a snapshot; [`cli`] drives it.
 //! The exact
 //! solution ([`riemann`]) gives the error norms of [`diagnostics`]; [`postprocess`] holds
-//! the `exact`, `compare` and `plot` subcommands, which draw with [`plot`].
+//! the `exact`, `compare` and `plot` subcommands, which draw with [`plot`]; [`sweep`] times
+//! and scores many runs against each other.
 #![deny(missing_docs)]
 
 pub mod cli;
@@ -27,6 +28,7 @@ pub mod riemann;
 pub mod run;
 pub mod scene;
 pub mod snapshot;
+pub mod sweep;
 
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.

@@ -17,7 +17,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::conservation::{ConservationLog, LogError};
-use crate::diagnostics::{self, L1Norms};
+use crate::diagnostics::{self, L1Norms, Window};
 use crate::integrate::{Instability, Simulation};
 use crate::output::SnapshotWriter;
 use crate::particles::Totals;
@@ -92,6 +92,9 @@ pub struct RunSummary {
     /// L1 norms of the final state against the exact solution, when it is valid then.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub l1: Option<L1Norms>,
+    /// The window $A < x < B$ of `l1` (the scene's `l1_window`); all particles if absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub l1_window: Option<Window>,
     /// Why `l1` is missing (the end time is past the exact solution's validity, or the
     /// scene has no exact solution).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -325,8 +328,11 @@ fn drive(
 fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
     let scene = &simulation.scene;
     let n = simulation.particles.len();
+    let window = scene
+        .l1_window
+        .and_then(|[lower, upper]| Window::new(lower, upper).ok());
     let (l1, l1_note) =
-        match diagnostics::compare(scene, &simulation.particles, simulation.time, None) {
+        match diagnostics::compare(scene, &simulation.particles, simulation.time, window) {
             Ok(comparison) => (Some(comparison.l1), None),
             Err(error) => (None, Some(format!("no L1 norms: {error}"))),
         };
@@ -355,6 +361,7 @@ fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
         momentum_final: finals.momentum,
         momentum_relative_change: ratio(finals.momentum - initial.momentum, momentum_scale),
         l1,
+        l1_window: window,
         l1_note,
         restarted_from: record.restarted_from.map(|p| p.display().to_string()),
         start_time: record.start_time,

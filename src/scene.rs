@@ -15,7 +15,13 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 /// Built-in scenes, by name, with their TOML text.
-pub const BUILT_IN: &[(&str, &str)] = &[("sod", include_str!("../data/scenes/sod.toml"))];
+pub const BUILT_IN: &[(&str, &str)] = &[
+    ("sod", include_str!("../data/scenes/sod.toml")),
+    (
+        "sod-matched",
+        include_str!("../data/scenes/sod-matched.toml"),
+    ),
+];
 
 /// Why a scene could not be read or is not valid.
 #[derive(Debug, thiserror::Error)]
@@ -93,6 +99,24 @@ impl FluidState {
 pub enum KernelKind {
     /// The M4 cubic spline.
     CubicSpline,
+    /// The M6 quintic spline, rescaled to support $2h$.
+    QuinticSpline,
+    /// The Wendland C2 kernel (1D form).
+    WendlandC2,
+    /// The Wendland C4 kernel (1D form).
+    WendlandC4,
+}
+
+impl KernelKind {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelKind::CubicSpline => "cubic-spline",
+            KernelKind::QuinticSpline => "quintic-spline",
+            KernelKind::WendlandC2 => "wendland-c2",
+            KernelKind::WendlandC4 => "wendland-c4",
+        }
+    }
 }
 
 /// Which neighbour finder computes the smoothing lengths.
@@ -172,6 +196,10 @@ pub struct Scene {
     pub t_end: f64,
     /// Interval between snapshots.
     pub snapshot_every: f64,
+    /// Optional window $[A, B]$: the run's L1 norms are taken over the particles with
+    /// $A < x < B$ only (all particles when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub l1_window: Option<[f64; 2]>,
     /// State on $[0, x_0)$.
     pub left: FluidState,
     /// State on $[x_0, L)$.
@@ -329,6 +357,23 @@ impl Scene {
         }
         positive("t_end", self.t_end)?;
         positive("snapshot_every", self.snapshot_every)?;
+        if let Some([lower, upper]) = self.l1_window {
+            if !(lower.is_finite()
+                && upper.is_finite()
+                && lower < upper
+                && lower < self.length
+                && upper > 0.0)
+            {
+                return Err(invalid(
+                    "l1_window",
+                    format!("[{lower}, {upper}]"),
+                    &format!(
+                        "must be finite [A, B] with A < B overlapping (0, length = {})",
+                        self.length
+                    ),
+                ));
+            }
+        }
         for (side, state) in [("left", &self.left), ("right", &self.right)] {
             positive(&format!("{side}.density"), state.density)?;
             positive(&format!("{side}.pressure"), state.pressure)?;
@@ -451,6 +496,46 @@ mod tests {
         assert!(err.contains("neighbors"), "{err}");
         assert!(Scene::seed().with_overrides(&["no-equals-sign"]).is_err());
         assert!(Scene::seed().with_overrides(&["gamma.x=1"]).is_err());
+    }
+
+    #[test]
+    fn matched_scene_has_the_seed_spacing_and_a_window() {
+        let scene = Scene::load("sod-matched").unwrap();
+        assert_eq!(scene.part_counts(), (6400, 800));
+        let (ml, mr) = scene.part_masses();
+        assert!(((ml + mr) / scene.particles as f64 - 1.0 / 6400.0).abs() < 1e-18);
+        assert_eq!(scene.l1_window, Some([0.7, 1.4]));
+        assert_eq!(scene.t_end, 0.2);
+    }
+
+    #[test]
+    fn kernels_and_the_window_are_scene_keys() {
+        for kernel in [
+            KernelKind::CubicSpline,
+            KernelKind::QuinticSpline,
+            KernelKind::WendlandC2,
+            KernelKind::WendlandC4,
+        ] {
+            let set = format!("sph.kernel={}", kernel.name());
+            let scene = Scene::seed().with_overrides(&[set]).unwrap();
+            assert_eq!(scene.sph.kernel, kernel);
+        }
+        let scene = Scene::seed()
+            .with_overrides(&["l1_window=[0.2, 0.9]"])
+            .unwrap();
+        assert_eq!(scene.l1_window, Some([0.2, 0.9]));
+        assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
+        for bad in [
+            "l1_window=[0.9, 0.2]",
+            "l1_window=[1.5, 2]",
+            "l1_window=[nan, 1]",
+        ] {
+            let err = Scene::seed()
+                .with_overrides(&[bad])
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains("l1_window"), "{bad}: {err}");
+        }
     }
 
     #[test]

@@ -1,0 +1,473 @@
+//! Parameter sweeps: the speed/accuracy trade of a scene, `sph1d sweep`.
+//!
+//! A sweep runs every combination of the lists it is given — particle counts $N$,
+//! neighbour counts $k$, kernels, finders, and any scene key with `--vary KEY=V1,V2,...`
+//! — one run after another, each on all worker threads, so that each run's step-loop
+//! wall time $t_{\rm wall}$ is its own. Every run writes only its first and last
+//! snapshot (`snapshot_every = t_end`) into `DIR/runs/`; its cost is the step loop's
+//! wall time and its accuracy the L1 norms of [`crate::diagnostics`] at the end time,
+//! over the scene's `l1_window` or the sweep's `--window`.
+//!
+//! A run is on the Pareto front when no other run is both at least as fast and at least
+//! as accurate in $L_1(\rho)$, and strictly better in one of them
+//! ([`crate::plot::pareto_front`]). `DIR/sweep.csv` holds one row per run (a run that
+//! failed — a combination the scene rejects, or an instability — is a row with its
+//! error), and `DIR/sweep.png` draws $L_1(\rho)$ against wall time, log-log, one series
+//! per combination of kernel, finder and varied keys, the front marked.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use clap::Args;
+
+use crate::plot::{self, SweepPoint, SweepSeries};
+use crate::run::{self, RunSummary};
+use crate::scene::{FinderKind, KernelKind, Scene};
+
+/// Options of `sph1d sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A built-in scene name or a path to a scene TOML file.
+    pub scene: String,
+    /// Particle counts, comma-separated [default: the scene's].
+    #[arg(long, value_delimiter = ',')]
+    pub particles: Vec<usize>,
+    /// Neighbour counts, comma-separated [default: the scene's].
+    #[arg(long, value_delimiter = ',')]
+    pub neighbors: Vec<usize>,
+    /// Kernels, comma-separated [default: the scene's].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub kernel: Vec<KernelKind>,
+    /// Neighbour finders, comma-separated [default: the scene's].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub finder: Vec<FinderKind>,
+    /// A scene key to sweep over, `KEY=V1,V2,...` (repeatable), e.g.
+    /// `--vary sph.viscosity_switch=false,true`.
+    #[arg(long = "vary", value_name = "KEY=V1,V2")]
+    pub vary: Vec<String>,
+    /// Override a scene key in every run, `KEY=VALUE` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// End time [default: the scene's].
+    #[arg(long)]
+    pub t_end: Option<f64>,
+    /// L1 norms over the particles with A < x < B only [default: the scene's
+    /// `l1_window`, or all particles].
+    #[arg(long, num_args = 2, value_names = ["A", "B"], allow_negative_numbers = true)]
+    pub window: Option<Vec<f64>>,
+    /// Worker threads of every run [default: all cores].
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// Output folder: sweep.csv, sweep.png and runs/.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// One run of a sweep: its settings and its summary, or why it failed.
+#[derive(Clone, Debug)]
+pub struct SweepRow {
+    /// Particle count $N$.
+    pub particles: usize,
+    /// Neighbour count $k$.
+    pub neighbors: usize,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Neighbour finder.
+    pub finder: FinderKind,
+    /// The `--vary` keys and this run's values, in the order given.
+    pub varied: Vec<(String, String)>,
+    /// The run's summary, or its error message.
+    pub outcome: Result<RunSummary, String>,
+}
+
+impl SweepRow {
+    /// The series this run belongs to: kernel, finder and the varied values.
+    pub fn series(&self) -> String {
+        let mut name = format!("{} / {}", self.kernel.name(), self.finder.name());
+        for (key, value) in &self.varied {
+            let _ = write!(name, " / {key}={value}");
+        }
+        name
+    }
+
+    /// $(t_{\rm wall}, L_1(\rho))$ of a run that finished with L1 norms.
+    fn cost_and_error(&self) -> Option<(f64, f64)> {
+        let summary = self.outcome.as_ref().ok()?;
+        Some((summary.wall_seconds, summary.l1?.rho))
+    }
+}
+
+/// The combinations a sweep runs, in order: particles outermost, varied keys innermost.
+#[derive(Clone, Debug)]
+pub struct SweepPlan {
+    /// Particle counts.
+    pub particles: Vec<usize>,
+    /// Neighbour counts.
+    pub neighbors: Vec<usize>,
+    /// Kernels.
+    pub kernels: Vec<KernelKind>,
+    /// Finders.
+    pub finders: Vec<FinderKind>,
+    /// Varied keys with their values.
+    pub varied: Vec<(String, Vec<String>)>,
+}
+
+impl SweepPlan {
+    /// Every combination: `(N, k, kernel, finder, [(key, value)])`.
+    pub fn combinations(&self) -> Vec<SweepRow> {
+        let mut varied: Vec<Vec<(String, String)>> = vec![Vec::new()];
+        for (key, values) in &self.varied {
+            varied = varied
+                .iter()
+                .flat_map(|done| {
+                    values.iter().map(move |value| {
+                        let mut next = done.clone();
+                        next.push((key.clone(), value.clone()));
+                        next
+                    })
+                })
+                .collect();
+        }
+        let mut rows = Vec::new();
+        for &particles in &self.particles {
+            for &neighbors in &self.neighbors {
+                for &kernel in &self.kernels {
+                    for &finder in &self.finders {
+                        for values in &varied {
+                            rows.push(SweepRow {
+                                particles,
+                                neighbors,
+                                kernel,
+                                finder,
+                                varied: values.clone(),
+                                outcome: Err("not run".to_string()),
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        rows
+    }
+}
+
+/// The scene of one row: `base` with the row's settings, snapshots only at the start and
+/// the end.
+fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, String> {
+    let mut scene = base.clone();
+    scene.particles = row.particles;
+    scene.sph.neighbors = row.neighbors;
+    scene.sph.kernel = row.kernel;
+    scene.sph.finder = row.finder;
+    scene.snapshot_every = scene.t_end;
+    let overrides: Vec<String> = row
+        .varied
+        .iter()
+        .map(|(key, value)| format!("{key}={value}"))
+        .collect();
+    scene.with_overrides(&overrides).map_err(|e| e.to_string())
+}
+
+/// Runs every row of `plan` on `base` one after another, writing each run into
+/// `out/runs/NNN`, and calls `progress` after each run.
+pub fn run_sweep(
+    base: &Scene,
+    plan: &SweepPlan,
+    out: &Path,
+    mut progress: impl FnMut(usize, usize, &SweepRow),
+) -> Vec<SweepRow> {
+    let mut rows = plan.combinations();
+    let total = rows.len();
+    for (index, row) in rows.iter_mut().enumerate() {
+        let folder = out.join("runs").join(format!("{index:03}"));
+        row.outcome = row_scene(base, row)
+            .and_then(|scene| run::run(&scene, &folder, false).map_err(|e| e.to_string()));
+        progress(index + 1, total, row);
+    }
+    rows
+}
+
+/// Indices of the rows on the Pareto front of wall time against $L_1(\rho)$.
+pub fn pareto_rows(rows: &[SweepRow]) -> Vec<usize> {
+    let (indices, points): (Vec<usize>, Vec<SweepPoint>) = rows
+        .iter()
+        .enumerate()
+        .filter_map(|(i, row)| {
+            let (wall_seconds, l1_density) = row.cost_and_error()?;
+            Some((
+                i,
+                SweepPoint {
+                    wall_seconds,
+                    l1_density,
+                    label: String::new(),
+                },
+            ))
+        })
+        .unzip();
+    let series = [SweepSeries {
+        name: String::new(),
+        points,
+    }];
+    let mut front: Vec<usize> = plot::pareto_front(&series)
+        .into_iter()
+        .map(|(_, p)| indices[p])
+        .collect();
+    front.sort_unstable();
+    front
+}
+
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// The sweep as CSV: one row per run, the varied keys as extra columns after `finder`.
+pub fn to_csv(rows: &[SweepRow]) -> String {
+    let front = pareto_rows(rows);
+    let mut text = String::from("particles,neighbors,kernel,finder");
+    if let Some(first) = rows.first() {
+        for (key, _) in &first.varied {
+            text.push(',');
+            text.push_str(&csv_field(key));
+        }
+    }
+    text.push_str(
+        ",steps,wall_seconds,total_wall_seconds,particle_updates_per_second,\
+         l1_rho,l1_v,l1_p,l1_u,pareto,error\n",
+    );
+    for (i, row) in rows.iter().enumerate() {
+        let _ = write!(
+            text,
+            "{},{},{},{}",
+            row.particles,
+            row.neighbors,
+            row.kernel.name(),
+            row.finder.name()
+        );
+        for (_, value) in &row.varied {
+            text.push(',');
+            text.push_str(&csv_field(value));
+        }
+        match &row.outcome {
+            Ok(s) => {
+                let _ = write!(
+                    text,
+                    ",{},{:.6},{:.6},{:.6e}",
+                    s.steps, s.wall_seconds, s.total_wall_seconds, s.particle_updates_per_second
+                );
+                match s.l1 {
+                    Some(l1) => {
+                        let _ = write!(
+                            text,
+                            ",{:.6e},{:.6e},{:.6e},{:.6e}",
+                            l1.rho, l1.v, l1.p, l1.u
+                        );
+                    }
+                    None => text.push_str(",,,,"),
+                }
+                let note = s.l1_note.as_deref().unwrap_or("");
+                let _ = writeln!(
+                    text,
+                    ",{},{}",
+                    front.binary_search(&i).is_ok(),
+                    csv_field(note)
+                );
+            }
+            Err(error) => {
+                let _ = writeln!(text, ",,,,,,,,,false,{}", csv_field(error));
+            }
+        }
+    }
+    text
+}
+
+/// Draws the sweep: $L_1(\rho)$ against wall time, one series per kernel, finder and
+/// varied values, points labelled with $N$ and $k$.
+pub fn plot_sweep(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), plot::PlotError> {
+    let mut series: Vec<SweepSeries> = Vec::new();
+    for row in rows {
+        let Some((wall_seconds, l1_density)) = row.cost_and_error() else {
+            continue;
+        };
+        let name = row.series();
+        let point = SweepPoint {
+            wall_seconds,
+            l1_density,
+            label: format!("N={} k={}", row.particles, row.neighbors),
+        };
+        match series.iter_mut().find(|s| s.name == name) {
+            Some(s) => s.points.push(point),
+            None => series.push(SweepSeries {
+                name,
+                points: vec![point],
+            }),
+        }
+    }
+    plot::plot_sweep(path, title, &series)
+}
+
+/// `--vary KEY=V1,V2,...` as a key and its values.
+fn parse_vary(item: &str) -> anyhow::Result<(String, Vec<String>)> {
+    let Some((key, values)) = item.split_once('=') else {
+        bail!("--vary {item:?}: must be KEY=V1,V2,..., e.g. sph.alpha=0.5,1");
+    };
+    let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+    if key.trim().is_empty() || values.iter().any(String::is_empty) {
+        bail!("--vary {item:?}: needs a key and non-empty values");
+    }
+    Ok((key.trim().to_string(), values))
+}
+
+/// `sph1d sweep`: runs the sweep, prints a line per run and the Pareto front, and writes
+/// `sweep.csv` and `sweep.png`.
+pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    let mut base = Scene::load(&args.scene)?.with_overrides(&args.set)?;
+    if let Some(t) = args.t_end {
+        base.t_end = t;
+    }
+    if let Some(window) = &args.window {
+        base.l1_window = Some([window[0], window[1]]);
+    }
+    base.validate()?;
+    let or_scene = |given: &[usize], scene: usize| match given.is_empty() {
+        true => vec![scene],
+        false => given.to_vec(),
+    };
+    let plan = SweepPlan {
+        particles: or_scene(&args.particles, base.particles),
+        neighbors: or_scene(&args.neighbors, base.sph.neighbors),
+        kernels: match args.kernel.is_empty() {
+            true => vec![base.sph.kernel],
+            false => args.kernel.clone(),
+        },
+        finders: match args.finder.is_empty() {
+            true => vec![base.sph.finder],
+            false => args.finder.clone(),
+        },
+        varied: args
+            .vary
+            .iter()
+            .map(|item| parse_vary(item))
+            .collect::<anyhow::Result<_>>()?,
+    };
+    run::prepare_output(&args.out)?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = args.threads {
+        pool = pool.num_threads(threads as usize);
+    }
+    let pool = pool.build().context("cannot start the worker threads")?;
+    let threads = pool.current_num_threads();
+    let rows = pool.install(|| {
+        run_sweep(&base, &plan, &args.out, |index, total, row| {
+            let what = match &row.outcome {
+                Ok(s) => format!(
+                    "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}",
+                    s.wall_seconds,
+                    s.steps,
+                    s.particle_updates_per_second,
+                    s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho))
+                ),
+                Err(error) => format!("failed: {error}"),
+            };
+            eprintln!(
+                "[{index}/{total}] N = {}, k = {}, {}: {what}",
+                row.particles,
+                row.neighbors,
+                row.series()
+            );
+        })
+    });
+    let csv = args.out.join("sweep.csv");
+    std::fs::write(&csv, to_csv(&rows))
+        .with_context(|| format!("cannot write {}", csv.display()))?;
+    let window = base
+        .l1_window
+        .map(|[a, b]| format!(", {a} < x < {b}"))
+        .unwrap_or_default();
+    let title = format!(
+        "{}: L1(rho) at t = {}{window} against step-loop wall time, {threads} threads",
+        base.name, base.t_end
+    );
+    let png = args.out.join("sweep.png");
+    match plot_sweep(&png, &title, &rows) {
+        Ok(()) => println!("wrote {} and {}", csv.display(), png.display()),
+        Err(error) => println!("wrote {}; no figure: {error}", csv.display()),
+    }
+    println!("Pareto front (fastest first):");
+    let mut front = pareto_rows(&rows);
+    front.sort_by(|&a, &b| {
+        let (ta, tb) = (rows[a].cost_and_error(), rows[b].cost_and_error());
+        ta.map(|t| t.0)
+            .partial_cmp(&tb.map(|t| t.0))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    for i in front {
+        let row = &rows[i];
+        if let Some((wall, l1)) = row.cost_and_error() {
+            println!(
+                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, k = {}, {}",
+                row.particles,
+                row.neighbors,
+                row.series()
+            );
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn combinations_cover_every_value_and_failures_are_rows() {
+        let mut base = Scene::seed();
+        base.particles = 400;
+        base.t_end = 0.004;
+        let plan = SweepPlan {
+            particles: vec![400],
+            neighbors: vec![8, 300],
+            kernels: vec![KernelKind::CubicSpline, KernelKind::WendlandC4],
+            finders: vec![FinderKind::Grid],
+            varied: vec![("sph.cfl".to_string(), vec!["0.2".into(), "0.3".into()])],
+        };
+        assert_eq!(plan.combinations().len(), 8);
+        let dir = tempfile::tempdir().unwrap();
+        let mut seen = 0;
+        let rows = run_sweep(&base, &plan, dir.path(), |_, total, _| {
+            seen += 1;
+            assert_eq!(total, 8);
+        });
+        assert_eq!(seen, 8);
+        // k = 300 needs at least 601 particles: a row with its error, not a stop.
+        for row in &rows {
+            match row.neighbors {
+                8 => assert!(row.outcome.as_ref().is_ok_and(|s| s.l1.is_some())),
+                _ => assert!(row.outcome.as_ref().is_err_and(|e| e.contains("particles"))),
+            }
+        }
+        let csv = to_csv(&rows);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 9);
+        assert!(lines[0].starts_with("particles,neighbors,kernel,finder,sph.cfl,steps"));
+        assert!(lines.iter().any(|l| l.contains("wendland-c4")));
+        // At least one finished run is on the front, and no failed one.
+        let front = pareto_rows(&rows);
+        assert!(!front.is_empty());
+        assert!(front.iter().all(|&i| rows[i].outcome.is_ok()));
+        plot_sweep(&dir.path().join("sweep.png"), "test", &rows).unwrap();
+        assert!(dir.path().join("sweep.png").exists());
+    }
+
+    #[test]
+    fn vary_needs_a_key_and_values() {
+        assert!(parse_vary("sph.alpha=0.5,1").is_ok());
+        assert!(parse_vary("sph.alpha").is_err());
+        assert!(parse_vary("=1").is_err());
+        assert!(parse_vary("sph.alpha=1,").is_err());
+    }
+}
