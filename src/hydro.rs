@@ -32,6 +32,7 @@
 
 use rayon::prelude::*;
 
+use crate::dissipation::PairViscosityScale;
 use crate::kernel::{Kernel, SUPPORT};
 use crate::neighbors::periodic_separation;
 
@@ -240,6 +241,7 @@ fn pair_terms<K: Kernel>(
     pressure_term_j: f64,
     derivative_scale_j: f64,
     mj: f64,
+    viscosity_scale: f64,
 ) -> PairTerms {
     let dx = periodic_separation(own.x, xj, length);
     let r = dx.abs();
@@ -250,13 +252,14 @@ fn pair_terms<K: Kernel>(
     let grad = dw * dx / r;
     let vij = own.v - vj;
     let approach = vij * dx;
-    let pi = viscosity.pi(
-        approach,
-        r,
-        0.5 * (own.h + hj),
-        0.5 * (own.c + cj),
-        0.5 * (own.rho + rhoj),
-    );
+    let pi = viscosity_scale
+        * viscosity.pi(
+            approach,
+            r,
+            0.5 * (own.h + hj),
+            0.5 * (own.c + cj),
+            0.5 * (own.rho + rhoj),
+        );
     let f = mj * (own.pressure_term + pressure_term_j + pi) * grad;
     let w = (approach / r).min(0.0);
     PairTerms {
@@ -313,14 +316,17 @@ impl Sums {
     }
 }
 
-/// Accelerations, energy rates, signal velocities and pair counts of every slot.
+/// Accelerations, energy rates, signal velocities and pair counts of every slot;
+/// $\Pi_{ij}$ is multiplied by `scale` (1 for constant coefficients, the viscosity
+/// switch's $\bar\alpha_{ij}/\alpha_{\max}$ otherwise; [`crate::dissipation`]).
 ///
 /// Slot $i$ visits the slots on each side, nearest first, up to $k$ of them and until
 /// $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the maximum over the blocks of slots that the
 /// side's $k$ slots touch: beyond that no pair can interact.
-pub fn forces_into<K: Kernel>(
+pub fn forces_into<K: Kernel, S: PairViscosityScale>(
     kernel: &K,
     viscosity: &Viscosity,
+    scale: &S,
     input: &ForceInput,
     workspace: &mut ForceWorkspace,
     output: ForceOutput,
@@ -413,6 +419,7 @@ pub fn forces_into<K: Kernel>(
                     pressure_term[j],
                     derivative_scale[j],
                     input.mass[j],
+                    scale.scale(i, j),
                 )
             };
             for forward in [true, false] {
@@ -452,6 +459,7 @@ pub fn forces_into<K: Kernel>(
                                 pts[l],
                                 dss[l],
                                 ms[l],
+                                scale.scale(i, start + l),
                             );
                             lanes.within[l] = t.within;
                             lanes.interacts[l] = t.interacts;

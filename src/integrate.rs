@@ -23,13 +23,16 @@
 
 use rayon::prelude::*;
 
+use crate::dissipation::{
+    self, ConstantViscosity, Neighbourhood, SwitchedViscosity, ViscositySwitch,
+};
 use crate::eos::IdealGas;
 use crate::hydro::{self, ForceInput, ForceOutput, Viscosity};
 use crate::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
 use crate::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::neighbors::{self, NeighborFinder};
 use crate::particles::Particles;
-use crate::scene::{KernelKind, Scene};
+use crate::scene::{KernelKind, Scene, ViscosityKind};
 
 /// A run that left the physical regime, found by the checks after every force pass.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -71,6 +74,7 @@ pub struct Simulation {
     pub reorders: u64,
     gas: IdealGas,
     viscosity: Viscosity,
+    switch: Option<ViscositySwitch>,
     grid: CellGrid,
     finder: Box<dyn NeighborFinder>,
     workspace: Workspace,
@@ -92,7 +96,7 @@ impl Simulation {
         step: u64,
     ) -> Result<Simulation, Instability> {
         let mut simulation = Simulation::resume(scene, particles, time, step);
-        simulation.force_pass()?;
+        simulation.force_pass(0.0)?;
         Ok(simulation)
     }
 
@@ -101,6 +105,20 @@ impl Simulation {
     /// goes on exactly as if it had never stopped.
     pub fn resume(scene: &Scene, particles: Particles, time: f64, step: u64) -> Simulation {
         let n = particles.len();
+        let sph = &scene.sph;
+        let switch = (sph.viscosity == ViscosityKind::MorrisMonaghan).then_some(ViscositySwitch {
+            alpha_min: sph.alpha_min,
+            alpha_max: sph.alpha_max,
+            decay: sph.alpha_decay,
+        });
+        let mut particles = particles;
+        match switch {
+            Some(switch) if particles.viscosity_alpha.len() != n => {
+                particles.viscosity_alpha = vec![switch.alpha_max; n];
+            }
+            Some(_) => {}
+            None => particles.viscosity_alpha.clear(),
+        }
         let mut simulation = Simulation {
             scene: scene.clone(),
             particles,
@@ -109,10 +127,11 @@ impl Simulation {
             reorders: 0,
             gas: IdealGas { gamma: scene.gamma },
             viscosity: Viscosity {
-                alpha: scene.sph.alpha,
-                beta: scene.sph.beta,
-                epsilon: scene.sph.epsilon,
+                alpha: switch.map_or(sph.alpha, |s| s.alpha_max),
+                beta: sph.beta,
+                epsilon: sph.epsilon,
             },
+            switch,
             grid: CellGrid::default(),
             finder: neighbors::finder(scene.sph.finder),
             workspace: Workspace::default(),
@@ -125,8 +144,9 @@ impl Simulation {
         simulation
     }
 
-    /// Order, smoothing lengths, density, EOS and forces at the current positions.
-    fn force_pass(&mut self) -> Result<(), Instability> {
+    /// Order, smoothing lengths, density, EOS and forces at the current positions; with
+    /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
+    fn force_pass(&mut self, dt: f64) -> Result<(), Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
         let p = &mut self.particles;
@@ -163,12 +183,18 @@ impl Simulation {
             ));
         }
         match self.scene.sph.kernel {
-            KernelKind::CubicSpline => self.density_and_forces(&CubicSpline, max_smoothing_length),
-            KernelKind::QuinticSpline => {
-                self.density_and_forces(&QuinticSpline, max_smoothing_length)
+            KernelKind::CubicSpline => {
+                self.density_and_forces(&CubicSpline, max_smoothing_length, dt)
             }
-            KernelKind::WendlandC2 => self.density_and_forces(&WendlandC2, max_smoothing_length),
-            KernelKind::WendlandC4 => self.density_and_forces(&WendlandC4, max_smoothing_length),
+            KernelKind::QuinticSpline => {
+                self.density_and_forces(&QuinticSpline, max_smoothing_length, dt)
+            }
+            KernelKind::WendlandC2 => {
+                self.density_and_forces(&WendlandC2, max_smoothing_length, dt)
+            }
+            KernelKind::WendlandC4 => {
+                self.density_and_forces(&WendlandC4, max_smoothing_length, dt)
+            }
         }
     }
 
@@ -178,6 +204,7 @@ impl Simulation {
         &mut self,
         kernel: &K,
         max_smoothing_length: f64,
+        dt: f64,
     ) -> Result<(), Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
@@ -215,13 +242,65 @@ impl Simulation {
             signal_velocity: &mut p.signal_velocity,
             neighbors: &mut p.neighbors,
         };
-        hydro::forces_into(
-            kernel,
-            &self.viscosity,
-            &input,
-            &mut self.workspace.forces,
-            output,
-        );
+        match self.switch {
+            None => hydro::forces_into(
+                kernel,
+                &self.viscosity,
+                &ConstantViscosity,
+                &input,
+                &mut self.workspace.forces,
+                output,
+            ),
+            Some(switch) => {
+                let scale = SwitchedViscosity {
+                    alpha: &p.viscosity_alpha,
+                    half_inverse_alpha_max: 0.5 / switch.alpha_max,
+                };
+                hydro::forces_into(
+                    kernel,
+                    &self.viscosity,
+                    &scale,
+                    &input,
+                    &mut self.workspace.forces,
+                    output,
+                )
+            }
+        }
+        let sph = &self.scene.sph;
+        if !sph.conductivity && self.switch.is_none() {
+            return Ok(());
+        }
+        let around = Neighbourhood {
+            position: &p.position,
+            smoothing_length: &p.smoothing_length,
+            neighbors: k,
+            reach: SUPPORT * max_smoothing_length,
+            length,
+        };
+        if sph.conductivity {
+            dissipation::add_conductivity(
+                kernel,
+                sph.alpha_u,
+                &around,
+                &p.mass,
+                &p.density,
+                &p.pressure,
+                &p.specific_energy,
+                &mut p.energy_rate,
+            );
+        }
+        if let Some(switch) = self.switch.filter(|_| dt > 0.0) {
+            switch.evolve_into(
+                kernel,
+                &around,
+                &p.velocity,
+                &p.mass,
+                &p.density,
+                &p.sound_speed,
+                dt,
+                &mut p.viscosity_alpha,
+            );
+        }
         Ok(())
     }
 
@@ -344,7 +423,7 @@ impl Simulation {
             }
             self.reorders += 1;
         }
-        self.force_pass()?;
+        self.force_pass(dt)?;
         let p = &mut self.particles;
         let ws = &self.workspace;
         p.velocity

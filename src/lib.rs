@@ -14,6 +14,7 @@
 pub mod cli;
 pub mod conservation;
 pub mod diagnostics;
+pub mod dissipation;
 pub mod eos;
 pub mod hydro;
 pub mod integrate;

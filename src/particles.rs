@@ -42,6 +42,10 @@ pub struct Particles {
     pub signal_velocity: Vec<f64>,
     /// Number of other particles that interact with this one in the force loop.
     pub neighbors: Vec<u32>,
+    /// Per-particle viscosity coefficient $\alpha_i$ of the viscosity switch
+    /// ([`crate::dissipation`]); empty when the scene does not use the switch. Not yet a
+    /// snapshot column, so a restart with the switch starts again from $\alpha_{\max}$.
+    pub viscosity_alpha: Vec<f64>,
 }
 
 impl Particles {
@@ -158,6 +162,10 @@ impl Particles {
         for field in [&mut self.id, &mut self.neighbors] {
             gather_into(field, order, scratch_u32);
             std::mem::swap(field, scratch_u32);
+        }
+        if self.viscosity_alpha.len() == n {
+            gather_into(&self.viscosity_alpha, order, scratch);
+            std::mem::swap(&mut self.viscosity_alpha, scratch);
         }
     }
 

@@ -139,6 +139,17 @@ impl FinderKind {
     }
 }
 
+/// How the artificial viscosity coefficient is set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscosityKind {
+    /// The constant `alpha` and `beta` (default).
+    Constant,
+    /// The Morris & Monaghan (1997) switch: per-particle alpha in
+    /// [`alpha_min`, `alpha_max`].
+    MorrisMonaghan,
+}
+
 /// Numerical settings: the scene's optional `[sph]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -157,6 +168,19 @@ pub struct SphSettings {
     pub epsilon: f64,
     /// Courant number of the signal-velocity time step.
     pub cfl: f64,
+    /// Constant viscosity, or the Morris & Monaghan switch (which uses `alpha_min`,
+    /// `alpha_max` and `alpha_decay` in place of `alpha`, and scales `beta` with it).
+    pub viscosity: ViscosityKind,
+    /// Floor $\alpha_{\min}$ of the viscosity switch.
+    pub alpha_min: f64,
+    /// Ceiling $\alpha_{\max}$ of the viscosity switch.
+    pub alpha_max: f64,
+    /// $\ell$ in the switch's decay time $\tau = h / (\ell c)$.
+    pub alpha_decay: f64,
+    /// Price (2008) artificial conductivity on or off.
+    pub conductivity: bool,
+    /// Conductivity coefficient $\alpha_u$.
+    pub alpha_u: f64,
 }
 
 impl Default for SphSettings {
@@ -169,6 +193,12 @@ impl Default for SphSettings {
             beta: 2.0,
             epsilon: 0.01,
             cfl: 0.3,
+            viscosity: ViscosityKind::Constant,
+            alpha_min: 0.1,
+            alpha_max: 1.0,
+            alpha_decay: 0.1,
+            conductivity: false,
+            alpha_u: 1.0,
         }
     }
 }
@@ -413,6 +443,17 @@ impl Scene {
         non_negative("sph.alpha", sph.alpha)?;
         non_negative("sph.beta", sph.beta)?;
         positive("sph.epsilon", sph.epsilon)?;
+        non_negative("sph.alpha_min", sph.alpha_min)?;
+        positive("sph.alpha_max", sph.alpha_max)?;
+        if sph.alpha_min > sph.alpha_max {
+            return Err(invalid(
+                "sph.alpha_min",
+                sph.alpha_min,
+                &format!("must be <= sph.alpha_max = {}", sph.alpha_max),
+            ));
+        }
+        positive("sph.alpha_decay", sph.alpha_decay)?;
+        non_negative("sph.alpha_u", sph.alpha_u)?;
         if !(sph.cfl > 0.0 && sph.cfl <= 1.0) {
             return Err(invalid("sph.cfl", sph.cfl, "must be in (0, 1]"));
         }
