@@ -4,8 +4,8 @@
 //! **Viscosity switch** (Morris & Monaghan 1997). Each particle carries its own
 //! $\alpha_i \in [\alpha_{\min}, \alpha_{\max}]$, raised by compression and decaying
 //! elsewhere:
-//! $$\frac{d\alpha_i}{dt} = -\frac{\alpha_i - \alpha_{\min}}{\tau_i}
-//! + S_i\,(\alpha_{\max} - \alpha_i), \qquad \tau_i = \frac{h_i}{\ell c_i}, \qquad
+//! $$\frac{d\alpha_i}{dt} = -\frac{\alpha_i - \alpha_{\min}}{\tau_i} +
+//! S_i\,(\alpha_{\max} - \alpha_i), \qquad \tau_i = \frac{h_i}{\ell c_i}, \qquad
 //! S_i = \max(-(\nabla\cdot v)_i, 0),$$
 //! with the SPH divergence
 //! $(\nabla\cdot v)_i = -\frac{1}{\rho_i}\sum_j m_j v_{ij}\,\partial_r W(r_{ij}, h_i)\,

@@ -1,0 +1,92 @@
+//! The `[sph]` options in whole runs: every kernel, the viscosity switch and the
+//! conductivity keep the runs deterministic and conservative, and the switch does what
+//! it is for.
+
+use sph1d::integrate::Simulation;
+use sph1d::scene::{KernelKind, Scene, ViscosityKind};
+
+fn small_scene(overrides: &[String]) -> Scene {
+    let mut scene = Scene::seed();
+    scene.particles = 1200;
+    scene.sph.neighbors = 8;
+    scene.t_end = 0.02;
+    scene.with_overrides(overrides).unwrap()
+}
+
+/// Steps to the end time on `threads` threads; the final state.
+fn final_state(scene: &Scene, threads: usize) -> Simulation {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut simulation = Simulation::new(scene).unwrap();
+        while simulation.time < scene.t_end {
+            let dt = simulation
+                .courant_time_step()
+                .min(scene.t_end - simulation.time);
+            simulation.step(dt).unwrap();
+        }
+        simulation
+    })
+}
+
+#[test]
+fn every_kernel_and_option_is_deterministic_and_conservative() {
+    let kernels = [
+        KernelKind::CubicSpline,
+        KernelKind::QuinticSpline,
+        KernelKind::WendlandC2,
+        KernelKind::WendlandC4,
+    ];
+    let options = [
+        vec![],
+        vec!["sph.viscosity=morris-monaghan".to_string()],
+        vec!["sph.conductivity=true".to_string()],
+    ];
+    for kernel in kernels {
+        for option in &options {
+            let mut overrides = option.clone();
+            overrides.push(format!("sph.kernel={}", kernel.name()));
+            let scene = small_scene(&overrides);
+            let initial = sph1d::particles::Particles::from_scene(&scene).totals();
+            let one = final_state(&scene, 1);
+            let two = final_state(&scene, 2);
+            assert_eq!(one.step, two.step, "{overrides:?}");
+            assert!(
+                one.particles == two.particles,
+                "{overrides:?}: 1 vs 2 threads"
+            );
+            let totals = two.particles.totals();
+            let momentum = (totals.momentum - initial.momentum) / totals.momentum_scale;
+            assert!(momentum.abs() < 1e-12, "{overrides:?}: momentum {momentum}");
+            let energy = (totals.energy() - initial.energy()) / initial.energy();
+            assert!(energy.abs() < 1e-4, "{overrides:?}: energy {energy}");
+        }
+    }
+}
+
+#[test]
+fn the_switch_is_high_at_the_shock_and_decays_to_the_floor_elsewhere() {
+    let mut scene = small_scene(&[]);
+    scene.t_end = 0.04;
+    scene.sph.viscosity = ViscosityKind::MorrisMonaghan;
+    scene.sph.alpha_min = 0.1;
+    scene.sph.alpha_max = 1.0;
+    let end = final_state(&scene, 2);
+    let p = &end.particles;
+    let alpha_at = |lower: f64, upper: f64| {
+        (0..p.len())
+            .filter(|&i| lower < p.position[i] && p.position[i] < upper)
+            .map(|i| p.viscosity_alpha[i])
+            .fold(0.0, f64::max)
+    };
+    // Undisturbed left state: the rarefaction has reached 0.45 and the wave from the
+    // wrap at 0 = 1 has reached 0.07 by t = 0.04.
+    let quiet = alpha_at(0.15, 0.4);
+    assert!(quiet < 0.12, "alpha in the undisturbed gas: {quiet}");
+    // The shock is near 0.5 + 1.75 t = 0.57.
+    let shock = alpha_at(0.55, 0.6);
+    assert!(shock > 0.5, "alpha at the shock: {shock}");
+    assert!(p.viscosity_alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
+}
