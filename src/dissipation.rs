@@ -222,10 +222,12 @@ mod tests {
             alpha_max: 1.0,
             decay: 0.2,
         };
-        // v = -sin(2 pi x): converging flow around x = 0 (and 1), diverging at 0.5.
+        // v = -10 sin(2 pi x): converging flow around x = 0 (and 1), diverging at 0.5.
+        // At x = 0, S = 20 pi and 1/tau = 0.2 c / h = 20, so alpha settles at
+        // (0.1 * 20 + 20 pi) / (20 + 20 pi) = 0.78.
         let velocity: Vec<f64> = position
             .iter()
-            .map(|&x| -(2.0 * std::f64::consts::PI * x).sin())
+            .map(|&x| -10.0 * (2.0 * std::f64::consts::PI * x).sin())
             .collect();
         let mut alpha = vec![0.1; n];
         for _ in 0..50 {
@@ -241,7 +243,13 @@ mod tests {
             );
         }
         assert!(alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
-        assert!(alpha[0] > 0.5, "compressed: {}", alpha[0]);
+        let pi = std::f64::consts::PI;
+        let settled = (2.0 + 20.0 * pi) / (20.0 + 20.0 * pi);
+        assert!(
+            (alpha[0] - settled).abs() < 0.01,
+            "compressed: {}",
+            alpha[0]
+        );
         assert!(
             (alpha[n / 2] - 0.1).abs() < 1e-12,
             "expanding: {}",

@@ -170,17 +170,48 @@ pub struct SphSettings {
     pub cfl: f64,
     /// Constant viscosity, or the Morris & Monaghan switch (which uses `alpha_min`,
     /// `alpha_max` and `alpha_decay` in place of `alpha`, and scales `beta` with it).
+    #[serde(skip_serializing_if = "is_default::viscosity")]
     pub viscosity: ViscosityKind,
     /// Floor $\alpha_{\min}$ of the viscosity switch.
+    #[serde(skip_serializing_if = "is_default::alpha_min")]
     pub alpha_min: f64,
     /// Ceiling $\alpha_{\max}$ of the viscosity switch.
+    #[serde(skip_serializing_if = "is_default::alpha_max")]
     pub alpha_max: f64,
     /// $\ell$ in the switch's decay time $\tau = h / (\ell c)$.
+    #[serde(skip_serializing_if = "is_default::alpha_decay")]
     pub alpha_decay: f64,
     /// Price (2008) artificial conductivity on or off.
+    #[serde(skip_serializing_if = "is_default::conductivity")]
     pub conductivity: bool,
     /// Conductivity coefficient $\alpha_u$.
+    #[serde(skip_serializing_if = "is_default::alpha_u")]
     pub alpha_u: f64,
+}
+
+/// The dissipation options are written out only when they differ from their defaults,
+/// so a scene that does not use them serialises (and is stored in snapshots) as before.
+mod is_default {
+    use super::{SphSettings, ViscosityKind};
+
+    pub fn viscosity(value: &ViscosityKind) -> bool {
+        *value == SphSettings::default().viscosity
+    }
+    pub fn alpha_min(value: &f64) -> bool {
+        *value == SphSettings::default().alpha_min
+    }
+    pub fn alpha_max(value: &f64) -> bool {
+        *value == SphSettings::default().alpha_max
+    }
+    pub fn alpha_decay(value: &f64) -> bool {
+        *value == SphSettings::default().alpha_decay
+    }
+    pub fn conductivity(value: &bool) -> bool {
+        *value == SphSettings::default().conductivity
+    }
+    pub fn alpha_u(value: &f64) -> bool {
+        *value == SphSettings::default().alpha_u
+    }
 }
 
 impl Default for SphSettings {
