@@ -86,6 +86,14 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError>
             scene.particles
         )));
     }
+    if scene.sph.viscosity != crate::scene::ViscosityKind::Constant {
+        // The per-particle alpha of the switch is not a snapshot column yet.
+        return Err(state(
+            "the scene uses the viscosity switch, whose per-particle alpha snapshots do \
+             not store yet; rerun from the start"
+                .to_string(),
+        ));
+    }
     check_state(&particles, scene.length).map_err(state)?;
     Ok(Simulation::resume(&scene, particles, meta.time, meta.step))
 }
