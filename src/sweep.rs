@@ -289,11 +289,25 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
 /// varied values, points labelled with $N$ and $k$.
 pub fn plot_sweep(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), plot::PlotError> {
     let mut series: Vec<SweepSeries> = Vec::new();
+    // The legend names only what differs between the series, the keys without `sph.`.
+    let kernels_vary = rows.iter().any(|r| r.kernel != rows[0].kernel);
+    let finders_vary = rows.iter().any(|r| r.finder != rows[0].finder);
     for row in rows {
         let Some((wall_seconds, l1_density)) = row.cost_and_error() else {
             continue;
         };
-        let name = row.series();
+        let mut parts: Vec<String> = Vec::new();
+        if kernels_vary || row.varied.is_empty() {
+            parts.push(row.kernel.name().to_string());
+        }
+        if finders_vary {
+            parts.push(row.finder.name().to_string());
+        }
+        for (key, value) in &row.varied {
+            let key = key.strip_prefix("sph.").unwrap_or(key);
+            parts.push(format!("{key}={value}"));
+        }
+        let name = parts.join(", ");
         let point = SweepPoint {
             wall_seconds,
             l1_density,
