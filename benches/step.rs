@@ -132,7 +132,14 @@ fn passes(c: &mut Criterion) {
                     signal_velocity: &mut p.signal_velocity,
                     neighbors: &mut p.neighbors,
                 };
-                hydro::forces_into(&CubicSpline, &viscosity, &input, &mut workspace, output)
+                hydro::forces_into(
+                    &CubicSpline,
+                    &viscosity,
+                    &sph1d::dissipation::ConstantViscosity,
+                    &input,
+                    &mut workspace,
+                    output,
+                )
             })
         });
     }
