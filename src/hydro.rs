@@ -13,10 +13,15 @@
 //! \partial_r W(r_{ij}, h_j)]\,x_{ij}/r_{ij}$:
 //! $$\frac{dv_i}{dt} = -\sum_j m_j \Bigl(\frac{P_i}{\rho_i^2} + \frac{P_j}{\rho_j^2} +
 //! \Pi_{ij}\Bigr) \nabla_i \bar W_{ij}, \qquad
-//! \frac{du_i}{dt} = \frac12 \sum_j m_j \Bigl(\frac{P_i}{\rho_i^2} + \frac{P_j}{\rho_j^2} +
-//! \Pi_{ij}\Bigr) v_{ij} \nabla_i \bar W_{ij},$$
+//! \frac{du_i}{dt} = \sum_j m_j \Bigl(\frac{P_i}{\rho_i^2} + \frac12\Pi_{ij}\Bigr)
+//! v_{ij} \nabla_i \bar W_{ij},$$
 //! which conserve total momentum and total energy $\sum_i m_i(\tfrac12 v_i^2 + u_i)$
-//! pair by pair. Monaghan (1992) viscosity, for approaching pairs ($v_{ij} x_{ij} < 0$):
+//! pair by pair (the pair's $P_i/\rho_i^2$ and $P_j/\rho_j^2$ terms go to $u_i$ and
+//! $u_j$ respectively). The adiabatic part of $du_i/dt$ is proportional to $P_i \propto
+//! u_i$, so $u_i$ cannot be driven below zero by a neighbour's pressure; the symmetric
+//! split $\tfrac12(P_i/\rho_i^2 + P_j/\rho_j^2)$, which also conserves energy, sent the
+//! low-pressure side of Toro's tests 3 to 5 ($P_L/P_R = 10^5$) to $u < 0$ in the first
+//! step. Monaghan (1992) viscosity, for approaching pairs ($v_{ij} x_{ij} < 0$):
 //! $$\Pi_{ij} = \frac{-\alpha \bar c_{ij} \mu_{ij} + \beta \mu_{ij}^2}{\bar\rho_{ij}},
 //! \qquad \mu_{ij} = \frac{\bar h_{ij} v_{ij} x_{ij}}{r_{ij}^2 + \epsilon \bar h_{ij}^2},$$
 //! with bars for arithmetic means; $\Pi_{ij} = 0$ otherwise.
@@ -263,7 +268,11 @@ fn pair_terms<K: Kernel>(
         within: r < own.reach,
         interacts,
         force: if interacts { f } else { 0.0 },
-        heating: if interacts { 0.5 * f * vij } else { 0.0 },
+        heating: if interacts {
+            mj * (own.pressure_term + 0.5 * pi) * grad * vij
+        } else {
+            0.0
+        },
         signal: if interacts {
             own.c + cj - 3.0 * w
         } else {
