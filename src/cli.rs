@@ -63,6 +63,13 @@ pub struct RunArgs {
     /// Interval between snapshots.
     #[arg(long)]
     pub snapshot_every: Option<f64>,
+    /// Stop as unstable after this many steps [default: the scene's, 10^7].
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Stop as unstable when the time step falls below this fraction of the end time
+    /// [default: the scene's, 1e-9].
+    #[arg(long)]
+    pub time_step_floor: Option<f64>,
     /// Worker threads [default: all cores].
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
@@ -105,6 +112,12 @@ impl RunArgs {
         }
         if let Some(dt) = self.snapshot_every {
             scene.snapshot_every = dt;
+        }
+        if let Some(steps) = self.max_steps {
+            scene.max_steps = steps;
+        }
+        if let Some(floor) = self.time_step_floor {
+            scene.time_step_floor = floor;
         }
         scene.validate()?;
         Ok(scene)
@@ -192,9 +205,14 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         return 1;
     }
     match error.downcast_ref::<RunError>() {
-        Some(RunError::Unstable(_)) | Some(RunError::Snapshot(_)) | Some(RunError::Log(_)) => 1,
-        Some(RunError::Output { .. }) | Some(RunError::Restart(_)) => 2,
-        None => 2,
+        Some(RunError::Unstable { .. })
+        | Some(RunError::Snapshot(_))
+        | Some(RunError::Log(_)) => 1,
+        Some(RunError::Output { .. })
+        | Some(RunError::Restart(_))
+        | Some(RunError::InitialState(_))
+        | Some(RunError::Memory(_))
+        | None => 2,
     }
 }
 

@@ -30,6 +30,7 @@ use crate::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::neighbors::{self, NeighborFinder};
 use crate::particles::Particles;
 use crate::scene::{KernelKind, Scene};
+use crate::stability::{self, LastGood};
 
 /// A run that left the physical regime, found by the checks after every force pass.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -74,6 +75,7 @@ pub struct Simulation {
     grid: CellGrid,
     finder: Box<dyn NeighborFinder>,
     workspace: Workspace,
+    last_good: LastGood,
 }
 
 impl Simulation {
@@ -116,6 +118,7 @@ impl Simulation {
             grid: CellGrid::default(),
             finder: neighbors::finder(scene.sph.finder),
             workspace: Workspace::default(),
+            last_good: LastGood::default(),
         };
         let ws = &mut simulation.workspace;
         for buffer in [&mut ws.velocity_half, &mut ws.energy_half, &mut ws.scratch] {
@@ -210,34 +213,16 @@ impl Simulation {
         Ok(())
     }
 
-    /// The first slot whose density, energy or pressure is not finite and positive.
+    /// The first slot whose state fails the checks of [`stability::state_problem`].
     fn check_state(&self) -> Result<(), Instability> {
         let p = &self.particles;
         let bad = (0..p.len())
             .into_par_iter()
             .with_min_len(crate::PAR_MIN_LEN)
-            .find_first(|&i| {
-                !(p.density[i] > 0.0
-                    && p.density[i].is_finite()
-                    && p.specific_energy[i] >= 0.0
-                    && p.specific_energy[i].is_finite()
-                    && p.velocity[i].is_finite()
-                    && p.position[i].is_finite())
-            });
-        match bad {
+            .find_first(|&i| !stability::state_is_physical(p, i));
+        match bad.and_then(|i| Some((i, stability::state_problem(p, i)?))) {
             None => Ok(()),
-            Some(i) => {
-                let what = if !p.position[i].is_finite() {
-                    format!("position x = {}", p.position[i])
-                } else if !p.velocity[i].is_finite() {
-                    format!("velocity v = {}", p.velocity[i])
-                } else if !(p.density[i] > 0.0 && p.density[i].is_finite()) {
-                    format!("density rho = {}", p.density[i])
-                } else {
-                    format!("specific internal energy u = {}", p.specific_energy[i])
-                };
-                Err(self.instability(i, what))
-            }
+            Some((i, what)) => Err(self.instability(i, what)),
         }
     }
 
@@ -284,8 +269,29 @@ impl Simulation {
             .reduce(|| f64::INFINITY, f64::min)
     }
 
-    /// Advances by one kick-drift-kick step of length `dt`.
+    /// The Courant time step, checked against the scene's floor and step limit.
+    pub fn time_step(&self) -> Result<f64, Instability> {
+        let dt = self.courant_time_step();
+        match stability::time_step_problem(&self.scene, self.step, dt) {
+            None => Ok(dt),
+            Some(what) => Err(self.instability(stability::time_step_slot(&self.particles), what)),
+        }
+    }
+
+    /// After a failed [`Simulation::step`]: puts back the state from the start of that
+    /// step, exactly as the run had it (a no-op if no step was taken).
+    pub fn restore_last_good(&mut self) {
+        if let Some(kept) = self.last_good.particles() {
+            self.particles.copy_from(kept);
+            self.time = self.last_good.time;
+            self.step = self.last_good.step;
+        }
+    }
+
+    /// Advances by one kick-drift-kick step of length `dt`. On an error the state at
+    /// the start of the step can be put back with [`Simulation::restore_last_good`].
     pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
+        self.last_good.save(&self.particles, self.time, self.step);
         let length = self.scene.length;
         let half = 0.5 * dt;
         let p = &mut self.particles;

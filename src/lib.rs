@@ -17,6 +17,7 @@ pub mod eos;
 pub mod hydro;
 pub mod integrate;
 pub mod kernel;
+pub mod memory;
 pub mod neighbors;
 pub mod output;
 pub mod particles;
@@ -27,6 +28,7 @@ pub mod riemann;
 pub mod run;
 pub mod scene;
 pub mod snapshot;
+pub mod stability;
 
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.

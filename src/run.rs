@@ -19,18 +19,35 @@ use serde::Serialize;
 use crate::conservation::{ConservationLog, LogError};
 use crate::diagnostics::{self, L1Norms};
 use crate::integrate::{Instability, Simulation};
+use crate::memory::{self, MemoryError};
 use crate::output::SnapshotWriter;
 use crate::particles::Totals;
 use crate::restart::{self, RestartError};
 use crate::scene::Scene;
-use crate::snapshot::{SnapshotError, SnapshotMeta};
+use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 
 /// Why a run stopped early.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The simulation became unphysical.
+    /// The simulation became unphysical; the state before the failed step was written
+    /// to `last_good`.
+    #[error("{instability}\nthe last good state (step {step}, t = {time:.6e}) is in {}", last_good.display())]
+    Unstable {
+        /// What went wrong.
+        instability: Instability,
+        /// The snapshot of the last good state.
+        last_good: PathBuf,
+        /// Its step.
+        step: u64,
+        /// Its time.
+        time: f64,
+    },
+    /// The initial state fails the checks: bad input, found before anything is written.
+    #[error("the initial state is not valid: {0}")]
+    InitialState(Instability),
+    /// Not enough memory for the particle count.
     #[error(transparent)]
-    Unstable(#[from] Instability),
+    Memory(#[from] MemoryError),
     /// A snapshot could not be written.
     #[error(transparent)]
     Snapshot(#[from] SnapshotError),
@@ -136,6 +153,11 @@ pub fn next_snapshot_index(time: f64, snapshot_every: f64) -> usize {
     index
 }
 
+/// The file name of the last good state before a failed step.
+pub fn last_good_name(step: u64) -> String {
+    format!("last_good_step_{step:06}.npy")
+}
+
 /// Settings of a run that are not part of the scene.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -156,6 +178,10 @@ impl Default for RunOptions {
 
 /// Runs `scene` to its end time, writing snapshots, `conservation.csv` and
 /// `summary.json` into `out`.
+///
+/// Refused before anything is written: an output path that is a file, a particle count
+/// that will not fit in memory, an initial state that fails the instability checks.
+/// When a step fails, the state before it is written as [`last_good_name`].
 pub fn run(scene: &Scene, out: &Path, progress: bool) -> Result<RunSummary, RunError> {
     let options = RunOptions {
         progress,
@@ -167,8 +193,10 @@ pub fn run(scene: &Scene, out: &Path, progress: bool) -> Result<RunSummary, RunE
 /// [`run`] with every option.
 pub fn run_with(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
+    check_output(out)?;
+    memory::check(scene.particles, memory::available_bytes())?;
+    let simulation = Simulation::new(scene).map_err(RunError::InitialState)?;
     prepare_output(out)?;
-    let simulation = Simulation::new(scene)?;
     drive(simulation, None, out, options, started)
 }
 
@@ -267,18 +295,29 @@ fn drive(
     }
     let bar = progress_bar(options.progress);
     let mut index = next_snapshot_index(simulation.time, scene.snapshot_every);
+    let mut failure = None;
     while simulation.time < scene.t_end {
         let mut target = index as f64 * scene.snapshot_every;
         if target > scene.t_end || scene.t_end - target < 1e-9 * scene.t_end {
             target = scene.t_end;
         }
-        let mut dt = simulation.courant_time_step();
+        let mut dt = match simulation.time_step() {
+            Ok(dt) => dt,
+            Err(instability) => {
+                failure = Some(instability);
+                break;
+            }
+        };
         let lands = simulation.time + dt >= target;
         if lands {
             dt = target - simulation.time;
         }
         let clock = Instant::now();
-        simulation.step(dt)?;
+        if let Err(instability) = simulation.step(dt) {
+            simulation.restore_last_good();
+            failure = Some(instability);
+            break;
+        }
         record.step_seconds += clock.elapsed().as_secs_f64();
         if lands {
             simulation.time = target;
@@ -308,6 +347,12 @@ fn drive(
     }
     log.flush()?;
     writer.finish()?;
+    if let Some(instability) = failure {
+        if let Some(bar) = bar {
+            bar.finish_and_clear();
+        }
+        return Err(stop(&mut simulation, instability, out, &meta));
+    }
     (cost.snapshot_seconds, cost.snapshot_bytes) = (writer.write_seconds, writer.bytes);
     cost.snapshot_wait_seconds = writer.wait_seconds;
     if let Some(bar) = bar {
@@ -320,6 +365,27 @@ fn drive(
         message: format!("cannot write summary.json: {e}"),
     })?;
     Ok(summary)
+}
+
+/// Writes the current (last good) state of `simulation` as [`last_good_name`] and
+/// returns the error to report.
+fn stop(
+    simulation: &mut Simulation,
+    instability: Instability,
+    out: &Path,
+    meta: &dyn Fn(&Simulation) -> SnapshotMeta,
+) -> RunError {
+    simulation.refresh_equation_of_state();
+    let last_good = out.join(last_good_name(simulation.step));
+    match snapshot::write(&last_good, &meta(simulation), &simulation.particles) {
+        Ok(_bytes) => RunError::Unstable {
+            instability,
+            last_good,
+            step: simulation.step,
+            time: simulation.time,
+        },
+        Err(error) => error.into(),
+    }
 }
 
 fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
@@ -370,14 +436,20 @@ fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
     }
 }
 
-/// Creates the output folder; refuses a path that is a file.
-pub fn prepare_output(out: &Path) -> Result<(), RunError> {
+/// Refuses an output path that exists and is not a folder.
+pub fn check_output(out: &Path) -> Result<(), RunError> {
     if out.exists() && !out.is_dir() {
         return Err(RunError::Output {
             path: out.to_path_buf(),
             message: "exists and is not a folder".to_string(),
         });
     }
+    Ok(())
+}
+
+/// Creates the output folder; refuses a path that is a file.
+pub fn prepare_output(out: &Path) -> Result<(), RunError> {
+    check_output(out)?;
     std::fs::create_dir_all(out).map_err(|e| RunError::Output {
         path: out.to_path_buf(),
         message: format!("cannot create: {e}"),

@@ -15,7 +15,14 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 /// Built-in scenes, by name, with their TOML text.
-pub const BUILT_IN: &[(&str, &str)] = &[("sod", include_str!("../data/scenes/sod.toml"))];
+pub const BUILT_IN: &[(&str, &str)] = &[
+    ("sod", include_str!("../data/scenes/sod.toml")),
+    ("toro1", include_str!("../data/scenes/toro1.toml")),
+    ("toro2", include_str!("../data/scenes/toro2.toml")),
+    ("toro3", include_str!("../data/scenes/toro3.toml")),
+    ("toro4", include_str!("../data/scenes/toro4.toml")),
+    ("toro5", include_str!("../data/scenes/toro5.toml")),
+];
 
 /// Why a scene could not be read or is not valid.
 #[derive(Debug, thiserror::Error)]
@@ -153,6 +160,26 @@ fn default_gamma() -> f64 {
     1.4
 }
 
+/// Default [`Scene::max_steps`]: far beyond any scene here (the seed takes 330 steps,
+/// Toro's tests at full resolution 800 to 6000), small enough to end a run that crawls.
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+
+fn default_max_steps() -> u64 {
+    DEFAULT_MAX_STEPS
+}
+
+/// Default [`Scene::time_step_floor`]. The Courant step of the built-in scenes is
+/// between about $10^{-5}$ and $10^{-2}$ of $t_{\rm end}$; a step below $10^{-9}
+/// t_{\rm end}$ would need $10^9$ steps, so it means the step has collapsed.
+pub const DEFAULT_TIME_STEP_FLOOR: f64 = 1e-9;
+
+fn default_time_step_floor() -> f64 {
+    DEFAULT_TIME_STEP_FLOOR
+}
+
+/// Most snapshots a run may write: `t_end / snapshot_every` must not exceed it.
+pub const MAX_SNAPSHOTS: f64 = 100_000.0;
+
 /// A 1D Riemann problem on a periodic tube, with its run and SPH settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -172,6 +199,13 @@ pub struct Scene {
     pub t_end: f64,
     /// Interval between snapshots.
     pub snapshot_every: f64,
+    /// The run stops as unstable when it would need more steps than this.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+    /// The run stops as unstable when the Courant step falls below
+    /// `time_step_floor` $\times\, t_{\rm end}$ (0 turns the check off).
+    #[serde(default = "default_time_step_floor")]
+    pub time_step_floor: f64,
     /// State on $[0, x_0)$.
     pub left: FluidState,
     /// State on $[x_0, L)$.
@@ -329,6 +363,26 @@ impl Scene {
         }
         positive("t_end", self.t_end)?;
         positive("snapshot_every", self.snapshot_every)?;
+        if !(self.t_end / self.snapshot_every <= MAX_SNAPSHOTS) {
+            return Err(invalid(
+                "snapshot_every",
+                self.snapshot_every,
+                &format!(
+                    "must be >= t_end / {MAX_SNAPSHOTS} = {:e} (at most {MAX_SNAPSHOTS} snapshots)",
+                    self.t_end / MAX_SNAPSHOTS
+                ),
+            ));
+        }
+        if self.max_steps == 0 {
+            return Err(invalid("max_steps", self.max_steps, "must be >= 1"));
+        }
+        if !(self.time_step_floor >= 0.0 && self.time_step_floor < 1.0) {
+            return Err(invalid(
+                "time_step_floor",
+                self.time_step_floor,
+                "must be in [0, 1) (a fraction of t_end)",
+            ));
+        }
         for (side, state) in [("left", &self.left), ("right", &self.right)] {
             positive(&format!("{side}.density"), state.density)?;
             positive(&format!("{side}.pressure"), state.pressure)?;

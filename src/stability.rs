@@ -1,0 +1,175 @@
+//! Instability checks and the last good state.
+//!
+//! After every force pass the integrator checks each particle (one fused parallel
+//! pass, [`state_problem`]): position $x$, velocity $v$, density $\rho$, pressure $P$
+//! and specific energy $u$ finite, $\rho > 0$, $P > 0$ and $u \ge 0$ (a negative $u$ is
+//! reported, never clamped); and that the largest kernel support stays inside half the
+//! domain, $2h_{\max} < L/2$, so that no particle sees its own periodic image. Before
+//! every step it checks the Courant step against the floor,
+//! $$\Delta t \ge f_{\rm floor}\, t_{\rm end},$$
+//! and the step count against `max_steps` ([`time_step_problem`]); both cost O(1) on
+//! top of the reduction that computes $\Delta t$.
+//!
+//! [`LastGood`] keeps a copy of the state at the start of the step being taken, in
+//! buffers sized once and refilled by `memcpy` each step, so that when a step fails the
+//! state before it can be written out exactly as the run had it.
+
+use crate::particles::Particles;
+use crate::scene::Scene;
+
+/// What is wrong with particle `i`'s state after a force pass, if anything.
+#[inline]
+pub fn state_problem(p: &Particles, i: usize) -> Option<String> {
+    let (x, v) = (p.position[i], p.velocity[i]);
+    let (rho, pressure, u) = (p.density[i], p.pressure[i], p.specific_energy[i]);
+    if !x.is_finite() {
+        Some(format!("position x = {x}"))
+    } else if !v.is_finite() {
+        Some(format!("velocity v = {v}"))
+    } else if !(rho > 0.0 && rho.is_finite()) {
+        Some(format!("density rho = {rho}"))
+    } else if !(u >= 0.0 && u.is_finite()) {
+        Some(format!("specific internal energy u = {u}"))
+    } else if !(pressure > 0.0 && pressure.is_finite()) {
+        Some(format!("pressure P = {pressure} (u = {u}, rho = {rho})"))
+    } else {
+        None
+    }
+}
+
+/// Whether particle `i`'s state passes every check of [`state_problem`]; the
+/// allocation-free test used in the per-step pass.
+#[inline]
+pub fn state_is_physical(p: &Particles, i: usize) -> bool {
+    let (rho, pressure, u) = (p.density[i], p.pressure[i], p.specific_energy[i]);
+    p.position[i].is_finite()
+        && p.velocity[i].is_finite()
+        && rho > 0.0
+        && rho.is_finite()
+        && u >= 0.0
+        && u.is_finite()
+        && pressure > 0.0
+        && pressure.is_finite()
+}
+
+/// What is wrong with taking a step of Courant length `dt` after `step` steps.
+pub fn time_step_problem(scene: &Scene, step: u64, dt: f64) -> Option<String> {
+    if step >= scene.max_steps {
+        return Some(format!(
+            "step count: {step} steps taken before t_end = {:e}, the limit max_steps = {} \
+             (this particle sets the time step, dt = {dt:.6e})",
+            scene.t_end, scene.max_steps
+        ));
+    }
+    let floor = scene.time_step_floor * scene.t_end;
+    if !(dt > 0.0 && dt.is_finite() && dt >= floor) {
+        return Some(format!(
+            "time step dt = {dt:.6e} (C h / vsig of this particle) is below the floor \
+             time_step_floor * t_end = {:e} * {:e} = {floor:.6e}",
+            scene.time_step_floor, scene.t_end
+        ));
+    }
+    None
+}
+
+/// The slot with the smallest $h_i / v^{\rm sig}_i$ (or the first NaN): the particle
+/// that sets the time step. Serial; used only to report a failure.
+pub fn time_step_slot(p: &Particles) -> usize {
+    let mut best = (0, f64::INFINITY);
+    for (i, (&h, &vsig)) in p
+        .smoothing_length
+        .iter()
+        .zip(&p.signal_velocity)
+        .enumerate()
+    {
+        let ratio = h / vsig;
+        if ratio.is_nan() {
+            return i;
+        }
+        if ratio < best.1 {
+            best = (i, ratio);
+        }
+    }
+    best.0
+}
+
+/// A copy of the state at the start of the current step, with its time and step count.
+#[derive(Clone, Debug, Default)]
+pub struct LastGood {
+    particles: Particles,
+    /// Simulation time of the copy.
+    pub time: f64,
+    /// Steps taken when the copy was made.
+    pub step: u64,
+}
+
+impl LastGood {
+    /// Copies every field of `particles` into the kept buffers (no allocation once
+    /// they have reached their size).
+    pub fn save(&mut self, particles: &Particles, time: f64, step: u64) {
+        self.particles.copy_from(particles);
+        self.time = time;
+        self.step = step;
+    }
+
+    /// The kept state, or `None` if nothing was saved yet.
+    pub fn particles(&self) -> Option<&Particles> {
+        (!self.particles.is_empty()).then_some(&self.particles)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn state_checks_agree_and_name_the_quantity() {
+        let scene = Scene::seed();
+        let mut p = Particles::from_scene(&scene);
+        p.density.fill(1.0);
+        p.pressure.fill(1.0);
+        assert!(state_is_physical(&p, 0) && state_problem(&p, 0).is_none());
+        let cases: [(fn(&mut Particles), &str); 6] = [
+            (|p| p.position[0] = f64::NAN, "position"),
+            (|p| p.velocity[0] = f64::INFINITY, "velocity"),
+            (|p| p.density[0] = 0.0, "density"),
+            (|p| p.specific_energy[0] = -1e-3, "specific internal energy"),
+            (|p| p.pressure[0] = f64::NAN, "pressure"),
+            (|p| p.pressure[0] = 0.0, "pressure"),
+        ];
+        for (spoil, name) in cases {
+            let mut bad = p.clone();
+            spoil(&mut bad);
+            assert!(!state_is_physical(&bad, 0), "{name}");
+            let what = state_problem(&bad, 0).unwrap();
+            assert!(what.starts_with(name), "{what}");
+        }
+    }
+
+    #[test]
+    fn time_step_checks() {
+        let mut scene = Scene::seed();
+        assert!(time_step_problem(&scene, 0, 1e-4).is_none());
+        let what = time_step_problem(&scene, 0, 1e-12).unwrap();
+        assert!(
+            what.contains("time_step_floor") && what.contains("1.000000e-10"),
+            "{what}"
+        );
+        assert!(time_step_problem(&scene, 0, f64::NAN).is_some());
+        scene.max_steps = 5;
+        let what = time_step_problem(&scene, 5, 1e-4).unwrap();
+        assert!(what.contains("max_steps = 5"), "{what}");
+        assert!(time_step_problem(&scene, 4, 1e-4).is_none());
+    }
+
+    #[test]
+    fn last_good_keeps_every_field() {
+        let mut p = Particles::from_scene(&Scene::seed());
+        p.acceleration.fill(2.0);
+        let mut kept = LastGood::default();
+        assert!(kept.particles().is_none());
+        kept.save(&p, 0.5, 7);
+        assert_eq!(kept.particles(), Some(&p));
+        assert_eq!((kept.time, kept.step), (0.5, 7));
+    }
+}

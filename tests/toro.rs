@@ -1,0 +1,127 @@
+//! Toro's five tests (Riemann Solvers, table 4.1) as built-in scenes: each tube is long
+//! enough for its exact solution to hold at Toro's end time, and each runs to that time
+//! with finite, positive density, pressure and energy, close to the exact solution.
+//!
+//! The scene files hold the full resolution (left spacing 1/6400); here they run at an
+//! eighth of the particles to keep the suite fast. The errors at full resolution are in
+//! docs/accuracy.md.
+
+use sph1d::riemann::PeriodicTube;
+use sph1d::run::{run, snapshot_name};
+use sph1d::scene::Scene;
+use sph1d::snapshot;
+
+const TORO: [(&str, f64); 5] = [
+    ("toro1", 0.25),
+    ("toro2", 0.15),
+    ("toro3", 0.012),
+    ("toro4", 0.035),
+    ("toro5", 0.035),
+];
+
+fn tube(scene: &Scene) -> PeriodicTube {
+    PeriodicTube::new(
+        scene.length,
+        scene.interface,
+        scene.left,
+        scene.right,
+        scene.gamma,
+    )
+    .unwrap()
+}
+
+#[test]
+fn toro_tubes_hold_the_exact_solution_to_toros_end_time() {
+    for (name, t_end) in TORO {
+        let scene = Scene::load(name).unwrap();
+        assert_eq!(scene.t_end, t_end, "{name}");
+        assert_eq!(scene.gamma, 1.4, "{name}");
+        let validity = tube(&scene).validity_time();
+        assert!(
+            t_end <= validity,
+            "{name}: t_end {t_end} > validity {validity}"
+        );
+        // Left spacing 1/6400, as in the seed scene.
+        let (left, _) = scene.part_counts();
+        let spacing = scene.interface / left as f64;
+        assert!(
+            (spacing * 6400.0 - 1.0).abs() < 1e-3,
+            "{name}: spacing {spacing}"
+        );
+    }
+}
+
+/// Mean over the particles of |rho - rho_exact| and |P - P_exact| at the end time.
+fn l1_density_pressure(scene: &Scene, p: &sph1d::particles::Particles, t: f64) -> (f64, f64) {
+    let exact = tube(scene);
+    let (mut rho, mut pressure) = (0.0, 0.0);
+    for i in 0..p.len() {
+        let e = exact.sample(p.position[i], t).unwrap();
+        rho += (p.density[i] - e.density).abs();
+        pressure += (p.pressure[i] - e.pressure).abs();
+    }
+    (rho / p.len() as f64, pressure / p.len() as f64)
+}
+
+#[test]
+fn toro_scenes_run_to_their_end_physically_at_reduced_resolution() {
+    for (name, t_end) in TORO {
+        let mut scene = Scene::load(name).unwrap();
+        scene.particles /= 8;
+        scene.snapshot_every = t_end;
+        scene.validate().unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let summary = run(&scene, dir.path(), false).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(summary.time, t_end, "{name}");
+        let last = snapshot::read(&dir.path().join(snapshot_name(1))).unwrap();
+        let p = &last.particles;
+        for i in 0..p.len() {
+            let (rho, pressure, u) = (p.density[i], p.pressure[i], p.specific_energy[i]);
+            assert!(rho > 0.0 && rho.is_finite(), "{name}: rho[{i}] = {rho}");
+            assert!(
+                pressure > 0.0 && pressure.is_finite(),
+                "{name}: P[{i}] = {pressure}"
+            );
+            assert!(u > 0.0 && u.is_finite(), "{name}: u[{i}] = {u}");
+            assert!(p.velocity[i].is_finite(), "{name}: v[{i}]");
+        }
+        assert!(
+            summary.momentum_relative_change.abs() < 1e-11,
+            "{name}: {summary:?}"
+        );
+        let (l1_rho, l1_p) = l1_density_pressure(&scene, p, t_end);
+        // The initial state, left as it was, scores this against the exact solution at
+        // t_end: the run must do much better than standing still.
+        let mut still = sph1d::particles::Particles::from_scene(&scene);
+        for i in 0..still.len() {
+            let state = if still.position[i] < scene.interface {
+                scene.left
+            } else {
+                scene.right
+            };
+            still.density[i] = state.density;
+            still.pressure[i] = state.pressure;
+        }
+        let (still_rho, still_p) = l1_density_pressure(&scene, &still, t_end);
+        assert!(
+            l1_rho < 0.5 * still_rho,
+            "{name}: L1(rho) {l1_rho} vs standing still {still_rho}"
+        );
+        assert!(
+            l1_p < 0.5 * still_p,
+            "{name}: L1(P) {l1_p} vs standing still {still_p}"
+        );
+        let rho_scale = scene.left.density.max(scene.right.density);
+        let p_scale = scene.left.pressure.max(scene.right.pressure);
+        println!(
+            "{name}: N = {}, {} steps, L1(rho) = {l1_rho:.4e} ({:.2e} of max rho), \
+             L1(P) = {l1_p:.4e} ({:.2e} of max P), energy change {:.2e}; \
+             standing still: L1(rho) = {still_rho:.4e}, L1(P) = {still_p:.4e}",
+            scene.particles,
+            summary.steps,
+            l1_rho / rho_scale,
+            l1_p / p_scale,
+            summary.energy_relative_change
+        );
+    }
+}
