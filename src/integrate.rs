@@ -156,14 +156,16 @@ impl Simulation {
                 .iter()
                 .position(|&h| h == max_smoothing_length || h.is_nan())
                 .unwrap_or(0);
-            return Err(self.instability(
-                slot,
+            let what = if max_smoothing_length.is_finite() {
                 format!(
                     "smoothing length h = {max_smoothing_length:.6e}: the kernel support 2h reaches \
                      half the domain (L/2 = {:.6e}); use fewer neighbours or more particles",
                     0.5 * length
-                ),
-            ));
+                )
+            } else {
+                format!("smoothing length h = {max_smoothing_length}: a position is not finite")
+            };
+            return Err(self.instability(slot, what));
         }
         let p = &mut self.particles;
         match self.scene.sph.kernel {
