@@ -1,0 +1,145 @@
+//! The binary's exit codes and messages: 0 success, 1 a run that became unstable, 2 bad
+//! input, refused before anything is written and named by key or flag, value and range.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn sph1d(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_sph1d"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+const SMALL: [&str; 6] = [
+    "--particles",
+    "400",
+    "--neighbors",
+    "16",
+    "--quiet",
+    "--t-end",
+];
+
+#[test]
+fn success_is_0_and_instability_is_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ok");
+    let out_arg = out.to_str().unwrap();
+    let mut args = vec!["run", "sod", "--out", out_arg];
+    args.extend(SMALL);
+    args.push("0.01");
+    let output = sph1d(&args);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    assert!(out.join("summary.json").exists());
+
+    let out = dir.path().join("unstable");
+    let out_arg = out.to_str().unwrap();
+    let mut args = vec!["run", "sod", "--out", out_arg, "--max-steps", "3"];
+    args.extend(SMALL);
+    args.push("0.01");
+    let output = sph1d(&args);
+    let message = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{message}");
+    assert!(
+        message.starts_with("error: unstable at step 3, t = "),
+        "{message}"
+    );
+    assert!(
+        message.contains("particle id ") && message.contains("max_steps = 3"),
+        "{message}"
+    );
+    assert!(message.contains("last_good_step_000003.npy"), "{message}");
+    assert!(out.join("snapshot_0000.npy").exists());
+    assert!(out.join("last_good_step_000003.npy").exists());
+    assert!(!out.join("summary.json").exists());
+}
+
+/// A scene file: the seed's text with `from` replaced by `to` (or a line added).
+fn scene_file(dir: &Path, edit: &str) -> String {
+    let base = sph1d::scene::Scene::seed().to_toml();
+    let text = match edit.split_once(" => ") {
+        Some((from, to)) => {
+            assert!(base.contains(from), "{from} not in the seed scene");
+            base.replacen(from, to, 1)
+        }
+        None => format!("{edit}\n{base}"),
+    };
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out_arg = out.to_str().unwrap().to_string();
+    let a_file = dir.path().join("a_file");
+    std::fs::write(&a_file, "x").unwrap();
+    let a_folder = dir.path().to_str().unwrap().to_string();
+    // (scene edit or "" for `sod`, extra flags, what the message must contain)
+    #[rustfmt::skip]
+    let cases: &[(&str, &[&str], &[&str])] = &[
+        ("", &["--particles", "100"], &["`particles` = 100", "must be >= 2 * sph.neighbors + 1 = 129"]),
+        ("", &["--neighbors", "1"], &["`sph.neighbors` = 1", ">= 2"]),
+        ("", &["--neighbors", "2000"], &["`particles` = 3600", "4001"]),
+        ("", &["--t-end=-1"], &["`t_end` = -1", "> 0"]),
+        ("", &["--t-end", "nan"], &["`t_end` = NaN", "finite"]),
+        ("", &["--snapshot-every", "0"], &["`snapshot_every` = 0", "> 0"]),
+        ("", &["--snapshot-every", "1e-9"], &["`snapshot_every` = 0.000000001", "at most 100000 snapshots"]),
+        ("", &["--max-steps", "0"], &["`max_steps` = 0", ">= 1"]),
+        ("", &["--time-step-floor", "1.5"], &["`time_step_floor` = 1.5", "[0, 1)"]),
+        ("", &["--threads", "0"], &["--threads", "0"]),
+        ("", &["--finder", "octree"], &["--finder", "octree", "grid, sort"]),
+        ("", &["--particles=-5"], &["--particles", "-5"]),
+        ("", &["--particles", "4000000000"], &["`particles` = 4000000000", "GiB", "use at most"]),
+        ("", &["--particles", "5000000000"], &["`particles` = 5000000000", "< 2^32"]),
+        ("", &["--out", a_file.to_str().unwrap()], &["a_file", "not a folder"]),
+        ("gamma = 1.4 => gamma = 1.0", &[], &["`gamma` = 1", "> 1"]),
+        ("gamma = 1.4 => gamma = inf", &[], &["`gamma` = inf", "finite"]),
+        ("length = 1.0 => length = 0.0", &[], &["`length` = 0", "> 0"]),
+        ("interface = 0.5 => interface = 1.0", &[], &["`interface` = 1", "(0, length = 1)"]),
+        ("density = 0.125 => density = -0.125", &[], &["`right.density` = -0.125", "> 0"]),
+        ("pressure = 1.0 => pressure = 0.0", &[], &["`left.pressure` = 0", "> 0"]),
+        ("velocity = 0.0 => velocity = nan", &[], &["`left.velocity` = NaN", "finite"]),
+        ("particles = 3600 => particles = \"many\"", &[], &["particles = \"many\"", "line 4"]),
+        ("finder = \"grid\" => finder = \"octree\"", &[], &["octree", "grid", "sort"]),
+        ("kernel = \"cubic-spline\" => kernel = \"gauss\"", &[], &["gauss", "cubic-spline"]),
+        ("colour = 3", &[], &["colour"]),
+        ("t_end = 0.1 => t_end = ", &[], &["invalid scene", "line"]),
+    ];
+    for (edit, flags, expected) in cases {
+        let scene = if edit.is_empty() {
+            "sod".to_string()
+        } else {
+            scene_file(dir.path(), edit)
+        };
+        let mut args = vec!["run", scene.as_str(), "--quiet"];
+        if !flags.contains(&"--out") {
+            args.extend(["--out", out_arg.as_str()]);
+        }
+        args.extend(*flags);
+        let output = sph1d(&args);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+        for part in *expected {
+            assert!(
+                message.contains(part),
+                "{args:?}: `{part}` not in {message}"
+            );
+        }
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+
+    for scene in ["no/such/scene.toml", a_folder.as_str()] {
+        let output = sph1d(&["run", scene, "--out", &out_arg]);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{message}");
+        assert!(message.contains(scene), "{message}");
+        assert!(!out.exists());
+    }
+}
