@@ -3,14 +3,15 @@
 //! A run holds per particle: the state, 11 `f64` and 2 `u32` columns (96 bytes); the
 //! integrator's workspace, 3 `f64` and 1 `u32` (28 bytes); the copy of the state at
 //! the start of each step (96 bytes); and the cell grid's counting sort, one `u32`
-//! cell, one `usize` cell start and one `u32` order entry (16 bytes): 236 bytes. The
-//! estimate is $N \times$ [`BYTES_PER_PARTICLE`], which allows for that plus allocator
-//! slack; it is compared with `MemAvailable` in `/proc/meminfo` (where there is one).
-//! Snapshots are written through file-backed memory maps and do not count.
+//! cell, one `usize` cell start and one `u32` order entry (16 bytes): 236 bytes. While
+//! a snapshot is written its memory map adds about 100 bytes per particle of
+//! file-backed pages. The peak resident size measured for the seed scene at
+//! $N = 10^6$ and $10^7$ was 312 and 309 bytes per particle (README, "Limits"); the
+//! estimate $N \times$ [`BYTES_PER_PARTICLE`] is compared with `MemAvailable` in
+//! `/proc/meminfo` (where there is one).
 
-/// Bytes a run needs per particle (the 236 counted above, rounded up; the peak resident
-/// size measured for N = 10^6 is in the README, "Limits").
-pub const BYTES_PER_PARTICLE: u64 = 256;
+/// Bytes a run needs per particle: the measured peak resident size, rounded up.
+pub const BYTES_PER_PARTICLE: u64 = 320;
 
 /// Not enough memory for the requested particle count.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

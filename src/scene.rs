@@ -363,7 +363,8 @@ impl Scene {
         }
         positive("t_end", self.t_end)?;
         positive("snapshot_every", self.snapshot_every)?;
-        if !(self.t_end / self.snapshot_every <= MAX_SNAPSHOTS) {
+        // Both are finite and positive here, so the ratio is a number (perhaps inf).
+        if self.t_end / self.snapshot_every > MAX_SNAPSHOTS {
             return Err(invalid(
                 "snapshot_every",
                 self.snapshot_every,

@@ -129,7 +129,8 @@ mod tests {
         p.density.fill(1.0);
         p.pressure.fill(1.0);
         assert!(state_is_physical(&p, 0) && state_problem(&p, 0).is_none());
-        let cases: [(fn(&mut Particles), &str); 6] = [
+        type Spoil = fn(&mut Particles);
+        let cases: [(Spoil, &str); 6] = [
             (|p| p.position[0] = f64::NAN, "position"),
             (|p| p.velocity[0] = f64::INFINITY, "velocity"),
             (|p| p.density[0] = 0.0, "density"),
