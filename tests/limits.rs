@@ -4,7 +4,6 @@
 
 use sph1d::integrate::Simulation;
 use sph1d::particles::Particles;
-use sph1d::riemann::PeriodicTube;
 use sph1d::run::run;
 use sph1d::scene::Scene;
 
@@ -76,18 +75,10 @@ fn neighbor_counts_up_to_the_periodic_limit_run() {
 
 /// Mean |rho - rho_exact| over the particles.
 fn l1_density(scene: &Scene, p: &Particles, t: f64) -> f64 {
-    let tube = PeriodicTube::new(
-        scene.length,
-        scene.interface,
-        scene.left,
-        scene.right,
-        scene.gamma,
-    )
-    .unwrap();
-    let sum: f64 = (0..p.len())
-        .map(|i| (p.density[i] - tube.sample(p.position[i], t).unwrap().density).abs())
-        .sum();
-    sum / p.len() as f64
+    sph1d::diagnostics::compare(scene, p, t, None)
+        .unwrap()
+        .l1
+        .rho
 }
 
 #[test]

@@ -6,7 +6,7 @@
 //! eighth of the particles to keep the suite fast. The errors at full resolution are in
 //! docs/accuracy.md.
 
-use sph1d::riemann::PeriodicTube;
+use sph1d::diagnostics::exact_tube;
 use sph1d::run::{run, snapshot_name};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -19,24 +19,13 @@ const TORO: [(&str, f64); 5] = [
     ("toro5", 0.035),
 ];
 
-fn tube(scene: &Scene) -> PeriodicTube {
-    PeriodicTube::new(
-        scene.length,
-        scene.interface,
-        scene.left,
-        scene.right,
-        scene.gamma,
-    )
-    .unwrap()
-}
-
 #[test]
 fn toro_tubes_hold_the_exact_solution_to_toros_end_time() {
     for (name, t_end) in TORO {
         let scene = Scene::load(name).unwrap();
         assert_eq!(scene.t_end, t_end, "{name}");
         assert_eq!(scene.gamma, 1.4, "{name}");
-        let validity = tube(&scene).validity_time();
+        let validity = exact_tube(&scene).unwrap().validity_time();
         assert!(
             t_end <= validity,
             "{name}: t_end {t_end} > validity {validity}"
@@ -51,16 +40,10 @@ fn toro_tubes_hold_the_exact_solution_to_toros_end_time() {
     }
 }
 
-/// Mean over the particles of |rho - rho_exact| and |P - P_exact| at the end time.
+/// L1 norms (mean over the particles) of density and pressure at `t`.
 fn l1_density_pressure(scene: &Scene, p: &sph1d::particles::Particles, t: f64) -> (f64, f64) {
-    let exact = tube(scene);
-    let (mut rho, mut pressure) = (0.0, 0.0);
-    for i in 0..p.len() {
-        let e = exact.sample(p.position[i], t).unwrap();
-        rho += (p.density[i] - e.density).abs();
-        pressure += (p.pressure[i] - e.pressure).abs();
-    }
-    (rho / p.len() as f64, pressure / p.len() as f64)
+    let l1 = sph1d::diagnostics::compare(scene, p, t, None).unwrap().l1;
+    (l1.rho, l1.p)
 }
 
 #[test]
