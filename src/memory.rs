@@ -87,7 +87,7 @@ mod tests {
         let message = err.to_string();
         assert!(message.contains("`particles` = 10000000"), "{message}");
         assert!(
-            message.contains("2.38 GiB") && message.contains("1.00 GiB"),
+            message.contains("2.98 GiB") && message.contains("1.00 GiB"),
             "{message}"
         );
         assert!(check(usize::MAX, None).is_ok());
