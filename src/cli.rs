@@ -81,7 +81,7 @@ pub struct RunArgs {
     #[arg(
         long,
         value_name = "SNAPSHOT",
-        conflicts_with_all = ["scene", "particles", "neighbors", "finder", "snapshot_every"]
+        conflicts_with_all = ["scene", "particles", "neighbors", "finder", "snapshot_every", "max_steps", "time_step_floor"]
     )]
     pub restart: Option<PathBuf>,
     /// Write a row of conservation.csv every N steps.
@@ -205,9 +205,7 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         return 1;
     }
     match error.downcast_ref::<RunError>() {
-        Some(RunError::Unstable { .. })
-        | Some(RunError::Snapshot(_))
-        | Some(RunError::Log(_)) => 1,
+        Some(RunError::Unstable { .. }) | Some(RunError::Snapshot(_)) | Some(RunError::Log(_)) => 1,
         Some(RunError::Output { .. })
         | Some(RunError::Restart(_))
         | Some(RunError::InitialState(_))

@@ -22,16 +22,16 @@ fn golden_scene() -> Scene {
     scene
 }
 
-const GOLDEN_BYTES: usize = 29672;
+const GOLDEN_BYTES: usize = 29720;
 const GOLDEN_COLUMNS_FNV1A: u64 = 0xc64f_5546_49d7_1d73;
-const GOLDEN_FILE_FNV1A: u64 = 0x4f82_f46f_4192_a25b;
+const GOLDEN_FILE_FNV1A: u64 = 0x4214_99fa_0ce2_d4d9;
 const GOLDEN_HEADER: &str = concat!(
     "{'descr': [('time', '<f8'), ('step', '<u8'), ('gamma', '<f8'), ('length', '<f8'), ",
     "('x', '<f8', (300,)), ('v', '<f8', (300,)), ('u', '<f8', (300,)), ('m', '<f8', ",
     "(300,)), ('rho', '<f8', (300,)), ('p', '<f8', (300,)), ('c', '<f8', (300,)), ",
     "('h', '<f8', (300,)), ('a', '<f8', (300,)), ('dudt', '<f8', (300,)), ",
     "('vsig', '<f8', (300,)), ('id', '<u4', (300,)), ('neighbors', '<u4', (300,)), ",
-    "('scene', '|S328')], 'fortran_order': False, 'shape': (), }",
+    "('scene', '|S376')], 'fortran_order': False, 'shape': (), }",
     "                                                         \n",
 );
 
@@ -40,7 +40,7 @@ const GOLDEN_HEADER: &str = concat!(
 ///
 /// What a failure means:
 /// - header or byte length: the file format changed (field set, order, dtypes,
-///   padding), or the recorded scene text changed length (its size is the `|S328`).
+///   padding), or the recorded scene text changed length (its size is the `|S376`).
 ///   Readers of old files (numpy users, restart) are affected; change it only on
 ///   purpose, say so in the README, and update the pins.
 /// - the column digest alone: the numbers changed: the initial conditions, the

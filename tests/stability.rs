@@ -65,7 +65,9 @@ fn max_steps_stops_the_run_and_keeps_the_last_good_state() {
         simulation.step(simulation.courant_time_step()).unwrap();
     }
     assert_eq!(kept.meta.time, simulation.time);
-    assert_eq!(kept.particles, simulation.particles);
+    // As in every snapshot, P and c are those of the stored rho and u.
+    simulation.refresh_equation_of_state();
+    assert!(kept.particles == simulation.particles, "the last good state differs");
 }
 
 #[test]
