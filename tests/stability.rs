@@ -67,7 +67,10 @@ fn max_steps_stops_the_run_and_keeps_the_last_good_state() {
     assert_eq!(kept.meta.time, simulation.time);
     // As in every snapshot, P and c are those of the stored rho and u.
     simulation.refresh_equation_of_state();
-    assert!(kept.particles == simulation.particles, "the last good state differs");
+    assert!(
+        kept.particles == simulation.particles,
+        "the last good state differs"
+    );
 }
 
 #[test]
