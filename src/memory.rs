@@ -1,17 +1,17 @@
 //! Memory check before a run allocates its particles.
 //!
 //! A run holds per particle: the state, 11 `f64` and 2 `u32` columns (96 bytes); the
-//! integrator's workspace, 3 `f64` and 1 `u32` (28 bytes); the copy of the state at
-//! the start of each step (96 bytes); and the cell grid's counting sort, one `u32`
-//! cell, one `usize` cell start and one `u32` order entry (16 bytes): 236 bytes. While
-//! a snapshot is written its memory map adds about 100 bytes per particle of
-//! file-backed pages. The peak resident size measured for the seed scene at
-//! $N = 10^6$ and $10^7$ was 312 and 309 bytes per particle (README, "Limits"); the
-//! estimate $N \times$ [`BYTES_PER_PARTICLE`] is compared with `MemAvailable` in
-//! `/proc/meminfo` (where there is one).
+//! integrator's workspace and force workspace (44 bytes); the copy of the state at the
+//! start of each step (96 bytes); the cell grid's counting sort (16 bytes); and, while
+//! a snapshot is written, its file-backed memory map (96 bytes; below $2^{20}$
+//! particles also the background writer's copy of the state, 96 bytes). The peak
+//! resident size measured for one step of the seed scene (k = 16) was 334 bytes per
+//! particle at $N = 4 \times 10^6$ (README, "Limits"); the estimate
+//! $N \times$ [`BYTES_PER_PARTICLE`] is compared with `MemAvailable` in `/proc/meminfo`
+//! (where there is one).
 
 /// Bytes a run needs per particle: the measured peak resident size, rounded up.
-pub const BYTES_PER_PARTICLE: u64 = 320;
+pub const BYTES_PER_PARTICLE: u64 = 352;
 
 /// Not enough memory for the requested particle count.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -87,7 +87,7 @@ mod tests {
         let message = err.to_string();
         assert!(message.contains("`particles` = 10000000"), "{message}");
         assert!(
-            message.contains("2.98 GiB") && message.contains("1.00 GiB"),
+            message.contains("3.28 GiB") && message.contains("1.00 GiB"),
             "{message}"
         );
         assert!(check(usize::MAX, None).is_ok());
