@@ -19,6 +19,7 @@ pub mod eos;
 pub mod hydro;
 pub mod integrate;
 pub mod kernel;
+pub mod memory;
 pub mod neighbors;
 pub mod output;
 pub mod particles;
@@ -29,6 +30,7 @@ pub mod riemann;
 pub mod run;
 pub mod scene;
 pub mod snapshot;
+pub mod stability;
 pub mod sweep;
 
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
