@@ -169,7 +169,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             (pool.install(|| run::run_with(&scene, &out, &options))?, out)
         }
     };
-    println!(
+    crate::say!(
         "{}: N = {}, k = {}, finder {}, {} threads: t = {} in {} steps",
         summary.scene,
         summary.particles,
@@ -179,16 +179,19 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         summary.time,
         summary.steps
     );
-    println!(
+    crate::say!(
         "  step loop {:.3} s ({:.3e} particle-updates/s), total {:.3} s",
-        summary.wall_seconds, summary.particle_updates_per_second, summary.total_wall_seconds
+        summary.wall_seconds,
+        summary.particle_updates_per_second,
+        summary.total_wall_seconds
     );
-    println!(
+    crate::say!(
         "  energy change {:.3e} (relative), momentum change {:.3e} (relative to sum m|v|)",
-        summary.energy_relative_change, summary.momentum_relative_change
+        summary.energy_relative_change,
+        summary.momentum_relative_change
     );
     match (&summary.l1, &summary.l1_note) {
-        (Some(l1), _) => println!(
+        (Some(l1), _) => crate::say!(
             "  L1 against the exact solution{}: rho {:.4e}, v {:.4e}, p {:.4e}, u {:.4e}",
             summary
                 .l1_window
@@ -199,10 +202,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             l1.p,
             l1.u
         ),
-        (None, Some(note)) => println!("  {note}"),
+        (None, Some(note)) => crate::say!("  {note}"),
         (None, None) => {}
     }
-    println!(
+    crate::say!(
         "  {} snapshots ({:.3} GB/s), conservation.csv and summary.json in {}",
         summary.snapshots,
         summary.snapshot_gigabytes_per_second,

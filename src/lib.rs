@@ -36,3 +36,13 @@ pub mod sweep;
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.
 pub const PAR_MIN_LEN: usize = 512;
+
+/// Prints a line on stdout, ignoring a closed pipe (`sph1d ... | head`) instead of
+/// panicking as `println!` does.
+#[macro_export]
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}

@@ -143,20 +143,20 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
         snapshot::write(&out, &meta, &profile)?;
     }
     let interface = ExactRiemann::new(scene.left, scene.right, scene.gamma)?;
-    println!(
+    crate::say!(
         "{}: exact solution at t = {time} on {} points, valid until t = {:.6}",
         scene.name,
         profile.len(),
         tube.validity_time()
     );
-    println!(
+    crate::say!(
         "  at the interface: p* = {:.6}, u* = {:.6}, rho*L = {:.6}, rho*R = {:.6}",
         interface.star_pressure(),
         interface.star_velocity(),
         interface.star_density_left(),
         interface.star_density_right()
     );
-    println!("  wrote {}", out.display());
+    crate::say!("  wrote {}", out.display());
     Ok(())
 }
 
@@ -222,7 +222,7 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         Some(w) => format!(" with {} < x < {}", w.lower, w.upper),
         None => String::new(),
     };
-    println!(
+    crate::say!(
         "{}: {} at t = {}, {} of {} particles{within}",
         path.display(),
         scene.name,
@@ -231,11 +231,14 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         snapshot.particles.len()
     );
     let l1 = comparison.l1;
-    println!(
+    crate::say!(
         "  L1  rho {:.4e}  v {:.4e}  p {:.4e}  u {:.4e}",
-        l1.rho, l1.v, l1.p, l1.u
+        l1.rho,
+        l1.v,
+        l1.p,
+        l1.u
     );
-    println!("  wrote {}", out.display());
+    crate::say!("  wrote {}", out.display());
     Ok(())
 }
 
@@ -305,7 +308,7 @@ pub fn plot(args: &PlotArgs) -> anyhow::Result<()> {
             None => sibling(path, "png"),
         };
         let note = plot_snapshot(path, &out, units)?;
-        println!("wrote {}{note}", out.display());
+        crate::say!("wrote {}{note}", out.display());
     }
     Ok(())
 }

@@ -408,10 +408,10 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     );
     let png = args.out.join("sweep.png");
     match plot_sweep(&png, &title, &rows) {
-        Ok(()) => println!("wrote {} and {}", csv.display(), png.display()),
-        Err(error) => println!("wrote {}; no figure: {error}", csv.display()),
+        Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
     }
-    println!("Pareto front (fastest first):");
+    crate::say!("Pareto front (fastest first):");
     let mut front = pareto_rows(&rows);
     front.sort_by(|&a, &b| {
         let (ta, tb) = (rows[a].cost_and_error(), rows[b].cost_and_error());
@@ -422,7 +422,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     for i in front {
         let row = &rows[i];
         if let Some((wall, l1)) = row.cost_and_error() {
-            println!(
+            crate::say!(
                 "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, k = {}, {}",
                 row.particles,
                 row.neighbors,

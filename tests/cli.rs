@@ -143,3 +143,22 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    // `sph1d run | head -1`: the reader goes away before the summary is printed.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sph1d"))
+        .args(["run", "--out", out.to_str().unwrap()])
+        .args(SMALL)
+        .arg("0.002")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(!stderr(&output).contains("panicked"), "{}", stderr(&output));
+}
