@@ -98,6 +98,18 @@ impl Simulation {
         step: u64,
     ) -> Result<Simulation, Instability> {
         let mut simulation = Simulation::resume(scene, particles, time, step);
+        let p = &mut simulation.particles;
+        if cyclic_descents(&p.position, &p.id) > 1 {
+            let order = simulation
+                .grid
+                .position_order(&p.position, &p.id, scene.length);
+            p.permute(
+                order,
+                &mut simulation.workspace.scratch,
+                &mut simulation.workspace.scratch_u32,
+            );
+            simulation.reorders += 1;
+        }
         simulation.force_pass(0.0)?;
         Ok(simulation)
     }
@@ -147,21 +159,14 @@ impl Simulation {
         simulation
     }
 
-    /// Order, smoothing lengths, density, EOS and forces at the current positions; with
+    /// Smoothing lengths, density, EOS and forces at the current positions, which the
+    /// callers have put in cyclic position order (`from_state` once, `step` after each
+    /// drift); with
     /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
     fn force_pass(&mut self, dt: f64) -> Result<(), Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
         let p = &mut self.particles;
-        if cyclic_descents(&p.position, &p.id) > 1 {
-            let order = self.grid.position_order(&p.position, &p.id, length);
-            p.permute(
-                order,
-                &mut self.workspace.scratch,
-                &mut self.workspace.scratch_u32,
-            );
-            self.reorders += 1;
-        }
         self.finder
             .smoothing_lengths_into(&p.position, &p.id, length, k, &mut p.smoothing_length);
         let max_smoothing_length = p
