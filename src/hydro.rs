@@ -41,10 +41,13 @@ use crate::dissipation::PairViscosityScale;
 use crate::kernel::{Kernel, SUPPORT};
 use crate::neighbors::periodic_separation;
 
-/// Slots evaluated together in the pair loops: a fixed-size chunk the compiler can
-/// vectorise. Their terms are still summed one by one, nearest first, so the sums are
-/// the same as a slot-by-slot loop's, bit for bit.
-const LANES: usize = 16;
+/// Slots evaluated together in the force loop: a fixed-size chunk the compiler can
+/// vectorise, each lane with its own running sums (see `Sums`), added up in lane order
+/// at the end. The order of every sum depends only on the slots, never on the threads.
+const LANES: usize = 8;
+
+/// Slots evaluated together in the density loop, whose terms are cheaper.
+const DENSITY_LANES: usize = 16;
 
 /// The slot `s` steps from `i`, forward or backward, on a ring of `n` slots (`s < n`).
 #[inline]
@@ -66,7 +69,13 @@ fn ring_slot(n: usize, i: usize, s: usize, forward: bool) -> usize {
 /// side, when those slots are contiguous in memory and at most `limit` steps away.
 /// Forward, the chunk's slots ascend with the step; backward, they descend.
 #[inline]
-fn chunk_start(n: usize, i: usize, s: usize, forward: bool, limit: usize) -> Option<usize> {
+fn chunk_start<const LANES: usize>(
+    n: usize,
+    i: usize,
+    s: usize,
+    forward: bool,
+    limit: usize,
+) -> Option<usize> {
     let last = s + LANES - 1;
     if last > limit {
         None
@@ -94,43 +103,48 @@ pub fn density_into<K: Kernel>(
         .with_min_len(crate::PAR_MIN_LEN)
         .for_each(|(i, rho)| {
             let h = smoothing_length[i];
+            let inverse_h = 1.0 / h;
             let reach = SUPPORT * h;
             let x = position[i];
-            let mut sum = mass[i] * kernel.value(0.0, h);
+            // Sums of m_j w(q_ij), one per lane (as in the force loop), then added up in
+            // lane order; rho_i is their total over h_i.
+            let mut sums = [0.0; DENSITY_LANES];
+            sums[0] = mass[i] * kernel.w(0.0);
             for forward in [true, false] {
+                let outward = if forward { -1.0 } else { 1.0 };
+                let farthest = if forward { DENSITY_LANES - 1 } else { 0 };
                 // Out from slot i until the first slot at r >= 2h (at most n - 1 steps).
                 let mut s = 1;
-                'side: while s < n {
-                    if let Some(start) = chunk_start(n, i, s, forward, n - 1) {
-                        let xs = &position[start..][..LANES];
-                        let ms = &mass[start..][..LANES];
-                        let mut within = [false; LANES];
-                        let mut terms = [0.0; LANES];
-                        for l in 0..LANES {
-                            let r = periodic_separation(x, xs[l], length).abs();
-                            within[l] = r < reach;
-                            terms[l] = ms[l] * kernel.value(r, h);
+                while s < n {
+                    if let Some(start) = chunk_start::<DENSITY_LANES>(n, i, s, forward, n - 1) {
+                        let xs = &position[start..][..DENSITY_LANES];
+                        let ms = &mass[start..][..DENSITY_LANES];
+                        let mut within = [false; DENSITY_LANES];
+                        for l in 0..DENSITY_LANES {
+                            let dx = periodic_separation(x, xs[l], length);
+                            let out = outward * dx;
+                            within[l] = out >= 0.0 && out < reach;
+                            let term = ms[l] * kernel.w(dx.abs() * inverse_h);
+                            sums[l] += if within[l] { term } else { 0.0 };
                         }
-                        for step in 0..LANES {
-                            let l = if forward { step } else { LANES - 1 - step };
-                            if !within[l] {
-                                break 'side;
-                            }
-                            sum += terms[l];
-                        }
-                        s += LANES;
-                    } else {
-                        let j = ring_slot(n, i, s, forward);
-                        let r = periodic_separation(x, position[j], length).abs();
-                        if r >= reach {
+                        if !within[farthest] {
                             break;
                         }
-                        sum += mass[j] * kernel.value(r, h);
+                        s += DENSITY_LANES;
+                    } else {
+                        let j = ring_slot(n, i, s, forward);
+                        let dx = periodic_separation(x, position[j], length);
+                        let out = outward * dx;
+                        if !(out >= 0.0 && out < reach) {
+                            break;
+                        }
+                        sums[0] += mass[j] * kernel.w(dx.abs() * inverse_h);
                         s += 1;
                     }
                 }
             }
-            *rho = sum;
+            let sum: f64 = sums.iter().sum();
+            *rho = sum * inverse_h;
         });
 }
 
@@ -153,8 +167,10 @@ impl Viscosity {
         if approach >= 0.0 {
             return 0.0;
         }
-        let mu = h_mean * approach / (r * r + self.epsilon * h_mean * h_mean);
-        (-self.alpha * c_mean * mu + self.beta * mu * mu) / rho_mean
+        // mu (beta mu - alpha c) / rho with mu = h a / D, over one division.
+        let softened = r * r + self.epsilon * h_mean * h_mean;
+        let ha = h_mean * approach;
+        ha * (self.beta * ha - self.alpha * c_mean * softened) / (softened * softened * rho_mean)
     }
 }
 
@@ -195,17 +211,17 @@ pub struct ForceOutput<'a> {
 }
 
 /// Scratch of the force loop, owned by the caller and reused every step: the per-particle
-/// factors each pair would otherwise recompute ($P_j/\rho_j^2$ and the kernel
-/// gradient's $h_j$ factor), and the largest $h$ of each block of slots, which bounds how
-/// far out from slot $i$ a pair can still interact.
+/// factors each pair would otherwise recompute ($P_j/\rho_j^2$ and $1/h_j$), and the
+/// largest $h$ of each block of slots, which bounds how far out from slot $i$ a pair can
+/// still interact.
 #[derive(Clone, Debug, Default)]
 pub struct ForceWorkspace {
     pressure_term: Vec<f64>,
-    derivative_scale: Vec<f64>,
+    inverse_smoothing_length: Vec<f64>,
     block_max_smoothing_length: Vec<f64>,
 }
 
-/// The particle whose forces are being summed.
+/// The particle whose forces are being summed, looking out along one side.
 #[derive(Clone, Copy)]
 struct Own {
     x: f64,
@@ -214,23 +230,28 @@ struct Own {
     rho: f64,
     c: f64,
     pressure_term: f64,
-    derivative_scale: f64,
+    inverse_h: f64,
+    /// $-1$ looking forward (to later slots), $+1$ backward: `outward` $\times x_{ij}$ is
+    /// how far out along the side slot $j$ lies.
+    outward: f64,
     reach: f64,
 }
 
-/// One pair's contributions: `within` is false from the first slot beyond reach on.
+/// One pair's contributions, zero unless the pair interacts; `within` says whether the
+/// slot lies inside the side's reach.
 #[derive(Clone, Copy)]
 struct PairTerms {
     within: bool,
-    interacts: bool,
     force: f64,
     heating: f64,
     signal: f64,
+    pairs: u32,
 }
 
-/// The terms of pair $(i, j)$, zero when the pair does not interact ($W'$ vanishes for
-/// both smoothing lengths, or the particles coincide). Branch-free, so that a chunk of
-/// pairs vectorises.
+/// The terms of pair $(i, j)$, zero when the pair does not interact (outside the reach,
+/// $W'$ vanishing for both smoothing lengths, or coincident particles). Branch-free, so
+/// that a chunk of pairs vectorises, and with one division (in $\Pi_{ij}$):
+/// $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn pair_terms<K: Kernel>(
@@ -244,17 +265,22 @@ fn pair_terms<K: Kernel>(
     rhoj: f64,
     cj: f64,
     pressure_term_j: f64,
-    derivative_scale_j: f64,
+    inverse_hj: f64,
     mj: f64,
     viscosity_scale: f64,
 ) -> PairTerms {
     let dx = periodic_separation(own.x, xj, length);
     let r = dx.abs();
+    let out = own.outward * dx;
+    let within = out >= 0.0 && out < own.reach;
+    // The pair interacts inside either support; w' vanishes beyond both on its own
+    // (up to rounding of q at the edge), so the kernel needs no support test here.
+    let interacts = within && r < SUPPORT * f64::max(own.h, hj) && r != 0.0;
     let dw = 0.5
-        * (kernel.derivative_scaled(r, own.h, own.derivative_scale)
-            + kernel.derivative_scaled(r, hj, derivative_scale_j));
-    let interacts = !(dw == 0.0 || r == 0.0);
-    let grad = dw * dx / r;
+        * (kernel.dw(r * own.inverse_h) * (own.inverse_h * own.inverse_h)
+            + kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj));
+    let direction = 1.0f64.copysign(dx);
+    let grad = dw * direction;
     let vij = own.v - vj;
     let approach = vij * dx;
     let pi = viscosity_scale
@@ -266,62 +292,57 @@ fn pair_terms<K: Kernel>(
             0.5 * (own.rho + rhoj),
         );
     let f = mj * (own.pressure_term + pressure_term_j + pi) * grad;
-    let w = (approach / r).min(0.0);
+    let heating = mj * (own.pressure_term + 0.5 * pi) * grad * vij;
+    let signal = own.c + cj - 3.0 * (vij * direction).min(0.0);
     PairTerms {
-        within: r < own.reach,
-        interacts,
+        within,
         force: if interacts { f } else { 0.0 },
-        heating: if interacts {
-            mj * (own.pressure_term + 0.5 * pi) * grad * vij
-        } else {
-            0.0
-        },
-        signal: if interacts {
-            own.c + cj - 3.0 * w
-        } else {
-            f64::NEG_INFINITY
-        },
+        heating: if interacts { heating } else { 0.0 },
+        signal: if interacts { signal } else { f64::NEG_INFINITY },
+        pairs: u32::from(interacts),
     }
 }
 
-/// The terms of a chunk of pairs, one array per term.
-#[derive(Default)]
-struct Lanes {
-    within: [bool; LANES],
-    interacts: [bool; LANES],
-    force: [f64; LANES],
-    heating: [f64; LANES],
-    signal: [f64; LANES],
-}
-
-impl Lanes {
-    #[inline(always)]
-    fn get(&self, l: usize) -> PairTerms {
-        PairTerms {
-            within: self.within[l],
-            interacts: self.interacts[l],
-            force: self.force[l],
-            heating: self.heating[l],
-            signal: self.signal[l],
-        }
-    }
-}
-
-/// Running sums of one particle's pairs, in the order the pairs are visited.
+/// Running sums of one particle's pairs, one per lane of a chunk: lane `l` sums the
+/// pairs at steps $\equiv l$ within the chunks (and the slot-by-slot pairs go to lane
+/// 0), so that the chunk loop accumulates in vector registers. The lanes are added up
+/// in lane order at the end: a fixed order, whatever the thread count.
 struct Sums {
-    acceleration: f64,
-    energy_rate: f64,
-    signal_velocity: f64,
-    pairs: u32,
+    acceleration: [f64; LANES],
+    energy_rate: [f64; LANES],
+    signal_velocity: [f64; LANES],
+    pairs: [u32; LANES],
 }
 
 impl Sums {
+    fn new(signal_velocity: f64) -> Self {
+        Sums {
+            acceleration: [0.0; LANES],
+            energy_rate: [0.0; LANES],
+            signal_velocity: [signal_velocity; LANES],
+            pairs: [0; LANES],
+        }
+    }
+
     #[inline(always)]
-    fn add(&mut self, t: &PairTerms) {
-        self.acceleration -= t.force;
-        self.energy_rate += t.heating;
-        self.signal_velocity = self.signal_velocity.max(t.signal);
-        self.pairs += u32::from(t.interacts);
+    fn add(&mut self, l: usize, t: &PairTerms) {
+        self.acceleration[l] -= t.force;
+        self.energy_rate[l] += t.heating;
+        self.signal_velocity[l] = self.signal_velocity[l].max(t.signal);
+        self.pairs[l] += t.pairs;
+    }
+
+    /// $(dv/dt, du/dt, v^{\rm sig}, \text{pairs})$.
+    fn total(&self) -> (f64, f64, f64, u32) {
+        (
+            self.acceleration.iter().sum(),
+            self.energy_rate.iter().sum(),
+            self.signal_velocity
+                .iter()
+                .copied()
+                .fold(f64::NEG_INFINITY, f64::max),
+            self.pairs.iter().sum(),
+        )
     }
 }
 
@@ -330,8 +351,10 @@ impl Sums {
 /// switch's $\bar\alpha_{ij}/\alpha_{\max}$ otherwise; [`crate::dissipation`]).
 ///
 /// Slot $i$ visits the slots on each side, nearest first, up to $k$ of them and until
-/// $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the maximum over the blocks of slots that the
-/// side's $k$ slots touch: beyond that no pair can interact.
+/// one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the maximum over the blocks of slots
+/// that the side's $k$ slots touch: beyond that no pair can interact. Slots are visited
+/// in chunks of 8 (`LANES`) where they are contiguous in memory, and a chunk is the last
+/// one of its side when its farthest slot is out of reach.
 pub fn forces_into<K: Kernel, S: PairViscosityScale>(
     kernel: &K,
     viscosity: &Viscosity,
@@ -346,26 +369,26 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
     let blocks = n.div_ceil(block);
     let ws = workspace;
     ws.pressure_term.resize(n, 0.0);
-    ws.derivative_scale.resize(n, 0.0);
+    ws.inverse_smoothing_length.resize(n, 0.0);
     ws.block_max_smoothing_length.resize(blocks, 0.0);
     ws.block_max_smoothing_length
         .par_iter_mut()
         .zip(ws.pressure_term.par_chunks_mut(block))
-        .zip(ws.derivative_scale.par_chunks_mut(block))
+        .zip(ws.inverse_smoothing_length.par_chunks_mut(block))
         .enumerate()
         .with_min_len((crate::PAR_MIN_LEN / block).max(1))
-        .for_each(|(b, ((h_max, pressure_term), derivative_scale))| {
+        .for_each(|(b, ((h_max, pressure_term), inverse_h))| {
             let first = b * block;
             *h_max = 0.0;
-            for (s, (pt, ds)) in pressure_term
+            for (s, (pt, ih)) in pressure_term
                 .iter_mut()
-                .zip(derivative_scale.iter_mut())
+                .zip(inverse_h.iter_mut())
                 .enumerate()
             {
                 let h = input.smoothing_length[first + s];
                 let rho = input.density[first + s];
                 *pt = input.pressure[first + s] / (rho * rho);
-                *ds = kernel.derivative_scale(h);
+                *ih = 1.0 / h;
                 *h_max = f64::max(*h_max, h);
             }
         });
@@ -384,7 +407,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
         }
     };
     let pressure_term = &ws.pressure_term;
-    let derivative_scale = &ws.derivative_scale;
+    let inverse_smoothing_length = &ws.inverse_smoothing_length;
     output
         .acceleration
         .par_iter_mut()
@@ -403,15 +426,11 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
                 rho: input.density[i],
                 c,
                 pressure_term: pressure_term[i],
-                derivative_scale: derivative_scale[i],
+                inverse_h: inverse_smoothing_length[i],
+                outward: 0.0,
                 reach: 0.0,
             };
-            let mut sums = Sums {
-                acceleration: 0.0,
-                energy_rate: 0.0,
-                signal_velocity: 2.0 * c,
-                pairs: 0,
-            };
+            let mut sums = Sums::new(2.0 * c);
             // By value, so that the vectorised chunk loop reads no memory conditionally.
             let viscosity = *viscosity;
             let terms_of = |own: &Own, j: usize| {
@@ -426,7 +445,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
                     input.density[j],
                     input.sound_speed[j],
                     pressure_term[j],
-                    derivative_scale[j],
+                    inverse_smoothing_length[j],
                     input.mass[j],
                     scale.scale(i, j),
                 )
@@ -441,19 +460,21 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
                     (ring_slot(n, i, side, false), ring_slot(n, i, 1, false))
                 };
                 own.reach = SUPPORT * f64::max(h, max_over(first, last));
+                own.outward = if forward { -1.0 } else { 1.0 };
+                // The chunk's slot farthest from i.
+                let farthest = if forward { LANES - 1 } else { 0 };
                 let mut s = 1;
-                'side: while s <= side {
-                    if let Some(start) = chunk_start(n, i, s, forward, side) {
+                while s <= side {
+                    if let Some(start) = chunk_start::<LANES>(n, i, s, forward, side) {
                         let xs = &input.position[start..][..LANES];
                         let vs = &input.velocity[start..][..LANES];
                         let hs = &input.smoothing_length[start..][..LANES];
                         let rhos = &input.density[start..][..LANES];
                         let cs = &input.sound_speed[start..][..LANES];
                         let pts = &pressure_term[start..][..LANES];
-                        let dss = &derivative_scale[start..][..LANES];
+                        let ihs = &inverse_smoothing_length[start..][..LANES];
                         let ms = &input.mass[start..][..LANES];
-                        // Lane by lane into separate arrays, so that the loop vectorises.
-                        let mut lanes = Lanes::default();
+                        let mut within = [false; LANES];
                         for l in 0..LANES {
                             let t = pair_terms(
                                 kernel,
@@ -466,22 +487,15 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
                                 rhos[l],
                                 cs[l],
                                 pts[l],
-                                dss[l],
+                                ihs[l],
                                 ms[l],
                                 scale.scale(i, start + l),
                             );
-                            lanes.within[l] = t.within;
-                            lanes.interacts[l] = t.interacts;
-                            lanes.force[l] = t.force;
-                            lanes.heating[l] = t.heating;
-                            lanes.signal[l] = t.signal;
+                            within[l] = t.within;
+                            sums.add(l, &t);
                         }
-                        for step in 0..LANES {
-                            let l = if forward { step } else { LANES - 1 - step };
-                            if !lanes.within[l] {
-                                break 'side;
-                            }
-                            sums.add(&lanes.get(l));
+                        if !within[farthest] {
+                            break;
                         }
                         s += LANES;
                     } else {
@@ -489,15 +503,12 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
                         if !t.within {
                             break;
                         }
-                        sums.add(&t);
+                        sums.add(0, &t);
                         s += 1;
                     }
                 }
             }
-            *acc = sums.acceleration;
-            *dudt = sums.energy_rate;
-            *vsig = sums.signal_velocity;
-            *count = sums.pairs;
+            (*acc, *dudt, *vsig, *count) = sums.total();
         });
 }
 

@@ -21,167 +21,155 @@
 //! assert_eq!(CubicSpline.value(2.0, 1.0), 0.0);
 //! ```
 
-/// A 1D smoothing kernel with support radius $2h$.
+/// A 1D smoothing kernel with support radius $2h$, written in the dimensionless
+/// $q = r/h$: $W(r, h) = w(q)/h$ and $\partial W/\partial r = w'(q)/h^2$.
+///
+/// Loops over pairs compute $1/h$ once per particle and evaluate
+/// $w(r \cdot h^{-1})\,h^{-1}$: no division per pair. The support test is $r < 2h$ on
+/// the distances themselves, so the particle that sets $2h_i$ (the $k$-th nearest, at
+/// $r = 2h_i$ exactly) lies outside the support whatever the rounding of $r h^{-1}$.
 pub trait Kernel: Copy + Send + Sync {
+    /// $w(q) = h\,W(qh, h)$, exactly zero for $q \ge 2$.
+    fn w(&self, q: f64) -> f64;
+    /// $w'(q) = h^2\,\partial_r W(qh, h)$ (non-positive), exactly zero for $q \ge 2$.
+    fn dw(&self, q: f64) -> f64;
+
+    /// $W(r, h)$ given `inverse_h` $= 1/h$.
+    #[inline(always)]
+    fn value_at(&self, r: f64, h: f64, inverse_h: f64) -> f64 {
+        if r < SUPPORT * h {
+            self.w(r * inverse_h) * inverse_h
+        } else {
+            0.0
+        }
+    }
+
+    /// $\partial W/\partial r$ given `inverse_h` $= 1/h$.
+    #[inline(always)]
+    fn derivative_at(&self, r: f64, h: f64, inverse_h: f64) -> f64 {
+        if r < SUPPORT * h {
+            self.dw(r * inverse_h) * (inverse_h * inverse_h)
+        } else {
+            0.0
+        }
+    }
+
     /// $W(r, h)$ for $r \ge 0$.
-    fn value(&self, r: f64, h: f64) -> f64;
+    #[inline]
+    fn value(&self, r: f64, h: f64) -> f64 {
+        self.value_at(r, h, 1.0 / h)
+    }
+
     /// $\partial W / \partial r$ for $r \ge 0$ (non-positive).
     #[inline]
     fn derivative(&self, r: f64, h: f64) -> f64 {
-        self.derivative_scaled(r, h, self.derivative_scale(h))
+        self.derivative_at(r, h, 1.0 / h)
     }
-    /// The factor of $\partial W/\partial r$ that depends on $h$ alone (for the cubic
-    /// spline $\sigma/h$), so that a loop over pairs can compute it once per particle.
-    fn derivative_scale(&self, h: f64) -> f64;
-    /// $\partial W / \partial r$ given `scale` $=$ [`Kernel::derivative_scale`]`(h)`;
-    /// bitwise equal to [`Kernel::derivative`].
-    fn derivative_scaled(&self, r: f64, h: f64, scale: f64) -> f64;
 }
 
 /// Support radius in units of $h$, shared by every kernel.
 pub const SUPPORT: f64 = 2.0;
 
-/// The M4 cubic spline.
+/// The M4 cubic spline: $w(q) = \tfrac23 - q^2 + \tfrac12 q^3$ on $[0, 1)$ and
+/// $\tfrac16 (2 - q)^3$ on $[1, 2)$, evaluated in truncated-power form,
+/// $w = \tfrac16 (2 - q)_+^3 - \tfrac23 (1 - q)_+^3$ and
+/// $w' = 2 (1 - q)_+^2 - \tfrac12 (2 - q)_+^2$, with no branch on $q$.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CubicSpline;
 
 impl Kernel for CubicSpline {
-    #[inline]
-    fn value(&self, r: f64, h: f64) -> f64 {
-        let q = r / h;
-        let sigma = 2.0 / (3.0 * h);
-        if q < 1.0 {
-            sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            sigma * 0.25 * t * t * t
-        } else {
-            0.0
-        }
+    #[inline(always)]
+    fn w(&self, q: f64) -> f64 {
+        let t = (2.0 - q).max(0.0);
+        let s = (1.0 - q).max(0.0);
+        (t * t * t - 4.0 * (s * s * s)) * (1.0 / 6.0)
     }
 
-    #[inline]
-    fn derivative_scale(&self, h: f64) -> f64 {
-        2.0 / (3.0 * h * h)
-    }
-
-    #[inline]
-    fn derivative_scaled(&self, r: f64, h: f64, sigma: f64) -> f64 {
-        let q = r / h;
-        if q < 1.0 {
-            sigma * (-3.0 * q + 2.25 * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            -sigma * 0.75 * t * t
-        } else {
-            0.0
-        }
+    #[inline(always)]
+    fn dw(&self, q: f64) -> f64 {
+        let t = (2.0 - q).max(0.0);
+        let s = (1.0 - q).max(0.0);
+        2.0 * (s * s) - 0.5 * (t * t)
     }
 }
 
-/// The M6 quintic spline, rescaled to support $2h$.
+/// The M6 quintic spline, rescaled to support $2h$: with $s = \tfrac32 q$,
+/// $w = \tfrac1{80}[(3 - s)_+^5 - 6(2 - s)_+^5 + 15(1 - s)_+^5]$.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct QuinticSpline;
 
-impl Kernel for QuinticSpline {
-    #[inline]
-    fn value(&self, r: f64, h: f64) -> f64 {
-        let h3 = SUPPORT * h / 3.0;
-        let s = r / h3;
+impl QuinticSpline {
+    /// $(3 - s)_+^n - 6(2 - s)_+^n + 15(1 - s)_+^n$ for $n$ = 4 (`FIFTH` false) or 5.
+    #[inline(always)]
+    fn bracket<const FIFTH: bool>(q: f64) -> f64 {
+        let s = 1.5 * q;
         let p = |a: f64| {
             let t = (a - s).max(0.0);
             let t2 = t * t;
-            t2 * t2 * t
+            if FIFTH {
+                t2 * t2 * t
+            } else {
+                t2 * t2
+            }
         };
-        (p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)) / (120.0 * h3)
-    }
-
-    #[inline]
-    fn derivative_scale(&self, h: f64) -> f64 {
-        let h3 = SUPPORT * h / 3.0;
-        120.0 * h3 * h3
-    }
-
-    #[inline]
-    fn derivative_scaled(&self, r: f64, h: f64, denominator: f64) -> f64 {
-        let h3 = SUPPORT * h / 3.0;
-        let s = r / h3;
-        let p = |a: f64| {
-            let t = (a - s).max(0.0);
-            let t2 = t * t;
-            t2 * t2
-        };
-        -5.0 * (p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)) / denominator
+        p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)
     }
 }
 
-/// The Wendland C2 kernel in 1D, support $2h$.
+impl Kernel for QuinticSpline {
+    #[inline(always)]
+    fn w(&self, q: f64) -> f64 {
+        Self::bracket::<true>(q) * (1.0 / 80.0)
+    }
+
+    #[inline(always)]
+    fn dw(&self, q: f64) -> f64 {
+        // d/dq of the fifth powers is -5 * 3/2 times the fourth powers.
+        Self::bracket::<false>(q) * (-7.5 / 80.0)
+    }
+}
+
+/// The Wendland C2 kernel in 1D, support $2h$: with $Q = q/2$,
+/// $w = \tfrac58 (1 - Q)_+^3 (1 + 3Q)$.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct WendlandC2;
 
 impl Kernel for WendlandC2 {
-    #[inline]
-    fn value(&self, r: f64, h: f64) -> f64 {
-        let support = SUPPORT * h;
-        let q = r / support;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let t = 1.0 - q;
-        1.25 / support * t * t * t * (1.0 + 3.0 * q)
+    #[inline(always)]
+    fn w(&self, q: f64) -> f64 {
+        let big_q = 0.5 * q;
+        let t = (1.0 - big_q).max(0.0);
+        0.625 * t * t * t * (1.0 + 3.0 * big_q)
     }
 
-    #[inline]
-    fn derivative_scale(&self, h: f64) -> f64 {
-        let support = SUPPORT * h;
-        -15.0 / (support * support)
-    }
-
-    #[inline]
-    fn derivative_scaled(&self, r: f64, h: f64, scale: f64) -> f64 {
-        let support = SUPPORT * h;
-        let q = r / support;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let t = 1.0 - q;
-        scale * q * t * t
+    #[inline(always)]
+    fn dw(&self, q: f64) -> f64 {
+        let big_q = 0.5 * q;
+        let t = (1.0 - big_q).max(0.0);
+        -3.75 * big_q * t * t
     }
 }
 
-/// The Wendland C4 kernel in 1D, support $2h$.
+/// The Wendland C4 kernel in 1D, support $2h$: with $Q = q/2$,
+/// $w = \tfrac34 (1 - Q)_+^5 (1 + 5Q + 8Q^2)$.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct WendlandC4;
 
 impl Kernel for WendlandC4 {
-    #[inline]
-    fn value(&self, r: f64, h: f64) -> f64 {
-        let support = SUPPORT * h;
-        let q = r / support;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let t = 1.0 - q;
+    #[inline(always)]
+    fn w(&self, q: f64) -> f64 {
+        let big_q = 0.5 * q;
+        let t = (1.0 - big_q).max(0.0);
         let t2 = t * t;
-        1.5 / support * t2 * t2 * t * (1.0 + 5.0 * q + 8.0 * q * q)
+        0.75 * t2 * t2 * t * (1.0 + big_q * (5.0 + 8.0 * big_q))
     }
 
-    #[inline]
-    fn derivative_scale(&self, h: f64) -> f64 {
-        let support = SUPPORT * h;
-        -21.0 / (support * support)
-    }
-
-    #[inline]
-    fn derivative_scaled(&self, r: f64, h: f64, scale: f64) -> f64 {
-        let support = SUPPORT * h;
-        let q = r / support;
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let t = 1.0 - q;
+    #[inline(always)]
+    fn dw(&self, q: f64) -> f64 {
+        let big_q = 0.5 * q;
+        let t = (1.0 - big_q).max(0.0);
         let t2 = t * t;
-        scale * q * t2 * t2 * (1.0 + 4.0 * q)
+        -5.25 * big_q * t2 * t2 * (1.0 + 4.0 * big_q)
     }
 }
 

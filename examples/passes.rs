@@ -1,0 +1,99 @@
+//! Times the density and force passes alone, many times over, and prints the minimum
+//! and median cost per particle: the minimum is what a noisy machine distorts least.
+//!
+//! `cargo run --release --example passes -- [N] [K] [STEPS]` (defaults 36000 64 20):
+//! the seed scene at N particles and K neighbours, advanced STEPS steps first so that
+//! the shock has formed, timed on the current rayon pool (`RAYON_NUM_THREADS`).
+
+use std::time::Instant;
+
+use sph1d::dissipation::ConstantViscosity;
+use sph1d::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
+use sph1d::integrate::Simulation;
+use sph1d::kernel::CubicSpline;
+use sph1d::scene::Scene;
+
+fn report(name: &str, n: usize, mut times: Vec<f64>) {
+    times.sort_by(f64::total_cmp);
+    let per = |t: f64| t / n as f64 * 1e9;
+    println!(
+        "{name:>8}: min {:7.1} ns/particle, median {:7.1} ns/particle ({} runs)",
+        per(times[0]),
+        per(times[times.len() / 2]),
+        times.len()
+    );
+}
+
+fn main() {
+    let args: Vec<usize> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("arguments are N K STEPS, whole numbers"))
+        .collect();
+    let (n, k, steps) = (
+        args.first().copied().unwrap_or(36_000),
+        args.get(1).copied().unwrap_or(64),
+        args.get(2).copied().unwrap_or(20),
+    );
+    let mut scene = Scene::load("sod").expect("the seed scene");
+    scene.particles = n;
+    scene.sph.neighbors = k;
+    let mut simulation = Simulation::new(&scene).expect("a physical start");
+    for _ in 0..steps {
+        let dt = simulation.time_step().expect("a stable step");
+        simulation.step(dt).expect("a stable step");
+    }
+    let mut p = simulation.particles;
+    let length = scene.length;
+    let repeats = (2e8 / (n * k) as f64).clamp(5.0, 2000.0) as usize;
+    let mut times = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let start = Instant::now();
+        hydro::density_into(
+            &CubicSpline,
+            &p.position,
+            &p.mass,
+            &p.smoothing_length,
+            length,
+            &mut p.density,
+        );
+        times.push(start.elapsed().as_secs_f64());
+    }
+    report("density", n, times);
+    let viscosity = Viscosity {
+        alpha: scene.sph.alpha,
+        beta: scene.sph.beta,
+        epsilon: scene.sph.epsilon,
+    };
+    let mut workspace = ForceWorkspace::default();
+    let mut times = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let input = ForceInput {
+            position: &p.position,
+            velocity: &p.velocity,
+            mass: &p.mass,
+            density: &p.density,
+            pressure: &p.pressure,
+            sound_speed: &p.sound_speed,
+            smoothing_length: &p.smoothing_length,
+            neighbors: k,
+            length,
+        };
+        let output = ForceOutput {
+            acceleration: &mut p.acceleration,
+            energy_rate: &mut p.energy_rate,
+            signal_velocity: &mut p.signal_velocity,
+            neighbors: &mut p.neighbors,
+        };
+        hydro::forces_into(
+            &CubicSpline,
+            &viscosity,
+            &ConstantViscosity,
+            &input,
+            &mut workspace,
+            output,
+        );
+        times.push(start.elapsed().as_secs_f64());
+    }
+    report("forces", n, times);
+}
