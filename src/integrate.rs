@@ -35,6 +35,31 @@ use crate::particles::Particles;
 use crate::scene::{KernelKind, Scene, ViscosityKind};
 use crate::stability::{self, LastGood};
 
+/// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
+/// compiled for one kernel.
+macro_rules! with_kernel {
+    ($kind:expr, $kernel:ident => $body:expr) => {
+        match $kind {
+            KernelKind::CubicSpline => {
+                let $kernel = &CubicSpline;
+                $body
+            }
+            KernelKind::QuinticSpline => {
+                let $kernel = &QuinticSpline;
+                $body
+            }
+            KernelKind::WendlandC2 => {
+                let $kernel = &WendlandC2;
+                $body
+            }
+            KernelKind::WendlandC4 => {
+                let $kernel = &WendlandC4;
+                $body
+            }
+        }
+    };
+}
+
 /// A run that left the physical regime, found by the checks after every force pass.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("unstable at step {step}, t = {time:.6e}: particle id {id} at x = {position:.6e}: {what}")]
@@ -192,20 +217,22 @@ impl Simulation {
             };
             return Err(self.instability(slot, what));
         }
-        match self.scene.sph.kernel {
-            KernelKind::CubicSpline => {
-                self.density_and_forces(&CubicSpline, max_smoothing_length, dt)
-            }
-            KernelKind::QuinticSpline => {
-                self.density_and_forces(&QuinticSpline, max_smoothing_length, dt)
-            }
-            KernelKind::WendlandC2 => {
-                self.density_and_forces(&WendlandC2, max_smoothing_length, dt)
-            }
-            KernelKind::WendlandC4 => {
-                self.density_and_forces(&WendlandC4, max_smoothing_length, dt)
-            }
-        }
+        with_kernel!(self.scene.sph.kernel, kernel => {
+            self.density_and_forces(kernel, max_smoothing_length, dt)
+        })
+    }
+
+    /// Density by summation at the current positions and smoothing lengths.
+    fn density<K: Kernel>(&mut self, kernel: &K) {
+        let p = &mut self.particles;
+        hydro::density_into(
+            kernel,
+            &p.position,
+            &p.mass,
+            &p.smoothing_length,
+            self.scene.length,
+            &mut p.density,
+        );
     }
 
     /// Density, EOS and forces with one kernel: the kernel is chosen once per pass, and
@@ -218,15 +245,8 @@ impl Simulation {
     ) -> Result<(), Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
+        self.density(kernel);
         let p = &mut self.particles;
-        hydro::density_into(
-            kernel,
-            &p.position,
-            &p.mass,
-            &p.smoothing_length,
-            length,
-            &mut p.density,
-        );
         self.gas.pressure_and_sound_speed_into(
             &p.density,
             &p.specific_energy,
@@ -382,11 +402,23 @@ impl Simulation {
     /// After a failed [`Simulation::step`]: puts back the state from the start of that
     /// step, exactly as the run had it (a no-op if no step was taken).
     pub fn restore_last_good(&mut self) {
-        if let Some(kept) = self.last_good.particles() {
-            self.particles.copy_from(kept);
-            self.time = self.last_good.time;
-            self.step = self.last_good.step;
+        if !self.last_good.restore_into(&mut self.particles) {
+            return;
         }
+        self.time = self.last_good.time;
+        self.step = self.last_good.step;
+        // h and rho of the kept positions, as the pass that ended the kept step had
+        // them (same positions, same loops), and P, c of the kept energies.
+        let p = &mut self.particles;
+        self.finder.smoothing_lengths_into(
+            &p.position,
+            &p.id,
+            self.scene.length,
+            self.scene.sph.neighbors,
+            &mut p.smoothing_length,
+        );
+        with_kernel!(self.scene.sph.kernel, kernel => self.density(kernel));
+        self.refresh_equation_of_state();
     }
 
     /// Advances by one kick-drift-kick step of length `dt`. On an error the state at

@@ -2,16 +2,18 @@
 //!
 //! A run holds per particle: the state, 11 `f64` and 2 `u32` columns (96 bytes); the
 //! integrator's workspace and force workspace (44 bytes); the copy of the state at the
-//! start of each step (96 bytes); the cell grid's counting sort (16 bytes); and, while
-//! a snapshot is written, its file-backed memory map (96 bytes; below $2^{20}$
-//! particles also the background writer's copy of the state, 96 bytes). The peak
-//! resident size measured for one step of the seed scene (k = 16) was 334 bytes per
-//! particle at $N = 4 \times 10^6$ (README, "Limits"); the estimate
+//! start of each step (the 64 bytes a step cannot recompute); the cell grid's counting
+//! sort (16 bytes); and, while a snapshot is written, the column being copied into its
+//! file-backed memory map (each large column leaves the resident set once written;
+//! below $2^{20}$ particles also the background writer's copy of the state, 96 bytes).
+//! The peak resident size measured for one step of the seed scene (k = 16) was 215
+//! bytes per particle at $N = 4 \times 10^6$, and 214 at $N = 3.6 \times 10^6$ with
+//! k = 64 over three snapshots (README, "Limits"); the estimate
 //! $N \times$ [`BYTES_PER_PARTICLE`] is compared with `MemAvailable` in `/proc/meminfo`
 //! (where there is one).
 
 /// Bytes a run needs per particle: the measured peak resident size, rounded up.
-pub const BYTES_PER_PARTICLE: u64 = 352;
+pub const BYTES_PER_PARTICLE: u64 = 232;
 
 /// Not enough memory for the requested particle count.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -21,7 +21,7 @@ use std::fs::{File, OpenOptions};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use memmap2::{Mmap, MmapMut};
+use memmap2::{Mmap, MmapMut, UncheckedAdvice};
 
 use crate::particles::Particles;
 
@@ -163,6 +163,9 @@ pub fn temporary_path(path: &Path) -> PathBuf {
     PathBuf::from(temporary)
 }
 
+/// Columns at least this long (bytes) leave the resident set once copied into the map.
+const RELEASE_AFTER_WRITE: usize = 1 << 20;
+
 /// Writes a snapshot atomically: to `<path>.tmp` in the same folder, flushed and
 /// fsynced, then renamed over `path`. Returns the file's size in bytes.
 pub fn write(
@@ -190,6 +193,16 @@ pub fn write(
     let mut cursor = 0;
     let mut put = |bytes: &[u8]| {
         map[cursor..cursor + bytes.len()].copy_from_slice(bytes);
+        if bytes.len() >= RELEASE_AFTER_WRITE {
+            // SAFETY: on a shared file mapping, MADV_DONTNEED only drops this process's
+            // page-table entries for the range: the written bytes stay in the page cache
+            // and reach the file with the flush and fsync below, and a later access
+            // would re-read them from there. It keeps a large snapshot from adding its
+            // whole size to the resident set. Advisory: a refusal changes nothing.
+            let _ = unsafe {
+                map.unchecked_advise_range(UncheckedAdvice::DontNeed, cursor, bytes.len())
+            };
+        }
         cursor += bytes.len();
     };
     put(MAGIC);
@@ -393,6 +406,34 @@ mod tests {
         assert_eq!(back.meta, meta);
         assert_eq!(back.particles, particles);
         assert!(!dir.path().join("snapshot_0001.npy.tmp").exists());
+    }
+
+    /// Columns of 1 MiB and more leave the resident set as they are written: what is
+    /// read back must still be every byte that was written.
+    #[test]
+    fn round_trip_of_columns_released_after_writing() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("snapshot_0002.npy");
+        let mut scene = Scene::seed();
+        scene.particles = 300_000;
+        assert!(scene.particles * 4 >= RELEASE_AFTER_WRITE);
+        let mut particles = Particles::from_scene(&scene);
+        for (k, field) in particles.float_fields_mut().into_iter().enumerate() {
+            for (i, value) in field.iter_mut().enumerate() {
+                *value += (k * 7 + i) as f64 * 0.5;
+            }
+        }
+        let meta = SnapshotMeta {
+            time: 0.5,
+            step: 7,
+            gamma: scene.gamma,
+            length: scene.length,
+            scene: scene.to_toml(),
+        };
+        write(&path, &meta, &particles).unwrap();
+        let back = read(&path).unwrap();
+        assert_eq!(back.meta, meta);
+        assert_eq!(back.particles, particles);
     }
 
     #[test]

@@ -12,10 +12,9 @@
 //!
 //! [`LastGood`] keeps a copy of the state at the start of the step being taken, in
 //! buffers sized once and refilled by `memcpy` each step, so that when a step fails the
-//! state before it can be written out exactly as the run had it. The copy (all 13
-//! columns, 96 bytes per particle) measured 0.13 % of a step's time for the seed
-//! (N = 3600, k = 64) and 0.56 % at N = 10^5, k = 64; it costs 96 bytes per particle
-//! of memory ([`crate::memory`]).
+//! state before it can be written out exactly as the run had it: the columns a step
+//! cannot recompute (64 bytes per particle, [`crate::memory`]); $h$, $\rho$, $P$ and
+//! $c$ are recomputed from them on restore.
 
 use crate::particles::Particles;
 use crate::scene::Scene;
@@ -96,10 +95,25 @@ pub fn time_step_slot(p: &Particles) -> usize {
     best.0
 }
 
-/// A copy of the state at the start of the current step, with its time and step count.
+/// A copy of the state at the start of the current step, with its time and step count:
+/// the fields the step cannot recompute (positions, velocities, energies, masses, ids,
+/// the forces and signal velocities of the pass that ended the previous step, the
+/// pair counts and the switch's $\alpha_i$). Smoothing lengths, densities, pressures and
+/// sound speeds follow from those and are recomputed on restore
+/// ([`crate::integrate::Simulation::restore_last_good`]), which keeps the copy at 64 of
+/// the state's 96 bytes per particle.
 #[derive(Clone, Debug, Default)]
 pub struct LastGood {
-    particles: Particles,
+    id: Vec<u32>,
+    position: Vec<f64>,
+    velocity: Vec<f64>,
+    specific_energy: Vec<f64>,
+    mass: Vec<f64>,
+    acceleration: Vec<f64>,
+    energy_rate: Vec<f64>,
+    signal_velocity: Vec<f64>,
+    neighbors: Vec<u32>,
+    viscosity_alpha: Vec<f64>,
     /// Simulation time of the copy.
     pub time: f64,
     /// Steps taken when the copy was made.
@@ -107,17 +121,76 @@ pub struct LastGood {
 }
 
 impl LastGood {
-    /// Copies every field of `particles` into the kept buffers (no allocation once
-    /// they have reached their size).
+    /// Copies the kept fields of `particles` (no allocation once they have reached
+    /// their size).
     pub fn save(&mut self, particles: &Particles, time: f64, step: u64) {
-        self.particles.copy_from(particles);
+        let p = particles;
+        self.id.clone_from(&p.id);
+        self.neighbors.clone_from(&p.neighbors);
+        for (to, from) in self.float_fields_mut().into_iter().zip([
+            &p.position,
+            &p.velocity,
+            &p.specific_energy,
+            &p.mass,
+            &p.acceleration,
+            &p.energy_rate,
+            &p.signal_velocity,
+            &p.viscosity_alpha,
+        ]) {
+            to.clone_from(from);
+        }
         self.time = time;
         self.step = step;
     }
 
-    /// The kept state, or `None` if nothing was saved yet.
-    pub fn particles(&self) -> Option<&Particles> {
-        (!self.particles.is_empty()).then_some(&self.particles)
+    /// Puts the kept fields back into `particles`; false (and nothing changed) if
+    /// nothing was saved yet. The caller recomputes $h$, $\rho$, $P$ and $c$.
+    pub fn restore_into(&self, particles: &mut Particles) -> bool {
+        if self.position.is_empty() {
+            return false;
+        }
+        let p = particles;
+        p.id.clone_from(&self.id);
+        p.neighbors.clone_from(&self.neighbors);
+        for (from, to) in self.float_fields().into_iter().zip([
+            &mut p.position,
+            &mut p.velocity,
+            &mut p.specific_energy,
+            &mut p.mass,
+            &mut p.acceleration,
+            &mut p.energy_rate,
+            &mut p.signal_velocity,
+            &mut p.viscosity_alpha,
+        ]) {
+            to.clone_from(from);
+        }
+        true
+    }
+
+    fn float_fields(&self) -> [&Vec<f64>; 8] {
+        [
+            &self.position,
+            &self.velocity,
+            &self.specific_energy,
+            &self.mass,
+            &self.acceleration,
+            &self.energy_rate,
+            &self.signal_velocity,
+            &self.viscosity_alpha,
+        ]
+    }
+
+    fn float_fields_mut(&mut self) -> [&mut Vec<f64>; 8] {
+        [
+            &mut self.position,
+            &mut self.velocity,
+            &mut self.specific_energy,
+            &mut self.mass,
+            &mut self.acceleration,
+            &mut self.energy_rate,
+            &mut self.signal_velocity,
+            &mut self.viscosity_alpha,
+        ]
     }
 }
 
@@ -167,13 +240,29 @@ mod tests {
     }
 
     #[test]
-    fn last_good_keeps_every_field() {
+    fn last_good_keeps_what_a_step_cannot_recompute() {
         let mut p = Particles::from_scene(&Scene::seed());
         p.acceleration.fill(2.0);
+        p.neighbors.fill(5);
         let mut kept = LastGood::default();
-        assert!(kept.particles().is_none());
+        let mut back = p.clone();
+        assert!(!kept.restore_into(&mut back));
         kept.save(&p, 0.5, 7);
-        assert_eq!(kept.particles(), Some(&p));
+        let saved = p.clone();
+        for field in p.float_fields_mut() {
+            field.fill(-1.0);
+        }
+        p.id.fill(0);
+        p.neighbors.fill(0);
+        assert!(kept.restore_into(&mut p));
         assert_eq!((kept.time, kept.step), (0.5, 7));
+        for (name, (a, b)) in Particles::FLOAT_FIELD_NAMES
+            .iter()
+            .zip(p.float_fields().into_iter().zip(saved.float_fields()))
+        {
+            let recomputed = ["rho", "p", "c", "h"].contains(name);
+            assert_eq!(a == b, !recomputed, "{name}");
+        }
+        assert_eq!((&p.id, &p.neighbors), (&saved.id, &saved.neighbors));
     }
 }

@@ -202,3 +202,29 @@ fn unphysical_initial_state_is_bad_input_and_writes_nothing() {
     );
     assert!(!out.exists());
 }
+
+/// A step that fails after the run has moved: the state put back (and written as the
+/// last good snapshot) is the one the previous step ended with, including the smoothing
+/// lengths, densities, pressures and sound speeds recomputed from the kept columns.
+#[test]
+fn failed_step_after_several_restores_the_previous_state_exactly() {
+    let mut simulation = Simulation::new(&small_seed()).unwrap();
+    for _ in 0..5 {
+        simulation.step(simulation.courant_time_step()).unwrap();
+    }
+    simulation.refresh_equation_of_state();
+    let before = simulation.particles.clone();
+    let (time, step) = (simulation.time, simulation.step);
+    // A thousand Courant steps at once drives some energy negative.
+    let error = simulation
+        .step(1e3 * simulation.courant_time_step())
+        .unwrap_err();
+    assert_eq!(error.step, 6);
+    assert_ne!(simulation.particles, before);
+    simulation.restore_last_good();
+    assert_eq!((simulation.time, simulation.step), (time, step));
+    assert!(
+        simulation.particles == before,
+        "the restored state differs from the one step 5 ended with"
+    );
+}
