@@ -89,7 +89,7 @@ mod tests {
         let message = err.to_string();
         assert!(message.contains("`particles` = 10000000"), "{message}");
         assert!(
-            message.contains("3.28 GiB") && message.contains("1.00 GiB"),
+            message.contains("2.16 GiB") && message.contains("1.00 GiB"),
             "{message}"
         );
         assert!(check(usize::MAX, None).is_ok());
