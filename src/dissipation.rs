@@ -1,9 +1,14 @@
 //! Optional dissipation switches: a time-dependent viscosity coefficient per particle
 //! and artificial conductivity. Each is computed only when the scene asks for it.
 //!
-//! **Viscosity switch** (Morris & Monaghan 1997). Each particle carries its own
-//! $\alpha_i \in [\alpha_{\min}, \alpha_{\max}]$, raised by compression and decaying
-//! elsewhere:
+//! **Viscosity switches.** Each particle carries its own
+//! $\alpha_i \in [\alpha_{\min}, \alpha_{\max}]$, starting at $\alpha_{\max}$. The pair
+//! $(i, j)$ uses $\Pi_{ij}$ of [`crate::hydro::Viscosity`] with $\alpha = \alpha_{\max}$
+//! scaled by $\bar\alpha_{ij}/\alpha_{\max}$, $\bar\alpha_{ij} = (\alpha_i + \alpha_j)/2$,
+//! so the quadratic term keeps the scene's ratio $\beta/\alpha_{\max}$. After each step's
+//! force pass, $\alpha_i$ is advanced by that step's $\Delta t$ by one of two rules.
+//!
+//! *Morris & Monaghan (1997)*: raised by compression, decaying elsewhere,
 //! $$\frac{d\alpha_i}{dt} = -\frac{\alpha_i - \alpha_{\min}}{\tau_i} +
 //! S_i\,(\alpha_{\max} - \alpha_i), \qquad \tau_i = \frac{h_i}{\ell c_i}, \qquad
 //! S_i = \max(-(\nabla\cdot v)_i, 0),$$
@@ -13,10 +18,38 @@
 //! $$\alpha_i^{n+1} = \frac{\alpha_i^n + \Delta t\,(\alpha_{\min}/\tau_i + S_i\alpha_{\max})}
 //! {1 + \Delta t\,(1/\tau_i + S_i)}$$
 //! is the backward-Euler step of this linear equation: stable for any $\Delta t$ and
-//! never leaving $[\alpha_{\min}, \alpha_{\max}]$. The pair $(i, j)$ then uses
-//! $\Pi_{ij}$ of [`crate::hydro::Viscosity`] with $\alpha = \alpha_{\max}$ scaled by
-//! $\bar\alpha_{ij}/\alpha_{\max}$, $\bar\alpha_{ij} = (\alpha_i + \alpha_j)/2$, so the
-//! quadratic term keeps the scene's ratio $\beta/\alpha_{\max}$.
+//! never leaving $[\alpha_{\min}, \alpha_{\max}]$.
+//!
+//! *Cullen & Dehnen (2010)*: driven by the rate of change of the velocity divergence,
+//! which tells a forming shock ($\dot{(\nabla\cdot v)} \ll 0$) from a steady compression.
+//! In 1D, $d(\partial_x v)/dt = \partial_x a - (\partial_x v)^2$ exactly, and both
+//! gradients come from the estimate that is exact for linear fields (their matrix
+//! $\mathbf D_i$ is a scalar in 1D),
+//! $$(\partial_x f)_i = \frac{\sum_j m_j f_{ij}\,\partial_r W(r_{ij}, h_i)\,x_{ij}/r_{ij}}
+//! {\sum_j m_j\,\partial_r W(r_{ij}, h_i)\,r_{ij}}, \qquad f = v, a,$$
+//! with $a$ the accelerations of the same force pass, so the rate needs no divergence
+//! of the previous step: the switch's whole state is $\alpha_i$. Then
+//! $$A_i = \xi_i \max(-\dot{(\nabla\cdot v)}_i, 0), \qquad
+//! \alpha_{{\rm loc},i} = \alpha_{\max}\frac{H_i^2 A_i}{v_{{\rm sig},i}^2 + H_i^2 A_i},$$
+//! $$\alpha_i^{n+1} = \begin{cases} \alpha_{{\rm loc},i} & \alpha_i^n < \alpha_{{\rm loc},i} \\
+//! \alpha_{{\rm loc},i} + (\alpha_i^n - \alpha_{{\rm loc},i})\,e^{-\Delta t/\tau_i} &
+//! \text{otherwise,} \end{cases}$$
+//! clamped to $[\alpha_{\min}, \alpha_{\max}]$. Cullen & Dehnen's "$h$" is the radius of
+//! the kernel's support, here $H_i = 2h_i$, so it is $H_i$ in $\alpha_{\rm loc}$. The decay
+//! time is the same $\tau_i = h_i/(\ell c_i)$ as above: theirs is
+//! $H_i/(2\ell v_{{\rm sig},i}) = h_i/(\ell v_{{\rm sig},i})$, and away from compression,
+//! where the decay acts, $v_{\rm sig} \approx c$; so one key $\ell$ keeps one meaning. $v_{{\rm sig},i}$ is half the
+//! force loop's signal velocity, $\max_j(\bar c_{ij} - \tfrac32\min(0, v_{ij}x_{ij}/r_{ij}))$
+//! and at least $c_i$ ([`crate::hydro`]), so the formula lives in one place.
+//! The limiter: Cullen & Dehnen's
+//! $\xi_i = |2(1 - R_i)^4 (\nabla\cdot v)_i|^2 / (|2(1 - R_i)^4 (\nabla\cdot v)_i|^2 +
+//! {\rm tr}(\mathbf S_i \mathbf S_i^{\rm T}))$ weighs compression against shear, with
+//! $\mathbf S_i$ the traceless symmetric part of $\nabla v$. In 1D that part is
+//! $\partial_x v - \nabla\cdot v = 0$ (and there is no vorticity, so a Balsara factor is 1
+//! too): $\xi_i = 1$ wherever the numerator is non-zero, and $\xi_i = 1$ is also its limit
+//! where it vanishes, so $\xi_i = 1$ is used and $R_i$ is not computed. Expansion cannot
+//! raise $\alpha$ much: a rarefaction fan's $-\dot{(\nabla\cdot v)} \sim 1/t^2$ gives
+//! $h^2A/c^2 \sim (h/ct)^2 \ll 1$, while a shock's is $\sim c^2/h^2$.
 //!
 //! **Artificial conductivity** (Price 2008), added to the energy equation:
 //! $$\Big(\frac{du_i}{dt}\Big)_{\rm cond} = \sum_j \frac{m_j}{\bar\rho_{ij}}\,
@@ -26,12 +59,12 @@
 //! ($\le 0$, so heat flows from high to low $u$). The term is antisymmetric in
 //! $(i, j)$ once multiplied by $m_i$, so it conserves total energy pair by pair.
 //!
-//! Both loops are parallel gathers over the slots within $k$ places and $2h_{\max}$ of
+//! All loops are parallel gathers over the slots within $k$ places and $2h_{\max}$ of
 //! slot $i$, summing in a fixed order: bitwise identical on any thread count.
 
 use rayon::prelude::*;
 
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, SUPPORT};
 use crate::neighbors::periodic_separation;
 
 /// The viscosity coefficient of a pair, relative to the constant one: how the force loop
@@ -69,9 +102,21 @@ impl PairViscosityScale for SwitchedViscosity<'_> {
     }
 }
 
-/// Settings of the Morris & Monaghan switch.
+/// Which rule evolves the per-particle $\alpha_i$.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SwitchRule {
+    /// Morris & Monaghan (1997): source $\max(-\nabla\cdot v, 0)$, backward Euler.
+    MorrisMonaghan,
+    /// Cullen & Dehnen (2010): $\alpha_{\rm loc}$ from $\dot{(\nabla\cdot v)}$, jump up or
+    /// decay.
+    CullenDehnen,
+}
+
+/// Settings of a viscosity switch.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ViscositySwitch {
+    /// The rule.
+    pub rule: SwitchRule,
     /// Floor $\alpha_{\min}$.
     pub alpha_min: f64,
     /// Ceiling $\alpha_{\max}$.
@@ -126,22 +171,53 @@ impl Neighbourhood<'_> {
     }
 }
 
+/// The state a switch reads: that of the force pass just done.
+#[derive(Clone, Copy, Debug)]
+pub struct SwitchInput<'a> {
+    /// Velocities.
+    pub velocity: &'a [f64],
+    /// Accelerations of the force pass.
+    pub acceleration: &'a [f64],
+    /// Masses.
+    pub mass: &'a [f64],
+    /// Densities.
+    pub density: &'a [f64],
+    /// Sound speeds.
+    pub sound_speed: &'a [f64],
+    /// The force loop's signal velocities.
+    pub signal_velocity: &'a [f64],
+}
+
 impl ViscositySwitch {
-    /// Advances every $\alpha_i$ by `dt` with the backward-Euler step above, the source
-    /// from the velocity divergence of the current state. `divergence` is scratch.
-    #[allow(clippy::too_many_arguments)]
+    /// Advances every $\alpha_i$ by `dt` with the scene's rule, from the state of the
+    /// force pass just done.
     pub fn evolve_into<K: Kernel>(
         &self,
         kernel: &K,
         around: &Neighbourhood,
-        velocity: &[f64],
-        mass: &[f64],
-        density: &[f64],
-        sound_speed: &[f64],
+        state: &SwitchInput,
+        dt: f64,
+        alpha: &mut [f64],
+    ) {
+        match self.rule {
+            SwitchRule::MorrisMonaghan => {
+                self.morris_monaghan_into(kernel, around, state, dt, alpha)
+            }
+            SwitchRule::CullenDehnen => self.cullen_dehnen_into(kernel, around, state, dt, alpha),
+        }
+    }
+
+    /// The Morris & Monaghan backward-Euler step.
+    fn morris_monaghan_into<K: Kernel>(
+        &self,
+        kernel: &K,
+        around: &Neighbourhood,
+        state: &SwitchInput,
         dt: f64,
         alpha: &mut [f64],
     ) {
         let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
+        let (velocity, mass) = (state.velocity, state.mass);
         alpha
             .par_iter_mut()
             .enumerate()
@@ -153,11 +229,65 @@ impl ViscositySwitch {
                 around.for_each_pair(i, |j, dx, r| {
                     sum += mass[j] * (v - velocity[j]) * kernel.derivative(r, h) * dx / r;
                 });
-                let divergence = -sum / density[i];
+                let divergence = -sum / state.density[i];
                 let source = (-divergence).max(0.0);
-                let inverse_tau = decay * sound_speed[i] / h;
+                let inverse_tau = decay * state.sound_speed[i] / h;
                 *a = (*a + dt * (alpha_min * inverse_tau + source * alpha_max))
                     / (1.0 + dt * (inverse_tau + source));
+            });
+    }
+
+    /// The Cullen & Dehnen step: $\alpha_{\rm loc}$ from the rate of change of the
+    /// divergence, a jump up to it or an exponential decay towards it.
+    fn cullen_dehnen_into<K: Kernel>(
+        &self,
+        kernel: &K,
+        around: &Neighbourhood,
+        state: &SwitchInput,
+        dt: f64,
+        alpha: &mut [f64],
+    ) {
+        let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
+        let (velocity, acceleration, mass) = (state.velocity, state.acceleration, state.mass);
+        alpha
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .for_each(|(i, a)| {
+                let h = around.smoothing_length[i];
+                let (v, acc) = (velocity[i], acceleration[i]);
+                // Sums of m_j W'(r_ij, h_i) times r_ij, v_ij x_ij / r_ij and a_ij x_ij / r_ij.
+                let (mut norm, mut velocity_sum, mut acceleration_sum) = (0.0, 0.0, 0.0);
+                around.for_each_pair(i, |j, dx, r| {
+                    let weight = mass[j] * kernel.derivative(r, h);
+                    norm += weight * r;
+                    let along = weight * dx / r;
+                    velocity_sum += (v - velocity[j]) * along;
+                    acceleration_sum += (acc - acceleration[j]) * along;
+                });
+                // norm < 0 unless no neighbour lies inside the support.
+                let divergence_rate = if norm < 0.0 {
+                    let velocity_gradient = velocity_sum / norm;
+                    acceleration_sum / norm - velocity_gradient * velocity_gradient
+                } else {
+                    0.0
+                };
+                let shock = (-divergence_rate).max(0.0);
+                let signal = 0.5 * state.signal_velocity[i];
+                let support = SUPPORT * h;
+                let h2_shock = support * support * shock;
+                let alpha_local = if h2_shock > 0.0 {
+                    alpha_max * h2_shock / (signal * signal + h2_shock)
+                } else {
+                    0.0
+                };
+                let next = if *a < alpha_local {
+                    alpha_local
+                } else {
+                    let inverse_tau = decay * state.sound_speed[i] / h;
+                    alpha_local + (*a - alpha_local) * (-dt * inverse_tau).exp()
+                };
+                *a = next.clamp(alpha_min, alpha_max);
             });
     }
 }
@@ -217,7 +347,9 @@ mod tests {
         };
         let density = vec![1.0; n];
         let sound_speed = vec![1.0; n];
+        let (zero, signal_velocity) = (vec![0.0; n], vec![2.0; n]);
         let switch = ViscositySwitch {
+            rule: SwitchRule::MorrisMonaghan,
             alpha_min: 0.1,
             alpha_max: 1.0,
             decay: 0.2,
@@ -231,16 +363,15 @@ mod tests {
             .collect();
         let mut alpha = vec![0.1; n];
         for _ in 0..50 {
-            switch.evolve_into(
-                &CubicSpline,
-                &around,
-                &velocity,
-                &mass,
-                &density,
-                &sound_speed,
-                1e-2,
-                &mut alpha,
-            );
+            let state = SwitchInput {
+                velocity: &velocity,
+                acceleration: &zero,
+                mass: &mass,
+                density: &density,
+                sound_speed: &sound_speed,
+                signal_velocity: &signal_velocity,
+            };
+            switch.evolve_into(&CubicSpline, &around, &state, 1e-2, &mut alpha);
         }
         assert!(alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
         let pi = std::f64::consts::PI;
@@ -258,18 +389,123 @@ mod tests {
         // At rest every alpha decays back to the floor, and never below it.
         let rest = vec![0.0; n];
         for _ in 0..2000 {
-            switch.evolve_into(
-                &CubicSpline,
-                &around,
-                &rest,
-                &mass,
-                &density,
-                &sound_speed,
-                1e-2,
-                &mut alpha,
-            );
+            let state = SwitchInput {
+                velocity: &rest,
+                acceleration: &zero,
+                mass: &mass,
+                density: &density,
+                sound_speed: &sound_speed,
+                signal_velocity: &signal_velocity,
+            };
+            switch.evolve_into(&CubicSpline, &around, &state, 1e-2, &mut alpha);
         }
         assert!(alpha.iter().all(|&a| (a - 0.1).abs() < 1e-6 && a >= 0.1));
+    }
+
+    #[test]
+    fn cullen_dehnen_jumps_to_the_local_alpha_of_a_linear_flow() {
+        // On a lattice, v = g (x - 1/2) and a = q (x - 1/2) around the middle: the
+        // gradient estimate is exact for linear fields, so d(div v)/dt = q - g^2 and, with
+        // H = 2h = 0.02, v_sig/2 = c = 1, A = g^2 - q = 4000:
+        // alpha_loc = alpha_max H^2 A / (1 + H^2 A).
+        let n = 200;
+        let (position, mass, h) = lattice(n, 1.0);
+        let around = Neighbourhood {
+            position: &position,
+            smoothing_length: &h,
+            neighbors: 8,
+            reach: 2.0 * h[0],
+            length: 1.0,
+        };
+        let (g, q) = (-20.0, -3600.0);
+        let velocity: Vec<f64> = position.iter().map(|&x| g * (x - 0.5)).collect();
+        let acceleration: Vec<f64> = position.iter().map(|&x| q * (x - 0.5)).collect();
+        let (density, sound_speed, signal_velocity) = (vec![1.0; n], vec![1.0; n], vec![2.0; n]);
+        let state = SwitchInput {
+            velocity: &velocity,
+            acceleration: &acceleration,
+            mass: &mass,
+            density: &density,
+            sound_speed: &sound_speed,
+            signal_velocity: &signal_velocity,
+        };
+        let switch = ViscositySwitch {
+            rule: SwitchRule::CullenDehnen,
+            alpha_min: 0.1,
+            alpha_max: 1.5,
+            decay: 0.1,
+        };
+        let mut alpha = vec![0.1; n];
+        switch.evolve_into(&CubicSpline, &around, &state, 1e-3, &mut alpha);
+        let h2a = 4.0 * h[0] * h[0] * (g * g - q);
+        let expected = 1.5 * h2a / (1.0 + h2a);
+        let middle = alpha[n / 2];
+        assert!(
+            (middle - expected).abs() < 1e-12 * expected,
+            "{middle} vs {expected}"
+        );
+        // Steady (a = 0) expansion: d(div v)/dt = -g^2 < 0 as well, but small at this h:
+        // alpha_loc = 1.5 * 0.16 / 1.16 = 0.21; from alpha = 0.5 it decays towards that.
+
+        let expanding: Vec<f64> = velocity.iter().map(|v| -v).collect();
+        let zero = vec![0.0; n];
+        let state = SwitchInput {
+            velocity: &expanding,
+            acceleration: &zero,
+            ..state
+        };
+        let mut alpha = vec![0.5; n];
+        let dt = 1e-3;
+        switch.evolve_into(&CubicSpline, &around, &state, dt, &mut alpha);
+        let local = 1.5 * 0.16 / 1.16;
+        let expected = local + (0.5 - local) * (-dt * 0.1 / h[0]).exp();
+        let middle = alpha[n / 2];
+        assert!((middle - expected).abs() < 1e-12, "{middle} vs {expected}");
+    }
+
+    #[test]
+    fn cullen_dehnen_decays_to_the_floor_in_a_uniform_flow() {
+        let n = 200;
+        let (position, mass, h) = lattice(n, 1.0);
+        let around = Neighbourhood {
+            position: &position,
+            smoothing_length: &h,
+            neighbors: 8,
+            reach: 2.0 * h[0],
+            length: 1.0,
+        };
+        let (velocity, acceleration) = (vec![0.7; n], vec![0.0; n]);
+        let (density, sound_speed, signal_velocity) = (vec![1.0; n], vec![1.0; n], vec![2.0; n]);
+        let state = SwitchInput {
+            velocity: &velocity,
+            acceleration: &acceleration,
+            mass: &mass,
+            density: &density,
+            sound_speed: &sound_speed,
+            signal_velocity: &signal_velocity,
+        };
+        let switch = ViscositySwitch {
+            rule: SwitchRule::CullenDehnen,
+            alpha_min: 0.1,
+            alpha_max: 1.0,
+            decay: 0.1,
+        };
+        // One step: alpha_loc = 0, so alpha = exp(-dt l c / h) = exp(-0.1).
+        let mut alpha = vec![1.0; n];
+        let dt = 1e-2;
+        switch.evolve_into(&CubicSpline, &around, &state, dt, &mut alpha);
+        let once = (-dt * 0.1 / h[0]).exp();
+        assert!(
+            alpha.iter().all(|&a| (a - once).abs() < 1e-15),
+            "{}",
+            alpha[0]
+        );
+        // After ln(10) / 0.1 = 23 steps it reaches the floor exactly and stays there.
+        for _ in 0..30 {
+            switch.evolve_into(&CubicSpline, &around, &state, dt, &mut alpha);
+            assert!(alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
+        }
+        assert!(alpha.iter().all(|&a| a == 0.1));
     }
 
     #[test]

@@ -24,7 +24,8 @@
 use rayon::prelude::*;
 
 use crate::dissipation::{
-    self, ConstantViscosity, Neighbourhood, SwitchedViscosity, ViscositySwitch,
+    self, ConstantViscosity, Neighbourhood, SwitchInput, SwitchRule, SwitchedViscosity,
+    ViscositySwitch,
 };
 use crate::eos::IdealGas;
 use crate::hydro::{self, ForceInput, ForceOutput, Viscosity};
@@ -145,7 +146,13 @@ impl Simulation {
     pub fn resume(scene: &Scene, particles: Particles, time: f64, step: u64) -> Simulation {
         let n = particles.len();
         let sph = &scene.sph;
-        let switch = (sph.viscosity == ViscosityKind::MorrisMonaghan).then_some(ViscositySwitch {
+        let rule = match sph.viscosity {
+            ViscosityKind::Constant => None,
+            ViscosityKind::MorrisMonaghan => Some(SwitchRule::MorrisMonaghan),
+            ViscosityKind::CullenDehnen => Some(SwitchRule::CullenDehnen),
+        };
+        let switch = rule.map(|rule| ViscositySwitch {
+            rule,
             alpha_min: sph.alpha_min,
             alpha_max: sph.alpha_max,
             decay: sph.alpha_decay,
@@ -320,16 +327,15 @@ impl Simulation {
             );
         }
         if let Some(switch) = self.switch.filter(|_| dt > 0.0) {
-            switch.evolve_into(
-                kernel,
-                &around,
-                &p.velocity,
-                &p.mass,
-                &p.density,
-                &p.sound_speed,
-                dt,
-                &mut p.viscosity_alpha,
-            );
+            let state = SwitchInput {
+                velocity: &p.velocity,
+                acceleration: &p.acceleration,
+                mass: &p.mass,
+                density: &p.density,
+                sound_speed: &p.sound_speed,
+                signal_velocity: &p.signal_velocity,
+            };
+            switch.evolve_into(kernel, &around, &state, dt, &mut p.viscosity_alpha);
         }
         Ok(())
     }

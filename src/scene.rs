@@ -153,6 +153,9 @@ pub enum ViscosityKind {
     /// The Morris & Monaghan (1997) switch: per-particle alpha in
     /// [`alpha_min`, `alpha_max`].
     MorrisMonaghan,
+    /// The Cullen & Dehnen (2010) switch, driven by the rate of change of the velocity
+    /// divergence: per-particle alpha in [`alpha_min`, `alpha_max`].
+    CullenDehnen,
 }
 
 /// Numerical settings: the scene's optional `[sph]` table.
@@ -173,8 +176,9 @@ pub struct SphSettings {
     pub epsilon: f64,
     /// Courant number of the signal-velocity time step.
     pub cfl: f64,
-    /// Constant viscosity, or the Morris & Monaghan switch (which uses `alpha_min`,
-    /// `alpha_max` and `alpha_decay` in place of `alpha`, and scales `beta` with it).
+    /// Constant viscosity, or the Morris & Monaghan or Cullen & Dehnen switch (which use
+    /// `alpha_min`, `alpha_max` and `alpha_decay` in place of `alpha`, and scale `beta`
+    /// with it).
     #[serde(skip_serializing_if = "is_default::viscosity")]
     pub viscosity: ViscosityKind,
     /// Floor $\alpha_{\min}$ of the viscosity switch.

@@ -1,4 +1,4 @@
-//! The `[sph]` options in whole runs: every kernel, the viscosity switch and the
+//! The `[sph]` options in whole runs: every kernel, the viscosity switches and the
 //! conductivity keep the runs deterministic and conservative, and the switch does what
 //! it is for.
 
@@ -42,6 +42,7 @@ fn every_kernel_and_option_is_deterministic_and_conservative() {
     let options = [
         vec![],
         vec!["sph.viscosity=morris-monaghan".to_string()],
+        vec!["sph.viscosity=cullen-dehnen".to_string()],
         vec!["sph.conductivity=true".to_string()],
     ];
     for kernel in kernels {
@@ -88,5 +89,39 @@ fn the_switch_is_high_at_the_shock_and_decays_to_the_floor_elsewhere() {
     // The shock is near 0.5 + 1.75 t = 0.57.
     let shock = alpha_at(0.55, 0.6);
     assert!(shock > 0.5, "alpha at the shock: {shock}");
+    assert!(p.viscosity_alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
+}
+
+#[test]
+fn cullen_dehnen_rises_at_the_shock_and_sits_at_the_floor_elsewhere() {
+    let mut scene = small_scene(&["sph.viscosity=cullen-dehnen".to_string()]);
+    scene.t_end = 0.04;
+    scene.sph.alpha_min = 0.1;
+    scene.sph.alpha_max = 1.0;
+    // A decay ten times faster than the default, so that the gas ahead of the shock has
+    // decayed from the initial alpha_max before the shock reaches it (the right state's
+    // tau = h / (l c) is 0.007 here): what remains at the shock is the switch's own.
+    scene.sph.alpha_decay = 1.0;
+    let end = final_state(&scene, 2);
+    let p = &end.particles;
+    let alpha_at = |lower: f64, upper: f64| {
+        (0..p.len())
+            .filter(|&i| lower < p.position[i] && p.position[i] < upper)
+            .map(|i| p.viscosity_alpha[i])
+            .fold(0.0, f64::max)
+    };
+    // Undisturbed gas on both sides (the shock is near 0.5 + 1.75 t = 0.57, the
+    // rarefaction's head at 0.45, the waves from the wrap at 0 = 1 at 0.07 and 0.93).
+    let quiet_left = alpha_at(0.15, 0.4);
+    let quiet_right = alpha_at(0.6, 0.85);
+    assert!(
+        quiet_left == 0.1 && quiet_right == 0.1,
+        "alpha in the undisturbed gas: {quiet_left}, {quiet_right}"
+    );
+    // At the shock alpha_loc reaches about 0.3 alpha_max (0.29 measured): the particle
+    // crosses the shock in about H / v_shock, so H^2 A ~ dv v_shock is of the order of
+    // v_sig^2, not much larger.
+    let shock = alpha_at(0.54, 0.6);
+    assert!(shock > 0.25, "alpha at the shock: {shock}");
     assert!(p.viscosity_alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
 }
