@@ -39,7 +39,7 @@ fn snapshot_io(c: &mut Criterion) {
     group.sample_size(10).sampling_mode(SamplingMode::Flat);
     for n in [36_000, 3_600_000] {
         let (meta, particles) = state(n);
-        let bytes = snapshot::file_bytes(n, meta.scene.len()) as u64;
+        let bytes = snapshot::file_bytes(n, meta.scene.len(), false) as u64;
         group.throughput(Throughput::Bytes(bytes));
         group.bench_with_input(BenchmarkId::new("write", n), &n, |b, _| {
             b.iter(|| snapshot::write(&path, &meta, &particles).unwrap())

@@ -124,6 +124,8 @@ fn copy_state(from: &Particles, to: &mut Particles) {
         target.clear();
         target.extend_from_slice(source);
     }
+    to.viscosity_alpha.clear();
+    to.viscosity_alpha.extend_from_slice(&from.viscosity_alpha);
 }
 
 #[cfg(test)]
@@ -159,7 +161,7 @@ mod tests {
         assert_eq!(b.particles, particles);
         assert_eq!(
             writer.bytes,
-            2 * snapshot::file_bytes(3600, meta.scene.len())
+            2 * snapshot::file_bytes(3600, meta.scene.len(), false)
         );
     }
 

@@ -43,8 +43,8 @@ pub struct Particles {
     /// Number of other particles that interact with this one in the force loop.
     pub neighbors: Vec<u32>,
     /// Per-particle viscosity coefficient $\alpha_i$ of the viscosity switch
-    /// ([`crate::dissipation`]); empty when the scene does not use the switch. Not yet a
-    /// snapshot column, so a restart with the switch starts again from $\alpha_{\max}$.
+    /// ([`crate::dissipation`]); empty when the scene does not use a switch. Snapshots
+    /// store it as the optional `alpha` column, so a restart continues it.
     pub viscosity_alpha: Vec<f64>,
 }
 
@@ -80,6 +80,7 @@ impl Particles {
         }
         self.id.clone_from(&other.id);
         self.neighbors.clone_from(&other.neighbors);
+        self.viscosity_alpha.clone_from(&other.viscosity_alpha);
     }
 
     /// Removes every particle, keeping the allocations.

@@ -6,7 +6,10 @@
 //! and the scene's TOML. The next kick uses the stored $a^n, \dot u^n$ and the next time
 //! step $C \min_i h_i / v^{\rm sig}_i$ comes from the stored $h, v^{\rm sig}$, so nothing is
 //! recomputed and the restarted run is bitwise the uninterrupted one
-//! ([`Simulation::resume`]).
+//! ([`Simulation::resume`]). With a viscosity switch the snapshot also holds each
+//! particle's $\alpha_i$ (the `alpha` column), the switch's only state: both switches
+//! compute their rates from the force pass of the step they advance, so nothing else is
+//! carried from one step to the next.
 //!
 //! The only setting a restart may change is the end time. The scene recorded in the
 //! restarted run's snapshots is the effective one, with the new `t_end`, exactly as a
@@ -16,7 +19,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::integrate::Simulation;
-use crate::scene::{Scene, SceneError};
+use crate::particles::Particles;
+use crate::scene::{Scene, SceneError, SphSettings, ViscosityKind};
 use crate::snapshot::{self, Snapshot, SnapshotError};
 
 /// Why a snapshot cannot be restarted from.
@@ -86,21 +90,14 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError>
             scene.particles
         )));
     }
-    if scene.sph.viscosity != crate::scene::ViscosityKind::Constant {
-        // The per-particle alpha of the switch is not a snapshot column yet.
-        return Err(state(
-            "the scene uses the viscosity switch, whose per-particle alpha snapshots do \
-             not store yet; rerun from the start"
-                .to_string(),
-        ));
-    }
+    check_alpha(&particles, &scene.sph).map_err(state)?;
     check_state(&particles, scene.length).map_err(state)?;
     Ok(Simulation::resume(&scene, particles, meta.time, meta.step))
 }
 
 /// The stored state must be one this code could have written: ids a permutation of
 /// $0..N$, positions in $[0, L)$, every value finite, $m, h, v^{\rm sig} > 0$, $u \ge 0$.
-fn check_state(particles: &crate::particles::Particles, length: f64) -> Result<(), String> {
+fn check_state(particles: &Particles, length: f64) -> Result<(), String> {
     let n = particles.len();
     let mut seen = vec![false; n];
     for (slot, &id) in particles.id.iter().enumerate() {
@@ -116,7 +113,7 @@ fn check_state(particles: &crate::particles::Particles, length: f64) -> Result<(
     for (column, name) in particles
         .float_fields()
         .into_iter()
-        .zip(crate::particles::Particles::FLOAT_FIELD_NAMES)
+        .zip(Particles::FLOAT_FIELD_NAMES)
     {
         if let Some(slot) = column.iter().position(|x| !x.is_finite()) {
             return Err(format!("`{name}` is {} in slot {slot}", column[slot]));
@@ -134,6 +131,32 @@ fn check_state(particles: &crate::particles::Particles, length: f64) -> Result<(
     require(&p.signal_velocity, "vsig", |x| x > 0.0, "must be > 0")?;
     require(&p.specific_energy, "u", |x| x >= 0.0, "must be >= 0")?;
     Ok(())
+}
+
+/// A scene with a viscosity switch needs the snapshot's `alpha` column, with every value
+/// in $[\alpha_{\min}, \alpha_{\max}]$; a scene without one must not have it.
+fn check_alpha(particles: &Particles, sph: &SphSettings) -> Result<(), String> {
+    let alpha = &particles.viscosity_alpha;
+    let switched = sph.viscosity != ViscosityKind::Constant;
+    if switched && alpha.len() != particles.len() {
+        return Err(format!(
+            "the scene uses the {} viscosity switch, but the snapshot has no `alpha` \
+             column (written by an older sph1d?); rerun from the start",
+            sph.viscosity.name()
+        ));
+    }
+    if !switched && !alpha.is_empty() {
+        return Err(
+            "the snapshot has an `alpha` column, but its scene uses constant viscosity".to_string(),
+        );
+    }
+    let (low, high) = (sph.alpha_min, sph.alpha_max);
+    require(
+        alpha,
+        "alpha",
+        |a| (low..=high).contains(&a),
+        &format!("must lie in [alpha_min, alpha_max] = [{low}, {high}]"),
+    )
 }
 
 /// The first value of `column` that is not `valid`, as an error naming it.

@@ -158,6 +158,17 @@ pub enum ViscosityKind {
     CullenDehnen,
 }
 
+impl ViscosityKind {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViscosityKind::Constant => "constant",
+            ViscosityKind::MorrisMonaghan => "morris-monaghan",
+            ViscosityKind::CullenDehnen => "cullen-dehnen",
+        }
+    }
+}
+
 /// Numerical settings: the scene's optional `[sph]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

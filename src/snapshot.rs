@@ -5,7 +5,9 @@
 //! `{'descr': [...], 'fortran_order': False, 'shape': (), }` padded with spaces to a
 //! multiple of 64 bytes; then one packed record of
 //! - scalars `time` (`<f8`), `step` (`<u8`), `gamma` (`<f8`), `length` (`<f8`);
-//! - `<f8` arrays of length $N$: `x v u m rho p c h a dudt vsig`;
+//! - `<f8` arrays of length $N$: `x v u m rho p c h a dudt vsig`, then `alpha` (the
+//!   per-particle viscosity coefficient $\alpha_i$) only when the scene uses a viscosity
+//!   switch, so a scene without one writes exactly the layout it always had;
 //! - `<u4` arrays of length $N$: `id neighbors`;
 //! - `scene`: the scene's TOML text as bytes (`|S<n>`), so a snapshot is self-contained.
 //!
@@ -14,8 +16,8 @@
 //! project code: `s = np.load(path, mmap_mode="r"); s["x"], float(s["time"])`.
 //!
 //! Writes are atomic: the file is built under a temporary name in the same folder,
-//! flushed and fsynced, then renamed. Reads check magic, version, header, field set and
-//! file length before mapping anything.
+//! flushed and fsynced, then renamed. Reads check magic, version, header, field set
+//! (either layout) and file length before mapping anything.
 
 use std::fs::{File, OpenOptions};
 use std::io::Read;
@@ -85,14 +87,20 @@ pub struct Snapshot {
     pub particles: Particles,
 }
 
+/// Name of the optional column of the viscosity switch's $\alpha_i$.
+pub const ALPHA_FIELD_NAME: &str = "alpha";
+
 /// The fields of a record: name, NPY dtype, element count (0 for a scalar).
-fn fields(n: usize, scene_bytes: usize) -> Vec<(String, String, usize)> {
+fn fields(n: usize, scene_bytes: usize, with_alpha: bool) -> Vec<(String, String, usize)> {
     let mut fields: Vec<(String, String, usize)> = SCALARS
         .iter()
         .map(|(name, dtype)| (name.to_string(), dtype.to_string(), 0))
         .collect();
     for name in Particles::FLOAT_FIELD_NAMES {
         fields.push((name.to_string(), "<f8".to_string(), n));
+    }
+    if with_alpha {
+        fields.push((ALPHA_FIELD_NAME.to_string(), "<f8".to_string(), n));
     }
     for name in U32_FIELD_NAMES {
         fields.push((name.to_string(), "<u4".to_string(), n));
@@ -102,8 +110,8 @@ fn fields(n: usize, scene_bytes: usize) -> Vec<(String, String, usize)> {
 }
 
 /// The NPY header text, padded so that the data starts on a 64-byte boundary.
-fn header(n: usize, scene_bytes: usize) -> String {
-    let descr: Vec<String> = fields(n, scene_bytes)
+fn header(n: usize, scene_bytes: usize, with_alpha: bool) -> String {
+    let descr: Vec<String> = fields(n, scene_bytes, with_alpha)
         .iter()
         .map(|(name, dtype, count)| match count {
             0 => format!("('{name}', '{dtype}')"),
@@ -124,19 +132,26 @@ fn header(n: usize, scene_bytes: usize) -> String {
 }
 
 /// Bytes of one particle across all columns.
-const PARTICLE_BYTES: usize = 8 * Particles::FLOAT_FIELD_NAMES.len() + 4 * U32_FIELD_NAMES.len();
+const fn particle_bytes(with_alpha: bool) -> usize {
+    8 * (Particles::FLOAT_FIELD_NAMES.len() + with_alpha as usize) + 4 * U32_FIELD_NAMES.len()
+}
 
 /// Size of the record, or `None` if a (damaged) header describes more than `usize` holds.
-fn record_bytes(n: usize, scene_bytes: usize) -> Option<usize> {
-    n.checked_mul(PARTICLE_BYTES)?
+fn record_bytes(n: usize, scene_bytes: usize, with_alpha: bool) -> Option<usize> {
+    n.checked_mul(particle_bytes(with_alpha))?
         .checked_add(8 * SCALARS.len())?
         .checked_add(scene_bytes)
 }
 
-/// The size of the snapshot file of `n` particles with a scene text of `scene_len` bytes.
-pub fn file_bytes(n: usize, scene_len: usize) -> usize {
+/// The size of the snapshot file of `n` particles with a scene text of `scene_len` bytes,
+/// `with_alpha` when it holds the `alpha` column of a viscosity switch.
+pub fn file_bytes(n: usize, scene_len: usize, with_alpha: bool) -> usize {
     let scene_bytes = scene_field_bytes(scene_len);
-    PREAMBLE + header(n, scene_bytes).len() + n * PARTICLE_BYTES + 8 * SCALARS.len() + scene_bytes
+    PREAMBLE
+        + header(n, scene_bytes, with_alpha).len()
+        + n * particle_bytes(with_alpha)
+        + 8 * SCALARS.len()
+        + scene_bytes
 }
 
 /// The scene text is stored NUL-padded (numpy strips the padding) to a multiple of 8.
@@ -167,16 +182,25 @@ pub fn temporary_path(path: &Path) -> PathBuf {
 const RELEASE_AFTER_WRITE: usize = 1 << 20;
 
 /// Writes a snapshot atomically: to `<path>.tmp` in the same folder, flushed and
-/// fsynced, then renamed over `path`. Returns the file's size in bytes.
+/// fsynced, then renamed over `path`. Returns the file's size in bytes. The `alpha`
+/// column is written when `particles.viscosity_alpha` is not empty.
 pub fn write(
     path: &Path,
     meta: &SnapshotMeta,
     particles: &Particles,
 ) -> Result<usize, SnapshotError> {
     let n = particles.len();
+    let alpha = &particles.viscosity_alpha;
+    let with_alpha = !alpha.is_empty();
+    if with_alpha && alpha.len() != n {
+        return Err(SnapshotError::Invalid {
+            path: path.to_path_buf(),
+            reason: format!("{} alpha values for {n} particles", alpha.len()),
+        });
+    }
     let scene_bytes = scene_field_bytes(meta.scene.len());
-    let header = header(n, scene_bytes);
-    let total = file_bytes(n, meta.scene.len());
+    let header = header(n, scene_bytes, with_alpha);
+    let total = file_bytes(n, meta.scene.len(), with_alpha);
     let temporary = temporary_path(path);
     let file = OpenOptions::new()
         .read(true)
@@ -216,6 +240,7 @@ pub fn write(
     for column in particles.float_fields() {
         put(bytemuck::cast_slice(column));
     }
+    put(bytemuck::cast_slice(alpha));
     put(bytemuck::cast_slice(&particles.id));
     put(bytemuck::cast_slice(&particles.neighbors));
     let mut scene = meta.scene.as_bytes().to_vec();
@@ -270,8 +295,8 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         .map_err(io(path, "read"))?;
     let text = std::str::from_utf8(&header_bytes)
         .map_err(|_| invalid("header is not text".to_string()))?;
-    let (n, scene_bytes) = parse_header(text).map_err(invalid)?;
-    let expected_len = record_bytes(n, scene_bytes)
+    let (n, scene_bytes, with_alpha) = parse_header(text).map_err(invalid)?;
+    let expected_len = record_bytes(n, scene_bytes, with_alpha)
         .and_then(|record| record.checked_add(PREAMBLE + header_len))
         .ok_or_else(|| {
             invalid(format!(
@@ -310,6 +335,11 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         let bytes: &mut [u8] = bytemuck::cast_slice_mut(column.as_mut_slice());
         bytes.copy_from_slice(take(8 * n));
     }
+    if with_alpha {
+        particles.viscosity_alpha.resize(n, 0.0);
+        let bytes: &mut [u8] = bytemuck::cast_slice_mut(particles.viscosity_alpha.as_mut_slice());
+        bytes.copy_from_slice(take(8 * n));
+    }
     for column in [&mut particles.id, &mut particles.neighbors] {
         let bytes: &mut [u8] = bytemuck::cast_slice_mut(column.as_mut_slice());
         bytes.copy_from_slice(take(4 * n));
@@ -334,8 +364,9 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     })
 }
 
-/// Checks a header against the snapshot schema; returns $N$ and the scene's byte size.
-fn parse_header(text: &str) -> Result<(usize, usize), String> {
+/// Checks a header against the snapshot schema (either layout); returns $N$, the scene's
+/// byte size and whether the `alpha` column is there.
+fn parse_header(text: &str) -> Result<(usize, usize, bool), String> {
     let text = text.trim_end();
     let descr_start = text
         .find("'descr':")
@@ -353,14 +384,17 @@ fn parse_header(text: &str) -> Result<(usize, usize), String> {
         .and_then(|rest| rest.split('\'').next())
         .and_then(|size| size.parse::<usize>().ok())
         .ok_or("header has no `scene` field (not an sph1d snapshot)")?;
-    let expected = header(n, scene_bytes);
-    if normalise(text) != normalise(&expected) {
-        return Err(format!(
+    let found = normalise(text);
+    match [false, true]
+        .into_iter()
+        .find(|&with_alpha| found == normalise(&header(n, scene_bytes, with_alpha)))
+    {
+        Some(with_alpha) => Ok((n, scene_bytes, with_alpha)),
+        None => Err(format!(
             "header does not describe the sph1d record layout for N = {n}: found {}",
             text.chars().take(300).collect::<String>()
-        ));
+        )),
     }
-    Ok((n, scene_bytes))
 }
 
 /// A header with all white space removed, for comparison.
@@ -437,9 +471,52 @@ mod tests {
     }
 
     #[test]
+    fn the_alpha_column_round_trips_and_only_when_present() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.npy");
+        let (meta, mut particles) = sample();
+        let n = particles.len();
+        let without = write(&path, &meta, &particles).unwrap();
+        let plain = std::fs::read(&path).unwrap();
+        particles.viscosity_alpha = (0..n).map(|i| 0.1 + i as f64 * 1e-4).collect();
+        let with = write(&path, &meta, &particles).unwrap();
+        assert_eq!(with, without + 8 * n);
+        assert_eq!(with, file_bytes(n, meta.scene.len(), true));
+        let bytes = std::fs::read(&path).unwrap();
+        let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        let text = std::str::from_utf8(&bytes[PREAMBLE..PREAMBLE + header_len]).unwrap();
+        assert!(text.contains("('vsig', '<f8', (3600,)), ('alpha', '<f8', (3600,)), ('id'"));
+        assert_eq!((PREAMBLE + header_len) % 64, 0);
+        let back = read(&path).unwrap();
+        assert_eq!(back.particles, particles);
+        // The same state without alpha is the old layout, byte for byte.
+        particles.viscosity_alpha.clear();
+        write(&path, &meta, &particles).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), plain);
+        assert!(read(&path).unwrap().particles.viscosity_alpha.is_empty());
+        // An alpha column of the wrong length is refused on write and on read.
+        particles.viscosity_alpha = vec![0.5; n - 1];
+        let err = write(&path, &meta, &particles).unwrap_err().to_string();
+        assert!(err.contains("3599 alpha values for 3600"), "{err}");
+        let short_alpha = header(n, scene_field_bytes(meta.scene.len()), true).replacen(
+            "('alpha', '<f8', (3600,))",
+            "('alpha', '<f8', (3599,))",
+            1,
+        );
+        std::fs::write(&path, with_header(&bytes, &short_alpha)).unwrap();
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.contains("record layout"), "{err}");
+        // A header that announces alpha on a file without the column is short.
+        let announced = header(n, scene_field_bytes(meta.scene.len()), true);
+        std::fs::write(&path, with_header(&plain, &announced)).unwrap();
+        let err = read(&path).unwrap_err().to_string();
+        assert!(err.contains("truncated or damaged"), "{err}");
+    }
+
+    #[test]
     fn header_is_aligned() {
         for n in [1, 7, 3600] {
-            let h = header(n, 16);
+            let h = header(n, 16, false);
             assert_eq!((PREAMBLE + h.len()) % 64, 0);
             assert!(h.ends_with('\n'));
         }
@@ -500,17 +577,20 @@ mod tests {
         let cases: Vec<(&str, Vec<u8>, &str)> = vec![
             (
                 "N larger than the file",
-                with_header(&good, &header(n + 1000, scene_bytes)),
+                with_header(&good, &header(n + 1000, scene_bytes, false)),
                 "truncated or damaged",
             ),
             (
                 "N beyond any file",
-                with_header(&good, &header(usize::MAX / 4, scene_bytes)),
+                with_header(&good, &header(usize::MAX / 4, scene_bytes, false)),
                 "more than any file can hold",
             ),
             (
                 "N not a number",
-                with_header(&good, &header(n, scene_bytes).replace("(3600,)", "(36x0,)")),
+                with_header(
+                    &good,
+                    &header(n, scene_bytes, false).replace("(3600,)", "(36x0,)"),
+                ),
                 "no `x` column",
             ),
             ("header length past the end", past_end, "runs past the end"),
@@ -533,7 +613,7 @@ mod tests {
                 "one column shorter",
                 with_header(
                     &good,
-                    &header(n, scene_bytes).replacen(
+                    &header(n, scene_bytes, false).replacen(
                         "('v', '<f8', (3600,))",
                         "('v', '<f8', (3599,))",
                         1,
@@ -543,12 +623,15 @@ mod tests {
             ),
             (
                 "fortran order",
-                with_header(&good, &header(n, scene_bytes).replace("False", "True")),
+                with_header(
+                    &good,
+                    &header(n, scene_bytes, false).replace("False", "True"),
+                ),
                 "record layout",
             ),
             (
                 "scene size larger than the file",
-                with_header(&good, &header(n, scene_bytes + 8)),
+                with_header(&good, &header(n, scene_bytes + 8, false)),
                 "truncated or damaged",
             ),
         ];
@@ -596,7 +679,7 @@ mod tests {
         write(&path, &meta, &particles).unwrap();
         let good = std::fs::read(&path).unwrap();
         let scene_bytes = scene_field_bytes(meta.scene.len());
-        let text = header(particles.len(), scene_bytes);
+        let text = header(particles.len(), scene_bytes, false);
         let repadded = format!("{}   \n", text.trim_end());
         assert_ne!((PREAMBLE + repadded.len()) % 8, 0);
         std::fs::write(&path, with_header(&good, &repadded)).unwrap();
@@ -613,6 +696,9 @@ mod tests {
         let written = write(&path, &meta, &particles).unwrap();
         let on_disk = std::fs::metadata(&path).unwrap().len() as usize;
         assert_eq!(written, on_disk);
-        assert_eq!(file_bytes(particles.len(), meta.scene.len()), on_disk);
+        assert_eq!(
+            file_bytes(particles.len(), meta.scene.len(), false),
+            on_disk
+        );
     }
 }

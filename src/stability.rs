@@ -244,6 +244,7 @@ mod tests {
         let mut p = Particles::from_scene(&Scene::seed());
         p.acceleration.fill(2.0);
         p.neighbors.fill(5);
+        p.viscosity_alpha = vec![0.3; p.len()];
         let mut kept = LastGood::default();
         let mut back = p.clone();
         assert!(!kept.restore_into(&mut back));
@@ -254,6 +255,7 @@ mod tests {
         }
         p.id.fill(0);
         p.neighbors.fill(0);
+        p.viscosity_alpha.fill(-1.0);
         assert!(kept.restore_into(&mut p));
         assert_eq!((kept.time, kept.step), (0.5, 7));
         for (name, (a, b)) in Particles::FLOAT_FIELD_NAMES
@@ -264,5 +266,6 @@ mod tests {
             assert_eq!(a == b, !recomputed, "{name}");
         }
         assert_eq!((&p.id, &p.neighbors), (&saved.id, &saved.neighbors));
+        assert_eq!(p.viscosity_alpha, saved.viscosity_alpha);
     }
 }

@@ -43,7 +43,7 @@ pub struct SweepArgs {
     #[arg(long, value_enum, value_delimiter = ',')]
     pub finder: Vec<FinderKind>,
     /// A scene key to sweep over, `KEY=V1,V2,...` (repeatable), e.g.
-    /// `--vary sph.viscosity_switch=false,true`.
+    /// `--vary sph.viscosity=constant,morris-monaghan,cullen-dehnen`.
     #[arg(long = "vary", value_name = "KEY=V1,V2")]
     pub vary: Vec<String>,
     /// Override a scene key in every run, `KEY=VALUE` (repeatable).

@@ -112,6 +112,65 @@ fn restarted_runs_write_the_uninterrupted_bytes() {
 }
 
 #[test]
+fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
+    for switch in ["morris-monaghan", "cullen-dehnen"] {
+        let t_end = 6.0 * EVERY;
+        let scene = scene(t_end)
+            .with_overrides(&[format!("sph.viscosity={switch}")])
+            .unwrap();
+        let full = tempfile::tempdir().unwrap();
+        let summary = in_pool(2, || run_with(&scene, full.path(), &RunOptions::default())).unwrap();
+        let from = full.path().join(snapshot_name(2));
+        let stored = sph1d::snapshot::read(&from).unwrap();
+        let alpha = &stored.particles.viscosity_alpha;
+        assert_eq!(alpha.len(), scene.particles, "{switch}: no alpha column");
+        // The switch has moved alpha off its start, so the column carries information.
+        assert!(
+            alpha.iter().any(|&a| a < scene.sph.alpha_max),
+            "{switch}: alpha still at the start value"
+        );
+        let other = tempfile::tempdir().unwrap();
+        let restarted = resume_in(&from, None, other.path(), 1);
+        assert_eq!(restarted.steps, summary.steps, "{switch}");
+        for index in 3..=6 {
+            let name = snapshot_name(index);
+            assert!(
+                bytes(full.path(), &name) == bytes(other.path(), &name),
+                "{switch}: {name} differs after a restart from snapshot 2"
+            );
+        }
+        // Without its alpha column, or with an alpha outside [alpha_min, alpha_max],
+        // the snapshot is refused with a clear error.
+        let bad = full.path().join("bad.npy");
+        let mut snapshot = stored.clone();
+        snapshot.particles.viscosity_alpha.clear();
+        sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
+        let err = sph1d::restart::load(&bad, None).err().unwrap().to_string();
+        assert!(
+            err.contains("bad.npy") && err.contains(switch) && err.contains("no `alpha`"),
+            "{err}"
+        );
+        let mut snapshot = stored.clone();
+        snapshot.particles.viscosity_alpha[5] = 2.0 * scene.sph.alpha_max;
+        sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
+        let err = sph1d::restart::load(&bad, None).err().unwrap().to_string();
+        assert!(err.contains("`alpha` = 2 in slot 5"), "{err}");
+    }
+    // A constant-viscosity scene's snapshot with an alpha column is refused too.
+    let dir = tempfile::tempdir().unwrap();
+    in_pool(2, || {
+        run_with(&scene(EVERY), dir.path(), &RunOptions::default())
+    })
+    .unwrap();
+    let mut snapshot = sph1d::snapshot::read(&dir.path().join(snapshot_name(0))).unwrap();
+    snapshot.particles.viscosity_alpha = vec![0.5; snapshot.particles.len()];
+    let bad = dir.path().join("bad.npy");
+    sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
+    let err = sph1d::restart::load(&bad, None).err().unwrap().to_string();
+    assert!(err.contains("constant viscosity"), "{err}");
+}
+
+#[test]
 fn next_snapshot_index_follows_the_time() {
     assert_eq!(run::next_snapshot_index(0.0, 0.01), 1);
     for i in 1..200 {

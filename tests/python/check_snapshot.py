@@ -3,7 +3,8 @@
 Usage: python3 tests/python/check_snapshot.py SNAPSHOT.npy N
 
 Loads the file memory-mapped, checks the field names, dtypes, contiguity and the
-particle count N, the equation of state P = (gamma - 1) rho u and c^2 = gamma P / rho to
+particle count N (with the optional `alpha` column exactly when the scene uses a viscosity
+switch, its values in [alpha_min, alpha_max]), the equation of state P = (gamma - 1) rho u and c^2 = gamma P / rho to
 1e-12 relative, and that numpy's own re-save of the record is byte-identical to the file.
 The block between the README markers is quoted verbatim in README.md (a Rust test,
 tests/snapshot_format.rs, keeps the two in sync).
@@ -26,6 +27,10 @@ order = np.argsort(x)  # rows are in cyclic position order; sort to plot against
 # README example ends
 
 FLOAT_FIELDS = ["x", "v", "u", "m", "rho", "p", "c", "h", "a", "dudt", "vsig"]
+# The scene TOML names `viscosity` only when it is not the default "constant".
+switched = "\nviscosity = " in scene
+if switched:
+    FLOAT_FIELDS.append("alpha")
 names = ["time", "step", "gamma", "length", *FLOAT_FIELDS, "id", "neighbors", "scene"]
 assert s.shape == (), s.shape
 assert list(s.dtype.names) == names, s.dtype.names
@@ -40,6 +45,16 @@ assert s["scene"].dtype.kind == "S"
 assert f"particles = {n_expected}\n" in scene, scene
 assert np.array_equal(np.sort(s["id"]), np.arange(n_expected, dtype=np.uint32))
 assert time >= 0.0 and gamma > 1.0
+if switched:
+    import re
+
+    def sph_key(key, default):  # written only when not the default
+        found = re.search(rf"^{key} = (\S+)$", scene, re.MULTILINE)
+        return float(found.group(1)) if found else default
+
+    low, high = sph_key("alpha_min", 0.1), sph_key("alpha_max", 1.0)
+    alpha = s["alpha"]
+    assert np.all((alpha >= low) & (alpha <= high)), (float(alpha.min()), float(alpha.max()))
 
 pressure = (gamma - 1.0) * rho * u
 worst = float(np.max(np.abs(p - pressure) / np.abs(pressure)))
@@ -55,6 +70,7 @@ with tempfile.TemporaryDirectory() as folder:
         assert a.read() == b.read(), "numpy's re-save of the snapshot differs from the file"
 
 print(
-    f"{path}: numpy {np.__version__} reads N = {x.size} at t = {time}, step {int(s['step'])}; "
+    f"{path}: numpy {np.__version__} reads N = {x.size} at t = {time}, step {int(s['step'])}"
+    f"{' with alpha' if switched else ''}; "
     f"P = (gamma-1) rho u to {worst:.1e}, c to {worst_c:.1e}; numpy re-save identical"
 )
