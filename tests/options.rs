@@ -125,3 +125,36 @@ fn cullen_dehnen_rises_at_the_shock_and_sits_at_the_floor_elsewhere() {
     assert!(shock > 0.25, "alpha at the shock: {shock}");
     assert!(p.viscosity_alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
 }
+
+#[test]
+fn a_sod_run_with_cullen_dehnen_is_physical_and_its_error_bounded() {
+    let run = |viscosity: &str| {
+        let mut scene = Scene::seed()
+            .with_overrides(&[format!("sph.viscosity={viscosity}")])
+            .unwrap();
+        scene.particles = 1800;
+        scene.sph.neighbors = 8;
+        scene.snapshot_every = scene.t_end;
+        let dir = tempfile::tempdir().unwrap();
+        let summary = sph1d::run::run(&scene, dir.path(), false).unwrap();
+        let last = sph1d::snapshot::read(&dir.path().join(sph1d::run::snapshot_name(1))).unwrap();
+        (summary, last.particles)
+    };
+    let (constant, _) = run("constant");
+    let (switched, p) = run("cullen-dehnen");
+    assert_eq!(switched.time, 0.1);
+    for i in 0..p.len() {
+        assert!(p.density[i] > 0.0 && p.pressure[i] > 0.0 && p.specific_energy[i] > 0.0);
+    }
+    assert!(p.viscosity_alpha.iter().all(|&a| (0.1..=1.0).contains(&a)));
+    assert!(switched.momentum_relative_change.abs() < 1e-12);
+    assert!(switched.energy_relative_change.abs() < 1e-4);
+    // Measured 2.99e-3 against 1.95e-3 with the constant alpha = 1: at k = 8 the floor
+    // alpha_min = 0.1 leaves particle noise in the rarefaction and at the contact
+    // undamped (docs/accuracy.md). The bound keeps it within 1.6 times the constant's.
+    let (l1_constant, l1_switched) = (constant.l1.unwrap().rho, switched.l1.unwrap().rho);
+    assert!(
+        l1_switched < 1.6 * l1_constant,
+        "L1(rho): cullen-dehnen {l1_switched:.4e}, constant {l1_constant:.4e}"
+    );
+}
