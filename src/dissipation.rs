@@ -38,9 +38,10 @@
 //! the kernel's support, here $H_i = 2h_i$, so it is $H_i$ in $\alpha_{\rm loc}$. The decay
 //! time is the same $\tau_i = h_i/(\ell c_i)$ as above: theirs is
 //! $H_i/(2\ell v_{{\rm sig},i}) = h_i/(\ell v_{{\rm sig},i})$, and away from compression,
-//! where the decay acts, $v_{\rm sig} \approx c$; so one key $\ell$ keeps one meaning. $v_{{\rm sig},i}$ is half the
-//! force loop's signal velocity, $\max_j(\bar c_{ij} - \tfrac32\min(0, v_{ij}x_{ij}/r_{ij}))$
-//! and at least $c_i$ ([`crate::hydro`]), so the formula lives in one place.
+//! where the decay acts, $v_{\rm sig} \approx c$; so one key $\ell$ keeps one meaning.
+//! $v_{{\rm sig},i}$ is half the force loop's signal velocity,
+//! $\max_j(\bar c_{ij} - \tfrac32\min(0, v_{ij}x_{ij}/r_{ij}))$ and at least $c_i$
+//! ([`crate::hydro`]), so the formula lives in one place.
 //! The limiter: Cullen & Dehnen's
 //! $\xi_i = |2(1 - R_i)^4 (\nabla\cdot v)_i|^2 / (|2(1 - R_i)^4 (\nabla\cdot v)_i|^2 +
 //! {\rm tr}(\mathbf S_i \mathbf S_i^{\rm T}))$ weighs compression against shear, with
@@ -49,7 +50,7 @@
 //! too): $\xi_i = 1$ wherever the numerator is non-zero, and $\xi_i = 1$ is also its limit
 //! where it vanishes, so $\xi_i = 1$ is used and $R_i$ is not computed. Expansion cannot
 //! raise $\alpha$ much: a rarefaction fan's $-\dot{(\nabla\cdot v)} \sim 1/t^2$ gives
-//! $h^2A/c^2 \sim (h/ct)^2 \ll 1$, while a shock's is $\sim c^2/h^2$.
+//! $H^2A/c^2 \sim (H/ct)^2 \ll 1$, while a shock's is $\sim c^2/H^2$.
 //!
 //! **Artificial conductivity** (Price 2008), added to the energy equation:
 //! $$\Big(\frac{du_i}{dt}\Big)_{\rm cond} = \sum_j \frac{m_j}{\bar\rho_{ij}}\,
