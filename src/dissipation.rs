@@ -226,9 +226,11 @@ impl ViscositySwitch {
             .for_each(|(i, a)| {
                 let h = around.smoothing_length[i];
                 let v = velocity[i];
+                let inverse_h = 1.0 / h;
                 let mut sum = 0.0;
                 around.for_each_pair(i, |j, dx, r| {
-                    sum += mass[j] * (v - velocity[j]) * kernel.derivative(r, h) * dx / r;
+                    let dw = kernel.derivative_at(r, h, inverse_h);
+                    sum += mass[j] * (v - velocity[j]) * dw * dx / r;
                 });
                 let divergence = -sum / state.density[i];
                 let source = (-divergence).max(0.0);
@@ -259,8 +261,9 @@ impl ViscositySwitch {
                 let (v, acc) = (velocity[i], acceleration[i]);
                 // Sums of m_j W'(r_ij, h_i) times r_ij, v_ij x_ij / r_ij and a_ij x_ij / r_ij.
                 let (mut norm, mut velocity_sum, mut acceleration_sum) = (0.0, 0.0, 0.0);
+                let inverse_h = 1.0 / h;
                 around.for_each_pair(i, |j, dx, r| {
-                    let weight = mass[j] * kernel.derivative(r, h);
+                    let weight = mass[j] * kernel.derivative_at(r, h, inverse_h);
                     norm += weight * r;
                     let along = weight * dx / r;
                     velocity_sum += (v - velocity[j]) * along;
