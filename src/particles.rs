@@ -4,10 +4,12 @@
 //! keeps the slots in cyclic position order (see [`crate::neighbors`]), so a particle's
 //! neighbours are its slot neighbours; `id` is the particle's identity, fixed at start.
 //!
-//! Initial conditions: $N_L$ equal-mass particles evenly spaced on $[0, x_0)$ at
+//! Initial conditions: $N_L$ particles evenly spaced on $[0, x_0)$ at
 //! $x = (i + \tfrac12)\,x_0/N_L$ and $N_R$ on $[x_0, L)$ at
-//! $x = x_0 + (i + \tfrac12)(L - x_0)/N_R$, with mass $m = (M_L + M_R)/N$ and
-//! $u = P / ((\gamma - 1)\rho)$ of their side.
+//! $x = x_0 + (i + \tfrac12)(L - x_0)/N_R$, with the mass of their side
+//! ([`Scene::particle_masses`]: one mass $m = (M_L + M_R)/N$ for equal-mass placement,
+//! $\rho\,\Delta x$ per side for equal spacing) and $u = P / ((\gamma - 1)\rho)$ of
+//! their side.
 
 use rayon::prelude::*;
 
@@ -130,13 +132,11 @@ impl Particles {
     /// The initial conditions of `scene`: positions, velocities, masses and energies.
     /// Derived fields (density, pressure, h, forces) are zero until the first force pass.
     pub fn from_scene(scene: &Scene) -> Particles {
-        let (n_left, n_right) = scene.part_counts();
-        let (mass_left, mass_right) = scene.part_masses();
-        let mass = (mass_left + mass_right) / scene.particles as f64;
+        let (n_left, _) = scene.part_counts();
+        let (mass_left, mass_right) = scene.particle_masses();
+        let (spacing_left, spacing_right) = scene.part_spacings();
         let mut particles = Particles::default();
         particles.resize(scene.particles);
-        let spacing_left = scene.interface / n_left as f64;
-        let spacing_right = (scene.length - scene.interface) / n_right as f64;
         let energy_left = scene.left.specific_energy(scene.gamma);
         let energy_right = scene.right.specific_energy(scene.gamma);
         particles
@@ -150,12 +150,13 @@ impl Particles {
             .with_min_len(crate::PAR_MIN_LEN)
             .for_each(|(i, ((((x, v), u), m), id))| {
                 *id = i as u32;
-                *m = mass;
                 if i < n_left {
+                    *m = mass_left;
                     *x = (i as f64 + 0.5) * spacing_left;
                     *v = scene.left.velocity;
                     *u = energy_left;
                 } else {
+                    *m = mass_right;
                     *x = scene.interface + ((i - n_left) as f64 + 0.5) * spacing_right;
                     *v = scene.right.velocity;
                     *u = energy_right;
@@ -246,6 +247,19 @@ mod tests {
         assert!(*p.position.last().unwrap() < 1.0);
         assert!((p.specific_energy[0] - 2.5).abs() < 1e-15);
         assert!((p.specific_energy[3599] - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn equal_spacing_initial_conditions() {
+        let mut scene = Scene::seed();
+        scene.placement = crate::scene::Placement::EqualSpacing;
+        scene.right.density = 1e-5;
+        let p = Particles::from_scene(&scene);
+        let dx = 1.0 / 3600.0;
+        assert!(p.position.windows(2).all(|w| (w[1] - w[0] - dx).abs() < 1e-15));
+        assert!(p.mass[..1800].iter().all(|&m| m == 1.0 * (0.5 / 1800.0)));
+        assert!(p.mass[1800..].iter().all(|&m| m == 1e-5 * (0.5 / 1800.0)));
+        assert!((p.specific_energy[3599] - 0.1 / (0.4 * 1e-5)).abs() < 1e-9);
     }
 
     #[test]

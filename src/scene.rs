@@ -5,10 +5,18 @@
 //! rejected, every value is checked before a run starts, and the built-in scenes in
 //! `data/scenes/` are compiled into the binary and chosen by name.
 //!
-//! The particle count $N$ is split in proportion to mass: with
-//! $M_L = \rho_L x_0$, $M_R = \rho_R (L - x_0)$ and equal masses $m = (M_L + M_R)/N$,
-//! the left part gets $N_L = \mathrm{round}(N M_L / (M_L + M_R))$ particles. The seed
-//! (`sod`) gives $m = 1.5625\times10^{-4}$, $N_L = 3200$, $N_R = 400$.
+//! The optional `placement` key says how the particle count $N$ is split. With
+//! $M_L = \rho_L x_0$ and $M_R = \rho_R (L - x_0)$:
+//! - `"equal-mass"` (default): in proportion to mass, $N_L = \mathrm{round}(N M_L /
+//!   (M_L + M_R))$, every particle of mass $m = (M_L + M_R)/N$; the spacing is $m/\rho$
+//!   on each side. The seed (`sod`) gives $m = 1.5625\times10^{-4}$, $N_L = 3200$,
+//!   $N_R = 400$.
+//! - `"equal-spacing"`: in proportion to length, $N_L = \mathrm{round}(N x_0 / L)$, so
+//!   both spacings $\Delta x_L = x_0/N_L$ and $\Delta x_R = (L - x_0)/N_R$ are $L/N$
+//!   (exactly when $N x_0/L$ is an integer), with masses $m_L = \rho_L \Delta x_L$ and
+//!   $m_R = \rho_R \Delta x_R$: the mass ratio is the density ratio. This is what a
+//!   density ratio of $10^5$ needs, where equal masses would leave the thin side
+//!   $10^{-5}$ of the particles.
 
 use std::path::Path;
 
@@ -169,6 +177,31 @@ impl ViscosityKind {
     }
 }
 
+/// How the particles are placed on the two sides of the interface (the `placement` key).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Placement {
+    /// Every particle has the same mass; the spacing is $m/\rho$ on each side (default).
+    #[default]
+    EqualMass,
+    /// Both sides have the same spacing $L/N$; the masses are $\rho\,\Delta x$ per side.
+    EqualSpacing,
+}
+
+impl Placement {
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Placement::EqualMass => "equal-mass",
+            Placement::EqualSpacing => "equal-spacing",
+        }
+    }
+
+    fn is_default(&self) -> bool {
+        *self == Placement::default()
+    }
+}
+
 /// Numerical settings: the scene's optional `[sph]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -290,6 +323,10 @@ pub struct Scene {
     pub interface: f64,
     /// Total particle count $N$.
     pub particles: usize,
+    /// How the particles are split between the sides and what they weigh. Written out
+    /// only when not the default, so an equal-mass scene serialises as before.
+    #[serde(default, skip_serializing_if = "Placement::is_default")]
+    pub placement: Placement,
     /// Adiabatic index $\gamma$.
     #[serde(default = "default_gamma")]
     pub gamma: f64,
@@ -431,11 +468,46 @@ impl Scene {
         )
     }
 
-    /// Particle counts $(N_L, N_R)$, split in proportion to mass.
+    /// Particle counts $(N_L, N_R)$: split in proportion to mass (equal-mass
+    /// placement) or to length (equal-spacing placement).
     pub fn part_counts(&self) -> (usize, usize) {
-        let (mass_left, mass_right) = self.part_masses();
-        let left = (self.particles as f64 * mass_left / (mass_left + mass_right)).round() as usize;
+        let fraction = match self.placement {
+            Placement::EqualMass => {
+                let (mass_left, mass_right) = self.part_masses();
+                mass_left / (mass_left + mass_right)
+            }
+            Placement::EqualSpacing => self.interface / self.length,
+        };
+        let left = (self.particles as f64 * fraction).round() as usize;
         (left, self.particles - left)
+    }
+
+    /// Particle spacings $(\Delta x_L, \Delta x_R) = (x_0/N_L, (L - x_0)/N_R)$ at $t = 0$.
+    pub fn part_spacings(&self) -> (f64, f64) {
+        let (left, right) = self.part_counts();
+        (
+            self.interface / left as f64,
+            (self.length - self.interface) / right as f64,
+        )
+    }
+
+    /// Mass of one particle on the left and on the right: both $(M_L + M_R)/N$ for
+    /// equal-mass placement, $(\rho_L \Delta x_L, \rho_R \Delta x_R)$ for equal spacing.
+    pub fn particle_masses(&self) -> (f64, f64) {
+        match self.placement {
+            Placement::EqualMass => {
+                let (mass_left, mass_right) = self.part_masses();
+                let mass = (mass_left + mass_right) / self.particles as f64;
+                (mass, mass)
+            }
+            Placement::EqualSpacing => {
+                let (spacing_left, spacing_right) = self.part_spacings();
+                (
+                    self.left.density * spacing_left,
+                    self.right.density * spacing_right,
+                )
+            }
+        }
     }
 
     /// Checks every value; the error names the key, the value and the valid range.
@@ -676,6 +748,35 @@ mod tests {
                 .to_string();
             assert!(err.contains("l1_window"), "{bad}: {err}");
         }
+    }
+
+    #[test]
+    fn equal_spacing_places_by_length_and_weighs_by_density() {
+        let scene = Scene::seed()
+            .with_overrides(&["placement=equal-spacing"])
+            .unwrap();
+        assert_eq!(scene.placement, Placement::EqualSpacing);
+        assert_eq!(scene.part_counts(), (1800, 1800));
+        let (spacing_left, spacing_right) = scene.part_spacings();
+        assert_eq!((spacing_left, spacing_right), (0.5 / 1800.0, 0.5 / 1800.0));
+        let (m_left, m_right) = scene.particle_masses();
+        assert_eq!((m_left, m_right), (1.0 * spacing_left, 0.125 * spacing_right));
+        let (total_left, total_right) = scene.part_masses();
+        assert!((m_left * 1800.0 - total_left).abs() < 1e-15);
+        assert!((m_right * 1800.0 - total_right).abs() < 1e-15);
+        // Written out when not the default, and read back.
+        assert!(scene.to_toml().contains("placement = \"equal-spacing\""));
+        assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
+        // The default is not written, so equal-mass scenes serialise as before.
+        assert!(!Scene::seed().to_toml().contains("placement"));
+        let err = Scene::seed()
+            .with_overrides(&["placement=equal-volume"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("equal-volume") && err.contains("equal-spacing"),
+            "{err}"
+        );
     }
 
     #[test]

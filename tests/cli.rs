@@ -110,6 +110,9 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("finder = \"grid\" => finder = \"octree\"", &[], &["octree", "grid", "sort"]),
         ("kernel = \"cubic-spline\" => kernel = \"gauss\"", &[], &["gauss", "cubic-spline"]),
         ("colour = 3", &[], &["colour"]),
+        ("placement = \"equal-volume\"", &[], &["equal-volume", "equal-mass", "equal-spacing", "line 1"]),
+        ("placement = 3", &[], &["placement = 3", "line 1"]),
+        ("", &["--set", "placement=equal-volume"], &["equal-volume", "equal-mass", "equal-spacing"]),
         ("t_end = 0.1 => t_end = ", &[], &["invalid scene", "line"]),
     ];
     for (edit, flags, expected) in cases {
