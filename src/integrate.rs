@@ -13,7 +13,16 @@
 //! summation, the equation of state, then forces.
 //!
 //! Time step: the Courant condition on the signal velocity,
-//! $$\Delta t = C \min_i \frac{h_i}{v^{\rm sig}_i}.$$
+//! $$\Delta t = C \min_i \frac{h_i}{v^{\rm sig}_i},$$
+//! optionally also limited by the energy and force conditions (`sph.energy_cfl` $= C_u$,
+//! `sph.force_cfl` $= C_a$, off by default):
+//! $$\Delta t \le C_u \min_i \frac{u_i}{|\dot u_i|}, \qquad
+//! \Delta t \le C_a \min_i \sqrt{\frac{h_i}{|a_i|}}.$$
+//! The energy condition keeps a half kick from taking more than a fraction $C_u/2$ of a
+//! particle's $u$. It matters where the Courant step does not see the rate: with a
+//! density ratio of $10^5$ and equal spacing, the thin-side particles next to the
+//! interface have summed densities far above their own and cool by expansion at a rate
+//! that took $u < 0$ within 10 to 30 Courant steps (README, "Limits").
 //! With $h$ set by a neighbour count, $h_i \approx (k/4)\,\Delta x_i$ (16 spacings at
 //! $k = 64$). Particles do overtake each other at the contact at $k = 64$, but a step
 //! limited by the spacing $m_i/\rho_i$ instead (16 times smaller) gives the same
@@ -33,7 +42,7 @@ use crate::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, 
 use crate::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::neighbors::{self, NeighborFinder};
 use crate::particles::Particles;
-use crate::scene::{KernelKind, Scene, ViscosityKind};
+use crate::scene::{KernelKind, Scene, SphSettings, ViscosityKind};
 use crate::stability::{self, LastGood};
 
 /// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
@@ -383,16 +392,15 @@ impl Simulation {
         );
     }
 
-    /// The largest stable time step of the current state:
-    /// $C \min_i h_i / v^{\rm sig}_i$.
+    /// The largest stable time step of the current state: the minimum over the
+    /// particles of [`particle_time_step`].
     pub fn courant_time_step(&self) -> f64 {
         let p = &self.particles;
-        let cfl = self.scene.sph.cfl;
-        p.smoothing_length
-            .par_iter()
-            .zip(p.signal_velocity.par_iter())
+        let sph = &self.scene.sph;
+        (0..p.len())
+            .into_par_iter()
             .with_min_len(crate::PAR_MIN_LEN)
-            .map(|(&h, &vsig)| cfl * h / vsig)
+            .map(|i| particle_time_step(sph, p, i))
             .reduce(|| f64::INFINITY, f64::min)
     }
 
@@ -401,7 +409,10 @@ impl Simulation {
         let dt = self.courant_time_step();
         match stability::time_step_problem(&self.scene, self.step, dt) {
             None => Ok(dt),
-            Some(what) => Err(self.instability(stability::time_step_slot(&self.particles), what)),
+            Some(what) => {
+                let slot = stability::time_step_slot(&self.scene.sph, &self.particles);
+                Err(self.instability(slot, what))
+            }
         }
     }
 
@@ -489,4 +500,19 @@ impl Simulation {
             });
         self.check_state()
     }
+}
+
+/// The time step particle `i` allows: $C h_i / v^{\rm sig}_i$, and, when they are on,
+/// $C_u u_i / |\dot u_i|$ and $C_a \sqrt{h_i / |a_i|}$ (module docs).
+#[inline]
+pub fn particle_time_step(sph: &SphSettings, p: &Particles, i: usize) -> f64 {
+    let h = p.smoothing_length[i];
+    let mut dt = sph.cfl * h / p.signal_velocity[i];
+    if sph.energy_cfl > 0.0 {
+        dt = dt.min(sph.energy_cfl * p.specific_energy[i] / p.energy_rate[i].abs());
+    }
+    if sph.force_cfl > 0.0 {
+        dt = dt.min(sph.force_cfl * (h / p.acceleration[i].abs()).sqrt());
+    }
+    dt
 }

@@ -256,7 +256,10 @@ mod tests {
         scene.right.density = 1e-5;
         let p = Particles::from_scene(&scene);
         let dx = 1.0 / 3600.0;
-        assert!(p.position.windows(2).all(|w| (w[1] - w[0] - dx).abs() < 1e-15));
+        assert!(p
+            .position
+            .windows(2)
+            .all(|w| (w[1] - w[0] - dx).abs() < 1e-15));
         assert!(p.mass[..1800].iter().all(|&m| m == 1.0 * (0.5 / 1800.0)));
         assert!(p.mass[1800..].iter().all(|&m| m == 1e-5 * (0.5 / 1800.0)));
         assert!((p.specific_energy[3599] - 0.1 / (0.4 * 1e-5)).abs() < 1e-9);

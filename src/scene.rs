@@ -240,6 +240,14 @@ pub struct SphSettings {
     /// Conductivity coefficient $\alpha_u$.
     #[serde(skip_serializing_if = "is_default::alpha_u")]
     pub alpha_u: f64,
+    /// Energy limit on the time step, $\Delta t \le C_u\, u_i / |\dot u_i|$
+    /// ([`crate::integrate`]); 0 (default) turns it off.
+    #[serde(skip_serializing_if = "is_default::energy_cfl")]
+    pub energy_cfl: f64,
+    /// Force limit on the time step, $\Delta t \le C_a \sqrt{h_i / |a_i|}$; 0 (default)
+    /// turns it off.
+    #[serde(skip_serializing_if = "is_default::force_cfl")]
+    pub force_cfl: f64,
 }
 
 /// The dissipation options are written out only when they differ from their defaults,
@@ -265,6 +273,12 @@ mod is_default {
     pub fn alpha_u(value: &f64) -> bool {
         *value == SphSettings::default().alpha_u
     }
+    pub fn energy_cfl(value: &f64) -> bool {
+        *value == SphSettings::default().energy_cfl
+    }
+    pub fn force_cfl(value: &f64) -> bool {
+        *value == SphSettings::default().force_cfl
+    }
 }
 
 impl Default for SphSettings {
@@ -283,6 +297,8 @@ impl Default for SphSettings {
             alpha_decay: 0.1,
             conductivity: false,
             alpha_u: 1.0,
+            energy_cfl: 0.0,
+            force_cfl: 0.0,
         }
     }
 }
@@ -628,6 +644,14 @@ impl Scene {
         if !(sph.cfl > 0.0 && sph.cfl <= 1.0) {
             return Err(invalid("sph.cfl", sph.cfl, "must be in (0, 1]"));
         }
+        for (key, value) in [
+            ("sph.energy_cfl", sph.energy_cfl),
+            ("sph.force_cfl", sph.force_cfl),
+        ] {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(invalid(key, value, "must be in [0, 1] (0 turns it off)"));
+            }
+        }
         Ok(())
     }
 }
@@ -760,7 +784,10 @@ mod tests {
         let (spacing_left, spacing_right) = scene.part_spacings();
         assert_eq!((spacing_left, spacing_right), (0.5 / 1800.0, 0.5 / 1800.0));
         let (m_left, m_right) = scene.particle_masses();
-        assert_eq!((m_left, m_right), (1.0 * spacing_left, 0.125 * spacing_right));
+        assert_eq!(
+            (m_left, m_right),
+            (1.0 * spacing_left, 0.125 * spacing_right)
+        );
         let (total_left, total_right) = scene.part_masses();
         assert!((m_left * 1800.0 - total_left).abs() < 1e-15);
         assert!((m_right * 1800.0 - total_right).abs() < 1e-15);

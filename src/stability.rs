@@ -16,8 +16,9 @@
 //! cannot recompute (64 bytes per particle, [`crate::memory`]); $h$, $\rho$, $P$ and
 //! $c$ are recomputed from them on restore.
 
+use crate::integrate::particle_time_step;
 use crate::particles::Particles;
-use crate::scene::Scene;
+use crate::scene::{Scene, SphSettings};
 
 /// What is wrong with particle `i`'s state after a force pass, if anything.
 #[inline]
@@ -66,7 +67,7 @@ pub fn time_step_problem(scene: &Scene, step: u64, dt: f64) -> Option<String> {
     let floor = scene.time_step_floor * scene.t_end;
     if !(dt > 0.0 && dt.is_finite() && dt >= floor) {
         return Some(format!(
-            "time step dt = {dt:.6e} (C h / vsig of this particle) is below the floor \
+            "time step dt = {dt:.6e} (the limit of this particle) is below the floor \
              time_step_floor * t_end = {:e} * {:e} = {floor:.6e}",
             scene.time_step_floor, scene.t_end
         ));
@@ -74,22 +75,17 @@ pub fn time_step_problem(scene: &Scene, step: u64, dt: f64) -> Option<String> {
     None
 }
 
-/// The slot with the smallest $h_i / v^{\rm sig}_i$ (or the first NaN): the particle
+/// The slot with the smallest [`particle_time_step`] (or the first NaN): the particle
 /// that sets the time step. Serial; used only to report a failure.
-pub fn time_step_slot(p: &Particles) -> usize {
+pub fn time_step_slot(sph: &SphSettings, p: &Particles) -> usize {
     let mut best = (0, f64::INFINITY);
-    for (i, (&h, &vsig)) in p
-        .smoothing_length
-        .iter()
-        .zip(&p.signal_velocity)
-        .enumerate()
-    {
-        let ratio = h / vsig;
-        if ratio.is_nan() {
+    for i in 0..p.len() {
+        let dt = particle_time_step(sph, p, i);
+        if dt.is_nan() {
             return i;
         }
-        if ratio < best.1 {
-            best = (i, ratio);
+        if dt < best.1 {
+            best = (i, dt);
         }
     }
     best.0
