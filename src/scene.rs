@@ -34,6 +34,7 @@ pub const BUILT_IN: &[(&str, &str)] = &[
     ("toro3", include_str!("../data/scenes/toro3.toml")),
     ("toro4", include_str!("../data/scenes/toro4.toml")),
     ("toro5", include_str!("../data/scenes/toro5.toml")),
+    ("ratio-1e5", include_str!("../data/scenes/ratio-1e5.toml")),
 ];
 
 /// Why a scene could not be read or is not valid.

@@ -112,6 +112,8 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("colour = 3", &[], &["colour"]),
         ("placement = \"equal-volume\"", &[], &["equal-volume", "equal-mass", "equal-spacing", "line 1"]),
         ("placement = 3", &[], &["placement = 3", "line 1"]),
+        ("", &["--set", "sph.energy_cfl=-1"], &["`sph.energy_cfl` = -1", "[0, 1]"]),
+        ("", &["--set", "sph.force_cfl=nan"], &["`sph.force_cfl` = NaN", "[0, 1]"]),
         ("", &["--set", "placement=equal-volume"], &["equal-volume", "equal-mass", "equal-spacing"]),
         ("t_end = 0.1 => t_end = ", &[], &["invalid scene", "line"]),
     ];

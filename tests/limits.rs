@@ -148,3 +148,87 @@ fn long_run_keeps_energy_and_momentum() {
         "{summary:?}"
     );
 }
+
+#[test]
+fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit() {
+    // The built-in `ratio-1e5` (rho = 1 | 1e-5, P = 1 | 1e-5, equal spacing) at a quarter
+    // of its particles. Full resolution: README, "Limits".
+    let mut scene = Scene::load("ratio-1e5").unwrap();
+    scene.particles /= 4;
+    scene.snapshot_every = scene.t_end;
+    scene.validate().unwrap();
+    let t_end = scene.t_end;
+    assert!(
+        t_end
+            <= sph1d::diagnostics::exact_tube(&scene)
+                .unwrap()
+                .validity_time()
+    );
+
+    // Without the energy limit the thin-side particles at the interface cool below
+    // u = 0 within a few Courant steps: a clear instability, the last good state kept.
+    let mut courant_only = scene.clone();
+    courant_only.sph.energy_cfl = 0.0;
+    let dir = tempfile::tempdir().unwrap();
+    match run(&courant_only, dir.path(), false) {
+        Err(error @ sph1d::run::RunError::Unstable { .. }) => {
+            let message = error.to_string();
+            assert!(
+                message.contains("specific internal energy u = -"),
+                "{message}"
+            );
+            let sph1d::run::RunError::Unstable { last_good, .. } = error else {
+                unreachable!()
+            };
+            let kept = sph1d::snapshot::read(&last_good).unwrap();
+            assert_physical("last good state", &kept.particles);
+        }
+        other => panic!("expected an instability, got {other:?}"),
+    }
+
+    let dir = tempfile::tempdir().unwrap();
+    let summary = run(&scene, dir.path(), false).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(summary.time, t_end);
+    let last = sph1d::snapshot::read(&dir.path().join(sph1d::run::snapshot_name(1))).unwrap();
+    let p = &last.particles;
+    assert_physical("rho, P ratios 1e5, equal spacing", p);
+    // The masses stay those of the placement: the ratio is the density ratio.
+    let (m_left, m_right) = scene.particle_masses();
+    assert!((m_left / m_right - 1e5).abs() < 1e-6);
+    assert!(p.mass.iter().all(|&m| m == m_left || m == m_right));
+    assert!(summary.energy_relative_change.abs() < 1e-6, "{summary:?}");
+    assert!(
+        summary.momentum_relative_change.abs() < 1e-12,
+        "{summary:?}"
+    );
+    // Much closer to the exact solution than the initial state is.
+    let l1 = sph1d::diagnostics::compare(&scene, p, t_end, None)
+        .unwrap()
+        .l1;
+    let mut still = Particles::from_scene(&scene);
+    for i in 0..still.len() {
+        let state = if still.position[i] < scene.interface {
+            scene.left
+        } else {
+            scene.right
+        };
+        still.density[i] = state.density;
+        still.pressure[i] = state.pressure;
+    }
+    let standing = sph1d::diagnostics::compare(&scene, &still, t_end, None)
+        .unwrap()
+        .l1;
+    println!(
+        "ratio-1e5 at N = {}: {} steps, L1 rho {:.4e} (still {:.4e}), P {:.4e} (still {:.4e}), \
+         energy change {:.2e}",
+        scene.particles,
+        summary.steps,
+        l1.rho,
+        standing.rho,
+        l1.p,
+        standing.p,
+        summary.energy_relative_change
+    );
+    assert!(l1.rho < 0.25 * standing.rho, "{l1:?} vs {standing:?}");
+    assert!(l1.p < 0.25 * standing.p, "{l1:?} vs {standing:?}");
+}
