@@ -48,8 +48,33 @@ fn l1_density_pressure(scene: &Scene, p: &sph1d::particles::Particles, t: f64) -
 
 #[test]
 fn toro_scenes_run_to_their_end_physically_at_reduced_resolution() {
+    check_toro_scenes_at_reduced_resolution(|_| Vec::new());
+}
+
+/// The settings the sweeps found best for `sod-matched` (docs/accuracy.md), except
+/// for toro2: at C = 0.8 its near-vacuum centre ends with L1(rho) 0.56, more than half
+/// of the unevolved state's 1.0 (7.2e-2 at full resolution, with an energy drift of
+/// 1.8 %), so it runs at the nearest setting that works, C = 0.3.
+#[test]
+fn toro_scenes_run_to_their_end_physically_with_the_sweeps_best_settings() {
+    check_toro_scenes_at_reduced_resolution(|name| {
+        let cfl = if name == "toro2" { "0.3" } else { "0.8" };
+        vec![
+            "sph.neighbors=3".to_string(),
+            "sph.alpha=0.5".to_string(),
+            "sph.beta=4".to_string(),
+            format!("sph.cfl={cfl}"),
+        ]
+    });
+}
+
+fn check_toro_scenes_at_reduced_resolution(settings_for: impl Fn(&str) -> Vec<String>) {
     for (name, t_end) in TORO {
-        let mut scene = Scene::load(name).unwrap();
+        let settings = settings_for(name);
+        let mut scene = Scene::load(name)
+            .unwrap()
+            .with_overrides(&settings)
+            .unwrap();
         scene.particles /= 8;
         scene.snapshot_every = t_end;
         scene.validate().unwrap();
@@ -97,7 +122,7 @@ fn toro_scenes_run_to_their_end_physically_at_reduced_resolution() {
         let rho_scale = scene.left.density.max(scene.right.density);
         let p_scale = scene.left.pressure.max(scene.right.pressure);
         println!(
-            "{name}: N = {}, {} steps, L1(rho) = {l1_rho:.4e} ({:.2e} of max rho), \
+            "{name} {settings:?}: N = {}, {} steps, L1(rho) = {l1_rho:.4e} ({:.2e} of max rho), \
              L1(P) = {l1_p:.4e} ({:.2e} of max P), energy change {:.2e}; \
              standing still: L1(rho) = {still_rho:.4e}, L1(P) = {still_p:.4e}",
             scene.particles,
