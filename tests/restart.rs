@@ -266,3 +266,27 @@ fn the_binary_restarts_and_refuses_bad_restarts() {
         "{err}"
     );
 }
+
+#[test]
+fn equal_spacing_with_the_energy_limit_restarts_bitwise() {
+    // Two masses and a time step set by u / |du/dt|: both come back from the snapshot
+    // columns (m, u, dudt), so the restarted run is again the uninterrupted one.
+    let mut scene = Scene::load("ratio-1e5").unwrap();
+    scene.particles = 800;
+    scene.t_end = 4.0 * EVERY / 32.0;
+    scene.snapshot_every = EVERY / 32.0;
+    scene.validate().unwrap();
+    let full = tempfile::tempdir().unwrap();
+    let summary = run_with(&scene, full.path(), &RunOptions::default()).unwrap();
+    assert_eq!(summary.snapshots, 5);
+    let other = tempfile::tempdir().unwrap();
+    let restarted = resume_in(&full.path().join(snapshot_name(2)), None, other.path(), 1);
+    assert_eq!(restarted.steps, summary.steps);
+    for index in 3..=4 {
+        let name = snapshot_name(index);
+        assert!(
+            bytes(full.path(), &name) == bytes(other.path(), &name),
+            "{name} differs after a restart from snapshot 2"
+        );
+    }
+}
