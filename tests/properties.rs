@@ -38,6 +38,7 @@ fn value() -> impl Strategy<Value = String> {
         Just("18446744073709551615".to_string()),
         Just("\"grid\"".to_string()),
         Just("\"cubic-spline\"".to_string()),
+        Just("\"equal-spacing\"".to_string()),
         Just("\"x\"".to_string()),
         Just("true".to_string()),
         Just("[1, 2]".to_string()),
@@ -45,8 +46,9 @@ fn value() -> impl Strategy<Value = String> {
     ]
 }
 
-const TOP_KEYS: [&str; 10] = [
+const TOP_KEYS: [&str; 11] = [
     "name",
+    "placement",
     "length",
     "interface",
     "particles",
@@ -58,7 +60,8 @@ const TOP_KEYS: [&str; 10] = [
     "colour",
 ];
 const STATE_KEYS: [&str; 4] = ["density", "velocity", "pressure", "temperature"];
-const SPH_KEYS: [&str; 8] = [
+const SPH_KEYS: [&str; 9] = [
+    "energy_cfl",
     "kernel",
     "neighbors",
     "finder",
@@ -213,9 +216,15 @@ fn small_scene() -> impl Strategy<Value = Scene> {
         (5usize..300, 2usize..40, 1.01..5.0f64, 0.05..0.95f64),
         (state(), state()),
         (0.0..3.0f64, 0.0..4.0f64, 0.01..1.0f64, any::<bool>()),
+        (any::<bool>(), prop_oneof![Just(0.0), 0.01..1.0f64]),
     )
         .prop_map(
-            |((n, k, gamma, interface), (l, r), (alpha, beta, cfl, sort))| {
+            |(
+                (n, k, gamma, interface),
+                (l, r),
+                (alpha, beta, cfl, sort),
+                (spacing, energy_cfl),
+            )| {
                 let mut scene = Scene::seed();
                 scene.particles = n;
                 scene.sph.neighbors = k.min((n - 1) / 2);
@@ -233,6 +242,10 @@ fn small_scene() -> impl Strategy<Value = Scene> {
                 if sort {
                     scene.sph.finder = sph1d::scene::FinderKind::Sort;
                 }
+                if spacing {
+                    scene.placement = sph1d::scene::Placement::EqualSpacing;
+                }
+                scene.sph.energy_cfl = energy_cfl;
                 scene.max_steps = 30;
                 scene
             },
