@@ -65,6 +65,13 @@ pub trait Kernel: Copy + Send + Sync {
     fn derivative(&self, r: f64, h: f64) -> f64 {
         self.derivative_at(r, h, 1.0 / h)
     }
+
+    /// $h^2\,\partial W/\partial h$ at fixed $r$, as a function of $q = r/h$: from
+    /// $W = w(r/h)/h$, $\partial W/\partial h = -(w(q) + q\,w'(q))/h^2$ in 1D.
+    #[inline(always)]
+    fn dw_dh(&self, q: f64) -> f64 {
+        -(self.w(q) + q * self.dw(q))
+    }
 }
 
 /// Support radius in units of $h$, shared by every kernel.
@@ -214,6 +221,28 @@ mod tests {
             );
             assert!(exact <= 0.0, "{name} increases at r = {r}");
         }
+    }
+
+    fn dw_dh_matches_finite_differences<K: Kernel>(kernel: K, name: &str) {
+        let h = 0.37;
+        for i in 0..80 {
+            let r = i as f64 * 0.01;
+            let d = 1e-6 * h;
+            let fd = (kernel.value(r, h + d) - kernel.value(r, h - d)) / (2.0 * d);
+            let exact = kernel.dw_dh(r / h) / (h * h);
+            assert!(
+                (fd - exact).abs() < 1e-6 * (1.0 + exact.abs()),
+                "{name}, r = {r}: {fd} vs {exact}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_kernel_has_the_right_h_derivative() {
+        dw_dh_matches_finite_differences(CubicSpline, "cubic spline");
+        dw_dh_matches_finite_differences(QuinticSpline, "quintic spline");
+        dw_dh_matches_finite_differences(WendlandC2, "Wendland C2");
+        dw_dh_matches_finite_differences(WendlandC4, "Wendland C4");
     }
 
     #[test]

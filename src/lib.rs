@@ -29,6 +29,7 @@ pub mod restart;
 pub mod riemann;
 pub mod run;
 pub mod scene;
+pub mod smoothing;
 pub mod snapshot;
 pub mod stability;
 pub mod sweep;

@@ -169,6 +169,24 @@ impl ViscosityKind {
     }
 }
 
+/// How the smoothing lengths are set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum SmoothingKind {
+    /// $2h_i$ is the distance to the `neighbors`-th nearest particle (default).
+    Neighbors,
+    /// $h_i = \eta\, m_i / \rho_i$, solved per particle, with the grad-h force terms
+    /// ([`crate::smoothing`]); `neighbors` is not used.
+    Density,
+}
+
+/// Smallest `eta`: above the largest $h W(0, h)$ of the kernels (0.825, the quintic's),
+/// so that the self term alone never meets $\rho h = \eta m$ and the root is bracketed.
+pub const ETA_MIN: f64 = 0.9;
+
+/// Largest `eta`: the support then holds $4\eta = 64$ neighbours, the default `neighbors`.
+pub const ETA_MAX: f64 = 16.0;
+
 /// Numerical settings: the scene's optional `[sph]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -207,12 +225,19 @@ pub struct SphSettings {
     /// Conductivity coefficient $\alpha_u$.
     #[serde(skip_serializing_if = "is_default::alpha_u")]
     pub alpha_u: f64,
+    /// Smoothing lengths from the neighbour count, or from the density.
+    #[serde(skip_serializing_if = "is_default::smoothing")]
+    pub smoothing: SmoothingKind,
+    /// $\eta$ of $h = \eta m/\rho$ (`smoothing = "density"`): the support reaches $2\eta$
+    /// particle spacings each way.
+    #[serde(skip_serializing_if = "is_default::eta")]
+    pub eta: f64,
 }
 
 /// The dissipation options are written out only when they differ from their defaults,
 /// so a scene that does not use them serialises (and is stored in snapshots) as before.
 mod is_default {
-    use super::{SphSettings, ViscosityKind};
+    use super::{SmoothingKind, SphSettings, ViscosityKind};
 
     pub fn viscosity(value: &ViscosityKind) -> bool {
         *value == SphSettings::default().viscosity
@@ -232,6 +257,12 @@ mod is_default {
     pub fn alpha_u(value: &f64) -> bool {
         *value == SphSettings::default().alpha_u
     }
+    pub fn smoothing(value: &SmoothingKind) -> bool {
+        *value == SphSettings::default().smoothing
+    }
+    pub fn eta(value: &f64) -> bool {
+        *value == SphSettings::default().eta
+    }
 }
 
 impl Default for SphSettings {
@@ -250,6 +281,10 @@ impl Default for SphSettings {
             alpha_decay: 0.1,
             conductivity: false,
             alpha_u: 1.0,
+            smoothing: SmoothingKind::Neighbors,
+            // ndspmhd's default hfact: 2.4 spacings each way, the usual choice for the
+            // cubic spline (Price 2012), where density noise stays small at low cost.
+            eta: 1.2,
         }
     }
 }
@@ -553,6 +588,13 @@ impl Scene {
         }
         positive("sph.alpha_decay", sph.alpha_decay)?;
         non_negative("sph.alpha_u", sph.alpha_u)?;
+        if !(sph.eta >= ETA_MIN && sph.eta <= ETA_MAX) {
+            return Err(invalid(
+                "sph.eta",
+                sph.eta,
+                &format!("must be in [{ETA_MIN}, {ETA_MAX}]"),
+            ));
+        }
         if !(sph.cfl > 0.0 && sph.cfl <= 1.0) {
             return Err(invalid("sph.cfl", sph.cfl, "must be in (0, 1]"));
         }
@@ -675,6 +717,31 @@ mod tests {
                 .unwrap_err()
                 .to_string();
             assert!(err.contains("l1_window"), "{bad}: {err}");
+        }
+    }
+
+    #[test]
+    fn density_smoothing_is_a_scene_key_written_only_when_asked_for() {
+        let seed = Scene::seed();
+        let text = seed.to_toml();
+        assert!(!text.contains("smoothing") && !text.lines().any(|l| l.starts_with("eta")));
+        let scene = seed
+            .with_overrides(&["sph.smoothing=density", "sph.eta=1.5"])
+            .unwrap();
+        assert_eq!(scene.sph.smoothing, SmoothingKind::Density);
+        assert_eq!(scene.sph.eta, 1.5);
+        let text = scene.to_toml();
+        assert!(text.contains("smoothing = \"density\"") && text.contains("\neta = 1.5"));
+        assert_eq!(Scene::from_toml(&text, "t").unwrap(), scene);
+        for bad in ["sph.eta=0.8", "sph.eta=17", "sph.eta=inf"] {
+            let err = Scene::seed()
+                .with_overrides(&[bad])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains("sph.eta") && err.contains("[0.9, 16]"),
+                "{bad}: {err}"
+            );
         }
     }
 

@@ -110,6 +110,9 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("finder = \"grid\" => finder = \"octree\"", &[], &["octree", "grid", "sort"]),
         ("kernel = \"cubic-spline\" => kernel = \"gauss\"", &[], &["gauss", "cubic-spline"]),
         ("colour = 3", &[], &["colour"]),
+        ("", &["--set", "sph.eta=0.5"], &["`sph.eta` = 0.5", "[0.9, 16]"]),
+        ("", &["--set", "sph.eta=nan"], &["`sph.eta` = NaN", "[0.9, 16]"]),
+        ("", &["--set", "sph.smoothing=adaptive"], &["adaptive", "neighbors", "density"]),
         ("t_end = 0.1 => t_end = ", &[], &["invalid scene", "line"]),
     ];
     for (edit, flags, expected) in cases {

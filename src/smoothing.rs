@@ -1,0 +1,507 @@
+//! Smoothing lengths from the density: $h_i = \eta\, m_i / \rho_i$, solved per particle.
+//!
+//! In 1D the smoothing length of particle $i$ is tied to its own summed density,
+//! $$\rho_i = \eta\,\frac{m_i}{h_i}, \qquad \rho_i(h) = \sum_j m_j W(r_{ij}, h),$$
+//! self included, so that $2\eta$ is the number of particle spacings the kernel reaches
+//! to either side (ndspmhd's `hfact`). Each particle solves
+//! $$f(h) = \rho_i(h) - \eta\,\frac{m_i}{h} = 0, \qquad
+//! f'(h) = \sum_j m_j \frac{\partial W}{\partial h}(r_{ij}, h) + \eta\,\frac{m_i}{h^2},$$
+//! with $\partial W/\partial h = -(w(q) + q w'(q))/h^2$ from [`Kernel::dw_dh`]. The root is unique: $h f(h) =
+//! \sum_j m_j\, h W(r_{ij}, h) - \eta m_i$ increases with $h$ (a kernel $h W$ at $q = r/h$
+//! grows as $q$ shrinks), is $(hW(0, h) - \eta)\, m_i < 0$ as $h \to 0$ since $\eta$
+//! exceeds every kernel's $hW(0, h)$ (at most 0.825, the quintic's), and is positive once
+//! the support holds enough mass. So the sign of $f$ brackets the root. Newton–Raphson
+//! starts from the previous step's $h_i$ (from $\eta$ times the mean distance to the two
+//! slot neighbours when there is none); a Newton step that leaves the bracket
+//! $[h_{\rm lo}, h_{\rm hi}]$ (initially $(0, L/4]$, where the support reaches half the
+//! domain), or follows a Newton step that did not reduce $|f|$, is replaced by the
+//! bracket's midpoint. Converged when $|f| \le 10^{-10}\,\eta m_i/h$ (the density is
+//! $\eta m_i / h_i$ to a relative $10^{-10}$), within [`MAX_ITERATIONS`] evaluations;
+//! otherwise the particle's [`SmoothingError`] stops the run.
+//!
+//! The grad-h term (Springel & Hernquist 2002, Price 2012) of the converged $h_i$, with
+//! $\partial h_i/\partial\rho_i = -h_i/\rho_i$ in 1D:
+//! $$\Omega_i = 1 - \frac{\partial h_i}{\partial \rho_i}\sum_j m_j
+//! \frac{\partial W}{\partial h}(r_{ij}, h_i) = 1 + \frac{h_i}{\rho_i}\sum_j m_j
+//! \frac{\partial W}{\partial h}(r_{ij}, h_i),$$
+//! which the force loop's grad-h pair terms divide by ([`crate::hydro::GradH`]).
+//!
+//! The particles within $2h$ of slot $i$ are the contiguous slots around it (the slots are
+//! in cyclic position order, [`crate::neighbors`]): each evaluation walks out from $i$ on
+//! both sides until the first slot at $r \ge 2h$, so the neighbour count is whatever
+//! $h$ gives. The largest number of slots any support spans on one side bounds the force
+//! loop's reach: a pair interacts when $r_{ij} < 2\max(h_i, h_j)$, and then $j$ lies
+//! within the support of $i$ or $i$ within that of $j$, the same number of slots apart.
+//! A parallel gather, each particle's sums in a fixed order, so bitwise identical for
+//! any thread count.
+
+use rayon::prelude::*;
+
+use crate::kernel::{Kernel, SUPPORT};
+use crate::neighbors::periodic_distance;
+
+/// Relative tolerance on the density constraint, $|f| \le$ `TOLERANCE` $\eta m_i / h$.
+pub const TOLERANCE: f64 = 1e-10;
+
+/// Most evaluations of $f$ per particle. Newton from the previous step's $h$ takes one
+/// to three; a bisection from the whole bracket $(0, L/4]$ to the tolerance about 50.
+pub const MAX_ITERATIONS: u32 = 64;
+
+/// Why a particle's smoothing length could not be found.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SmoothingError {
+    /// The iteration cap was reached before the tolerance.
+    #[error(
+        "h = eta m / rho did not converge in {iterations} iterations: h = {smoothing_length:.6e}, \
+         relative residual |rho h / (eta m) - 1| = {residual:.3e} > {TOLERANCE:e}"
+    )]
+    NotConverged {
+        /// The last iterate.
+        smoothing_length: f64,
+        /// $|f|\,h / (\eta m)$ there.
+        residual: f64,
+        /// Evaluations made.
+        iterations: u32,
+    },
+    /// Even a support of half the domain (or of half the particles) holds too little
+    /// mass: the particle is isolated.
+    #[error(
+        "h = eta m / rho needs a kernel support 2h of half the domain or more (h = \
+         {smoothing_length:.6e}, L/2 = {half_length:.6e}); use a smaller eta or more particles"
+    )]
+    SupportTooWide {
+        /// The smoothing length at which the support grew too wide.
+        smoothing_length: f64,
+        /// $L/2$.
+        half_length: f64,
+    },
+    /// A position, mass or the starting $h$ is not finite.
+    #[error("h = eta m / rho: a position, mass or smoothing length is not finite (h = {0})")]
+    NotFinite(f64),
+    /// The converged $\Omega_i$ is not positive, so the grad-h terms cannot divide by it.
+    #[error("grad-h factor Omega = {0:.6e} is not > 0")]
+    Omega(f64),
+}
+
+/// The converged solution of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solution {
+    /// $h_i$.
+    pub smoothing_length: f64,
+    /// $\rho_i(h_i)$, the summed density.
+    pub density: f64,
+    /// $\Omega_i$.
+    pub omega: f64,
+    /// Most slots within $2h_i$ on either side of slot $i$.
+    pub slots: usize,
+    /// Evaluations of $f$.
+    pub iterations: u32,
+    /// How many of them were bisection steps.
+    pub bisections: u32,
+}
+
+/// What a pass over every particle found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// Most slots within $2h_i$ on one side of any slot $i$: how far the force loop
+    /// must look.
+    pub slots: usize,
+    /// Largest $h_i$.
+    pub max_smoothing_length: f64,
+    /// Evaluations of $f$ over all particles.
+    pub iterations: u64,
+    /// Bisection steps over all particles.
+    pub bisections: u64,
+}
+
+/// A particle whose solve failed, by slot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Failure {
+    /// The slot.
+    pub slot: usize,
+    /// Why.
+    pub error: SmoothingError,
+}
+
+/// $\rho_i(h)$, $\sum_j m_j \partial W/\partial h$ and the slots within reach, at one $h$.
+struct Sums {
+    density: f64,
+    density_dh: f64,
+    slots: usize,
+}
+
+/// The sums of slot `i` at smoothing length `h`, or `None` when the support holds half
+/// the slots on a side (the two sides would overlap on the ring).
+fn sums_at<K: Kernel>(
+    kernel: &K,
+    position: &[f64],
+    mass: &[f64],
+    length: f64,
+    i: usize,
+    h: f64,
+) -> Option<Sums> {
+    let n = position.len();
+    let reach = SUPPORT * h;
+    let inverse_h = 1.0 / h;
+    let x = position[i];
+    // h rho(h) and h^2 d rho / dh, scaled at the end.
+    let mut density = mass[i] * kernel.w(0.0);
+    let mut density_dh = mass[i] * kernel.dw_dh(0.0);
+    let mut slots = 0;
+    let cap = (n - 1) / 2;
+    for forward in [true, false] {
+        let mut j = i;
+        let mut s = 0;
+        loop {
+            j = match (forward, j) {
+                (true, j) if j + 1 == n => 0,
+                (true, j) => j + 1,
+                (false, 0) => n - 1,
+                (false, j) => j - 1,
+            };
+            let r = periodic_distance(x, position[j], length);
+            // A NaN distance (a position not finite) ends the walk too.
+            if r.is_nan() || r >= reach {
+                break;
+            }
+            if s == cap {
+                return None;
+            }
+            let q = r * inverse_h;
+            density += mass[j] * kernel.w(q);
+            density_dh += mass[j] * kernel.dw_dh(q);
+            s += 1;
+        }
+        slots = slots.max(s);
+    }
+    Some(Sums {
+        density: density * inverse_h,
+        density_dh: density_dh * (inverse_h * inverse_h),
+        slots,
+    })
+}
+
+/// $\eta$ times the mean distance from slot `i` to its two slot neighbours: the
+/// solution on a uniform lattice, the starting point when there is no previous $h$.
+fn first_guess(position: &[f64], length: f64, eta: f64, i: usize) -> f64 {
+    let n = position.len();
+    let left = position[if i == 0 { n - 1 } else { i - 1 }];
+    let right = position[if i + 1 == n { 0 } else { i + 1 }];
+    let spacing = 0.5
+        * (periodic_distance(position[i], left, length)
+            + periodic_distance(position[i], right, length));
+    if spacing > 0.0 {
+        eta * spacing
+    } else {
+        eta * length / n as f64
+    }
+}
+
+/// Solves $\rho_i(h) h = \eta m_i$ for slot `i`, starting from `guess` (used when
+/// finite and $> 0$). Slots must be in cyclic position order, and $N \ge 3$.
+pub fn solve<K: Kernel>(
+    kernel: &K,
+    eta: f64,
+    position: &[f64],
+    mass: &[f64],
+    length: f64,
+    i: usize,
+    guess: f64,
+) -> Result<Solution, SmoothingError> {
+    let max_h = 0.25 * length;
+    let too_wide = |h: f64| SmoothingError::SupportTooWide {
+        smoothing_length: h,
+        half_length: 0.5 * length,
+    };
+    let target = eta * mass[i];
+    let mut h = if guess > 0.0 && guess.is_finite() {
+        guess.min(max_h)
+    } else {
+        first_guess(position, length, eta, i).min(max_h)
+    };
+    if !(h > 0.0 && h.is_finite() && target.is_finite() && position[i].is_finite()) {
+        return Err(SmoothingError::NotFinite(h));
+    }
+    let (mut lo, mut hi) = (0.0, max_h);
+    let mut last_newton_failed = false;
+    let mut previous_residual = f64::INFINITY;
+    let mut bisections = 0;
+    for iteration in 1..=MAX_ITERATIONS {
+        let sums = sums_at(kernel, position, mass, length, i, h).ok_or_else(|| too_wide(h))?;
+        let f = sums.density - target / h;
+        if !f.is_finite() {
+            return Err(SmoothingError::NotFinite(h));
+        }
+        let residual = f.abs() * h / target;
+        if residual <= TOLERANCE {
+            let omega = 1.0 + h / sums.density * sums.density_dh;
+            if !(omega > 0.0 && omega.is_finite()) {
+                return Err(SmoothingError::Omega(omega));
+            }
+            return Ok(Solution {
+                smoothing_length: h,
+                density: sums.density,
+                omega,
+                slots: sums.slots,
+                iterations: iteration,
+                bisections,
+            });
+        }
+        if f < 0.0 {
+            lo = h;
+        } else {
+            hi = h;
+        }
+        if f < 0.0 && h == max_h {
+            return Err(too_wide(h));
+        }
+        if residual >= previous_residual {
+            last_newton_failed = true;
+        }
+        previous_residual = residual;
+        let slope = sums.density_dh + target / (h * h);
+        let newton = h - f / slope;
+        h = if !last_newton_failed && newton > lo && newton < hi {
+            newton
+        } else {
+            bisections += 1;
+            last_newton_failed = false;
+            previous_residual = f64::INFINITY;
+            0.5 * (lo + hi)
+        };
+    }
+    let sums = sums_at(kernel, position, mass, length, i, h).ok_or_else(|| too_wide(h))?;
+    Err(SmoothingError::NotConverged {
+        smoothing_length: h,
+        residual: (sums.density - target / h).abs() * h / target,
+        iterations: MAX_ITERATIONS,
+    })
+}
+
+/// Solves every slot: `smoothing_length` holds the starting guesses (the previous
+/// step's $h$; zero or NaN for none) and receives $h_i$, with $\rho_i$ in `density` and
+/// $\Omega_i$ in `omega`. On failure the first failing slot is reported and the outputs
+/// are partly updated.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_into<K: Kernel>(
+    kernel: &K,
+    eta: f64,
+    position: &[f64],
+    mass: &[f64],
+    length: f64,
+    smoothing_length: &mut [f64],
+    density: &mut [f64],
+    omega: &mut [f64],
+) -> Result<Summary, Failure> {
+    let none = || Ok(Summary::default());
+    smoothing_length
+        .par_iter_mut()
+        .zip(density.par_iter_mut())
+        .zip(omega.par_iter_mut())
+        .enumerate()
+        .with_min_len(crate::PAR_MIN_LEN)
+        .map(|(i, ((h, rho), om))| {
+            let solution = solve(kernel, eta, position, mass, length, i, *h)
+                .map_err(|error| Failure { slot: i, error })?;
+            *h = solution.smoothing_length;
+            *rho = solution.density;
+            *om = solution.omega;
+            Ok(Summary {
+                slots: solution.slots,
+                max_smoothing_length: solution.smoothing_length,
+                iterations: u64::from(solution.iterations),
+                bisections: u64::from(solution.bisections),
+            })
+        })
+        .reduce(none, |a: Result<Summary, Failure>, b| match (a, b) {
+            (Ok(a), Ok(b)) => Ok(Summary {
+                slots: a.slots.max(b.slots),
+                max_smoothing_length: a.max_smoothing_length.max(b.max_smoothing_length),
+                iterations: a.iterations + b.iterations,
+                bisections: a.bisections + b.bisections,
+            }),
+            (Err(a), Err(b)) => Err(if a.slot <= b.slot { a } else { b }),
+            (Err(e), Ok(_)) | (Ok(_), Err(e)) => Err(e),
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
+
+    fn lattice(n: usize, length: f64, rho0: f64) -> (Vec<f64>, Vec<f64>) {
+        let dx = length / n as f64;
+        let position = (0..n).map(|i| (i as f64 + 0.5) * dx).collect();
+        (position, vec![rho0 * dx; n])
+    }
+
+    /// The summed density of slot `i` at `h`.
+    fn density_at<K: Kernel>(kernel: &K, position: &[f64], mass: &[f64], i: usize, h: f64) -> f64 {
+        sums_at(kernel, position, mass, 1.0, i, h).unwrap().density
+    }
+
+    fn converges_on_a_lattice<K: Kernel>(kernel: K, name: &str) {
+        let (n, rho0) = (400, 1.3);
+        let (position, mass) = lattice(n, 1.0, rho0);
+        for eta in [1.0, 1.2, 1.5, 2.0] {
+            let mut h = vec![0.0; n];
+            let (mut rho, mut omega) = (vec![0.0; n], vec![0.0; n]);
+            let summary = solve_into(
+                &kernel, eta, &position, &mass, 1.0, &mut h, &mut rho, &mut omega,
+            )
+            .unwrap();
+            for i in 0..n {
+                let residual = (rho[i] * h[i] / (eta * mass[i]) - 1.0).abs();
+                assert!(residual <= TOLERANCE, "{name}, eta {eta}: {residual}");
+                // Omega against a centred difference of rho(h).
+                let d = 1e-6 * h[i];
+                let slope = (density_at(&kernel, &position, &mass, i, h[i] + d)
+                    - density_at(&kernel, &position, &mass, i, h[i] - d))
+                    / (2.0 * d);
+                let expected = 1.0 + h[i] / rho[i] * slope;
+                assert!(
+                    (omega[i] - expected).abs() < 1e-6,
+                    "{name}, eta {eta}: Omega {} vs {expected}",
+                    omega[i]
+                );
+            }
+            // h is about eta spacings, and the support 2 eta spacings to either side.
+            let spacing = 1.0 / n as f64;
+            assert!(
+                (summary.max_smoothing_length / (eta * spacing) - 1.0).abs() < 0.05,
+                "{name}, eta {eta}: {summary:?}"
+            );
+            let reach = (2.0 * eta).ceil() as usize;
+            assert!(
+                summary.slots == reach || summary.slots == reach - 1,
+                "{name}, eta {eta}: {summary:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_kernel_converges_on_a_lattice_with_omega_from_finite_differences() {
+        converges_on_a_lattice(CubicSpline, "cubic spline");
+        converges_on_a_lattice(QuinticSpline, "quintic spline");
+        converges_on_a_lattice(WendlandC2, "Wendland C2");
+        converges_on_a_lattice(WendlandC4, "Wendland C4");
+    }
+
+    /// The summed cubic spline is exact on a lattice when $h/\Delta x$ is an integer,
+    /// and stationary in $h$ there (its Fourier transform $\mathrm{sinc}^4(kh/2)$ has a
+    /// fourth-order zero at every $k = 2\pi m/\Delta x$): so at $\eta = 1$ and 2 the
+    /// solution is $h = \eta\Delta x$, $\rho = \rho_0$ and $\Omega = 1$.
+    #[test]
+    fn cubic_spline_lattice_at_integer_eta_has_omega_one() {
+        let (n, rho0) = (300, 0.7);
+        let (position, mass) = lattice(n, 1.0, rho0);
+        let dx = 1.0 / n as f64;
+        for eta in [1.0, 2.0] {
+            let s = solve(&CubicSpline, eta, &position, &mass, 1.0, 17, 0.0).unwrap();
+            assert!(
+                (s.smoothing_length / (eta * dx) - 1.0).abs() < 1e-10,
+                "{s:?}"
+            );
+            assert!((s.density / rho0 - 1.0).abs() < 1e-10, "{s:?}");
+            assert!((s.omega - 1.0).abs() < 1e-9, "{s:?}");
+            // Neighbours at 1, ..., 2 eta - 1 spacings, and the one at 2 eta on the edge
+            // (W = 0 there) counted or not as h rounds.
+            let edge = (2.0 * eta) as usize;
+            assert!(s.slots == edge || s.slots == edge - 1, "{s:?}");
+        }
+    }
+
+    /// Equal masses across Sod's contact (spacings 1/6400 | 1/800): every particle
+    /// converges, and h follows the spacing, eta of it far from the jump.
+    #[test]
+    fn converges_across_a_density_jump() {
+        let (left, right) = (640, 80);
+        let length = 0.2;
+        let dx_left = 0.5 * length / left as f64;
+        let dx_right = 0.5 * length / right as f64;
+        let position: Vec<f64> = (0..left)
+            .map(|i| (i as f64 + 0.5) * dx_left)
+            .chain((0..right).map(|i| 0.5 * length + (i as f64 + 0.5) * dx_right))
+            .collect();
+        let n = position.len();
+        let mass = vec![dx_left; n];
+        let eta = 1.2;
+        let mut h = vec![0.0; n];
+        let (mut rho, mut omega) = (vec![0.0; n], vec![0.0; n]);
+        let summary = solve_into(
+            &CubicSpline,
+            eta,
+            &position,
+            &mass,
+            length,
+            &mut h,
+            &mut rho,
+            &mut omega,
+        )
+        .unwrap();
+        for i in 0..n {
+            let residual = (rho[i] * h[i] / (eta * mass[i]) - 1.0).abs();
+            assert!(residual <= TOLERANCE, "slot {i}: {residual}");
+            assert!(omega[i] > 0.0);
+        }
+        assert!((h[left / 2] / (eta * dx_left) - 1.0).abs() < 1e-2);
+        assert!((h[left + right / 2] / (eta * dx_right) - 1.0).abs() < 1e-2);
+        assert!((rho[left / 2] - 1.0).abs() < 1e-2);
+        assert!((rho[left + right / 2] - 0.125).abs() < 1e-2 * 0.125);
+        // Right of the contact a support of 2.4 spacings of 1/800 reaches 19 spacings
+        // of 1/6400 into the left state.
+        assert!(summary.slots > 4 && summary.slots < 40, "{summary:?}");
+    }
+
+    /// From three times the solution, a Newton step lands at $h \le 0$, outside the
+    /// bracket: the solve bisects, then converges to the same $h$ as from the lattice
+    /// guess.
+    #[test]
+    fn newton_outside_the_bracket_falls_back_to_bisection() {
+        let (n, rho0) = (500, 1.0);
+        let (position, mass) = lattice(n, 1.0, rho0);
+        let dx = 1.0 / n as f64;
+        let eta = 1.2;
+        let near = solve(&CubicSpline, eta, &position, &mass, 1.0, 3, 0.0).unwrap();
+        assert_eq!(near.bisections, 0, "{near:?}");
+        let far = solve(&CubicSpline, eta, &position, &mass, 1.0, 3, 3.0 * eta * dx).unwrap();
+        assert!(far.bisections > 0, "{far:?}");
+        assert!(
+            (far.smoothing_length / near.smoothing_length - 1.0).abs() < 1e-9,
+            "{far:?} vs {near:?}"
+        );
+        // From far too small a guess the iteration still converges.
+        let tiny = solve(&CubicSpline, eta, &position, &mass, 1.0, 3, 1e-6 * dx).unwrap();
+        assert!((tiny.smoothing_length / near.smoothing_length - 1.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn an_isolated_particle_is_an_error_not_a_panic() {
+        // Two clusters far apart: no support below L/4 holds eta m around slot 0 when
+        // eta is large enough that half the particles are needed.
+        let position = vec![0.0, 0.001, 0.002, 0.5, 0.501];
+        let mass = vec![1.0; 5];
+        let err = solve(&CubicSpline, 8.0, &position, &mass, 1.0, 0, 0.0).unwrap_err();
+        assert!(
+            matches!(err, SmoothingError::SupportTooWide { .. }),
+            "{err:?}"
+        );
+        let mut h = vec![0.0; 5];
+        let (mut rho, mut omega) = (vec![0.0; 5], vec![0.0; 5]);
+        let failure = solve_into(
+            &CubicSpline,
+            8.0,
+            &position,
+            &mass,
+            1.0,
+            &mut h,
+            &mut rho,
+            &mut omega,
+        )
+        .unwrap_err();
+        assert_eq!(failure.slot, 0);
+        let nan = vec![0.0, f64::NAN, 0.5];
+        assert!(solve(&CubicSpline, 1.2, &nan, &[1.0; 3], 1.0, 0, 0.0).is_err());
+    }
+}
