@@ -33,7 +33,8 @@ use crate::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, 
 use crate::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::neighbors::{self, NeighborFinder};
 use crate::particles::Particles;
-use crate::scene::{KernelKind, Scene, ViscosityKind};
+use crate::scene::{KernelKind, Scene, SmoothingKind, ViscosityKind};
+use crate::smoothing;
 use crate::stability::{self, LastGood};
 
 /// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
@@ -85,6 +86,8 @@ struct Workspace {
     scratch: Vec<f64>,
     scratch_u32: Vec<u32>,
     forces: hydro::ForceWorkspace,
+    /// $\Omega_i$ of the grad-h terms (density smoothing only).
+    omega: Vec<f64>,
 }
 
 /// A simulation: the scene, the particles and the time.
@@ -99,6 +102,9 @@ pub struct Simulation {
     pub step: u64,
     /// Number of times the counting sort reordered the slots.
     pub reorders: u64,
+    /// What the last force pass's solve of $h = \eta m/\rho$ found (density smoothing
+    /// only; zero otherwise).
+    pub smoothing: smoothing::Summary,
     gas: IdealGas,
     viscosity: Viscosity,
     switch: Option<ViscositySwitch>,
@@ -171,6 +177,7 @@ impl Simulation {
             time,
             step,
             reorders: 0,
+            smoothing: smoothing::Summary::default(),
             gas: IdealGas { gamma: scene.gamma },
             viscosity: Viscosity {
                 alpha: switch.map_or(sph.alpha, |s| s.alpha_max),
@@ -196,6 +203,17 @@ impl Simulation {
     /// drift); with
     /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
     fn force_pass(&mut self, dt: f64) -> Result<(), Instability> {
+        let max_smoothing_length = match self.scene.sph.smoothing {
+            SmoothingKind::Neighbors => Some(self.smoothing_lengths_from_neighbors()?),
+            SmoothingKind::Density => None,
+        };
+        with_kernel!(self.scene.sph.kernel, kernel => {
+            self.density_and_forces(kernel, max_smoothing_length, dt)
+        })
+    }
+
+    /// $h_i$ from the neighbour finder; returns the largest, checked against $L/4$.
+    fn smoothing_lengths_from_neighbors(&mut self) -> Result<f64, Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
         let p = &mut self.particles;
@@ -224,9 +242,7 @@ impl Simulation {
             };
             return Err(self.instability(slot, what));
         }
-        with_kernel!(self.scene.sph.kernel, kernel => {
-            self.density_and_forces(kernel, max_smoothing_length, dt)
-        })
+        Ok(max_smoothing_length)
     }
 
     /// Density by summation at the current positions and smoothing lengths.
@@ -243,16 +259,47 @@ impl Simulation {
     }
 
     /// Density, EOS and forces with one kernel: the kernel is chosen once per pass, and
-    /// each loop is compiled for it.
+    /// each loop is compiled for it. With `max_smoothing_length` the $h_i$ are set (from
+    /// the neighbour count); without, they are solved with the density
+    /// ([`smoothing::solve_into`], starting from the previous step's).
     fn density_and_forces<K: Kernel>(
         &mut self,
         kernel: &K,
-        max_smoothing_length: f64,
+        max_smoothing_length: Option<f64>,
         dt: f64,
     ) -> Result<(), Instability> {
         let length = self.scene.length;
-        let k = self.scene.sph.neighbors;
-        self.density(kernel);
+        // Slots to look at on each side, and the largest h.
+        let (k, max_smoothing_length) = match max_smoothing_length {
+            Some(max_smoothing_length) => {
+                self.density(kernel);
+                (self.scene.sph.neighbors, max_smoothing_length)
+            }
+            None => {
+                let p = &mut self.particles;
+                let omega = &mut self.workspace.omega;
+                omega.resize(p.len(), 0.0);
+                let solved = smoothing::solve_into(
+                    kernel,
+                    self.scene.sph.eta,
+                    &p.position,
+                    &p.mass,
+                    length,
+                    &mut p.smoothing_length,
+                    &mut p.density,
+                    omega,
+                );
+                match solved {
+                    Ok(summary) => {
+                        self.smoothing = summary;
+                        (summary.slots, summary.max_smoothing_length)
+                    }
+                    Err(failure) => {
+                        return Err(self.instability(failure.slot, failure.error.to_string()))
+                    }
+                }
+            }
+        };
         let p = &mut self.particles;
         self.gas.pressure_and_sound_speed_into(
             &p.density,
