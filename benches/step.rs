@@ -136,6 +136,7 @@ fn passes(c: &mut Criterion) {
                     &CubicSpline,
                     &viscosity,
                     &sph1d::dissipation::ConstantViscosity,
+                    &sph1d::smoothing::AveragedGradient,
                     &input,
                     &mut workspace,
                     output,

@@ -89,6 +89,7 @@ fn main() {
             &CubicSpline,
             &viscosity,
             &ConstantViscosity,
+            &sph1d::smoothing::AveragedGradient,
             &input,
             &mut workspace,
             output,

@@ -40,6 +40,7 @@ use rayon::prelude::*;
 use crate::dissipation::PairViscosityScale;
 use crate::kernel::{Kernel, SUPPORT};
 use crate::neighbors::periodic_separation;
+use crate::smoothing::PairPressure;
 
 /// Slots evaluated together in the force loop: a fixed-size chunk the compiler can
 /// vectorise, each lane with its own running sums (see `Sums`), added up in lane order
@@ -191,7 +192,9 @@ pub struct ForceInput<'a> {
     pub sound_speed: &'a [f64],
     /// Smoothing lengths.
     pub smoothing_length: &'a [f64],
-    /// Neighbour count $k$ that set the smoothing lengths.
+    /// Slots to look at on each side: the neighbour count $k$ that set the smoothing
+    /// lengths, or the most slots any support spans on one side
+    /// ([`crate::smoothing::Summary::slots`]).
     pub neighbors: usize,
     /// Domain length $L$.
     pub length: f64,
@@ -254,7 +257,7 @@ struct PairTerms {
 /// $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn pair_terms<K: Kernel>(
+fn pair_terms<K: Kernel, G: PairPressure>(
     kernel: &K,
     viscosity: &Viscosity,
     own: &Own,
@@ -276,11 +279,9 @@ fn pair_terms<K: Kernel>(
     // The pair interacts inside either support; w' vanishes beyond both on its own
     // (up to rounding of q at the edge), so the kernel needs no support test here.
     let interacts = within && r < SUPPORT * f64::max(own.h, hj) && r != 0.0;
-    let dw = 0.5
-        * (kernel.dw(r * own.inverse_h) * (own.inverse_h * own.inverse_h)
-            + kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj));
+    let dw_i = kernel.dw(r * own.inverse_h) * (own.inverse_h * own.inverse_h);
+    let dw_j = kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj);
     let direction = 1.0f64.copysign(dx);
-    let grad = dw * direction;
     let vij = own.v - vj;
     let approach = vij * dx;
     let pi = viscosity_scale
@@ -291,8 +292,16 @@ fn pair_terms<K: Kernel>(
             0.5 * (own.c + cj),
             0.5 * (own.rho + rhoj),
         );
-    let f = mj * (own.pressure_term + pressure_term_j + pi) * grad;
-    let heating = mj * (own.pressure_term + 0.5 * pi) * grad * vij;
+    let (f, heating) = G::pair(
+        mj,
+        own.pressure_term,
+        pressure_term_j,
+        pi,
+        dw_i,
+        dw_j,
+        direction,
+        vij,
+    );
     let signal = own.c + cj - 3.0 * (vij * direction).min(0.0);
     PairTerms {
         within,
@@ -348,17 +357,20 @@ impl Sums {
 
 /// Accelerations, energy rates, signal velocities and pair counts of every slot;
 /// $\Pi_{ij}$ is multiplied by `scale` (1 for constant coefficients, the viscosity
-/// switch's $\bar\alpha_{ij}/\alpha_{\max}$ otherwise; [`crate::dissipation`]).
+/// switch's $\bar\alpha_{ij}/\alpha_{\max}$ otherwise; [`crate::dissipation`]), and the
+/// pressure terms are those of `pressure` (the averaged kernel gradient above, or the
+/// grad-h form of [`crate::smoothing::GradH`]).
 ///
 /// Slot $i$ visits the slots on each side, nearest first, up to $k$ of them and until
 /// one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the maximum over the blocks of slots
 /// that the side's $k$ slots touch: beyond that no pair can interact. Slots are visited
 /// in chunks of 8 (`LANES`) where they are contiguous in memory, and a chunk is the last
 /// one of its side when its farthest slot is out of reach.
-pub fn forces_into<K: Kernel, S: PairViscosityScale>(
+pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
     kernel: &K,
     viscosity: &Viscosity,
     scale: &S,
+    pressure: &G,
     input: &ForceInput,
     workspace: &mut ForceWorkspace,
     output: ForceOutput,
@@ -387,7 +399,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
             {
                 let h = input.smoothing_length[first + s];
                 let rho = input.density[first + s];
-                *pt = input.pressure[first + s] / (rho * rho);
+                *pt = pressure.pressure_term(first + s, input.pressure[first + s], rho);
                 *ih = 1.0 / h;
                 *h_max = f64::max(*h_max, h);
             }
@@ -434,7 +446,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
             // By value, so that the vectorised chunk loop reads no memory conditionally.
             let viscosity = *viscosity;
             let terms_of = |own: &Own, j: usize| {
-                pair_terms(
+                pair_terms::<K, G>(
                     kernel,
                     &viscosity,
                     own,
@@ -476,7 +488,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale>(
                         let ms = &input.mass[start..][..LANES];
                         let mut within = [false; LANES];
                         for l in 0..LANES {
-                            let t = pair_terms(
+                            let t = pair_terms::<K, G>(
                                 kernel,
                                 &viscosity,
                                 &own,

@@ -34,7 +34,7 @@ use crate::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::neighbors::{self, NeighborFinder};
 use crate::particles::Particles;
 use crate::scene::{KernelKind, Scene, SmoothingKind, ViscosityKind};
-use crate::smoothing;
+use crate::smoothing::{self, AveragedGradient, GradH, PairPressure};
 use crate::stability::{self, LastGood};
 
 /// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
@@ -60,6 +60,40 @@ macro_rules! with_kernel {
             }
         }
     };
+}
+
+/// The force loop with the viscosity's constant or switched coefficients.
+#[allow(clippy::too_many_arguments)]
+fn forces_with<K: Kernel, G: PairPressure>(
+    kernel: &K,
+    viscosity: &Viscosity,
+    switch: Option<ViscositySwitch>,
+    alpha: &[f64],
+    pressure: &G,
+    input: &ForceInput,
+    workspace: &mut hydro::ForceWorkspace,
+    output: ForceOutput,
+) {
+    match switch {
+        None => hydro::forces_into(
+            kernel,
+            viscosity,
+            &ConstantViscosity,
+            pressure,
+            input,
+            workspace,
+            output,
+        ),
+        Some(switch) => {
+            let scale = SwitchedViscosity {
+                alpha,
+                half_inverse_alpha_max: 0.5 / switch.alpha_max,
+            };
+            hydro::forces_into(
+                kernel, viscosity, &scale, pressure, input, workspace, output,
+            )
+        }
+    }
 }
 
 /// A run that left the physical regime, found by the checks after every force pass.
@@ -269,6 +303,7 @@ impl Simulation {
         dt: f64,
     ) -> Result<(), Instability> {
         let length = self.scene.length;
+        let max_smoothing_length_given = max_smoothing_length.is_some();
         // Slots to look at on each side, and the largest h.
         let (k, max_smoothing_length) = match max_smoothing_length {
             Some(max_smoothing_length) => {
@@ -326,29 +361,31 @@ impl Simulation {
             signal_velocity: &mut p.signal_velocity,
             neighbors: &mut p.neighbors,
         };
-        match self.switch {
-            None => hydro::forces_into(
+        let omega = &self.workspace.omega;
+        let forces = &mut self.workspace.forces;
+        let alpha = &p.viscosity_alpha;
+        if max_smoothing_length_given {
+            forces_with(
                 kernel,
                 &self.viscosity,
-                &ConstantViscosity,
+                self.switch,
+                alpha,
+                &AveragedGradient,
                 &input,
-                &mut self.workspace.forces,
+                forces,
                 output,
-            ),
-            Some(switch) => {
-                let scale = SwitchedViscosity {
-                    alpha: &p.viscosity_alpha,
-                    half_inverse_alpha_max: 0.5 / switch.alpha_max,
-                };
-                hydro::forces_into(
-                    kernel,
-                    &self.viscosity,
-                    &scale,
-                    &input,
-                    &mut self.workspace.forces,
-                    output,
-                )
-            }
+            );
+        } else {
+            forces_with(
+                kernel,
+                &self.viscosity,
+                self.switch,
+                alpha,
+                &GradH { omega },
+                &input,
+                forces,
+                output,
+            );
         }
         let sph = &self.scene.sph;
         if !sph.conductivity && self.switch.is_none() {

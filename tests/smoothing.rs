@@ -113,3 +113,115 @@ fn density_mode_runs_are_bitwise_identical_on_one_and_two_threads() {
     assert_eq!(one.step, two.step);
     assert!(one.particles == two.particles, "1 vs 2 threads differ");
 }
+
+/// Without viscosity the grad-h forces are minus the gradient of the thermal energy
+/// $E = \sum_j m_j u_j(\rho_j)$ at fixed entropies ($u = A\rho^{\gamma-1}/(\gamma-1)$,
+/// so $du/d\rho = P/\rho^2$), with every $\rho_j$ and $h_j$ solved together:
+/// $m_i a_i = -\partial E/\partial x_i$, checked by centred differences on a perturbed
+/// lattice. The averaged-gradient form, which ignores $\partial h/\partial x$, misses by
+/// four orders of magnitude more.
+#[test]
+fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
+    use sph1d::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
+    use sph1d::kernel::CubicSpline;
+    use sph1d::smoothing::{solve_into, AveragedGradient, GradH, PairPressure};
+
+    let (n, length, gamma, eta) = (200, 1.0, 1.4, 1.2);
+    let dx = length / n as f64;
+    let tau = 2.0 * std::f64::consts::PI;
+    let base: Vec<f64> = (0..n)
+        .map(|i| {
+            let x = (i as f64 + 0.5) * dx;
+            x + 0.2 * dx * (3.0 * tau * x).sin()
+        })
+        .collect();
+    let mass = vec![dx; n];
+    let entropy: Vec<f64> = base.iter().map(|&x| 1.0 + 0.3 * (tau * x).cos()).collect();
+    let solve = |position: &[f64]| {
+        let (mut h, mut rho, mut omega) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        solve_into(
+            &CubicSpline,
+            eta,
+            position,
+            &mass,
+            length,
+            &mut h,
+            &mut rho,
+            &mut omega,
+        )
+        .map(|summary| (h, rho, omega, summary.slots))
+        .unwrap()
+    };
+    let thermal_energy = |position: &[f64]| {
+        let (_, rho, _, _) = solve(position);
+        (0..n)
+            .map(|j| mass[j] * entropy[j] * rho[j].powf(gamma - 1.0) / (gamma - 1.0))
+            .sum::<f64>()
+    };
+    let (h, rho, omega, slots) = solve(&base);
+    let pressure: Vec<f64> = (0..n).map(|j| entropy[j] * rho[j].powf(gamma)).collect();
+    let sound_speed: Vec<f64> = (0..n)
+        .map(|j| (gamma * pressure[j] / rho[j]).sqrt())
+        .collect();
+    let velocity = vec![0.0; n];
+    let accelerations = |pressure_form: &dyn Fn(&ForceInput, ForceOutput)| {
+        let input = ForceInput {
+            position: &base,
+            velocity: &velocity,
+            mass: &mass,
+            density: &rho,
+            pressure: &pressure,
+            sound_speed: &sound_speed,
+            smoothing_length: &h,
+            neighbors: slots,
+            length,
+        };
+        let (mut a, mut dudt, mut vsig, mut pairs) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0; n]);
+        pressure_form(
+            &input,
+            ForceOutput {
+                acceleration: &mut a,
+                energy_rate: &mut dudt,
+                signal_velocity: &mut vsig,
+                neighbors: &mut pairs,
+            },
+        );
+        a
+    };
+    fn forces<G: PairPressure>(pressure: &G, input: &ForceInput, output: ForceOutput) {
+        let inviscid = Viscosity {
+            alpha: 0.0,
+            beta: 0.0,
+            epsilon: 0.01,
+        };
+        hydro::forces_into(
+            &CubicSpline,
+            &inviscid,
+            &sph1d::dissipation::ConstantViscosity,
+            pressure,
+            input,
+            &mut ForceWorkspace::default(),
+            output,
+        );
+    }
+    let grad_h = accelerations(&|input, output| forces(&GradH { omega: &omega }, input, output));
+    let averaged = accelerations(&|input, output| forces(&AveragedGradient, input, output));
+    let (mut worst_grad_h, mut worst_averaged) = (0.0f64, 0.0f64);
+    let delta = 1e-3 * dx;
+    for i in (0..n).step_by(7) {
+        let mut moved = base.clone();
+        moved[i] = base[i] + delta;
+        let plus = thermal_energy(&moved);
+        moved[i] = base[i] - delta;
+        let minus = thermal_energy(&moved);
+        let force = -(plus - minus) / (2.0 * delta);
+        let scale = mass[i] * pressure[i] / (rho[i] * dx);
+        worst_grad_h = worst_grad_h.max((mass[i] * grad_h[i] - force).abs() / scale);
+        worst_averaged = worst_averaged.max((mass[i] * averaged[i] - force).abs() / scale);
+    }
+    // Measured: 1.4e-8 (the differences' truncation and the solver's tolerance) and
+    // 2.4e-4.
+    assert!(worst_grad_h < 1e-6, "grad-h: {worst_grad_h}");
+    assert!(worst_averaged > 1e-5, "averaged: {worst_averaged}");
+}
