@@ -9,8 +9,10 @@
 //! u^{n+1} = u^{n+1/2} + \tfrac{\Delta t}{2}\dot u^{n+1}.$$
 //!
 //! A force pass: restore cyclic position order (counting sort, only when particles have
-//! overtaken each other), smoothing lengths from the neighbour finder, density by
-//! summation, the equation of state, then forces.
+//! overtaken each other), smoothing lengths from the neighbour finder and density by
+//! summation (or, with `smoothing = "density"`, both solved together from the previous
+//! step's $h$, [`crate::smoothing`], and the grad-h force terms), the equation of state,
+//! then forces.
 //!
 //! Time step: the Courant condition on the signal velocity,
 //! $$\Delta t = C \min_i \frac{h_i}{v^{\rm sig}_i}.$$

@@ -2,7 +2,7 @@
 //!
 //! Data flows one way, and the modules depend on each other in that order:
 //! [`scene`] (TOML) → [`particles`] (structure of arrays) → [`neighbors`] and smoothing
-//! lengths → density ([`hydro`]) and [`eos`] → forces ([`hydro`]) → [`integrate`]
+//! lengths (or [`smoothing`]: $h = \eta m/\rho$) → density ([`hydro`]) and [`eos`] → forces ([`hydro`]) → [`integrate`]
 //! (kick-drift-kick) → [`snapshot`] (written by [`output`]), the [`conservation`] log
 //! and [`run`] summaries; [`restart`] continues a run from a snapshot; [`cli`] drives it.
 //! The exact

@@ -225,3 +225,29 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
     assert!(worst_grad_h < 1e-6, "grad-h: {worst_grad_h}");
     assert!(worst_averaged > 1e-5, "averaged: {worst_averaged}");
 }
+
+/// A restart continues from the snapshot's $h$ (the Newton iteration's starting point),
+/// so it writes the uninterrupted run's bytes.
+#[test]
+fn a_density_mode_restart_writes_the_uninterrupted_bytes() {
+    use sph1d::run::{self, run_with, snapshot_name, RunOptions};
+    let every = 1.0 / 512.0;
+    let mut scene = density_scene(900, 1.2, 4.0 * every);
+    scene.snapshot_every = every;
+    let full = tempfile::tempdir().unwrap();
+    in_pool(2, || run_with(&scene, full.path(), &RunOptions::default())).unwrap();
+    let other = tempfile::tempdir().unwrap();
+    let snapshot = full.path().join(snapshot_name(1));
+    in_pool(1, || {
+        run::resume(&snapshot, None, other.path(), &RunOptions::default())
+    })
+    .unwrap();
+    for index in 2..=4 {
+        let name = snapshot_name(index);
+        let read = |dir: &std::path::Path| std::fs::read(dir.join(&name)).unwrap();
+        assert!(
+            read(full.path()) == read(other.path()),
+            "{name} differs after a restart"
+        );
+    }
+}
