@@ -24,7 +24,7 @@
 //! $$\Omega_i = 1 - \frac{\partial h_i}{\partial \rho_i}\sum_j m_j
 //! \frac{\partial W}{\partial h}(r_{ij}, h_i) = 1 + \frac{h_i}{\rho_i}\sum_j m_j
 //! \frac{\partial W}{\partial h}(r_{ij}, h_i),$$
-//! which the force loop's grad-h pair terms divide by ([`crate::hydro::GradH`]).
+//! which the force loop's grad-h pair terms divide by ([`GradH`]).
 //!
 //! The particles within $2h$ of slot $i$ are the contiguous slots around it (the slots are
 //! in cyclic position order, [`crate::neighbors`]): each evaluation walks out from $i$ on
