@@ -31,6 +31,8 @@
 //! it and $i$ lies outside both supports, so slot $i$ looks at most $k$ slots to each
 //! side, and stops earlier once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the
 //! largest smoothing length among those $k$ slots (bounded from above by block maxima).
+//! With $h = \eta m/\rho$ ([`crate::smoothing`]) $k$ is the most slots any support spans
+//! on one side, and the pressure terms take their grad-h form ([`crate::smoothing::GradH`]).
 //!
 //! The loop also records each particle's largest signal velocity
 //! $v^{\rm sig}_i = \max_j (c_i + c_j - 3\min(0, v_{ij} x_{ij}/r_{ij}))$ for the time step.
