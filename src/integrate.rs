@@ -124,6 +124,10 @@ struct Workspace {
     forces: hydro::ForceWorkspace,
     /// $\Omega_i$ of the grad-h terms (density smoothing only).
     omega: Vec<f64>,
+    /// $h_i$ at the start of the step (density smoothing only): the one field of the
+    /// last good state that density smoothing cannot recompute from the others, being
+    /// the Newton iteration's result from the step before.
+    last_good_smoothing_length: Vec<f64>,
 }
 
 /// A simulation: the scene, the particles and the time.
@@ -502,14 +506,39 @@ impl Simulation {
         // h and rho of the kept positions, as the pass that ended the kept step had
         // them (same positions, same loops), and P, c of the kept energies.
         let p = &mut self.particles;
-        self.finder.smoothing_lengths_into(
-            &p.position,
-            &p.id,
-            self.scene.length,
-            self.scene.sph.neighbors,
-            &mut p.smoothing_length,
-        );
-        with_kernel!(self.scene.sph.kernel, kernel => self.density(kernel));
+        match self.scene.sph.smoothing {
+            SmoothingKind::Neighbors => {
+                self.finder.smoothing_lengths_into(
+                    &p.position,
+                    &p.id,
+                    self.scene.length,
+                    self.scene.sph.neighbors,
+                    &mut p.smoothing_length,
+                );
+                with_kernel!(self.scene.sph.kernel, kernel => self.density(kernel));
+            }
+            SmoothingKind::Density => {
+                // The kept h solves rho h = eta m at the kept positions: the solve
+                // stops at its first evaluation, with the pass's rho bit for bit.
+                let ws = &mut self.workspace;
+                p.smoothing_length
+                    .clone_from(&ws.last_good_smoothing_length);
+                ws.omega.resize(p.len(), 0.0);
+                let solved = with_kernel!(self.scene.sph.kernel, kernel => {
+                    smoothing::solve_into(
+                        kernel,
+                        self.scene.sph.eta,
+                        &p.position,
+                        &p.mass,
+                        self.scene.length,
+                        &mut p.smoothing_length,
+                        &mut p.density,
+                        &mut ws.omega,
+                    )
+                });
+                debug_assert!(solved.is_ok(), "the kept state solved before: {solved:?}");
+            }
+        }
         self.refresh_equation_of_state();
     }
 
@@ -517,6 +546,11 @@ impl Simulation {
     /// the start of the step can be put back with [`Simulation::restore_last_good`].
     pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
         self.last_good.save(&self.particles, self.time, self.step);
+        if self.scene.sph.smoothing == SmoothingKind::Density {
+            self.workspace
+                .last_good_smoothing_length
+                .clone_from(&self.particles.smoothing_length);
+        }
         let length = self.scene.length;
         let half = 0.5 * dt;
         let p = &mut self.particles;

@@ -251,3 +251,27 @@ fn a_density_mode_restart_writes_the_uninterrupted_bytes() {
         );
     }
 }
+
+/// A failed step puts back the state the previous step ended with, bit for bit: the
+/// kept $h$ (the Newton iteration's result) and the $\rho$, $P$, $c$ recomputed from it.
+#[test]
+fn a_failed_density_mode_step_restores_the_previous_state_exactly() {
+    let scene = density_scene(900, 1.2, 0.05);
+    let mut simulation = Simulation::new(&scene).unwrap();
+    for _ in 0..5 {
+        simulation.step(simulation.courant_time_step()).unwrap();
+    }
+    simulation.refresh_equation_of_state();
+    let before = simulation.particles.clone();
+    let error = simulation
+        .step(1e3 * simulation.courant_time_step())
+        .unwrap_err();
+    assert_eq!(error.step, 6);
+    assert_ne!(simulation.particles, before);
+    simulation.restore_last_good();
+    assert_eq!(simulation.step, 5);
+    assert!(
+        simulation.particles == before,
+        "the restored state differs from the one step 5 ended with"
+    );
+}
