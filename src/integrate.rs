@@ -9,8 +9,10 @@
 //! u^{n+1} = u^{n+1/2} + \tfrac{\Delta t}{2}\dot u^{n+1}.$$
 //!
 //! A force pass: restore cyclic position order (counting sort, only when particles have
-//! overtaken each other), smoothing lengths from the neighbour finder, density by
-//! summation, the equation of state, then forces.
+//! overtaken each other), smoothing lengths from the neighbour finder and density by
+//! summation (or, with `smoothing = "density"`, both solved together from the previous
+//! step's $h$, [`crate::smoothing`], and the grad-h force terms), the equation of state,
+//! then forces.
 //!
 //! Time step: the Courant condition on the signal velocity,
 //! $$\Delta t = C \min_i \frac{h_i}{v^{\rm sig}_i},$$
@@ -42,7 +44,8 @@ use crate::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, 
 use crate::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::neighbors::{self, NeighborFinder};
 use crate::particles::Particles;
-use crate::scene::{KernelKind, Scene, SphSettings, ViscosityKind};
+use crate::scene::{KernelKind, Scene, SmoothingKind, SphSettings, ViscosityKind};
+use crate::smoothing::{self, AveragedGradient, GradH, PairPressure};
 use crate::stability::{self, LastGood};
 
 /// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
@@ -70,6 +73,40 @@ macro_rules! with_kernel {
     };
 }
 
+/// The force loop with the viscosity's constant or switched coefficients.
+#[allow(clippy::too_many_arguments)]
+fn forces_with<K: Kernel, G: PairPressure>(
+    kernel: &K,
+    viscosity: &Viscosity,
+    switch: Option<ViscositySwitch>,
+    alpha: &[f64],
+    pressure: &G,
+    input: &ForceInput,
+    workspace: &mut hydro::ForceWorkspace,
+    output: ForceOutput,
+) {
+    match switch {
+        None => hydro::forces_into(
+            kernel,
+            viscosity,
+            &ConstantViscosity,
+            pressure,
+            input,
+            workspace,
+            output,
+        ),
+        Some(switch) => {
+            let scale = SwitchedViscosity {
+                alpha,
+                half_inverse_alpha_max: 0.5 / switch.alpha_max,
+            };
+            hydro::forces_into(
+                kernel, viscosity, &scale, pressure, input, workspace, output,
+            )
+        }
+    }
+}
+
 /// A run that left the physical regime, found by the checks after every force pass.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("unstable at step {step}, t = {time:.6e}: particle id {id} at x = {position:.6e}: {what}")]
@@ -94,6 +131,12 @@ struct Workspace {
     scratch: Vec<f64>,
     scratch_u32: Vec<u32>,
     forces: hydro::ForceWorkspace,
+    /// $\Omega_i$ of the grad-h terms (density smoothing only).
+    omega: Vec<f64>,
+    /// $h_i$ at the start of the step (density smoothing only): the one field of the
+    /// last good state that density smoothing cannot recompute from the others, being
+    /// the Newton iteration's result from the step before.
+    last_good_smoothing_length: Vec<f64>,
 }
 
 /// A simulation: the scene, the particles and the time.
@@ -108,6 +151,9 @@ pub struct Simulation {
     pub step: u64,
     /// Number of times the counting sort reordered the slots.
     pub reorders: u64,
+    /// What the last force pass's solve of $h = \eta m/\rho$ found (density smoothing
+    /// only; zero otherwise).
+    pub smoothing: smoothing::Summary,
     gas: IdealGas,
     viscosity: Viscosity,
     switch: Option<ViscositySwitch>,
@@ -180,6 +226,7 @@ impl Simulation {
             time,
             step,
             reorders: 0,
+            smoothing: smoothing::Summary::default(),
             gas: IdealGas { gamma: scene.gamma },
             viscosity: Viscosity {
                 alpha: switch.map_or(sph.alpha, |s| s.alpha_max),
@@ -205,6 +252,17 @@ impl Simulation {
     /// drift); with
     /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
     fn force_pass(&mut self, dt: f64) -> Result<(), Instability> {
+        let max_smoothing_length = match self.scene.sph.smoothing {
+            SmoothingKind::Neighbors => Some(self.smoothing_lengths_from_neighbors()?),
+            SmoothingKind::Density => None,
+        };
+        with_kernel!(self.scene.sph.kernel, kernel => {
+            self.density_and_forces(kernel, max_smoothing_length, dt)
+        })
+    }
+
+    /// $h_i$ from the neighbour finder; returns the largest, checked against $L/4$.
+    fn smoothing_lengths_from_neighbors(&mut self) -> Result<f64, Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
         let p = &mut self.particles;
@@ -233,9 +291,7 @@ impl Simulation {
             };
             return Err(self.instability(slot, what));
         }
-        with_kernel!(self.scene.sph.kernel, kernel => {
-            self.density_and_forces(kernel, max_smoothing_length, dt)
-        })
+        Ok(max_smoothing_length)
     }
 
     /// Density by summation at the current positions and smoothing lengths.
@@ -252,16 +308,48 @@ impl Simulation {
     }
 
     /// Density, EOS and forces with one kernel: the kernel is chosen once per pass, and
-    /// each loop is compiled for it.
+    /// each loop is compiled for it. With `max_smoothing_length` the $h_i$ are set (from
+    /// the neighbour count); without, they are solved with the density
+    /// ([`smoothing::solve_into`], starting from the previous step's).
     fn density_and_forces<K: Kernel>(
         &mut self,
         kernel: &K,
-        max_smoothing_length: f64,
+        max_smoothing_length: Option<f64>,
         dt: f64,
     ) -> Result<(), Instability> {
         let length = self.scene.length;
-        let k = self.scene.sph.neighbors;
-        self.density(kernel);
+        let max_smoothing_length_given = max_smoothing_length.is_some();
+        // Slots to look at on each side, and the largest h.
+        let (k, max_smoothing_length) = match max_smoothing_length {
+            Some(max_smoothing_length) => {
+                self.density(kernel);
+                (self.scene.sph.neighbors, max_smoothing_length)
+            }
+            None => {
+                let p = &mut self.particles;
+                let omega = &mut self.workspace.omega;
+                omega.resize(p.len(), 0.0);
+                let solved = smoothing::solve_into(
+                    kernel,
+                    self.scene.sph.eta,
+                    &p.position,
+                    &p.mass,
+                    length,
+                    &mut p.smoothing_length,
+                    &mut p.density,
+                    omega,
+                );
+                match solved {
+                    Ok(summary) => {
+                        self.smoothing = summary;
+                        (summary.slots, summary.max_smoothing_length)
+                    }
+                    Err(failure) => {
+                        return Err(self.instability(failure.slot, failure.error.to_string()))
+                    }
+                }
+            }
+        };
         let p = &mut self.particles;
         self.gas.pressure_and_sound_speed_into(
             &p.density,
@@ -288,29 +376,31 @@ impl Simulation {
             signal_velocity: &mut p.signal_velocity,
             neighbors: &mut p.neighbors,
         };
-        match self.switch {
-            None => hydro::forces_into(
+        let omega = &self.workspace.omega;
+        let forces = &mut self.workspace.forces;
+        let alpha = &p.viscosity_alpha;
+        if max_smoothing_length_given {
+            forces_with(
                 kernel,
                 &self.viscosity,
-                &ConstantViscosity,
+                self.switch,
+                alpha,
+                &AveragedGradient,
                 &input,
-                &mut self.workspace.forces,
+                forces,
                 output,
-            ),
-            Some(switch) => {
-                let scale = SwitchedViscosity {
-                    alpha: &p.viscosity_alpha,
-                    half_inverse_alpha_max: 0.5 / switch.alpha_max,
-                };
-                hydro::forces_into(
-                    kernel,
-                    &self.viscosity,
-                    &scale,
-                    &input,
-                    &mut self.workspace.forces,
-                    output,
-                )
-            }
+            );
+        } else {
+            forces_with(
+                kernel,
+                &self.viscosity,
+                self.switch,
+                alpha,
+                &GradH { omega },
+                &input,
+                forces,
+                output,
+            );
         }
         let sph = &self.scene.sph;
         if !sph.conductivity && self.switch.is_none() {
@@ -427,14 +517,39 @@ impl Simulation {
         // h and rho of the kept positions, as the pass that ended the kept step had
         // them (same positions, same loops), and P, c of the kept energies.
         let p = &mut self.particles;
-        self.finder.smoothing_lengths_into(
-            &p.position,
-            &p.id,
-            self.scene.length,
-            self.scene.sph.neighbors,
-            &mut p.smoothing_length,
-        );
-        with_kernel!(self.scene.sph.kernel, kernel => self.density(kernel));
+        match self.scene.sph.smoothing {
+            SmoothingKind::Neighbors => {
+                self.finder.smoothing_lengths_into(
+                    &p.position,
+                    &p.id,
+                    self.scene.length,
+                    self.scene.sph.neighbors,
+                    &mut p.smoothing_length,
+                );
+                with_kernel!(self.scene.sph.kernel, kernel => self.density(kernel));
+            }
+            SmoothingKind::Density => {
+                // The kept h solves rho h = eta m at the kept positions: the solve
+                // stops at its first evaluation, with the pass's rho bit for bit.
+                let ws = &mut self.workspace;
+                p.smoothing_length
+                    .clone_from(&ws.last_good_smoothing_length);
+                ws.omega.resize(p.len(), 0.0);
+                let solved = with_kernel!(self.scene.sph.kernel, kernel => {
+                    smoothing::solve_into(
+                        kernel,
+                        self.scene.sph.eta,
+                        &p.position,
+                        &p.mass,
+                        self.scene.length,
+                        &mut p.smoothing_length,
+                        &mut p.density,
+                        &mut ws.omega,
+                    )
+                });
+                debug_assert!(solved.is_ok(), "the kept state solved before: {solved:?}");
+            }
+        }
         self.refresh_equation_of_state();
     }
 
@@ -442,6 +557,11 @@ impl Simulation {
     /// the start of the step can be put back with [`Simulation::restore_last_good`].
     pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
         self.last_good.save(&self.particles, self.time, self.step);
+        if self.scene.sph.smoothing == SmoothingKind::Density {
+            self.workspace
+                .last_good_smoothing_length
+                .clone_from(&self.particles.smoothing_length);
+        }
         let length = self.scene.length;
         let half = 0.5 * dt;
         let p = &mut self.particles;

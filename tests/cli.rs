@@ -115,6 +115,9 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("", &["--set", "sph.energy_cfl=-1"], &["`sph.energy_cfl` = -1", "[0, 1]"]),
         ("", &["--set", "sph.force_cfl=nan"], &["`sph.force_cfl` = NaN", "[0, 1]"]),
         ("", &["--set", "placement=equal-volume"], &["equal-volume", "equal-mass", "equal-spacing"]),
+        ("", &["--set", "sph.eta=0.5"], &["`sph.eta` = 0.5", "[0.9, 16]"]),
+        ("", &["--set", "sph.eta=nan"], &["`sph.eta` = NaN", "[0.9, 16]"]),
+        ("", &["--set", "sph.smoothing=adaptive"], &["adaptive", "neighbors", "density"]),
         ("t_end = 0.1 => t_end = ", &[], &["invalid scene", "line"]),
     ];
     for (edit, flags, expected) in cases {
