@@ -103,6 +103,8 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("gamma = 1.4 => gamma = inf", &[], &["`gamma` = inf", "finite"]),
         ("length = 1.0 => length = 0.0", &[], &["`length` = 0", "> 0"]),
         ("interface = 0.5 => interface = 1.0", &[], &["`interface` = 1", "(0, length = 1)"]),
+        ("interface = 0.5 => interface = 0.0", &[], &["`interface` = 0", "(0, length = 1)"]),
+        ("interface = 0.5 => interface = -0.5", &[], &["`interface` = -0.5", "(0, length = 1)"]),
         ("density = 0.125 => density = -0.125", &[], &["`right.density` = -0.125", "> 0"]),
         ("pressure = 1.0 => pressure = 0.0", &[], &["`left.pressure` = 0", "> 0"]),
         ("velocity = 0.0 => velocity = nan", &[], &["`left.velocity` = NaN", "finite"]),
@@ -169,4 +171,69 @@ fn a_closed_stdout_is_not_a_panic() {
     let output = child.wait_with_output().unwrap();
     assert!(output.status.success(), "{}", stderr(&output));
     assert!(!stderr(&output).contains("panicked"), "{}", stderr(&output));
+}
+
+/// `compare`, `plot` and `run --restart` given files that are not sph1d snapshots: a
+/// text file, a foreign NPY array and a truncated snapshot are each refused with exit
+/// 2, a message naming the file, and no output written next to it.
+#[test]
+fn postprocessing_refuses_files_that_are_not_snapshots() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = dir.path().join("notes.npy");
+    std::fs::write(&text, "not a snapshot\n").unwrap();
+    // A valid NPY file of another program: a float64 vector of 4.
+    let mut foreign = b"\x93NUMPY\x01\x00".to_vec();
+    let header = "{'descr': '<f8', 'fortran_order': False, 'shape': (4,), }";
+    let padded = format!("{header:<117}\n");
+    foreign.extend((padded.len() as u16).to_le_bytes());
+    foreign.extend(padded.as_bytes());
+    foreign.extend([0u8; 32]);
+    let foreign_path = dir.path().join("foreign.npy");
+    std::fs::write(&foreign_path, &foreign).unwrap();
+    // A real snapshot cut short.
+    let run_dir = dir.path().join("run");
+    let output = sph1d(&[
+        "run",
+        "--quiet",
+        "--out",
+        run_dir.to_str().unwrap(),
+        "--t-end",
+        "0.001",
+        "--snapshot-every",
+        "0.001",
+        "--particles",
+        "400",
+        "--neighbors",
+        "8",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let whole = std::fs::read(run_dir.join("snapshot_0001.npy")).unwrap();
+    let truncated = dir.path().join("truncated.npy");
+    std::fs::write(&truncated, &whole[..whole.len() / 2]).unwrap();
+    for file in [&text, &foreign_path, &truncated] {
+        let name = file.to_str().unwrap();
+        let restart_out = dir.path().join("restarted");
+        for args in [
+            vec!["compare", name],
+            vec!["plot", name],
+            vec![
+                "run",
+                "--restart",
+                name,
+                "--out",
+                restart_out.to_str().unwrap(),
+            ],
+        ] {
+            let output = sph1d(&args);
+            let message = stderr(&output);
+            assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+            assert!(message.contains(name), "{args:?}: {message}");
+            assert!(!message.contains("panicked"), "{args:?}: {message}");
+        }
+        assert!(!restart_out.exists());
+        let stem = file.file_stem().unwrap().to_str().unwrap();
+        for written in [format!("{stem}.l1.json"), format!("{stem}.png")] {
+            assert!(!dir.path().join(&written).exists(), "{written} was written");
+        }
+    }
 }
