@@ -70,21 +70,6 @@ impl Particles {
         }
     }
 
-    /// Makes every field a copy of `other`'s, reusing the allocations (no allocation
-    /// once the fields have reached `other`'s length).
-    pub fn copy_from(&mut self, other: &Particles) {
-        for (to, from) in self
-            .float_fields_mut()
-            .into_iter()
-            .zip(other.float_fields())
-        {
-            to.clone_from(from);
-        }
-        self.id.clone_from(&other.id);
-        self.neighbors.clone_from(&other.neighbors);
-        self.viscosity_alpha.clone_from(&other.viscosity_alpha);
-    }
-
     /// Removes every particle, keeping the allocations.
     pub fn clear(&mut self) {
         self.resize(0);
