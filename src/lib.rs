@@ -1,38 +1,40 @@
 //! sph1d: fast, data-oriented, parallel 1D Smoothed Particle Hydrodynamics.
 //!
-//! Data flows one way, and the modules depend on each other in that order:
-//! [`scene`] (TOML) → [`particles`] (structure of arrays) → [`neighbors`] and smoothing
-//! lengths (or [`smoothing`]: $h = \eta m/\rho$) → density ([`hydro`]) and [`eos`] → forces ([`hydro`]) → [`integrate`]
-//! (kick-drift-kick) → [`snapshot`] (written by [`output`]), the [`conservation`] log
-//! and [`run`] summaries; [`restart`] continues a run from a snapshot; [`cli`] drives it.
-//! The exact
-//! solution ([`riemann`]) gives the error norms of [`diagnostics`]; [`postprocess`] holds
-//! the `exact`, `compare` and `plot` subcommands, which draw with [`plot`]; [`sweep`] times
-//! and scores many runs against each other.
+//! Data flows one way, and the folders depend on each other in that order:
+//! - [`scene`] (TOML) → [`particles`] (structure of arrays);
+//! - [`sph`], the physics engine: [`sph::neighbors`] and smoothing lengths (or
+//!   [`sph::smoothing`]: $h = \eta m/\rho$) → density ([`sph::hydro`]) and [`sph::eos`]
+//!   → forces ([`sph::hydro`], [`sph::dissipation`]);
+//! - [`step`]: the kick-drift-kick integrator ([`step::integrate`]) and its stability
+//!   checks ([`step::stability`]);
+//! - [`run`]: the run loop, writing [`snapshot`]s ([`run::output`]), the conservation
+//!   log ([`run::conservation`]) and summaries; [`run::restart`] continues a run from a
+//!   snapshot;
+//! - [`exact`]: the exact Riemann solution ([`exact::riemann`]) and the error norms
+//!   against it ([`exact::diagnostics`]);
+//! - [`plot`]: PNG figures of profiles and sweeps;
+//! - [`cli`]: the command line, with the `exact`, `compare` and `plot` subcommands
+//!   ([`cli::postprocess`]) and `sweep` ([`cli::sweep`]).
+//!
+//! The modules of each folder are also re-exported at the top level under their own
+//! names (`sph1d::kernel`, `sph1d::integrate`, ...), the paths of earlier versions.
 #![deny(missing_docs)]
 
 pub mod cli;
-pub mod conservation;
-pub mod diagnostics;
-pub mod dissipation;
-pub mod eos;
-pub mod hydro;
-pub mod integrate;
-pub mod kernel;
-pub mod memory;
-pub mod neighbors;
-pub mod output;
+pub mod exact;
 pub mod particles;
 pub mod plot;
-pub mod postprocess;
-pub mod restart;
-pub mod riemann;
 pub mod run;
 pub mod scene;
-pub mod smoothing;
 pub mod snapshot;
-pub mod stability;
-pub mod sweep;
+pub mod sph;
+pub mod step;
+
+pub use cli::{postprocess, sweep};
+pub use exact::{diagnostics, riemann};
+pub use run::{conservation, memory, output, restart};
+pub use sph::{dissipation, eos, hydro, kernel, neighbors, smoothing};
+pub use step::{integrate, stability};
 
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.

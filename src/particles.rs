@@ -1,7 +1,7 @@
 //! Particle state as a structure of arrays, and the initial conditions of a scene.
 //!
 //! Every field is a plain `Vec` of length $N$, indexed by storage slot. The integrator
-//! keeps the slots in cyclic position order (see [`crate::neighbors`]), so a particle's
+//! keeps the slots in cyclic position order (see [`crate::sph::neighbors`]), so a particle's
 //! neighbours are its slot neighbours; `id` is the particle's identity, fixed at start.
 //!
 //! Initial conditions: $N_L$ particles evenly spaced on $[0, x_0)$ at
@@ -45,7 +45,7 @@ pub struct Particles {
     /// Number of other particles that interact with this one in the force loop.
     pub neighbors: Vec<u32>,
     /// Per-particle viscosity coefficient $\alpha_i$ of the viscosity switch
-    /// ([`crate::dissipation`]); empty when the scene does not use a switch. Snapshots
+    /// ([`crate::sph::dissipation`]); empty when the scene does not use a switch. Snapshots
     /// store it as the optional `alpha` column, so a restart continues it.
     pub viscosity_alpha: Vec<f64>,
 }

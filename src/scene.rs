@@ -103,7 +103,7 @@ impl FluidState {
 
     /// Specific internal energy $u = P / ((\gamma - 1)\rho)$.
     pub fn specific_energy(&self, gamma: f64) -> f64 {
-        crate::eos::IdealGas { gamma }.specific_energy(self.density, self.pressure)
+        crate::sph::eos::IdealGas { gamma }.specific_energy(self.density, self.pressure)
     }
 }
 
@@ -209,7 +209,7 @@ pub enum SmoothingKind {
     /// $2h_i$ is the distance to the `neighbors`-th nearest particle (default).
     Neighbors,
     /// $h_i = \eta\, m_i / \rho_i$, solved per particle, with the grad-h force terms
-    /// ([`crate::smoothing`]); `neighbors` is not used.
+    /// ([`crate::sph::smoothing`]); `neighbors` is not used.
     Density,
 }
 
@@ -259,7 +259,7 @@ pub struct SphSettings {
     #[serde(skip_serializing_if = "is_default::alpha_u")]
     pub alpha_u: f64,
     /// Energy limit on the time step, $\Delta t \le C_u\, u_i / |\dot u_i|$
-    /// ([`crate::integrate`]); 0 (default) turns it off.
+    /// ([`crate::step::integrate`]); 0 (default) turns it off.
     #[serde(skip_serializing_if = "is_default::energy_cfl")]
     pub energy_cfl: f64,
     /// Force limit on the time step, $\Delta t \le C_a \sqrt{h_i / |a_i|}$; 0 (default)

@@ -28,7 +28,7 @@ use plotters_backend::{BackendCoord, DrawingErrorKind};
 
 /// The embedded font: a Latin/Greek/symbols subset of DejaVu Sans
 /// (Bitstream Vera licence + Arev licence, see `DejaVuSans-LICENSE.txt`).
-static FONT_BYTES: &[u8] = include_bytes!("../data/fonts/DejaVuSans-subset.ttf");
+static FONT_BYTES: &[u8] = include_bytes!("../../data/fonts/DejaVuSans-subset.ttf");
 
 /// Size of the profile figure in pixels (width, height).
 const PROFILE_SIZE: (u32, u32) = (1600, 1200);

@@ -27,7 +27,7 @@
 //! which the force loop's grad-h pair terms divide by ([`GradH`]).
 //!
 //! The particles within $2h$ of slot $i$ are the contiguous slots around it (the slots are
-//! in cyclic position order, [`crate::neighbors`]): each evaluation walks out from $i$ on
+//! in cyclic position order, [`crate::sph::neighbors`]): each evaluation walks out from $i$ on
 //! both sides until the first slot at $r \ge 2h$, so the neighbour count is whatever
 //! $h$ gives. The largest number of slots any support spans on one side bounds the force
 //! loop's reach: a pair interacts when $r_{ij} < 2\max(h_i, h_j)$, and then $j$ lies
@@ -37,8 +37,8 @@
 
 use rayon::prelude::*;
 
-use crate::kernel::{Kernel, SUPPORT};
-use crate::neighbors::periodic_distance;
+use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::neighbors::periodic_distance;
 
 /// How a pair's pressure terms use the kernel gradient, chosen at compile time so that
 /// each form has its own loop. With $g_i = \partial_r W(r_{ij}, h_i)\,\mathrm{sign}(x_{ij})$,
@@ -65,7 +65,7 @@ pub trait PairPressure: Copy + Send + Sync {
 }
 
 /// Smoothing lengths from the neighbour count: the averaged gradient of
-/// [`crate::hydro`], $F = (P_i/\rho_i^2 + P_j/\rho_j^2 + \Pi_{ij})\,\bar g$,
+/// [`crate::sph::hydro`], $F = (P_i/\rho_i^2 + P_j/\rho_j^2 + \Pi_{ij})\,\bar g$,
 /// $H = (P_i/\rho_i^2 + \tfrac12\Pi_{ij})\,\bar g$.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct AveragedGradient;
@@ -423,7 +423,7 @@ pub fn solve_into<K: Kernel>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
+    use crate::sph::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
 
     fn lattice(n: usize, length: f64, rho0: f64) -> (Vec<f64>, Vec<f64>) {
         let dx = length / n as f64;

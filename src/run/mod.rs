@@ -9,6 +9,15 @@
 //! throughput $N \times \text{steps} / t_{\rm wall}$ in particle-updates per second,
 //! with the relative change of total energy and of total momentum; the latter is judged
 //! against $\sum_i m_i |v_i|$, since the total momentum of a shock tube is often zero.
+//!
+//! The machinery around the loop: [`output`] writes snapshots off the loop's critical
+//! path, [`conservation`] logs the totals, [`restart`] continues a run from a snapshot,
+//! and [`memory`] refuses a run that would not fit in memory.
+
+pub mod conservation;
+pub mod memory;
+pub mod output;
+pub mod restart;
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -16,15 +25,15 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::conservation::{ConservationLog, LogError};
-use crate::diagnostics::{self, L1Norms, Window};
-use crate::integrate::{Instability, Simulation};
-use crate::memory::{self, MemoryError};
-use crate::output::SnapshotWriter;
+use crate::exact::diagnostics::{self, L1Norms, Window};
 use crate::particles::Totals;
-use crate::restart::{self, RestartError};
+use crate::run::conservation::{ConservationLog, LogError};
+use crate::run::output::SnapshotWriter;
 use crate::scene::Scene;
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
+use crate::step::integrate::{Instability, Simulation};
+use memory::MemoryError;
+use restart::RestartError;
 
 /// Why a run stopped early.
 #[derive(Debug, thiserror::Error)]
@@ -204,7 +213,7 @@ pub fn run_with(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSu
 }
 
 /// Continues the run that wrote `snapshot` to its end time (or to `t_end`), writing
-/// the snapshots after it into `out` (see [`crate::restart`]). In `out`, later
+/// the snapshots after it into `out` (see [`crate::run::restart`]). In `out`, later
 /// snapshots are replaced as the run reaches them and the conservation log is kept up
 /// to the snapshot's step, so a run killed and resumed in its own folder leaves the
 /// same snapshots and log as an uninterrupted one.

@@ -102,7 +102,7 @@ pub use crate::scene::FluidState as State;
 
 impl State {
     fn sound_speed(&self, gamma: f64) -> f64 {
-        crate::eos::IdealGas { gamma }.sound_speed(self.density, self.pressure)
+        crate::sph::eos::IdealGas { gamma }.sound_speed(self.density, self.pressure)
     }
 
     /// The same state seen in the mirrored frame $x \to -x$.

@@ -31,18 +31,18 @@
 //! it and $i$ lies outside both supports, so slot $i$ looks at most $k$ slots to each
 //! side, and stops earlier once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the
 //! largest smoothing length among those $k$ slots (bounded from above by block maxima).
-//! With $h = \eta m/\rho$ ([`crate::smoothing`]) $k$ is the most slots any support spans
-//! on one side, and the pressure terms take their grad-h form ([`crate::smoothing::GradH`]).
+//! With $h = \eta m/\rho$ ([`crate::sph::smoothing`]) $k$ is the most slots any support spans
+//! on one side, and the pressure terms take their grad-h form ([`crate::sph::smoothing::GradH`]).
 //!
 //! The loop also records each particle's largest signal velocity
 //! $v^{\rm sig}_i = \max_j (c_i + c_j - 3\min(0, v_{ij} x_{ij}/r_{ij}))$ for the time step.
 
 use rayon::prelude::*;
 
-use crate::dissipation::PairViscosityScale;
-use crate::kernel::{Kernel, SUPPORT};
-use crate::neighbors::periodic_separation;
-use crate::smoothing::PairPressure;
+use crate::sph::dissipation::PairViscosityScale;
+use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::neighbors::periodic_separation;
+use crate::sph::smoothing::PairPressure;
 
 /// Slots evaluated together in the force loop: a fixed-size chunk the compiler can
 /// vectorise, each lane with its own running sums (see `Sums`), added up in lane order
@@ -196,7 +196,7 @@ pub struct ForceInput<'a> {
     pub smoothing_length: &'a [f64],
     /// Slots to look at on each side: the neighbour count $k$ that set the smoothing
     /// lengths, or the most slots any support spans on one side
-    /// ([`crate::smoothing::Summary::slots`]).
+    /// ([`crate::sph::smoothing::Summary::slots`]).
     pub neighbors: usize,
     /// Domain length $L$.
     pub length: f64,
@@ -359,9 +359,9 @@ impl Sums {
 
 /// Accelerations, energy rates, signal velocities and pair counts of every slot;
 /// $\Pi_{ij}$ is multiplied by `scale` (1 for constant coefficients, the viscosity
-/// switch's $\bar\alpha_{ij}/\alpha_{\max}$ otherwise; [`crate::dissipation`]), and the
+/// switch's $\bar\alpha_{ij}/\alpha_{\max}$ otherwise; [`crate::sph::dissipation`]), and the
 /// pressure terms are those of `pressure` (the averaged kernel gradient above, or the
-/// grad-h form of [`crate::smoothing::GradH`]).
+/// grad-h form of [`crate::sph::smoothing::GradH`]).
 ///
 /// Slot $i$ visits the slots on each side, nearest first, up to $k$ of them and until
 /// one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the maximum over the blocks of slots
@@ -529,7 +529,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::CubicSpline;
+    use crate::sph::kernel::CubicSpline;
 
     /// On a lattice of spacing $\Delta x$ the summed cubic spline is exactly 1 when
     /// $h/\Delta x$ is an integer (Poisson summation: its Fourier transform,

@@ -18,10 +18,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::integrate::Simulation;
 use crate::particles::Particles;
 use crate::scene::{Scene, SceneError, SphSettings, ViscosityKind};
 use crate::snapshot::{self, Snapshot, SnapshotError};
+use crate::step::integrate::Simulation;
 
 /// Why a snapshot cannot be restarted from.
 #[derive(Debug, thiserror::Error)]

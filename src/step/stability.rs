@@ -13,12 +13,42 @@
 //! [`LastGood`] keeps a copy of the state at the start of the step being taken, in
 //! buffers sized once and refilled by `memcpy` each step, so that when a step fails the
 //! state before it can be written out exactly as the run had it: the columns a step
-//! cannot recompute (64 bytes per particle, [`crate::memory`]); $h$, $\rho$, $P$ and
+//! cannot recompute (64 bytes per particle, [`crate::run::memory`]); $h$, $\rho$, $P$ and
 //! $c$ are recomputed from them on restore.
 
-use crate::integrate::particle_time_step;
 use crate::particles::Particles;
 use crate::scene::{Scene, SphSettings};
+
+/// A run that left the physical regime, found by the checks after every force pass.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unstable at step {step}, t = {time:.6e}: particle id {id} at x = {position:.6e}: {what}")]
+pub struct Instability {
+    /// Step number at which the check failed.
+    pub step: u64,
+    /// Simulation time.
+    pub time: f64,
+    /// Id of the first offending particle (by slot).
+    pub id: u32,
+    /// Its position.
+    pub position: f64,
+    /// The quantity and its value.
+    pub what: String,
+}
+
+/// The time step particle `i` allows: $C h_i / v^{\rm sig}_i$, and, when they are on,
+/// $C_u u_i / |\dot u_i|$ and $C_a \sqrt{h_i / |a_i|}$ (module docs).
+#[inline]
+pub fn particle_time_step(sph: &SphSettings, p: &Particles, i: usize) -> f64 {
+    let h = p.smoothing_length[i];
+    let mut dt = sph.cfl * h / p.signal_velocity[i];
+    if sph.energy_cfl > 0.0 {
+        dt = dt.min(sph.energy_cfl * p.specific_energy[i] / p.energy_rate[i].abs());
+    }
+    if sph.force_cfl > 0.0 {
+        dt = dt.min(sph.force_cfl * (h / p.acceleration[i].abs()).sqrt());
+    }
+    dt
+}
 
 /// What is wrong with particle `i`'s state after a force pass, if anything.
 #[inline]
@@ -96,7 +126,7 @@ pub fn time_step_slot(sph: &SphSettings, p: &Particles) -> usize {
 /// the forces and signal velocities of the pass that ended the previous step, the
 /// pair counts and the switch's $\alpha_i$). Smoothing lengths, densities, pressures and
 /// sound speeds follow from those and are recomputed on restore
-/// ([`crate::integrate::Simulation::restore_last_good`]), which keeps the copy at 64 of
+/// ([`crate::step::integrate::Simulation::restore_last_good`]), which keeps the copy at 64 of
 /// the state's 96 bytes per particle.
 #[derive(Clone, Debug, Default)]
 pub struct LastGood {

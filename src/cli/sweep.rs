@@ -5,7 +5,7 @@
 //! — one run after another, each on all worker threads, so that each run's step-loop
 //! wall time $t_{\rm wall}$ is its own. Every run writes only its first and last
 //! snapshot (`snapshot_every = t_end`) into `DIR/runs/`; its cost is the step loop's
-//! wall time and its accuracy the L1 norms of [`crate::diagnostics`] at the end time,
+//! wall time and its accuracy the L1 norms of [`crate::exact::diagnostics`] at the end time,
 //! over the scene's `l1_window` or the sweep's `--window`.
 //!
 //! A run is on the Pareto front when no other run is both at least as fast and at least

@@ -11,7 +11,7 @@
 //! A force pass: restore cyclic position order (counting sort, only when particles have
 //! overtaken each other), smoothing lengths from the neighbour finder and density by
 //! summation (or, with `smoothing = "density"`, both solved together from the previous
-//! step's $h$, [`crate::smoothing`], and the grad-h force terms), the equation of state,
+//! step's $h$, [`crate::sph::smoothing`], and the grad-h force terms), the equation of state,
 //! then forces.
 //!
 //! Time step: the Courant condition on the signal velocity,
@@ -34,19 +34,20 @@
 
 use rayon::prelude::*;
 
-use crate::dissipation::{
+use crate::particles::Particles;
+use crate::scene::{KernelKind, Scene, SmoothingKind, ViscosityKind};
+use crate::sph::dissipation::{
     self, ConstantViscosity, Neighbourhood, SwitchInput, SwitchRule, SwitchedViscosity,
     ViscositySwitch,
 };
-use crate::eos::IdealGas;
-use crate::hydro::{self, ForceInput, ForceOutput, Viscosity};
-use crate::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
-use crate::neighbors::grid::{cyclic_descents, CellGrid};
-use crate::neighbors::{self, NeighborFinder};
-use crate::particles::Particles;
-use crate::scene::{KernelKind, Scene, SmoothingKind, SphSettings, ViscosityKind};
-use crate::smoothing::{self, AveragedGradient, GradH, PairPressure};
-use crate::stability::{self, LastGood};
+use crate::sph::eos::IdealGas;
+use crate::sph::hydro::{self, ForceInput, ForceOutput, Viscosity};
+use crate::sph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
+use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
+use crate::sph::neighbors::{self, NeighborFinder};
+use crate::sph::smoothing::{self, AveragedGradient, GradH, PairPressure};
+pub use crate::step::stability::Instability;
+use crate::step::stability::{self, particle_time_step, LastGood};
 
 /// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
 /// compiled for one kernel.
@@ -105,22 +106,6 @@ fn forces_with<K: Kernel, G: PairPressure>(
             )
         }
     }
-}
-
-/// A run that left the physical regime, found by the checks after every force pass.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("unstable at step {step}, t = {time:.6e}: particle id {id} at x = {position:.6e}: {what}")]
-pub struct Instability {
-    /// Step number at which the check failed.
-    pub step: u64,
-    /// Simulation time.
-    pub time: f64,
-    /// Id of the first offending particle (by slot).
-    pub id: u32,
-    /// Its position.
-    pub position: f64,
-    /// The quantity and its value.
-    pub what: String,
 }
 
 /// Scratch space owned by the simulation: sized once, reused every step.
@@ -620,19 +605,4 @@ impl Simulation {
             });
         self.check_state()
     }
-}
-
-/// The time step particle `i` allows: $C h_i / v^{\rm sig}_i$, and, when they are on,
-/// $C_u u_i / |\dot u_i|$ and $C_a \sqrt{h_i / |a_i|}$ (module docs).
-#[inline]
-pub fn particle_time_step(sph: &SphSettings, p: &Particles, i: usize) -> f64 {
-    let h = p.smoothing_length[i];
-    let mut dt = sph.cfl * h / p.signal_velocity[i];
-    if sph.energy_cfl > 0.0 {
-        dt = dt.min(sph.energy_cfl * p.specific_energy[i] / p.energy_rate[i].abs());
-    }
-    if sph.force_cfl > 0.0 {
-        dt = dt.min(sph.force_cfl * (h / p.acceleration[i].abs()).sqrt());
-    }
-    dt
 }

@@ -4,7 +4,7 @@
 //! in a window $W = \{i : A < x_i < B\}$ (all particles when no window is given)
 //! $$L_1(q) = \frac{1}{|W|} \sum_{i \in W} \big|q_i - q_{\rm exact}(x_i, t)\big|,$$
 //! where $q_{\rm exact}$ is the superposed solution of the periodic tube's two Riemann
-//! problems ([`crate::riemann::PeriodicTube`]) and
+//! problems ([`crate::exact::riemann::PeriodicTube`]) and
 //! $u_{\rm exact} = P_{\rm exact}/((\gamma - 1)\rho_{\rm exact})$. The sums run in
 //! storage order, so the norms are the same on any number of threads. An empty window
 //! is an error, as is a time past the exact solution's validity.
@@ -14,10 +14,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::eos::IdealGas;
+use crate::exact::riemann::{PeriodicTube, RiemannError};
 use crate::particles::Particles;
-use crate::riemann::{PeriodicTube, RiemannError};
 use crate::scene::Scene;
+use crate::sph::eos::IdealGas;
 
 /// Why error norms or an exact profile could not be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

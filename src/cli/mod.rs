@@ -6,16 +6,22 @@
 //! the scene comes from the snapshot, only `--t-end` may change it (other scene options
 //! are refused), and `--out` defaults to the snapshot's folder. Exit codes: 0 success, 1 a run that became unstable (or failed to write its
 //! output), 2 bad input.
+//!
+//! The subcommands beside `run`: [`postprocess`] (`exact`, `compare`, `plot`) and
+//! [`sweep`] (many runs scored against each other).
+
+pub mod postprocess;
+pub mod sweep;
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 
-use crate::integrate::Instability;
-use crate::postprocess::{self, CompareArgs, ExactArgs, PlotArgs};
 use crate::run::{self, RunError};
 use crate::scene::{FinderKind, Scene, SceneError};
+use crate::step::integrate::Instability;
+use postprocess::{CompareArgs, ExactArgs, PlotArgs};
 
 /// Fast, parallel 1D SPH for shock tubes and Riemann problems.
 #[derive(Debug, Parser)]
@@ -38,7 +44,7 @@ pub enum Command {
     /// Draw a snapshot (or a run folder's last snapshot) as a 2x2 PNG.
     Plot(PlotArgs),
     /// Run every combination of settings; write sweep.csv and sweep.png (L1 vs time).
-    Sweep(crate::sweep::SweepArgs),
+    Sweep(crate::cli::sweep::SweepArgs),
 }
 
 /// Options of `sph1d run`.
@@ -136,7 +142,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Exact(args)) => return postprocess::exact(&args),
         Some(Command::Compare(args)) => return postprocess::compare(&args),
         Some(Command::Plot(args)) => return postprocess::plot(&args),
-        Some(Command::Sweep(args)) => return crate::sweep::sweep(&args),
+        Some(Command::Sweep(args)) => return crate::cli::sweep::sweep(&args),
         None => RunArgs {
             scene: "sod".to_string(),
             ..RunArgs::default()

@@ -1,11 +1,11 @@
 //! The post-processing subcommands: `exact`, `compare` and `plot`.
 //!
 //! - `exact SCENE --time T` samples the scene's exact solution (the superposition of
-//!   the periodic tube's two Riemann problems, [`crate::riemann::PeriodicTube`]) on the
+//!   the periodic tube's two Riemann problems, [`crate::exact::riemann::PeriodicTube`]) on the
 //!   uniform grid $x_j = (j + \tfrac12) L / M$ and writes it as a snapshot-format NPY file
-//!   ([`crate::diagnostics::exact_profile`] says which columns hold what) or as CSV.
+//!   ([`crate::exact::diagnostics::exact_profile`] says which columns hold what) or as CSV.
 //! - `compare SNAPSHOT` computes the L1 norms of a snapshot against the exact solution at
-//!   its time ([`crate::diagnostics`]), prints them and writes them as JSON.
+//!   its time ([`crate::exact::diagnostics`]), prints them and writes them as JSON.
 //! - `plot SNAPSHOT|DIR` draws the 2×2 profile figure ([`crate::plot`]) of a snapshot,
 //!   of the last snapshot of a run folder, or of every snapshot (`--all`), with the exact
 //!   solution as a line wherever it is valid.
@@ -21,10 +21,10 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
-use crate::diagnostics::{self, Comparison, DiagnosticsError, Window};
+use crate::exact::diagnostics::{self, Comparison, DiagnosticsError, Window};
+use crate::exact::riemann::{ExactRiemann, RiemannError};
 use crate::particles::Particles;
 use crate::plot::{self, Profile, Units};
-use crate::riemann::{ExactRiemann, RiemannError};
 use crate::scene::Scene;
 use crate::snapshot::{self, Snapshot, SnapshotMeta};
 

@@ -3,7 +3,7 @@
 //!
 //! **Viscosity switches.** Each particle carries its own
 //! $\alpha_i \in [\alpha_{\min}, \alpha_{\max}]$, starting at $\alpha_{\max}$. The pair
-//! $(i, j)$ uses $\Pi_{ij}$ of [`crate::hydro::Viscosity`] with $\alpha = \alpha_{\max}$
+//! $(i, j)$ uses $\Pi_{ij}$ of [`crate::sph::hydro::Viscosity`] with $\alpha = \alpha_{\max}$
 //! scaled by $\bar\alpha_{ij}/\alpha_{\max}$, $\bar\alpha_{ij} = (\alpha_i + \alpha_j)/2$,
 //! so the quadratic term keeps the scene's ratio $\beta/\alpha_{\max}$. After each step's
 //! force pass, $\alpha_i$ is advanced by that step's $\Delta t$ by one of two rules.
@@ -41,7 +41,7 @@
 //! where the decay acts, $v_{\rm sig} \approx c$; so one key $\ell$ keeps one meaning.
 //! $v_{{\rm sig},i}$ is half the force loop's signal velocity,
 //! $\max_j(\bar c_{ij} - \tfrac32\min(0, v_{ij}x_{ij}/r_{ij}))$ and at least $c_i$
-//! ([`crate::hydro`]), so the formula lives in one place.
+//! ([`crate::sph::hydro`]), so the formula lives in one place.
 //! The limiter: Cullen & Dehnen's
 //! $\xi_i = |2(1 - R_i)^4 (\nabla\cdot v)_i|^2 / (|2(1 - R_i)^4 (\nabla\cdot v)_i|^2 +
 //! {\rm tr}(\mathbf S_i \mathbf S_i^{\rm T}))$ weighs compression against shear, with
@@ -65,8 +65,8 @@
 
 use rayon::prelude::*;
 
-use crate::kernel::{Kernel, SUPPORT};
-use crate::neighbors::periodic_separation;
+use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::neighbors::periodic_separation;
 
 /// The viscosity coefficient of a pair, relative to the constant one: how the force loop
 /// sees the switch. The constant case is a separate type, so its loop multiplies by a
@@ -330,7 +330,7 @@ pub fn add_conductivity<K: Kernel>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::CubicSpline;
+    use crate::sph::kernel::CubicSpline;
 
     fn lattice(n: usize, length: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let dx = length / n as f64;

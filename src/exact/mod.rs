@@ -1,0 +1,6 @@
+//! The exact solution and the error norms against it: the ideal-gas Riemann solver and
+//! its periodic two-problem superposition ([`riemann`]), and the L1 norms of a particle
+//! state against it over a window of the tube ([`diagnostics`]).
+
+pub mod diagnostics;
+pub mod riemann;

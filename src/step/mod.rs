@@ -1,0 +1,7 @@
+//! The time step: the kick-drift-kick integrator that drives a force pass of
+//! [`crate::sph`] ([`integrate`]), and the checks that stop a run leaving the physical
+//! regime, with the per-particle time-step limits and the last good state kept for
+//! output ([`stability`]).
+
+pub mod integrate;
+pub mod stability;
