@@ -1,19 +1,9 @@
 //! The binary's exit codes and messages: 0 success, 1 a run that became unstable, 2 bad
 //! input, refused before anything is written and named by key or flag, value and range.
 
+use crate::common::{binary, sph1d, stderr};
+
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn sph1d(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sph1d"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
 
 const SMALL: [&str; 6] = [
     "--particles",
@@ -159,7 +149,7 @@ fn a_closed_stdout_is_not_a_panic() {
     // `sph1d run | head -1`: the reader goes away before the summary is printed.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_sph1d"))
+    let mut child = binary()
         .args(["run", "--out", out.to_str().unwrap()])
         .args(SMALL)
         .arg("0.002")

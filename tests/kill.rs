@@ -4,6 +4,8 @@
 //! after the last kill must leave exactly the snapshots and conservation log of the
 //! uninterrupted run.
 
+use crate::common::binary;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -30,7 +32,7 @@ fn write_scene(dir: &Path) -> PathBuf {
 }
 
 fn command(args: &[&str]) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_sph1d"));
+    let mut command = binary();
     command
         .args(args)
         .args(["--quiet", "--threads", "2"])

@@ -4,7 +4,7 @@
 
 use sph1d::integrate::Simulation;
 use sph1d::particles::Particles;
-use sph1d::run::run;
+use sph1d::run::{run, RunOptions};
 use sph1d::scene::Scene;
 
 fn seed_with(particles: usize, neighbors: usize) -> Scene {
@@ -88,7 +88,7 @@ fn sod_runs_for_each_adiabatic_index() {
         scene.gamma = gamma;
         scene.snapshot_every = scene.t_end;
         let dir = tempfile::tempdir().unwrap();
-        let summary = run(&scene, dir.path(), false).unwrap();
+        let summary = run(&scene, dir.path(), &RunOptions::default()).unwrap();
         let last = sph1d::snapshot::read(&dir.path().join(sph1d::run::snapshot_name(1))).unwrap();
         assert_physical(&format!("gamma = {gamma}"), &last.particles);
         assert!(summary.energy_relative_change.abs() < 1e-4, "{summary:?}");
@@ -141,7 +141,7 @@ fn long_run_keeps_energy_and_momentum() {
     scene.t_end = 1.0;
     scene.snapshot_every = 1.0;
     let dir = tempfile::tempdir().unwrap();
-    let summary = run(&scene, dir.path(), false).unwrap();
+    let summary = run(&scene, dir.path(), &RunOptions::default()).unwrap();
     assert!(summary.energy_relative_change.abs() < 1e-4, "{summary:?}");
     assert!(
         summary.momentum_relative_change.abs() < 1e-12,
@@ -170,7 +170,7 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
     let mut courant_only = scene.clone();
     courant_only.sph.energy_cfl = 0.0;
     let dir = tempfile::tempdir().unwrap();
-    match run(&courant_only, dir.path(), false) {
+    match run(&courant_only, dir.path(), &RunOptions::default()) {
         Err(error @ sph1d::run::RunError::Unstable { .. }) => {
             let message = error.to_string();
             assert!(
@@ -187,7 +187,7 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
     }
 
     let dir = tempfile::tempdir().unwrap();
-    let summary = run(&scene, dir.path(), false).unwrap_or_else(|e| panic!("{e}"));
+    let summary = run(&scene, dir.path(), &RunOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(summary.time, t_end);
     let last = sph1d::snapshot::read(&dir.path().join(sph1d::run::snapshot_name(1))).unwrap();
     let p = &last.particles;

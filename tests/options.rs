@@ -2,6 +2,8 @@
 //! conductivity keep the runs deterministic and conservative, and the switch does what
 //! it is for.
 
+use crate::common::in_pool;
+
 use sph1d::integrate::Simulation;
 use sph1d::scene::{KernelKind, Scene, ViscosityKind};
 
@@ -15,11 +17,7 @@ fn small_scene(overrides: &[String]) -> Scene {
 
 /// Steps to the end time on `threads` threads; the final state.
 fn final_state(scene: &Scene, threads: usize) -> Simulation {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    in_pool(threads, || {
         let mut simulation = Simulation::new(scene).unwrap();
         while simulation.time < scene.t_end {
             let dt = simulation
@@ -136,7 +134,8 @@ fn a_sod_run_with_cullen_dehnen_is_physical_and_its_error_bounded() {
         scene.sph.neighbors = 8;
         scene.snapshot_every = scene.t_end;
         let dir = tempfile::tempdir().unwrap();
-        let summary = sph1d::run::run(&scene, dir.path(), false).unwrap();
+        let summary =
+            sph1d::run::run(&scene, dir.path(), &sph1d::run::RunOptions::default()).unwrap();
         let last = sph1d::snapshot::read(&dir.path().join(sph1d::run::snapshot_name(1))).unwrap();
         (summary, last.particles)
     };

@@ -1,9 +1,11 @@
 //! Whole runs: conservation, determinism across threads and finders, the seed scene.
 
+use crate::common::in_pool;
+
 use std::path::Path;
 
 use sph1d::diagnostics;
-use sph1d::run::{run, snapshot_name, RunSummary};
+use sph1d::run::{run, snapshot_name, RunOptions, RunSummary};
 use sph1d::scene::{FinderKind, Scene};
 use sph1d::snapshot;
 
@@ -18,11 +20,7 @@ fn small_scene(particles: usize, neighbors: usize, t_end: f64) -> Scene {
 }
 
 fn run_in(scene: &Scene, dir: &Path, threads: usize) -> RunSummary {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    pool.install(|| run(scene, dir, false)).unwrap()
+    in_pool(threads, || run(scene, dir, &RunOptions::default())).unwrap()
 }
 
 #[test]

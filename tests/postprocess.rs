@@ -1,11 +1,13 @@
 //! The `exact`, `compare` and `plot` subcommands, driven through the command line.
 
+use crate::common::in_pool;
+
 use std::path::Path;
 
 use clap::Parser;
 use sph1d::cli::{self, Cli};
 use sph1d::diagnostics::{self, Window};
-use sph1d::run::{run, snapshot_name};
+use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
 
@@ -21,11 +23,7 @@ fn small_run(dir: &Path, t_end: f64, snapshot_every: f64) -> sph1d::run::RunSumm
     scene.t_end = t_end;
     scene.snapshot_every = snapshot_every;
     scene.validate().unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    pool.install(|| run(&scene, dir, false)).unwrap()
+    in_pool(2, || run(&scene, dir, &RunOptions::default())).unwrap()
 }
 
 /// Width and height from a PNG's IHDR chunk.

@@ -1,11 +1,12 @@
 //! Restart: a run continued from one of its snapshots writes, from then on, the same
 //! bytes as the uninterrupted run; bad restarts give clear errors.
 
+use crate::common::{binary, in_pool};
+
 use std::path::Path;
-use std::process::Command;
 
 use sph1d::conservation;
-use sph1d::run::{self, run_with, snapshot_name, RunOptions, RunSummary};
+use sph1d::run::{self, snapshot_name, RunOptions, RunSummary};
 use sph1d::scene::Scene;
 
 /// Snapshot interval: a power of two, so that `i * every` is exact and a run that ends
@@ -21,14 +22,6 @@ fn scene(t_end: f64) -> Scene {
     scene.snapshot_every = EVERY;
     scene.validate().unwrap();
     scene
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
 }
 
 fn bytes(dir: &Path, name: &str) -> Vec<u8> {
@@ -47,7 +40,7 @@ fn restarted_runs_write_the_uninterrupted_bytes() {
     let full = tempfile::tempdir().unwrap();
     let t_end = 6.0 * EVERY;
     let summary = in_pool(2, || {
-        run_with(&scene(t_end), full.path(), &RunOptions::default())
+        run::run(&scene(t_end), full.path(), &RunOptions::default())
     })
     .unwrap();
     assert_eq!(summary.snapshots, 7);
@@ -85,7 +78,7 @@ fn restarted_runs_write_the_uninterrupted_bytes() {
     // the whole log are those of the longer run.
     let short = tempfile::tempdir().unwrap();
     in_pool(2, || {
-        run_with(&scene(3.0 * EVERY), short.path(), &RunOptions::default())
+        run::run(&scene(3.0 * EVERY), short.path(), &RunOptions::default())
     })
     .unwrap();
     assert_ne!(
@@ -119,7 +112,7 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
             .with_overrides(&[format!("sph.viscosity={switch}")])
             .unwrap();
         let full = tempfile::tempdir().unwrap();
-        let summary = in_pool(2, || run_with(&scene, full.path(), &RunOptions::default())).unwrap();
+        let summary = in_pool(2, || run::run(&scene, full.path(), &RunOptions::default())).unwrap();
         let from = full.path().join(snapshot_name(2));
         let stored = sph1d::snapshot::read(&from).unwrap();
         let alpha = &stored.particles.viscosity_alpha;
@@ -159,7 +152,7 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
     // A constant-viscosity scene's snapshot with an alpha column is refused too.
     let dir = tempfile::tempdir().unwrap();
     in_pool(2, || {
-        run_with(&scene(EVERY), dir.path(), &RunOptions::default())
+        run::run(&scene(EVERY), dir.path(), &RunOptions::default())
     })
     .unwrap();
     let mut snapshot = sph1d::snapshot::read(&dir.path().join(snapshot_name(0))).unwrap();
@@ -187,10 +180,7 @@ fn next_snapshot_index_follows_the_time() {
 }
 
 fn sph1d(args: &[&str]) -> (Option<i32>, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_sph1d"))
-        .args(args)
-        .output()
-        .unwrap();
+    let output = binary().args(args).output().unwrap();
     (
         output.status.code(),
         String::from_utf8_lossy(&output.stderr).into_owned(),
@@ -277,7 +267,7 @@ fn equal_spacing_with_the_energy_limit_restarts_bitwise() {
     scene.snapshot_every = EVERY / 32.0;
     scene.validate().unwrap();
     let full = tempfile::tempdir().unwrap();
-    let summary = run_with(&scene, full.path(), &RunOptions::default()).unwrap();
+    let summary = run::run(&scene, full.path(), &RunOptions::default()).unwrap();
     assert_eq!(summary.snapshots, 5);
     let other = tempfile::tempdir().unwrap();
     let restarted = resume_in(&full.path().join(snapshot_name(2)), None, other.path(), 1);

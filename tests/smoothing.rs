@@ -2,6 +2,8 @@
 //! the constraint holds every step, energy and momentum are conserved pair by pair, and
 //! the runs are bitwise the same on one and two threads.
 
+use crate::common::in_pool;
+
 use sph1d::integrate::Simulation;
 use sph1d::particles::Particles;
 use sph1d::scene::{Scene, SmoothingKind};
@@ -18,14 +20,6 @@ fn density_scene(particles: usize, eta: f64, t_end: f64) -> Scene {
     scene.snapshot_every = t_end;
     scene.validate().unwrap();
     scene
-}
-
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-        .install(f)
 }
 
 /// Steps to the end time; checks $\rho_i h_i = \eta m_i$ after every force pass.
@@ -230,12 +224,12 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
 /// so it writes the uninterrupted run's bytes.
 #[test]
 fn a_density_mode_restart_writes_the_uninterrupted_bytes() {
-    use sph1d::run::{self, run_with, snapshot_name, RunOptions};
+    use sph1d::run::{self, snapshot_name, RunOptions};
     let every = 1.0 / 512.0;
     let mut scene = density_scene(900, 1.2, 4.0 * every);
     scene.snapshot_every = every;
     let full = tempfile::tempdir().unwrap();
-    in_pool(2, || run_with(&scene, full.path(), &RunOptions::default())).unwrap();
+    in_pool(2, || run::run(&scene, full.path(), &RunOptions::default())).unwrap();
     let other = tempfile::tempdir().unwrap();
     let snapshot = full.path().join(snapshot_name(1));
     in_pool(1, || {

@@ -1,7 +1,7 @@
 //! The snapshot format pinned: a golden file, and the README's numpy example kept equal
 //! to the script CI runs.
 
-use sph1d::run::{run, snapshot_name};
+use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 
 /// 64-bit FNV-1a: enough to notice any changed byte, no crypto crate needed.
@@ -56,7 +56,7 @@ const GOLDEN_HEADER: &str = concat!(
 #[test]
 fn golden_snapshot_is_pinned() {
     let dir = tempfile::tempdir().unwrap();
-    run(&golden_scene(), dir.path(), false).unwrap();
+    run(&golden_scene(), dir.path(), &RunOptions::default()).unwrap();
     let bytes = std::fs::read(dir.path().join(snapshot_name(0))).unwrap();
     let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
     let header = std::str::from_utf8(&bytes[10..10 + header_len]).unwrap();

@@ -4,7 +4,7 @@
 
 use sph1d::integrate::Simulation;
 use sph1d::particles::Particles;
-use sph1d::run::{last_good_name, run, snapshot_name, RunError};
+use sph1d::run::{last_good_name, run, snapshot_name, RunError, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
 
@@ -46,7 +46,7 @@ fn max_steps_stops_the_run_and_keeps_the_last_good_state() {
     let dir = tempfile::tempdir().unwrap();
     let mut scene = small_seed();
     scene.max_steps = 7;
-    let (message, last_good, step) = unstable(run(&scene, dir.path(), false));
+    let (message, last_good, step) = unstable(run(&scene, dir.path(), &RunOptions::default()));
     assert!(message.starts_with("unstable at step 7, t = "), "{message}");
     assert!(
         message.contains("particle id") && message.contains("max_steps = 7"),
@@ -78,7 +78,7 @@ fn time_step_floor_stops_the_run() {
     let dir = tempfile::tempdir().unwrap();
     let mut scene = small_seed();
     scene.time_step_floor = 0.01; // the Courant step is about 1e-3 of t_end here
-    let (message, last_good, step) = unstable(run(&scene, dir.path(), false));
+    let (message, last_good, step) = unstable(run(&scene, dir.path(), &RunOptions::default()));
     assert!(
         message.starts_with("unstable at step 0, t = 0"),
         "{message}"
@@ -94,7 +94,11 @@ fn time_step_floor_stops_the_run() {
 #[test]
 fn collapsing_time_step_is_caught_by_the_default_floor() {
     let dir = tempfile::tempdir().unwrap();
-    let (message, _, _) = unstable(run(&colliding_streams(), dir.path(), false));
+    let (message, _, _) = unstable(run(
+        &colliding_streams(),
+        dir.path(),
+        &RunOptions::default(),
+    ));
     assert!(
         message.starts_with("unstable at step 0") && message.contains("below the floor"),
         "{message}"
@@ -121,7 +125,7 @@ fn non_finite_state_in_a_step_is_caught_and_the_state_before_it_restored() {
     assert_eq!(simulation.particles, before);
 
     let dir = tempfile::tempdir().unwrap();
-    let (message, last_good, step) = unstable(run(&scene, dir.path(), false));
+    let (message, last_good, step) = unstable(run(&scene, dir.path(), &RunOptions::default()));
     assert!(message.contains("last_good_step_000000.npy"), "{message}");
     assert_eq!(step, 0);
     assert_eq!(snapshot::read(&last_good).unwrap().particles, before);
@@ -195,7 +199,7 @@ fn unphysical_initial_state_is_bad_input_and_writes_nothing() {
     let mut scene = small_seed();
     scene.left.pressure = 1e-320; // u = P / (0.4 rho) underflows: P = 0 after the EOS
     scene.left.density = 1e300;
-    let result = run(&scene, &out, false);
+    let result = run(&scene, &out, &RunOptions::default());
     assert!(
         matches!(result, Err(RunError::InitialState(_))),
         "{result:?}"

@@ -7,7 +7,7 @@
 //! docs/accuracy.md.
 
 use sph1d::diagnostics::exact_tube;
-use sph1d::run::{run, snapshot_name};
+use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
 
@@ -79,7 +79,8 @@ fn check_toro_scenes_at_reduced_resolution(settings_for: impl Fn(&str) -> Vec<St
         scene.snapshot_every = t_end;
         scene.validate().unwrap();
         let dir = tempfile::tempdir().unwrap();
-        let summary = run(&scene, dir.path(), false).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let summary = run(&scene, dir.path(), &RunOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(summary.time, t_end, "{name}");
         let last = snapshot::read(&dir.path().join(snapshot_name(1))).unwrap();
         let p = &last.particles;

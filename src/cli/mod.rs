@@ -172,7 +172,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("output").join(&scene.name));
-            (pool.install(|| run::run_with(&scene, &out, &options))?, out)
+            (pool.install(|| run::run(&scene, &out, &options))?, out)
         }
     };
     crate::say!(

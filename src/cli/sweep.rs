@@ -181,8 +181,9 @@ pub fn run_sweep(
     let total = rows.len();
     for (index, row) in rows.iter_mut().enumerate() {
         let folder = out.join("runs").join(format!("{index:03}"));
-        row.outcome = row_scene(base, row)
-            .and_then(|scene| run::run(&scene, &folder, false).map_err(|e| e.to_string()));
+        row.outcome = row_scene(base, row).and_then(|scene| {
+            run::run(&scene, &folder, &run::RunOptions::default()).map_err(|e| e.to_string())
+        });
         progress(index + 1, total, row);
     }
     rows

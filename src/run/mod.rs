@@ -194,16 +194,7 @@ impl Default for RunOptions {
 /// Refused before anything is written: an output path that is a file, a particle count
 /// that will not fit in memory, an initial state that fails the instability checks.
 /// When a step fails, the state before it is written as [`last_good_name`].
-pub fn run(scene: &Scene, out: &Path, progress: bool) -> Result<RunSummary, RunError> {
-    let options = RunOptions {
-        progress,
-        ..RunOptions::default()
-    };
-    run_with(scene, out, &options)
-}
-
-/// [`run`] with every option.
-pub fn run_with(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
+pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     check_output(out)?;
     memory::check(scene.particles, memory::available_bytes())?;

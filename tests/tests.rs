@@ -1,0 +1,18 @@
+//! The integration tests, one binary: each file of `tests/` is a module of it, so the
+//! library links once (ripgrep's `tests/tests.rs`). Shared helpers are in `common`.
+
+mod common;
+
+mod cli;
+mod finders;
+mod kill;
+mod limits;
+mod options;
+mod physics;
+mod postprocess;
+mod properties;
+mod restart;
+mod smoothing;
+mod snapshot_format;
+mod stability;
+mod toro;
