@@ -11,6 +11,7 @@ mod options;
 mod physics;
 mod postprocess;
 mod properties;
+mod reference;
 mod restart;
 mod smoothing;
 mod snapshot_format;

@@ -189,6 +189,60 @@ pub struct SwitchInput<'a> {
     pub signal_velocity: &'a [f64],
 }
 
+/// The Morris & Monaghan switch's input: the SPH velocity divergence of slot `i`,
+/// $(\nabla\cdot v)_i = -\frac{1}{\rho_i}\sum_j m_j v_{ij}\,\partial_r W(r_{ij}, h_i)\,
+/// x_{ij}/r_{ij}$.
+#[inline(always)]
+pub fn velocity_divergence<K: Kernel>(
+    kernel: &K,
+    around: &Neighbourhood,
+    state: &SwitchInput,
+    i: usize,
+) -> f64 {
+    let (velocity, mass) = (state.velocity, state.mass);
+    let h = around.smoothing_length[i];
+    let v = velocity[i];
+    let inverse_h = 1.0 / h;
+    let mut sum = 0.0;
+    around.for_each_pair(i, |j, dx, r| {
+        let dw = kernel.derivative_at(r, h, inverse_h);
+        sum += mass[j] * (v - velocity[j]) * dw * dx / r;
+    });
+    -sum / state.density[i]
+}
+
+/// The Cullen & Dehnen switch's input: $\dot{(\nabla\cdot v)}_i = (\partial_x a)_i -
+/// (\partial_x v)_i^2$ of slot `i`, both gradients from the linear-exact estimate (module
+/// docs); 0 when no neighbour lies inside the support.
+#[inline(always)]
+pub fn divergence_rate<K: Kernel>(
+    kernel: &K,
+    around: &Neighbourhood,
+    state: &SwitchInput,
+    i: usize,
+) -> f64 {
+    let (velocity, acceleration, mass) = (state.velocity, state.acceleration, state.mass);
+    let h = around.smoothing_length[i];
+    let (v, acc) = (velocity[i], acceleration[i]);
+    // Sums of m_j W'(r_ij, h_i) times r_ij, v_ij x_ij / r_ij and a_ij x_ij / r_ij.
+    let (mut norm, mut velocity_sum, mut acceleration_sum) = (0.0, 0.0, 0.0);
+    let inverse_h = 1.0 / h;
+    around.for_each_pair(i, |j, dx, r| {
+        let weight = mass[j] * kernel.derivative_at(r, h, inverse_h);
+        norm += weight * r;
+        let along = weight * dx / r;
+        velocity_sum += (v - velocity[j]) * along;
+        acceleration_sum += (acc - acceleration[j]) * along;
+    });
+    // norm < 0 unless no neighbour lies inside the support.
+    if norm < 0.0 {
+        let velocity_gradient = velocity_sum / norm;
+        acceleration_sum / norm - velocity_gradient * velocity_gradient
+    } else {
+        0.0
+    }
+}
+
 impl ViscositySwitch {
     /// Advances every $\alpha_i$ by `dt` with the scene's rule, from the state of the
     /// force pass just done.
@@ -218,21 +272,13 @@ impl ViscositySwitch {
         alpha: &mut [f64],
     ) {
         let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
-        let (velocity, mass) = (state.velocity, state.mass);
         alpha
             .par_iter_mut()
             .enumerate()
             .with_min_len(crate::PAR_MIN_LEN)
             .for_each(|(i, a)| {
                 let h = around.smoothing_length[i];
-                let v = velocity[i];
-                let inverse_h = 1.0 / h;
-                let mut sum = 0.0;
-                around.for_each_pair(i, |j, dx, r| {
-                    let dw = kernel.derivative_at(r, h, inverse_h);
-                    sum += mass[j] * (v - velocity[j]) * dw * dx / r;
-                });
-                let divergence = -sum / state.density[i];
+                let divergence = velocity_divergence(kernel, around, state, i);
                 let source = (-divergence).max(0.0);
                 let inverse_tau = decay * state.sound_speed[i] / h;
                 *a = (*a + dt * (alpha_min * inverse_tau + source * alpha_max))
@@ -251,31 +297,13 @@ impl ViscositySwitch {
         alpha: &mut [f64],
     ) {
         let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
-        let (velocity, acceleration, mass) = (state.velocity, state.acceleration, state.mass);
         alpha
             .par_iter_mut()
             .enumerate()
             .with_min_len(crate::PAR_MIN_LEN)
             .for_each(|(i, a)| {
                 let h = around.smoothing_length[i];
-                let (v, acc) = (velocity[i], acceleration[i]);
-                // Sums of m_j W'(r_ij, h_i) times r_ij, v_ij x_ij / r_ij and a_ij x_ij / r_ij.
-                let (mut norm, mut velocity_sum, mut acceleration_sum) = (0.0, 0.0, 0.0);
-                let inverse_h = 1.0 / h;
-                around.for_each_pair(i, |j, dx, r| {
-                    let weight = mass[j] * kernel.derivative_at(r, h, inverse_h);
-                    norm += weight * r;
-                    let along = weight * dx / r;
-                    velocity_sum += (v - velocity[j]) * along;
-                    acceleration_sum += (acc - acceleration[j]) * along;
-                });
-                // norm < 0 unless no neighbour lies inside the support.
-                let divergence_rate = if norm < 0.0 {
-                    let velocity_gradient = velocity_sum / norm;
-                    acceleration_sum / norm - velocity_gradient * velocity_gradient
-                } else {
-                    0.0
-                };
+                let divergence_rate = divergence_rate(kernel, around, state, i);
                 let shock = (-divergence_rate).max(0.0);
                 let signal = 0.5 * state.signal_velocity[i];
                 let support = SUPPORT * h;
