@@ -23,8 +23,8 @@ fn golden_scene() -> Scene {
 }
 
 const GOLDEN_BYTES: usize = 29720;
-const GOLDEN_COLUMNS_FNV1A: u64 = 0xa58a_26dc_a331_67d0;
-const GOLDEN_FILE_FNV1A: u64 = 0x5e44_bc8b_58cd_2226;
+const GOLDEN_COLUMNS_FNV1A: u64 = 0x3964_1207_28bd_3acd;
+const GOLDEN_FILE_FNV1A: u64 = 0x95f8_98e7_209e_a08b;
 const GOLDEN_HEADER: &str = concat!(
     "{'descr': [('time', '<f8'), ('step', '<u8'), ('gamma', '<f8'), ('length', '<f8'), ",
     "('x', '<f8', (300,)), ('v', '<f8', (300,)), ('u', '<f8', (300,)), ('m', '<f8', ",
@@ -48,9 +48,9 @@ const GOLDEN_HEADER: &str = concat!(
 ///   only on purpose: a physics change, or a change of the arithmetic of the loops
 ///   (the order of a sum, a division replaced by a multiplication), checked against
 ///   the previous digest's run to agree at round-off and noted in the commit. Last
-///   re-pinned when the pair loops lost their divisions and sum by lanes (the seed
-///   run's t = 0 density and acceleration within 1e-15 and 2e-15, relative, of the
-///   previous code's).
+///   re-pinned when the force loop came to evaluate each pair once, in tiles (the seed
+///   run's t = 0 density unchanged, acceleration within 8e-16 of the largest, and the
+///   seed's and sod-matched's L1 norms and energy change unchanged to 7 digits).
 /// - the file digest alone (header and columns fine): the scene text recorded in the
 ///   snapshot changed, e.g. a new scene key or a changed TOML serialisation.
 #[test]
