@@ -13,6 +13,8 @@
 //! - [`exact`]: the exact Riemann solution ([`exact::riemann`]) and the error norms
 //!   against it ([`exact::diagnostics`]);
 //! - [`plot`]: PNG figures of profiles and sweeps;
+//! - [`atomic`]: the atomic write of whole output files (used by [`run`] and [`cli`];
+//!   it depends on nothing else here);
 //! - [`cli`]: the command line, with the `exact`, `compare` and `plot` subcommands
 //!   ([`cli::postprocess`]) and `sweep` ([`cli::sweep`]).
 //!
@@ -20,6 +22,7 @@
 //! names (`sph1d::kernel`, `sph1d::integrate`, ...), the paths of earlier versions.
 #![deny(missing_docs)]
 
+pub mod atomic;
 pub mod cli;
 pub mod exact;
 pub mod particles;

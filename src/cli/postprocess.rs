@@ -21,6 +21,7 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
+use crate::atomic;
 use crate::exact::diagnostics::{self, Comparison, DiagnosticsError, Window};
 use crate::exact::riemann::{ExactRiemann, RiemannError};
 use crate::particles::Particles;
@@ -130,7 +131,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
             .with_context(|| format!("cannot create folder {}", dir.display()))?;
     }
     if args.csv {
-        std::fs::write(&out, exact_csv(&profile))
+        atomic::write_atomically(&out, exact_csv(&profile).as_bytes())
             .with_context(|| format!("cannot write {}", out.display()))?;
     } else {
         let meta = SnapshotMeta {
@@ -217,7 +218,8 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     };
     let out = args.out.clone().unwrap_or_else(|| sibling(path, "l1.json"));
     let json = serde_json::to_string_pretty(&report).context("cannot encode the report")?;
-    std::fs::write(&out, json + "\n").with_context(|| format!("cannot write {}", out.display()))?;
+    atomic::write_atomically(&out, (json + "\n").as_bytes())
+        .with_context(|| format!("cannot write {}", out.display()))?;
     let within = match window {
         Some(w) => format!(" with {} < x < {}", w.lower, w.upper),
         None => String::new(),

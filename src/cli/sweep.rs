@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use clap::Args;
 
+use crate::atomic;
 use crate::plot::{self, SweepPoint, SweepSeries};
 use crate::run::{self, RunSummary};
 use crate::scene::{FinderKind, KernelKind, Scene};
@@ -396,7 +397,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         })
     });
     let csv = args.out.join("sweep.csv");
-    std::fs::write(&csv, to_csv(&rows))
+    atomic::write_atomically(&csv, to_csv(&rows).as_bytes())
         .with_context(|| format!("cannot write {}", csv.display()))?;
     let window = base
         .l1_window

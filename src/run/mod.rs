@@ -25,6 +25,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::atomic;
 use crate::exact::diagnostics::{self, L1Norms, Window};
 use crate::particles::Totals;
 use crate::run::conservation::{ConservationLog, LogError};
@@ -372,9 +373,11 @@ fn drive(
     }
     let summary = summarise(&simulation, record);
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
-    std::fs::write(out.join("summary.json"), json + "\n").map_err(|e| RunError::Output {
-        path: out.to_path_buf(),
-        message: format!("cannot write summary.json: {e}"),
+    atomic::write_atomically(&out.join("summary.json"), (json + "\n").as_bytes()).map_err(|e| {
+        RunError::Output {
+            path: out.to_path_buf(),
+            message: format!("cannot write summary.json: {e}"),
+        }
     })?;
     Ok(summary)
 }
