@@ -1,6 +1,6 @@
-//! Atomic writes of whole files: the summary, CSV and JSON files `sph1d` writes go
-//! through [`write_atomically`] (snapshots keep their own memory-mapped path,
-//! [`crate::snapshot::write`]).
+//! Atomic writes of whole files: every file `sph1d` writes apart from snapshots (which
+//! keep their own memory-mapped path, [`crate::snapshot::write`]) goes through
+//! [`write_atomically`].
 //!
 //! The bytes go to a temporary file in the destination's own folder (so the final
 //! rename never crosses a file system), named `.NAME.XXXXXX.tmp` after the destination

@@ -13,8 +13,8 @@
 //! - [`exact`]: the exact Riemann solution ([`exact::riemann`]) and the error norms
 //!   against it ([`exact::diagnostics`]);
 //! - [`plot`]: PNG figures of profiles and sweeps;
-//! - [`atomic`]: the atomic write of whole output files (used by [`run`] and [`cli`];
-//!   it depends on nothing else here);
+//! - [`atomic`]: the atomic write of every output file but the snapshots (used by
+//!   [`run`], [`plot`] and [`cli`]; it depends on nothing else here);
 //! - [`cli`]: the command line, with the `exact`, `compare` and `plot` subcommands
 //!   ([`cli::postprocess`]) and `sweep` ([`cli::sweep`]).
 //!

@@ -9,11 +9,12 @@
 //! over the scene's `l1_window` or the sweep's `--window`.
 //!
 //! A run is on the Pareto front when no other run is both at least as fast and at least
-//! as accurate in $L_1(\rho)$, and strictly better in one of them
-//! ([`crate::plot::pareto_front`]). `DIR/sweep.csv` holds one row per run (a run that
-//! failed — a combination the scene rejects, or an instability — is a row with its
-//! error), and `DIR/sweep.png` draws $L_1(\rho)$ against wall time, log-log, one series
-//! per combination of kernel, finder and varied keys, the front marked.
+//! as accurate in $L_1(\rho)$, and strictly better in one of them ([`pareto_front`]);
+//! this module computes the front, and [`crate::plot::plot_sweep`] draws the front it is
+//! given. `DIR/sweep.csv` holds one row per run (a run that failed — a combination the
+//! scene rejects, or an instability — is a row with its error), and `DIR/sweep.png` draws
+//! $L_1(\rho)$ against wall time, log-log, one series per combination of kernel, finder
+//! and varied keys, the front marked. Both are written atomically ([`crate::atomic`]).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -189,6 +190,41 @@ pub fn run_sweep(
     rows
 }
 
+/// Indices `(series, point)` of the Pareto front over all series, sorted by
+/// wall time (ties by error, then by index).
+///
+/// A point is on the front if no other point is at least as fast *and* at
+/// least as accurate while being strictly better in one of the two. Points
+/// with a non-finite time or error are ignored. Exact duplicates do not
+/// dominate each other, so both are kept.
+pub fn pareto_front(series: &[SweepSeries]) -> Vec<(usize, usize)> {
+    let pts: Vec<(usize, usize, f64, f64)> = series
+        .iter()
+        .enumerate()
+        .flat_map(|(si, s)| {
+            s.points
+                .iter()
+                .enumerate()
+                .map(move |(pi, p)| (si, pi, p.wall_seconds, p.l1_density))
+        })
+        .filter(|&(_, _, t, e)| t.is_finite() && e.is_finite())
+        .collect();
+    let mut front: Vec<(usize, usize, f64, f64)> = pts
+        .iter()
+        .copied()
+        .filter(|&(_, _, t, e)| {
+            !pts.iter()
+                .any(|&(_, _, t2, e2)| t2 <= t && e2 <= e && (t2 < t || e2 < e))
+        })
+        .collect();
+    front.sort_by(|a, b| {
+        a.2.total_cmp(&b.2)
+            .then(a.3.total_cmp(&b.3))
+            .then((a.0, a.1).cmp(&(b.0, b.1)))
+    });
+    front.into_iter().map(|(s, p, _, _)| (s, p)).collect()
+}
+
 /// Indices of the rows on the Pareto front of wall time against $L_1(\rho)$.
 pub fn pareto_rows(rows: &[SweepRow]) -> Vec<usize> {
     let (indices, points): (Vec<usize>, Vec<SweepPoint>) = rows
@@ -210,7 +246,7 @@ pub fn pareto_rows(rows: &[SweepRow]) -> Vec<usize> {
         name: String::new(),
         points,
     }];
-    let mut front: Vec<usize> = plot::pareto_front(&series)
+    let mut front: Vec<usize> = pareto_front(&series)
         .into_iter()
         .map(|(_, p)| indices[p])
         .collect();
@@ -286,9 +322,10 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
     text
 }
 
-/// Draws the sweep: $L_1(\rho)$ against wall time, one series per kernel, finder and
-/// varied values, points labelled with $N$ and $k$.
-pub fn plot_sweep(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), plot::PlotError> {
+/// What the sweep figure draws: $L_1(\rho)$ against wall time, one series per kernel,
+/// finder and varied values, points labelled with $N$ and $k$, and the Pareto front over
+/// all of them as `(series, point)` indices (runs without L1 norms are left out).
+pub fn figure_series(rows: &[SweepRow]) -> (Vec<SweepSeries>, Vec<(usize, usize)>) {
     let mut series: Vec<SweepSeries> = Vec::new();
     // The legend names only what differs between the series, the keys without `sph.`.
     let kernels_vary = rows.iter().any(|r| r.kernel != rows[0].kernel);
@@ -322,7 +359,8 @@ pub fn plot_sweep(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), plo
             }),
         }
     }
-    plot::plot_sweep(path, title, &series)
+    let front = pareto_front(&series);
+    (series, front)
 }
 
 /// `--vary KEY=V1,V2,...` as a key and its values.
@@ -408,7 +446,8 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         base.name, base.t_end
     );
     let png = args.out.join("sweep.png");
-    match plot_sweep(&png, &title, &rows) {
+    let (series, front) = figure_series(&rows);
+    match plot::plot_sweep(&png, &title, &series, &front) {
         Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
         Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
     }
@@ -474,8 +513,49 @@ mod tests {
         let front = pareto_rows(&rows);
         assert!(!front.is_empty());
         assert!(front.iter().all(|&i| rows[i].outcome.is_ok()));
-        plot_sweep(&dir.path().join("sweep.png"), "test", &rows).unwrap();
+        let (series, front) = figure_series(&rows);
+        // The figure's front is the CSV's: one point per run on it.
+        assert_eq!(front.len(), pareto_rows(&rows).len());
+        plot::plot_sweep(&dir.path().join("sweep.png"), "test", &series, &front).unwrap();
         assert!(dir.path().join("sweep.png").exists());
+    }
+
+    fn pt(t: f64, e: f64) -> SweepPoint {
+        SweepPoint {
+            wall_seconds: t,
+            l1_density: e,
+            label: format!("t={t} e={e}"),
+        }
+    }
+
+    #[test]
+    fn pareto_front_hand_made() {
+        let series = vec![
+            SweepSeries {
+                name: "a".into(),
+                points: vec![pt(1.0, 0.10), pt(2.0, 0.05), pt(4.0, 0.06), pt(8.0, 0.01)],
+            },
+            SweepSeries {
+                name: "b".into(),
+                points: vec![
+                    pt(0.5, 0.20),
+                    pt(2.0, 0.05), // duplicate of (0,1): kept
+                    pt(3.0, 0.05), // same error, slower: dominated
+                    pt(8.0, 0.02), // same time, worse: dominated
+                    pt(f64::NAN, 0.0001),
+                    pt(16.0, 0.005),
+                ],
+            },
+            SweepSeries {
+                name: "empty".into(),
+                points: vec![],
+            },
+        ];
+        assert_eq!(
+            pareto_front(&series),
+            vec![(1, 0), (0, 0), (0, 1), (1, 1), (0, 3), (1, 5)]
+        );
+        assert!(pareto_front(&[]).is_empty());
     }
 
     #[test]

@@ -1,0 +1,595 @@
+//! The shock-tube profile figure: density, velocity, pressure and specific internal
+//! energy against position, 2×2 panels, the SPH particles as dots and the exact
+//! solution (if given) as a line on top.
+//!
+//! The panels use the linear axes of [`super::axes`], their ranges taken from the
+//! particles and the exact solution together; non-finite samples are skipped, and the
+//! exact line is broken where it is not finite.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::axes::{linear_range, text_top, widest, Axis, Ticks};
+use super::{
+    draw_title, font, render_png, to_msg, Area, DrawResult, PlotError, Profile, Units,
+    AXIS_DESC_PX, CAPTION_PX, GRID_BOLD, GRID_LIGHT, LEGEND_PX, TICK_PX,
+};
+
+/// Size of the profile figure in pixels (width, height).
+const PROFILE_SIZE: (u32, u32) = (1600, 1200);
+
+const PARTICLE_COLOR: RGBColor = RGBColor(31, 119, 180);
+const EXACT_COLOR: RGBColor = RGBColor(0, 0, 0);
+
+/// Scale factor applied to pressure and specific energy in [`Units::Si`].
+const SI_SCALE: f64 = 1e5;
+
+/// Draws a 2×2 figure (1600×1200 px) of density, velocity, pressure and
+/// specific internal energy against x.
+///
+/// `particles` are drawn as small blue points; `exact` (if given; it is
+/// expected on a fine, sorted x grid) as a solid black line on top. `title`
+/// is written across the top (e.g. `"sod — t = 0.1000 — 3600 particles,
+/// grid, k = 64"`). Non-finite samples are skipped; a panel with no finite
+/// sample is an error. Constant fields get a non-degenerate axis range.
+pub fn plot_profiles(
+    path: &Path,
+    title: &str,
+    particles: &Profile,
+    exact: Option<&Profile>,
+    units: Units,
+) -> Result<(), PlotError> {
+    validate_profile("particles", particles)?;
+    if let Some(e) = exact {
+        validate_profile("exact", e)?;
+    }
+    let panels = build_panels(particles, exact, units)?;
+    render_png(path, PROFILE_SIZE, |root| {
+        draw_profiles(root, title, &panels)
+    })
+}
+
+fn validate_profile(name: &'static str, p: &Profile) -> Result<(), PlotError> {
+    let n = p.x.len();
+    let fields: [(&'static str, usize); 4] = [
+        ("density", p.density.len()),
+        ("velocity", p.velocity.len()),
+        ("pressure", p.pressure.len()),
+        ("specific_energy", p.specific_energy.len()),
+    ];
+    for (field, len) in fields {
+        if len != n {
+            return Err(PlotError::LengthMismatch {
+                profile: name,
+                field,
+                expected: n,
+                found: len,
+            });
+        }
+    }
+    if n == 0 {
+        return Err(PlotError::Empty {
+            what: format!("{name} profile"),
+        });
+    }
+    Ok(())
+}
+
+/// Finite `(x, y)` pairs of one quantity, in input order.
+type Points = Vec<(f64, f64)>;
+
+/// The four plotted fields of a [`Profile`].
+#[derive(Debug, Clone, Copy)]
+enum Quantity {
+    Density,
+    Velocity,
+    Pressure,
+    SpecificEnergy,
+}
+
+impl<'a> Profile<'a> {
+    fn get(&self, q: Quantity) -> &'a [f64] {
+        match q {
+            Quantity::Density => self.density,
+            Quantity::Velocity => self.velocity,
+            Quantity::Pressure => self.pressure,
+            Quantity::SpecificEnergy => self.specific_energy,
+        }
+    }
+}
+
+/// One of the four sub-plots, with everything it needs to be drawn.
+struct Panel {
+    caption: String,
+    y_desc: String,
+    particles: Points,
+    /// Runs of consecutive finite samples of the exact solution.
+    exact: Vec<Points>,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+}
+
+fn finite_pairs(x: &[f64], y: &[f64], scale: f64) -> Points {
+    x.iter()
+        .zip(y)
+        .map(|(&a, &b)| (a, b * scale))
+        .filter(|(a, b)| a.is_finite() && b.is_finite())
+        .collect()
+}
+
+fn finite_runs(x: &[f64], y: &[f64], scale: f64) -> Vec<Points> {
+    let mut runs = Vec::new();
+    let mut cur = Vec::new();
+    for (&a, &b) in x.iter().zip(y) {
+        let b = b * scale;
+        if a.is_finite() && b.is_finite() {
+            cur.push((a, b));
+        } else if !cur.is_empty() {
+            runs.push(std::mem::take(&mut cur));
+        }
+    }
+    if !cur.is_empty() {
+        runs.push(cur);
+    }
+    runs
+}
+
+fn build_panels(
+    particles: &Profile,
+    exact: Option<&Profile>,
+    units: Units,
+) -> Result<Vec<Panel>, PlotError> {
+    let (plain, scaled, si_scale) = match units {
+        Units::Code => ("(code units)", ["(code units)", "(code units)"], 1.0),
+        Units::Si => ("(code units, unscaled)", ["[Pa]", "[J/kg]"], SI_SCALE),
+    };
+    let fields = [
+        ("density", "density", "ρ", plain, Quantity::Density, 1.0),
+        ("velocity", "velocity", "v", plain, Quantity::Velocity, 1.0),
+        (
+            "pressure",
+            "pressure",
+            "p",
+            scaled[0],
+            Quantity::Pressure,
+            si_scale,
+        ),
+        (
+            "specific_energy",
+            "specific internal energy",
+            "u",
+            scaled[1],
+            Quantity::SpecificEnergy,
+            si_scale,
+        ),
+    ];
+
+    let mut panels = Vec::with_capacity(4);
+    for (field, name, symbol, unit, get, scale) in fields {
+        let pts = finite_pairs(particles.x, particles.get(get), scale);
+        if pts.is_empty() {
+            return Err(PlotError::NoFiniteData {
+                what: format!("particles `{field}` against `x`"),
+                count: particles.x.len(),
+            });
+        }
+        let runs = match exact {
+            Some(e) => {
+                let runs = finite_runs(e.x, e.get(get), scale);
+                if runs.is_empty() {
+                    return Err(PlotError::NoFiniteData {
+                        what: format!("exact `{field}` against `x`"),
+                        count: e.x.len(),
+                    });
+                }
+                runs
+            }
+            None => Vec::new(),
+        };
+        let all = || pts.iter().chain(runs.iter().flatten());
+        let xs: Vec<f64> = all().map(|p| p.0).collect();
+        let ys: Vec<f64> = all().map(|p| p.1).collect();
+        panels.push(Panel {
+            caption: format!("{name} {symbol}"),
+            y_desc: format!("{symbol} {unit}"),
+            x_range: linear_range(&format!("{field}: x"), &xs)?,
+            y_range: linear_range(&format!("{field}: values"), &ys)?,
+            particles: pts,
+            exact: runs,
+        });
+    }
+    Ok(panels)
+}
+
+fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
+    let (width, _) = root.dim_in_pixel();
+    let (header, body) = root.split_vertically(84);
+
+    // Legend in the header, right-aligned, so it never covers data.
+    let has_exact = panels.iter().any(|p| !p.exact.is_empty());
+    let legend = font(LEGEND_PX).color(&BLACK);
+    let part_label = "SPH particles";
+    let exact_label = "exact solution";
+    let text_w = |s: &str| {
+        header
+            .estimate_text_size(s, &legend)
+            .map(|(w, _)| w as i32)
+            .map_err(to_msg)
+    };
+    let mut x = width as i32 - 40 - text_w(part_label)? - 30;
+    if has_exact {
+        x -= text_w(exact_label)? + 100;
+    }
+    draw_title(&header, title, width as i32 - x + 10)?;
+    let y = 38;
+    let ty = text_top(y, LEGEND_PX);
+    header
+        .draw(&Circle::new((x + 10, y), 6, PARTICLE_COLOR.filled()))
+        .map_err(to_msg)?;
+    header
+        .draw(&Text::new(part_label, (x + 26, ty), legend.clone()))
+        .map_err(to_msg)?;
+    if has_exact {
+        let x = x + 26 + text_w(part_label)? + 50;
+        header
+            .draw(&PathElement::new(
+                vec![(x, y), (x + 44, y)],
+                EXACT_COLOR.stroke_width(3),
+            ))
+            .map_err(to_msg)?;
+        header
+            .draw(&Text::new(exact_label, (x + 56, ty), legend.clone()))
+            .map_err(to_msg)?;
+    }
+
+    let cells = body.split_evenly((2, 2));
+    for (cell, panel) in cells.iter().zip(panels) {
+        draw_panel(cell, panel)?;
+    }
+    Ok(())
+}
+
+fn draw_panel(area: &Area, panel: &Panel) -> DrawResult {
+    let xt = Ticks::linear(panel.x_range, 8);
+    let yt = Ticks::linear(panel.y_range, 7);
+    let tick_style = font(TICK_PX).color(&BLACK);
+    let y_area = widest(area, &yt.labels(), &tick_style) + AXIS_DESC_PX as u32 + 36;
+
+    let mut chart = ChartBuilder::on(area)
+        .caption(panel.caption.as_str(), font(CAPTION_PX).color(&BLACK))
+        .margin_top(14)
+        .margin_right(34)
+        .margin_left(8)
+        .margin_bottom(8)
+        .x_label_area_size(TICK_PX as u32 + AXIS_DESC_PX as u32 + 30)
+        .y_label_area_size(y_area)
+        .build_cartesian_2d(
+            Axis::new(panel.x_range, false, &xt),
+            Axis::new(panel.y_range, false, &yt),
+        )
+        .map_err(to_msg)?;
+    let fx = |v: &f64| xt.format(*v);
+    let fy = |v: &f64| yt.format(*v);
+    chart
+        .configure_mesh()
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .x_desc("position x")
+        .y_desc(panel.y_desc.as_str())
+        .label_style(tick_style)
+        .axis_desc_style(font(AXIS_DESC_PX).color(&BLACK))
+        .bold_line_style(GRID_BOLD.stroke_width(1))
+        .light_line_style(GRID_LIGHT.stroke_width(1))
+        .axis_style(BLACK.stroke_width(1))
+        .draw()
+        .map_err(to_msg)?;
+
+    let dot = PARTICLE_COLOR.mix(0.75).filled();
+    chart
+        .draw_series(panel.particles.iter().map(|&p| Circle::new(p, 2, dot)))
+        .map_err(to_msg)?;
+    for run in &panel.exact {
+        chart
+            .draw_series(LineSeries::new(
+                run.iter().copied(),
+                EXACT_COLOR.stroke_width(2),
+            ))
+            .map_err(to_msg)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::testing::png_size;
+
+    struct Owned {
+        x: Vec<f64>,
+        rho: Vec<f64>,
+        v: Vec<f64>,
+        p: Vec<f64>,
+        u: Vec<f64>,
+    }
+
+    impl Owned {
+        fn view(&self) -> Profile<'_> {
+            Profile {
+                x: &self.x,
+                density: &self.rho,
+                velocity: &self.v,
+                pressure: &self.p,
+                specific_energy: &self.u,
+            }
+        }
+    }
+
+    /// Sod-like shape: rarefaction ramp, contact and shock as steps.
+    fn sod_like(n: usize, noise: f64) -> Owned {
+        let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut o = Owned {
+            x: vec![],
+            rho: vec![],
+            v: vec![],
+            p: vec![],
+            u: vec![],
+        };
+        for i in 0..n {
+            let x = -0.5 + (i as f64 + 0.5) / n as f64;
+            let (rho, v, p) = if x < -0.12 {
+                (1.0, 0.0, 1.0)
+            } else if x < -0.007 {
+                // Rarefaction fan: a smooth ramp.
+                let s = (x + 0.12) / 0.113;
+                (1.0 - 0.574 * s, 0.927 * s, 1.0 - 0.697 * s)
+            } else if x < 0.086 {
+                (0.426, 0.927, 0.303)
+            } else if x < 0.175 {
+                (0.266, 0.927, 0.303)
+            } else {
+                (0.125, 0.0, 0.1)
+            };
+            let rho = rho * (1.0 + noise * rnd());
+            let v = v + noise * rnd();
+            let p = p * (1.0 + noise * rnd());
+            o.x.push(x);
+            o.rho.push(rho);
+            o.v.push(v);
+            o.p.push(p);
+            o.u.push(p / (0.4 * rho));
+        }
+        o
+    }
+
+    #[test]
+    fn sod_profile_png_is_large_enough() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sod.png");
+        let parts = sod_like(800, 0.02);
+        let exact = sod_like(2000, 0.0);
+        plot_profiles(
+            &path,
+            "sod — t = 0.1000 — 800 particles",
+            &parts.view(),
+            Some(&exact.view()),
+            Units::Code,
+        )
+        .unwrap();
+        let (w, h) = png_size(&path);
+        assert!(w >= 1200 && h >= 900, "{w}x{h}");
+        assert!(std::fs::metadata(&path).unwrap().len() > 10_000);
+        // No temporary file left behind.
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+        assert_eq!(left.len(), 1);
+    }
+
+    #[test]
+    fn si_units_plot() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("si.png");
+        let parts = sod_like(300, 0.01);
+        plot_profiles(&path, "si", &parts.view(), None, Units::Si).unwrap();
+        assert!(png_size(&path).0 >= 1200);
+    }
+
+    #[test]
+    fn constant_and_initial_data_do_not_panic() {
+        let dir = tempfile::tempdir().unwrap();
+        let n = 100;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 / n as f64 - 0.5).collect();
+        let zeros = vec![0.0; n];
+        let ones = vec![1.0; n];
+        let big = vec![2.5e5; n];
+        let tiny = vec![1e-300; n];
+        // t = 0: a step in density/pressure, v = 0 everywhere.
+        let rho: Vec<f64> = x
+            .iter()
+            .map(|&x| if x < 0.0 { 1.0 } else { 0.125 })
+            .collect();
+        let cases: [(&str, Profile); 3] = [
+            (
+                "t0",
+                Profile {
+                    x: &x,
+                    density: &rho,
+                    velocity: &zeros,
+                    pressure: &rho,
+                    specific_energy: &ones,
+                },
+            ),
+            (
+                "const",
+                Profile {
+                    x: &x,
+                    density: &ones,
+                    velocity: &zeros,
+                    pressure: &big,
+                    specific_energy: &tiny,
+                },
+            ),
+            (
+                "same_x",
+                Profile {
+                    x: &ones,
+                    density: &ones,
+                    velocity: &zeros,
+                    pressure: &ones,
+                    specific_energy: &ones,
+                },
+            ),
+        ];
+        for (name, prof) in cases {
+            let path = dir.path().join(format!("{name}.png"));
+            plot_profiles(&path, name, &prof, Some(&prof), Units::Si).unwrap();
+            assert!(png_size(&path).0 >= 1200);
+        }
+        // A single particle.
+        let one = [0.3];
+        let prof = Profile {
+            x: &one,
+            density: &one,
+            velocity: &one,
+            pressure: &one,
+            specific_energy: &one,
+        };
+        plot_profiles(&dir.path().join("one.png"), "one", &prof, None, Units::Code).unwrap();
+    }
+
+    #[test]
+    fn length_mismatch_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let x = [0.0, 1.0, 2.0];
+        let short = [1.0, 2.0];
+        let ok = [1.0, 2.0, 3.0];
+        let prof = Profile {
+            x: &x,
+            density: &ok,
+            velocity: &ok,
+            pressure: &short,
+            specific_energy: &ok,
+        };
+        let err =
+            plot_profiles(&dir.path().join("a.png"), "t", &prof, None, Units::Code).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                PlotError::LengthMismatch {
+                    profile: "particles",
+                    field: "pressure",
+                    expected: 3,
+                    found: 2
+                }
+            ),
+            "{err}"
+        );
+        // The same check applies to the exact solution.
+        let good = Profile {
+            x: &x,
+            density: &ok,
+            velocity: &ok,
+            pressure: &ok,
+            specific_energy: &ok,
+        };
+        let err = plot_profiles(
+            &dir.path().join("b.png"),
+            "t",
+            &good,
+            Some(&prof),
+            Units::Code,
+        )
+        .unwrap_err();
+        assert!(matches!(
+            err,
+            PlotError::LengthMismatch {
+                profile: "exact",
+                ..
+            }
+        ));
+        assert!(!dir.path().join("a.png").exists());
+    }
+
+    #[test]
+    fn empty_and_non_finite_inputs_are_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.png");
+        let empty: [f64; 0] = [];
+        let prof = Profile {
+            x: &empty,
+            density: &empty,
+            velocity: &empty,
+            pressure: &empty,
+            specific_energy: &empty,
+        };
+        assert!(matches!(
+            plot_profiles(&path, "t", &prof, None, Units::Code),
+            Err(PlotError::Empty { .. })
+        ));
+
+        let x = [0.0, 1.0, 2.0];
+        let nan = [f64::NAN, f64::INFINITY, f64::NAN];
+        let ok = [1.0, 2.0, 3.0];
+        let all_nan = Profile {
+            x: &nan,
+            density: &nan,
+            velocity: &nan,
+            pressure: &nan,
+            specific_energy: &nan,
+        };
+        let err = plot_profiles(&path, "t", &all_nan, None, Units::Code).unwrap_err();
+        assert!(
+            matches!(err, PlotError::NoFiniteData { count: 3, .. }),
+            "{err}"
+        );
+
+        // One field all-NaN is enough to fail, and the message names it.
+        let one_bad = Profile {
+            x: &x,
+            density: &ok,
+            velocity: &nan,
+            pressure: &ok,
+            specific_energy: &ok,
+        };
+        let err = plot_profiles(&path, "t", &one_bad, None, Units::Code).unwrap_err();
+        assert!(err.to_string().contains("velocity"), "{err}");
+
+        // Some NaNs are skipped, not fatal.
+        let some_nan = [1.0, f64::NAN, 3.0];
+        let partial = Profile {
+            x: &x,
+            density: &some_nan,
+            velocity: &ok,
+            pressure: &ok,
+            specific_energy: &ok,
+        };
+        plot_profiles(&path, "t", &partial, Some(&partial), Units::Code).unwrap();
+
+        // Finite but enormous values whose span overflows are reported.
+        let huge = [-f64::MAX, f64::MAX, 0.0];
+        let overflow = Profile {
+            x: &x,
+            density: &huge,
+            velocity: &ok,
+            pressure: &ok,
+            specific_energy: &ok,
+        };
+        let err = plot_profiles(&path, "t", &overflow, None, Units::Code).unwrap_err();
+        assert!(matches!(err, PlotError::BadRange { .. }), "{err}");
+    }
+
+    #[test]
+    fn io_error_names_the_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("no_such_dir").join("x.png");
+        let parts = sod_like(10, 0.0);
+        let err = plot_profiles(&path, "t", &parts.view(), None, Units::Code).unwrap_err();
+        assert!(matches!(err, PlotError::Io { .. }), "{err}");
+        assert!(err.to_string().contains("no_such_dir"), "{err}");
+    }
+}
