@@ -2,7 +2,7 @@
 //! time, the particle and the quantity, the snapshots already written stay readable,
 //! and the state before the failed step is written as `last_good_step_NNNNNN.npy`.
 
-use sph1d::integrate::Simulation;
+use sph1d::integrate::{InstabilityReason, Simulation};
 use sph1d::particles::Particles;
 use sph1d::run::{last_good_name, run, snapshot_name, RunError};
 use sph1d::scene::Scene;
@@ -147,6 +147,10 @@ fn spoiled_slot_5(spoil: impl Fn(&mut Particles)) -> String {
 
 #[test]
 fn each_quantity_check_names_the_quantity() {
+    assert_eq!(
+        spoiled(|p| p.specific_energy[5] = -0.5).reason,
+        InstabilityReason::Energy { u: -0.5 }
+    );
     let message = spoiled_slot_5(|p| p.specific_energy[5] = -0.5);
     assert!(
         message.contains("particle id 5") && message.contains("specific internal energy u = -0.5"),
@@ -159,10 +163,22 @@ fn each_quantity_check_names_the_quantity() {
         message.contains("specific internal energy u = inf"),
         "{message}"
     );
+    assert!(matches!(
+        spoiled(|p| p.specific_energy[5] = 0.0).reason,
+        InstabilityReason::Pressure { pressure, u, .. } if pressure == 0.0 && u == 0.0
+    ));
+    assert!(matches!(
+        spoiled(|p| p.velocity[5] = f64::NAN).reason,
+        InstabilityReason::Velocity { v } if v.is_nan()
+    ));
     let message = spoiled_slot_5(|p| p.velocity[5] = f64::NAN);
     assert!(message.contains("velocity v = NaN"), "{message}");
     // Density by summation is a sum of positive terms, so rho <= 0 needs a bad mass.
     // (it reaches every neighbour of slot 5: the first slot reported is slot 0).
+    assert!(matches!(
+        spoiled(|p| p.mass[5] = -1.0).reason,
+        InstabilityReason::Density { rho } if rho < 0.0
+    ));
     let message = spoiled(|p| p.mass[5] = -1.0).to_string();
     assert!(message.contains("density rho = -"), "{message}");
 }
@@ -181,6 +197,13 @@ fn kernel_support_reaching_half_the_domain_is_caught() {
     let error = Simulation::from_state(&scene, particles, 0.0, 0)
         .err()
         .unwrap();
+    assert_eq!(
+        error.reason,
+        InstabilityReason::SupportTooWide {
+            smoothing_length: 0.25,
+            half_length: 0.5,
+        }
+    );
     let message = error.to_string();
     assert!(
         message.contains("smoothing length h = 2.5") && message.contains("half the domain"),

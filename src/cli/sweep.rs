@@ -17,13 +17,15 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{bail, Context};
 use clap::Args;
 
 use crate::plot::{self, SweepPoint, SweepSeries};
-use crate::run::{self, RunSummary};
-use crate::scene::{FinderKind, KernelKind, Scene};
+use crate::run::{self, RunError, RunSummary};
+use crate::scene::{FinderKind, KernelKind, Scene, SceneError};
+use crate::step::stability::Instability;
 
 /// Options of `sph1d sweep`.
 #[derive(Debug, Args)]
@@ -77,8 +79,64 @@ pub struct SweepRow {
     pub finder: FinderKind,
     /// The `--vary` keys and this run's values, in the order given.
     pub varied: Vec<(String, String)>,
-    /// The run's summary, or its error message.
-    pub outcome: Result<RunSummary, String>,
+    /// How the run ended.
+    pub outcome: SweepOutcome,
+}
+
+/// How one run of a sweep ended: the data, formatted only when printed or written to
+/// `sweep.csv` (the `error` column is the Display text).
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum SweepOutcome {
+    /// Not run (yet).
+    #[error("not run")]
+    NotRun,
+    /// The run finished: its summary.
+    #[error("finished")]
+    Finished(Box<RunSummary>),
+    /// The scene rejects the combination (e.g. too few particles for `k`); nothing ran.
+    #[error(transparent)]
+    Rejected(Arc<SceneError>),
+    /// The run became unstable, or its initial state failed the checks
+    /// ([`RunError::Unstable`], [`RunError::InitialState`]).
+    #[error(transparent)]
+    Unstable(Arc<RunError>),
+    /// The run failed otherwise (memory, output).
+    #[error(transparent)]
+    Failed(Arc<RunError>),
+}
+
+impl SweepOutcome {
+    /// The outcome of a run's result.
+    pub fn of_run(result: Result<RunSummary, RunError>) -> SweepOutcome {
+        match result {
+            Ok(summary) => SweepOutcome::Finished(Box::new(summary)),
+            Err(error @ (RunError::Unstable { .. } | RunError::InitialState(_))) => {
+                SweepOutcome::Unstable(Arc::new(error))
+            }
+            Err(error) => SweepOutcome::Failed(Arc::new(error)),
+        }
+    }
+
+    /// The summary of a finished run.
+    pub fn summary(&self) -> Option<&RunSummary> {
+        match self {
+            SweepOutcome::Finished(summary) => Some(summary),
+            _ => None,
+        }
+    }
+
+    /// The instability that stopped an unstable run.
+    pub fn instability(&self) -> Option<&Instability> {
+        match self {
+            SweepOutcome::Unstable(error) => match error.as_ref() {
+                RunError::Unstable { instability, .. } | RunError::InitialState(instability) => {
+                    Some(instability)
+                }
+                _ => None,
+            },
+            _ => None,
+        }
+    }
 }
 
 impl SweepRow {
@@ -93,7 +151,7 @@ impl SweepRow {
 
     /// $(t_{\rm wall}, L_1(\rho))$ of a run that finished with L1 norms.
     fn cost_and_error(&self) -> Option<(f64, f64)> {
-        let summary = self.outcome.as_ref().ok()?;
+        let summary = self.outcome.summary()?;
         Some((summary.wall_seconds, summary.l1?.rho))
     }
 }
@@ -141,7 +199,7 @@ impl SweepPlan {
                                 kernel,
                                 finder,
                                 varied: values.clone(),
-                                outcome: Err("not run".to_string()),
+                                outcome: SweepOutcome::NotRun,
                             });
                         }
                     }
@@ -154,7 +212,7 @@ impl SweepPlan {
 
 /// The scene of one row: `base` with the row's settings, snapshots only at the start and
 /// the end.
-fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, String> {
+fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, SceneError> {
     let mut scene = base.clone();
     scene.particles = row.particles;
     scene.sph.neighbors = row.neighbors;
@@ -166,7 +224,7 @@ fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, String> {
         .iter()
         .map(|(key, value)| format!("{key}={value}"))
         .collect();
-    scene.with_overrides(&overrides).map_err(|e| e.to_string())
+    scene.with_overrides(&overrides)
 }
 
 /// Runs every row of `plan` on `base` one after another, writing each run into
@@ -181,8 +239,10 @@ pub fn run_sweep(
     let total = rows.len();
     for (index, row) in rows.iter_mut().enumerate() {
         let folder = out.join("runs").join(format!("{index:03}"));
-        row.outcome = row_scene(base, row)
-            .and_then(|scene| run::run(&scene, &folder, false).map_err(|e| e.to_string()));
+        row.outcome = match row_scene(base, row) {
+            Ok(scene) => SweepOutcome::of_run(run::run(&scene, &folder, false)),
+            Err(error) => SweepOutcome::Rejected(Arc::new(error)),
+        };
         progress(index + 1, total, row);
     }
     rows
@@ -252,8 +312,8 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
             text.push(',');
             text.push_str(&csv_field(value));
         }
-        match &row.outcome {
-            Ok(s) => {
+        match row.outcome.summary() {
+            Some(s) => {
                 let _ = write!(
                     text,
                     ",{},{:.6},{:.6},{:.6e}",
@@ -277,8 +337,9 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
                     csv_field(note)
                 );
             }
-            Err(error) => {
-                let _ = writeln!(text, ",,,,,,,,,false,{}", csv_field(error));
+            None => {
+                let error = row.outcome.to_string();
+                let _ = writeln!(text, ",,,,,,,,,false,{}", csv_field(&error));
             }
         }
     }
@@ -377,15 +438,15 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let threads = pool.current_num_threads();
     let rows = pool.install(|| {
         run_sweep(&base, &plan, &args.out, |index, total, row| {
-            let what = match &row.outcome {
-                Ok(s) => format!(
+            let what = match row.outcome.summary() {
+                Some(s) => format!(
                     "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}",
                     s.wall_seconds,
                     s.steps,
                     s.particle_updates_per_second,
                     s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho))
                 ),
-                Err(error) => format!("failed: {error}"),
+                None => format!("failed: {}", row.outcome),
             };
             eprintln!(
                 "[{index}/{total}] N = {}, k = {}, {}: {what}",
@@ -460,8 +521,17 @@ mod tests {
         // k = 300 needs at least 601 particles: a row with its error, not a stop.
         for row in &rows {
             match row.neighbors {
-                8 => assert!(row.outcome.as_ref().is_ok_and(|s| s.l1.is_some())),
-                _ => assert!(row.outcome.as_ref().is_err_and(|e| e.contains("particles"))),
+                8 => assert!(row.outcome.summary().is_some_and(|s| s.l1.is_some())),
+                _ => match &row.outcome {
+                    SweepOutcome::Rejected(error) => match error.as_ref() {
+                        SceneError::Invalid { key, value, .. } => {
+                            assert_eq!((key.as_str(), value.as_str()), ("particles", "400"));
+                            assert!(row.outcome.to_string().contains("particles"));
+                        }
+                        other => panic!("{other}"),
+                    },
+                    other => panic!("{other:?}"),
+                },
             }
         }
         let csv = to_csv(&rows);
@@ -472,9 +542,34 @@ mod tests {
         // At least one finished run is on the front, and no failed one.
         let front = pareto_rows(&rows);
         assert!(!front.is_empty());
-        assert!(front.iter().all(|&i| rows[i].outcome.is_ok()));
+        assert!(front.iter().all(|&i| rows[i].outcome.summary().is_some()));
         plot_sweep(&dir.path().join("sweep.png"), "test", &rows).unwrap();
         assert!(dir.path().join("sweep.png").exists());
+    }
+
+    #[test]
+    fn outcomes_keep_the_error_data() {
+        use crate::step::stability::InstabilityReason;
+        let instability = Instability {
+            step: 0,
+            time: 0.0,
+            id: 3,
+            position: 0.5,
+            reason: InstabilityReason::Energy { u: -1.0 },
+        };
+        let unstable = SweepOutcome::of_run(Err(RunError::InitialState(instability.clone())));
+        assert!(matches!(unstable, SweepOutcome::Unstable(_)));
+        assert_eq!(unstable.instability(), Some(&instability));
+        assert!(unstable.summary().is_none());
+        assert!(unstable
+            .to_string()
+            .contains("specific internal energy u = -1"));
+        let failed = SweepOutcome::of_run(Err(RunError::Output {
+            path: PathBuf::from("out"),
+            message: "cannot write summary.json".to_string(),
+        }));
+        assert!(matches!(failed, SweepOutcome::Failed(_)) && failed.instability().is_none());
+        assert_eq!(SweepOutcome::NotRun.to_string(), "not run");
     }
 
     #[test]

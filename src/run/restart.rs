@@ -42,16 +42,141 @@ pub enum RestartError {
     State {
         /// The snapshot.
         path: PathBuf,
-        /// What is wrong.
-        reason: String,
+        /// What is wrong, with the values.
+        reason: RestartRefusal,
     },
+}
+
+/// Why a snapshot's state cannot be continued, with the offending values.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RestartRefusal {
+    /// The stored time is negative or not finite.
+    #[error("time {time} is not finite and >= 0")]
+    Time {
+        /// The stored time.
+        time: f64,
+    },
+    /// The end time is not after the snapshot's time.
+    #[error(
+        "the end time t_end = {t_end} is not after the snapshot's time {time}; give a later --t-end"
+    )]
+    EndTimeNotAfter {
+        /// The (new or recorded) end time.
+        t_end: f64,
+        /// The snapshot's time.
+        time: f64,
+    },
+    /// The stored $\gamma$ or $L$ is not the recorded scene's.
+    #[error(
+        "stored gamma = {gamma} and length = {length} differ from the recorded scene's \
+         {scene_gamma} and {scene_length}"
+    )]
+    Constants {
+        /// Stored $\gamma$.
+        gamma: f64,
+        /// Stored $L$.
+        length: f64,
+        /// The recorded scene's $\gamma$.
+        scene_gamma: f64,
+        /// The recorded scene's $L$.
+        scene_length: f64,
+    },
+    /// The particle count is not the recorded scene's.
+    #[error("{stored} particles stored, but the recorded scene has {scene}")]
+    ParticleCount {
+        /// Particles in the snapshot.
+        stored: usize,
+        /// The recorded scene's `particles`.
+        scene: usize,
+    },
+    /// The ids are not a permutation of $0..N$: `id` at `slot` is out of range or repeated.
+    #[error("particle ids are not a permutation of 0..{particles} (slot {slot} has id {id})")]
+    Ids {
+        /// $N$.
+        particles: usize,
+        /// The first slot whose id is out of range or seen before.
+        slot: usize,
+        /// Its id.
+        id: u32,
+    },
+    /// A value of a float column is NaN or infinite.
+    #[error("`{column}` is {value} in slot {slot}")]
+    NotFinite {
+        /// The column's snapshot name.
+        column: &'static str,
+        /// The first slot with a non-finite value.
+        slot: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A value is outside the range the column allows.
+    #[error("`{column}` = {value} in slot {slot} ({expected})")]
+    OutOfRange {
+        /// The column's snapshot name.
+        column: &'static str,
+        /// The first slot outside the range.
+        slot: usize,
+        /// The value.
+        value: f64,
+        /// The range.
+        expected: Expected,
+    },
+    /// The scene uses a viscosity switch but the snapshot has no `alpha` column.
+    #[error(
+        "the scene uses the {viscosity} viscosity switch, but the snapshot has no `alpha` \
+         column (written by an older sph1d?); rerun from the start"
+    )]
+    MissingAlpha {
+        /// The switch's scene name.
+        viscosity: &'static str,
+    },
+    /// The snapshot has an `alpha` column but the scene uses constant viscosity.
+    #[error("the snapshot has an `alpha` column, but its scene uses constant viscosity")]
+    UnexpectedAlpha,
+}
+
+/// The range a stored column must lie in.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum Expected {
+    /// $[0, L)$.
+    #[error("must lie in [0, length)")]
+    InTube {
+        /// $L$.
+        length: f64,
+    },
+    /// $> 0$.
+    #[error("must be > 0")]
+    Positive,
+    /// $\ge 0$.
+    #[error("must be >= 0")]
+    NonNegative,
+    /// $[\alpha_{\min}, \alpha_{\max}]$.
+    #[error("must lie in [alpha_min, alpha_max] = [{min}, {max}]")]
+    Alpha {
+        /// $\alpha_{\min}$.
+        min: f64,
+        /// $\alpha_{\max}$.
+        max: f64,
+    },
+}
+
+impl Expected {
+    /// Whether `x` lies in the range.
+    pub fn admits(self, x: f64) -> bool {
+        match self {
+            Expected::InTube { length } => (0.0..length).contains(&x),
+            Expected::Positive => x > 0.0,
+            Expected::NonNegative => x >= 0.0,
+            Expected::Alpha { min, max } => (min..=max).contains(&x),
+        }
+    }
 }
 
 /// Reads `path` and sets up the simulation that continues from it, with the end time
 /// replaced by `t_end` if given (it must lie after the snapshot's time).
 pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError> {
     let Snapshot { meta, particles } = snapshot::read(path)?;
-    let state = |reason: String| RestartError::State {
+    let state = |reason: RestartRefusal| RestartError::State {
         path: path.to_path_buf(),
         reason,
     };
@@ -66,29 +191,30 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError>
         scene.validate().map_err(scene_error)?;
     }
     if !(meta.time >= 0.0 && meta.time.is_finite()) {
-        return Err(state(format!("time {} is not finite and >= 0", meta.time)));
+        return Err(state(RestartRefusal::Time { time: meta.time }));
     }
     // Both are finite here: t_end was validated, time just above.
     if scene.t_end <= meta.time {
-        return Err(state(format!(
-            "the end time t_end = {} is not after the snapshot's time {}; give a later --t-end",
-            scene.t_end, meta.time
-        )));
+        return Err(state(RestartRefusal::EndTimeNotAfter {
+            t_end: scene.t_end,
+            time: meta.time,
+        }));
     }
     if meta.gamma.to_bits() != scene.gamma.to_bits()
         || meta.length.to_bits() != scene.length.to_bits()
     {
-        return Err(state(format!(
-            "stored gamma = {} and length = {} differ from the recorded scene's {} and {}",
-            meta.gamma, meta.length, scene.gamma, scene.length
-        )));
+        return Err(state(RestartRefusal::Constants {
+            gamma: meta.gamma,
+            length: meta.length,
+            scene_gamma: scene.gamma,
+            scene_length: scene.length,
+        }));
     }
     if particles.len() != scene.particles {
-        return Err(state(format!(
-            "{} particles stored, but the recorded scene has {}",
-            particles.len(),
-            scene.particles
-        )));
+        return Err(state(RestartRefusal::ParticleCount {
+            stored: particles.len(),
+            scene: scene.particles,
+        }));
     }
     check_alpha(&particles, &scene.sph).map_err(state)?;
     check_state(&particles, scene.length).map_err(state)?;
@@ -97,16 +223,18 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError>
 
 /// The stored state must be one this code could have written: ids a permutation of
 /// $0..N$, positions in $[0, L)$, every value finite, $m, h, v^{\rm sig} > 0$, $u \ge 0$.
-fn check_state(particles: &Particles, length: f64) -> Result<(), String> {
+fn check_state(particles: &Particles, length: f64) -> Result<(), RestartRefusal> {
     let n = particles.len();
     let mut seen = vec![false; n];
     for (slot, &id) in particles.id.iter().enumerate() {
         match seen.get_mut(id as usize) {
             Some(s) if !*s => *s = true,
             _ => {
-                return Err(format!(
-                    "particle ids are not a permutation of 0..{n} (slot {slot} has id {id})"
-                ))
+                return Err(RestartRefusal::Ids {
+                    particles: n,
+                    slot,
+                    id,
+                })
             }
         }
     }
@@ -116,61 +244,173 @@ fn check_state(particles: &Particles, length: f64) -> Result<(), String> {
         .zip(Particles::FLOAT_FIELD_NAMES)
     {
         if let Some(slot) = column.iter().position(|x| !x.is_finite()) {
-            return Err(format!("`{name}` is {} in slot {slot}", column[slot]));
+            return Err(RestartRefusal::NotFinite {
+                column: name,
+                slot,
+                value: column[slot],
+            });
         }
     }
     let p = particles;
-    require(
-        &p.position,
-        "x",
-        |x| (0.0..length).contains(&x),
-        "must lie in [0, length)",
-    )?;
-    require(&p.mass, "m", |x| x > 0.0, "must be > 0")?;
-    require(&p.smoothing_length, "h", |x| x > 0.0, "must be > 0")?;
-    require(&p.signal_velocity, "vsig", |x| x > 0.0, "must be > 0")?;
-    require(&p.specific_energy, "u", |x| x >= 0.0, "must be >= 0")?;
+    require(&p.position, "x", Expected::InTube { length })?;
+    require(&p.mass, "m", Expected::Positive)?;
+    require(&p.smoothing_length, "h", Expected::Positive)?;
+    require(&p.signal_velocity, "vsig", Expected::Positive)?;
+    require(&p.specific_energy, "u", Expected::NonNegative)?;
     Ok(())
 }
 
 /// A scene with a viscosity switch needs the snapshot's `alpha` column, with every value
 /// in $[\alpha_{\min}, \alpha_{\max}]$; a scene without one must not have it.
-fn check_alpha(particles: &Particles, sph: &SphSettings) -> Result<(), String> {
+fn check_alpha(particles: &Particles, sph: &SphSettings) -> Result<(), RestartRefusal> {
     let alpha = &particles.viscosity_alpha;
     let switched = sph.viscosity != ViscosityKind::Constant;
     if switched && alpha.len() != particles.len() {
-        return Err(format!(
-            "the scene uses the {} viscosity switch, but the snapshot has no `alpha` \
-             column (written by an older sph1d?); rerun from the start",
-            sph.viscosity.name()
-        ));
+        return Err(RestartRefusal::MissingAlpha {
+            viscosity: sph.viscosity.name(),
+        });
     }
     if !switched && !alpha.is_empty() {
-        return Err(
-            "the snapshot has an `alpha` column, but its scene uses constant viscosity".to_string(),
-        );
+        return Err(RestartRefusal::UnexpectedAlpha);
     }
-    let (low, high) = (sph.alpha_min, sph.alpha_max);
-    require(
-        alpha,
-        "alpha",
-        |a| (low..=high).contains(&a),
-        &format!("must lie in [alpha_min, alpha_max] = [{low}, {high}]"),
-    )
+    let (min, max) = (sph.alpha_min, sph.alpha_max);
+    require(alpha, "alpha", Expected::Alpha { min, max })
 }
 
-/// The first value of `column` that is not `valid`, as an error naming it.
-fn require(
-    column: &[f64],
-    name: &str,
-    valid: impl Fn(f64) -> bool,
-    expected: &str,
-) -> Result<(), String> {
-    match column.iter().position(|&x| !valid(x)) {
+/// The first value of `column` outside `expected`, as a refusal naming it.
+fn require(column: &[f64], name: &'static str, expected: Expected) -> Result<(), RestartRefusal> {
+    match column.iter().position(|&x| !expected.admits(x)) {
         None => Ok(()),
-        Some(slot) => Err(format!(
-            "`{name}` = {} in slot {slot} ({expected})",
-            column[slot]
-        )),
+        Some(slot) => Err(RestartRefusal::OutOfRange {
+            column: name,
+            slot,
+            value: column[slot],
+            expected,
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refusals_name_the_quantity_and_values() {
+        let cases = [
+            (
+                RestartRefusal::Time { time: -1.0 },
+                "time -1 is not finite and >= 0",
+            ),
+            (
+                RestartRefusal::EndTimeNotAfter {
+                    t_end: 0.1,
+                    time: 0.2,
+                },
+                "t_end = 0.1 is not after the snapshot's time 0.2",
+            ),
+            (
+                RestartRefusal::Constants {
+                    gamma: 1.4,
+                    length: 2.0,
+                    scene_gamma: 1.6,
+                    scene_length: 1.0,
+                },
+                "gamma = 1.4 and length = 2 differ from the recorded scene's 1.6 and 1",
+            ),
+            (
+                RestartRefusal::ParticleCount {
+                    stored: 10,
+                    scene: 12,
+                },
+                "10 particles stored, but the recorded scene has 12",
+            ),
+            (
+                RestartRefusal::Ids {
+                    particles: 4,
+                    slot: 2,
+                    id: 9,
+                },
+                "not a permutation of 0..4 (slot 2 has id 9)",
+            ),
+            (
+                RestartRefusal::NotFinite {
+                    column: "rho",
+                    slot: 3,
+                    value: f64::NAN,
+                },
+                "`rho` is NaN in slot 3",
+            ),
+            (
+                RestartRefusal::OutOfRange {
+                    column: "alpha",
+                    slot: 5,
+                    value: 2.0,
+                    expected: Expected::Alpha { min: 0.1, max: 1.0 },
+                },
+                "`alpha` = 2 in slot 5 (must lie in [alpha_min, alpha_max] = [0.1, 1])",
+            ),
+            (
+                RestartRefusal::MissingAlpha {
+                    viscosity: "cullen-dehnen",
+                },
+                "the cullen-dehnen viscosity switch, but the snapshot has no `alpha`",
+            ),
+            (RestartRefusal::UnexpectedAlpha, "constant viscosity"),
+        ];
+        for (refusal, text) in cases {
+            let message = refusal.to_string();
+            assert!(message.contains(text), "{message}");
+        }
+    }
+
+    #[test]
+    fn stored_columns_are_checked_against_their_ranges() {
+        let scene = Scene::seed();
+        let length = scene.length;
+        let mut particles = Particles::from_scene(&scene);
+        particles.smoothing_length.fill(0.01);
+        particles.signal_velocity.fill(1.0);
+        particles.density.fill(1.0);
+        particles.pressure.fill(1.0);
+        particles.sound_speed.fill(1.0);
+        assert_eq!(check_state(&particles, length), Ok(()));
+        let mut bad = particles.clone();
+        bad.position[3] = length;
+        assert_eq!(
+            check_state(&bad, length),
+            Err(RestartRefusal::OutOfRange {
+                column: "x",
+                slot: 3,
+                value: length,
+                expected: Expected::InTube { length },
+            })
+        );
+        let mut bad = particles.clone();
+        bad.specific_energy[7] = -1.0;
+        assert!(matches!(
+            check_state(&bad, length),
+            Err(RestartRefusal::OutOfRange {
+                column: "u",
+                slot: 7,
+                expected: Expected::NonNegative,
+                ..
+            })
+        ));
+        let mut bad = particles.clone();
+        bad.id[1] = bad.id[0];
+        assert!(matches!(
+            check_state(&bad, length),
+            Err(RestartRefusal::Ids { slot: 1, .. })
+        ));
+        let mut bad = particles;
+        bad.mass[2] = f64::INFINITY;
+        assert!(matches!(
+            check_state(&bad, length),
+            Err(RestartRefusal::NotFinite {
+                column: "m",
+                slot: 2,
+                ..
+            })
+        ));
     }
 }

@@ -143,7 +143,7 @@ pub const TOLERANCE: f64 = 1e-10;
 pub const MAX_ITERATIONS: u32 = 64;
 
 /// Why a particle's smoothing length could not be found.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum SmoothingError {
     /// The iteration cap was reached before the tolerance.
     #[error(

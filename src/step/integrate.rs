@@ -46,8 +46,8 @@ use crate::sph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, Wendlan
 use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::sph::neighbors::{self, NeighborFinder};
 use crate::sph::smoothing::{self, AveragedGradient, GradH, PairPressure};
-pub use crate::step::stability::Instability;
 use crate::step::stability::{self, particle_time_step, LastGood};
+pub use crate::step::stability::{Instability, InstabilityReason};
 
 /// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
 /// compiled for one kernel.
@@ -265,16 +265,17 @@ impl Simulation {
                 .iter()
                 .position(|&h| h == max_smoothing_length || h.is_nan())
                 .unwrap_or(0);
-            let what = if max_smoothing_length.is_finite() {
-                format!(
-                    "smoothing length h = {max_smoothing_length:.6e}: the kernel support 2h reaches \
-                     half the domain (L/2 = {:.6e}); use fewer neighbours or more particles",
-                    0.5 * length
-                )
+            let reason = if max_smoothing_length.is_finite() {
+                InstabilityReason::SupportTooWide {
+                    smoothing_length: max_smoothing_length,
+                    half_length: 0.5 * length,
+                }
             } else {
-                format!("smoothing length h = {max_smoothing_length}: a position is not finite")
+                InstabilityReason::SmoothingLengthNotFinite {
+                    smoothing_length: max_smoothing_length,
+                }
             };
-            return Err(self.instability(slot, what));
+            return Err(self.instability(slot, reason));
         }
         Ok(max_smoothing_length)
     }
@@ -330,7 +331,7 @@ impl Simulation {
                         (summary.slots, summary.max_smoothing_length)
                     }
                     Err(failure) => {
-                        return Err(self.instability(failure.slot, failure.error.to_string()))
+                        return Err(self.instability(failure.slot, failure.error.into()))
                     }
                 }
             }
@@ -424,20 +425,20 @@ impl Simulation {
         Ok(())
     }
 
-    /// The first slot whose state fails the checks of [`stability::state_problem`].
+    /// The first slot whose state fails [`stability::check_particle`].
     fn check_state(&self) -> Result<(), Instability> {
         let p = &self.particles;
         let bad = (0..p.len())
             .into_par_iter()
             .with_min_len(crate::PAR_MIN_LEN)
-            .find_first(|&i| !stability::state_is_physical(p, i));
-        match bad.and_then(|i| Some((i, stability::state_problem(p, i)?))) {
+            .find_map_first(|i| stability::check_particle(p, i).err().map(|r| (i, r)));
+        match bad {
             None => Ok(()),
-            Some((i, what)) => Err(self.instability(i, what)),
+            Some((i, reason)) => Err(self.instability(i, reason)),
         }
     }
 
-    fn instability(&self, slot: usize, what: String) -> Instability {
+    fn instability(&self, slot: usize, reason: InstabilityReason) -> Instability {
         Instability {
             step: self.step,
             time: self.time,
@@ -448,7 +449,7 @@ impl Simulation {
                 .get(slot)
                 .copied()
                 .unwrap_or(f64::NAN),
-            what,
+            reason,
         }
     }
 
@@ -484,9 +485,9 @@ impl Simulation {
         let dt = self.courant_time_step();
         match stability::time_step_problem(&self.scene, self.step, dt) {
             None => Ok(dt),
-            Some(what) => {
+            Some(reason) => {
                 let slot = stability::time_step_slot(&self.scene.sph, &self.particles);
-                Err(self.instability(slot, what))
+                Err(self.instability(slot, reason))
             }
         }
     }

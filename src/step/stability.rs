@@ -1,7 +1,7 @@
 //! Instability checks and the last good state.
 //!
 //! After every force pass the integrator checks each particle (one fused parallel
-//! pass, [`state_problem`]): position $x$, velocity $v$, density $\rho$, pressure $P$
+//! pass, [`check_particle`]): position $x$, velocity $v$, density $\rho$, pressure $P$
 //! and specific energy $u$ finite, $\rho > 0$, $P > 0$ and $u \ge 0$ (a negative $u$ is
 //! reported, never clamped); and that the largest kernel support stays inside half the
 //! domain, $2h_{\max} < L/2$, so that no particle sees its own periodic image. Before
@@ -18,10 +18,14 @@
 
 use crate::particles::Particles;
 use crate::scene::{Scene, SphSettings};
+use crate::sph::smoothing::SmoothingError;
 
-/// A run that left the physical regime, found by the checks after every force pass.
+/// A run that left the physical regime, found by the checks after every force pass or
+/// before a step: where and when, and the typed [`InstabilityReason`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("unstable at step {step}, t = {time:.6e}: particle id {id} at x = {position:.6e}: {what}")]
+#[error(
+    "unstable at step {step}, t = {time:.6e}: particle id {id} at x = {position:.6e}: {reason}"
+)]
 pub struct Instability {
     /// Step number at which the check failed.
     pub step: u64,
@@ -31,8 +35,100 @@ pub struct Instability {
     pub id: u32,
     /// Its position.
     pub position: f64,
-    /// The quantity and its value.
-    pub what: String,
+    /// The quantity that failed, with its value and the limit it broke.
+    pub reason: InstabilityReason,
+}
+
+/// Why a state or a step is refused: the quantity, its value and the limit. The
+/// per-particle variants come from [`check_particle`], the support from the neighbour
+/// smoothing lengths, the step ones from [`time_step_problem`].
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum InstabilityReason {
+    /// The position is NaN or infinite.
+    #[error("position x = {x}")]
+    Position {
+        /// $x_i$.
+        x: f64,
+    },
+    /// The velocity is NaN or infinite.
+    #[error("velocity v = {v}")]
+    Velocity {
+        /// $v_i$.
+        v: f64,
+    },
+    /// The density is not finite and $> 0$.
+    #[error("density rho = {rho}")]
+    Density {
+        /// $\rho_i$.
+        rho: f64,
+    },
+    /// The specific internal energy is not finite and $\ge 0$ (never clamped).
+    #[error("specific internal energy u = {u}")]
+    Energy {
+        /// $u_i$.
+        u: f64,
+    },
+    /// The pressure is not finite and $> 0$.
+    #[error("pressure P = {pressure} (u = {u}, rho = {rho})")]
+    Pressure {
+        /// $P_i$.
+        pressure: f64,
+        /// $u_i$ it came from.
+        u: f64,
+        /// $\rho_i$ it came from.
+        rho: f64,
+    },
+    /// The largest kernel support $2h$ reaches half the domain, so a particle would see
+    /// its own periodic image.
+    #[error(
+        "smoothing length h = {smoothing_length:.6e}: the kernel support 2h reaches half the \
+         domain (L/2 = {half_length:.6e}); use fewer neighbours or more particles"
+    )]
+    SupportTooWide {
+        /// The largest $h_i$.
+        smoothing_length: f64,
+        /// $L/2$.
+        half_length: f64,
+    },
+    /// A neighbour-count smoothing length is NaN or infinite (a position was not finite).
+    #[error("smoothing length h = {smoothing_length}: a position is not finite")]
+    SmoothingLengthNotFinite {
+        /// The offending $h_i$.
+        smoothing_length: f64,
+    },
+    /// $h = \eta m/\rho$ could not be solved for the particle.
+    #[error(transparent)]
+    Smoothing(#[from] SmoothingError),
+    /// The Courant step is below the floor, or not a positive finite number.
+    #[error(
+        "time step dt = {dt:.6e} (the limit of this particle) is below the floor \
+         time_step_floor * t_end = {time_step_floor:e} * {t_end:e} = {floor:.6e}"
+    )]
+    TimeStepBelowFloor {
+        /// The Courant step $\Delta t$.
+        dt: f64,
+        /// The scene's `time_step_floor` $f_{\rm floor}$.
+        time_step_floor: f64,
+        /// The scene's `t_end`.
+        t_end: f64,
+        /// $f_{\rm floor}\, t_{\rm end}$.
+        floor: f64,
+    },
+    /// `max_steps` steps were taken before the end time.
+    #[error(
+        "step count: {steps} steps taken before t_end = {t_end:e}, the limit max_steps = \
+         {max_steps} (this particle sets the time step, dt = {dt:.6e})"
+    )]
+    StepLimit {
+        /// Steps taken.
+        steps: u64,
+        /// The scene's `max_steps`.
+        max_steps: u64,
+        /// The scene's `t_end`.
+        t_end: f64,
+        /// The Courant step the next step would take.
+        dt: f64,
+    },
 }
 
 /// The time step particle `i` allows: $C h_i / v^{\rm sig}_i$, and, when they are on,
@@ -50,57 +146,48 @@ pub fn particle_time_step(sph: &SphSettings, p: &Particles, i: usize) -> f64 {
     dt
 }
 
-/// What is wrong with particle `i`'s state after a force pass, if anything.
+/// Particle `i`'s state after a force pass: `Ok` if $x$, $v$ are finite, $\rho > 0$,
+/// $u \ge 0$ and $P > 0$ (all finite), otherwise the first failing quantity in that order.
+/// Plain comparisons and an enum returned by value, no allocation: it runs for every
+/// particle after every force pass.
 #[inline]
-pub fn state_problem(p: &Particles, i: usize) -> Option<String> {
+pub fn check_particle(p: &Particles, i: usize) -> Result<(), InstabilityReason> {
     let (x, v) = (p.position[i], p.velocity[i]);
     let (rho, pressure, u) = (p.density[i], p.pressure[i], p.specific_energy[i]);
     if !x.is_finite() {
-        Some(format!("position x = {x}"))
+        Err(InstabilityReason::Position { x })
     } else if !v.is_finite() {
-        Some(format!("velocity v = {v}"))
+        Err(InstabilityReason::Velocity { v })
     } else if !(rho > 0.0 && rho.is_finite()) {
-        Some(format!("density rho = {rho}"))
+        Err(InstabilityReason::Density { rho })
     } else if !(u >= 0.0 && u.is_finite()) {
-        Some(format!("specific internal energy u = {u}"))
+        Err(InstabilityReason::Energy { u })
     } else if !(pressure > 0.0 && pressure.is_finite()) {
-        Some(format!("pressure P = {pressure} (u = {u}, rho = {rho})"))
+        Err(InstabilityReason::Pressure { pressure, u, rho })
     } else {
-        None
+        Ok(())
     }
 }
 
-/// Whether particle `i`'s state passes every check of [`state_problem`]; the
-/// allocation-free test used in the per-step pass.
-#[inline]
-pub fn state_is_physical(p: &Particles, i: usize) -> bool {
-    let (rho, pressure, u) = (p.density[i], p.pressure[i], p.specific_energy[i]);
-    p.position[i].is_finite()
-        && p.velocity[i].is_finite()
-        && rho > 0.0
-        && rho.is_finite()
-        && u >= 0.0
-        && u.is_finite()
-        && pressure > 0.0
-        && pressure.is_finite()
-}
-
-/// What is wrong with taking a step of Courant length `dt` after `step` steps.
-pub fn time_step_problem(scene: &Scene, step: u64, dt: f64) -> Option<String> {
+/// What is wrong with taking a step of Courant length `dt` after `step` steps: the step
+/// limit, then the floor (which also refuses a NaN or infinite `dt`).
+pub fn time_step_problem(scene: &Scene, step: u64, dt: f64) -> Option<InstabilityReason> {
     if step >= scene.max_steps {
-        return Some(format!(
-            "step count: {step} steps taken before t_end = {:e}, the limit max_steps = {} \
-             (this particle sets the time step, dt = {dt:.6e})",
-            scene.t_end, scene.max_steps
-        ));
+        return Some(InstabilityReason::StepLimit {
+            steps: step,
+            max_steps: scene.max_steps,
+            t_end: scene.t_end,
+            dt,
+        });
     }
     let floor = scene.time_step_floor * scene.t_end;
     if !(dt > 0.0 && dt.is_finite() && dt >= floor) {
-        return Some(format!(
-            "time step dt = {dt:.6e} (the limit of this particle) is below the floor \
-             time_step_floor * t_end = {:e} * {:e} = {floor:.6e}",
-            scene.time_step_floor, scene.t_end
-        ));
+        return Some(InstabilityReason::TimeStepBelowFloor {
+            dt,
+            time_step_floor: scene.time_step_floor,
+            t_end: scene.t_end,
+            floor,
+        });
     }
     None
 }
@@ -225,44 +312,192 @@ mod tests {
     use super::*;
 
     #[test]
-    fn state_checks_agree_and_name_the_quantity() {
+    fn the_state_check_flags_each_bad_field_with_its_value() {
+        use InstabilityReason as R;
         let scene = Scene::seed();
         let mut p = Particles::from_scene(&scene);
         p.density.fill(1.0);
         p.pressure.fill(1.0);
-        assert!(state_is_physical(&p, 0) && state_problem(&p, 0).is_none());
+        assert_eq!(check_particle(&p, 0), Ok(()));
         type Spoil = fn(&mut Particles);
-        let cases: [(Spoil, &str); 6] = [
-            (|p| p.position[0] = f64::NAN, "position"),
-            (|p| p.velocity[0] = f64::INFINITY, "velocity"),
-            (|p| p.density[0] = 0.0, "density"),
-            (|p| p.specific_energy[0] = -1e-3, "specific internal energy"),
-            (|p| p.pressure[0] = f64::NAN, "pressure"),
-            (|p| p.pressure[0] = 0.0, "pressure"),
+        let u = p.specific_energy[0];
+        let cases: [(Spoil, InstabilityReason, &str); 7] = [
+            (
+                |p| p.position[0] = f64::INFINITY,
+                R::Position { x: f64::INFINITY },
+                "position x = inf",
+            ),
+            (
+                |p| p.velocity[0] = f64::NEG_INFINITY,
+                R::Velocity {
+                    v: f64::NEG_INFINITY,
+                },
+                "velocity v = -inf",
+            ),
+            (
+                |p| p.density[0] = 0.0,
+                R::Density { rho: 0.0 },
+                "density rho = 0",
+            ),
+            (
+                |p| p.density[0] = f64::INFINITY,
+                R::Density { rho: f64::INFINITY },
+                "density rho = inf",
+            ),
+            (
+                |p| p.specific_energy[0] = -1e-3,
+                R::Energy { u: -1e-3 },
+                "specific internal energy u = -0.001",
+            ),
+            (
+                |p| p.pressure[0] = 0.0,
+                R::Pressure {
+                    pressure: 0.0,
+                    u,
+                    rho: 1.0,
+                },
+                "pressure P = 0 (u = ",
+            ),
+            (
+                |p| p.pressure[0] = f64::INFINITY,
+                R::Pressure {
+                    pressure: f64::INFINITY,
+                    u,
+                    rho: 1.0,
+                },
+                "pressure P = inf",
+            ),
         ];
-        for (spoil, name) in cases {
+        for (spoil, reason, text) in cases {
             let mut bad = p.clone();
             spoil(&mut bad);
-            assert!(!state_is_physical(&bad, 0), "{name}");
-            let what = state_problem(&bad, 0).unwrap();
-            assert!(what.starts_with(name), "{what}");
+            assert_eq!(check_particle(&bad, 0), Err(reason), "{text}");
+            assert!(reason.to_string().starts_with(text), "{reason}");
         }
+        // NaN compares unequal, so match on the variant.
+        let mut bad = p.clone();
+        bad.position[0] = f64::NAN;
+        assert!(matches!(check_particle(&bad, 0), Err(R::Position { x }) if x.is_nan()));
+        bad.position[0] = 0.5;
+        bad.pressure[0] = f64::NAN;
+        assert!(
+            matches!(check_particle(&bad, 0), Err(R::Pressure { pressure, .. }) if pressure.is_nan())
+        );
+        // The first failing quantity in check order is reported.
+        bad.density[0] = -1.0;
+        assert_eq!(check_particle(&bad, 0), Err(R::Density { rho: -1.0 }));
+    }
+
+    #[test]
+    fn every_reason_names_its_quantity_and_values() {
+        use InstabilityReason as R;
+        let cases = [
+            (
+                R::SupportTooWide {
+                    smoothing_length: 2.5,
+                    half_length: 0.5,
+                },
+                &[
+                    "smoothing length h = 2.500000e0",
+                    "half the domain",
+                    "L/2 = 5.000000e-1",
+                ][..],
+            ),
+            (
+                R::SmoothingLengthNotFinite {
+                    smoothing_length: f64::NAN,
+                },
+                &["smoothing length h = NaN", "not finite"][..],
+            ),
+            (
+                R::Smoothing(SmoothingError::Omega(-0.5)),
+                &["Omega = -5.000000e-1", "not > 0"][..],
+            ),
+            (
+                R::TimeStepBelowFloor {
+                    dt: 1e-12,
+                    time_step_floor: 1e-9,
+                    t_end: 0.1,
+                    floor: 1e-10,
+                },
+                &[
+                    "time step dt = 1.000000e-12",
+                    "time_step_floor * t_end = 1e-9 * 1e-1",
+                    "= 1.000000e-10",
+                ][..],
+            ),
+            (
+                R::StepLimit {
+                    steps: 5,
+                    max_steps: 5,
+                    t_end: 0.2,
+                    dt: 1e-4,
+                },
+                &[
+                    "step count: 5 steps",
+                    "t_end = 2e-1",
+                    "max_steps = 5",
+                    "dt = 1.000000e-4",
+                ][..],
+            ),
+        ];
+        for (reason, parts) in cases {
+            let text = reason.to_string();
+            for part in parts {
+                assert!(text.contains(part), "{text} lacks {part}");
+            }
+        }
+        let instability = Instability {
+            step: 3,
+            time: 0.5,
+            id: 7,
+            position: 0.25,
+            reason: R::Energy { u: -2.0 },
+        };
+        assert_eq!(
+            instability.to_string(),
+            "unstable at step 3, t = 5.000000e-1: particle id 7 at x = 2.500000e-1: \
+             specific internal energy u = -2"
+        );
     }
 
     #[test]
     fn time_step_checks() {
+        use InstabilityReason as R;
         let mut scene = Scene::seed();
-        assert!(time_step_problem(&scene, 0, 1e-4).is_none());
-        let what = time_step_problem(&scene, 0, 1e-12).unwrap();
+        assert_eq!(time_step_problem(&scene, 0, 1e-4), None);
+        let floor = scene.time_step_floor * scene.t_end;
+        assert_eq!(
+            time_step_problem(&scene, 0, 1e-12),
+            Some(R::TimeStepBelowFloor {
+                dt: 1e-12,
+                time_step_floor: scene.time_step_floor,
+                t_end: scene.t_end,
+                floor,
+            })
+        );
+        let what = time_step_problem(&scene, 0, 1e-12).unwrap().to_string();
         assert!(
             what.contains("time_step_floor") && what.contains("1.000000e-10"),
             "{what}"
         );
-        assert!(time_step_problem(&scene, 0, f64::NAN).is_some());
+        assert!(matches!(
+            time_step_problem(&scene, 0, f64::NAN),
+            Some(R::TimeStepBelowFloor { dt, .. }) if dt.is_nan()
+        ));
         scene.max_steps = 5;
-        let what = time_step_problem(&scene, 5, 1e-4).unwrap();
+        assert_eq!(
+            time_step_problem(&scene, 5, 1e-4),
+            Some(R::StepLimit {
+                steps: 5,
+                max_steps: 5,
+                t_end: scene.t_end,
+                dt: 1e-4
+            })
+        );
+        let what = time_step_problem(&scene, 5, 1e-4).unwrap().to_string();
         assert!(what.contains("max_steps = 5"), "{what}");
-        assert!(time_step_problem(&scene, 4, 1e-4).is_none());
+        assert_eq!(time_step_problem(&scene, 4, 1e-4), None);
     }
 
     #[test]
