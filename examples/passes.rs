@@ -76,14 +76,14 @@ fn main() {
             pressure: &p.pressure,
             sound_speed: &p.sound_speed,
             smoothing_length: &p.smoothing_length,
-            neighbors: k,
+            slots_per_side: k,
             length,
         };
         let output = ForceOutput {
             acceleration: &mut p.acceleration,
             energy_rate: &mut p.energy_rate,
             signal_velocity: &mut p.signal_velocity,
-            neighbors: &mut p.neighbors,
+            interacting_pairs: &mut p.interacting_pairs,
         };
         hydro::forces_into(
             &CubicSpline,

@@ -42,8 +42,9 @@ pub struct Particles {
     pub energy_rate: Vec<f64>,
     /// Largest signal velocity over this particle's pairs (sets the time step).
     pub signal_velocity: Vec<f64>,
-    /// Number of other particles that interact with this one in the force loop.
-    pub neighbors: Vec<u32>,
+    /// Number of other particles that interact with this one in the force loop (the
+    /// snapshot column `neighbors`).
+    pub interacting_pairs: Vec<u32>,
     /// Per-particle viscosity coefficient $\alpha_i$ of the viscosity switch
     /// ([`crate::sph::dissipation`]); empty when the scene does not use a switch. Snapshots
     /// store it as the optional `alpha` column, so a restart continues it.
@@ -64,7 +65,7 @@ impl Particles {
     /// Resizes every field to `n`, filling new slots with zeros.
     pub fn resize(&mut self, n: usize) {
         self.id.resize(n, 0);
-        self.neighbors.resize(n, 0);
+        self.interacting_pairs.resize(n, 0);
         for field in self.float_fields_mut() {
             field.resize(n, 0.0);
         }
@@ -160,7 +161,7 @@ impl Particles {
             gather_into(field, order, scratch);
             std::mem::swap(field, scratch);
         }
-        for field in [&mut self.id, &mut self.neighbors] {
+        for field in [&mut self.id, &mut self.interacting_pairs] {
             gather_into(field, order, scratch_u32);
             std::mem::swap(field, scratch_u32);
         }

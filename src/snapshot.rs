@@ -242,7 +242,7 @@ pub fn write(
     }
     put(bytemuck::cast_slice(alpha));
     put(bytemuck::cast_slice(&particles.id));
-    put(bytemuck::cast_slice(&particles.neighbors));
+    put(bytemuck::cast_slice(&particles.interacting_pairs));
     let mut scene = meta.scene.as_bytes().to_vec();
     scene.resize(scene_bytes, 0);
     put(&scene);
@@ -340,7 +340,7 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         let bytes: &mut [u8] = bytemuck::cast_slice_mut(particles.viscosity_alpha.as_mut_slice());
         bytes.copy_from_slice(take(8 * n));
     }
-    for column in [&mut particles.id, &mut particles.neighbors] {
+    for column in [&mut particles.id, &mut particles.interacting_pairs] {
         let bytes: &mut [u8] = bytemuck::cast_slice_mut(column.as_mut_slice());
         bytes.copy_from_slice(take(4 * n));
     }
@@ -416,7 +416,7 @@ mod tests {
             }
         }
         particles
-            .neighbors
+            .interacting_pairs
             .iter_mut()
             .enumerate()
             .for_each(|(i, c)| *c = i as u32 % 70);

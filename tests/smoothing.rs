@@ -149,7 +149,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             &mut rho,
             &mut omega,
         )
-        .map(|summary| (h, rho, omega, summary.slots))
+        .map(|summary| (h, rho, omega, summary.slots_per_side))
         .unwrap()
     };
     let thermal_energy = |position: &[f64]| {
@@ -173,7 +173,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             pressure: &pressure,
             sound_speed: &sound_speed,
             smoothing_length: &h,
-            neighbors: slots,
+            slots_per_side: slots,
             length,
         };
         let (mut a, mut dudt, mut vsig, mut pairs) =
@@ -184,7 +184,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
                 acceleration: &mut a,
                 energy_rate: &mut dudt,
                 signal_velocity: &mut vsig,
-                neighbors: &mut pairs,
+                interacting_pairs: &mut pairs,
             },
         );
         a

@@ -169,7 +169,7 @@ pub fn compare(
 /// columns: `position`, `density`, `velocity`, `pressure`, `specific_energy` and
 /// `sound_speed` hold the exact values and `id` the grid index $j$; `mass`,
 /// `smoothing_length`, `acceleration`, `energy_rate` and `signal_velocity` have no
-/// meaning for an exact profile and are NaN; `neighbors` is 0.
+/// meaning for an exact profile and are NaN; `interacting_pairs` is 0.
 pub fn exact_profile(
     scene: &Scene,
     time: f64,

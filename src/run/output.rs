@@ -120,7 +120,10 @@ fn copy_state(from: &Particles, to: &mut Particles) {
         target.clear();
         target.extend_from_slice(source);
     }
-    for (source, target) in [(&from.id, &mut to.id), (&from.neighbors, &mut to.neighbors)] {
+    for (source, target) in [
+        (&from.id, &mut to.id),
+        (&from.interacting_pairs, &mut to.interacting_pairs),
+    ] {
         target.clear();
         target.extend_from_slice(source);
     }

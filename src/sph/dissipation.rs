@@ -134,8 +134,9 @@ pub struct Neighbourhood<'a> {
     pub position: &'a [f64],
     /// Smoothing lengths.
     pub smoothing_length: &'a [f64],
-    /// Neighbour count $k$.
-    pub neighbors: usize,
+    /// Slots to look at on each side (the force loop's
+    /// [`crate::sph::hydro::ForceInput::slots_per_side`]).
+    pub slots_per_side: usize,
     /// $2 h_{\max}$.
     pub reach: f64,
     /// Domain length $L$.
@@ -148,7 +149,7 @@ impl Neighbourhood<'_> {
     #[inline(always)]
     fn for_each_pair(&self, i: usize, mut pair: impl FnMut(usize, f64, f64)) {
         let n = self.position.len();
-        let side = self.neighbors.min((n - 1) / 2);
+        let side = self.slots_per_side.min((n - 1) / 2);
         let x = self.position[i];
         for forward in [true, false] {
             let mut j = i;
@@ -345,7 +346,7 @@ mod tests {
         let around = Neighbourhood {
             position: &position,
             smoothing_length: &h,
-            neighbors: 8,
+            slots_per_side: 8,
             reach: 2.0 * h[0],
             length: 1.0,
         };
@@ -417,7 +418,7 @@ mod tests {
         let around = Neighbourhood {
             position: &position,
             smoothing_length: &h,
-            neighbors: 8,
+            slots_per_side: 8,
             reach: 2.0 * h[0],
             length: 1.0,
         };
@@ -474,7 +475,7 @@ mod tests {
         let around = Neighbourhood {
             position: &position,
             smoothing_length: &h,
-            neighbors: 8,
+            slots_per_side: 8,
             reach: 2.0 * h[0],
             length: 1.0,
         };
@@ -519,7 +520,7 @@ mod tests {
         let around = Neighbourhood {
             position: &position,
             smoothing_length: &h,
-            neighbors: 8,
+            slots_per_side: 8,
             reach: 2.0 * h[0],
             length: 1.0,
         };

@@ -196,8 +196,8 @@ pub struct ForceInput<'a> {
     pub smoothing_length: &'a [f64],
     /// Slots to look at on each side: the neighbour count $k$ that set the smoothing
     /// lengths, or the most slots any support spans on one side
-    /// ([`crate::sph::smoothing::Summary::slots`]).
-    pub neighbors: usize,
+    /// ([`crate::sph::smoothing::Summary::slots_per_side`]).
+    pub slots_per_side: usize,
     /// Domain length $L$.
     pub length: f64,
 }
@@ -211,8 +211,8 @@ pub struct ForceOutput<'a> {
     pub energy_rate: &'a mut [f64],
     /// Largest signal velocity over the particle's pairs.
     pub signal_velocity: &'a mut [f64],
-    /// Number of interacting pairs.
-    pub neighbors: &'a mut [u32],
+    /// Number of interacting pairs of each particle (the snapshot column `neighbors`).
+    pub interacting_pairs: &'a mut [u32],
 }
 
 /// Scratch of the force loop, owned by the caller and reused every step: the per-particle
@@ -378,7 +378,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
     output: ForceOutput,
 ) {
     let n = input.position.len();
-    let side = input.neighbors.min((n - 1) / 2);
+    let side = input.slots_per_side.min((n - 1) / 2);
     let block = (side / 2).max(1);
     let blocks = n.div_ceil(block);
     let ws = workspace;
@@ -427,7 +427,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         .par_iter_mut()
         .zip(output.energy_rate.par_iter_mut())
         .zip(output.signal_velocity.par_iter_mut())
-        .zip(output.neighbors.par_iter_mut())
+        .zip(output.interacting_pairs.par_iter_mut())
         .enumerate()
         .with_min_len(crate::PAR_MIN_LEN)
         .for_each(|(i, (((acc, dudt), vsig), count))| {

@@ -188,7 +188,7 @@ pub struct Solution {
     /// $\Omega_i$.
     pub omega: f64,
     /// Most slots within $2h_i$ on either side of slot $i$.
-    pub slots: usize,
+    pub slots_per_side: usize,
     /// Evaluations of $f$.
     pub iterations: u32,
     /// How many of them were bisection steps.
@@ -200,7 +200,7 @@ pub struct Solution {
 pub struct Summary {
     /// Most slots within $2h_i$ on one side of any slot $i$: how far the force loop
     /// must look.
-    pub slots: usize,
+    pub slots_per_side: usize,
     /// Largest $h_i$.
     pub max_smoothing_length: f64,
     /// Evaluations of $f$ over all particles.
@@ -337,7 +337,7 @@ pub fn solve<K: Kernel>(
                 smoothing_length: h,
                 density: sums.density,
                 omega,
-                slots: sums.slots,
+                slots_per_side: sums.slots,
                 iterations: iteration,
                 bisections,
             });
@@ -402,7 +402,7 @@ pub fn solve_into<K: Kernel>(
             *rho = solution.density;
             *om = solution.omega;
             Ok(Summary {
-                slots: solution.slots,
+                slots_per_side: solution.slots_per_side,
                 max_smoothing_length: solution.smoothing_length,
                 iterations: u64::from(solution.iterations),
                 bisections: u64::from(solution.bisections),
@@ -410,7 +410,7 @@ pub fn solve_into<K: Kernel>(
         })
         .reduce(none, |a: Result<Summary, Failure>, b| match (a, b) {
             (Ok(a), Ok(b)) => Ok(Summary {
-                slots: a.slots.max(b.slots),
+                slots_per_side: a.slots_per_side.max(b.slots_per_side),
                 max_smoothing_length: a.max_smoothing_length.max(b.max_smoothing_length),
                 iterations: a.iterations + b.iterations,
                 bisections: a.bisections + b.bisections,
@@ -469,7 +469,7 @@ mod tests {
             );
             let reach = (2.0 * eta).ceil() as usize;
             assert!(
-                summary.slots == reach || summary.slots == reach - 1,
+                summary.slots_per_side == reach || summary.slots_per_side == reach - 1,
                 "{name}, eta {eta}: {summary:?}"
             );
         }
@@ -503,7 +503,10 @@ mod tests {
             // Neighbours at 1, ..., 2 eta - 1 spacings, and the one at 2 eta on the edge
             // (W = 0 there) counted or not as h rounds.
             let edge = (2.0 * eta) as usize;
-            assert!(s.slots == edge || s.slots == edge - 1, "{s:?}");
+            assert!(
+                s.slots_per_side == edge || s.slots_per_side == edge - 1,
+                "{s:?}"
+            );
         }
     }
 
@@ -546,7 +549,10 @@ mod tests {
         assert!((rho[left + right / 2] - 0.125).abs() < 1e-2 * 0.125);
         // Right of the contact a support of 2.4 spacings of 1/800 reaches 19 spacings
         // of 1/6400 into the left state.
-        assert!(summary.slots > 4 && summary.slots < 40, "{summary:?}");
+        assert!(
+            summary.slots_per_side > 4 && summary.slots_per_side < 40,
+            "{summary:?}"
+        );
     }
 
     /// From three times the solution, a Newton step lands at $h \le 0$, outside the

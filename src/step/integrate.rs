@@ -306,7 +306,7 @@ impl Simulation {
         let length = self.scene.length;
         let max_smoothing_length_given = max_smoothing_length.is_some();
         // Slots to look at on each side, and the largest h.
-        let (k, max_smoothing_length) = match max_smoothing_length {
+        let (slots_per_side, max_smoothing_length) = match max_smoothing_length {
             Some(max_smoothing_length) => {
                 self.density(kernel);
                 (self.scene.sph.neighbors, max_smoothing_length)
@@ -328,7 +328,7 @@ impl Simulation {
                 match solved {
                     Ok(summary) => {
                         self.smoothing = summary;
-                        (summary.slots, summary.max_smoothing_length)
+                        (summary.slots_per_side, summary.max_smoothing_length)
                     }
                     Err(failure) => {
                         return Err(self.instability(failure.slot, failure.error.into()))
@@ -353,14 +353,14 @@ impl Simulation {
             pressure: &p.pressure,
             sound_speed: &p.sound_speed,
             smoothing_length: &p.smoothing_length,
-            neighbors: k,
+            slots_per_side,
             length,
         };
         let output = ForceOutput {
             acceleration: &mut p.acceleration,
             energy_rate: &mut p.energy_rate,
             signal_velocity: &mut p.signal_velocity,
-            neighbors: &mut p.neighbors,
+            interacting_pairs: &mut p.interacting_pairs,
         };
         let omega = &self.workspace.omega;
         let forces = &mut self.workspace.forces;
@@ -395,7 +395,7 @@ impl Simulation {
         let around = Neighbourhood {
             position: &p.position,
             smoothing_length: &p.smoothing_length,
-            neighbors: k,
+            slots_per_side,
             reach: SUPPORT * max_smoothing_length,
             length,
         };

@@ -225,7 +225,7 @@ pub struct LastGood {
     acceleration: Vec<f64>,
     energy_rate: Vec<f64>,
     signal_velocity: Vec<f64>,
-    neighbors: Vec<u32>,
+    interacting_pairs: Vec<u32>,
     viscosity_alpha: Vec<f64>,
     /// Simulation time of the copy.
     pub time: f64,
@@ -239,7 +239,7 @@ impl LastGood {
     pub fn save(&mut self, particles: &Particles, time: f64, step: u64) {
         let p = particles;
         self.id.clone_from(&p.id);
-        self.neighbors.clone_from(&p.neighbors);
+        self.interacting_pairs.clone_from(&p.interacting_pairs);
         for (to, from) in self.float_fields_mut().into_iter().zip([
             &p.position,
             &p.velocity,
@@ -264,7 +264,7 @@ impl LastGood {
         }
         let p = particles;
         p.id.clone_from(&self.id);
-        p.neighbors.clone_from(&self.neighbors);
+        p.interacting_pairs.clone_from(&self.interacting_pairs);
         for (from, to) in self.float_fields().into_iter().zip([
             &mut p.position,
             &mut p.velocity,
@@ -504,7 +504,7 @@ mod tests {
     fn last_good_keeps_what_a_step_cannot_recompute() {
         let mut p = Particles::from_scene(&Scene::seed());
         p.acceleration.fill(2.0);
-        p.neighbors.fill(5);
+        p.interacting_pairs.fill(5);
         p.viscosity_alpha = vec![0.3; p.len()];
         let mut kept = LastGood::default();
         let mut back = p.clone();
@@ -515,7 +515,7 @@ mod tests {
             field.fill(-1.0);
         }
         p.id.fill(0);
-        p.neighbors.fill(0);
+        p.interacting_pairs.fill(0);
         p.viscosity_alpha.fill(-1.0);
         assert!(kept.restore_into(&mut p));
         assert_eq!((kept.time, kept.step), (0.5, 7));
@@ -526,7 +526,10 @@ mod tests {
             let recomputed = ["rho", "p", "c", "h"].contains(name);
             assert_eq!(a == b, !recomputed, "{name}");
         }
-        assert_eq!((&p.id, &p.neighbors), (&saved.id, &saved.neighbors));
+        assert_eq!(
+            (&p.id, &p.interacting_pairs),
+            (&saved.id, &saved.interacting_pairs)
+        );
         assert_eq!(p.viscosity_alpha, saved.viscosity_alpha);
     }
 }
