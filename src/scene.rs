@@ -209,8 +209,39 @@ pub enum SmoothingKind {
     /// $2h_i$ is the distance to the `neighbors`-th nearest particle (default).
     Neighbors,
     /// $h_i = \eta\, m_i / \rho_i$, solved per particle, with the grad-h force terms
-    /// ([`crate::sph::smoothing`]); `neighbors` is not used.
+    /// ([`crate::sph::smoothing`]); `neighbors` is not used (see [`SphSettings::neighbors`]).
     Density,
+}
+
+/// The one number that sets the smoothing lengths: $k$ in neighbour mode, $\eta$ in
+/// density mode. Run summaries, sweep rows and plot titles name this, never a $k$ that
+/// has no effect. Serialised as `"neighbors": k` or `"eta": eta`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SmoothingScale {
+    /// `smoothing = "neighbors"`: the neighbour count $k$.
+    Neighbors(usize),
+    /// `smoothing = "density"`: $\eta$ of $h = \eta m/\rho$.
+    Eta(f64),
+}
+
+impl SmoothingScale {
+    /// Short form for plot labels: `k=64`, `eta=1.2`.
+    pub fn label(self) -> String {
+        match self {
+            SmoothingScale::Neighbors(k) => format!("k={k}"),
+            SmoothingScale::Eta(eta) => format!("eta={eta}"),
+        }
+    }
+}
+
+impl std::fmt::Display for SmoothingScale {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SmoothingScale::Neighbors(k) => write!(f, "k = {k}"),
+            SmoothingScale::Eta(eta) => write!(f, "eta = {eta}"),
+        }
+    }
 }
 
 /// Smallest `eta`: above the largest $h W(0, h)$ of the kernels (0.825, the quintic's),
@@ -226,7 +257,13 @@ pub const ETA_MAX: f64 = 16.0;
 pub struct SphSettings {
     /// Smoothing kernel.
     pub kernel: KernelKind,
-    /// Neighbour count $k$: $2h_i$ is the distance to the $k$-th nearest particle.
+    /// Neighbour count $k$: $2h_i$ is the distance to the $k$-th nearest particle
+    /// (`smoothing = "neighbors"`). In density mode it has no effect and is not
+    /// validated; a scene file's value is ignored, because every snapshot records the
+    /// key (it is always serialised, and earlier density-mode snapshots must stay
+    /// restartable), but setting it on the command line (`--neighbors`, `--set
+    /// sph.neighbors=K`, a sweep's `--neighbors`) in density mode is refused
+    /// ([`Scene::refuse_neighbors_in_density_mode`]): set `eta` instead.
     pub neighbors: usize,
     /// Neighbour finder.
     pub finder: FinderKind,
@@ -309,6 +346,16 @@ mod is_default {
     }
     pub fn eta(value: &f64) -> bool {
         *value == SphSettings::default().eta
+    }
+}
+
+impl SphSettings {
+    /// What sets the smoothing lengths in this mode: $k$ or $\eta$.
+    pub fn smoothing_scale(&self) -> SmoothingScale {
+        match self.smoothing {
+            SmoothingKind::Neighbors => SmoothingScale::Neighbors(self.neighbors),
+            SmoothingKind::Density => SmoothingScale::Eta(self.eta),
+        }
     }
 }
 
@@ -456,6 +503,22 @@ impl Scene {
         Scene::from_toml(&text, &path.display().to_string())
     }
 
+    /// An explicit setting `k` of `sph.neighbors` is an error in density mode, where it
+    /// would have no effect ([`SphSettings::neighbors`]).
+    pub fn refuse_neighbors_in_density_mode(
+        &self,
+        k: impl std::fmt::Display,
+    ) -> Result<(), SceneError> {
+        match self.sph.smoothing {
+            SmoothingKind::Neighbors => Ok(()),
+            SmoothingKind::Density => Err(invalid(
+                "sph.neighbors",
+                k,
+                "has no effect with sph.smoothing = \"density\" (h = eta m / rho): set sph.eta",
+            )),
+        }
+    }
+
     /// The scene with `KEY=VALUE` overrides applied, such as `sph.neighbors=8` or
     /// `left.density=2`, then validated. A value is read as TOML (number, boolean,
     /// quoted string), or as a bare string (`sph.finder=sort`) when it is not TOML.
@@ -497,7 +560,17 @@ impl Scene {
             origin: origin.clone(),
             message: e.to_string(),
         })?;
-        Scene::from_toml(&text, &origin)
+        let scene = Scene::from_toml(&text, &origin)?;
+        for item in overrides {
+            if let Some(("sph.neighbors", raw)) = item
+                .as_ref()
+                .split_once('=')
+                .map(|(key, raw)| (key.trim(), raw.trim()))
+            {
+                scene.refuse_neighbors_in_density_mode(raw)?;
+            }
+        }
+        Ok(scene)
     }
 
     /// The built-in seed scene (`sod`).
@@ -638,18 +711,22 @@ impl Scene {
             }
         }
         let sph = &self.sph;
-        if sph.neighbors < 2 {
-            return Err(invalid("sph.neighbors", sph.neighbors, "must be >= 2"));
-        }
-        // Each particle looks at most k places to either side in position order; the two
-        // sides must not overlap on the periodic ring.
-        let min_particles = 2 * sph.neighbors + 1;
-        if self.particles < min_particles {
-            return Err(invalid(
-                "particles",
-                self.particles,
-                &format!("must be >= 2 * sph.neighbors + 1 = {min_particles} on a periodic tube"),
-            ));
+        if sph.smoothing == SmoothingKind::Neighbors {
+            if sph.neighbors < 2 {
+                return Err(invalid("sph.neighbors", sph.neighbors, "must be >= 2"));
+            }
+            // Each particle looks at most k places to either side in position order; the
+            // two sides must not overlap on the periodic ring.
+            let min_particles = 2 * sph.neighbors + 1;
+            if self.particles < min_particles {
+                return Err(invalid(
+                    "particles",
+                    self.particles,
+                    &format!(
+                        "must be >= 2 * sph.neighbors + 1 = {min_particles} on a periodic tube"
+                    ),
+                ));
+            }
         }
         let (left, right) = self.part_counts();
         if left == 0 || right == 0 {
@@ -814,6 +891,46 @@ mod tests {
                 .to_string();
             assert!(err.contains("l1_window"), "{bad}: {err}");
         }
+    }
+
+    #[test]
+    fn neighbors_is_refused_when_set_in_density_mode_and_ignored_in_a_scene_file() {
+        let density = Scene::seed()
+            .with_overrides(&["sph.smoothing=density"])
+            .unwrap();
+        assert_eq!(density.sph.smoothing_scale(), SmoothingScale::Eta(1.2));
+        assert_eq!(density.sph.smoothing_scale().to_string(), "eta = 1.2");
+        assert_eq!(
+            Scene::seed().sph.smoothing_scale(),
+            SmoothingScale::Neighbors(64)
+        );
+        assert_eq!(SmoothingScale::Neighbors(64).label(), "k=64");
+        for overrides in [
+            &["sph.smoothing=density", "sph.neighbors=8"][..],
+            &["sph.neighbors = 8", "sph.smoothing=density"][..],
+        ] {
+            match Scene::seed().with_overrides(overrides) {
+                Err(SceneError::Invalid {
+                    key,
+                    value,
+                    expected,
+                }) => {
+                    assert_eq!((key.as_str(), value.as_str()), ("sph.neighbors", "8"));
+                    assert!(expected.contains("density") && expected.contains("sph.eta"));
+                }
+                other => panic!("{overrides:?}: {other:?}"),
+            }
+        }
+        assert!(Scene::seed().with_overrides(&["sph.neighbors=8"]).is_ok());
+        // A scene file's value (every snapshot records one) is not used, nor validated.
+        let matched = Scene::load("sod-matched").unwrap();
+        assert_eq!(matched.sph.smoothing_scale(), SmoothingScale::Eta(1.0));
+        let mut few = density;
+        few.particles = 20;
+        few.sph.neighbors = 1000;
+        assert!(few.validate().is_ok());
+        few.sph.smoothing = SmoothingKind::Neighbors;
+        assert!(few.validate().is_err());
     }
 
     #[test]

@@ -11,7 +11,6 @@ use sph1d::smoothing::TOLERANCE;
 fn density_scene(particles: usize, eta: f64, t_end: f64) -> Scene {
     let mut scene = Scene::seed();
     scene.particles = particles;
-    scene.sph.neighbors = 8;
     scene.sph.smoothing = SmoothingKind::Density;
     scene.sph.eta = eta;
     scene.t_end = t_end;

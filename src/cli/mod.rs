@@ -131,7 +131,11 @@ impl RunArgs {
         if let Some(floor) = self.time_step_floor {
             scene.time_step_floor = floor;
         }
-        scene.with_overrides(&self.set)
+        let scene = scene.with_overrides(&self.set)?;
+        if let Some(k) = self.neighbors {
+            scene.refuse_neighbors_in_density_mode(k)?;
+        }
+        Ok(scene)
     }
 }
 
@@ -176,10 +180,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
     };
     crate::say!(
-        "{}: N = {}, k = {}, finder {}, {} threads: t = {} in {} steps",
+        "{}: N = {}, {}, finder {}, {} threads: t = {} in {} steps",
         summary.scene,
         summary.particles,
-        summary.neighbors,
+        summary.smoothing,
         summary.finder,
         summary.threads,
         summary.time,
@@ -263,6 +267,16 @@ mod tests {
         };
         let scene = args.scene().unwrap();
         assert_eq!((scene.particles, scene.sph.neighbors), (1000, 8));
+
+        let cli = Cli::try_parse_from(["sph1d", "run", "sod-matched", "--neighbors", "8"]).unwrap();
+        let Some(Command::Run(args)) = cli.command else {
+            panic!("not a run")
+        };
+        let err = args.scene().unwrap_err().to_string();
+        assert!(
+            err.contains("`sph.neighbors` = 8") && err.contains("sph.eta"),
+            "{err}"
+        );
 
         let cli = Cli::try_parse_from(["sph1d", "run", "--neighbors", "2000"]).unwrap();
         let Some(Command::Run(args)) = cli.command else {

@@ -319,12 +319,12 @@ pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<St
     let time = snapshot.meta.time;
     let p = &snapshot.particles;
     let mut title = format!(
-        "{} — t = {} — N = {}, {} finder, k = {}",
+        "{} — t = {} — N = {}, {} finder, {}",
         scene.name,
         format_time(time),
         p.len(),
         scene.sph.finder.name(),
-        scene.sph.neighbors
+        scene.sph.smoothing_scale()
     );
     let (exact, note) = match diagnostics::exact_profile(&scene, time, EXACT_PLOT_POINTS) {
         Ok(exact) => (Some(exact), String::new()),

@@ -2,6 +2,7 @@
 //!
 //! A sweep runs every combination of the lists it is given — particle counts $N$,
 //! neighbour counts $k$, kernels, finders, and any scene key with `--vary KEY=V1,V2,...`
+//! (or, in density mode, $\eta$ through `--vary sph.eta=...`)
 //! — one run after another, each on all worker threads, so that each run's step-loop
 //! wall time $t_{\rm wall}$ is its own. Every run writes only its first and last
 //! snapshot (`snapshot_every = t_end`) into `DIR/runs/`; its cost is the step loop's
@@ -24,7 +25,7 @@ use clap::Args;
 
 use crate::plot::{self, SweepPoint, SweepSeries};
 use crate::run::{self, RunError, RunSummary};
-use crate::scene::{FinderKind, KernelKind, Scene, SceneError};
+use crate::scene::{FinderKind, KernelKind, Scene, SceneError, SmoothingScale};
 use crate::step::stability::Instability;
 
 /// Options of `sph1d sweep`.
@@ -35,7 +36,8 @@ pub struct SweepArgs {
     /// Particle counts, comma-separated [default: the scene's].
     #[arg(long, value_delimiter = ',')]
     pub particles: Vec<usize>,
-    /// Neighbour counts, comma-separated [default: the scene's].
+    /// Neighbour counts, comma-separated [default: the scene's]; refused in density
+    /// mode, where `--vary sph.eta=...` sweeps the smoothing scale.
     #[arg(long, value_delimiter = ',')]
     pub neighbors: Vec<usize>,
     /// Kernels, comma-separated [default: the scene's].
@@ -71,8 +73,9 @@ pub struct SweepArgs {
 pub struct SweepRow {
     /// Particle count $N$.
     pub particles: usize,
-    /// Neighbour count $k$.
-    pub neighbors: usize,
+    /// What sets the smoothing lengths: $k$, or $\eta$ in density mode (the run's
+    /// effective value once its scene is built).
+    pub smoothing: SmoothingScale,
     /// Kernel.
     pub kernel: KernelKind,
     /// Neighbour finder.
@@ -161,8 +164,8 @@ impl SweepRow {
 pub struct SweepPlan {
     /// Particle counts.
     pub particles: Vec<usize>,
-    /// Neighbour counts.
-    pub neighbors: Vec<usize>,
+    /// Neighbour counts $k$, or the one $\eta$ of a density-mode scene.
+    pub smoothing: Vec<SmoothingScale>,
     /// Kernels.
     pub kernels: Vec<KernelKind>,
     /// Finders.
@@ -172,7 +175,7 @@ pub struct SweepPlan {
 }
 
 impl SweepPlan {
-    /// Every combination: `(N, k, kernel, finder, [(key, value)])`.
+    /// Every combination: `(N, k or eta, kernel, finder, [(key, value)])`.
     pub fn combinations(&self) -> Vec<SweepRow> {
         let mut varied: Vec<Vec<(String, String)>> = vec![Vec::new()];
         for (key, values) in &self.varied {
@@ -189,13 +192,13 @@ impl SweepPlan {
         }
         let mut rows = Vec::new();
         for &particles in &self.particles {
-            for &neighbors in &self.neighbors {
+            for &smoothing in &self.smoothing {
                 for &kernel in &self.kernels {
                     for &finder in &self.finders {
                         for values in &varied {
                             rows.push(SweepRow {
                                 particles,
-                                neighbors,
+                                smoothing,
                                 kernel,
                                 finder,
                                 varied: values.clone(),
@@ -215,7 +218,10 @@ impl SweepPlan {
 fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, SceneError> {
     let mut scene = base.clone();
     scene.particles = row.particles;
-    scene.sph.neighbors = row.neighbors;
+    match row.smoothing {
+        SmoothingScale::Neighbors(k) => scene.sph.neighbors = k,
+        SmoothingScale::Eta(eta) => scene.sph.eta = eta,
+    }
     scene.sph.kernel = row.kernel;
     scene.sph.finder = row.finder;
     scene.snapshot_every = scene.t_end;
@@ -240,7 +246,10 @@ pub fn run_sweep(
     for (index, row) in rows.iter_mut().enumerate() {
         let folder = out.join("runs").join(format!("{index:03}"));
         row.outcome = match row_scene(base, row) {
-            Ok(scene) => SweepOutcome::of_run(run::run(&scene, &folder, false)),
+            Ok(scene) => {
+                row.smoothing = scene.sph.smoothing_scale();
+                SweepOutcome::of_run(run::run(&scene, &folder, false))
+            }
             Err(error) => SweepOutcome::Rejected(Arc::new(error)),
         };
         progress(index + 1, total, row);
@@ -286,9 +295,22 @@ fn csv_field(text: &str) -> String {
 }
 
 /// The sweep as CSV: one row per run, the varied keys as extra columns after `finder`.
+/// The smoothing scale is a `neighbors` column ($k$) for neighbour-mode runs and an `eta`
+/// column for density-mode runs (both, each row filling its own, when the sweep varies
+/// `sph.smoothing`).
 pub fn to_csv(rows: &[SweepRow]) -> String {
     let front = pareto_rows(rows);
-    let mut text = String::from("particles,neighbors,kernel,finder");
+    let is_eta = |row: &SweepRow| matches!(row.smoothing, SmoothingScale::Eta(_));
+    let eta_column = rows.iter().any(is_eta);
+    let k_column = rows.is_empty() || !rows.iter().all(is_eta);
+    let mut text = String::from("particles");
+    if k_column {
+        text.push_str(",neighbors");
+    }
+    if eta_column {
+        text.push_str(",eta");
+    }
+    text.push_str(",kernel,finder");
     if let Some(first) = rows.first() {
         for (key, _) in &first.varied {
             text.push(',');
@@ -300,14 +322,18 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
          l1_rho,l1_v,l1_p,l1_u,pareto,error\n",
     );
     for (i, row) in rows.iter().enumerate() {
-        let _ = write!(
-            text,
-            "{},{},{},{}",
-            row.particles,
-            row.neighbors,
-            row.kernel.name(),
-            row.finder.name()
-        );
+        let _ = write!(text, "{}", row.particles);
+        let (k, eta) = match row.smoothing {
+            SmoothingScale::Neighbors(k) => (k.to_string(), String::new()),
+            SmoothingScale::Eta(eta) => (String::new(), eta.to_string()),
+        };
+        if k_column {
+            let _ = write!(text, ",{k}");
+        }
+        if eta_column {
+            let _ = write!(text, ",{eta}");
+        }
+        let _ = write!(text, ",{},{}", row.kernel.name(), row.finder.name());
         for (_, value) in &row.varied {
             text.push(',');
             text.push_str(&csv_field(value));
@@ -347,7 +373,7 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
 }
 
 /// Draws the sweep: $L_1(\rho)$ against wall time, one series per kernel, finder and
-/// varied values, points labelled with $N$ and $k$.
+/// varied values, points labelled with $N$ and $k$ (or $\eta$ in density mode).
 pub fn plot_sweep(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), plot::PlotError> {
     let mut series: Vec<SweepSeries> = Vec::new();
     // The legend names only what differs between the series, the keys without `sph.`.
@@ -372,7 +398,7 @@ pub fn plot_sweep(path: &Path, title: &str, rows: &[SweepRow]) -> Result<(), plo
         let point = SweepPoint {
             wall_seconds,
             l1_density,
-            label: format!("N={} k={}", row.particles, row.neighbors),
+            label: format!("N={} {}", row.particles, row.smoothing.label()),
         };
         match series.iter_mut().find(|s| s.name == name) {
             Some(s) => s.points.push(point),
@@ -412,9 +438,20 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         true => vec![scene],
         false => given.to_vec(),
     };
+    if let Some(k) = args.neighbors.first() {
+        base.refuse_neighbors_in_density_mode(k)
+            .context("--neighbors")?;
+    }
+    let smoothing = match base.sph.smoothing_scale() {
+        SmoothingScale::Neighbors(k) => or_scene(&args.neighbors, k)
+            .into_iter()
+            .map(SmoothingScale::Neighbors)
+            .collect(),
+        eta => vec![eta],
+    };
     let plan = SweepPlan {
         particles: or_scene(&args.particles, base.particles),
-        neighbors: or_scene(&args.neighbors, base.sph.neighbors),
+        smoothing,
         kernels: match args.kernel.is_empty() {
             true => vec![base.sph.kernel],
             false => args.kernel.clone(),
@@ -449,9 +486,9 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 None => format!("failed: {}", row.outcome),
             };
             eprintln!(
-                "[{index}/{total}] N = {}, k = {}, {}: {what}",
+                "[{index}/{total}] N = {}, {}, {}: {what}",
                 row.particles,
-                row.neighbors,
+                row.smoothing,
                 row.series()
             );
         })
@@ -484,9 +521,9 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         let row = &rows[i];
         if let Some((wall, l1)) = row.cost_and_error() {
             crate::say!(
-                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, k = {}, {}",
+                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, {}, {}",
                 row.particles,
-                row.neighbors,
+                row.smoothing,
                 row.series()
             );
         }
@@ -505,7 +542,7 @@ mod tests {
         base.t_end = 0.004;
         let plan = SweepPlan {
             particles: vec![400],
-            neighbors: vec![8, 300],
+            smoothing: vec![SmoothingScale::Neighbors(8), SmoothingScale::Neighbors(300)],
             kernels: vec![KernelKind::CubicSpline, KernelKind::WendlandC4],
             finders: vec![FinderKind::Grid],
             varied: vec![("sph.cfl".to_string(), vec!["0.2".into(), "0.3".into()])],
@@ -520,8 +557,10 @@ mod tests {
         assert_eq!(seen, 8);
         // k = 300 needs at least 601 particles: a row with its error, not a stop.
         for row in &rows {
-            match row.neighbors {
-                8 => assert!(row.outcome.summary().is_some_and(|s| s.l1.is_some())),
+            match row.smoothing {
+                SmoothingScale::Neighbors(8) => {
+                    assert!(row.outcome.summary().is_some_and(|s| s.l1.is_some()))
+                }
                 _ => match &row.outcome {
                     SweepOutcome::Rejected(error) => match error.as_ref() {
                         SceneError::Invalid { key, value, .. } => {
@@ -545,6 +584,58 @@ mod tests {
         assert!(front.iter().all(|&i| rows[i].outcome.summary().is_some()));
         plot_sweep(&dir.path().join("sweep.png"), "test", &rows).unwrap();
         assert!(dir.path().join("sweep.png").exists());
+    }
+
+    #[test]
+    fn density_mode_rows_name_eta_not_k() {
+        let mut base = Scene::seed();
+        base.particles = 400;
+        base.t_end = 0.002;
+        base.sph.smoothing = crate::scene::SmoothingKind::Density;
+        base.validate().unwrap();
+        let plan = SweepPlan {
+            particles: vec![400],
+            smoothing: vec![base.sph.smoothing_scale()],
+            kernels: vec![KernelKind::CubicSpline],
+            finders: vec![FinderKind::Grid],
+            varied: vec![("sph.eta".to_string(), vec!["1.0".into(), "1.5".into()])],
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let rows = run_sweep(&base, &plan, dir.path(), |_, _, _| {});
+        let scales: Vec<SmoothingScale> = rows.iter().map(|r| r.smoothing).collect();
+        assert_eq!(scales, [SmoothingScale::Eta(1.0), SmoothingScale::Eta(1.5)]);
+        assert!(rows.iter().all(|r| r.outcome.summary().is_some()));
+        let summary = rows[1].outcome.summary().unwrap();
+        assert_eq!(summary.smoothing, SmoothingScale::Eta(1.5));
+        let json = serde_json::to_string(summary).unwrap();
+        assert!(
+            json.contains("\"eta\":1.5") && !json.contains("neighbors"),
+            "{json}"
+        );
+        let csv = to_csv(&rows);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].starts_with("particles,eta,kernel,finder,sph.eta,steps"),
+            "{csv}"
+        );
+        assert!(
+            lines[2].starts_with("400,1.5,cubic-spline,grid,1.5,"),
+            "{csv}"
+        );
+        // A sweep over both modes has both columns, each row filling its own.
+        let mut mixed = rows[..1].to_vec();
+        mixed.push(SweepRow {
+            smoothing: SmoothingScale::Neighbors(8),
+            ..rows[0].clone()
+        });
+        let csv = to_csv(&mixed);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].starts_with("particles,neighbors,eta,kernel"),
+            "{csv}"
+        );
+        assert!(lines[1].starts_with("400,,1,cubic-spline"), "{csv}");
+        assert!(lines[2].starts_with("400,8,,cubic-spline"), "{csv}");
     }
 
     #[test]

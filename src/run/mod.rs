@@ -29,7 +29,7 @@ use crate::exact::diagnostics::{self, L1Norms, Window};
 use crate::particles::Totals;
 use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
-use crate::scene::Scene;
+use crate::scene::{Scene, SmoothingScale};
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 use crate::step::integrate::{Instability, Simulation};
 use memory::MemoryError;
@@ -83,8 +83,10 @@ pub struct RunSummary {
     pub scene: String,
     /// Particle count.
     pub particles: usize,
-    /// Neighbour count $k$.
-    pub neighbors: usize,
+    /// What sets the smoothing lengths: `"neighbors": k` in neighbour mode, `"eta": eta`
+    /// in density mode, where $k$ has no effect.
+    #[serde(flatten)]
+    pub smoothing: SmoothingScale,
     /// Neighbour finder.
     pub finder: String,
     /// Worker threads.
@@ -419,7 +421,7 @@ fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
     RunSummary {
         scene: scene.name.clone(),
         particles: n,
-        neighbors: scene.sph.neighbors,
+        smoothing: scene.sph.smoothing_scale(),
         finder: scene.sph.finder.name().to_string(),
         threads: rayon::current_num_threads(),
         steps: simulation.step,
