@@ -657,7 +657,7 @@ mod tests {
             .contains("specific internal energy u = -1"));
         let failed = SweepOutcome::of_run(Err(RunError::Output {
             path: PathBuf::from("out"),
-            message: "cannot write summary.json".to_string(),
+            problem: run::OutputProblem::NotAFolder,
         }));
         assert!(matches!(failed, SweepOutcome::Failed(_)) && failed.instability().is_none());
         assert_eq!(SweepOutcome::NotRun.to_string(), "not run");

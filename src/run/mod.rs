@@ -67,13 +67,27 @@ pub enum RunError {
     #[error(transparent)]
     Restart(#[from] RestartError),
     /// The output folder could not be used.
-    #[error("output folder {path}: {message}")]
+    #[error("output folder {path}: {problem}")]
     Output {
         /// The folder.
         path: PathBuf,
         /// What went wrong.
-        message: String,
+        problem: OutputProblem,
     },
+}
+
+/// What went wrong with the output folder.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputProblem {
+    /// The path exists and is not a folder.
+    #[error("exists and is not a folder")]
+    NotAFolder,
+    /// The folder could not be created.
+    #[error("cannot create: {0}")]
+    Create(std::io::Error),
+    /// `summary.json` could not be written.
+    #[error("cannot write summary.json: {0}")]
+    Summary(std::io::Error),
 }
 
 /// What a finished run reports; written as `summary.json`.
@@ -376,7 +390,7 @@ fn drive(
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
     std::fs::write(out.join("summary.json"), json + "\n").map_err(|e| RunError::Output {
         path: out.to_path_buf(),
-        message: format!("cannot write summary.json: {e}"),
+        problem: OutputProblem::Summary(e),
     })?;
     Ok(summary)
 }
@@ -459,7 +473,7 @@ pub fn check_output(out: &Path) -> Result<(), RunError> {
     if out.exists() && !out.is_dir() {
         return Err(RunError::Output {
             path: out.to_path_buf(),
-            message: "exists and is not a folder".to_string(),
+            problem: OutputProblem::NotAFolder,
         });
     }
     Ok(())
@@ -470,7 +484,7 @@ pub fn prepare_output(out: &Path) -> Result<(), RunError> {
     check_output(out)?;
     std::fs::create_dir_all(out).map_err(|e| RunError::Output {
         path: out.to_path_buf(),
-        message: format!("cannot create: {e}"),
+        problem: OutputProblem::Create(e),
     })
 }
 
@@ -485,4 +499,33 @@ fn progress_bar(wanted: bool) -> Option<indicatif::ProgressBar> {
         bar.set_style(style);
     }
     Some(bar)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_output_path_that_is_a_file_is_refused_as_such() {
+        let file = tempfile::NamedTempFile::new().unwrap();
+        match check_output(file.path()) {
+            Err(RunError::Output {
+                path,
+                problem: OutputProblem::NotAFolder,
+            }) => assert_eq!(path, file.path()),
+            other => panic!("{other:?}"),
+        }
+        let error = prepare_output(&file.path().join("sub")).unwrap_err();
+        assert!(
+            matches!(
+                error,
+                RunError::Output {
+                    problem: OutputProblem::Create(_),
+                    ..
+                }
+            ),
+            "{error}"
+        );
+        assert!(error.to_string().contains("cannot create: "), "{error}");
+    }
 }
