@@ -171,7 +171,7 @@ impl Disordered {
         Neighbourhood {
             position: &self.position,
             smoothing_length: &self.smoothing_length,
-            neighbors: self.slots_per_side(),
+            slots_per_side: self.slots_per_side(),
             reach: SUPPORT * self.largest_smoothing_length(),
             length: self.length,
         }
@@ -347,14 +347,14 @@ fn forces_fast<K: Kernel>(
         pressure: &s.pressure,
         sound_speed: &s.sound_speed,
         smoothing_length: &s.smoothing_length,
-        neighbors: s.slots_per_side(),
+        slots_per_side: s.slots_per_side(),
         length: s.length,
     };
     let output = ForceOutput {
         acceleration: &mut acceleration,
         energy_rate: &mut energy_rate,
         signal_velocity: &mut signal,
-        neighbors: &mut pairs,
+        interacting_pairs: &mut pairs,
     };
     let mut workspace = ForceWorkspace::default();
     match form {

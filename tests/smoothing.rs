@@ -13,7 +13,6 @@ use sph1d::smoothing::TOLERANCE;
 fn density_scene(particles: usize, eta: f64, t_end: f64) -> Scene {
     let mut scene = Scene::seed();
     scene.particles = particles;
-    scene.sph.neighbors = 8;
     scene.sph.smoothing = SmoothingKind::Density;
     scene.sph.eta = eta;
     scene.t_end = t_end;
@@ -143,7 +142,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             &mut rho,
             &mut omega,
         )
-        .map(|summary| (h, rho, omega, summary.slots))
+        .map(|summary| (h, rho, omega, summary.slots_per_side))
         .unwrap()
     };
     let thermal_energy = |position: &[f64]| {
@@ -167,7 +166,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             pressure: &pressure,
             sound_speed: &sound_speed,
             smoothing_length: &h,
-            neighbors: slots,
+            slots_per_side: slots,
             length,
         };
         let (mut a, mut dudt, mut vsig, mut pairs) =
@@ -178,7 +177,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
                 acceleration: &mut a,
                 energy_rate: &mut dudt,
                 signal_velocity: &mut vsig,
-                neighbors: &mut pairs,
+                interacting_pairs: &mut pairs,
             },
         );
         a

@@ -2,6 +2,7 @@
 //!
 //! A sweep runs every combination of the lists it is given — particle counts $N$,
 //! neighbour counts $k$, kernels, finders, and any scene key with `--vary KEY=V1,V2,...`
+//! (or, in density mode, $\eta$ through `--vary sph.eta=...`)
 //! — one run after another, each on all worker threads, so that each run's step-loop
 //! wall time $t_{\rm wall}$ is its own. Every run writes only its first and last
 //! snapshot (`snapshot_every = t_end`) into `DIR/runs/`; its cost is the step loop's
@@ -18,14 +19,16 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{bail, Context};
 use clap::Args;
 
 use crate::atomic;
 use crate::plot::{self, SweepPoint, SweepSeries};
-use crate::run::{self, RunSummary};
-use crate::scene::{FinderKind, KernelKind, Scene};
+use crate::run::{self, RunError, RunSummary};
+use crate::scene::{FinderKind, KernelKind, Scene, SceneError, SmoothingScale};
+use crate::step::stability::Instability;
 
 /// Options of `sph1d sweep`.
 #[derive(Debug, Args)]
@@ -35,7 +38,8 @@ pub struct SweepArgs {
     /// Particle counts, comma-separated [default: the scene's].
     #[arg(long, value_delimiter = ',')]
     pub particles: Vec<usize>,
-    /// Neighbour counts, comma-separated [default: the scene's].
+    /// Neighbour counts, comma-separated [default: the scene's]; refused in density
+    /// mode, where `--vary sph.eta=...` sweeps the smoothing scale.
     #[arg(long, value_delimiter = ',')]
     pub neighbors: Vec<usize>,
     /// Kernels, comma-separated [default: the scene's].
@@ -71,16 +75,73 @@ pub struct SweepArgs {
 pub struct SweepRow {
     /// Particle count $N$.
     pub particles: usize,
-    /// Neighbour count $k$.
-    pub neighbors: usize,
+    /// What sets the smoothing lengths: $k$, or $\eta$ in density mode (the run's
+    /// effective value once its scene is built).
+    pub smoothing: SmoothingScale,
     /// Kernel.
     pub kernel: KernelKind,
     /// Neighbour finder.
     pub finder: FinderKind,
     /// The `--vary` keys and this run's values, in the order given.
     pub varied: Vec<(String, String)>,
-    /// The run's summary, or its error message.
-    pub outcome: Result<RunSummary, String>,
+    /// How the run ended.
+    pub outcome: SweepOutcome,
+}
+
+/// How one run of a sweep ended: the data, formatted only when printed or written to
+/// `sweep.csv` (the `error` column is the Display text).
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum SweepOutcome {
+    /// Not run (yet).
+    #[error("not run")]
+    NotRun,
+    /// The run finished: its summary.
+    #[error("finished")]
+    Finished(Box<RunSummary>),
+    /// The scene rejects the combination (e.g. too few particles for `k`); nothing ran.
+    #[error(transparent)]
+    Rejected(Arc<SceneError>),
+    /// The run became unstable, or its initial state failed the checks
+    /// ([`RunError::Unstable`], [`RunError::InitialState`]).
+    #[error(transparent)]
+    Unstable(Arc<RunError>),
+    /// The run failed otherwise (memory, output).
+    #[error(transparent)]
+    Failed(Arc<RunError>),
+}
+
+impl SweepOutcome {
+    /// The outcome of a run's result.
+    pub fn of_run(result: Result<RunSummary, RunError>) -> SweepOutcome {
+        match result {
+            Ok(summary) => SweepOutcome::Finished(Box::new(summary)),
+            Err(error @ (RunError::Unstable { .. } | RunError::InitialState(_))) => {
+                SweepOutcome::Unstable(Arc::new(error))
+            }
+            Err(error) => SweepOutcome::Failed(Arc::new(error)),
+        }
+    }
+
+    /// The summary of a finished run.
+    pub fn summary(&self) -> Option<&RunSummary> {
+        match self {
+            SweepOutcome::Finished(summary) => Some(summary),
+            _ => None,
+        }
+    }
+
+    /// The instability that stopped an unstable run.
+    pub fn instability(&self) -> Option<&Instability> {
+        match self {
+            SweepOutcome::Unstable(error) => match error.as_ref() {
+                RunError::Unstable { instability, .. } | RunError::InitialState(instability) => {
+                    Some(instability)
+                }
+                _ => None,
+            },
+            _ => None,
+        }
+    }
 }
 
 impl SweepRow {
@@ -95,7 +156,7 @@ impl SweepRow {
 
     /// $(t_{\rm wall}, L_1(\rho))$ of a run that finished with L1 norms.
     fn cost_and_error(&self) -> Option<(f64, f64)> {
-        let summary = self.outcome.as_ref().ok()?;
+        let summary = self.outcome.summary()?;
         Some((summary.wall_seconds, summary.l1?.rho))
     }
 }
@@ -105,8 +166,8 @@ impl SweepRow {
 pub struct SweepPlan {
     /// Particle counts.
     pub particles: Vec<usize>,
-    /// Neighbour counts.
-    pub neighbors: Vec<usize>,
+    /// Neighbour counts $k$, or the one $\eta$ of a density-mode scene.
+    pub smoothing: Vec<SmoothingScale>,
     /// Kernels.
     pub kernels: Vec<KernelKind>,
     /// Finders.
@@ -116,7 +177,7 @@ pub struct SweepPlan {
 }
 
 impl SweepPlan {
-    /// Every combination: `(N, k, kernel, finder, [(key, value)])`.
+    /// Every combination: `(N, k or eta, kernel, finder, [(key, value)])`.
     pub fn combinations(&self) -> Vec<SweepRow> {
         let mut varied: Vec<Vec<(String, String)>> = vec![Vec::new()];
         for (key, values) in &self.varied {
@@ -133,17 +194,17 @@ impl SweepPlan {
         }
         let mut rows = Vec::new();
         for &particles in &self.particles {
-            for &neighbors in &self.neighbors {
+            for &smoothing in &self.smoothing {
                 for &kernel in &self.kernels {
                     for &finder in &self.finders {
                         for values in &varied {
                             rows.push(SweepRow {
                                 particles,
-                                neighbors,
+                                smoothing,
                                 kernel,
                                 finder,
                                 varied: values.clone(),
-                                outcome: Err("not run".to_string()),
+                                outcome: SweepOutcome::NotRun,
                             });
                         }
                     }
@@ -156,10 +217,13 @@ impl SweepPlan {
 
 /// The scene of one row: `base` with the row's settings, snapshots only at the start and
 /// the end.
-fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, String> {
+fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, SceneError> {
     let mut scene = base.clone();
     scene.particles = row.particles;
-    scene.sph.neighbors = row.neighbors;
+    match row.smoothing {
+        SmoothingScale::Neighbors(k) => scene.sph.neighbors = k,
+        SmoothingScale::Eta(eta) => scene.sph.eta = eta,
+    }
     scene.sph.kernel = row.kernel;
     scene.sph.finder = row.finder;
     scene.snapshot_every = scene.t_end;
@@ -168,7 +232,7 @@ fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, String> {
         .iter()
         .map(|(key, value)| format!("{key}={value}"))
         .collect();
-    scene.with_overrides(&overrides).map_err(|e| e.to_string())
+    scene.with_overrides(&overrides)
 }
 
 /// Runs every row of `plan` on `base` one after another, writing each run into
@@ -183,9 +247,13 @@ pub fn run_sweep(
     let total = rows.len();
     for (index, row) in rows.iter_mut().enumerate() {
         let folder = out.join("runs").join(format!("{index:03}"));
-        row.outcome = row_scene(base, row).and_then(|scene| {
-            run::run(&scene, &folder, &run::RunOptions::default()).map_err(|e| e.to_string())
-        });
+        row.outcome = match row_scene(base, row) {
+            Ok(scene) => {
+                row.smoothing = scene.sph.smoothing_scale();
+                SweepOutcome::of_run(run::run(&scene, &folder, &run::RunOptions::default()))
+            }
+            Err(error) => SweepOutcome::Rejected(Arc::new(error)),
+        };
         progress(index + 1, total, row);
     }
     rows
@@ -264,9 +332,22 @@ fn csv_field(text: &str) -> String {
 }
 
 /// The sweep as CSV: one row per run, the varied keys as extra columns after `finder`.
+/// The smoothing scale is a `neighbors` column ($k$) for neighbour-mode runs and an `eta`
+/// column for density-mode runs (both, each row filling its own, when the sweep varies
+/// `sph.smoothing`).
 pub fn to_csv(rows: &[SweepRow]) -> String {
     let front = pareto_rows(rows);
-    let mut text = String::from("particles,neighbors,kernel,finder");
+    let is_eta = |row: &SweepRow| matches!(row.smoothing, SmoothingScale::Eta(_));
+    let eta_column = rows.iter().any(is_eta);
+    let k_column = rows.is_empty() || !rows.iter().all(is_eta);
+    let mut text = String::from("particles");
+    if k_column {
+        text.push_str(",neighbors");
+    }
+    if eta_column {
+        text.push_str(",eta");
+    }
+    text.push_str(",kernel,finder");
     if let Some(first) = rows.first() {
         for (key, _) in &first.varied {
             text.push(',');
@@ -278,20 +359,24 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
          l1_rho,l1_v,l1_p,l1_u,pareto,error\n",
     );
     for (i, row) in rows.iter().enumerate() {
-        let _ = write!(
-            text,
-            "{},{},{},{}",
-            row.particles,
-            row.neighbors,
-            row.kernel.name(),
-            row.finder.name()
-        );
+        let _ = write!(text, "{}", row.particles);
+        let (k, eta) = match row.smoothing {
+            SmoothingScale::Neighbors(k) => (k.to_string(), String::new()),
+            SmoothingScale::Eta(eta) => (String::new(), eta.to_string()),
+        };
+        if k_column {
+            let _ = write!(text, ",{k}");
+        }
+        if eta_column {
+            let _ = write!(text, ",{eta}");
+        }
+        let _ = write!(text, ",{},{}", row.kernel.name(), row.finder.name());
         for (_, value) in &row.varied {
             text.push(',');
             text.push_str(&csv_field(value));
         }
-        match &row.outcome {
-            Ok(s) => {
+        match row.outcome.summary() {
+            Some(s) => {
                 let _ = write!(
                     text,
                     ",{},{:.6},{:.6},{:.6e}",
@@ -315,8 +400,9 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
                     csv_field(note)
                 );
             }
-            Err(error) => {
-                let _ = writeln!(text, ",,,,,,,,,false,{}", csv_field(error));
+            None => {
+                let error = row.outcome.to_string();
+                let _ = writeln!(text, ",,,,,,,,,false,{}", csv_field(&error));
             }
         }
     }
@@ -324,7 +410,7 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
 }
 
 /// What the sweep figure draws: $L_1(\rho)$ against wall time, one series per kernel,
-/// finder and varied values, points labelled with $N$ and $k$, and the Pareto front over
+/// finder and varied values, points labelled with $N$ and $k$ (or $\eta$ in density mode), and the Pareto front over
 /// all of them as `(series, point)` indices (runs without L1 norms are left out).
 pub fn figure_series(rows: &[SweepRow]) -> (Vec<SweepSeries>, Vec<(usize, usize)>) {
     let mut series: Vec<SweepSeries> = Vec::new();
@@ -350,7 +436,7 @@ pub fn figure_series(rows: &[SweepRow]) -> (Vec<SweepSeries>, Vec<(usize, usize)
         let point = SweepPoint {
             wall_seconds,
             l1_density,
-            label: format!("N={} k={}", row.particles, row.neighbors),
+            label: format!("N={} {}", row.particles, row.smoothing.label()),
         };
         match series.iter_mut().find(|s| s.name == name) {
             Some(s) => s.points.push(point),
@@ -391,9 +477,20 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         true => vec![scene],
         false => given.to_vec(),
     };
+    if let Some(k) = args.neighbors.first() {
+        base.refuse_neighbors_in_density_mode(k)
+            .context("--neighbors")?;
+    }
+    let smoothing = match base.sph.smoothing_scale() {
+        SmoothingScale::Neighbors(k) => or_scene(&args.neighbors, k)
+            .into_iter()
+            .map(SmoothingScale::Neighbors)
+            .collect(),
+        eta => vec![eta],
+    };
     let plan = SweepPlan {
         particles: or_scene(&args.particles, base.particles),
-        neighbors: or_scene(&args.neighbors, base.sph.neighbors),
+        smoothing,
         kernels: match args.kernel.is_empty() {
             true => vec![base.sph.kernel],
             false => args.kernel.clone(),
@@ -417,20 +514,20 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let threads = pool.current_num_threads();
     let rows = pool.install(|| {
         run_sweep(&base, &plan, &args.out, |index, total, row| {
-            let what = match &row.outcome {
-                Ok(s) => format!(
+            let what = match row.outcome.summary() {
+                Some(s) => format!(
                     "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}",
                     s.wall_seconds,
                     s.steps,
                     s.particle_updates_per_second,
                     s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho))
                 ),
-                Err(error) => format!("failed: {error}"),
+                None => format!("failed: {}", row.outcome),
             };
             eprintln!(
-                "[{index}/{total}] N = {}, k = {}, {}: {what}",
+                "[{index}/{total}] N = {}, {}, {}: {what}",
                 row.particles,
-                row.neighbors,
+                row.smoothing,
                 row.series()
             );
         })
@@ -464,9 +561,9 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         let row = &rows[i];
         if let Some((wall, l1)) = row.cost_and_error() {
             crate::say!(
-                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, k = {}, {}",
+                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, {}, {}",
                 row.particles,
-                row.neighbors,
+                row.smoothing,
                 row.series()
             );
         }
@@ -485,7 +582,7 @@ mod tests {
         base.t_end = 0.004;
         let plan = SweepPlan {
             particles: vec![400],
-            neighbors: vec![8, 300],
+            smoothing: vec![SmoothingScale::Neighbors(8), SmoothingScale::Neighbors(300)],
             kernels: vec![KernelKind::CubicSpline, KernelKind::WendlandC4],
             finders: vec![FinderKind::Grid],
             varied: vec![("sph.cfl".to_string(), vec!["0.2".into(), "0.3".into()])],
@@ -500,9 +597,20 @@ mod tests {
         assert_eq!(seen, 8);
         // k = 300 needs at least 601 particles: a row with its error, not a stop.
         for row in &rows {
-            match row.neighbors {
-                8 => assert!(row.outcome.as_ref().is_ok_and(|s| s.l1.is_some())),
-                _ => assert!(row.outcome.as_ref().is_err_and(|e| e.contains("particles"))),
+            match row.smoothing {
+                SmoothingScale::Neighbors(8) => {
+                    assert!(row.outcome.summary().is_some_and(|s| s.l1.is_some()))
+                }
+                _ => match &row.outcome {
+                    SweepOutcome::Rejected(error) => match error.as_ref() {
+                        SceneError::Invalid { key, value, .. } => {
+                            assert_eq!((key.as_str(), value.as_str()), ("particles", "400"));
+                            assert!(row.outcome.to_string().contains("particles"));
+                        }
+                        other => panic!("{other}"),
+                    },
+                    other => panic!("{other:?}"),
+                },
             }
         }
         let csv = to_csv(&rows);
@@ -513,7 +621,7 @@ mod tests {
         // At least one finished run is on the front, and no failed one.
         let front = pareto_rows(&rows);
         assert!(!front.is_empty());
-        assert!(front.iter().all(|&i| rows[i].outcome.is_ok()));
+        assert!(front.iter().all(|&i| rows[i].outcome.summary().is_some()));
         let (series, front) = figure_series(&rows);
         // The figure's front is the CSV's: one point per run on it.
         assert_eq!(front.len(), pareto_rows(&rows).len());
@@ -557,6 +665,83 @@ mod tests {
             vec![(1, 0), (0, 0), (0, 1), (1, 1), (0, 3), (1, 5)]
         );
         assert!(pareto_front(&[]).is_empty());
+    }
+
+    #[test]
+    fn density_mode_rows_name_eta_not_k() {
+        let mut base = Scene::seed();
+        base.particles = 400;
+        base.t_end = 0.002;
+        base.sph.smoothing = crate::scene::SmoothingKind::Density;
+        base.validate().unwrap();
+        let plan = SweepPlan {
+            particles: vec![400],
+            smoothing: vec![base.sph.smoothing_scale()],
+            kernels: vec![KernelKind::CubicSpline],
+            finders: vec![FinderKind::Grid],
+            varied: vec![("sph.eta".to_string(), vec!["1.0".into(), "1.5".into()])],
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let rows = run_sweep(&base, &plan, dir.path(), |_, _, _| {});
+        let scales: Vec<SmoothingScale> = rows.iter().map(|r| r.smoothing).collect();
+        assert_eq!(scales, [SmoothingScale::Eta(1.0), SmoothingScale::Eta(1.5)]);
+        assert!(rows.iter().all(|r| r.outcome.summary().is_some()));
+        let summary = rows[1].outcome.summary().unwrap();
+        assert_eq!(summary.smoothing, SmoothingScale::Eta(1.5));
+        let json = serde_json::to_string(summary).unwrap();
+        assert!(
+            json.contains("\"eta\":1.5") && !json.contains("neighbors"),
+            "{json}"
+        );
+        let csv = to_csv(&rows);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].starts_with("particles,eta,kernel,finder,sph.eta,steps"),
+            "{csv}"
+        );
+        assert!(
+            lines[2].starts_with("400,1.5,cubic-spline,grid,1.5,"),
+            "{csv}"
+        );
+        // A sweep over both modes has both columns, each row filling its own.
+        let mut mixed = rows[..1].to_vec();
+        mixed.push(SweepRow {
+            smoothing: SmoothingScale::Neighbors(8),
+            ..rows[0].clone()
+        });
+        let csv = to_csv(&mixed);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].starts_with("particles,neighbors,eta,kernel"),
+            "{csv}"
+        );
+        assert!(lines[1].starts_with("400,,1,cubic-spline"), "{csv}");
+        assert!(lines[2].starts_with("400,8,,cubic-spline"), "{csv}");
+    }
+
+    #[test]
+    fn outcomes_keep_the_error_data() {
+        use crate::step::stability::InstabilityReason;
+        let instability = Instability {
+            step: 0,
+            time: 0.0,
+            id: 3,
+            position: 0.5,
+            reason: InstabilityReason::Energy { u: -1.0 },
+        };
+        let unstable = SweepOutcome::of_run(Err(RunError::InitialState(instability.clone())));
+        assert!(matches!(unstable, SweepOutcome::Unstable(_)));
+        assert_eq!(unstable.instability(), Some(&instability));
+        assert!(unstable.summary().is_none());
+        assert!(unstable
+            .to_string()
+            .contains("specific internal energy u = -1"));
+        let failed = SweepOutcome::of_run(Err(RunError::Output {
+            path: PathBuf::from("out"),
+            problem: run::OutputProblem::NotAFolder,
+        }));
+        assert!(matches!(failed, SweepOutcome::Failed(_)) && failed.instability().is_none());
+        assert_eq!(SweepOutcome::NotRun.to_string(), "not run");
     }
 
     #[test]

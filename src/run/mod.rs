@@ -30,7 +30,7 @@ use crate::exact::diagnostics::{self, L1Norms, Window};
 use crate::particles::Totals;
 use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
-use crate::scene::Scene;
+use crate::scene::{Scene, SmoothingScale};
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 use crate::step::integrate::{Instability, Simulation};
 use memory::MemoryError;
@@ -68,13 +68,27 @@ pub enum RunError {
     #[error(transparent)]
     Restart(#[from] RestartError),
     /// The output folder could not be used.
-    #[error("output folder {path}: {message}")]
+    #[error("output folder {path}: {problem}")]
     Output {
         /// The folder.
         path: PathBuf,
         /// What went wrong.
-        message: String,
+        problem: OutputProblem,
     },
+}
+
+/// What went wrong with the output folder.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputProblem {
+    /// The path exists and is not a folder.
+    #[error("exists and is not a folder")]
+    NotAFolder,
+    /// The folder could not be created.
+    #[error("cannot create: {0}")]
+    Create(std::io::Error),
+    /// `summary.json` could not be written.
+    #[error("cannot write summary.json: {0}")]
+    Summary(crate::atomic::AtomicWriteError),
 }
 
 /// What a finished run reports; written as `summary.json`.
@@ -84,8 +98,10 @@ pub struct RunSummary {
     pub scene: String,
     /// Particle count.
     pub particles: usize,
-    /// Neighbour count $k$.
-    pub neighbors: usize,
+    /// What sets the smoothing lengths: `"neighbors": k` in neighbour mode, `"eta": eta`
+    /// in density mode, where $k$ has no effect.
+    #[serde(flatten)]
+    pub smoothing: SmoothingScale,
     /// Neighbour finder.
     pub finder: String,
     /// Worker threads.
@@ -367,7 +383,7 @@ fn drive(
     atomic::write_atomically(&out.join("summary.json"), (json + "\n").as_bytes()).map_err(|e| {
         RunError::Output {
             path: out.to_path_buf(),
-            message: format!("cannot write summary.json: {e}"),
+            problem: OutputProblem::Summary(e),
         }
     })?;
     Ok(summary)
@@ -413,7 +429,7 @@ fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
     RunSummary {
         scene: scene.name.clone(),
         particles: n,
-        neighbors: scene.sph.neighbors,
+        smoothing: scene.sph.smoothing_scale(),
         finder: scene.sph.finder.name().to_string(),
         threads: rayon::current_num_threads(),
         steps: simulation.step,
@@ -451,7 +467,7 @@ pub fn check_output(out: &Path) -> Result<(), RunError> {
     if out.exists() && !out.is_dir() {
         return Err(RunError::Output {
             path: out.to_path_buf(),
-            message: "exists and is not a folder".to_string(),
+            problem: OutputProblem::NotAFolder,
         });
     }
     Ok(())
@@ -462,7 +478,7 @@ pub fn prepare_output(out: &Path) -> Result<(), RunError> {
     check_output(out)?;
     std::fs::create_dir_all(out).map_err(|e| RunError::Output {
         path: out.to_path_buf(),
-        message: format!("cannot create: {e}"),
+        problem: OutputProblem::Create(e),
     })
 }
 
@@ -477,4 +493,33 @@ fn progress_bar(wanted: bool) -> Option<indicatif::ProgressBar> {
         bar.set_style(style);
     }
     Some(bar)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_output_path_that_is_a_file_is_refused_as_such() {
+        let file = tempfile::NamedTempFile::new().unwrap();
+        match check_output(file.path()) {
+            Err(RunError::Output {
+                path,
+                problem: OutputProblem::NotAFolder,
+            }) => assert_eq!(path, file.path()),
+            other => panic!("{other:?}"),
+        }
+        let error = prepare_output(&file.path().join("sub")).unwrap_err();
+        assert!(
+            matches!(
+                error,
+                RunError::Output {
+                    problem: OutputProblem::Create(_),
+                    ..
+                }
+            ),
+            "{error}"
+        );
+        assert!(error.to_string().contains("cannot create: "), "{error}");
+    }
 }
