@@ -11,7 +11,7 @@
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use sph1d::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
+use sph1d::hydro::{self, ForceWorkspace, Viscosity};
 use sph1d::integrate::Simulation;
 use sph1d::kernel::CubicSpline;
 use sph1d::neighbors::{GridFinder, NeighborFinder};
@@ -115,31 +115,15 @@ fn passes(c: &mut Criterion) {
         let mut workspace = ForceWorkspace::default();
         group.bench_with_input(BenchmarkId::new("forces", n), &n, |b, _| {
             b.iter(|| {
-                let input = ForceInput {
-                    position: &p.position,
-                    velocity: &p.velocity,
-                    mass: &p.mass,
-                    density: &p.density,
-                    pressure: &p.pressure,
-                    sound_speed: &p.sound_speed,
-                    smoothing_length: &p.smoothing_length,
-                    slots_per_side: k,
-                    length,
-                };
-                let output = ForceOutput {
-                    acceleration: &mut p.acceleration,
-                    energy_rate: &mut p.energy_rate,
-                    signal_velocity: &mut p.signal_velocity,
-                    interacting_pairs: &mut p.interacting_pairs,
-                };
+                let views = hydro::force_views(&mut p, k, length);
                 hydro::forces_into(
                     &CubicSpline,
                     &viscosity,
                     &sph1d::dissipation::ConstantViscosity,
                     &sph1d::smoothing::AveragedGradient,
-                    &input,
+                    &views.input,
                     &mut workspace,
-                    output,
+                    views.output,
                 )
             })
         });

@@ -8,7 +8,7 @@
 use std::time::Instant;
 
 use sph1d::dissipation::ConstantViscosity;
-use sph1d::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
+use sph1d::hydro::{self, ForceWorkspace, Viscosity};
 use sph1d::integrate::Simulation;
 use sph1d::kernel::CubicSpline;
 use sph1d::scene::Scene;
@@ -68,31 +68,15 @@ fn main() {
     let mut times = Vec::with_capacity(repeats);
     for _ in 0..repeats {
         let start = Instant::now();
-        let input = ForceInput {
-            position: &p.position,
-            velocity: &p.velocity,
-            mass: &p.mass,
-            density: &p.density,
-            pressure: &p.pressure,
-            sound_speed: &p.sound_speed,
-            smoothing_length: &p.smoothing_length,
-            slots_per_side: k,
-            length,
-        };
-        let output = ForceOutput {
-            acceleration: &mut p.acceleration,
-            energy_rate: &mut p.energy_rate,
-            signal_velocity: &mut p.signal_velocity,
-            interacting_pairs: &mut p.interacting_pairs,
-        };
+        let views = hydro::force_views(&mut p, k, length);
         hydro::forces_into(
             &CubicSpline,
             &viscosity,
             &ConstantViscosity,
             &sph1d::smoothing::AveragedGradient,
-            &input,
+            &views.input,
             &mut workspace,
-            output,
+            views.output,
         );
         times.push(start.elapsed().as_secs_f64());
     }

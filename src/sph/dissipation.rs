@@ -66,7 +66,7 @@
 use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::neighbors::periodic_separation;
+use crate::sph::neighbors::{periodic_separation, ring_slot};
 
 /// The viscosity coefficient of a pair, relative to the constant one: how the force loop
 /// sees the switch. The constant case is a separate type, so its loop multiplies by a
@@ -154,12 +154,7 @@ impl Neighbourhood<'_> {
         for forward in [true, false] {
             let mut j = i;
             for _ in 0..side {
-                j = match (forward, j) {
-                    (true, j) if j + 1 == n => 0,
-                    (true, j) => j + 1,
-                    (false, 0) => n - 1,
-                    (false, j) => j - 1,
-                };
+                j = ring_slot(n, j, 1, forward);
                 let dx = periodic_separation(x, self.position[j], self.length);
                 let r = dx.abs();
                 if r >= self.reach {

@@ -38,7 +38,7 @@
 use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::neighbors::periodic_distance;
+use crate::sph::neighbors::{periodic_distance, ring_slot};
 
 /// How a pair's pressure terms use the kernel gradient, chosen at compile time so that
 /// each form has its own loop. With $g_i = \partial_r W(r_{ij}, h_i)\,\mathrm{sign}(x_{ij})$,
@@ -248,12 +248,7 @@ fn sums_at<K: Kernel>(
         let mut j = i;
         let mut s = 0;
         loop {
-            j = match (forward, j) {
-                (true, j) if j + 1 == n => 0,
-                (true, j) => j + 1,
-                (false, 0) => n - 1,
-                (false, j) => j - 1,
-            };
+            j = ring_slot(n, j, 1, forward);
             let r = periodic_distance(x, position[j], length);
             // A NaN distance (a position not finite) ends the walk too.
             if r.is_nan() || r >= reach {

@@ -344,27 +344,10 @@ impl Simulation {
             &mut p.sound_speed,
         );
         self.check_state()?;
-        let p = &mut self.particles;
-        let input = ForceInput {
-            position: &p.position,
-            velocity: &p.velocity,
-            mass: &p.mass,
-            density: &p.density,
-            pressure: &p.pressure,
-            sound_speed: &p.sound_speed,
-            smoothing_length: &p.smoothing_length,
-            slots_per_side,
-            length,
-        };
-        let output = ForceOutput {
-            acceleration: &mut p.acceleration,
-            energy_rate: &mut p.energy_rate,
-            signal_velocity: &mut p.signal_velocity,
-            interacting_pairs: &mut p.interacting_pairs,
-        };
+        let views = hydro::force_views(&mut self.particles, slots_per_side, length);
+        let (input, output, alpha) = (views.input, views.output, views.viscosity_alpha);
         let omega = &self.workspace.omega;
         let forces = &mut self.workspace.forces;
-        let alpha = &p.viscosity_alpha;
         if max_smoothing_length_given {
             forces_with(
                 kernel,
@@ -392,6 +375,7 @@ impl Simulation {
         if !sph.conductivity && self.switch.is_none() {
             return Ok(());
         }
+        let p = &mut self.particles;
         let around = Neighbourhood {
             position: &p.position,
             smoothing_length: &p.smoothing_length,

@@ -38,6 +38,22 @@ pub fn periodic_separation(xi: f64, xj: f64, length: f64) -> f64 {
     }
 }
 
+/// The slot `s` steps from `i`, forward or backward, on a ring of `n` slots (`s < n`).
+#[inline]
+pub fn ring_slot(n: usize, i: usize, s: usize, forward: bool) -> usize {
+    if forward {
+        if i + s >= n {
+            i + s - n
+        } else {
+            i + s
+        }
+    } else if i >= s {
+        i - s
+    } else {
+        i + n - s
+    }
+}
+
 /// Periodic distance $|x_i - x_j|$ on the ring of length $L$.
 #[inline]
 pub fn periodic_distance(xi: f64, xj: f64, length: f64) -> f64 {

@@ -1,0 +1,220 @@
+//! SPH density, pressure forces and artificial viscosity.
+//!
+//! Slots are in cyclic position order, so the particles within reach of slot $i$ are the
+//! slots next to it. Every loop is a parallel gather: slot $i$ writes only its own
+//! entries, summing its neighbours in a fixed order, so results are bitwise identical
+//! for any thread count.
+//!
+//! **Density** by summation over the particle's own support, self included:
+//! $$\rho_i = \sum_j m_j W(|x_{ij}|, h_i).$$
+//!
+//! **Forces**, in the symmetric pairwise form with the kernel gradient averaged over
+//! $h_i$ and $h_j$, $\nabla_i \bar W_{ij} = \tfrac12[\partial_r W(r_{ij}, h_i) +
+//! \partial_r W(r_{ij}, h_j)]\,x_{ij}/r_{ij}$:
+//! $$\frac{dv_i}{dt} = -\sum_j m_j \Bigl(\frac{P_i}{\rho_i^2} + \frac{P_j}{\rho_j^2} +
+//! \Pi_{ij}\Bigr) \nabla_i \bar W_{ij}, \qquad
+//! \frac{du_i}{dt} = \sum_j m_j \Bigl(\frac{P_i}{\rho_i^2} + \frac12\Pi_{ij}\Bigr)
+//! v_{ij} \nabla_i \bar W_{ij},$$
+//! which conserve total momentum and total energy $\sum_i m_i(\tfrac12 v_i^2 + u_i)$
+//! pair by pair (the pair's $P_i/\rho_i^2$ and $P_j/\rho_j^2$ terms go to $u_i$ and
+//! $u_j$ respectively). The adiabatic part of $du_i/dt$ is proportional to $P_i \propto
+//! u_i$, so $u_i$ cannot be driven below zero by a neighbour's pressure; the symmetric
+//! split $\tfrac12(P_i/\rho_i^2 + P_j/\rho_j^2)$, which also conserves energy, sent the
+//! low-pressure side of Toro's tests 3 to 5 ($P_L/P_R = 10^5$) to $u < 0$ in the first
+//! step. Monaghan (1992) viscosity, for approaching pairs ($v_{ij} x_{ij} < 0$):
+//! $$\Pi_{ij} = \frac{-\alpha \bar c_{ij} \mu_{ij} + \beta \mu_{ij}^2}{\bar\rho_{ij}},
+//! \qquad \mu_{ij} = \frac{\bar h_{ij} v_{ij} x_{ij}}{r_{ij}^2 + \epsilon \bar h_{ij}^2},$$
+//! with bars for arithmetic means; $\Pi_{ij} = 0$ otherwise.
+//!
+//! The pair $(i, j)$ interacts when $r_{ij} < 2\max(h_i, h_j)$. Since $2h_j$ is the
+//! distance from $j$ to its $k$-th nearest, a particle with $k$ or more others between
+//! it and $i$ lies outside both supports, so slot $i$ looks at most $k$ slots to each
+//! side, and stops earlier once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the
+//! largest smoothing length among those $k$ slots (bounded from above by block maxima).
+//! With $h = \eta m/\rho$ ([`crate::sph::smoothing`]) $k$ is the most slots any support spans
+//! on one side, and the pressure terms take their grad-h form ([`crate::sph::smoothing::GradH`]).
+//!
+//! The loop also records each particle's largest signal velocity
+//! $v^{\rm sig}_i = \max_j (c_i + c_j - 3\min(0, v_{ij} x_{ij}/r_{ij}))$ for the time step.
+
+mod density;
+mod forces;
+
+pub use density::density_into;
+pub use forces::{forces_into, ForceWorkspace, TILE};
+
+use crate::particles::Particles;
+
+/// First slot of the chunk of `LANES` slots at steps `s .. s + LANES` from `i` on one
+/// side, when those slots are contiguous in memory and at most `limit` steps away.
+/// Forward, the chunk's slots ascend with the step; backward, they descend.
+#[inline]
+pub(super) fn chunk_start<const LANES: usize>(
+    n: usize,
+    i: usize,
+    s: usize,
+    forward: bool,
+    limit: usize,
+) -> Option<usize> {
+    let last = s + LANES - 1;
+    if last > limit {
+        None
+    } else if forward {
+        (i + last < n).then_some(i + s)
+    } else {
+        (i >= last).then(|| i - last)
+    }
+}
+
+/// Monaghan (1992) artificial viscosity settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Viscosity {
+    /// Linear coefficient $\alpha$.
+    pub alpha: f64,
+    /// Quadratic coefficient $\beta$.
+    pub beta: f64,
+    /// Softening $\epsilon$ of $\mu_{ij}$.
+    pub epsilon: f64,
+}
+
+impl Viscosity {
+    /// $\Pi_{ij}$ for a pair with $v_{ij} x_{ij}$ = `approach` (negative when
+    /// approaching), separation `r`, and mean smoothing length, sound speed and density.
+    #[inline]
+    pub fn pi(&self, approach: f64, r: f64, h_mean: f64, c_mean: f64, rho_mean: f64) -> f64 {
+        if approach >= 0.0 {
+            return 0.0;
+        }
+        // mu (beta mu - alpha c) / rho with mu = h a / D, over one division.
+        let softened = r * r + self.epsilon * h_mean * h_mean;
+        let ha = h_mean * approach;
+        ha * (self.beta * ha - self.alpha * c_mean * softened) / (softened * softened * rho_mean)
+    }
+}
+
+/// The state the force loop reads.
+#[derive(Clone, Copy, Debug)]
+pub struct ForceInput<'a> {
+    /// Positions, in cyclic order.
+    pub position: &'a [f64],
+    /// Velocities.
+    pub velocity: &'a [f64],
+    /// Masses.
+    pub mass: &'a [f64],
+    /// Densities.
+    pub density: &'a [f64],
+    /// Pressures.
+    pub pressure: &'a [f64],
+    /// Sound speeds.
+    pub sound_speed: &'a [f64],
+    /// Smoothing lengths.
+    pub smoothing_length: &'a [f64],
+    /// Slots to look at on each side: the neighbour count $k$ that set the smoothing
+    /// lengths, or the most slots any support spans on one side
+    /// ([`crate::sph::smoothing::Summary::slots_per_side`]).
+    pub slots_per_side: usize,
+    /// Domain length $L$.
+    pub length: f64,
+}
+
+/// What the force loop writes, one entry per slot.
+#[derive(Debug)]
+pub struct ForceOutput<'a> {
+    /// $dv_i/dt$.
+    pub acceleration: &'a mut [f64],
+    /// $du_i/dt$.
+    pub energy_rate: &'a mut [f64],
+    /// Largest signal velocity over the particle's pairs.
+    pub signal_velocity: &'a mut [f64],
+    /// Number of interacting pairs of each particle (the snapshot column `neighbors`).
+    pub interacting_pairs: &'a mut [u32],
+}
+
+/// The force loop's views of a particle state: what it reads, what it writes, and the
+/// switch's $\alpha_i$ (empty without a switch), borrowed at once from one
+/// [`Particles`].
+#[derive(Debug)]
+pub struct ForceViews<'a> {
+    /// What the force loop reads.
+    pub input: ForceInput<'a>,
+    /// What it writes.
+    pub output: ForceOutput<'a>,
+    /// $\alpha_i$ of the viscosity switch.
+    pub viscosity_alpha: &'a [f64],
+}
+
+/// The views of `particles` for a force pass looking `slots_per_side` slots each way on
+/// a tube of length `length`.
+pub fn force_views(
+    particles: &mut Particles,
+    slots_per_side: usize,
+    length: f64,
+) -> ForceViews<'_> {
+    let p = particles;
+    ForceViews {
+        input: ForceInput {
+            position: &p.position,
+            velocity: &p.velocity,
+            mass: &p.mass,
+            density: &p.density,
+            pressure: &p.pressure,
+            sound_speed: &p.sound_speed,
+            smoothing_length: &p.smoothing_length,
+            slots_per_side,
+            length,
+        },
+        output: ForceOutput {
+            acceleration: &mut p.acceleration,
+            energy_rate: &mut p.energy_rate,
+            signal_velocity: &mut p.signal_velocity,
+            interacting_pairs: &mut p.interacting_pairs,
+        },
+        viscosity_alpha: &p.viscosity_alpha,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::kernel::CubicSpline;
+
+    /// On a lattice of spacing $\Delta x$ the summed cubic spline is exactly 1 when
+    /// $h/\Delta x$ is an integer (Poisson summation: its Fourier transform,
+    /// $\mathrm{sinc}^4(kh/2)$, vanishes at every $k = 2\pi m/\Delta x$). With $h$ from
+    /// $k$ neighbours, $h = (k/4)\Delta x$, so $k = 4, 8, 64$ give exact densities.
+    #[test]
+    fn uniform_lattice_density_is_exact() {
+        let n = 1000;
+        let length = 2.0;
+        let rho0 = 1.7;
+        let dx = length / n as f64;
+        let position: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dx).collect();
+        let mass = vec![rho0 * dx; n];
+        for h in [1.0 * dx, 2.0 * dx, 16.0 * dx] {
+            let smoothing_length = vec![h; n];
+            let mut density = vec![0.0; n];
+            density_into(
+                &CubicSpline,
+                &position,
+                &mass,
+                &smoothing_length,
+                length,
+                &mut density,
+            );
+            for &rho in &density {
+                assert!((rho - rho0).abs() < 1e-10 * rho0, "h = {h}: {rho}");
+            }
+        }
+    }
+
+    #[test]
+    fn viscosity_only_for_approaching_pairs() {
+        let visc = Viscosity {
+            alpha: 1.0,
+            beta: 2.0,
+            epsilon: 0.01,
+        };
+        assert_eq!(visc.pi(0.1, 0.1, 0.1, 1.0, 1.0), 0.0);
+        assert!(visc.pi(-0.1, 0.1, 0.1, 1.0, 1.0) > 0.0);
+    }
+}
