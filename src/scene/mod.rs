@@ -1,0 +1,381 @@
+//! Scenes: the TOML description of a 1D Riemann problem on a periodic tube.
+//!
+//! A scene puts a `left` state on $[0, x_0)$ and a `right` state on $[x_0, L)$ of the
+//! periodic domain $[0, L)$, both ideal gases with the same $\gamma$. Unknown keys are
+//! rejected, every value is checked before a run starts, and the built-in scenes in
+//! `data/scenes/` are compiled into the binary and chosen by name.
+//!
+//! The optional `placement` key says how the particle count $N$ is split. With
+//! $M_L = \rho_L x_0$ and $M_R = \rho_R (L - x_0)$:
+//! - `"equal-mass"` (default): in proportion to mass, $N_L = \mathrm{round}(N M_L /
+//!   (M_L + M_R))$, every particle of mass $m = (M_L + M_R)/N$; the spacing is $m/\rho$
+//!   on each side. The seed (`sod`) gives $m = 1.5625\times10^{-4}$, $N_L = 3200$,
+//!   $N_R = 400$.
+//! - `"equal-spacing"`: in proportion to length, $N_L = \mathrm{round}(N x_0 / L)$, so
+//!   both spacings $\Delta x_L = x_0/N_L$ and $\Delta x_R = (L - x_0)/N_R$ are $L/N$
+//!   (exactly when $N x_0/L$ is an integer), with masses $m_L = \rho_L \Delta x_L$ and
+//!   $m_R = \rho_R \Delta x_R$: the mass ratio is the density ratio. This is what a
+//!   density ratio of $10^5$ needs, where equal masses would leave the thin side
+//!   $10^{-5}$ of the particles.
+//!
+//! The value types are in `settings`, the built-in scenes in `builtin`, reading, writing
+//! and overrides in `load`, the checks in `validate`, and [`SceneError`] in `error`.
+
+mod builtin;
+mod error;
+mod load;
+mod settings;
+mod validate;
+
+use serde::{Deserialize, Serialize};
+
+pub use builtin::BUILT_IN;
+pub use error::SceneError;
+pub use settings::{
+    FinderKind, FluidState, KernelKind, Placement, SmoothingKind, SmoothingScale, SphSettings,
+    ViscosityKind, ETA_MAX, ETA_MIN,
+};
+
+fn default_gamma() -> f64 {
+    1.4
+}
+
+/// Default [`Scene::max_steps`]: far beyond any scene here (the seed takes 330 steps,
+/// Toro's tests at full resolution 800 to 6000), small enough to end a run that crawls.
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+
+fn default_max_steps() -> u64 {
+    DEFAULT_MAX_STEPS
+}
+
+/// Default [`Scene::time_step_floor`]. The Courant step of the built-in scenes is
+/// between about $10^{-5}$ and $10^{-2}$ of $t_{\rm end}$; a step below $10^{-9}
+/// t_{\rm end}$ would need $10^9$ steps, so it means the step has collapsed.
+pub const DEFAULT_TIME_STEP_FLOOR: f64 = 1e-9;
+
+fn default_time_step_floor() -> f64 {
+    DEFAULT_TIME_STEP_FLOOR
+}
+
+/// Most snapshots a run may write: `t_end / snapshot_every` must not exceed it.
+pub const MAX_SNAPSHOTS: f64 = 100_000.0;
+
+/// A 1D Riemann problem on a periodic tube, with its run and SPH settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Name, used for the default output folder.
+    pub name: String,
+    /// Length $L$ of the periodic domain $[0, L)$.
+    pub length: f64,
+    /// Position $x_0$ of the left|right interface.
+    pub interface: f64,
+    /// Total particle count $N$.
+    pub particles: usize,
+    /// How the particles are split between the sides and what they weigh. Written out
+    /// only when not the default, so an equal-mass scene serialises as before.
+    #[serde(default, skip_serializing_if = "Placement::is_default")]
+    pub placement: Placement,
+    /// Adiabatic index $\gamma$.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// End time of the run.
+    pub t_end: f64,
+    /// Interval between snapshots.
+    pub snapshot_every: f64,
+    /// Optional window $[A, B]$: the run's L1 norms are taken over the particles with
+    /// $A < x < B$ only (all particles when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub l1_window: Option<[f64; 2]>,
+    /// The run stops as unstable when it would need more steps than this.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
+    /// The run stops as unstable when the Courant step falls below
+    /// `time_step_floor` $\times\, t_{\rm end}$ (0 turns the check off).
+    #[serde(default = "default_time_step_floor")]
+    pub time_step_floor: f64,
+    /// State on $[0, x_0)$.
+    pub left: FluidState,
+    /// State on $[x_0, L)$.
+    pub right: FluidState,
+    /// Numerical settings.
+    #[serde(default)]
+    pub sph: SphSettings,
+}
+
+impl Scene {
+    /// Mass on the left and right of the interface, $(\rho_L x_0, \rho_R (L - x_0))$.
+    pub fn part_masses(&self) -> (f64, f64) {
+        (
+            self.left.density * self.interface,
+            self.right.density * (self.length - self.interface),
+        )
+    }
+
+    /// Particle counts $(N_L, N_R)$: split in proportion to mass (equal-mass
+    /// placement) or to length (equal-spacing placement).
+    pub fn part_counts(&self) -> (usize, usize) {
+        let fraction = match self.placement {
+            Placement::EqualMass => {
+                let (mass_left, mass_right) = self.part_masses();
+                mass_left / (mass_left + mass_right)
+            }
+            Placement::EqualSpacing => self.interface / self.length,
+        };
+        let left = (self.particles as f64 * fraction).round() as usize;
+        (left, self.particles - left)
+    }
+
+    /// Particle spacings $(\Delta x_L, \Delta x_R) = (x_0/N_L, (L - x_0)/N_R)$ at $t = 0$.
+    pub fn part_spacings(&self) -> (f64, f64) {
+        let (left, right) = self.part_counts();
+        (
+            self.interface / left as f64,
+            (self.length - self.interface) / right as f64,
+        )
+    }
+
+    /// Mass of one particle on the left and on the right: both $(M_L + M_R)/N$ for
+    /// equal-mass placement, $(\rho_L \Delta x_L, \rho_R \Delta x_R)$ for equal spacing.
+    pub fn particle_masses(&self) -> (f64, f64) {
+        match self.placement {
+            Placement::EqualMass => {
+                let (mass_left, mass_right) = self.part_masses();
+                let mass = (mass_left + mass_right) / self.particles as f64;
+                (mass, mass)
+            }
+            Placement::EqualSpacing => {
+                let (spacing_left, spacing_right) = self.part_spacings();
+                (
+                    self.left.density * spacing_left,
+                    self.right.density * spacing_right,
+                )
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seed_scene_matches_the_brief() {
+        let scene = Scene::seed();
+        assert_eq!(scene.part_counts(), (3200, 400));
+        let (ml, mr) = scene.part_masses();
+        assert!(((ml + mr) / scene.particles as f64 - 0.00015625).abs() < 1e-18);
+        assert_eq!(scene.sph, SphSettings::default());
+        assert!((scene.left.specific_energy(scene.gamma) - 2.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn round_trips_through_toml() {
+        let scene = Scene::seed();
+        let again = Scene::from_toml(&scene.to_toml(), "round trip").unwrap();
+        assert_eq!(scene, again);
+    }
+
+    #[test]
+    fn rejects_unknown_keys_and_bad_values() {
+        let base = Scene::seed().to_toml();
+        let unknown = format!("colour = 3\n{base}");
+        let err = Scene::from_toml(&unknown, "t").unwrap_err().to_string();
+        assert!(err.contains("colour"), "{err}");
+
+        let bad = base.replace("gamma = 1.4", "gamma = 1.0");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("gamma") && err.contains("> 1"), "{err}");
+
+        let bad = base.replace("particles = 3600", "particles = 100");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("particles") && err.contains("129"), "{err}");
+
+        let bad = base.replace("interface = 0.5", "interface = 1.5");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("interface"), "{err}");
+
+        let bad = base.replace("density = 0.125", "density = nan");
+        let err = Scene::from_toml(&bad, "t").unwrap_err().to_string();
+        assert!(err.contains("right.density"), "{err}");
+    }
+
+    #[test]
+    fn overrides_set_nested_keys_and_are_checked() {
+        let scene = Scene::seed()
+            .with_overrides(&[
+                "sph.neighbors=8",
+                "sph.finder=sort",
+                "left.density = 2.0",
+                "t_end=0.05",
+            ])
+            .unwrap();
+        assert_eq!(scene.sph.neighbors, 8);
+        assert_eq!(scene.sph.finder, FinderKind::Sort);
+        assert_eq!(scene.left.density, 2.0);
+        assert_eq!(scene.t_end, 0.05);
+        let err = Scene::seed()
+            .with_overrides(&["sph.colour=1"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("colour"), "{err}");
+        let err = Scene::seed()
+            .with_overrides(&["gamma=0.5"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("gamma"), "{err}");
+        let err = Scene::seed()
+            .with_overrides(&["sph.neighbors=many"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("neighbors"), "{err}");
+        assert!(Scene::seed().with_overrides(&["no-equals-sign"]).is_err());
+        assert!(Scene::seed().with_overrides(&["gamma.x=1"]).is_err());
+    }
+
+    #[test]
+    fn matched_scene_has_the_seed_spacing_and_a_window() {
+        let scene = Scene::load("sod-matched").unwrap();
+        assert_eq!(scene.part_counts(), (6400, 800));
+        let (ml, mr) = scene.part_masses();
+        assert!(((ml + mr) / scene.particles as f64 - 1.0 / 6400.0).abs() < 1e-18);
+        assert_eq!(scene.l1_window, Some([0.7, 1.4]));
+        assert_eq!(scene.t_end, 0.2);
+    }
+
+    #[test]
+    fn kernels_and_the_window_are_scene_keys() {
+        for kernel in [
+            KernelKind::CubicSpline,
+            KernelKind::QuinticSpline,
+            KernelKind::WendlandC2,
+            KernelKind::WendlandC4,
+        ] {
+            let set = format!("sph.kernel={}", kernel.name());
+            let scene = Scene::seed().with_overrides(&[set]).unwrap();
+            assert_eq!(scene.sph.kernel, kernel);
+        }
+        let scene = Scene::seed()
+            .with_overrides(&["l1_window=[0.2, 0.9]"])
+            .unwrap();
+        assert_eq!(scene.l1_window, Some([0.2, 0.9]));
+        assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
+        for bad in [
+            "l1_window=[0.9, 0.2]",
+            "l1_window=[1.5, 2]",
+            "l1_window=[nan, 1]",
+        ] {
+            let err = Scene::seed()
+                .with_overrides(&[bad])
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains("l1_window"), "{bad}: {err}");
+        }
+    }
+
+    #[test]
+    fn neighbors_is_refused_when_set_in_density_mode_and_ignored_in_a_scene_file() {
+        let density = Scene::seed()
+            .with_overrides(&["sph.smoothing=density"])
+            .unwrap();
+        assert_eq!(density.sph.smoothing_scale(), SmoothingScale::Eta(1.2));
+        assert_eq!(density.sph.smoothing_scale().to_string(), "eta = 1.2");
+        assert_eq!(
+            Scene::seed().sph.smoothing_scale(),
+            SmoothingScale::Neighbors(64)
+        );
+        assert_eq!(SmoothingScale::Neighbors(64).label(), "k=64");
+        for overrides in [
+            &["sph.smoothing=density", "sph.neighbors=8"][..],
+            &["sph.neighbors = 8", "sph.smoothing=density"][..],
+        ] {
+            match Scene::seed().with_overrides(overrides) {
+                Err(SceneError::Invalid {
+                    key,
+                    value,
+                    expected,
+                }) => {
+                    assert_eq!((key.as_str(), value.as_str()), ("sph.neighbors", "8"));
+                    assert!(expected.contains("density") && expected.contains("sph.eta"));
+                }
+                other => panic!("{overrides:?}: {other:?}"),
+            }
+        }
+        assert!(Scene::seed().with_overrides(&["sph.neighbors=8"]).is_ok());
+        // A scene file's value (every snapshot records one) is not used, nor validated.
+        let matched = Scene::load("sod-matched").unwrap();
+        assert_eq!(matched.sph.smoothing_scale(), SmoothingScale::Eta(1.0));
+        let mut few = density;
+        few.particles = 20;
+        few.sph.neighbors = 1000;
+        assert!(few.validate().is_ok());
+        few.sph.smoothing = SmoothingKind::Neighbors;
+        assert!(few.validate().is_err());
+    }
+
+    #[test]
+    fn equal_spacing_places_by_length_and_weighs_by_density() {
+        let scene = Scene::seed()
+            .with_overrides(&["placement=equal-spacing"])
+            .unwrap();
+        assert_eq!(scene.placement, Placement::EqualSpacing);
+        assert_eq!(scene.part_counts(), (1800, 1800));
+        let (spacing_left, spacing_right) = scene.part_spacings();
+        assert_eq!((spacing_left, spacing_right), (0.5 / 1800.0, 0.5 / 1800.0));
+        let (m_left, m_right) = scene.particle_masses();
+        assert_eq!(
+            (m_left, m_right),
+            (1.0 * spacing_left, 0.125 * spacing_right)
+        );
+        let (total_left, total_right) = scene.part_masses();
+        assert!((m_left * 1800.0 - total_left).abs() < 1e-15);
+        assert!((m_right * 1800.0 - total_right).abs() < 1e-15);
+        // Written out when not the default, and read back.
+        assert!(scene.to_toml().contains("placement = \"equal-spacing\""));
+        assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
+        // The default is not written, so equal-mass scenes serialise as before.
+        assert!(!Scene::seed().to_toml().contains("placement"));
+        let err = Scene::seed()
+            .with_overrides(&["placement=equal-volume"])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("equal-volume") && err.contains("equal-spacing"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn density_smoothing_is_a_scene_key_written_only_when_asked_for() {
+        let seed = Scene::seed();
+        let text = seed.to_toml();
+        assert!(!text.contains("smoothing") && !text.lines().any(|l| l.starts_with("eta")));
+        let scene = seed
+            .with_overrides(&["sph.smoothing=density", "sph.eta=1.5"])
+            .unwrap();
+        assert_eq!(scene.sph.smoothing, SmoothingKind::Density);
+        assert_eq!(scene.sph.eta, 1.5);
+        let text = scene.to_toml();
+        assert!(text.contains("smoothing = \"density\"") && text.contains("\neta = 1.5"));
+        assert_eq!(Scene::from_toml(&text, "t").unwrap(), scene);
+        for bad in ["sph.eta=0.8", "sph.eta=17", "sph.eta=inf"] {
+            let err = Scene::seed()
+                .with_overrides(&[bad])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains("sph.eta") && err.contains("[0.9, 16]"),
+                "{bad}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn unknown_scene_name_lists_built_ins() {
+        let err = Scene::load("no-such-scene").unwrap_err().to_string();
+        assert!(err.contains("sod"), "{err}");
+    }
+}
+
+#[cfg(test)]
+mod readme_table;

@@ -1,0 +1,164 @@
+//! Validation: [`Scene::validate`](super::Scene::validate) checks every value of a
+//! scene before a run starts; the error names the key, the value and the valid range.
+
+use super::error::{invalid, SceneError};
+use super::settings::{SmoothingKind, ETA_MAX, ETA_MIN};
+use super::{Scene, MAX_SNAPSHOTS};
+
+fn positive(key: &str, value: f64) -> Result<(), SceneError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(key, value, "must be finite and > 0"))
+    }
+}
+
+fn non_negative(key: &str, value: f64) -> Result<(), SceneError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(key, value, "must be finite and >= 0"))
+    }
+}
+
+impl Scene {
+    /// Checks every value; the error names the key, the value and the valid range.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        if self.name.trim().is_empty()
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        {
+            return Err(invalid(
+                "name",
+                format!("{:?}", self.name),
+                "non-empty, letters, digits, `-`, `_` or `.`",
+            ));
+        }
+        positive("length", self.length)?;
+        if !(self.interface > 0.0 && self.interface < self.length) {
+            return Err(invalid(
+                "interface",
+                self.interface,
+                &format!("must lie strictly inside (0, length = {})", self.length),
+            ));
+        }
+        if !(self.gamma > 1.0 && self.gamma.is_finite()) {
+            return Err(invalid("gamma", self.gamma, "must be finite and > 1"));
+        }
+        positive("t_end", self.t_end)?;
+        positive("snapshot_every", self.snapshot_every)?;
+        if let Some([lower, upper]) = self.l1_window {
+            if !(lower.is_finite()
+                && upper.is_finite()
+                && lower < upper
+                && lower < self.length
+                && upper > 0.0)
+            {
+                return Err(invalid(
+                    "l1_window",
+                    format!("[{lower}, {upper}]"),
+                    &format!(
+                        "must be finite [A, B] with A < B overlapping (0, length = {})",
+                        self.length
+                    ),
+                ));
+            }
+        }
+        // Both are finite and positive here, so the ratio is a number (perhaps inf).
+        if self.t_end / self.snapshot_every > MAX_SNAPSHOTS {
+            return Err(invalid(
+                "snapshot_every",
+                self.snapshot_every,
+                &format!(
+                    "must be >= t_end / {MAX_SNAPSHOTS} = {:e} (at most {MAX_SNAPSHOTS} snapshots)",
+                    self.t_end / MAX_SNAPSHOTS
+                ),
+            ));
+        }
+        if self.max_steps == 0 {
+            return Err(invalid("max_steps", self.max_steps, "must be >= 1"));
+        }
+        if !(self.time_step_floor >= 0.0 && self.time_step_floor < 1.0) {
+            return Err(invalid(
+                "time_step_floor",
+                self.time_step_floor,
+                "must be in [0, 1) (a fraction of t_end)",
+            ));
+        }
+        for (side, state) in [("left", &self.left), ("right", &self.right)] {
+            positive(&format!("{side}.density"), state.density)?;
+            positive(&format!("{side}.pressure"), state.pressure)?;
+            if !state.velocity.is_finite() {
+                return Err(invalid(
+                    &format!("{side}.velocity"),
+                    state.velocity,
+                    "must be finite",
+                ));
+            }
+        }
+        let sph = &self.sph;
+        if sph.smoothing == SmoothingKind::Neighbors {
+            if sph.neighbors < 2 {
+                return Err(invalid("sph.neighbors", sph.neighbors, "must be >= 2"));
+            }
+            // Each particle looks at most k places to either side in position order; the
+            // two sides must not overlap on the periodic ring.
+            let min_particles = 2 * sph.neighbors + 1;
+            if self.particles < min_particles {
+                return Err(invalid(
+                    "particles",
+                    self.particles,
+                    &format!(
+                        "must be >= 2 * sph.neighbors + 1 = {min_particles} on a periodic tube"
+                    ),
+                ));
+            }
+        }
+        let (left, right) = self.part_counts();
+        if left == 0 || right == 0 {
+            return Err(invalid(
+                "particles",
+                self.particles,
+                &format!("too few to put a particle on both sides (split {left} | {right})"),
+            ));
+        }
+        if u32::try_from(self.particles).is_err() {
+            return Err(invalid("particles", self.particles, "must be < 2^32"));
+        }
+        non_negative("sph.alpha", sph.alpha)?;
+        non_negative("sph.beta", sph.beta)?;
+        positive("sph.epsilon", sph.epsilon)?;
+        non_negative("sph.alpha_min", sph.alpha_min)?;
+        positive("sph.alpha_max", sph.alpha_max)?;
+        if sph.alpha_min > sph.alpha_max {
+            return Err(invalid(
+                "sph.alpha_min",
+                sph.alpha_min,
+                &format!("must be <= sph.alpha_max = {}", sph.alpha_max),
+            ));
+        }
+        positive("sph.alpha_decay", sph.alpha_decay)?;
+        non_negative("sph.alpha_u", sph.alpha_u)?;
+        if !(sph.eta >= ETA_MIN && sph.eta <= ETA_MAX) {
+            return Err(invalid(
+                "sph.eta",
+                sph.eta,
+                &format!("must be in [{ETA_MIN}, {ETA_MAX}]"),
+            ));
+        }
+        if !(sph.cfl > 0.0 && sph.cfl <= 1.0) {
+            return Err(invalid("sph.cfl", sph.cfl, "must be in (0, 1]"));
+        }
+        for (key, value) in [
+            ("sph.energy_cfl", sph.energy_cfl),
+            ("sph.force_cfl", sph.force_cfl),
+        ] {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(invalid(key, value, "must be in [0, 1] (0 turns it off)"));
+            }
+        }
+        Ok(())
+    }
+}
