@@ -1,0 +1,320 @@
+//! Parameter sweeps: the speed/accuracy trade of a scene, `sph1d sweep`.
+//!
+//! A sweep runs every combination of the lists it is given — particle counts $N$,
+//! neighbour counts $k$, kernels, finders, and any scene key with `--vary KEY=V1,V2,...`
+//! (or, in density mode, $\eta$ through `--vary sph.eta=...`)
+//! — one run after another, each on all worker threads, so that each run's step-loop
+//! wall time $t_{\rm wall}$ is its own. Every run writes only its first and last
+//! snapshot (`snapshot_every = t_end`) into `DIR/runs/`; its cost is the step loop's
+//! wall time and its accuracy the L1 norms of [`crate::exact::diagnostics`] at the end time,
+//! over the scene's `l1_window` or the sweep's `--window`.
+//!
+//! A run is on the Pareto front when no other run is both at least as fast and at least
+//! as accurate in $L_1(\rho)$, and strictly better in one of them ([`pareto_front`]);
+//! this module computes the front, and [`crate::plot::plot_sweep`] draws the front it is
+//! given. `DIR/sweep.csv` holds one row per run (a run that failed — a combination the
+//! scene rejects, or an instability — is a row with its error), and `DIR/sweep.png` draws
+//! $L_1(\rho)$ against wall time, log-log, one series per combination of kernel, finder
+//! and varied keys, the front marked. Both are written atomically ([`crate::atomic`]).
+//!
+//! The plan and its rows are in `plan`, the front and the figure's series in `pareto`, the
+//! CSV text in `csv`; this module holds the command's options and its driver.
+
+mod csv;
+mod pareto;
+mod plan;
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context};
+use clap::Args;
+
+pub use csv::to_csv;
+pub use pareto::{figure_series, pareto_front, pareto_rows};
+pub use plan::{run_sweep, SweepOutcome, SweepPlan, SweepRow};
+
+use crate::atomic;
+use crate::plot;
+use crate::run;
+use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
+
+/// Options of `sph1d sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A built-in scene name or a path to a scene TOML file.
+    pub scene: String,
+    /// Particle counts, comma-separated [default: the scene's].
+    #[arg(long, value_delimiter = ',')]
+    pub particles: Vec<usize>,
+    /// Neighbour counts, comma-separated [default: the scene's]; refused in density
+    /// mode, where `--vary sph.eta=...` sweeps the smoothing scale.
+    #[arg(long, value_delimiter = ',')]
+    pub neighbors: Vec<usize>,
+    /// Kernels, comma-separated [default: the scene's].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub kernel: Vec<KernelKind>,
+    /// Neighbour finders, comma-separated [default: the scene's].
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub finder: Vec<FinderKind>,
+    /// A scene key to sweep over, `KEY=V1,V2,...` (repeatable), e.g.
+    /// `--vary sph.viscosity=constant,morris-monaghan,cullen-dehnen`.
+    #[arg(long = "vary", value_name = "KEY=V1,V2")]
+    pub vary: Vec<String>,
+    /// Override a scene key in every run, `KEY=VALUE` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// End time [default: the scene's].
+    #[arg(long)]
+    pub t_end: Option<f64>,
+    /// L1 norms over the particles with A < x < B only [default: the scene's
+    /// `l1_window`, or all particles].
+    #[arg(long, num_args = 2, value_names = ["A", "B"], allow_negative_numbers = true)]
+    pub window: Option<Vec<f64>>,
+    /// Worker threads of every run [default: all cores].
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
+    /// Output folder: sweep.csv, sweep.png and runs/.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// `--vary KEY=V1,V2,...` as a key and its values.
+fn parse_vary(item: &str) -> anyhow::Result<(String, Vec<String>)> {
+    let Some((key, values)) = item.split_once('=') else {
+        bail!("--vary {item:?}: must be KEY=V1,V2,..., e.g. sph.alpha=0.5,1");
+    };
+    let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
+    if key.trim().is_empty() || values.iter().any(String::is_empty) {
+        bail!("--vary {item:?}: needs a key and non-empty values");
+    }
+    Ok((key.trim().to_string(), values))
+}
+
+/// `sph1d sweep`: runs the sweep, prints a line per run and the Pareto front, and writes
+/// `sweep.csv` and `sweep.png`.
+pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+    let mut base = Scene::load(&args.scene)?.with_overrides(&args.set)?;
+    if let Some(t) = args.t_end {
+        base.t_end = t;
+    }
+    if let Some(window) = &args.window {
+        base.l1_window = Some([window[0], window[1]]);
+    }
+    base.validate()?;
+    let or_scene = |given: &[usize], scene: usize| match given.is_empty() {
+        true => vec![scene],
+        false => given.to_vec(),
+    };
+    if let Some(k) = args.neighbors.first() {
+        base.refuse_neighbors_in_density_mode(k)
+            .context("--neighbors")?;
+    }
+    let smoothing = match base.sph.smoothing_scale() {
+        SmoothingScale::Neighbors(k) => or_scene(&args.neighbors, k)
+            .into_iter()
+            .map(SmoothingScale::Neighbors)
+            .collect(),
+        eta => vec![eta],
+    };
+    let plan = SweepPlan {
+        particles: or_scene(&args.particles, base.particles),
+        smoothing,
+        kernels: match args.kernel.is_empty() {
+            true => vec![base.sph.kernel],
+            false => args.kernel.clone(),
+        },
+        finders: match args.finder.is_empty() {
+            true => vec![base.sph.finder],
+            false => args.finder.clone(),
+        },
+        varied: args
+            .vary
+            .iter()
+            .map(|item| parse_vary(item))
+            .collect::<anyhow::Result<_>>()?,
+    };
+    run::prepare_output(&args.out)?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = args.threads {
+        pool = pool.num_threads(threads as usize);
+    }
+    let pool = pool.build().context("cannot start the worker threads")?;
+    let threads = pool.current_num_threads();
+    let rows = pool.install(|| {
+        run_sweep(&base, &plan, &args.out, |index, total, row| {
+            let what = match row.outcome.summary() {
+                Some(s) => format!(
+                    "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}",
+                    s.wall_seconds,
+                    s.steps,
+                    s.particle_updates_per_second,
+                    s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho))
+                ),
+                None => format!("failed: {}", row.outcome),
+            };
+            eprintln!(
+                "[{index}/{total}] N = {}, {}, {}: {what}",
+                row.particles,
+                row.smoothing,
+                row.series()
+            );
+        })
+    });
+    let csv = args.out.join("sweep.csv");
+    atomic::write_atomically(&csv, to_csv(&rows).as_bytes())
+        .with_context(|| format!("cannot write {}", csv.display()))?;
+    let window = base
+        .l1_window
+        .map(|[a, b]| format!(", {a} < x < {b}"))
+        .unwrap_or_default();
+    let title = format!(
+        "{}: L1(rho) at t = {}{window} against step-loop wall time, {threads} threads",
+        base.name, base.t_end
+    );
+    let png = args.out.join("sweep.png");
+    let (series, front) = figure_series(&rows);
+    match plot::plot_sweep(&png, &title, &series, &front) {
+        Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
+    }
+    crate::say!("Pareto front (fastest first):");
+    let mut front = pareto_rows(&rows);
+    front.sort_by(|&a, &b| {
+        let (ta, tb) = (rows[a].cost_and_error(), rows[b].cost_and_error());
+        ta.map(|t| t.0)
+            .partial_cmp(&tb.map(|t| t.0))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    for i in front {
+        let row = &rows[i];
+        if let Some((wall, l1)) = row.cost_and_error() {
+            crate::say!(
+                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, {}, {}",
+                row.particles,
+                row.smoothing,
+                row.series()
+            );
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::SceneError;
+
+    #[test]
+    fn combinations_cover_every_value_and_failures_are_rows() {
+        let mut base = Scene::seed();
+        base.particles = 400;
+        base.t_end = 0.004;
+        let plan = SweepPlan {
+            particles: vec![400],
+            smoothing: vec![SmoothingScale::Neighbors(8), SmoothingScale::Neighbors(300)],
+            kernels: vec![KernelKind::CubicSpline, KernelKind::WendlandC4],
+            finders: vec![FinderKind::Grid],
+            varied: vec![("sph.cfl".to_string(), vec!["0.2".into(), "0.3".into()])],
+        };
+        assert_eq!(plan.combinations().len(), 8);
+        let dir = tempfile::tempdir().unwrap();
+        let mut seen = 0;
+        let rows = run_sweep(&base, &plan, dir.path(), |_, total, _| {
+            seen += 1;
+            assert_eq!(total, 8);
+        });
+        assert_eq!(seen, 8);
+        // k = 300 needs at least 601 particles: a row with its error, not a stop.
+        for row in &rows {
+            match row.smoothing {
+                SmoothingScale::Neighbors(8) => {
+                    assert!(row.outcome.summary().is_some_and(|s| s.l1.is_some()))
+                }
+                _ => match &row.outcome {
+                    SweepOutcome::Rejected(error) => match error.as_ref() {
+                        SceneError::Invalid { key, value, .. } => {
+                            assert_eq!((key.as_str(), value.as_str()), ("particles", "400"));
+                            assert!(row.outcome.to_string().contains("particles"));
+                        }
+                        other => panic!("{other}"),
+                    },
+                    other => panic!("{other:?}"),
+                },
+            }
+        }
+        let csv = to_csv(&rows);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 9);
+        assert!(lines[0].starts_with("particles,neighbors,kernel,finder,sph.cfl,steps"));
+        assert!(lines.iter().any(|l| l.contains("wendland-c4")));
+        // At least one finished run is on the front, and no failed one.
+        let front = pareto_rows(&rows);
+        assert!(!front.is_empty());
+        assert!(front.iter().all(|&i| rows[i].outcome.summary().is_some()));
+        let (series, front) = figure_series(&rows);
+        // The figure's front is the CSV's: one point per run on it.
+        assert_eq!(front.len(), pareto_rows(&rows).len());
+        plot::plot_sweep(&dir.path().join("sweep.png"), "test", &series, &front).unwrap();
+        assert!(dir.path().join("sweep.png").exists());
+    }
+
+    #[test]
+    fn density_mode_rows_name_eta_not_k() {
+        let mut base = Scene::seed();
+        base.particles = 400;
+        base.t_end = 0.002;
+        base.sph.smoothing = crate::scene::SmoothingKind::Density;
+        base.validate().unwrap();
+        let plan = SweepPlan {
+            particles: vec![400],
+            smoothing: vec![base.sph.smoothing_scale()],
+            kernels: vec![KernelKind::CubicSpline],
+            finders: vec![FinderKind::Grid],
+            varied: vec![("sph.eta".to_string(), vec!["1.0".into(), "1.5".into()])],
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let rows = run_sweep(&base, &plan, dir.path(), |_, _, _| {});
+        let scales: Vec<SmoothingScale> = rows.iter().map(|r| r.smoothing).collect();
+        assert_eq!(scales, [SmoothingScale::Eta(1.0), SmoothingScale::Eta(1.5)]);
+        assert!(rows.iter().all(|r| r.outcome.summary().is_some()));
+        let summary = rows[1].outcome.summary().unwrap();
+        assert_eq!(summary.smoothing, SmoothingScale::Eta(1.5));
+        let json = serde_json::to_string(summary).unwrap();
+        assert!(
+            json.contains("\"eta\":1.5") && !json.contains("neighbors"),
+            "{json}"
+        );
+        let csv = to_csv(&rows);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].starts_with("particles,eta,kernel,finder,sph.eta,steps"),
+            "{csv}"
+        );
+        assert!(
+            lines[2].starts_with("400,1.5,cubic-spline,grid,1.5,"),
+            "{csv}"
+        );
+        // A sweep over both modes has both columns, each row filling its own.
+        let mut mixed = rows[..1].to_vec();
+        mixed.push(SweepRow {
+            smoothing: SmoothingScale::Neighbors(8),
+            ..rows[0].clone()
+        });
+        let csv = to_csv(&mixed);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert!(
+            lines[0].starts_with("particles,neighbors,eta,kernel"),
+            "{csv}"
+        );
+        assert!(lines[1].starts_with("400,,1,cubic-spline"), "{csv}");
+        assert!(lines[2].starts_with("400,8,,cubic-spline"), "{csv}");
+    }
+
+    #[test]
+    fn vary_needs_a_key_and_values() {
+        assert!(parse_vary("sph.alpha=0.5,1").is_ok());
+        assert!(parse_vary("sph.alpha").is_err());
+        assert!(parse_vary("=1").is_err());
+        assert!(parse_vary("sph.alpha=1,").is_err());
+    }
+}
