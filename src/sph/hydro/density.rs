@@ -3,9 +3,8 @@
 
 use rayon::prelude::*;
 
-use super::chunk_start;
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::neighbors::{periodic_separation, ring_slot};
+use crate::sph::neighbors::{chunk_start, periodic_separation, ring_slot};
 
 /// Slots evaluated together in the density loop, whose terms are cheaper.
 const DENSITY_LANES: usize = 16;

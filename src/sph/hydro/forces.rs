@@ -4,10 +4,10 @@
 
 use rayon::prelude::*;
 
-use super::{chunk_start, ForceInput, ForceOutput, Viscosity};
+use super::views::{ForceInput, ForceOutput, Viscosity};
 use crate::sph::dissipation::PairViscosityScale;
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::neighbors::{periodic_separation, ring_slot};
+use crate::sph::neighbors::{chunk_start, periodic_separation, ring_slot};
 use crate::sph::smoothing::PairPressure;
 
 /// Slots evaluated together in the force loop: a fixed-size chunk the compiler can

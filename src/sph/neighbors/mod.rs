@@ -54,6 +54,27 @@ pub fn ring_slot(n: usize, i: usize, s: usize, forward: bool) -> usize {
     }
 }
 
+/// First slot of the chunk of `LANES` slots at steps `s .. s + LANES` from `i` on one
+/// side, when those slots are contiguous in memory and at most `limit` steps away.
+/// Forward, the chunk's slots ascend with the step; backward, they descend.
+#[inline]
+pub fn chunk_start<const LANES: usize>(
+    n: usize,
+    i: usize,
+    s: usize,
+    forward: bool,
+    limit: usize,
+) -> Option<usize> {
+    let last = s + LANES - 1;
+    if last > limit {
+        None
+    } else if forward {
+        (i + last < n).then_some(i + s)
+    } else {
+        (i >= last).then(|| i - last)
+    }
+}
+
 /// Periodic distance $|x_i - x_j|$ on the ring of length $L$.
 #[inline]
 pub fn periodic_distance(xi: f64, xj: f64, length: f64) -> f64 {

@@ -1,0 +1,110 @@
+//! What the force loop reads and writes, and the viscosity settings it applies.
+
+use crate::particles::Particles;
+
+/// Monaghan (1992) artificial viscosity settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Viscosity {
+    /// Linear coefficient $\alpha$.
+    pub alpha: f64,
+    /// Quadratic coefficient $\beta$.
+    pub beta: f64,
+    /// Softening $\epsilon$ of $\mu_{ij}$.
+    pub epsilon: f64,
+}
+
+impl Viscosity {
+    /// $\Pi_{ij}$ for a pair with $v_{ij} x_{ij}$ = `approach` (negative when
+    /// approaching), separation `r`, and mean smoothing length, sound speed and density.
+    #[inline]
+    pub fn pi(&self, approach: f64, r: f64, h_mean: f64, c_mean: f64, rho_mean: f64) -> f64 {
+        if approach >= 0.0 {
+            return 0.0;
+        }
+        // mu (beta mu - alpha c) / rho with mu = h a / D, over one division.
+        let softened = r * r + self.epsilon * h_mean * h_mean;
+        let ha = h_mean * approach;
+        ha * (self.beta * ha - self.alpha * c_mean * softened) / (softened * softened * rho_mean)
+    }
+}
+
+/// The state the force loop reads.
+#[derive(Clone, Copy, Debug)]
+pub struct ForceInput<'a> {
+    /// Positions, in cyclic order.
+    pub position: &'a [f64],
+    /// Velocities.
+    pub velocity: &'a [f64],
+    /// Masses.
+    pub mass: &'a [f64],
+    /// Densities.
+    pub density: &'a [f64],
+    /// Pressures.
+    pub pressure: &'a [f64],
+    /// Sound speeds.
+    pub sound_speed: &'a [f64],
+    /// Smoothing lengths.
+    pub smoothing_length: &'a [f64],
+    /// Slots to look at on each side: the neighbour count $k$ that set the smoothing
+    /// lengths, or the most slots any support spans on one side
+    /// ([`crate::sph::smoothing::Summary::slots_per_side`]).
+    pub slots_per_side: usize,
+    /// Domain length $L$.
+    pub length: f64,
+}
+
+/// What the force loop writes, one entry per slot.
+#[derive(Debug)]
+pub struct ForceOutput<'a> {
+    /// $dv_i/dt$.
+    pub acceleration: &'a mut [f64],
+    /// $du_i/dt$.
+    pub energy_rate: &'a mut [f64],
+    /// Largest signal velocity over the particle's pairs.
+    pub signal_velocity: &'a mut [f64],
+    /// Number of interacting pairs of each particle (the snapshot column `neighbors`).
+    pub interacting_pairs: &'a mut [u32],
+}
+
+/// The force loop's views of a particle state: what it reads, what it writes, and the
+/// switch's $\alpha_i$ (empty without a switch), borrowed at once from one
+/// [`Particles`].
+#[derive(Debug)]
+pub struct ForceViews<'a> {
+    /// What the force loop reads.
+    pub input: ForceInput<'a>,
+    /// What it writes.
+    pub output: ForceOutput<'a>,
+    /// $\alpha_i$ of the viscosity switch.
+    pub viscosity_alpha: &'a [f64],
+}
+
+/// The views of `particles` for a force pass looking `slots_per_side` slots each way on
+/// a tube of length `length`.
+pub fn force_views(
+    particles: &mut Particles,
+    slots_per_side: usize,
+    length: f64,
+) -> ForceViews<'_> {
+    let p = particles;
+    ForceViews {
+        input: ForceInput {
+            position: &p.position,
+            velocity: &p.velocity,
+            mass: &p.mass,
+            density: &p.density,
+            pressure: &p.pressure,
+            sound_speed: &p.sound_speed,
+            smoothing_length: &p.smoothing_length,
+            slots_per_side,
+            length,
+        },
+        output: ForceOutput {
+            acceleration: &mut p.acceleration,
+            energy_rate: &mut p.energy_rate,
+            signal_velocity: &mut p.signal_velocity,
+            interacting_pairs: &mut p.interacting_pairs,
+        },
+        viscosity_alpha: &p.viscosity_alpha,
+    }
+}
