@@ -20,7 +20,8 @@
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::prelude::*;
 
-use super::{font, to_msg, Area, PlotError};
+use super::error::PlotError;
+use super::style::{font, to_msg, Area};
 
 /// Axis range for the finite ones of `values`: padded by 5 % of the span, and widened
 /// around the value when the data are (nearly) constant. No values, or none finite, is

@@ -11,9 +11,12 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::axes::{linear_range, text_top, widest, Axis, Ticks};
-use super::{
-    draw_title, font, render_png, to_msg, Area, DrawResult, PlotError, Profile, Units,
-    AXIS_DESC_PX, CAPTION_PX, GRID_BOLD, GRID_LIGHT, LEGEND_PX, TICK_PX,
+use super::error::PlotError;
+use super::input::{Profile, Units};
+use super::render::{draw_title, render_png};
+use super::style::{
+    font, to_msg, Area, DrawResult, AXIS_DESC_PX, CAPTION_PX, GRID_BOLD, GRID_LIGHT, LEGEND_PX,
+    TICK_PX,
 };
 
 /// Size of the profile figure in pixels (width, height).

@@ -14,10 +14,13 @@ use plotters::prelude::*;
 use plotters_backend::BackendCoord;
 
 use super::axes::{fit_text, log_range, text_top, widest, Axis, Ticks};
+use super::error::PlotError;
+use super::input::{SweepPoint, SweepSeries};
 use super::markers::{draw_marker, series_style};
-use super::{
-    draw_title, font, render_png, to_msg, Area, DrawResult, PlotError, SweepPoint, SweepSeries,
-    ANNOTATION_PX, AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, LEGEND_PX, TICK_PX,
+use super::render::{draw_title, render_png};
+use super::style::{
+    font, to_msg, Area, DrawResult, ANNOTATION_PX, AXIS_DESC_PX, GRID_BOLD, GRID_LIGHT, LEGEND_PX,
+    TICK_PX,
 };
 
 /// Size of the sweep figure in pixels (width, height).

@@ -24,7 +24,8 @@
 
 use rayon::prelude::*;
 
-use super::{nearer, periodic_distance, NeighborFinder, NeighborList};
+use super::list::{NeighborFinder, NeighborList};
+use super::ring::{nearer, periodic_distance};
 
 /// Counting sort of particles into cells, producing a position-order permutation.
 #[derive(Clone, Debug, Default)]

@@ -7,7 +7,8 @@
 
 use rayon::prelude::*;
 
-use super::{periodic_distance, NeighborFinder, NeighborList};
+use super::list::{NeighborFinder, NeighborList};
+use super::ring::periodic_distance;
 
 /// The reference finder: all distances, sorted.
 #[derive(Clone, Copy, Debug, Default)]

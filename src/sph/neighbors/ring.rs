@@ -1,0 +1,79 @@
+//! Distances and walks on the periodic ring: [`periodic_separation`] (the one place the
+//! periodic distance is computed), [`periodic_distance`], the candidate ordering
+//! [`nearer`], and the slot arithmetic of walking outwards from a particle,
+//! [`ring_slot`] and [`chunk_start`].
+
+/// Signed periodic separation $x_i - x_j$ wrapped into $[-L/2, L/2]$, for positions in $[0, L)$.
+#[inline]
+pub fn periodic_separation(xi: f64, xj: f64, length: f64) -> f64 {
+    let dx = xi - xj;
+    if dx > 0.5 * length {
+        dx - length
+    } else if dx < -0.5 * length {
+        dx + length
+    } else {
+        dx
+    }
+}
+
+/// The slot `s` steps from `i`, forward or backward, on a ring of `n` slots (`s < n`).
+#[inline]
+pub fn ring_slot(n: usize, i: usize, s: usize, forward: bool) -> usize {
+    if forward {
+        if i + s >= n {
+            i + s - n
+        } else {
+            i + s
+        }
+    } else if i >= s {
+        i - s
+    } else {
+        i + n - s
+    }
+}
+
+/// First slot of the chunk of `LANES` slots at steps `s .. s + LANES` from `i` on one
+/// side, when those slots are contiguous in memory and at most `limit` steps away.
+/// Forward, the chunk's slots ascend with the step; backward, they descend.
+#[inline]
+pub fn chunk_start<const LANES: usize>(
+    n: usize,
+    i: usize,
+    s: usize,
+    forward: bool,
+    limit: usize,
+) -> Option<usize> {
+    let last = s + LANES - 1;
+    if last > limit {
+        None
+    } else if forward {
+        (i + last < n).then_some(i + s)
+    } else {
+        (i >= last).then(|| i - last)
+    }
+}
+
+/// Periodic distance $|x_i - x_j|$ on the ring of length $L$.
+#[inline]
+pub fn periodic_distance(xi: f64, xj: f64, length: f64) -> f64 {
+    periodic_separation(xi, xj, length).abs()
+}
+
+/// The ordering of candidates: nearer first, then smaller id.
+#[inline]
+pub fn nearer(distance_a: f64, id_a: u32, distance_b: f64, id_b: u32) -> bool {
+    distance_a < distance_b || (distance_a == distance_b && id_a < id_b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn periodic_separation_wraps() {
+        assert_eq!(periodic_separation(0.1, 0.9, 1.0), 0.1 - 0.9 + 1.0);
+        assert_eq!(periodic_separation(0.9, 0.1, 1.0), 0.9 - 0.1 - 1.0);
+        assert_eq!(periodic_separation(0.6, 0.4, 1.0), 0.6 - 0.4);
+        assert_eq!(periodic_distance(0.0, 0.5, 1.0), 0.5);
+    }
+}
