@@ -321,7 +321,7 @@ fn drive(
         if target > scene.t_end || scene.t_end - target < 1e-9 * scene.t_end {
             target = scene.t_end;
         }
-        let mut dt = match simulation.time_step() {
+        let mut dt = match simulation.next_time_step() {
             Ok(dt) => dt,
             Err(instability) => {
                 failure = Some(instability);

@@ -146,6 +146,9 @@ pub struct Simulation {
     finder: Box<dyn NeighborFinder>,
     workspace: Workspace,
     last_good: LastGood,
+    /// The Courant step of the state the last [`Simulation::step`] left, from its closing
+    /// kick, until [`Simulation::next_time_step`] takes it.
+    courant: Option<f64>,
 }
 
 impl Simulation {
@@ -223,6 +226,7 @@ impl Simulation {
             finder: neighbors::finder(scene.sph.finder),
             workspace: Workspace::default(),
             last_good: LastGood::default(),
+            courant: None,
         };
         let ws = &mut simulation.workspace;
         for buffer in [&mut ws.velocity_half, &mut ws.energy_half, &mut ws.scratch] {
@@ -336,14 +340,7 @@ impl Simulation {
                 }
             }
         };
-        let p = &mut self.particles;
-        self.gas.pressure_and_sound_speed_into(
-            &p.density,
-            &p.specific_energy,
-            &mut p.pressure,
-            &mut p.sound_speed,
-        );
-        self.check_state()?;
+        self.equation_of_state_and_check()?;
         let views = hydro::force_views(&mut self.particles, slots_per_side, length);
         let (input, output, alpha) = (views.input, views.output, views.viscosity_alpha);
         let omega = &self.workspace.omega;
@@ -409,13 +406,26 @@ impl Simulation {
         Ok(())
     }
 
-    /// The first slot whose state fails [`stability::check_particle`].
-    fn check_state(&self) -> Result<(), Instability> {
-        let p = &self.particles;
-        let bad = (0..p.len())
-            .into_par_iter()
+    /// Pressure and sound speed of every slot from its density and energy, and the checks
+    /// of [`stability::check_state_of`], in one pass; the first failing slot, if any.
+    fn equation_of_state_and_check(&mut self) -> Result<(), Instability> {
+        let gas = self.gas;
+        let p = &mut self.particles;
+        let (x, v, rho, u) = (&p.position, &p.velocity, &p.density, &p.specific_energy);
+        let bad = p
+            .pressure
+            .par_iter_mut()
+            .zip(p.sound_speed.par_iter_mut())
+            .enumerate()
             .with_min_len(crate::PAR_MIN_LEN)
-            .find_map_first(|i| stability::check_particle(p, i).err().map(|r| (i, r)));
+            .filter_map(|(i, (pressure, c))| {
+                *pressure = gas.pressure(rho[i], u[i]);
+                *c = gas.sound_speed(rho[i], *pressure);
+                stability::check_state_of(x[i], v[i], rho[i], *pressure, u[i])
+                    .err()
+                    .map(|reason| (i, reason))
+            })
+            .min_by_key(|&(i, _)| i);
         match bad {
             None => Ok(()),
             Some((i, reason)) => Err(self.instability(i, reason)),
@@ -466,7 +476,24 @@ impl Simulation {
 
     /// The Courant time step, checked against the scene's floor and step limit.
     pub fn time_step(&self) -> Result<f64, Instability> {
-        let dt = self.courant_time_step();
+        self.checked_time_step(self.courant_time_step())
+    }
+
+    /// [`Simulation::time_step`] for the step after a [`Simulation::step`], from the
+    /// Courant step its closing kick computed in the same pass (the number
+    /// [`Simulation::courant_time_step`] would give, since the state is the same), so that
+    /// the run loop needs no pass of its own; computed afresh otherwise. The caller must
+    /// not have changed `particles` since the step.
+    pub fn next_time_step(&mut self) -> Result<f64, Instability> {
+        let dt = match self.courant.take() {
+            Some(dt) => dt,
+            None => self.courant_time_step(),
+        };
+        self.checked_time_step(dt)
+    }
+
+    /// `dt` checked against the scene's floor and step limit.
+    fn checked_time_step(&self, dt: f64) -> Result<f64, Instability> {
         match stability::time_step_problem(&self.scene, self.step, dt) {
             None => Ok(dt),
             Some(reason) => {
@@ -479,6 +506,7 @@ impl Simulation {
     /// After a failed [`Simulation::step`]: puts back the state from the start of that
     /// step, exactly as the run had it (a no-op if no step was taken).
     pub fn restore_last_good(&mut self) {
+        self.courant = None;
         if !self.last_good.restore_into(&mut self.particles) {
             return;
         }
@@ -526,6 +554,7 @@ impl Simulation {
     /// Advances by one kick-drift-kick step of length `dt`. On an error the state at
     /// the start of the step can be put back with [`Simulation::restore_last_good`].
     pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
+        self.courant = None;
         self.last_good.save(&self.particles, self.time, self.step);
         if self.scene.sph.smoothing == SmoothingKind::Density {
             self.workspace
@@ -576,18 +605,45 @@ impl Simulation {
             self.reorders += 1;
         }
         self.force_pass(dt)?;
+        // The closing kick, the checks and the next Courant step in one pass.
+        let sph = &self.scene.sph;
         let p = &mut self.particles;
         let ws = &self.workspace;
-        p.velocity
+        let (x, rho, pressure) = (&p.position, &p.density, &p.pressure);
+        let (h, signal) = (&p.smoothing_length, &p.signal_velocity);
+        let (bad, courant) = p
+            .velocity
             .par_iter_mut()
             .zip(p.specific_energy.par_iter_mut())
             .zip(ws.velocity_half.par_iter().zip(ws.energy_half.par_iter()))
             .zip(p.acceleration.par_iter().zip(p.energy_rate.par_iter()))
+            .enumerate()
             .with_min_len(crate::PAR_MIN_LEN)
-            .for_each(|(((v, u), (&v_half, &u_half)), (&a, &dudt))| {
+            .map(|(i, (((v, u), (&v_half, &u_half)), (&a, &dudt)))| {
                 *v = v_half + half * a;
                 *u = u_half + half * dudt;
-            });
-        self.check_state()
+                let bad = stability::check_state_of(x[i], *v, rho[i], pressure[i], *u)
+                    .err()
+                    .map(|reason| (i, reason));
+                let dt = stability::time_step_of(sph, h[i], signal[i], *u, dudt, a);
+                (bad, dt)
+            })
+            .reduce(
+                || (None, f64::INFINITY),
+                |(bad_a, dt_a), (bad_b, dt_b)| {
+                    let bad = match (bad_a, bad_b) {
+                        (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+                        (a, b) => a.or(b),
+                    };
+                    (bad, f64::min(dt_a, dt_b))
+                },
+            );
+        match bad {
+            None => {
+                self.courant = Some(courant);
+                Ok(())
+            }
+            Some((i, reason)) => Err(self.instability(i, reason)),
+        }
     }
 }

@@ -135,13 +135,34 @@ pub enum InstabilityReason {
 /// $C_u u_i / |\dot u_i|$ and $C_a \sqrt{h_i / |a_i|}$ (module docs).
 #[inline]
 pub fn particle_time_step(sph: &SphSettings, p: &Particles, i: usize) -> f64 {
-    let h = p.smoothing_length[i];
-    let mut dt = sph.cfl * h / p.signal_velocity[i];
+    time_step_of(
+        sph,
+        p.smoothing_length[i],
+        p.signal_velocity[i],
+        p.specific_energy[i],
+        p.energy_rate[i],
+        p.acceleration[i],
+    )
+}
+
+/// [`particle_time_step`] of a particle with smoothing length `h`, signal velocity
+/// `signal_velocity`, specific energy `u` and its rate `energy_rate`, and acceleration
+/// `acceleration`.
+#[inline]
+pub fn time_step_of(
+    sph: &SphSettings,
+    h: f64,
+    signal_velocity: f64,
+    u: f64,
+    energy_rate: f64,
+    acceleration: f64,
+) -> f64 {
+    let mut dt = sph.cfl * h / signal_velocity;
     if sph.energy_cfl > 0.0 {
-        dt = dt.min(sph.energy_cfl * p.specific_energy[i] / p.energy_rate[i].abs());
+        dt = dt.min(sph.energy_cfl * u / energy_rate.abs());
     }
     if sph.force_cfl > 0.0 {
-        dt = dt.min(sph.force_cfl * (h / p.acceleration[i].abs()).sqrt());
+        dt = dt.min(sph.force_cfl * (h / acceleration.abs()).sqrt());
     }
     dt
 }
@@ -152,8 +173,25 @@ pub fn particle_time_step(sph: &SphSettings, p: &Particles, i: usize) -> f64 {
 /// particle after every force pass.
 #[inline]
 pub fn check_particle(p: &Particles, i: usize) -> Result<(), InstabilityReason> {
-    let (x, v) = (p.position[i], p.velocity[i]);
-    let (rho, pressure, u) = (p.density[i], p.pressure[i], p.specific_energy[i]);
+    check_state_of(
+        p.position[i],
+        p.velocity[i],
+        p.density[i],
+        p.pressure[i],
+        p.specific_energy[i],
+    )
+}
+
+/// [`check_particle`] of a particle at `x` with velocity `v`, density `rho`, `pressure`
+/// and specific energy `u`.
+#[inline]
+pub fn check_state_of(
+    x: f64,
+    v: f64,
+    rho: f64,
+    pressure: f64,
+    u: f64,
+) -> Result<(), InstabilityReason> {
     if !x.is_finite() {
         Err(InstabilityReason::Position { x })
     } else if !v.is_finite() {
