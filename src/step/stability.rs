@@ -1,14 +1,16 @@
 //! Instability checks and the last good state.
 //!
-//! After every force pass the integrator checks each particle (one fused parallel
-//! pass, [`check_particle`]): position $x$, velocity $v$, density $\rho$, pressure $P$
+//! After every equation-of-state pass and after every closing kick the integrator checks
+//! each particle ([`check_state_of`], fused into those passes; [`check_particle`] for one
+//! slot of a [`Particles`]): position $x$, velocity $v$, density $\rho$, pressure $P$
 //! and specific energy $u$ finite, $\rho > 0$, $P > 0$ and $u \ge 0$ (a negative $u$ is
 //! reported, never clamped); and that the largest kernel support stays inside half the
 //! domain, $2h_{\max} < L/2$, so that no particle sees its own periodic image. Before
 //! every step it checks the Courant step against the floor,
 //! $$\Delta t \ge f_{\rm floor}\, t_{\rm end},$$
 //! and the step count against `max_steps` ([`time_step_problem`]); both cost O(1) on
-//! top of the reduction that computes $\Delta t$.
+//! top of the reduction that computes $\Delta t$ ([`time_step_of`] per particle, fused
+//! into the closing kick).
 //!
 //! [`LastGood`] keeps a copy of the state at the start of the step being taken, in
 //! buffers sized once and refilled by `memcpy` each step, so that when a step fails the

@@ -404,7 +404,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                 let ms = &input.mass[start..][..LANES];
                 // The partners' sums of the chunk's slots, or the padding as a sink when
                 // they lie outside the tile, so that the lane loop has no branch.
-                let t0 = tile_slot(start).min(TILE);
+                let t0 = tile_slot(start);
                 let t0 = if t0 < len { t0 } else { TILE };
                 let partner_acceleration: &mut [f64; LANES] = (&mut partners.acceleration
                     [t0..t0 + LANES])

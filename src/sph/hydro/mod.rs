@@ -28,9 +28,12 @@
 //!
 //! The pair $(i, j)$ interacts when $r_{ij} < 2\max(h_i, h_j)$. Since $2h_j$ is the
 //! distance from $j$ to its $k$-th nearest, a particle with $k$ or more others between
-//! it and $i$ lies outside both supports, so slot $i$ looks at most $k$ slots to each
-//! side, and stops earlier once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the
-//! largest smoothing length among those $k$ slots (bounded from above by block maxima).
+//! it and $i$ lies outside both supports. The density loop looks out from slot $i$ on
+//! both sides until $r_{ij} \ge 2h_i$. The force loop evaluates each pair once, from its
+//! earlier slot: slot $i$ looks at most $k$ slots forward, and stops earlier once
+//! $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the largest smoothing length among
+//! those $k$ slots (bounded from above by block maxima); the pair's terms go to both
+//! particles, summed in a fixed order per tile of slots ([`forces_into`]).
 //! With $h = \eta m/\rho$ ([`crate::sph::smoothing`]) $k$ is the most slots any support spans
 //! on one side, and the pressure terms take their grad-h form ([`crate::sph::smoothing::GradH`]).
 //!

@@ -45,8 +45,9 @@ pub struct ForceInput<'a> {
     pub sound_speed: &'a [f64],
     /// Smoothing lengths.
     pub smoothing_length: &'a [f64],
-    /// Slots to look at on each side: the neighbour count $k$ that set the smoothing
-    /// lengths, or the most slots any support spans on one side
+    /// The most slots between two particles that interact (how far forward a slot looks
+    /// for partners): the neighbour count $k$ that set the smoothing lengths, or the most
+    /// slots any support spans on one side
     /// ([`crate::sph::smoothing::Summary::slots_per_side`]).
     pub slots_per_side: usize,
     /// Domain length $L$.
