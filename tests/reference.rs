@@ -302,7 +302,7 @@ fn forces_all_pairs<K: Kernel>(
                 kernel.derivative(r, hj) * dx / r,
             );
             let grad = 0.5 * (grad_i + grad_j);
-            let pi = scale.scale(i, j) * monaghan_pi(viscosity, s, i, j, dx, r);
+            let pi = scale.scale::<f64>(i, j) * monaghan_pi(viscosity, s, i, j, dx, r);
             let vij = s.velocity[i] - s.velocity[j];
             let mj = s.mass[j];
             let (force, heating) = match form {

@@ -98,7 +98,7 @@ impl ConservationLog {
 
     /// Whether the state after step `step` gets a row.
     pub fn wants(&self, step: u64) -> bool {
-        step % self.every == 0
+        step.is_multiple_of(self.every)
     }
 
     /// Appends one row.

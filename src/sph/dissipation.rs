@@ -66,6 +66,7 @@
 use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::lanes::Real;
 use crate::sph::neighbors::{periodic_separation, ring_slot};
 
 /// The viscosity coefficient of a pair, relative to the constant one: how the force loop
@@ -73,7 +74,8 @@ use crate::sph::neighbors::{periodic_separation, ring_slot};
 /// compile-time 1.
 pub trait PairViscosityScale: Copy + Send + Sync {
     /// The factor multiplying $\Pi_{ij}$ for slots `i` and `j`.
-    fn scale(&self, i: usize, j: usize) -> f64;
+    /// Generic over [`Real`]: for eight lanes, slots `j .. j + 8`.
+    fn scale<R: Real>(&self, i: usize, j: usize) -> R;
 }
 
 /// Constant $\alpha$, $\beta$: the factor is 1.
@@ -82,8 +84,8 @@ pub struct ConstantViscosity;
 
 impl PairViscosityScale for ConstantViscosity {
     #[inline(always)]
-    fn scale(&self, _i: usize, _j: usize) -> f64 {
-        1.0
+    fn scale<R: Real>(&self, _i: usize, _j: usize) -> R {
+        R::splat(1.0)
     }
 }
 
@@ -98,8 +100,9 @@ pub struct SwitchedViscosity<'a> {
 
 impl PairViscosityScale for SwitchedViscosity<'_> {
     #[inline(always)]
-    fn scale(&self, i: usize, j: usize) -> f64 {
-        (self.alpha[i] + self.alpha[j]) * self.half_inverse_alpha_max
+    fn scale<R: Real>(&self, i: usize, j: usize) -> R {
+        (R::splat(self.alpha[i]) + R::load_from(self.alpha, j))
+            * R::splat(self.half_inverse_alpha_max)
     }
 }
 

@@ -21,6 +21,8 @@
 //! assert_eq!(CubicSpline.value(2.0, 1.0), 0.0);
 //! ```
 
+use crate::sph::lanes::Real;
+
 /// A 1D smoothing kernel with support radius $2h$, written in the dimensionless
 /// $q = r/h$: $W(r, h) = w(q)/h$ and $\partial W/\partial r = w'(q)/h^2$.
 ///
@@ -28,11 +30,14 @@
 /// $w(r \cdot h^{-1})\,h^{-1}$: no division per pair. The support test is $r < 2h$ on
 /// the distances themselves, so the particle that sets $2h_i$ (the $k$-th nearest, at
 /// $r = 2h_i$ exactly) lies outside the support whatever the rounding of $r h^{-1}$.
+///
+/// $w$ and $w'$ are generic over [`Real`], so that the pair loops evaluate them on one
+/// slot or on a chunk of eight with the same formula.
 pub trait Kernel: Copy + Send + Sync {
     /// $w(q) = h\,W(qh, h)$, exactly zero for $q \ge 2$.
-    fn w(&self, q: f64) -> f64;
+    fn w<R: Real>(&self, q: R) -> R;
     /// $w'(q) = h^2\,\partial_r W(qh, h)$ (non-positive), exactly zero for $q \ge 2$.
-    fn dw(&self, q: f64) -> f64;
+    fn dw<R: Real>(&self, q: R) -> R;
 
     /// $W(r, h)$ given `inverse_h` $= 1/h$.
     #[inline(always)]
@@ -86,17 +91,19 @@ pub struct CubicSpline;
 
 impl Kernel for CubicSpline {
     #[inline(always)]
-    fn w(&self, q: f64) -> f64 {
-        let t = (2.0 - q).max(0.0);
-        let s = (1.0 - q).max(0.0);
-        (t * t * t - 4.0 * (s * s * s)) * (1.0 / 6.0)
+    fn w<R: Real>(&self, q: R) -> R {
+        let zero = R::splat(0.0);
+        let t = (R::splat(2.0) - q).max(zero);
+        let s = (R::splat(1.0) - q).max(zero);
+        (t * t * t - R::splat(4.0) * (s * s * s)) * R::splat(1.0 / 6.0)
     }
 
     #[inline(always)]
-    fn dw(&self, q: f64) -> f64 {
-        let t = (2.0 - q).max(0.0);
-        let s = (1.0 - q).max(0.0);
-        2.0 * (s * s) - 0.5 * (t * t)
+    fn dw<R: Real>(&self, q: R) -> R {
+        let zero = R::splat(0.0);
+        let t = (R::splat(2.0) - q).max(zero);
+        let s = (R::splat(1.0) - q).max(zero);
+        R::splat(2.0) * (s * s) - R::splat(0.5) * (t * t)
     }
 }
 
@@ -108,10 +115,10 @@ pub struct QuinticSpline;
 impl QuinticSpline {
     /// $(3 - s)_+^n - 6(2 - s)_+^n + 15(1 - s)_+^n$ for $n$ = 4 (`FIFTH` false) or 5.
     #[inline(always)]
-    fn bracket<const FIFTH: bool>(q: f64) -> f64 {
-        let s = 1.5 * q;
+    fn bracket<const FIFTH: bool, R: Real>(q: R) -> R {
+        let s = R::splat(1.5) * q;
         let p = |a: f64| {
-            let t = (a - s).max(0.0);
+            let t = (R::splat(a) - s).max(R::splat(0.0));
             let t2 = t * t;
             if FIFTH {
                 t2 * t2 * t
@@ -119,20 +126,20 @@ impl QuinticSpline {
                 t2 * t2
             }
         };
-        p(3.0) - 6.0 * p(2.0) + 15.0 * p(1.0)
+        p(3.0) - R::splat(6.0) * p(2.0) + R::splat(15.0) * p(1.0)
     }
 }
 
 impl Kernel for QuinticSpline {
     #[inline(always)]
-    fn w(&self, q: f64) -> f64 {
-        Self::bracket::<true>(q) * (1.0 / 80.0)
+    fn w<R: Real>(&self, q: R) -> R {
+        Self::bracket::<true, R>(q) * R::splat(1.0 / 80.0)
     }
 
     #[inline(always)]
-    fn dw(&self, q: f64) -> f64 {
+    fn dw<R: Real>(&self, q: R) -> R {
         // d/dq of the fifth powers is -5 * 3/2 times the fourth powers.
-        Self::bracket::<false>(q) * (-7.5 / 80.0)
+        Self::bracket::<false, R>(q) * R::splat(-7.5 / 80.0)
     }
 }
 
@@ -143,17 +150,17 @@ pub struct WendlandC2;
 
 impl Kernel for WendlandC2 {
     #[inline(always)]
-    fn w(&self, q: f64) -> f64 {
-        let big_q = 0.5 * q;
-        let t = (1.0 - big_q).max(0.0);
-        0.625 * t * t * t * (1.0 + 3.0 * big_q)
+    fn w<R: Real>(&self, q: R) -> R {
+        let big_q = R::splat(0.5) * q;
+        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
+        R::splat(0.625) * t * t * t * (R::splat(1.0) + R::splat(3.0) * big_q)
     }
 
     #[inline(always)]
-    fn dw(&self, q: f64) -> f64 {
-        let big_q = 0.5 * q;
-        let t = (1.0 - big_q).max(0.0);
-        -3.75 * big_q * t * t
+    fn dw<R: Real>(&self, q: R) -> R {
+        let big_q = R::splat(0.5) * q;
+        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
+        R::splat(-3.75) * big_q * t * t
     }
 }
 
@@ -164,19 +171,20 @@ pub struct WendlandC4;
 
 impl Kernel for WendlandC4 {
     #[inline(always)]
-    fn w(&self, q: f64) -> f64 {
-        let big_q = 0.5 * q;
-        let t = (1.0 - big_q).max(0.0);
+    fn w<R: Real>(&self, q: R) -> R {
+        let big_q = R::splat(0.5) * q;
+        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
         let t2 = t * t;
-        0.75 * t2 * t2 * t * (1.0 + big_q * (5.0 + 8.0 * big_q))
+        let polynomial = R::splat(1.0) + big_q * (R::splat(5.0) + R::splat(8.0) * big_q);
+        R::splat(0.75) * t2 * t2 * t * polynomial
     }
 
     #[inline(always)]
-    fn dw(&self, q: f64) -> f64 {
-        let big_q = 0.5 * q;
-        let t = (1.0 - big_q).max(0.0);
+    fn dw<R: Real>(&self, q: R) -> R {
+        let big_q = R::splat(0.5) * q;
+        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
         let t2 = t * t;
-        -5.25 * big_q * t2 * t2 * (1.0 + 4.0 * big_q)
+        R::splat(-5.25) * big_q * t2 * t2 * (R::splat(1.0) + R::splat(4.0) * big_q)
     }
 }
 

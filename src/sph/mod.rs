@@ -11,5 +11,6 @@ pub mod dissipation;
 pub mod eos;
 pub mod hydro;
 pub mod kernel;
+pub mod lanes;
 pub mod neighbors;
 pub mod smoothing;

@@ -38,6 +38,7 @@
 use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::lanes::Real;
 use crate::sph::neighbors::{periodic_distance, ring_slot};
 
 /// How a pair's pressure terms use the kernel gradient, chosen at compile time so that
@@ -52,16 +53,16 @@ pub trait PairPressure: Copy + Send + Sync {
     /// $(m_j F, m_j H v_{ij})$ of a pair, from the two pressure terms, $\Pi_{ij}$, the
     /// kernel derivatives at $h_i$ and $h_j$, $\mathrm{sign}(x_{ij})$ and $v_{ij}$.
     #[allow(clippy::too_many_arguments)]
-    fn pair(
-        mj: f64,
-        pressure_term_i: f64,
-        pressure_term_j: f64,
-        pi: f64,
-        dw_i: f64,
-        dw_j: f64,
-        direction: f64,
-        vij: f64,
-    ) -> (f64, f64);
+    fn pair<R: Real>(
+        mj: R,
+        pressure_term_i: R,
+        pressure_term_j: R,
+        pi: R,
+        dw_i: R,
+        dw_j: R,
+        direction: R,
+        vij: R,
+    ) -> (R, R);
 }
 
 /// Smoothing lengths from the neighbour count: the averaged gradient of
@@ -77,20 +78,20 @@ impl PairPressure for AveragedGradient {
     }
 
     #[inline(always)]
-    fn pair(
-        mj: f64,
-        pressure_term_i: f64,
-        pressure_term_j: f64,
-        pi: f64,
-        dw_i: f64,
-        dw_j: f64,
-        direction: f64,
-        vij: f64,
-    ) -> (f64, f64) {
-        let grad = 0.5 * (dw_i + dw_j) * direction;
+    fn pair<R: Real>(
+        mj: R,
+        pressure_term_i: R,
+        pressure_term_j: R,
+        pi: R,
+        dw_i: R,
+        dw_j: R,
+        direction: R,
+        vij: R,
+    ) -> (R, R) {
+        let grad = R::splat(0.5) * (dw_i + dw_j) * direction;
         (
             mj * (pressure_term_i + pressure_term_j + pi) * grad,
-            mj * (pressure_term_i + 0.5 * pi) * grad * vij,
+            mj * (pressure_term_i + R::splat(0.5) * pi) * grad * vij,
         )
     }
 }
@@ -115,22 +116,22 @@ impl PairPressure for GradH<'_> {
     }
 
     #[inline(always)]
-    fn pair(
-        mj: f64,
-        pressure_term_i: f64,
-        pressure_term_j: f64,
-        pi: f64,
-        dw_i: f64,
-        dw_j: f64,
-        direction: f64,
-        vij: f64,
-    ) -> (f64, f64) {
+    fn pair<R: Real>(
+        mj: R,
+        pressure_term_i: R,
+        pressure_term_j: R,
+        pi: R,
+        dw_i: R,
+        dw_j: R,
+        direction: R,
+        vij: R,
+    ) -> (R, R) {
         let (grad_i, grad_j) = (dw_i * direction, dw_j * direction);
-        let grad = 0.5 * (grad_i + grad_j);
+        let grad = R::splat(0.5) * (grad_i + grad_j);
         let own = pressure_term_i * grad_i;
         (
             mj * (own + pressure_term_j * grad_j + pi * grad),
-            mj * (own + 0.5 * pi * grad) * vij,
+            mj * (own + R::splat(0.5) * pi * grad) * vij,
         )
     }
 }

@@ -4,10 +4,12 @@
 use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::neighbors::{chunk_start, periodic_separation, ring_slot};
 
-/// Slots evaluated together in the density loop, whose terms are cheaper.
-const DENSITY_LANES: usize = 16;
+/// Slots evaluated together in the density loop, whose terms are cheaper: two
+/// [`F64x8`].
+const DENSITY_LANES: usize = 2 * LANES;
 
 /// Summed density of every slot. Slots must be in cyclic position order and every
 /// support shorter than half the domain.
@@ -29,28 +31,38 @@ pub fn density_into<K: Kernel>(
             let inverse_h = 1.0 / h;
             let reach = SUPPORT * h;
             let x = position[i];
-            // Sums of m_j w(q_ij), one per lane (as in the force loop), then added up in
-            // lane order; rho_i is their total over h_i.
-            let mut sums = [0.0; DENSITY_LANES];
-            sums[0] = mass[i] * kernel.w(0.0);
+            // $m_j w(q_{ij})$ of the slots from `start` on that lie `outward` within the
+            // reach, zero for the others, and which of them lie within.
+            let terms = |start: usize, outward: f64| {
+                let dx =
+                    periodic_separation(F64x8::splat(x), F64x8::load_from(position, start), length);
+                let out = F64x8::splat(outward) * dx;
+                let within = out.ge(F64x8::splat(0.0)) & out.lt(F64x8::splat(reach));
+                let term =
+                    F64x8::load_from(mass, start) * kernel.w(dx.abs() * F64x8::splat(inverse_h));
+                (F64x8::select(within, term, F64x8::splat(0.0)), within)
+            };
+            // Sums of m_j w(q_ij), one per lane (as in the force loop; the slot-by-slot
+            // terms go to lane 0), then added up in lane order; rho_i is their total
+            // over h_i.
+            let mut sums = [F64x8::splat(0.0); 2];
+            sums[0] = sums[0].map_first(|_| mass[i] * kernel.w(0.0));
             for forward in [true, false] {
                 let outward = if forward { -1.0 } else { 1.0 };
-                let farthest = if forward { DENSITY_LANES - 1 } else { 0 };
                 // Out from slot i until the first slot at r >= 2h (at most n - 1 steps).
                 let mut s = 1;
                 while s < n {
                     if let Some(start) = chunk_start::<DENSITY_LANES>(n, i, s, forward, n - 1) {
-                        let xs = &position[start..][..DENSITY_LANES];
-                        let ms = &mass[start..][..DENSITY_LANES];
-                        let mut within = [false; DENSITY_LANES];
-                        for l in 0..DENSITY_LANES {
-                            let dx = periodic_separation(x, xs[l], length);
-                            let out = outward * dx;
-                            within[l] = out >= 0.0 && out < reach;
-                            let term = ms[l] * kernel.w(dx.abs() * inverse_h);
-                            sums[l] += if within[l] { term } else { 0.0 };
-                        }
-                        if !within[farthest] {
+                        let (low, low_within) = terms(start, outward);
+                        let (high, high_within) = terms(start + LANES, outward);
+                        sums[0] = sums[0] + low;
+                        sums[1] = sums[1] + high;
+                        let farthest_within = if forward {
+                            lane(high_within, LANES - 1)
+                        } else {
+                            lane(low_within, 0)
+                        };
+                        if !farthest_within {
                             break;
                         }
                         s += DENSITY_LANES;
@@ -61,12 +73,17 @@ pub fn density_into<K: Kernel>(
                         if !(out >= 0.0 && out < reach) {
                             break;
                         }
-                        sums[0] += mass[j] * kernel.w(dx.abs() * inverse_h);
+                        let term = mass[j] * kernel.w(dx.abs() * inverse_h);
+                        sums[0] = sums[0].map_first(|sum| sum + term);
                         s += 1;
                     }
                 }
             }
-            let sum: f64 = sums.iter().sum();
+            let mut lanes = [0.0; DENSITY_LANES];
+            for (half, sum) in lanes.chunks_exact_mut(LANES).zip(sums) {
+                sum.store(half.try_into().unwrap());
+            }
+            let sum: f64 = lanes.iter().sum();
             *rho = sum * inverse_h;
         });
 }

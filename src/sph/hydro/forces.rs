@@ -7,13 +7,9 @@ use rayon::prelude::*;
 use super::views::{ForceInput, ForceOutput, Viscosity};
 use crate::sph::dissipation::PairViscosityScale;
 use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::neighbors::{chunk_start, periodic_separation, ring_slot};
 use crate::sph::smoothing::PairPressure;
-
-/// Slots evaluated together in the force loop: a fixed-size chunk the compiler can
-/// vectorise, each lane with its own running sums (see `Sums`), added up in lane order
-/// at the end. The order of every sum depends only on the slots, never on the threads.
-const LANES: usize = 8;
 
 /// Scratch of the force loop, owned by the caller and reused every step: the per-particle
 /// factors each pair would otherwise recompute ($P_j/\rho_j^2$ and $1/h_j$), and the
@@ -46,149 +42,92 @@ struct Own {
     reach: f64,
 }
 
-/// One pair's contributions to both of its particles, zero unless the pair interacts;
-/// `within` says whether the slot lies inside the forward reach.
+/// One pair's contributions to both of its particles (or a chunk of eight pairs', lane
+/// by lane), zero unless the pair interacts; `within` says whether the slot lies inside
+/// the forward reach.
 #[derive(Clone, Copy)]
-struct PairTerms {
-    within: bool,
+struct PairTerms<R: Real> {
+    within: R::Mask,
     /// $m_j F$ and $m_j H v_{ij}$ of the pair, for particle $i$.
-    force: f64,
-    heating: f64,
+    force: R,
+    heating: R,
     /// The same for particle $j$: $m_i F$ and $m_i H v_{ji}$ with the roles swapped.
-    partner_force: f64,
-    partner_heating: f64,
-    signal: f64,
-    pairs: u32,
-}
-
-/// The terms of pair $(i, j)$ for slot $j$ after slot $i$, zero when the pair does not
-/// interact (outside the reach, $W'$ vanishing for both smoothing lengths, or coincident
-/// particles). Each factor is symmetric in $(i, j)$ (the separation, $\Pi_{ij}$, the
-/// kernel derivatives) and evaluated once; the pressure terms of both particles follow
-/// from them with the roles swapped, exactly as a loop over the pair from $j$'s side
-/// would find them. Branch-free, so that a chunk of pairs vectorises, and with one
-/// division (in $\Pi_{ij}$): $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn pair_terms<K: Kernel, G: PairPressure>(
-    kernel: &K,
-    viscosity: &Viscosity,
-    own: &Own,
-    length: f64,
-    xj: f64,
-    vj: f64,
-    hj: f64,
-    rhoj: f64,
-    cj: f64,
-    pressure_term_j: f64,
-    inverse_hj: f64,
-    mj: f64,
-    viscosity_scale: f64,
-) -> PairTerms {
-    let dx = periodic_separation(own.x, xj, length);
-    let r = dx.abs();
-    // Forward: slot j lies ahead of i, at x_ij <= 0.
-    let out = -dx;
-    let within = out >= 0.0 && out < own.reach;
-    // The pair interacts inside either support; w' vanishes beyond both on its own
-    // (up to rounding of q at the edge), so the kernel needs no support test here.
-    let interacts = within && r < SUPPORT * f64::max(own.h, hj) && r != 0.0;
-    let dw_i = kernel.dw(r * own.inverse_h) * (own.inverse_h * own.inverse_h);
-    let dw_j = kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj);
-    let direction = 1.0f64.copysign(dx);
-    let vij = own.v - vj;
-    let approach = vij * dx;
-    let pi = viscosity_scale
-        * viscosity.pi(
-            approach,
-            r,
-            0.5 * (own.h + hj),
-            0.5 * (own.c + cj),
-            0.5 * (own.rho + rhoj),
-        );
-    let (f, heating) = G::pair(
-        mj,
-        own.pressure_term,
-        pressure_term_j,
-        pi,
-        dw_i,
-        dw_j,
-        direction,
-        vij,
-    );
-    let (partner_f, partner_heating) = G::pair(
-        own.m,
-        pressure_term_j,
-        own.pressure_term,
-        pi,
-        dw_j,
-        dw_i,
-        -direction,
-        -vij,
-    );
-    let signal = own.c + cj - 3.0 * (vij * direction).min(0.0);
-    PairTerms {
-        within,
-        force: if interacts { f } else { 0.0 },
-        heating: if interacts { heating } else { 0.0 },
-        partner_force: if interacts { partner_f } else { 0.0 },
-        partner_heating: if interacts { partner_heating } else { 0.0 },
-        signal: if interacts { signal } else { f64::NEG_INFINITY },
-        pairs: u32::from(interacts),
-    }
+    partner_force: R,
+    partner_heating: R,
+    signal: R,
+    /// 1 if the pair interacts, else 0.
+    pairs: R,
 }
 
 /// Running sums of one particle's forward pairs, one per lane of a chunk: lane `l` sums
-/// the pairs at steps $\equiv l$ within the chunks (and the slot-by-slot pairs go to
-/// lane 0), so that the chunk loop accumulates in vector registers. The lanes are added
-/// up in lane order at the end: a fixed order, whatever the thread count.
+/// the pairs at steps $\equiv l$ within the chunks (and the slot-by-slot pairs, which
+/// come after the chunks, go to lane 0), so that the chunk loop accumulates in vector
+/// registers. The lanes are added up in lane order at the end: a fixed order, whatever
+/// the thread count.
 struct Sums {
-    acceleration: [f64; LANES],
-    energy_rate: [f64; LANES],
-    signal_velocity: [f64; LANES],
-    pairs: [u32; LANES],
+    acceleration: F64x8,
+    energy_rate: F64x8,
+    signal_velocity: F64x8,
+    pairs: F64x8,
 }
 
 impl Sums {
     fn new(signal_velocity: f64) -> Self {
         Sums {
-            acceleration: [0.0; LANES],
-            energy_rate: [0.0; LANES],
-            signal_velocity: [signal_velocity; LANES],
-            pairs: [0; LANES],
+            acceleration: F64x8::splat(0.0),
+            energy_rate: F64x8::splat(0.0),
+            signal_velocity: F64x8::splat(signal_velocity),
+            pairs: F64x8::splat(0.0),
         }
     }
 
+    /// Adds a chunk's pairs, lane by lane.
     #[inline(always)]
-    fn add(&mut self, l: usize, t: &PairTerms) {
-        self.acceleration[l] -= t.force;
-        self.energy_rate[l] += t.heating;
-        self.signal_velocity[l] = self.signal_velocity[l].max(t.signal);
-        self.pairs[l] += t.pairs;
+    fn add_chunk(&mut self, t: &PairTerms<F64x8>) {
+        self.acceleration = self.acceleration - t.force;
+        self.energy_rate = self.energy_rate + t.heating;
+        self.signal_velocity = self.signal_velocity.max(t.signal);
+        self.pairs = self.pairs + t.pairs;
+    }
+
+    /// Adds one pair to lane 0.
+    #[inline(always)]
+    fn add_slot(&mut self, t: &PairTerms<f64>) {
+        self.acceleration = self.acceleration.map_first(|a| a - t.force);
+        self.energy_rate = self.energy_rate.map_first(|e| e + t.heating);
+        self.signal_velocity = self.signal_velocity.map_first(|s| s.max(t.signal));
+        self.pairs = self.pairs.map_first(|p| p + t.pairs);
     }
 
     /// $(dv/dt, du/dt, v^{\rm sig}, \text{pairs})$.
     fn total(&self) -> (f64, f64, f64, u32) {
+        let lanes = |v: F64x8| {
+            let mut out = [0.0; LANES];
+            v.store(&mut out);
+            out
+        };
+        let pairs: f64 = lanes(self.pairs).iter().sum();
         (
-            self.acceleration.iter().sum(),
-            self.energy_rate.iter().sum(),
-            self.signal_velocity
+            lanes(self.acceleration).iter().sum(),
+            lanes(self.energy_rate).iter().sum(),
+            lanes(self.signal_velocity)
                 .iter()
                 .copied()
                 .fold(f64::NEG_INFINITY, f64::max),
-            self.pairs.iter().sum(),
+            pairs as u32,
         )
     }
 }
 
 /// The sums of a tile's slots over their pairs with earlier slots (the partners' side of
 /// each pair), one entry per slot of the tile and `LANES` of padding, so that a chunk
-/// that runs past the tile's end writes into the padding instead of being cut.
+/// that runs past the tile's end writes into the padding instead of being cut. The pair
+/// counts are kept as `f64` (exact below $2^{53}$), like the lanes they come from.
 struct Partners {
     acceleration: [f64; TILE + LANES],
     energy_rate: [f64; TILE + LANES],
     signal_velocity: [f64; TILE + LANES],
-    pairs: [u32; TILE + LANES],
+    pairs: [f64; TILE + LANES],
 }
 
 impl Partners {
@@ -197,13 +136,29 @@ impl Partners {
             acceleration: [0.0; TILE + LANES],
             energy_rate: [0.0; TILE + LANES],
             signal_velocity: [f64::NEG_INFINITY; TILE + LANES],
-            pairs: [0; TILE + LANES],
+            pairs: [0.0; TILE + LANES],
         }
+    }
+
+    /// Adds the partners' side of a chunk's pairs to tile slots `t0 .. t0 + LANES`.
+    #[inline(always)]
+    fn add_chunk(&mut self, t0: usize, terms: &PairTerms<F64x8>) {
+        fn lanes(a: &mut [f64; TILE + LANES], t0: usize) -> &mut [f64; LANES] {
+            (&mut a[t0..t0 + LANES]).try_into().unwrap()
+        }
+        let acceleration = lanes(&mut self.acceleration, t0);
+        (F64x8::load(acceleration) - terms.partner_force).store(acceleration);
+        let energy_rate = lanes(&mut self.energy_rate, t0);
+        (F64x8::load(energy_rate) + terms.partner_heating).store(energy_rate);
+        let signal = lanes(&mut self.signal_velocity, t0);
+        F64x8::load(signal).max(terms.signal).store(signal);
+        let pairs = lanes(&mut self.pairs, t0);
+        (F64x8::load(pairs) + terms.pairs).store(pairs);
     }
 
     /// Adds the partner's side of a pair to tile slot `t`.
     #[inline(always)]
-    fn add(&mut self, t: usize, terms: &PairTerms) {
+    fn add_slot(&mut self, t: usize, terms: &PairTerms<f64>) {
         self.acceleration[t] -= terms.partner_force;
         self.energy_rate[t] += terms.partner_heating;
         self.signal_velocity[t] = self.signal_velocity[t].max(terms.signal);
@@ -313,7 +268,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
                     acceleration[t] += partners.acceleration[t];
                     energy_rate[t] += partners.energy_rate[t];
                     signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
-                    pairs[t] += partners.pairs[t];
+                    pairs[t] += partners.pairs[t] as u32;
                 }
             },
         );
@@ -347,6 +302,80 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                 .chain(&block_max[..=b])
                 .copied()
                 .fold(0.0, f64::max)
+        }
+    }
+
+    /// The terms of pair $(i, j)$ for slot $j$ after slot $i$ (or of slot $i$'s pairs with
+    /// the eight slots from $j$ on, lane by lane), zero when the pair does not interact
+    /// (outside the reach, $W'$ vanishing for both smoothing lengths, or coincident
+    /// particles). Each factor is symmetric in $(i, j)$ (the separation, $\Pi_{ij}$, the
+    /// kernel derivatives) and evaluated once; the pressure terms of both particles follow
+    /// from them with the roles swapped, exactly as a loop over the pair from $j$'s side
+    /// would find them. Branch-free, and with one division (in $\Pi_{ij}$):
+    /// $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
+    #[inline(always)]
+    fn pair_terms<R: Real>(&self, own: &Own, i: usize, j: usize) -> PairTerms<R> {
+        let input = self.input;
+        let xj = R::load_from(input.position, j);
+        let hj = R::load_from(input.smoothing_length, j);
+        let cj = R::load_from(input.sound_speed, j);
+        let rhoj = R::load_from(input.density, j);
+        let pressure_term_j = R::load_from(self.pressure_term, j);
+        let inverse_hj = R::load_from(self.inverse_smoothing_length, j);
+        let (own_h, own_inverse_h) = (R::splat(own.h), R::splat(own.inverse_h));
+        let zero = R::splat(0.0);
+        let dx = periodic_separation(R::splat(own.x), xj, input.length);
+        let r = dx.abs();
+        // Forward: slot j lies ahead of i, at x_ij <= 0.
+        let out = -dx;
+        let within = out.ge(zero) & out.lt(R::splat(own.reach));
+        // The pair interacts inside either support; w' vanishes beyond both on its own
+        // (up to rounding of q at the edge), so the kernel needs no support test here.
+        let interacts = within & r.lt(R::splat(SUPPORT) * own_h.max(hj)) & r.ne(zero);
+        let dw_i = self.kernel.dw(r * own_inverse_h) * (own_inverse_h * own_inverse_h);
+        let dw_j = self.kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj);
+        let direction = R::splat(1.0).copysign(dx);
+        let vij = R::splat(own.v) - R::load_from(input.velocity, j);
+        let approach = vij * dx;
+        let half = R::splat(0.5);
+        let pi = self.scale.scale::<R>(i, j)
+            * self.viscosity.pi(
+                approach,
+                r,
+                half * (own_h + hj),
+                half * (R::splat(own.c) + cj),
+                half * (R::splat(own.rho) + rhoj),
+            );
+        let own_pressure_term = R::splat(own.pressure_term);
+        let (f, heating) = G::pair(
+            R::load_from(input.mass, j),
+            own_pressure_term,
+            pressure_term_j,
+            pi,
+            dw_i,
+            dw_j,
+            direction,
+            vij,
+        );
+        let (partner_f, partner_heating) = G::pair(
+            R::splat(own.m),
+            pressure_term_j,
+            own_pressure_term,
+            pi,
+            dw_j,
+            dw_i,
+            -direction,
+            -vij,
+        );
+        let signal = R::splat(own.c) + cj - R::splat(3.0) * (vij * direction).min(zero);
+        PairTerms {
+            within,
+            force: R::select(interacts, f, zero),
+            heating: R::select(interacts, heating, zero),
+            partner_force: R::select(interacts, partner_f, zero),
+            partner_heating: R::select(interacts, partner_heating, zero),
+            signal: R::select(interacts, signal, R::splat(f64::NEG_INFINITY)),
+            pairs: R::select(interacts, R::splat(1.0), zero),
         }
     }
 
@@ -387,105 +416,35 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             inverse_h: self.inverse_smoothing_length[i],
             reach,
         };
-        // By value, so that the vectorised chunk loop reads no memory conditionally.
-        let viscosity = self.viscosity;
         // The tile slot of slot j, or `len` and beyond when j lies outside the tile.
         let tile_slot = |j: usize| if j >= first { j - first } else { j + n - first };
         let mut s = from;
         while s <= side {
             if let Some(start) = chunk_start::<LANES>(n, i, s, true, side) {
-                let xs = &input.position[start..][..LANES];
-                let vs = &input.velocity[start..][..LANES];
-                let hs = &input.smoothing_length[start..][..LANES];
-                let rhos = &input.density[start..][..LANES];
-                let cs = &input.sound_speed[start..][..LANES];
-                let pts = &self.pressure_term[start..][..LANES];
-                let ihs = &self.inverse_smoothing_length[start..][..LANES];
-                let ms = &input.mass[start..][..LANES];
+                let t = self.pair_terms::<F64x8>(&own, i, start);
+                if OWNER {
+                    own_sums.add_chunk(&t);
+                }
                 // The partners' sums of the chunk's slots, or the padding as a sink when
-                // they lie outside the tile, so that the lane loop has no branch.
+                // they lie outside the tile, so that the lanes need no branch.
                 let t0 = tile_slot(start);
-                let t0 = if t0 < len { t0 } else { TILE };
-                let partner_acceleration: &mut [f64; LANES] = (&mut partners.acceleration
-                    [t0..t0 + LANES])
-                    .try_into()
-                    .unwrap();
-                let partner_energy_rate: &mut [f64; LANES] = (&mut partners.energy_rate
-                    [t0..t0 + LANES])
-                    .try_into()
-                    .unwrap();
-                let partner_signal: &mut [f64; LANES] = (&mut partners.signal_velocity
-                    [t0..t0 + LANES])
-                    .try_into()
-                    .unwrap();
-                let partner_pairs: &mut [u32; LANES] =
-                    (&mut partners.pairs[t0..t0 + LANES]).try_into().unwrap();
-                let mut within = [false; LANES];
-                let mut partner_force = [0.0; LANES];
-                let mut partner_heating = [0.0; LANES];
-                let mut signal = [0.0; LANES];
-                let mut pair_count = [0; LANES];
-                for l in 0..LANES {
-                    let t = pair_terms::<K, G>(
-                        self.kernel,
-                        &viscosity,
-                        &own,
-                        input.length,
-                        xs[l],
-                        vs[l],
-                        hs[l],
-                        rhos[l],
-                        cs[l],
-                        pts[l],
-                        ihs[l],
-                        ms[l],
-                        self.scale.scale(i, start + l),
-                    );
-                    within[l] = t.within;
-                    if OWNER {
-                        own_sums.add(l, &t);
-                    }
-                    partner_force[l] = t.partner_force;
-                    partner_heating[l] = t.partner_heating;
-                    signal[l] = t.signal;
-                    pair_count[l] = t.pairs;
-                }
-                for l in 0..LANES {
-                    partner_acceleration[l] -= partner_force[l];
-                    partner_energy_rate[l] += partner_heating[l];
-                    partner_signal[l] = partner_signal[l].max(signal[l]);
-                    partner_pairs[l] += pair_count[l];
-                }
-                if !within[LANES - 1] {
+                partners.add_chunk(if t0 < len { t0 } else { TILE }, &t);
+                if !lane(t.within, LANES - 1) {
                     break;
                 }
                 s += LANES;
             } else {
                 let j = ring_slot(n, i, s, true);
-                let t = pair_terms::<K, G>(
-                    self.kernel,
-                    &viscosity,
-                    &own,
-                    input.length,
-                    input.position[j],
-                    input.velocity[j],
-                    input.smoothing_length[j],
-                    input.density[j],
-                    input.sound_speed[j],
-                    self.pressure_term[j],
-                    self.inverse_smoothing_length[j],
-                    input.mass[j],
-                    self.scale.scale(i, j),
-                );
+                let t = self.pair_terms::<f64>(&own, i, j);
                 if !t.within {
                     break;
                 }
                 if OWNER {
-                    own_sums.add(0, &t);
+                    own_sums.add_slot(&t);
                 }
                 let tj = tile_slot(j);
                 if tj < len {
-                    partners.add(tj, &t);
+                    partners.add_slot(tj, &t);
                 }
                 s += 1;
             }

@@ -1,6 +1,7 @@
 //! What the force loop reads and writes, and the viscosity settings it applies.
 
 use crate::particles::Particles;
+use crate::sph::lanes::Real;
 
 /// Monaghan (1992) artificial viscosity settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,15 +17,16 @@ pub struct Viscosity {
 impl Viscosity {
     /// $\Pi_{ij}$ for a pair with $v_{ij} x_{ij}$ = `approach` (negative when
     /// approaching), separation `r`, and mean smoothing length, sound speed and density.
-    #[inline]
-    pub fn pi(&self, approach: f64, r: f64, h_mean: f64, c_mean: f64, rho_mean: f64) -> f64 {
-        if approach >= 0.0 {
-            return 0.0;
-        }
+    /// Generic over [`Real`], so that the force loop evaluates it on one pair or on a
+    /// chunk of eight.
+    #[inline(always)]
+    pub fn pi<R: Real>(&self, approach: R, r: R, h_mean: R, c_mean: R, rho_mean: R) -> R {
         // mu (beta mu - alpha c) / rho with mu = h a / D, over one division.
-        let softened = r * r + self.epsilon * h_mean * h_mean;
+        let softened = r * r + R::splat(self.epsilon) * h_mean * h_mean;
         let ha = h_mean * approach;
-        ha * (self.beta * ha - self.alpha * c_mean * softened) / (softened * softened * rho_mean)
+        let pi = ha * (R::splat(self.beta) * ha - R::splat(self.alpha) * c_mean * softened)
+            / (softened * softened * rho_mean);
+        R::select(approach.ge(R::splat(0.0)), R::splat(0.0), pi)
     }
 }
 

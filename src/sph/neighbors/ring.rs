@@ -3,17 +3,15 @@
 //! [`nearer`], and the slot arithmetic of walking outwards from a particle,
 //! [`ring_slot`] and [`chunk_start`].
 
+use crate::sph::lanes::Real;
+
 /// Signed periodic separation $x_i - x_j$ wrapped into $[-L/2, L/2]$, for positions in $[0, L)$.
-#[inline]
-pub fn periodic_separation(xi: f64, xj: f64, length: f64) -> f64 {
+/// Generic over [`Real`], so that the pair loops evaluate it on chunks of eight slots.
+#[inline(always)]
+pub fn periodic_separation<R: Real>(xi: R, xj: R, length: f64) -> R {
     let dx = xi - xj;
-    if dx > 0.5 * length {
-        dx - length
-    } else if dx < -0.5 * length {
-        dx + length
-    } else {
-        dx
-    }
+    let below = R::select(dx.lt(R::splat(-0.5 * length)), dx + R::splat(length), dx);
+    R::select(dx.gt(R::splat(0.5 * length)), dx - R::splat(length), below)
 }
 
 /// The slot `s` steps from `i`, forward or backward, on a ring of `n` slots (`s < n`).
