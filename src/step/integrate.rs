@@ -255,13 +255,13 @@ impl Simulation {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
         let p = &mut self.particles;
-        self.finder
-            .smoothing_lengths_into(&p.position, &p.id, length, k, &mut p.smoothing_length);
-        let max_smoothing_length = p
-            .smoothing_length
-            .par_iter()
-            .copied()
-            .reduce(|| 0.0, f64::max);
+        let max_smoothing_length = self.finder.smoothing_lengths_into(
+            &p.position,
+            &p.id,
+            length,
+            k,
+            &mut p.smoothing_length,
+        );
         let reach = SUPPORT * max_smoothing_length;
         if reach.is_nan() || reach >= 0.5 * length {
             let slot = p
@@ -312,7 +312,7 @@ impl Simulation {
         // Slots to look at on each side, and the largest h.
         let (slots_per_side, max_smoothing_length) = match max_smoothing_length {
             Some(max_smoothing_length) => {
-                self.density(kernel);
+                self.density_equation_of_state_and_check(kernel)?;
                 (self.scene.sph.neighbors, max_smoothing_length)
             }
             None => {
@@ -332,6 +332,7 @@ impl Simulation {
                 match solved {
                     Ok(summary) => {
                         self.smoothing = summary;
+                        self.equation_of_state_and_check()?;
                         (summary.slots_per_side, summary.max_smoothing_length)
                     }
                     Err(failure) => {
@@ -340,7 +341,6 @@ impl Simulation {
                 }
             }
         };
-        self.equation_of_state_and_check()?;
         let views = hydro::force_views(&mut self.particles, slots_per_side, length);
         let (input, output, alpha) = (views.input, views.output, views.viscosity_alpha);
         let omega = &self.workspace.omega;
@@ -422,6 +422,43 @@ impl Simulation {
                 *pressure = gas.pressure(rho[i], u[i]);
                 *c = gas.sound_speed(rho[i], *pressure);
                 stability::check_state_of(x[i], v[i], rho[i], *pressure, u[i])
+                    .err()
+                    .map(|reason| (i, reason))
+            })
+            .min_by_key(|&(i, _)| i);
+        match bad {
+            None => Ok(()),
+            Some((i, reason)) => Err(self.instability(i, reason)),
+        }
+    }
+
+    /// [`Simulation::density`] and [`Simulation::equation_of_state_and_check`] in one
+    /// pass: each slot's density, then its pressure, sound speed and checks.
+    fn density_equation_of_state_and_check<K: Kernel>(
+        &mut self,
+        kernel: &K,
+    ) -> Result<(), Instability> {
+        let (gas, length) = (self.gas, self.scene.length);
+        let p = &mut self.particles;
+        let (x, v, m, h, u) = (
+            &p.position,
+            &p.velocity,
+            &p.mass,
+            &p.smoothing_length,
+            &p.specific_energy,
+        );
+        let bad = p
+            .density
+            .par_iter_mut()
+            .zip(p.pressure.par_iter_mut())
+            .zip(p.sound_speed.par_iter_mut())
+            .enumerate()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .filter_map(|(i, ((rho, pressure), c))| {
+                *rho = hydro::density_of(kernel, x, m, h, length, i);
+                *pressure = gas.pressure(*rho, u[i]);
+                *c = gas.sound_speed(*rho, *pressure);
+                stability::check_state_of(x[i], v[i], *rho, *pressure, u[i])
                     .err()
                     .map(|reason| (i, reason))
             })

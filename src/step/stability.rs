@@ -18,6 +18,8 @@
 //! cannot recompute (64 bytes per particle, [`crate::run::memory`]); $h$, $\rho$, $P$ and
 //! $c$ are recomputed from them on restore.
 
+use rayon::prelude::*;
+
 use crate::particles::Particles;
 use crate::scene::{Scene, SphSettings};
 use crate::sph::smoothing::SmoothingError;
@@ -278,20 +280,29 @@ impl LastGood {
     /// their size).
     pub fn save(&mut self, particles: &Particles, time: f64, step: u64) {
         let p = particles;
-        self.id.clone_from(&p.id);
-        self.interacting_pairs.clone_from(&p.interacting_pairs);
-        for (to, from) in self.float_fields_mut().into_iter().zip([
-            &p.position,
-            &p.velocity,
-            &p.specific_energy,
-            &p.mass,
-            &p.acceleration,
-            &p.energy_rate,
-            &p.signal_velocity,
-            &p.viscosity_alpha,
-        ]) {
-            to.clone_from(from);
-        }
+        let (id, interacting_pairs) = (&mut self.id, &mut self.interacting_pairs);
+        let floats = [
+            (&mut self.position, &p.position),
+            (&mut self.velocity, &p.velocity),
+            (&mut self.specific_energy, &p.specific_energy),
+            (&mut self.mass, &p.mass),
+            (&mut self.acceleration, &p.acceleration),
+            (&mut self.energy_rate, &p.energy_rate),
+            (&mut self.signal_velocity, &p.signal_velocity),
+            (&mut self.viscosity_alpha, &p.viscosity_alpha),
+        ];
+        // Ten copies of N numbers each: spread over the threads, one field a task.
+        rayon::join(
+            || {
+                id.clone_from(&p.id);
+                interacting_pairs.clone_from(&p.interacting_pairs);
+            },
+            || {
+                floats
+                    .into_par_iter()
+                    .for_each(|(to, from)| to.clone_from(from))
+            },
+        );
         self.time = time;
         self.step = step;
     }
@@ -330,19 +341,6 @@ impl LastGood {
             &self.energy_rate,
             &self.signal_velocity,
             &self.viscosity_alpha,
-        ]
-    }
-
-    fn float_fields_mut(&mut self) -> [&mut Vec<f64>; 8] {
-        [
-            &mut self.position,
-            &mut self.velocity,
-            &mut self.specific_energy,
-            &mut self.mass,
-            &mut self.acceleration,
-            &mut self.energy_rate,
-            &mut self.signal_velocity,
-            &mut self.viscosity_alpha,
         ]
     }
 }

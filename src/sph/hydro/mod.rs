@@ -44,7 +44,7 @@ mod density;
 mod forces;
 mod views;
 
-pub use density::density_into;
+pub use density::{density_into, density_of};
 pub use forces::{forces_into, ForceWorkspace, TILE};
 pub use views::{force_views, ForceInput, ForceOutput, ForceViews, Viscosity};
 

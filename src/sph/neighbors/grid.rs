@@ -240,21 +240,25 @@ impl NeighborFinder for GridFinder {
         length: f64,
         k: usize,
         smoothing_length: &mut [f64],
-    ) {
+    ) -> f64 {
         smoothing_length
             .par_chunks_mut(WINDOW_RUN)
             .enumerate()
-            .for_each(|(chunk, hs)| {
+            .map(|(chunk, hs)| {
                 let first = chunk * WINDOW_RUN;
                 let mut window = Window::merged(position, id, length, k, first);
+                let mut largest = 0.0;
                 for (s, h) in hs.iter_mut().enumerate() {
                     let r = first + s;
                     if s > 0 {
                         window = window.slid(position, id, length, k, r);
                     }
                     *h = 0.5 * window.farthest(position, id, length, k, r);
+                    largest = f64::max(largest, *h);
                 }
-            });
+                largest
+            })
+            .reduce(|| 0.0, f64::max)
     }
 
     fn neighbor_lists_into(

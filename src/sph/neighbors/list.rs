@@ -35,7 +35,8 @@ impl NeighborList {
 ///
 /// [`grid::CellGrid::position_order`]: super::grid::CellGrid::position_order
 pub trait NeighborFinder: Send {
-    /// Writes $h_i$ for every particle.
+    /// Writes $h_i$ for every particle and returns the largest, found in the same pass
+    /// (0 for no particles; a NaN $h_i$ is passed over, as [`f64::max`] does).
     fn smoothing_lengths_into(
         &mut self,
         position: &[f64],
@@ -43,7 +44,7 @@ pub trait NeighborFinder: Send {
         length: f64,
         k: usize,
         smoothing_length: &mut [f64],
-    );
+    ) -> f64;
 
     /// Writes the neighbour lists, each nearest first.
     fn neighbor_lists_into(

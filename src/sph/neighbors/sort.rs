@@ -43,14 +43,16 @@ impl NeighborFinder for SortFinder {
         length: f64,
         k: usize,
         smoothing_length: &mut [f64],
-    ) {
-        smoothing_length.par_iter_mut().enumerate().for_each_init(
-            Vec::new,
-            |candidates, (i, h)| {
+    ) -> f64 {
+        smoothing_length
+            .par_iter_mut()
+            .enumerate()
+            .map_init(Vec::new, |candidates, (i, h)| {
                 k_nearest_reference(position, id, length, k, i, candidates);
                 *h = 0.5 * candidates.last().map_or(0.0, |c| c.0);
-            },
-        );
+                *h
+            })
+            .reduce(|| 0.0, f64::max)
     }
 
     fn neighbor_lists_into(
