@@ -46,6 +46,7 @@ use crate::sph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, Wendlan
 use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::sph::neighbors::{self, NeighborFinder};
 use crate::sph::smoothing::{self, AveragedGradient, GradH, PairPressure};
+use crate::step::spin;
 use crate::step::stability::{self, particle_time_step, LastGood};
 pub use crate::step::stability::{Instability, InstabilityReason};
 
@@ -590,7 +591,13 @@ impl Simulation {
 
     /// Advances by one kick-drift-kick step of length `dt`. On an error the state at
     /// the start of the step can be put back with [`Simulation::restore_last_good`].
+    /// The pool's other workers spin through the step ([`spin::with_workers_spinning`]).
     pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
+        spin::with_workers_spinning(|| self.advance(dt))
+    }
+
+    /// [`Simulation::step`] itself.
+    fn advance(&mut self, dt: f64) -> Result<(), Instability> {
         self.courant = None;
         self.last_good.save(&self.particles, self.time, self.step);
         if self.scene.sph.smoothing == SmoothingKind::Density {

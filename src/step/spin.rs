@@ -1,0 +1,94 @@
+//! Keeping the pool's other workers awake through a step.
+//!
+//! A step is a chain of about eight parallel passes with short serial stretches between
+//! them. Between two passes, rayon's idle workers yield a few dozen times and then go to
+//! sleep, and waking a sleeping worker takes the kernel tens of microseconds (more on a
+//! virtual machine), while at N = 3600 a whole pass lasts a few hundred: at small N the
+//! wake-ups were a large part of a 2-thread step. [`with_workers_spinning`] runs a
+//! closure while every other worker of the current pool polls rayon's queues, taking
+//! each piece of work as soon as it is posted, the way persistent workers with spin
+//! barriers would; they return to rayon's own idling when the closure returns.
+//!
+//! Which worker runs which piece never changes a result: every sum in the passes has an
+//! order fixed by the slots alone.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Idle polls between two yields of the processor to the operating system, so that a
+/// spinning worker lets other threads of the process (the snapshot writer) run.
+const POLLS_PER_OS_YIELD: u32 = 64;
+
+/// Runs `work` on the current thread while the other workers of the current rayon pool
+/// spin, taking the pool's pending work at once; `work`'s result. With one thread, or
+/// outside a pool of more than one, just runs `work`.
+pub fn with_workers_spinning<T: Send>(work: impl FnOnce() -> T + Send) -> T {
+    let threads = rayon::current_num_threads();
+    let owner = rayon::current_thread_index();
+    if threads < 2 || owner.is_none() {
+        return work();
+    }
+    let done = AtomicBool::new(false);
+    rayon::scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(|_| spin_until(&done, owner));
+        }
+        let result = work();
+        done.store(true, Ordering::Release);
+        result
+    })
+}
+
+/// Polls the pool for work until `done`. The thread that runs `work` (`owner`) may pick
+/// up a spinner itself while it waits for a pass; it leaves at once, since spinning there
+/// would wait for its own work.
+fn spin_until(done: &AtomicBool, owner: Option<usize>) {
+    if rayon::current_thread_index() == owner {
+        return;
+    }
+    let mut idle_polls = 0u32;
+    while !done.load(Ordering::Acquire) {
+        match rayon::yield_now() {
+            Some(rayon::Yield::Executed) => idle_polls = 0,
+            _ => {
+                idle_polls += 1;
+                if idle_polls.is_multiple_of(POLLS_PER_OS_YIELD) {
+                    std::thread::yield_now();
+                } else {
+                    std::hint::spin_loop();
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rayon::prelude::*;
+
+    #[test]
+    fn work_runs_once_and_parallel_passes_inside_complete() {
+        for threads in [1, 2, 4] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let total: u64 = pool.install(|| {
+                (0..200)
+                    .map(|round| {
+                        with_workers_spinning(|| {
+                            (0..10_000u64)
+                                .into_par_iter()
+                                .map(|i| i * round)
+                                .sum::<u64>()
+                        })
+                    })
+                    .sum()
+            });
+            let expected: u64 = (0..200).map(|r| r * (0..10_000u64).sum::<u64>()).sum();
+            assert_eq!(total, expected, "{threads} threads");
+        }
+        // Outside any pool: runs the work directly.
+        assert_eq!(with_workers_spinning(|| 7), 7);
+    }
+}
