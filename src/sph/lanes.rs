@@ -49,6 +49,10 @@ pub trait Real:
     fn ne(self, other: Self) -> Self::Mask;
     /// `yes` where `mask` holds, `no` elsewhere.
     fn select(mask: Self::Mask, yes: Self, no: Self) -> Self;
+    /// Whether `mask` holds in every lane.
+    fn all(mask: Self::Mask) -> bool;
+    /// Whether `mask` holds in no lane.
+    fn none(mask: Self::Mask) -> bool;
 }
 
 impl Real for f64 {
@@ -101,6 +105,14 @@ impl Real for f64 {
         } else {
             no
         }
+    }
+    #[inline(always)]
+    fn all(mask: bool) -> bool {
+        mask
+    }
+    #[inline(always)]
+    fn none(mask: bool) -> bool {
+        !mask
     }
 }
 
@@ -261,6 +273,14 @@ mod wide {
         #[inline(always)]
         fn select(mask: Mask8, yes: Self, no: Self) -> Self {
             F64x8(simd!(_mm512_mask_blend_pd(mask, no.0, yes.0)))
+        }
+        #[inline(always)]
+        fn all(mask: Mask8) -> bool {
+            mask == Mask8::MAX
+        }
+        #[inline(always)]
+        fn none(mask: Mask8) -> bool {
+            mask == 0
         }
     }
 
@@ -424,6 +444,14 @@ mod wide {
                 }
             }))
         }
+        #[inline(always)]
+        fn all(mask: Mask8) -> bool {
+            mask.0.iter().all(|&m| m)
+        }
+        #[inline(always)]
+        fn none(mask: Mask8) -> bool {
+            !mask.0.iter().any(|&m| m)
+        }
     }
 
     /// Whether lane `l` of `mask` holds.
@@ -503,6 +531,8 @@ mod tests {
                 let got = lanes(F64x8::select(mask, F64x8::splat(1.0), F64x8::splat(0.0)));
                 assert_eq!(got, expected.map(|e| if e { 1.0 } else { 0.0 }));
                 assert!((0..LANES).all(|l| lane(mask, l) == expected[l]));
+                assert_eq!(F64x8::all(mask), expected.iter().all(|&e| e));
+                assert_eq!(F64x8::none(mask), !expected.iter().any(|&e| e));
             }
         }
     }

@@ -65,52 +65,51 @@ struct PairTerms<R: Real> {
 /// registers. The lanes are added up in lane order at the end: a fixed order, whatever
 /// the thread count.
 struct Sums {
-    acceleration: F64x8,
-    energy_rate: F64x8,
-    signal_velocity: F64x8,
-    pairs: F64x8,
+    acceleration: [f64; LANES],
+    energy_rate: [f64; LANES],
+    signal_velocity: [f64; LANES],
+    pairs: [f64; LANES],
 }
 
 impl Sums {
     fn new(signal_velocity: f64) -> Self {
         Sums {
-            acceleration: F64x8::splat(0.0),
-            energy_rate: F64x8::splat(0.0),
-            signal_velocity: F64x8::splat(signal_velocity),
-            pairs: F64x8::splat(0.0),
+            acceleration: [0.0; LANES],
+            energy_rate: [0.0; LANES],
+            signal_velocity: [signal_velocity; LANES],
+            pairs: [0.0; LANES],
         }
     }
 
     /// Adds a chunk's pairs, lane by lane.
     #[inline(always)]
     fn add_chunk(&mut self, t: &PairTerms<F64x8>) {
-        self.acceleration = self.acceleration - t.force;
-        self.energy_rate = self.energy_rate + t.heating;
-        self.signal_velocity = self.signal_velocity.max(t.signal);
-        self.pairs = self.pairs + t.pairs;
+        let acceleration = &mut self.acceleration;
+        (F64x8::load(acceleration) - t.force).store(acceleration);
+        let energy_rate = &mut self.energy_rate;
+        (F64x8::load(energy_rate) + t.heating).store(energy_rate);
+        let signal = &mut self.signal_velocity;
+        F64x8::load(signal).max(t.signal).store(signal);
+        let pairs = &mut self.pairs;
+        (F64x8::load(pairs) + t.pairs).store(pairs);
     }
 
     /// Adds one pair to lane 0.
     #[inline(always)]
     fn add_slot(&mut self, t: &PairTerms<f64>) {
-        self.acceleration = self.acceleration.map_first(|a| a - t.force);
-        self.energy_rate = self.energy_rate.map_first(|e| e + t.heating);
-        self.signal_velocity = self.signal_velocity.map_first(|s| s.max(t.signal));
-        self.pairs = self.pairs.map_first(|p| p + t.pairs);
+        self.acceleration[0] -= t.force;
+        self.energy_rate[0] += t.heating;
+        self.signal_velocity[0] = self.signal_velocity[0].max(t.signal);
+        self.pairs[0] += t.pairs;
     }
 
     /// $(dv/dt, du/dt, v^{\rm sig}, \text{pairs})$.
     fn total(&self) -> (f64, f64, f64, u32) {
-        let lanes = |v: F64x8| {
-            let mut out = [0.0; LANES];
-            v.store(&mut out);
-            out
-        };
-        let pairs: f64 = lanes(self.pairs).iter().sum();
+        let pairs: f64 = self.pairs.iter().sum();
         (
-            lanes(self.acceleration).iter().sum(),
-            lanes(self.energy_rate).iter().sum(),
-            lanes(self.signal_velocity)
+            self.acceleration.iter().sum(),
+            self.energy_rate.iter().sum(),
+            self.signal_velocity
                 .iter()
                 .copied()
                 .fold(f64::NEG_INFINITY, f64::max),

@@ -21,12 +21,17 @@ impl Viscosity {
     /// chunk of eight.
     #[inline(always)]
     pub fn pi<R: Real>(&self, approach: R, r: R, h_mean: R, c_mean: R, rho_mean: R) -> R {
+        // Receding pairs feel no viscosity: skip the division when none approaches.
+        let receding = approach.ge(R::splat(0.0));
+        if R::all(receding) {
+            return R::splat(0.0);
+        }
         // mu (beta mu - alpha c) / rho with mu = h a / D, over one division.
         let softened = r * r + R::splat(self.epsilon) * h_mean * h_mean;
         let ha = h_mean * approach;
         let pi = ha * (R::splat(self.beta) * ha - R::splat(self.alpha) * c_mean * softened)
             / (softened * softened * rho_mean);
-        R::select(approach.ge(R::splat(0.0)), R::splat(0.0), pi)
+        R::select(receding, R::splat(0.0), pi)
     }
 }
 

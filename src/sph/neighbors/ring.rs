@@ -10,8 +10,14 @@ use crate::sph::lanes::Real;
 #[inline(always)]
 pub fn periodic_separation<R: Real>(xi: R, xj: R, length: f64) -> R {
     let dx = xi - xj;
-    let below = R::select(dx.lt(R::splat(-0.5 * length)), dx + R::splat(length), dx);
-    R::select(dx.gt(R::splat(0.5 * length)), dx - R::splat(length), below)
+    let above = dx.gt(R::splat(0.5 * length));
+    let below = dx.lt(R::splat(-0.5 * length));
+    // Most pairs do not wrap: then no lane needs the selects.
+    if R::none(above) && R::none(below) {
+        return dx;
+    }
+    let unwrapped_below = R::select(below, dx + R::splat(length), dx);
+    R::select(above, dx - R::splat(length), unwrapped_below)
 }
 
 /// The slot `s` steps from `i`, forward or backward, on a ring of `n` slots (`s < n`).
