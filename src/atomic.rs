@@ -7,17 +7,137 @@
 //! `NAME`; the file is synced and then renamed over the destination. A reader sees
 //! either the old file or the complete new one, never a torn one. The temporary file
 //! is removed on every failure path (creation, write, sync or rename); only a process
-//! killed in the middle of a write leaves it behind. This module depends on nothing
-//! else in the crate, so the plotting code, the run loop and the command line can all
-//! use it.
+//! killed in the middle of a write leaves it behind.
+//!
+//! A rename replaces whatever has the destination's name, so [`destination`] first says
+//! what is to be replaced: a missing name or a regular file is written as given; a
+//! symbolic link is followed (link after link) and its final target is written, so
+//! the link stays and the file it names gets the new bytes; a folder, a device
+//! (`/dev/full`), a FIFO or a socket is refused with [`DestinationError`], which the
+//! command line reports as bad input (exit 2). Snapshots go through the same check.
+//!
+//! This module depends on nothing else in the crate, so the plotting code, the
+//! snapshot writer, the run loop and the command line can all use it.
 
 use std::fs::File;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
+/// Symbolic links followed from one name at most (as Linux's own limit, `ELOOP`).
+const MAX_LINKS: usize = 40;
+
+/// Why a destination is refused before anything is written.
+#[derive(Debug, thiserror::Error)]
+pub enum DestinationError {
+    /// The destination is a folder.
+    #[error("`{}` is a folder, not a file: give a file name", path.display())]
+    Folder {
+        /// The destination (after following links).
+        path: PathBuf,
+    },
+    /// The destination is a device, a FIFO or a socket: renaming over it would replace
+    /// the node with a regular file.
+    #[error("`{}` is a {kind}, not a regular file: sph1d writes only regular files", path.display())]
+    NotRegular {
+        /// The destination (after following links).
+        path: PathBuf,
+        /// What it is: `"character device"`, `"block device"`, `"FIFO"`, `"socket"`.
+        kind: &'static str,
+    },
+    /// The destination's type cannot be found out (no permission, a loop of links).
+    #[error("cannot inspect `{}`: {source}", path.display())]
+    Inspect {
+        /// The name being inspected.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: io::Error,
+    },
+}
+
+impl DestinationError {
+    /// The destination concerned.
+    pub fn path(&self) -> &Path {
+        match self {
+            Self::Folder { path } | Self::NotRegular { path, .. } | Self::Inspect { path, .. } => {
+                path
+            }
+        }
+    }
+}
+
+/// What a file type is, for a message.
+fn kind_name(file_type: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if file_type.is_char_device() {
+            return "character device";
+        }
+        if file_type.is_block_device() {
+            return "block device";
+        }
+        if file_type.is_fifo() {
+            return "FIFO";
+        }
+        if file_type.is_socket() {
+            return "socket";
+        }
+    }
+    let _ = file_type;
+    "special file"
+}
+
+/// The file a write to `path` must replace: `path` itself when it does not exist or is
+/// a regular file, the final target when it is a symbolic link (a dangling link gives
+/// the missing file it names). Refuses folders, devices, FIFOs and sockets.
+pub fn destination(path: &Path) -> Result<PathBuf, DestinationError> {
+    let mut current = path.to_path_buf();
+    for _ in 0..=MAX_LINKS {
+        let metadata = match std::fs::symlink_metadata(&current) {
+            Ok(metadata) => metadata,
+            Err(error) if error.kind() == io::ErrorKind::NotFound => return Ok(current),
+            Err(source) => {
+                return Err(DestinationError::Inspect {
+                    path: current,
+                    source,
+                })
+            }
+        };
+        let file_type = metadata.file_type();
+        if file_type.is_file() {
+            return Ok(current);
+        }
+        if file_type.is_dir() {
+            return Err(DestinationError::Folder { path: current });
+        }
+        if !file_type.is_symlink() {
+            return Err(DestinationError::NotRegular {
+                path: current,
+                kind: kind_name(file_type),
+            });
+        }
+        let target = std::fs::read_link(&current).map_err(|source| DestinationError::Inspect {
+            path: current.clone(),
+            source,
+        })?;
+        current = match current.parent() {
+            Some(folder) if target.is_relative() => folder.join(target),
+            _ => target,
+        };
+    }
+    Err(DestinationError::Inspect {
+        path: path.to_path_buf(),
+        source: io::Error::other(format!("more than {MAX_LINKS} symbolic links")),
+    })
+}
+
 /// Why a file could not be written; each variant names the destination.
 #[derive(Debug, thiserror::Error)]
 pub enum AtomicWriteError {
+    /// The destination is not a file that may be replaced; nothing was written.
+    #[error(transparent)]
+    Refused(#[from] DestinationError),
     /// The temporary file could not be created in the destination's folder.
     #[error("cannot create a temporary file in `{}` for `{}`: {source}", folder.display(), path.display())]
     CreateTemporary {
@@ -53,6 +173,7 @@ impl AtomicWriteError {
     /// The destination that could not be written.
     pub fn path(&self) -> &Path {
         match self {
+            Self::Refused(refusal) => refusal.path(),
             Self::CreateTemporary { path, .. }
             | Self::Write { path, .. }
             | Self::Persist { path, .. } => path,
@@ -60,7 +181,8 @@ impl AtomicWriteError {
     }
 }
 
-/// Writes `bytes` to `path` atomically, replacing the file if it exists.
+/// Writes `bytes` to `path` atomically, replacing the file if it exists (through a
+/// symbolic link, its target; see [`destination`] for what is refused).
 ///
 /// File permissions are those of a newly created file (`0o666` less the umask on Unix),
 /// as `std::fs::write` gives a new file.
@@ -73,6 +195,7 @@ fn write_atomically_with(
     path: &Path,
     fill: impl FnOnce(&mut File) -> io::Result<()>,
 ) -> Result<(), AtomicWriteError> {
+    let path = &destination(path)?;
     let folder = match path.parent() {
         Some(folder) if !folder.as_os_str().is_empty() => folder.to_path_buf(),
         _ => PathBuf::from("."),
@@ -181,18 +304,118 @@ mod tests {
     }
 
     #[test]
-    fn failed_persist_leaves_no_temporary() {
+    fn a_folder_is_refused_and_nothing_is_left() {
         let dir = tempfile::tempdir().unwrap();
-        // The destination is an existing (non-empty) folder: the rename must fail.
         let path = dir.path().join("figure.png");
         std::fs::create_dir(&path).unwrap();
         std::fs::write(path.join("inside"), "x").unwrap();
         let error = write_atomically(&path, b"png").unwrap_err();
-        assert!(matches!(error, AtomicWriteError::Persist { .. }), "{error}");
+        assert!(
+            matches!(
+                error,
+                AtomicWriteError::Refused(DestinationError::Folder { .. })
+            ),
+            "{error}"
+        );
         assert!(error.to_string().contains("figure.png"), "{error}");
         assert_eq!(error.path(), path);
         assert_eq!(names(dir.path()), ["figure.png"]);
+        assert_eq!(names(&path), ["inside"]);
+    }
+
+    #[test]
+    fn failed_persist_leaves_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("figure.png");
+        // The destination turns into a non-empty folder while the bytes are written,
+        // after the check of the destination: the rename must fail.
+        let error = write_atomically_with(&path, |file| {
+            std::fs::create_dir(&path)?;
+            std::fs::write(path.join("inside"), "x")?;
+            file.write_all(b"png")
+        })
+        .unwrap_err();
+        assert!(matches!(error, AtomicWriteError::Persist { .. }), "{error}");
+        assert!(error.to_string().contains("figure.png"), "{error}");
+        assert_eq!(names(dir.path()), ["figure.png"]);
         assert!(path.is_dir());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symbolic_link_is_written_through() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("real.json");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.path().join("link.json");
+        std::os::unix::fs::symlink("real.json", &link).unwrap();
+        let chained = dir.path().join("chained.json");
+        std::os::unix::fs::symlink(&link, &chained).unwrap();
+        write_atomically(&chained, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert!(std::fs::symlink_metadata(&chained)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
+        assert_eq!(
+            names(dir.path()),
+            ["chained.json", "link.json", "real.json"]
+        );
+        // A dangling link creates the file it names.
+        let dangling = dir.path().join("dangling.json");
+        std::os::unix::fs::symlink("made.json", &dangling).unwrap();
+        write_atomically(&dangling, b"made").unwrap();
+        assert_eq!(
+            std::fs::read(dir.path().join("made.json")).unwrap(),
+            b"made"
+        );
+        // A loop of links is refused.
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        std::os::unix::fs::symlink("b", &a).unwrap();
+        std::os::unix::fs::symlink("a", &b).unwrap();
+        let error = write_atomically(&a, b"x").unwrap_err();
+        assert!(error.to_string().contains("symbolic links"), "{error}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_and_sockets_are_refused_and_stay() {
+        use std::os::unix::fs::FileTypeExt as _;
+        let full = Path::new("/dev/full");
+        if full.exists() {
+            let error = write_atomically(full, b"x").unwrap_err();
+            assert!(
+                error.to_string().contains("/dev/full")
+                    && error.to_string().contains("character device"),
+                "{error}"
+            );
+            let metadata = std::fs::symlink_metadata(full).unwrap();
+            assert!(metadata.file_type().is_char_device());
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let socket = dir.path().join("figure.png");
+        let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
+        let link = dir.path().join("link.png");
+        std::os::unix::fs::symlink(&socket, &link).unwrap();
+        for path in [&socket, &link] {
+            let error = write_atomically(path, b"png").unwrap_err();
+            assert!(
+                matches!(
+                    error,
+                    AtomicWriteError::Refused(DestinationError::NotRegular { kind: "socket", .. })
+                ),
+                "{error}"
+            );
+        }
+        assert!(std::fs::symlink_metadata(&socket)
+            .unwrap()
+            .file_type()
+            .is_socket());
+        assert_eq!(names(dir.path()), ["figure.png", "link.png"]);
     }
 
     #[test]

@@ -4,6 +4,7 @@
 mod common;
 
 mod cli;
+mod files;
 mod finders;
 mod kill;
 mod limits;

@@ -231,6 +231,7 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         return 1;
     }
     match error.downcast_ref::<RunError>() {
+        Some(RunError::Snapshot(crate::snapshot::SnapshotError::Refused(_))) => 2,
         Some(RunError::Unstable { .. }) | Some(RunError::Snapshot(_)) | Some(RunError::Log(_)) => 1,
         Some(RunError::Output { .. })
         | Some(RunError::Restart(_))

@@ -1,10 +1,10 @@
 //! [`PlotError`], what the plotting functions return instead of panicking: bad input
 //! (mismatched lengths, no data, no finite or positive values, an unmappable range),
-//! I/O failures, rendering failures and an unloadable embedded font.
+//! I/O failures, an output that may not be replaced, rendering failures and an unloadable embedded font.
 
 use std::path::PathBuf;
 
-use crate::atomic::AtomicWriteError;
+use crate::atomic::{AtomicWriteError, DestinationError};
 
 /// Errors returned by the plotting functions.
 #[derive(Debug, thiserror::Error)]
@@ -65,6 +65,10 @@ pub enum PlotError {
         #[source]
         source: std::io::Error,
     },
+    /// The output file is not one that may be replaced (a folder, a device, a FIFO, a
+    /// socket); nothing was written.
+    #[error(transparent)]
+    Refused(DestinationError),
     /// The drawing library reported an error (or panicked) while rendering.
     #[error("rendering `{}` failed: {message}", path.display())]
     Render {
@@ -91,6 +95,7 @@ pub enum PlotError {
 impl From<AtomicWriteError> for PlotError {
     fn from(error: AtomicWriteError) -> Self {
         let (action, path, source) = match error {
+            AtomicWriteError::Refused(refusal) => return PlotError::Refused(refusal),
             AtomicWriteError::CreateTemporary { folder, source, .. } => {
                 ("create a temporary file in", folder, source)
             }

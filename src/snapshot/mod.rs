@@ -15,8 +15,11 @@
 //! through a memory map with `bytemuck` casts of whole slices. numpy reads it with no
 //! project code: `s = np.load(path, mmap_mode="r"); s["x"], float(s["time"])`.
 //!
-//! Writes are atomic: the file is built under a temporary name in the same folder,
-//! flushed and fsynced, then renamed. Reads check magic, version, header, field set
+//! Writes are atomic: the file is built under a temporary name in the same folder, its
+//! bytes reserved on disk before it is mapped (so a full disk is an error, not a
+//! `SIGBUS`), flushed and fsynced, then renamed; every failure removes the temporary
+//! file. The destination must be a regular file or a missing name (a symbolic link is
+//! written through): [`crate::atomic::destination`]. Reads check magic, version, header, field set
 //! (either layout) and file length before mapping anything.
 //!
 //! The header format is in `layout`; this module writes and reads the files.
@@ -29,6 +32,7 @@ use std::path::{Path, PathBuf};
 
 use memmap2::{Mmap, MmapMut, UncheckedAdvice};
 
+use crate::atomic::{self, DestinationError};
 use crate::particles::Particles;
 
 #[cfg(target_endian = "big")]
@@ -40,6 +44,20 @@ use layout::{header, parse_header, record_bytes, scene_field_bytes, MAGIC, PREAM
 /// Why a snapshot could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum SnapshotError {
+    /// The destination is not a file that may be replaced (a folder, a device, a FIFO,
+    /// a socket); nothing was written.
+    #[error(transparent)]
+    Refused(#[from] DestinationError),
+    /// The file system has no room for the snapshot; nothing was written.
+    #[error("{path}: cannot reserve {bytes} bytes ({:.1} MB) for the snapshot", *bytes as f64 / 1e6)]
+    Reserve {
+        /// The snapshot that was to be written.
+        path: PathBuf,
+        /// Its size.
+        bytes: u64,
+        /// The I/O error (`ENOSPC` on a full disk, `EDQUOT` over a quota).
+        source: std::io::Error,
+    },
     /// A file system operation failed.
     #[error("{path}: {action}: {source}")]
     Io {
@@ -106,13 +124,55 @@ pub fn temporary_path(path: &Path) -> PathBuf {
 /// Columns at least this long (bytes) leave the resident set once copied into the map.
 const RELEASE_AFTER_WRITE: usize = 1 << 20;
 
-/// Writes a snapshot atomically: to `<path>.tmp` in the same folder, flushed and
-/// fsynced, then renamed over `path`. Returns the file's size in bytes. The `alpha`
-/// column is written when `particles.viscosity_alpha` is not empty.
+/// The temporary file of a write in progress, removed when dropped unless the write
+/// got as far as renaming it into place.
+struct Temporary {
+    path: PathBuf,
+    renamed: bool,
+}
+
+impl Drop for Temporary {
+    fn drop(&mut self) {
+        if !self.renamed {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// Reserves `bytes` for `file` on disk, so that writing through the memory map can
+/// never meet a full disk: there a store into a page without a block is `SIGBUS`, not
+/// an error. Where the file system cannot preallocate (`EOPNOTSUPP`), the file is only
+/// sized, as before.
+fn reserve_space(file: &File, bytes: u64) -> std::io::Result<()> {
+    use rustix::fs::FallocateFlags;
+    match rustix::fs::fallocate(file, FallocateFlags::empty(), 0, bytes) {
+        Ok(()) => Ok(()),
+        Err(rustix::io::Errno::OPNOTSUPP | rustix::io::Errno::NOSYS) => file.set_len(bytes),
+        Err(errno) => Err(errno.into()),
+    }
+}
+
+/// Writes a snapshot atomically: to `<path>.tmp` in the same folder, with its space
+/// reserved on disk first, flushed and fsynced, then renamed over `path`. Returns the
+/// file's size in bytes. The `alpha` column is written when
+/// `particles.viscosity_alpha` is not empty. A symbolic link `path` is written through
+/// (its target is replaced); a folder, device, FIFO or socket is refused
+/// ([`atomic::destination`]). On every error the temporary file is removed and an
+/// earlier file at `path` is left as it was.
 pub fn write(
     path: &Path,
     meta: &SnapshotMeta,
     particles: &Particles,
+) -> Result<usize, SnapshotError> {
+    write_reserving(path, meta, particles, reserve_space)
+}
+
+/// [`write`] with the space reservation given, so tests can make it fail.
+fn write_reserving(
+    path: &Path,
+    meta: &SnapshotMeta,
+    particles: &Particles,
+    reserve: impl FnOnce(&File, u64) -> std::io::Result<()>,
 ) -> Result<usize, SnapshotError> {
     let n = particles.len();
     let alpha = &particles.viscosity_alpha;
@@ -123,22 +183,34 @@ pub fn write(
             reason: format!("{} alpha values for {n} particles", alpha.len()),
         });
     }
+    let path = &atomic::destination(path)?;
     let scene_bytes = scene_field_bytes(meta.scene.len());
     let header = header(n, scene_bytes, with_alpha);
     let total = file_bytes(n, meta.scene.len(), with_alpha);
-    let temporary = temporary_path(path);
+    let mut temporary = Temporary {
+        path: temporary_path(path),
+        renamed: false,
+    };
+    // A temporary left by a killed run is replaced, never written through.
+    match std::fs::remove_file(&temporary.path) {
+        Ok(()) => {}
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => {}
+        Err(error) => return Err(io(&temporary.path, "remove the stale temporary")(error)),
+    }
     let file = OpenOptions::new()
         .read(true)
         .write(true)
-        .create(true)
-        .truncate(true)
-        .open(&temporary)
-        .map_err(io(&temporary, "create"))?;
-    file.set_len(total as u64)
-        .map_err(io(&temporary, "resize"))?;
-    // SAFETY: the file was just created under a private temporary name and sized to
-    // `total`; no other process maps or resizes it while this map lives.
-    let mut map = unsafe { MmapMut::map_mut(&file) }.map_err(io(&temporary, "map"))?;
+        .create_new(true)
+        .open(&temporary.path)
+        .map_err(io(&temporary.path, "create"))?;
+    reserve(&file, total as u64).map_err(|source| SnapshotError::Reserve {
+        path: path.to_path_buf(),
+        bytes: total as u64,
+        source,
+    })?;
+    // SAFETY: the file was just created under a private temporary name and its `total`
+    // bytes reserved on disk; no other process maps or resizes it while this map lives.
+    let mut map = unsafe { MmapMut::map_mut(&file) }.map_err(io(&temporary.path, "map"))?;
     let mut cursor = 0;
     let mut put = |bytes: &[u8]| {
         map[cursor..cursor + bytes.len()].copy_from_slice(bytes);
@@ -171,11 +243,12 @@ pub fn write(
     let mut scene = meta.scene.as_bytes().to_vec();
     scene.resize(scene_bytes, 0);
     put(&scene);
-    map.flush().map_err(io(&temporary, "flush"))?;
+    map.flush().map_err(io(&temporary.path, "flush"))?;
     drop(map);
-    file.sync_all().map_err(io(&temporary, "fsync"))?;
+    file.sync_all().map_err(io(&temporary.path, "fsync"))?;
     drop(file);
-    std::fs::rename(&temporary, path).map_err(io(path, "rename into place"))?;
+    std::fs::rename(&temporary.path, path).map_err(io(path, "rename into place"))?;
+    temporary.renamed = true;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         // Make the rename itself durable; not all file systems allow opening a folder.
         if let Ok(dir) = File::open(dir) {
@@ -564,6 +637,101 @@ mod tests {
         let back = read(&path).unwrap();
         assert_eq!(back.meta, meta);
         assert_eq!(back.particles, particles);
+    }
+
+    /// Names in `folder`, sorted.
+    fn names(folder: &Path) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(folder)
+            .unwrap()
+            .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    #[test]
+    fn a_full_disk_is_an_error_that_keeps_the_old_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("snapshot_0003.npy");
+        let (meta, particles) = sample();
+        write(&path, &meta, &particles).unwrap();
+        let old = std::fs::read(&path).unwrap();
+        let full = |_: &File, _: u64| Err(std::io::Error::from_raw_os_error(28));
+        let error = write_reserving(&path, &meta, &particles, full).unwrap_err();
+        let bytes = file_bytes(particles.len(), meta.scene.len(), false);
+        assert!(matches!(error, SnapshotError::Reserve { .. }), "{error}");
+        let message = format!("{:#}", anyhow::Error::from(error));
+        assert!(
+            message.contains("snapshot_0003.npy")
+                && message.contains(&format!("{bytes} bytes"))
+                && message.contains("No space left on device"),
+            "{message}"
+        );
+        assert_eq!(std::fs::read(&path).unwrap(), old);
+        assert_eq!(names(dir.path()), ["snapshot_0003.npy"]);
+    }
+
+    #[test]
+    fn reserving_gives_the_file_its_size() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = File::create(dir.path().join("f")).unwrap();
+        reserve_space(&file, 12_345).unwrap();
+        assert_eq!(file.metadata().unwrap().len(), 12_345);
+    }
+
+    #[test]
+    fn refused_and_failed_writes_leave_no_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let (meta, particles) = sample();
+        // A folder as the destination: refused before anything is created.
+        let folder = dir.path().join("exact.npy");
+        std::fs::create_dir(&folder).unwrap();
+        let error = write(&folder, &meta, &particles).unwrap_err();
+        assert!(matches!(error, SnapshotError::Refused(_)), "{error}");
+        assert!(error.to_string().contains("exact.npy"), "{error}");
+        // A rename that fails: the destination becomes a non-empty folder while the
+        // snapshot is built (the reservation runs in between).
+        let path = dir.path().join("snapshot_0001.npy");
+        let racing = |file: &File, bytes: u64| {
+            std::fs::create_dir(&path)?;
+            std::fs::write(path.join("inside"), "x")?;
+            reserve_space(file, bytes)
+        };
+        let error = write_reserving(&path, &meta, &particles, racing).unwrap_err();
+        assert!(error.to_string().contains("rename"), "{error}");
+        assert_eq!(names(dir.path()), ["exact.npy", "snapshot_0001.npy"]);
+        // A stale temporary (a killed write) is replaced, even a symbolic link one.
+        let target = dir.path().join("elsewhere");
+        std::fs::write(&target, "keep").unwrap();
+        let fresh = dir.path().join("s.npy");
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&target, temporary_path(&fresh)).unwrap();
+        write(&fresh, &meta, &particles).unwrap();
+        assert_eq!(std::fs::read(&target).unwrap(), b"keep");
+        assert!(!temporary_path(&fresh).exists());
+        assert_eq!(read(&fresh).unwrap().particles, particles);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symbolic_link_is_written_through_and_a_device_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let (meta, particles) = sample();
+        let target = dir.path().join("real.npy");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.path().join("snapshot_0000.npy");
+        std::os::unix::fs::symlink("real.npy", &link).unwrap();
+        write(&link, &meta, &particles).unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(read(&target).unwrap().particles, particles);
+        assert_eq!(names(dir.path()), ["real.npy", "snapshot_0000.npy"]);
+        if Path::new("/dev/full").exists() {
+            let error = write(Path::new("/dev/full"), &meta, &particles).unwrap_err();
+            assert!(error.to_string().contains("character device"), "{error}");
+        }
     }
 
     #[test]
