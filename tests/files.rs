@@ -1,6 +1,6 @@
 //! Nothing lost, nothing clobbered (issue 13): what the binary does with the files it
 //! writes when the disk is full, when an output name is a device, a symbolic link or a
-//! folder.
+//! folder, and with a snapshot whose data no longer match their checksums.
 
 use crate::common::{sph1d, stderr};
 
@@ -185,4 +185,108 @@ fn a_folder_as_the_output_file_is_refused_and_nothing_is_left() {
         assert_eq!(names(dir.path()), ["results"], "{args:?}");
         assert!(names(&folder).is_empty());
     }
+}
+
+/// A short seed run in `out`: 600 particles, snapshots 0 to 4.
+fn short_run(out: &Path) {
+    let output = sph1d(&[
+        "run",
+        "sod",
+        "--particles",
+        "600",
+        "--neighbors",
+        "8",
+        "--t-end",
+        "0.004",
+        "--snapshot-every",
+        "0.001",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+}
+
+/// The byte offset of the data after the NPY header.
+fn data_offset(bytes: &[u8]) -> usize {
+    10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize
+}
+
+#[test]
+fn a_flipped_bit_is_refused_by_restart_and_compare_naming_the_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    short_run(&out);
+    let good = std::fs::read(out.join("snapshot_0002.npy")).unwrap();
+    // One bit of the density column: fields time, step, gamma, length (32 bytes), then
+    // x, v, u, m of 600 doubles each before rho.
+    let mut bytes = good.clone();
+    let rho = data_offset(&bytes) + 32 + 4 * 600 * 8;
+    bytes[rho + 8 * 300 + 2] ^= 0x04;
+    let damaged = dir.path().join("flipped.npy");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let damaged_s = damaged.to_str().unwrap();
+    let elsewhere = dir.path().join("elsewhere");
+    for args in [
+        &[
+            "run",
+            "--restart",
+            damaged_s,
+            "--out",
+            elsewhere.to_str().unwrap(),
+            "--quiet",
+        ][..],
+        &["compare", damaged_s],
+        &["plot", damaged_s],
+    ] {
+        let output = sph1d(args);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("flipped.npy") && err.contains("`rho`") && err.contains("CRC-32"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!elsewhere.exists());
+    assert_eq!(names(dir.path()), ["flipped.npy", "run"]);
+}
+
+#[test]
+fn snapshots_without_checksums_restart_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    short_run(&out);
+    let reference = std::fs::read(out.join("snapshot_0004.npy")).unwrap();
+    // The file as sph1d wrote it before the `crc32` field: its description replaced by
+    // spaces in the header (so the data offset stays), the field's bytes cut off.
+    let good = std::fs::read(out.join("snapshot_0002.npy")).unwrap();
+    let data = data_offset(&good);
+    let header = std::str::from_utf8(&good[10..data]).unwrap();
+    let field = ", ('crc32', '<u4', (18,))";
+    assert!(header.contains(field), "{header}");
+    let old_header = header.replacen(field, "", 1);
+    let old_header = format!(
+        "{:<width$}\n",
+        old_header.trim_end(),
+        width = header.len() - 1
+    );
+    assert_eq!(old_header.len(), header.len());
+    let mut old = good[..10].to_vec();
+    old.extend_from_slice(old_header.as_bytes());
+    old.extend_from_slice(&good[data..good.len() - 18 * 4]);
+    let from = out.join("snapshot_0002.npy");
+    std::fs::write(&from, &old).unwrap();
+    let output = sph1d(&["compare", from.to_str().unwrap()]);
+    let err = stderr(&output);
+    assert!(output.status.success(), "{err}");
+    assert!(
+        err.contains("snapshot_0002.npy") && err.contains("without checksums"),
+        "{err}"
+    );
+    let output = sph1d(&["run", "--restart", from.to_str().unwrap(), "--quiet"]);
+    let err = stderr(&output);
+    assert!(output.status.success(), "{err}");
+    assert!(err.contains("without checksums"), "{err}");
+    // The restarted run writes checksummed snapshots, the same as before.
+    assert!(std::fs::read(out.join("snapshot_0004.npy")).unwrap() == reference);
 }

@@ -22,17 +22,17 @@ fn golden_scene() -> Scene {
     scene
 }
 
-const GOLDEN_BYTES: usize = 29720;
+const GOLDEN_BYTES: usize = 29792;
 const GOLDEN_COLUMNS_FNV1A: u64 = 0x3964_1207_28bd_3acd;
-const GOLDEN_FILE_FNV1A: u64 = 0x95f8_98e7_209e_a08b;
+const GOLDEN_FILE_FNV1A: u64 = 0x2616_d017_21d8_77ea;
 const GOLDEN_HEADER: &str = concat!(
     "{'descr': [('time', '<f8'), ('step', '<u8'), ('gamma', '<f8'), ('length', '<f8'), ",
     "('x', '<f8', (300,)), ('v', '<f8', (300,)), ('u', '<f8', (300,)), ('m', '<f8', ",
     "(300,)), ('rho', '<f8', (300,)), ('p', '<f8', (300,)), ('c', '<f8', (300,)), ",
     "('h', '<f8', (300,)), ('a', '<f8', (300,)), ('dudt', '<f8', (300,)), ",
     "('vsig', '<f8', (300,)), ('id', '<u4', (300,)), ('neighbors', '<u4', (300,)), ",
-    "('scene', '|S376')], 'fortran_order': False, 'shape': (), }",
-    "                                                         \n",
+    "('scene', '|S376'), ('crc32', '<u4', (18,))], 'fortran_order': False, 'shape': (), }",
+    "                                \n",
 );
 
 /// The t = 0 snapshot of the golden scene, whose bytes depend only on the initial
@@ -52,7 +52,12 @@ const GOLDEN_HEADER: &str = concat!(
 ///   run's t = 0 density unchanged, acceleration within 8e-16 of the largest, and the
 ///   seed's and sod-matched's L1 norms and energy change unchanged to 7 digits).
 /// - the file digest alone (header and columns fine): the scene text recorded in the
-///   snapshot changed, e.g. a new scene key or a changed TOML serialisation.
+///   snapshot changed, e.g. a new scene key or a changed TOML serialisation (the CRC-32
+///   of the scene changes with it).
+///
+/// Header, length and file digest were last re-pinned when the closing `crc32` field
+/// (the CRC-32 of each other field) was added: 18 × 4 bytes more, the header's padding
+/// shorter by as much as the field's description, the columns' digest unchanged.
 #[test]
 fn golden_snapshot_is_pinned() {
     let dir = tempfile::tempdir().unwrap();

@@ -9,7 +9,10 @@
 //!   per-particle viscosity coefficient $\alpha_i$) only when the scene uses a viscosity
 //!   switch, so a scene without one writes exactly the layout it always had;
 //! - `<u4` arrays of length $N$: `id neighbors`;
-//! - `scene`: the scene's TOML text as bytes (`|S<n>`), so a snapshot is self-contained.
+//! - `scene`: the scene's TOML text as bytes (`|S<n>`), so a snapshot is self-contained;
+//! - `crc32` (`<u4` array of $K$): the CRC-32 of each field above, in order ($K = 18$,
+//!   19 with `alpha`). numpy refuses extra keys in the header dictionary, so the
+//!   checksums are a field: numpy still loads and re-saves the file byte for byte.
 //!
 //! Every `f8` column starts on an 8-byte boundary, so the columns are written and read
 //! through a memory map with `bytemuck` casts of whole slices. numpy reads it with no
@@ -19,8 +22,11 @@
 //! bytes reserved on disk before it is mapped (so a full disk is an error, not a
 //! `SIGBUS`), flushed and fsynced, then renamed; every failure removes the temporary
 //! file. The destination must be a regular file or a missing name (a symbolic link is
-//! written through): [`crate::atomic::destination`]. Reads check magic, version, header, field set
-//! (either layout) and file length before mapping anything.
+//! written through): [`crate::atomic::destination`]. Reads check magic, version,
+//! header, field set (any layout) and file length before mapping anything, then every
+//! field against its CRC-32 ([`SnapshotError::Checksum`] names the first that
+//! differs). A file written before the checksums (no `crc32` field) reads as before,
+//! with a warning on stderr.
 //!
 //! The header format is in `layout`; this module writes and reads the files.
 
@@ -38,8 +44,8 @@ use crate::particles::Particles;
 #[cfg(target_endian = "big")]
 compile_error!("snapshots are written as little-endian memory images");
 
-pub use layout::{file_bytes, ALPHA_FIELD_NAME};
-use layout::{header, parse_header, record_bytes, scene_field_bytes, MAGIC, PREAMBLE};
+pub use layout::{file_bytes, ALPHA_FIELD_NAME, CHECKSUM_FIELD_NAME};
+use layout::{header, parse_header, record_bytes, scene_field_bytes, Layout, MAGIC, PREAMBLE};
 
 /// Why a snapshot could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -67,6 +73,17 @@ pub enum SnapshotError {
         action: &'static str,
         /// The I/O error.
         source: std::io::Error,
+    },
+    /// A field's bytes do not match the CRC-32 stored for it: the file is damaged.
+    #[error(
+        "{}: the `{field}` field does not match its CRC-32 checksum: the file is damaged",
+        path.display()
+    )]
+    Checksum {
+        /// The file concerned.
+        path: PathBuf,
+        /// The field whose bytes changed.
+        field: String,
     },
     /// The file is not a complete sph1d snapshot.
     #[error("{path}: not a valid sph1d snapshot: {reason}")]
@@ -212,7 +229,12 @@ fn write_reserving(
     // bytes reserved on disk; no other process maps or resizes it while this map lives.
     let mut map = unsafe { MmapMut::map_mut(&file) }.map_err(io(&temporary.path, "map"))?;
     let mut cursor = 0;
-    let mut put = |bytes: &[u8]| {
+    let mut checksums = Vec::with_capacity(layout::checksummed_field_names(with_alpha).len());
+    // Copies `bytes` into the map; a field's bytes also get their CRC-32.
+    let mut put = |bytes: &[u8], field: bool| {
+        if field {
+            checksums.push(crc32fast::hash(bytes));
+        }
         map[cursor..cursor + bytes.len()].copy_from_slice(bytes);
         if bytes.len() >= RELEASE_AFTER_WRITE {
             // SAFETY: on a shared file mapping, MADV_DONTNEED only drops this process's
@@ -226,23 +248,27 @@ fn write_reserving(
         }
         cursor += bytes.len();
     };
-    put(MAGIC);
-    put(&[1, 0]);
-    put(&(header.len() as u16).to_le_bytes());
-    put(header.as_bytes());
-    put(&meta.time.to_le_bytes());
-    put(&meta.step.to_le_bytes());
-    put(&meta.gamma.to_le_bytes());
-    put(&meta.length.to_le_bytes());
+    put(MAGIC, false);
+    put(&[1, 0], false);
+    put(&(header.len() as u16).to_le_bytes(), false);
+    put(header.as_bytes(), false);
+    put(&meta.time.to_le_bytes(), true);
+    put(&meta.step.to_le_bytes(), true);
+    put(&meta.gamma.to_le_bytes(), true);
+    put(&meta.length.to_le_bytes(), true);
     for column in particles.float_fields() {
-        put(bytemuck::cast_slice(column));
+        put(bytemuck::cast_slice(column), true);
     }
-    put(bytemuck::cast_slice(alpha));
-    put(bytemuck::cast_slice(&particles.id));
-    put(bytemuck::cast_slice(&particles.interacting_pairs));
+    if with_alpha {
+        put(bytemuck::cast_slice(alpha), true);
+    }
+    put(bytemuck::cast_slice(&particles.id), true);
+    put(bytemuck::cast_slice(&particles.interacting_pairs), true);
     let mut scene = meta.scene.as_bytes().to_vec();
     scene.resize(scene_bytes, 0);
-    put(&scene);
+    put(&scene, true);
+    let checksum_bytes: &[u8] = bytemuck::cast_slice(&checksums);
+    map[cursor..cursor + checksum_bytes.len()].copy_from_slice(checksum_bytes);
     map.flush().map_err(io(&temporary.path, "flush"))?;
     drop(map);
     file.sync_all().map_err(io(&temporary.path, "fsync"))?;
@@ -258,8 +284,16 @@ fn write_reserving(
     Ok(total)
 }
 
-/// Reads and validates a snapshot.
-pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
+/// A snapshot file opened, its header parsed and its length checked against it.
+struct Opened {
+    file: File,
+    /// Offset of the record.
+    data: usize,
+    layout: Layout,
+}
+
+/// Opens `path` and checks magic, version, header and length.
+fn open_checked(path: &Path) -> Result<Opened, SnapshotError> {
     let invalid = |reason: String| SnapshotError::Invalid {
         path: path.to_path_buf(),
         reason,
@@ -293,8 +327,14 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         .map_err(io(path, "read"))?;
     let text = std::str::from_utf8(&header_bytes)
         .map_err(|_| invalid("header is not text".to_string()))?;
-    let (n, scene_bytes, with_alpha) = parse_header(text).map_err(invalid)?;
-    let expected_len = record_bytes(n, scene_bytes, with_alpha)
+    let layout = parse_header(text).map_err(invalid)?;
+    let Layout {
+        n,
+        scene_bytes,
+        with_alpha,
+        with_checksums,
+    } = layout;
+    let expected_len = record_bytes(n, scene_bytes, with_alpha, with_checksums)
         .and_then(|record| record.checked_add(PREAMBLE + header_len))
         .ok_or_else(|| {
             invalid(format!(
@@ -307,13 +347,69 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
             "file is {file_len} bytes, but its header describes {expected_len} (truncated or damaged)"
         )));
     }
+    Ok(Opened {
+        file,
+        data: PREAMBLE + header_len,
+        layout,
+    })
+}
+
+/// The scene text stored in a snapshot, read without the columns (and without checking
+/// their checksums): what a run folder's earlier run was.
+pub fn read_scene(path: &Path) -> Result<String, SnapshotError> {
+    use std::io::{Seek, SeekFrom};
+    let Opened {
+        mut file,
+        data,
+        layout,
+    } = open_checked(path)?;
+    let Layout {
+        n,
+        scene_bytes,
+        with_alpha,
+        ..
+    } = layout;
+    let before_scene = record_bytes(n, 0, with_alpha, false).unwrap_or(usize::MAX);
+    file.seek(SeekFrom::Start((data + before_scene) as u64))
+        .map_err(io(path, "seek"))?;
+    let mut raw = vec![0u8; scene_bytes];
+    file.read_exact(&mut raw).map_err(io(path, "read"))?;
+    scene_text(path, &raw)
+}
+
+/// The scene text of a `scene` field's bytes (NUL-padded UTF-8).
+fn scene_text(path: &Path, raw: &[u8]) -> Result<String, SnapshotError> {
+    let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
+    std::str::from_utf8(&raw[..end])
+        .map(str::to_string)
+        .map_err(|_| SnapshotError::Invalid {
+            path: path.to_path_buf(),
+            reason: "scene text is not UTF-8".to_string(),
+        })
+}
+
+/// Reads and validates a snapshot.
+pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
+    let Opened { file, data, layout } = open_checked(path)?;
+    let Layout {
+        n,
+        scene_bytes,
+        with_alpha,
+        with_checksums,
+    } = layout;
     // SAFETY: the file's length was checked against the header just above; sph1d writes
     // snapshots only under temporary names and renames them into place, so no writer
     // of ours changes a file under this name while it is mapped.
     let map = unsafe { Mmap::map(&file) }.map_err(io(path, "map"))?;
-    let mut cursor = PREAMBLE + header_len;
+    let mut cursor = data;
+    let mut computed = Vec::new();
+    // The next `bytes` of the record; a field's bytes also get their CRC-32 when the
+    // file carries checksums.
     let mut take = |bytes: usize| {
         let slice = &map[cursor..cursor + bytes];
+        if with_checksums {
+            computed.push(crc32fast::hash(slice));
+        }
         cursor += bytes;
         slice
     };
@@ -343,13 +439,31 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         bytes.copy_from_slice(take(4 * n));
     }
     let scene_raw = take(scene_bytes);
-    let scene_end = scene_raw
-        .iter()
-        .position(|&b| b == 0)
-        .unwrap_or(scene_bytes);
-    let scene = std::str::from_utf8(&scene_raw[..scene_end])
-        .map_err(|_| invalid("scene text is not UTF-8".to_string()))?
-        .to_string();
+    if with_checksums {
+        let stored = &map[cursor..];
+        let names = layout::checksummed_field_names(with_alpha);
+        let mismatch = names
+            .iter()
+            .zip(&computed)
+            .enumerate()
+            .find(|(k, (_, &crc))| {
+                let word = [0, 1, 2, 3].map(|b| stored[4 * k + b]);
+                u32::from_le_bytes(word) != crc
+            });
+        if let Some((_, (name, _))) = mismatch {
+            return Err(SnapshotError::Checksum {
+                path: path.to_path_buf(),
+                field: name.clone(),
+            });
+        }
+    } else {
+        eprintln!(
+            "warning: {}: written without checksums (by an sph1d before they were added), \
+             so damage to its data cannot be detected",
+            path.display()
+        );
+    }
+    let scene = scene_text(path, scene_raw)?;
     Ok(Snapshot {
         meta: SnapshotMeta {
             time,
@@ -399,6 +513,7 @@ mod tests {
         let back = read(&path).unwrap();
         assert_eq!(back.meta, meta);
         assert_eq!(back.particles, particles);
+        assert_eq!(read_scene(&path).unwrap(), meta.scene);
         assert!(!dir.path().join("snapshot_0001.npy.tmp").exists());
     }
 
@@ -440,7 +555,11 @@ mod tests {
         let plain = std::fs::read(&path).unwrap();
         particles.viscosity_alpha = (0..n).map(|i| 0.1 + i as f64 * 1e-4).collect();
         let with = write(&path, &meta, &particles).unwrap();
-        assert_eq!(with, without + 8 * n);
+        // The column, its CRC-32 and the header's growth (whole 64-byte blocks).
+        let scene_bytes = scene_field_bytes(meta.scene.len());
+        let growth = header(n, scene_bytes, true).len() - header(n, scene_bytes, false).len();
+        assert_eq!(growth % 64, 0);
+        assert_eq!(with, without + 8 * n + 4 + growth);
         assert_eq!(with, file_bytes(n, meta.scene.len(), true));
         let bytes = std::fs::read(&path).unwrap();
         let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
@@ -631,7 +750,11 @@ mod tests {
         let good = std::fs::read(&path).unwrap();
         let scene_bytes = scene_field_bytes(meta.scene.len());
         let text = header(particles.len(), scene_bytes, false);
-        let repadded = format!("{}   \n", text.trim_end());
+        let trimmed = text.trim_end();
+        let spaces = (1..8)
+            .find(|spaces| (PREAMBLE + trimmed.len() + spaces + 1) % 8 != 0)
+            .unwrap();
+        let repadded = format!("{trimmed}{}\n", " ".repeat(spaces));
         assert_ne!((PREAMBLE + repadded.len()) % 8, 0);
         std::fs::write(&path, with_header(&good, &repadded)).unwrap();
         let back = read(&path).unwrap();
@@ -732,6 +855,95 @@ mod tests {
             let error = write(Path::new("/dev/full"), &meta, &particles).unwrap_err();
             assert!(error.to_string().contains("character device"), "{error}");
         }
+    }
+
+    /// Byte offsets of each checksummed field of a file written by `write`, by name.
+    fn field_offsets(
+        bytes: &[u8],
+        n: usize,
+        scene_bytes: usize,
+        with_alpha: bool,
+    ) -> Vec<(String, usize)> {
+        let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+        let mut offset = PREAMBLE + header_len;
+        let mut offsets = Vec::new();
+        for name in layout::checksummed_field_names(with_alpha) {
+            offsets.push((name.clone(), offset));
+            offset += match name.as_str() {
+                "time" | "step" | "gamma" | "length" => 8,
+                "id" | "neighbors" => 4 * n,
+                "scene" => scene_bytes,
+                _ => 8 * n,
+            };
+        }
+        assert_eq!(offset + 4 * offsets.len(), bytes.len());
+        offsets
+    }
+
+    #[test]
+    fn a_flipped_bit_in_any_field_is_caught_and_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.npy");
+        let (meta, mut particles) = sample();
+        let n = particles.len();
+        particles.viscosity_alpha = vec![0.5; n];
+        write(&path, &meta, &particles).unwrap();
+        let good = std::fs::read(&path).unwrap();
+        let scene_bytes = scene_field_bytes(meta.scene.len());
+        let offsets = field_offsets(&good, n, scene_bytes, true);
+        assert_eq!(offsets.len(), 19);
+        for (name, offset) in offsets {
+            // A bit in the middle of the field (for a scalar, its last byte).
+            let mut bytes = good.clone();
+            let at = match name.as_str() {
+                "time" | "step" | "gamma" | "length" => offset + 7,
+                "scene" => offset + 3,
+                "id" | "neighbors" => offset + 2 * n + 1,
+                _ => offset + 4 * n + 1,
+            };
+            bytes[at] ^= 0x10;
+            std::fs::write(&path, &bytes).unwrap();
+            let error = read(&path).unwrap_err();
+            assert!(
+                matches!(&error, SnapshotError::Checksum { field, .. } if *field == name),
+                "{name}: {error}"
+            );
+            let message = error.to_string();
+            assert!(
+                message.contains("s.npy") && message.contains(&format!("`{name}`")),
+                "{message}"
+            );
+        }
+        // A flipped bit in the checksums themselves is caught too.
+        let mut bytes = good.clone();
+        let last = bytes.len() - 1;
+        bytes[last] ^= 0x01;
+        std::fs::write(&path, &bytes).unwrap();
+        let error = read(&path).unwrap_err().to_string();
+        assert!(error.contains("`scene`"), "{error}");
+    }
+
+    #[test]
+    fn snapshots_without_checksums_still_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("old.npy");
+        let (meta, particles) = sample();
+        write(&path, &meta, &particles).unwrap();
+        let good = std::fs::read(&path).unwrap();
+        let scene_bytes = scene_field_bytes(meta.scene.len());
+        let checksums = 4 * layout::checksummed_field_names(false).len();
+        let old_header = layout::header_of(particles.len(), scene_bytes, false, false);
+        let mut old = with_header(&good[..good.len() - checksums], &old_header);
+        std::fs::write(&path, &old).unwrap();
+        let back = read(&path).unwrap();
+        assert_eq!(back.meta, meta);
+        assert_eq!(back.particles, particles);
+        assert_eq!(read_scene(&path).unwrap(), meta.scene);
+        // Without checksums a damaged column cannot be told: it reads.
+        let header_len = u16::from_le_bytes([old[8], old[9]]) as usize;
+        old[PREAMBLE + header_len + 40] ^= 0x10;
+        std::fs::write(&path, &old).unwrap();
+        assert_ne!(read(&path).unwrap().particles, particles);
     }
 
     #[test]

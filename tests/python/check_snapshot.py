@@ -4,7 +4,8 @@ Usage: python3 tests/python/check_snapshot.py SNAPSHOT.npy N
 
 Loads the file memory-mapped, checks the field names, dtypes, contiguity and the
 particle count N (with the optional `alpha` column exactly when the scene uses a viscosity
-switch, its values in [alpha_min, alpha_max]), the equation of state P = (gamma - 1) rho u and c^2 = gamma P / rho to
+switch, its values in [alpha_min, alpha_max]), the closing `crc32` field against zlib's
+CRC-32 of every other field, the equation of state P = (gamma - 1) rho u and c^2 = gamma P / rho to
 1e-12 relative, and that numpy's own re-save of the record is byte-identical to the file.
 The block between the README markers is quoted verbatim in README.md (a Rust test,
 tests/snapshot_format.rs, keeps the two in sync).
@@ -13,6 +14,7 @@ tests/snapshot_format.rs, keeps the two in sync).
 import os
 import sys
 import tempfile
+import zlib
 
 path, n_expected = sys.argv[1], int(sys.argv[2])
 
@@ -31,7 +33,8 @@ FLOAT_FIELDS = ["x", "v", "u", "m", "rho", "p", "c", "h", "a", "dudt", "vsig"]
 switched = "\nviscosity = " in scene
 if switched:
     FLOAT_FIELDS.append("alpha")
-names = ["time", "step", "gamma", "length", *FLOAT_FIELDS, "id", "neighbors", "scene"]
+checksummed = ["time", "step", "gamma", "length", *FLOAT_FIELDS, "id", "neighbors", "scene"]
+names = [*checksummed, "crc32"]
 assert s.shape == (), s.shape
 assert list(s.dtype.names) == names, s.dtype.names
 for name, kind in [("time", "<f8"), ("step", "<u8"), ("gamma", "<f8"), ("length", "<f8")]:
@@ -42,6 +45,10 @@ for name, kind in [*((f, "<f8") for f in FLOAT_FIELDS), ("id", "<u4"), ("neighbo
     assert column.shape == (n_expected,), (name, column.shape)
     assert column.flags["C_CONTIGUOUS"] and column.flags["ALIGNED"], name
 assert s["scene"].dtype.kind == "S"
+crc = s["crc32"]
+assert crc.dtype == np.dtype("<u4") and crc.shape == (len(checksummed),), (crc.dtype, crc.shape)
+for name, stored in zip(checksummed, crc):
+    assert zlib.crc32(s[name].tobytes()) == int(stored), f"CRC-32 of {name} differs"
 assert f"particles = {n_expected}\n" in scene, scene
 assert np.array_equal(np.sort(s["id"]), np.arange(n_expected, dtype=np.uint32))
 assert time >= 0.0 and gamma > 1.0
