@@ -54,6 +54,7 @@ fn snapshot_indices(dir: &Path) -> Vec<usize> {
         } else {
             assert!(
                 name.ends_with(".npy.tmp")
+                    || name == sph1d::run::folder::LOCK_FILE_NAME
                     || name == conservation::FILE_NAME
                     || name == "summary.json",
                 "unexpected file {name}"

@@ -96,6 +96,9 @@ pub struct RunArgs {
         conflicts_with_all = ["scene", "particles", "neighbors", "finder", "snapshot_every", "max_steps", "time_step_floor"]
     )]
     pub restart: Option<PathBuf>,
+    /// Replace sph1d's files in an output folder that holds another scene's output.
+    #[arg(long)]
+    pub overwrite: bool,
     /// Write a row of conservation.csv every N steps.
     #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
     pub log_every: u64,
@@ -155,6 +158,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     let options = run::RunOptions {
         progress: !args.quiet,
         log_every: args.log_every.max(1),
+        overwrite: args.overwrite,
     };
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = args.threads {
@@ -232,6 +236,10 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
     }
     match error.downcast_ref::<RunError>() {
         Some(RunError::Snapshot(crate::snapshot::SnapshotError::Refused(_))) => 2,
+        Some(RunError::Folder(error)) => match error.is_refusal() {
+            true => 2,
+            false => 1,
+        },
         Some(RunError::Unstable { .. }) | Some(RunError::Snapshot(_)) | Some(RunError::Log(_)) => 1,
         Some(RunError::Output { .. })
         | Some(RunError::Restart(_))

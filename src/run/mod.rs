@@ -10,11 +10,13 @@
 //! with the relative change of total energy and of total momentum; the latter is judged
 //! against $\sum_i m_i |v_i|$, since the total momentum of a shock tube is often zero.
 //!
-//! The machinery around the loop: [`output`] writes snapshots off the loop's critical
+//! The machinery around the loop: [`folder`] locks the output folder and clears an
+//! earlier run's files from it, [`output`] writes snapshots off the loop's critical
 //! path, [`conservation`] logs the totals, [`restart`] continues a run from a snapshot,
 //! and [`memory`] refuses a run that would not fit in memory.
 
 pub mod conservation;
+pub mod folder;
 pub mod memory;
 pub mod output;
 pub mod restart;
@@ -67,6 +69,9 @@ pub enum RunError {
     /// The snapshot to restart from cannot be used.
     #[error(transparent)]
     Restart(#[from] RestartError),
+    /// The output folder is in use, holds another scene's output, or cannot be cleared.
+    #[error(transparent)]
+    Folder(#[from] folder::FolderError),
     /// The output folder could not be used.
     #[error("output folder {path}: {problem}")]
     Output {
@@ -194,6 +199,9 @@ pub struct RunOptions {
     pub progress: bool,
     /// Write a row of `conservation.csv` every this many steps (at least 1).
     pub log_every: u64,
+    /// Replace sph1d's files in an output folder holding another scene's output
+    /// ([`folder::claim`]).
+    pub overwrite: bool,
 }
 
 impl Default for RunOptions {
@@ -201,6 +209,7 @@ impl Default for RunOptions {
         RunOptions {
             progress: false,
             log_every: 1,
+            overwrite: false,
         }
     }
 }
@@ -216,7 +225,8 @@ pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary
     check_output(out)?;
     memory::check(scene.particles, memory::available_bytes())?;
     let simulation = Simulation::new(scene).map_err(RunError::InitialState)?;
-    prepare_output(out)?;
+    let keep = folder::Keep::Nothing;
+    let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
     drive(simulation, None, out, options, started)
 }
 
@@ -233,7 +243,12 @@ pub fn resume(
 ) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     let simulation = restart::load(snapshot, t_end)?;
-    prepare_output(out)?;
+    let scene = &simulation.scene;
+    let keep = folder::Keep::Restart {
+        first_new: next_snapshot_index(simulation.time, scene.snapshot_every),
+        source: snapshot,
+    };
+    let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
     drive(simulation, Some(snapshot), out, options, started)
 }
 

@@ -190,7 +190,12 @@ pub fn run_sweep(
         row.outcome = match row_scene(base, row) {
             Ok(scene) => {
                 row.smoothing = scene.sph.smoothing_scale();
-                SweepOutcome::of_run(run::run(&scene, &folder, &run::RunOptions::default()))
+                // runs/NNN is the sweep's own: a new sweep replaces whatever ran there.
+                let options = run::RunOptions {
+                    overwrite: true,
+                    ..run::RunOptions::default()
+                };
+                SweepOutcome::of_run(run::run(&scene, &folder, &options))
             }
             Err(error) => SweepOutcome::Rejected(Arc::new(error)),
         };
