@@ -45,7 +45,7 @@ pub enum DestinationError {
         kind: &'static str,
     },
     /// The destination's type cannot be found out (no permission, a loop of links).
-    #[error("cannot inspect `{}`: {source}", path.display())]
+    #[error("cannot inspect `{}`", path.display())]
     Inspect {
         /// The name being inspected.
         path: PathBuf,
@@ -132,14 +132,15 @@ pub fn destination(path: &Path) -> Result<PathBuf, DestinationError> {
     })
 }
 
-/// Why a file could not be written; each variant names the destination.
+/// Why a file could not be written; each variant names the destination (the I/O error
+/// is its `source`, which the command line prints after it).
 #[derive(Debug, thiserror::Error)]
 pub enum AtomicWriteError {
     /// The destination is not a file that may be replaced; nothing was written.
     #[error(transparent)]
     Refused(#[from] DestinationError),
     /// The temporary file could not be created in the destination's folder.
-    #[error("cannot create a temporary file in `{}` for `{}`: {source}", folder.display(), path.display())]
+    #[error("cannot create a temporary file in `{}` for `{}`", folder.display(), path.display())]
     CreateTemporary {
         /// The destination.
         path: PathBuf,
@@ -150,7 +151,7 @@ pub enum AtomicWriteError {
         source: io::Error,
     },
     /// Writing or syncing the temporary file failed.
-    #[error("cannot write `{}`: {source}", path.display())]
+    #[error("cannot write `{}`", path.display())]
     Write {
         /// The destination.
         path: PathBuf,
@@ -159,7 +160,7 @@ pub enum AtomicWriteError {
         source: io::Error,
     },
     /// The finished temporary file could not be renamed over the destination.
-    #[error("cannot move the finished file to `{}`: {source}", path.display())]
+    #[error("cannot move the finished file to `{}`", path.display())]
     Persist {
         /// The destination.
         path: PathBuf,
@@ -378,7 +379,8 @@ mod tests {
         std::os::unix::fs::symlink("b", &a).unwrap();
         std::os::unix::fs::symlink("a", &b).unwrap();
         let error = write_atomically(&a, b"x").unwrap_err();
-        assert!(error.to_string().contains("symbolic links"), "{error}");
+        let chain = format!("{:#}", anyhow::Error::from(error));
+        assert!(chain.contains("more than 40 symbolic links"), "{chain}");
     }
 
     #[cfg(unix)]

@@ -29,8 +29,11 @@
 //!   snapshot it restarts from. So a run that fails never leaves the summary of an
 //!   earlier run, and `plot DIR` never draws a stale snapshot.
 //!
-//! A name of sph1d's that is not a regular file (a symbolic link, a FIFO, a device) is
-//! not removed; the writes refuse it or write through it ([`crate::atomic::destination`]).
+//! A name of sph1d's that is not a regular file is never removed: a symbolic link is
+//! written through and a device, FIFO or socket refused ([`crate::atomic::destination`]),
+//! for `summary.json` and `conservation.csv` here before the run starts, for snapshots
+//! by the snapshot writer. A symbolic link `DIR` to a folder is followed; one to nothing
+//! is refused.
 
 use std::fs::{File, OpenOptions};
 use std::io::{self, Read, Seek, Write};
@@ -78,17 +81,23 @@ pub enum FolderError {
         /// The scene of this run.
         wanted: String,
     },
-    /// A file of sph1d's has a name the run writes but is not a regular file.
-    #[error("{}: {source}", path.display())]
-    Refused {
-        /// The folder.
+    /// The path is a symbolic link to nothing.
+    #[error(
+        "output folder {} is a symbolic link to {}, which does not exist",
+        path.display(),
+        target.display()
+    )]
+    DanglingLink {
+        /// The output path.
         path: PathBuf,
-        /// What the file is.
-        #[source]
-        source: crate::atomic::DestinationError,
+        /// Where the link points.
+        target: PathBuf,
     },
+    /// A file with a name the run writes is not a regular file (nor a link to one).
+    #[error(transparent)]
+    Refused(#[from] crate::atomic::DestinationError),
     /// Creating, locking, listing or clearing the folder failed.
-    #[error("output folder {}: cannot {action}: {source}", path.display())]
+    #[error("output folder {}: cannot {action}", path.display())]
     Io {
         /// The file or folder concerned.
         path: PathBuf,
@@ -218,6 +227,14 @@ pub fn claim(
             path: out.to_path_buf(),
         });
     }
+    if let Ok(target) = std::fs::read_link(out) {
+        if !out.exists() {
+            return Err(FolderError::DanglingLink {
+                path: out.to_path_buf(),
+                target,
+            });
+        }
+    }
     std::fs::create_dir_all(out).map_err(io_error(out, "create"))?;
     let lock = lock(out)?;
     let mut ours = Vec::new();
@@ -233,10 +250,7 @@ pub fn claim(
             ours.push((kind, path));
         } else if matches!(kind, Kind::Summary | Kind::Log) {
             // Written in place or renamed over: it must be a file, or a link to one.
-            crate::atomic::destination(&path).map_err(|source| FolderError::Refused {
-                path: out.to_path_buf(),
-                source,
-            })?;
+            crate::atomic::destination(&path)?;
         }
     }
     if !overwrite {
@@ -381,6 +395,37 @@ mod tests {
         for (name, expected) in cases {
             assert_eq!(kind(name), expected, "{name}");
         }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_to_folders_are_followed_and_others_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real");
+        std::fs::create_dir(&real).unwrap();
+        let link = dir.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        drop(claim(&link, "sod", Keep::Nothing, false).unwrap());
+        assert!(real.join(LOCK_FILE_NAME).exists());
+        let dangling = dir.path().join("dangling");
+        std::os::unix::fs::symlink("nowhere", &dangling).unwrap();
+        let error = claim(&dangling, "sod", Keep::Nothing, false).unwrap_err();
+        assert!(matches!(error, FolderError::DanglingLink { .. }), "{error}");
+        assert!(
+            error.is_refusal() && error.to_string().contains("nowhere"),
+            "{error}"
+        );
+        // A socket named as the summary: refused, not removed, not written to.
+        let socket = real.join("summary.json");
+        let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
+        let error = claim(&real, "sod", Keep::Nothing, false).unwrap_err();
+        assert!(
+            error.is_refusal() && error.to_string().contains("socket"),
+            "{error}"
+        );
+        assert!(std::fs::symlink_metadata(&socket).is_ok());
+        let error = claim(Path::new("/dev/null"), "sod", Keep::Nothing, false).unwrap_err();
+        assert!(matches!(error, FolderError::NotAFolder { .. }), "{error}");
     }
 
     #[test]

@@ -65,7 +65,7 @@ pub enum SnapshotError {
         source: std::io::Error,
     },
     /// A file system operation failed.
-    #[error("{path}: {action}: {source}")]
+    #[error("{path}: cannot {action}")]
     Io {
         /// The file concerned.
         path: PathBuf,
