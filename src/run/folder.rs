@@ -9,7 +9,8 @@
 //!   with [`FolderError::InUse`], naming the process that holds the lock (the file holds
 //!   its PID, for the message only). The kernel drops the lock when that process dies,
 //!   however it dies, so a lock file left by a killed run never blocks; the file itself
-//!   stays (deleting it would let two runs lock two different files).
+//!   stays (deleting it would let two runs lock two different files). On a file system
+//!   without locks (`ENOLCK`, `EOPNOTSUPP`) the run goes on with a warning.
 //! - **Which files are sph1d's.** Only regular files with the names a run or the
 //!   post-processing of its snapshots writes: `snapshot_NNNN.npy` and its
 //!   `snapshot_NNNN.png` and `snapshot_NNNN.l1.json`, the same three of
@@ -324,6 +325,14 @@ fn lock(out: &Path) -> Result<File, FolderError> {
                 path: out.to_path_buf(),
                 pid: text.trim().parse().ok(),
             });
+        }
+        Err(errno @ (rustix::io::Errno::NOLCK | rustix::io::Errno::OPNOTSUPP)) => {
+            // A file system without locks (some network ones): run, but say so.
+            eprintln!(
+                "warning: cannot lock {} ({}): nothing stops a second run from writing there",
+                path.display(),
+                std::io::Error::from(errno)
+            );
         }
         Err(errno) => return Err(error("lock")(errno.into())),
     }

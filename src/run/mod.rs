@@ -218,7 +218,9 @@ impl Default for RunOptions {
 /// `summary.json` into `out`.
 ///
 /// Refused before anything is written: an output path that is a file, a particle count
-/// that will not fit in memory, an initial state that fails the instability checks.
+/// that will not fit in memory, an initial state that fails the instability checks, an
+/// output folder in use by another run or holding another scene's output
+/// ([`folder::claim`], which also removes the earlier run's files).
 /// When a step fails, the state before it is written as [`last_good_name`].
 pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
@@ -232,8 +234,8 @@ pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary
 
 /// Continues the run that wrote `snapshot` to its end time (or to `t_end`), writing
 /// the snapshots after it into `out` (see [`crate::run::restart`]). In `out`, later
-/// snapshots are replaced as the run reaches them and the conservation log is kept up
-/// to the snapshot's step, so a run killed and resumed in its own folder leaves the
+/// snapshots, `summary.json` and `last_good_*` files are removed first
+/// ([`folder::claim`]) and the conservation log is kept up to the snapshot's step, so a run killed and resumed in its own folder leaves the
 /// same snapshots and log as an uninterrupted one.
 pub fn resume(
     snapshot: &Path,
