@@ -235,8 +235,9 @@ pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary
 /// Continues the run that wrote `snapshot` to its end time (or to `t_end`), writing
 /// the snapshots after it into `out` (see [`crate::run::restart`]). In `out`, later
 /// snapshots, `summary.json` and `last_good_*` files are removed first
-/// ([`folder::claim`]) and the conservation log is kept up to the snapshot's step, so a run killed and resumed in its own folder leaves the
-/// same snapshots and log as an uninterrupted one.
+/// ([`folder::claim`]) and the conservation log is kept up to the snapshot's step, so a
+/// run killed and resumed in its own folder leaves the same snapshots and log as an
+/// uninterrupted one.
 pub fn resume(
     snapshot: &Path,
     t_end: Option<f64>,
