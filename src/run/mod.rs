@@ -10,11 +10,13 @@
 //! with the relative change of total energy and of total momentum; the latter is judged
 //! against $\sum_i m_i |v_i|$, since the total momentum of a shock tube is often zero.
 //!
-//! The machinery around the loop: [`output`] writes snapshots off the loop's critical
+//! The machinery around the loop: [`folder`] locks the output folder and clears an
+//! earlier run's files from it, [`output`] writes snapshots off the loop's critical
 //! path, [`conservation`] logs the totals, [`restart`] continues a run from a snapshot,
 //! and [`memory`] refuses a run that would not fit in memory.
 
 pub mod conservation;
+pub mod folder;
 pub mod memory;
 pub mod output;
 pub mod restart;
@@ -67,6 +69,9 @@ pub enum RunError {
     /// The snapshot to restart from cannot be used.
     #[error(transparent)]
     Restart(#[from] RestartError),
+    /// The output folder is in use, holds another scene's output, or cannot be cleared.
+    #[error(transparent)]
+    Folder(#[from] folder::FolderError),
     /// The output folder could not be used.
     #[error("output folder {path}: {problem}")]
     Output {
@@ -194,6 +199,9 @@ pub struct RunOptions {
     pub progress: bool,
     /// Write a row of `conservation.csv` every this many steps (at least 1).
     pub log_every: u64,
+    /// Replace sph1d's files in an output folder holding another scene's output
+    /// ([`folder::claim`]).
+    pub overwrite: bool,
 }
 
 impl Default for RunOptions {
@@ -201,6 +209,7 @@ impl Default for RunOptions {
         RunOptions {
             progress: false,
             log_every: 1,
+            overwrite: false,
         }
     }
 }
@@ -209,22 +218,26 @@ impl Default for RunOptions {
 /// `summary.json` into `out`.
 ///
 /// Refused before anything is written: an output path that is a file, a particle count
-/// that will not fit in memory, an initial state that fails the instability checks.
+/// that will not fit in memory, an initial state that fails the instability checks, an
+/// output folder in use by another run or holding another scene's output
+/// ([`folder::claim`], which also removes the earlier run's files).
 /// When a step fails, the state before it is written as [`last_good_name`].
 pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     check_output(out)?;
     memory::check(scene.particles, memory::available_bytes())?;
     let simulation = Simulation::new(scene).map_err(RunError::InitialState)?;
-    prepare_output(out)?;
+    let keep = folder::Keep::Nothing;
+    let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
     drive(simulation, None, out, options, started)
 }
 
 /// Continues the run that wrote `snapshot` to its end time (or to `t_end`), writing
 /// the snapshots after it into `out` (see [`crate::run::restart`]). In `out`, later
-/// snapshots are replaced as the run reaches them and the conservation log is kept up
-/// to the snapshot's step, so a run killed and resumed in its own folder leaves the
-/// same snapshots and log as an uninterrupted one.
+/// snapshots, `summary.json` and `last_good_*` files are removed first
+/// ([`folder::claim`]) and the conservation log is kept up to the snapshot's step, so a
+/// run killed and resumed in its own folder leaves the same snapshots and log as an
+/// uninterrupted one.
 pub fn resume(
     snapshot: &Path,
     t_end: Option<f64>,
@@ -233,7 +246,12 @@ pub fn resume(
 ) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     let simulation = restart::load(snapshot, t_end)?;
-    prepare_output(out)?;
+    let scene = &simulation.scene;
+    let keep = folder::Keep::Restart {
+        first_new: next_snapshot_index(simulation.time, scene.snapshot_every),
+        source: snapshot,
+    };
+    let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
     drive(simulation, Some(snapshot), out, options, started)
 }
 

@@ -1,0 +1,521 @@
+//! Nothing lost, nothing clobbered (issue 13): what the binary does with the files it
+//! writes when the disk is full, when an output name is a device, a symbolic link or a
+//! folder, and with a snapshot whose data no longer match their checksums.
+
+use crate::common::{sph1d, stderr};
+
+use std::path::Path;
+use std::process::Command;
+
+/// Names in `folder`, sorted.
+fn names(folder: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(folder)
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Whether this machine lets an unprivileged user mount a tmpfs in a user namespace.
+fn can_mount_tmpfs() -> bool {
+    Command::new("unshare")
+        .args(["-rm", "sh", "-c", "mount -t tmpfs -o size=64k tmpfs /mnt"])
+        .output()
+        .is_ok_and(|output| output.status.success())
+}
+
+/// A run on a file system that fills up after four snapshots: exit 1 naming the
+/// snapshot and its size, no temporary file, the earlier snapshots complete. (Before
+/// the space was reserved, the memory-mapped write died of SIGBUS.) The file system is
+/// a 1500 KiB tmpfs in a user namespace; where that is not allowed the test says so and
+/// passes.
+#[test]
+fn a_full_disk_is_an_io_error_that_keeps_the_earlier_snapshots() {
+    if !can_mount_tmpfs() {
+        eprintln!("skipped: `unshare -rm` cannot mount a tmpfs here");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (mount, copy) = (dir.path().join("mount"), dir.path().join("copy"));
+    std::fs::create_dir_all(&mount).unwrap();
+    std::fs::create_dir_all(&copy).unwrap();
+    // Inside the namespace: mount, run, then copy what the run left out of the mount.
+    let script = r#"mount -t tmpfs -o size=1500k tmpfs "$1" || exit 99
+"$2" run sod --out "$1/o" --quiet
+code=$?
+cp -a "$1/o/." "$3/"
+exit $code"#;
+    let output = Command::new("unshare")
+        .args(["-rm", "sh", "-c", script, "sh"])
+        .arg(&mount)
+        .arg(env!("CARGO_BIN_EXE_sph1d"))
+        .arg(&copy)
+        .output()
+        .unwrap();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    let bytes = std::fs::metadata(copy.join("snapshot_0000.npy"))
+        .unwrap()
+        .len();
+    assert!(
+        err.contains("snapshot_0004.npy")
+            && err.contains(&format!("reserve {bytes} bytes"))
+            && err.contains("No space left on device"),
+        "{err}"
+    );
+    let left: Vec<String> = names(&copy)
+        .into_iter()
+        .filter(|name| !name.starts_with('.'))
+        .collect();
+    assert_eq!(
+        left,
+        [
+            "conservation.csv",
+            "snapshot_0000.npy",
+            "snapshot_0001.npy",
+            "snapshot_0002.npy",
+            "snapshot_0003.npy"
+        ]
+    );
+    for index in 0..4 {
+        let path = copy.join(sph1d::run::snapshot_name(index));
+        sph1d::snapshot::read(&path).unwrap();
+    }
+    assert!(!names(&copy).iter().any(|name| name.ends_with(".tmp")));
+}
+
+#[test]
+fn devices_are_refused_and_stay_devices() {
+    use std::os::unix::fs::FileTypeExt as _;
+    let full = Path::new("/dev/full");
+    if !full.exists() {
+        eprintln!("skipped: no /dev/full");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let snapshot = dir.path().join("exact.npy");
+    let made = sph1d(&[
+        "exact",
+        "sod",
+        "--time",
+        "0.1",
+        "-o",
+        snapshot.to_str().unwrap(),
+    ]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    for args in [
+        &["exact", "sod", "--time", "0.1", "-o", "/dev/full"][..],
+        &["exact", "sod", "--time", "0.1", "--csv", "-o", "/dev/full"],
+        &["plot", snapshot.to_str().unwrap(), "-o", "/dev/full"],
+        &["compare", snapshot.to_str().unwrap(), "-o", "/dev/full"],
+    ] {
+        let output = sph1d(args);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("/dev/full") && err.contains("character device"),
+            "{args:?}: {err}"
+        );
+        let metadata = std::fs::symlink_metadata(full).unwrap();
+        assert!(metadata.file_type().is_char_device(), "{args:?}");
+    }
+}
+
+#[test]
+fn symbolic_links_are_written_through() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("kept.npy");
+    let link = dir.path().join("link.npy");
+    std::fs::write(&target, "old").unwrap();
+    std::os::unix::fs::symlink("kept.npy", &link).unwrap();
+    let output = sph1d(&[
+        "exact",
+        "sod",
+        "--time",
+        "0.1",
+        "-o",
+        link.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(sph1d::snapshot::read(&target).unwrap().meta.time, 0.1);
+    let figure = dir.path().join("figure.png");
+    let figure_link = dir.path().join("figure-link.png");
+    std::fs::write(&figure, "old").unwrap();
+    std::os::unix::fs::symlink(&figure, &figure_link).unwrap();
+    let output = sph1d(&[
+        "plot",
+        target.to_str().unwrap(),
+        "-o",
+        figure_link.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(std::fs::symlink_metadata(&figure_link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::read(&figure).unwrap().starts_with(b"\x89PNG"));
+    assert_eq!(
+        names(dir.path()),
+        ["figure-link.png", "figure.png", "kept.npy", "link.npy"]
+    );
+}
+
+#[test]
+fn a_folder_as_the_output_file_is_refused_and_nothing_is_left() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("results");
+    std::fs::create_dir(&folder).unwrap();
+    let folder_s = folder.to_str().unwrap();
+    for args in [
+        &["exact", "sod", "--time", "0.1", "-o", folder_s][..],
+        &["exact", "sod", "--time", "0.1", "--csv", "-o", folder_s],
+    ] {
+        let output = sph1d(args);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("results") && err.contains("is a folder"),
+            "{err}"
+        );
+        assert_eq!(names(dir.path()), ["results"], "{args:?}");
+        assert!(names(&folder).is_empty());
+    }
+}
+
+/// A short seed run in `out`: 600 particles, snapshots 0 to 4.
+fn short_run(out: &Path) {
+    let output = sph1d(&[
+        "run",
+        "sod",
+        "--particles",
+        "600",
+        "--neighbors",
+        "8",
+        "--t-end",
+        "0.004",
+        "--snapshot-every",
+        "0.001",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+}
+
+/// The byte offset of the data after the NPY header.
+fn data_offset(bytes: &[u8]) -> usize {
+    10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize
+}
+
+#[test]
+fn a_flipped_bit_is_refused_by_restart_and_compare_naming_the_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    short_run(&out);
+    let good = std::fs::read(out.join("snapshot_0002.npy")).unwrap();
+    // One bit of the density column: fields time, step, gamma, length (32 bytes), then
+    // x, v, u, m of 600 doubles each before rho.
+    let mut bytes = good.clone();
+    let rho = data_offset(&bytes) + 32 + 4 * 600 * 8;
+    bytes[rho + 8 * 300 + 2] ^= 0x04;
+    let damaged = dir.path().join("flipped.npy");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let damaged_s = damaged.to_str().unwrap();
+    let elsewhere = dir.path().join("elsewhere");
+    for args in [
+        &[
+            "run",
+            "--restart",
+            damaged_s,
+            "--out",
+            elsewhere.to_str().unwrap(),
+            "--quiet",
+        ][..],
+        &["compare", damaged_s],
+        &["plot", damaged_s],
+    ] {
+        let output = sph1d(args);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("flipped.npy") && err.contains("`rho`") && err.contains("CRC-32"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!elsewhere.exists());
+    assert_eq!(names(dir.path()), ["flipped.npy", "run"]);
+}
+
+#[test]
+fn snapshots_without_checksums_restart_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    short_run(&out);
+    let reference = std::fs::read(out.join("snapshot_0004.npy")).unwrap();
+    // The file as sph1d wrote it before the `crc32` field: its description replaced by
+    // spaces in the header (so the data offset stays), the field's bytes cut off.
+    let good = std::fs::read(out.join("snapshot_0002.npy")).unwrap();
+    let data = data_offset(&good);
+    let header = std::str::from_utf8(&good[10..data]).unwrap();
+    let field = ", ('crc32', '<u4', (18,))";
+    assert!(header.contains(field), "{header}");
+    let old_header = header.replacen(field, "", 1);
+    let old_header = format!(
+        "{:<width$}\n",
+        old_header.trim_end(),
+        width = header.len() - 1
+    );
+    assert_eq!(old_header.len(), header.len());
+    let mut old = good[..10].to_vec();
+    old.extend_from_slice(old_header.as_bytes());
+    old.extend_from_slice(&good[data..good.len() - 18 * 4]);
+    let from = out.join("snapshot_0002.npy");
+    std::fs::write(&from, &old).unwrap();
+    let output = sph1d(&["compare", from.to_str().unwrap()]);
+    let err = stderr(&output);
+    assert!(output.status.success(), "{err}");
+    assert!(
+        err.contains("snapshot_0002.npy") && err.contains("without checksums"),
+        "{err}"
+    );
+    let output = sph1d(&["run", "--restart", from.to_str().unwrap(), "--quiet"]);
+    let err = stderr(&output);
+    assert!(output.status.success(), "{err}");
+    assert!(err.contains("without checksums"), "{err}");
+    // The restarted run writes checksummed snapshots, the same as before.
+    assert!(std::fs::read(out.join("snapshot_0004.npy")).unwrap() == reference);
+}
+
+/// `sph1d run sod` (600 particles, snapshots every 0.001) into `out` with `extra`.
+fn run_into(out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "run",
+        "sod",
+        "--particles",
+        "600",
+        "--neighbors",
+        "8",
+        "--snapshot-every",
+        "0.001",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    sph1d(&args)
+}
+
+#[test]
+fn a_second_run_into_a_folder_in_use_is_refused_and_a_killed_ones_lock_does_not_block() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("busy");
+    // A run long enough to be still going when the second one starts.
+    let mut first = crate::common::binary()
+        .args([
+            "run",
+            "sod",
+            "--particles",
+            "20000",
+            "--threads",
+            "1",
+            "--quiet",
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let pid = first.id().to_string();
+    let lock = out.join(sph1d::run::folder::LOCK_FILE_NAME);
+    let clock = std::time::Instant::now();
+    while std::fs::read_to_string(&lock)
+        .map(|t| t.trim().to_string())
+        .ok()
+        != Some(pid.clone())
+    {
+        assert!(clock.elapsed().as_secs() < 60, "the first run never locked");
+        assert!(
+            first.try_wait().unwrap().is_none(),
+            "the first run ended early"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let second = run_into(&out, &["--t-end", "0.002"]);
+    let err = stderr(&second);
+    let still_running = first.try_wait().unwrap().is_none();
+    first.kill().unwrap(); // SIGKILL: the lock file stays behind with its PID
+    first.wait().unwrap();
+    assert!(
+        still_running,
+        "the first run ended before the second was refused"
+    );
+    assert_eq!(second.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("busy") && err.contains("in use") && err.contains(&format!("process {pid}")),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&lock).unwrap().trim(), pid);
+    let third = run_into(&out, &["--t-end", "0.002"]);
+    assert!(third.status.success(), "{}", stderr(&third));
+    assert_ne!(std::fs::read_to_string(&lock).unwrap().trim(), pid);
+}
+
+/// The names in `folder` that are not hidden.
+fn visible(folder: &Path) -> Vec<String> {
+    names(folder)
+        .into_iter()
+        .filter(|name| !name.starts_with('.'))
+        .collect()
+}
+
+#[test]
+fn a_rerun_replaces_the_earlier_runs_files_and_keeps_the_users() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let first = run_into(&out, &["--t-end", "0.004"]);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let out_s = out.to_str().unwrap();
+    assert!(sph1d(&["plot", out_s, "--all"]).status.success());
+    let fourth = out.join("snapshot_0004.npy");
+    assert!(sph1d(&["compare", fourth.to_str().unwrap()])
+        .status
+        .success());
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    std::fs::write(out.join("snapshot_0004.npy.tmp"), "left by a killed run").unwrap();
+    std::fs::create_dir(out.join("figures")).unwrap();
+    // The same command with an earlier end time: fewer snapshots.
+    let again = run_into(&out, &["--t-end", "0.002"]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    let mut expected = vec!["conservation.csv", "figures", "notes.txt"];
+    expected.extend([
+        "snapshot_0000.npy",
+        "snapshot_0001.npy",
+        "snapshot_0002.npy",
+    ]);
+    expected.push("summary.json");
+    assert_eq!(visible(&out), expected);
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"snapshots\": 3"), "{summary}");
+    // plot DIR draws this run's last snapshot.
+    let plotted = sph1d(&["plot", out_s]);
+    assert!(String::from_utf8_lossy(&plotted.stdout).contains("snapshot_0002.png"));
+}
+
+#[test]
+fn another_scenes_folder_is_refused_unless_overwrite() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    assert!(run_into(&out, &["--t-end", "0.002"]).status.success());
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let before = visible(&out);
+    let out_s = out.to_str().unwrap();
+    let toro = [
+        "run",
+        "toro1",
+        "--particles",
+        "600",
+        "--neighbors",
+        "8",
+        "--t-end",
+        "0.002",
+    ];
+    let mut args = toro.to_vec();
+    args.extend(["--snapshot-every", "0.001", "--out", out_s, "--quiet"]);
+    let refused = sph1d(&args);
+    let err = stderr(&refused);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("run")
+            && err.contains("`sod`")
+            && err.contains("`toro1`")
+            && err.contains("--overwrite"),
+        "{err}"
+    );
+    assert_eq!(visible(&out), before);
+    // A failed run leaves no summary: then only the snapshots tell the scene.
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    assert_eq!(sph1d(&args).status.code(), Some(2));
+    args.push("--overwrite");
+    let replaced = sph1d(&args);
+    assert!(replaced.status.success(), "{}", stderr(&replaced));
+    assert_eq!(visible(&out), before);
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"scene\": \"toro1\""), "{summary}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+#[test]
+fn a_failed_run_leaves_no_earlier_summary_and_a_rerun_clears_its_last_good_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    assert!(run_into(&out, &["--t-end", "0.002"]).status.success());
+    assert!(out.join("summary.json").exists());
+    let failed = run_into(&out, &["--t-end", "0.002", "--max-steps", "1"]);
+    assert_eq!(failed.status.code(), Some(1), "{}", stderr(&failed));
+    assert!(!out.join("summary.json").exists());
+    let last_good: Vec<String> = visible(&out)
+        .into_iter()
+        .filter(|name| name.starts_with("last_good_step_"))
+        .collect();
+    assert_eq!(last_good.len(), 1, "{:?}", visible(&out));
+    let again = run_into(&out, &["--t-end", "0.002"]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(!out.join(&last_good[0]).exists());
+    assert!(out.join("summary.json").exists());
+}
+
+#[test]
+fn a_restart_in_its_folder_keeps_the_earlier_snapshots_and_its_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    assert!(run_into(&out, &["--t-end", "0.004"]).status.success());
+    let out_s = out.to_str().unwrap();
+    assert!(sph1d(&["plot", out_s, "--all"]).status.success());
+    let kept = std::fs::read(out.join("snapshot_0001.npy")).unwrap();
+    let from = out.join("snapshot_0002.npy");
+    // A shorter end time: snapshots 3 and 4 of the earlier run (and their figures) go.
+    let output = sph1d(&[
+        "run",
+        "--restart",
+        from.to_str().unwrap(),
+        "--t-end",
+        "0.003",
+        "--quiet",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let mut expected = vec!["conservation.csv", "summary.json"];
+    expected.extend([
+        "snapshot_0000.npy",
+        "snapshot_0001.npy",
+        "snapshot_0002.npy",
+    ]);
+    expected.extend([
+        "snapshot_0000.png",
+        "snapshot_0001.png",
+        "snapshot_0002.png",
+    ]);
+    expected.push("snapshot_0003.npy");
+    expected.sort_unstable();
+    assert_eq!(visible(&out), expected);
+    assert!(std::fs::read(out.join("snapshot_0001.npy")).unwrap() == kept);
+    // A restart from a file of the folder that a new run would remove (a last good
+    // state) keeps that file.
+    let source = out.join("last_good_step_000020.npy");
+    std::fs::copy(&from, &source).unwrap();
+    let output = sph1d(&["run", "--restart", source.to_str().unwrap(), "--quiet"]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(source.exists());
+    assert!(out.join("snapshot_0004.npy").exists());
+}
