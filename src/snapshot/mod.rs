@@ -752,7 +752,7 @@ mod tests {
         let text = header(particles.len(), scene_bytes, false);
         let trimmed = text.trim_end();
         let spaces = (1..8)
-            .find(|spaces| (PREAMBLE + trimmed.len() + spaces + 1) % 8 != 0)
+            .find(|spaces| !(PREAMBLE + trimmed.len() + spaces + 1).is_multiple_of(8))
             .unwrap();
         let repadded = format!("{trimmed}{}\n", " ".repeat(spaces));
         assert_ne!((PREAMBLE + repadded.len()) % 8, 0);
