@@ -75,17 +75,22 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
     #[rustfmt::skip]
     let cases: &[(&str, &[&str], &[&str])] = &[
         ("", &["--particles", "100"], &["`particles` = 100", "must be >= 2 * sph.neighbors + 1 = 129"]),
-        ("", &["--neighbors", "1"], &["`sph.neighbors` = 1", ">= 2"]),
+        ("", &["--neighbors", "1"], &["'1' for '--neighbors", "whole number >= 2"]),
         ("", &["--neighbors", "2000"], &["`particles` = 3600", "4001"]),
-        ("", &["--t-end=-1"], &["`t_end` = -1", "> 0"]),
-        ("", &["--t-end", "nan"], &["`t_end` = NaN", "finite"]),
-        ("", &["--snapshot-every", "0"], &["`snapshot_every` = 0", "> 0"]),
+        ("", &["--t-end=-1"], &["'-1' for '--t-end", "must be finite and > 0"]),
+        ("", &["--t-end", "-1"], &["'-1' for '--t-end", "must be finite and > 0"]),
+        ("", &["--t-end", "nan"], &["'nan' for '--t-end", "finite"]),
+        ("", &["--snapshot-every", "0"], &["'0' for '--snapshot-every", "> 0"]),
         ("", &["--snapshot-every", "1e-9"], &["`snapshot_every` = 0.000000001", "at most 100000 snapshots"]),
-        ("", &["--max-steps", "0"], &["`max_steps` = 0", ">= 1"]),
-        ("", &["--time-step-floor", "1.5"], &["`time_step_floor` = 1.5", "[0, 1)"]),
-        ("", &["--threads", "0"], &["--threads", "0"]),
+        ("", &["--max-steps", "0"], &["'0' for '--max-steps", "[1, 9223372036854775807]"]),
+        ("", &["--max-steps", "18446744073709551615"], &["'18446744073709551615' for '--max-steps", "[1, 9223372036854775807]"]),
+        ("", &["--time-step-floor", "1.5"], &["'1.5' for '--time-step-floor", "[0, 1)"]),
+        ("", &["--threads", "0"], &["'0' for '--threads", "[1, 65535]"]),
+        ("", &["--threads", "-2"], &["'-2' for '--threads", "[1, 65535]"]),
+        ("", &["--log-every", "-7"], &["'-7' for '--log-every", ">= 1"]),
         ("", &["--finder", "octree"], &["--finder", "octree", "grid, sort"]),
-        ("", &["--particles=-5"], &["--particles", "-5"]),
+        ("", &["--particles=-5"], &["'-5' for '--particles", ">= 1"]),
+        ("", &["--particles", "-5"], &["'-5' for '--particles", ">= 1"]),
         ("", &["--particles", "4000000000"], &["`particles` = 4000000000", "GiB", "use at most"]),
         ("", &["--particles", "5000000000"], &["`particles` = 5000000000", "< 2^32"]),
         ("", &["--out", a_file.to_str().unwrap()], &["a_file", "not a folder"]),
@@ -136,12 +141,47 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
     }
 
     for scene in ["no/such/scene.toml", a_folder.as_str()] {
-        let output = sph1d(&["run", scene, "--out", &out_arg]);
-        let message = stderr(&output);
-        assert_eq!(output.status.code(), Some(2), "{message}");
-        assert!(message.contains(scene), "{message}");
-        assert!(!out.exists());
+        for args in [
+            vec!["run", scene, "--out", &out_arg],
+            vec![scene, "--out", &out_arg],
+        ] {
+            let output = sph1d(&args);
+            let message = stderr(&output);
+            assert_eq!(output.status.code(), Some(2), "{message}");
+            assert!(message.contains(scene), "{message}");
+            assert!(!out.exists());
+        }
     }
+}
+
+/// `sph1d [run] [SCENE]`: without a subcommand the arguments are `run`'s, whether the
+/// first is a scene or an option.
+#[test]
+fn run_is_the_default_subcommand() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, first) in [("scene", &["toro1"][..]), ("option", &[][..])] {
+        let out = dir.path().join(name);
+        let mut args = first.to_vec();
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(SMALL);
+        args.push("0.002");
+        let output = sph1d(&args);
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            stderr(&output)
+        );
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        let scene = if first.is_empty() { "sod" } else { "toro1" };
+        assert!(
+            summary.contains(&format!("\"scene\": \"{scene}\"")),
+            "{summary}"
+        );
+    }
+    // A subcommand still takes its own arguments, and run's options are not its.
+    let output = sph1d(&["exact", "--particles", "400"]);
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
 }
 
 #[test]

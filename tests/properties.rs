@@ -198,6 +198,7 @@ fn random_command_lines_never_panic() {
         .run(&cli_args(), |args| {
             if let Ok(Cli {
                 command: Some(Command::Run(run)),
+                ..
             }) = Cli::try_parse_from(&args)
             {
                 if let Ok(scene) = run.scene() {

@@ -77,8 +77,13 @@ impl Scene {
                 ),
             ));
         }
-        if self.max_steps == 0 {
-            return Err(invalid("max_steps", self.max_steps, "must be >= 1"));
+        // TOML integers are signed 64-bit: a larger limit could not be recorded.
+        if self.max_steps == 0 || self.max_steps > i64::MAX as u64 {
+            return Err(invalid(
+                "max_steps",
+                self.max_steps,
+                &format!("must be in [1, {}]", i64::MAX),
+            ));
         }
         if !(self.time_step_floor >= 0.0 && self.time_step_floor < 1.0) {
             return Err(invalid(

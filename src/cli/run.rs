@@ -1,0 +1,182 @@
+//! `sph1d run`: its options ([`RunArgs`]) and the command that runs a scene, or
+//! continues a run from a snapshot, and reports the summary.
+//!
+//! The options override the scene's values; the result is validated as a whole before
+//! anything is written. `run --restart SNAPSHOT` continues a run from one of its
+//! snapshots instead: the scene comes from the snapshot, and `--out` defaults to the
+//! snapshot's folder.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+
+use super::values::{self, whole, MAX_STEPS};
+use crate::run::{self, RunSummary};
+use crate::scene::{FinderKind, Scene, SceneError};
+
+/// Options of `sph1d run` (also taken by `sph1d` without a subcommand).
+#[derive(Debug, Default, Args)]
+pub struct RunArgs {
+    /// A built-in scene name (`sod`) or a path to a scene TOML file.
+    #[arg(default_value = "sod")]
+    pub scene: String,
+    /// Output folder [default: output/SCENE-NAME].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Total particle count N.
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>(1, u64::MAX))]
+    pub particles: Option<usize>,
+    /// Neighbour count k.
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>(2, u64::MAX))]
+    pub neighbors: Option<usize>,
+    /// Neighbour finder.
+    #[arg(long, value_enum)]
+    pub finder: Option<FinderKind>,
+    /// End time.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
+    pub t_end: Option<f64>,
+    /// Interval between snapshots.
+    #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
+    pub snapshot_every: Option<f64>,
+    /// Stop as unstable after this many steps [default: the scene's, 10^7].
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u64>(1, MAX_STEPS))]
+    pub max_steps: Option<u64>,
+    /// Stop as unstable when the time step falls below this fraction of the end time
+    /// [default: the scene's, 1e-9].
+    #[arg(long, allow_negative_numbers = true, value_parser = values::fraction)]
+    pub time_step_floor: Option<f64>,
+    /// Worker threads [default: all cores].
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u16>(1, u16::MAX as u64))]
+    pub threads: Option<u16>,
+    /// Override any scene key, e.g. `--set sph.kernel=wendland-c4` (repeatable; applied
+    /// after the other options).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Do not draw a progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Continue the run that wrote SNAPSHOT: scene and settings come from the snapshot,
+    /// only --t-end may change; --out defaults to the snapshot's folder.
+    #[arg(
+        long,
+        value_name = "SNAPSHOT",
+        conflicts_with_all = ["scene", "particles", "neighbors", "finder", "snapshot_every", "max_steps", "time_step_floor"]
+    )]
+    pub restart: Option<PathBuf>,
+    /// Write a row of conservation.csv every N steps.
+    #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true, value_parser = whole::<u64>(1, u64::MAX))]
+    pub log_every: u64,
+}
+
+impl RunArgs {
+    /// The scene with the command-line overrides applied and validated.
+    pub fn scene(&self) -> Result<Scene, SceneError> {
+        let mut scene = Scene::load(&self.scene)?;
+        if let Some(n) = self.particles {
+            scene.particles = n;
+        }
+        if let Some(k) = self.neighbors {
+            scene.sph.neighbors = k;
+        }
+        if let Some(finder) = self.finder {
+            scene.sph.finder = finder;
+        }
+        if let Some(t) = self.t_end {
+            scene.t_end = t;
+        }
+        if let Some(dt) = self.snapshot_every {
+            scene.snapshot_every = dt;
+        }
+        if let Some(steps) = self.max_steps {
+            scene.max_steps = steps;
+        }
+        if let Some(floor) = self.time_step_floor {
+            scene.time_step_floor = floor;
+        }
+        let scene = scene.with_overrides(&self.set)?;
+        if let Some(k) = self.neighbors {
+            scene.refuse_neighbors_in_density_mode(k)?;
+        }
+        Ok(scene)
+    }
+}
+
+/// Runs `sph1d run`: the scene (or the restart), then the summary on stdout.
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let options = run::RunOptions {
+        progress: !args.quiet,
+        log_every: args.log_every.max(1),
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = args.threads {
+        pool = pool.num_threads(threads as usize);
+    }
+    let pool = pool.build().context("cannot start the worker threads")?;
+    let (summary, out) = match &args.restart {
+        Some(snapshot) => {
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| run::snapshot_folder(snapshot));
+            let summary = pool.install(|| run::resume(snapshot, args.t_end, &out, &options))?;
+            (summary, out)
+        }
+        None => {
+            let scene = args.scene()?;
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("output").join(&scene.name));
+            (pool.install(|| run::run(&scene, &out, &options))?, out)
+        }
+    };
+    report(&summary, &out);
+    Ok(())
+}
+
+/// Prints the summary of a finished run.
+fn report(summary: &RunSummary, out: &std::path::Path) {
+    crate::say!(
+        "{}: N = {}, {}, finder {}, {} threads: t = {} in {} steps",
+        summary.scene,
+        summary.particles,
+        summary.smoothing,
+        summary.finder,
+        summary.threads,
+        summary.time,
+        summary.steps
+    );
+    crate::say!(
+        "  step loop {:.3} s ({:.3e} particle-updates/s), total {:.3} s",
+        summary.wall_seconds,
+        summary.particle_updates_per_second,
+        summary.total_wall_seconds
+    );
+    crate::say!(
+        "  energy change {:.3e} (relative), momentum change {:.3e} (relative to sum m|v|)",
+        summary.energy_relative_change,
+        summary.momentum_relative_change
+    );
+    match (&summary.l1, &summary.l1_note) {
+        (Some(l1), _) => crate::say!(
+            "  L1 against the exact solution{}: rho {:.4e}, v {:.4e}, p {:.4e}, u {:.4e}",
+            summary
+                .l1_window
+                .map(|w| format!(" over {} < x < {}", w.lower, w.upper))
+                .unwrap_or_default(),
+            l1.rho,
+            l1.v,
+            l1.p,
+            l1.u
+        ),
+        (None, Some(note)) => crate::say!("  {note}"),
+        (None, None) => {}
+    }
+    crate::say!(
+        "  {} snapshots ({:.3} GB/s), conservation.csv and summary.json in {}",
+        summary.snapshots,
+        summary.snapshot_gigabytes_per_second,
+        out.display()
+    );
+}
