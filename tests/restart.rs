@@ -6,6 +6,7 @@ use crate::common::{binary, in_pool};
 use std::path::Path;
 
 use sph1d::conservation;
+use sph1d::run::restart::Changes;
 use sph1d::run::{self, snapshot_name, RunOptions, RunSummary};
 use sph1d::scene::Scene;
 
@@ -28,9 +29,16 @@ fn bytes(dir: &Path, name: &str) -> Vec<u8> {
     std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
 }
 
+fn changes(t_end: Option<f64>) -> Changes {
+    Changes {
+        t_end,
+        ..Changes::default()
+    }
+}
+
 fn resume_in(snapshot: &Path, t_end: Option<f64>, out: &Path, threads: usize) -> RunSummary {
     in_pool(threads, || {
-        run::resume(snapshot, t_end, out, &RunOptions::default())
+        run::resume(snapshot, &changes(t_end), out, &RunOptions::default())
     })
     .unwrap()
 }
@@ -138,7 +146,10 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
         let mut snapshot = stored.clone();
         snapshot.particles.viscosity_alpha.clear();
         sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
-        let err = sph1d::restart::load(&bad, None).err().unwrap().to_string();
+        let err = sph1d::restart::load(&bad, &Default::default())
+            .err()
+            .unwrap()
+            .to_string();
         assert!(
             err.contains("bad.npy") && err.contains(switch) && err.contains("no `alpha`"),
             "{err}"
@@ -146,7 +157,10 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
         let mut snapshot = stored.clone();
         snapshot.particles.viscosity_alpha[5] = 2.0 * scene.sph.alpha_max;
         sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
-        let err = sph1d::restart::load(&bad, None).err().unwrap().to_string();
+        let err = sph1d::restart::load(&bad, &Default::default())
+            .err()
+            .unwrap()
+            .to_string();
         assert!(err.contains("`alpha` = 2 in slot 5"), "{err}");
     }
     // A constant-viscosity scene's snapshot with an alpha column is refused too.
@@ -159,7 +173,10 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
     snapshot.particles.viscosity_alpha = vec![0.5; snapshot.particles.len()];
     let bad = dir.path().join("bad.npy");
     sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
-    let err = sph1d::restart::load(&bad, None).err().unwrap().to_string();
+    let err = sph1d::restart::load(&bad, &Default::default())
+        .err()
+        .unwrap()
+        .to_string();
     assert!(err.contains("constant viscosity"), "{err}");
 }
 
@@ -279,4 +296,97 @@ fn equal_spacing_with_the_energy_limit_restarts_bitwise() {
             "{name} differs after a restart from snapshot 2"
         );
     }
+}
+
+/// A run stopped by `max_steps` cannot go on under the same limit, but a restart from
+/// its last good state may raise it, and then writes the snapshots of a run given that
+/// limit from the start, byte for byte. `--set` on a restart takes only the keys that
+/// do not change the physics.
+#[test]
+fn a_restart_may_raise_the_step_limit_and_change_only_limits_and_cadence() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let small = [
+        "sod",
+        "--particles",
+        "600",
+        "--neighbors",
+        "8",
+        "--t-end",
+        "0.004",
+        "--snapshot-every",
+        "0.001",
+        "--quiet",
+    ];
+    let run_with = |out: &str, extra: &[&str]| {
+        let mut args = vec!["run", "--out", out];
+        args.extend(small);
+        args.extend(extra);
+        sph1d(&args)
+    };
+    let (code, err) = run_with(&path("reference"), &["--max-steps", "1000"]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, err) = run_with(&path("stopped"), &["--max-steps", "5"]);
+    assert_eq!(code, Some(1), "{err}");
+    let last_good = path("stopped/last_good_step_000005.npy");
+
+    let (code, err) = sph1d(&["run", "--restart", &last_good, "--quiet"]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("at step 5, not below the limit max_steps = 5")
+            && err.contains("give a larger --max-steps"),
+        "{err}"
+    );
+    let (code, err) = sph1d(&[
+        "run",
+        "--restart",
+        &last_good,
+        "--max-steps",
+        "1000",
+        "--out",
+        &path("raised"),
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let raised = dir.path().join("raised");
+    let reference = dir.path().join("reference");
+    let mut compared = 0;
+    for index in 1..=4 {
+        let name = snapshot_name(index);
+        if raised.join(&name).exists() {
+            assert!(
+                bytes(&raised, &name) == bytes(&reference, &name),
+                "{name} differs from the run given max_steps = 1000 from the start"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 1, "the restart wrote no snapshot");
+
+    let from = path("reference/snapshot_0002.npy");
+    for set in ["sph.cfl=0.2", "particles=700", "gamma=1.6"] {
+        let (code, err) = sph1d(&["run", "--restart", &from, "--set", set, "--quiet"]);
+        assert_eq!(code, Some(2), "{set}: {err}");
+        assert!(
+            err.contains(set) && err.contains("a restart may change only t_end"),
+            "{set}: {err}"
+        );
+    }
+    let (code, err) = sph1d(&[
+        "run",
+        "--restart",
+        &from,
+        "--set",
+        "t_end=0.005",
+        "--set",
+        "l1_window=[0.2, 0.8]",
+        "--out",
+        &path("extended"),
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&bytes(&dir.path().join("extended"), "summary.json")).unwrap();
+    assert_eq!(summary["time"], 0.005);
+    assert_eq!(summary["l1_window"]["lower"], 0.2);
 }

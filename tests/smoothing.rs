@@ -232,7 +232,12 @@ fn a_density_mode_restart_writes_the_uninterrupted_bytes() {
     let other = tempfile::tempdir().unwrap();
     let snapshot = full.path().join(snapshot_name(1));
     in_pool(1, || {
-        run::resume(&snapshot, None, other.path(), &RunOptions::default())
+        run::resume(
+            &snapshot,
+            &Default::default(),
+            other.path(),
+            &RunOptions::default(),
+        )
     })
     .unwrap();
     for index in 2..=4 {

@@ -2,7 +2,7 @@
 //!
 //! Without a subcommand the arguments are those of `run` (clap's
 //! `args_conflicts_with_subcommands`: a first argument that names no subcommand is the
-//! scene), so `sph1d`, `sph1d toro1` and `sph1d --out X` all run. [`run`] is `sph1d
+//! scene), so `sph1d`, `sph1d toro1` and `sph1d --out X` all run. [`mod@run`] is `sph1d
 //! run`, [`postprocess`] holds `exact`, `compare` and `plot`, [`sweep`] runs many
 //! scenes scored against each other, and [`values`] parses option values with their
 //! ranges. Exit codes ([`exit_code`]): 0 success, 1 a run that became unstable or
@@ -175,7 +175,7 @@ mod tests {
     }
 
     #[test]
-    fn restart_takes_only_the_end_time_and_output() {
+    fn restart_takes_the_limits_cadence_and_output() {
         let cli = Cli::try_parse_from([
             "sph1d",
             "run",
@@ -183,6 +183,14 @@ mod tests {
             "out/snapshot_0003.npy",
             "--t-end",
             "0.2",
+            "--max-steps",
+            "500",
+            "--snapshot-every",
+            "0.05",
+            "--time-step-floor",
+            "0",
+            "--set",
+            "l1_window=[0.2, 0.8]",
             "--threads",
             "1",
         ])
@@ -190,13 +198,15 @@ mod tests {
         let Some(Command::Run(args)) = cli.command else {
             panic!("not a run")
         };
-        assert_eq!(args.t_end, Some(0.2));
+        assert_eq!(
+            (args.t_end, args.max_steps, args.snapshot_every),
+            (Some(0.2), Some(500), Some(0.05))
+        );
         for conflicting in [
             &["sod"][..],
             &["--particles", "100"],
             &["--neighbors", "8"],
             &["--finder", "sort"],
-            &["--snapshot-every", "0.1"],
         ] {
             let mut argv = vec!["sph1d", "run", "--restart", "s.npy"];
             argv.extend_from_slice(conflicting);

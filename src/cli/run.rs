@@ -3,8 +3,8 @@
 //!
 //! The options override the scene's values; the result is validated as a whole before
 //! anything is written. `run --restart SNAPSHOT` continues a run from one of its
-//! snapshots instead: the scene comes from the snapshot, and `--out` defaults to the
-//! snapshot's folder.
+//! snapshots instead: the scene comes from the snapshot, changed only in its limits and
+//! cadence ([`restart::Changes`]), and `--out` defaults to the snapshot's folder.
 
 use std::path::PathBuf;
 
@@ -12,7 +12,7 @@ use anyhow::Context;
 use clap::Args;
 
 use super::values::{self, whole, MAX_STEPS};
-use crate::run::{self, RunSummary};
+use crate::run::{self, restart, RunSummary};
 use crate::scene::{FinderKind, Scene, SceneError};
 
 /// Options of `sph1d run` (also taken by `sph1d` without a subcommand).
@@ -50,18 +50,21 @@ pub struct RunArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<u16>(1, u16::MAX as u64))]
     pub threads: Option<u16>,
     /// Override any scene key, e.g. `--set sph.kernel=wendland-c4` (repeatable; applied
-    /// after the other options).
+    /// after the other options). With --restart only t_end, snapshot_every, max_steps,
+    /// time_step_floor and l1_window, which do not change the physics.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Do not draw a progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Continue the run that wrote SNAPSHOT: scene and settings come from the snapshot,
-    /// only --t-end may change; --out defaults to the snapshot's folder.
+    /// Continue the run that wrote SNAPSHOT: scene and settings come from the snapshot;
+    /// --t-end, --max-steps, --time-step-floor, --snapshot-every (which renumbers the
+    /// later snapshots) and --set of those keys or l1_window may change them, nothing
+    /// else; --out defaults to the snapshot's folder.
     #[arg(
         long,
         value_name = "SNAPSHOT",
-        conflicts_with_all = ["scene", "particles", "neighbors", "finder", "snapshot_every", "max_steps", "time_step_floor"]
+        conflicts_with_all = ["scene", "particles", "neighbors", "finder"]
     )]
     pub restart: Option<PathBuf>,
     /// Write a row of conservation.csv every N steps.
@@ -119,7 +122,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| run::snapshot_folder(snapshot));
-            let summary = pool.install(|| run::resume(snapshot, args.t_end, &out, &options))?;
+            let changes = restart::Changes {
+                t_end: args.t_end,
+                snapshot_every: args.snapshot_every,
+                max_steps: args.max_steps,
+                time_step_floor: args.time_step_floor,
+                set: args.set.clone(),
+            };
+            let summary = pool.install(|| run::resume(snapshot, &changes, &out, &options))?;
             (summary, out)
         }
         None => {

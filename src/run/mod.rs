@@ -220,19 +220,20 @@ pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary
     drive(simulation, None, out, options, started)
 }
 
-/// Continues the run that wrote `snapshot` to its end time (or to `t_end`), writing
-/// the snapshots after it into `out` (see [`crate::run::restart`]). In `out`, later
+/// Continues the run that wrote `snapshot` to its end time, with the scene's limits and
+/// cadence changed by `changes`, writing the snapshots after it into `out` (see
+/// [`crate::run::restart`]). In `out`, later
 /// snapshots are replaced as the run reaches them and the conservation log is kept up
 /// to the snapshot's step, so a run killed and resumed in its own folder leaves the
 /// same snapshots and log as an uninterrupted one.
 pub fn resume(
     snapshot: &Path,
-    t_end: Option<f64>,
+    changes: &restart::Changes,
     out: &Path,
     options: &RunOptions,
 ) -> Result<RunSummary, RunError> {
     let started = Instant::now();
-    let simulation = restart::load(snapshot, t_end)?;
+    let simulation = restart::load(snapshot, changes)?;
     prepare_output(out)?;
     drive(simulation, Some(snapshot), out, options, started)
 }

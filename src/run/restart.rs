@@ -11,10 +11,17 @@
 //! compute their rates from the force pass of the step they advance, so nothing else is
 //! carried from one step to the next.
 //!
-//! The only setting a restart may change is the end time. The scene recorded in the
-//! restarted run's snapshots is the effective one, with the new `t_end`, exactly as a
-//! fresh `sph1d run SCENE --t-end T` records it; so a run extended from a snapshot at a
-//! time the longer run also lands on writes the longer run's snapshots byte for byte.
+//! A restart may change only what does not change the physics ([`Changes`],
+//! [`RESTART_KEYS`]): the end time, the limits `max_steps` and `time_step_floor`, the
+//! snapshot interval and the L1 window. The scene recorded in the restarted run's
+//! snapshots is the effective one, exactly as a fresh `sph1d run SCENE --t-end T
+//! --max-steps M` records it; so a run extended from a snapshot at a time the longer
+//! run also lands on writes the longer run's snapshots byte for byte, and a run stopped
+//! by `max_steps` and restarted from its last good state with a larger `--max-steps`
+//! writes those of a run given that limit from the start. A new `snapshot_every` moves
+//! the times the steps land on after the snapshot (the state is continued exactly, but
+//! the later steps are not the original run's), and numbers the later snapshots by the
+//! new interval.
 
 use std::path::{Path, PathBuf};
 
@@ -133,6 +140,92 @@ pub enum RestartRefusal {
     /// The snapshot has an `alpha` column but the scene uses constant viscosity.
     #[error("the snapshot has an `alpha` column, but its scene uses constant viscosity")]
     UnexpectedAlpha,
+    /// The snapshot's step count is at the step limit already.
+    #[error(
+        "the snapshot is at step {step}, not below the limit max_steps = {max_steps}; \
+         give a larger --max-steps"
+    )]
+    StepLimit {
+        /// The snapshot's step count.
+        step: u64,
+        /// The (new or recorded) `max_steps`.
+        max_steps: u64,
+    },
+}
+
+/// The scene keys a restart may change with `--set`: none of them changes the physics.
+pub const RESTART_KEYS: [&str; 5] = [
+    "t_end",
+    "snapshot_every",
+    "max_steps",
+    "time_step_floor",
+    "l1_window",
+];
+
+/// What a restart changes in the recorded scene: the options `--t-end`,
+/// `--snapshot-every`, `--max-steps`, `--time-step-floor`, then `--set KEY=VALUE` for
+/// the [`RESTART_KEYS`] only.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Changes {
+    /// New end time.
+    pub t_end: Option<f64>,
+    /// New snapshot interval.
+    pub snapshot_every: Option<f64>,
+    /// New step limit.
+    pub max_steps: Option<u64>,
+    /// New time-step floor.
+    pub time_step_floor: Option<f64>,
+    /// `KEY=VALUE` overrides, applied after the options.
+    pub set: Vec<String>,
+}
+
+impl Changes {
+    /// Only a new end time.
+    pub fn t_end(t_end: f64) -> Changes {
+        Changes {
+            t_end: Some(t_end),
+            ..Changes::default()
+        }
+    }
+
+    /// `scene` with the changes applied and validated; a `--set` of a key outside
+    /// [`RESTART_KEYS`] is refused.
+    pub fn apply(&self, scene: &Scene) -> Result<Scene, SceneError> {
+        for item in &self.set {
+            let key = item
+                .split_once('=')
+                .map_or(item.as_str(), |(key, _)| key.trim());
+            if !RESTART_KEYS.contains(&key) {
+                return Err(SceneError::Invalid {
+                    key: "--set".to_string(),
+                    value: item.clone(),
+                    expected: format!(
+                        "a restart may change only {} (other keys change the physics)",
+                        RESTART_KEYS.join(", ")
+                    ),
+                });
+            }
+        }
+        let mut scene = scene.clone();
+        if let Some(t_end) = self.t_end {
+            scene.t_end = t_end;
+        }
+        if let Some(every) = self.snapshot_every {
+            scene.snapshot_every = every;
+        }
+        if let Some(steps) = self.max_steps {
+            scene.max_steps = steps;
+        }
+        if let Some(floor) = self.time_step_floor {
+            scene.time_step_floor = floor;
+        }
+        if self.set.is_empty() {
+            scene.validate()?;
+            Ok(scene)
+        } else {
+            scene.with_overrides(&self.set)
+        }
+    }
 }
 
 /// The range a stored column must lie in.
@@ -172,9 +265,10 @@ impl Expected {
     }
 }
 
-/// Reads `path` and sets up the simulation that continues from it, with the end time
-/// replaced by `t_end` if given (it must lie after the snapshot's time).
-pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError> {
+/// Reads `path` and sets up the simulation that continues from it, with `changes`
+/// applied to the recorded scene (the end time must lie after the snapshot's time, the
+/// step limit above its step).
+pub fn load(path: &Path, changes: &Changes) -> Result<Simulation, RestartError> {
     let Snapshot { meta, particles } = snapshot::read(path)?;
     let state = |reason: RestartRefusal| RestartError::State {
         path: path.to_path_buf(),
@@ -184,12 +278,9 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError>
         path: path.to_path_buf(),
         source,
     };
-    let mut scene =
+    let recorded =
         Scene::from_toml(&meta.scene, &path.display().to_string()).map_err(scene_error)?;
-    if let Some(t_end) = t_end {
-        scene.t_end = t_end;
-        scene.validate().map_err(scene_error)?;
-    }
+    let scene = changes.apply(&recorded).map_err(scene_error)?;
     if !(meta.time >= 0.0 && meta.time.is_finite()) {
         return Err(state(RestartRefusal::Time { time: meta.time }));
     }
@@ -198,6 +289,12 @@ pub fn load(path: &Path, t_end: Option<f64>) -> Result<Simulation, RestartError>
         return Err(state(RestartRefusal::EndTimeNotAfter {
             t_end: scene.t_end,
             time: meta.time,
+        }));
+    }
+    if meta.step >= scene.max_steps {
+        return Err(state(RestartRefusal::StepLimit {
+            step: meta.step,
+            max_steps: scene.max_steps,
         }));
     }
     if meta.gamma.to_bits() != scene.gamma.to_bits()
@@ -356,11 +453,56 @@ mod tests {
                 "the cullen-dehnen viscosity switch, but the snapshot has no `alpha`",
             ),
             (RestartRefusal::UnexpectedAlpha, "constant viscosity"),
+            (
+                RestartRefusal::StepLimit {
+                    step: 20,
+                    max_steps: 20,
+                },
+                "at step 20, not below the limit max_steps = 20; give a larger --max-steps",
+            ),
         ];
         for (refusal, text) in cases {
             let message = refusal.to_string();
             assert!(message.contains(text), "{message}");
         }
+    }
+
+    #[test]
+    fn a_restart_changes_limits_and_cadence_only() {
+        let scene = Scene::seed();
+        let changes = Changes {
+            t_end: Some(0.2),
+            snapshot_every: Some(0.05),
+            max_steps: Some(99),
+            time_step_floor: Some(0.0),
+            set: vec![
+                "l1_window=[0.2, 0.8]".to_string(),
+                "max_steps=100".to_string(),
+            ],
+        };
+        let changed = changes.apply(&scene).unwrap();
+        assert_eq!(
+            (changed.t_end, changed.snapshot_every, changed.max_steps),
+            (0.2, 0.05, 100)
+        );
+        assert_eq!(
+            (changed.time_step_floor, changed.l1_window),
+            (0.0, Some([0.2, 0.8]))
+        );
+        assert_eq!(Changes::default().apply(&scene).unwrap(), scene);
+        for item in ["sph.cfl=0.2", "particles=100", "gamma"] {
+            let changes = Changes {
+                set: vec![item.to_string()],
+                ..Changes::default()
+            };
+            let error = changes.apply(&scene).unwrap_err().to_string();
+            assert!(
+                error.contains(item) && error.contains("may change only t_end"),
+                "{error}"
+            );
+        }
+        let error = Changes::t_end(-1.0).apply(&scene).unwrap_err().to_string();
+        assert!(error.contains("`t_end` = -1"), "{error}");
     }
 
     #[test]
