@@ -16,4 +16,5 @@ mod restart;
 mod smoothing;
 mod snapshot_format;
 mod stability;
+mod stopping;
 mod toro;

@@ -74,12 +74,13 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 /// The process exit code for an error: 1 for an unstable run or failed output, 2 for
-/// bad input.
+/// bad input, $128 + n$ for a run stopped by signal $n$ (130 SIGINT, 143 SIGTERM).
 pub fn exit_code(error: &anyhow::Error) -> u8 {
     if error.downcast_ref::<Instability>().is_some() {
         return 1;
     }
     match error.downcast_ref::<RunError>() {
+        Some(RunError::Interrupted { signal, .. }) => (128 + signal).clamp(1, 255) as u8,
         Some(RunError::Unstable { .. }) | Some(RunError::Snapshot(_)) | Some(RunError::Log(_)) => 1,
         Some(RunError::Output { .. })
         | Some(RunError::Restart(_))

@@ -67,7 +67,7 @@ pub struct RunArgs {
         conflicts_with_all = ["scene", "particles", "neighbors", "finder"]
     )]
     pub restart: Option<PathBuf>,
-    /// Write a row of conservation.csv every N steps.
+    /// Write a row of conservation.csv every N steps, and one for the last step.
     #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true, value_parser = whole::<u64>(1, u64::MAX))]
     pub log_every: u64,
 }
@@ -107,9 +107,12 @@ impl RunArgs {
 
 /// Runs `sph1d run`: the scene (or the restart), then the summary on stdout.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let interrupt = run::Interrupt::on_termination_signals()
+        .context("cannot install the SIGINT and SIGTERM handlers")?;
     let options = run::RunOptions {
         progress: !args.quiet,
         log_every: args.log_every.max(1),
+        interrupt: Some(interrupt),
     };
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = args.threads {

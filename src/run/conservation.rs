@@ -8,7 +8,7 @@
 //! summed sequentially in slot order ([`Particles::totals`]), so the log is bitwise the
 //! same on any number of threads. `dt` is the step that led to the row's state (0 on the
 //! first row of a run: the state it starts from). Rows are written every `every` steps
-//! (steps that are multiples of `every`) through a buffer, in shortest round-trip
+//! (steps that are multiples of `every`, and the run's last step) through a buffer, in shortest round-trip
 //! notation (`{:e}`), so a row costs one formatted line and no allocation.
 //!
 //! A run restarted in a folder that already holds a log keeps the complete rows up to

@@ -10,11 +10,18 @@
 //! with the relative change of total energy and of total momentum; the latter is judged
 //! against $\sum_i m_i |v_i|$, since the total momentum of a shock tube is often zero.
 //!
+//! The conservation log gets a row every `log_every` steps and always one for the last
+//! step. After each step the loop polls an [`Interrupt`] (one relaxed atomic load): on
+//! SIGINT or SIGTERM it stops there and writes the state as [`interrupted_name`], from
+//! which `--restart` continues bitwise as if nothing had happened.
+//!
 //! The machinery around the loop: [`output`] writes snapshots off the loop's critical
 //! path, [`conservation`] logs the totals, [`restart`] continues a run from a snapshot,
-//! and [`memory`] refuses a run that would not fit in memory.
+//! [`interrupt`] catches the termination signals, and [`memory`] refuses a run that
+//! would not fit in memory.
 
 pub mod conservation;
+pub mod interrupt;
 pub mod memory;
 pub mod output;
 pub mod restart;
@@ -33,6 +40,7 @@ use crate::run::output::SnapshotWriter;
 use crate::scene::{Scene, SmoothingScale};
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 use crate::step::integrate::{Instability, Simulation};
+pub use interrupt::{interrupted_name, Interrupt};
 use memory::MemoryError;
 use restart::RestartError;
 
@@ -47,6 +55,25 @@ pub enum RunError {
         instability: Instability,
         /// The snapshot of the last good state.
         last_good: PathBuf,
+        /// Its step.
+        step: u64,
+        /// Its time.
+        time: f64,
+    },
+    /// A termination signal stopped the run after a step; that state was written to
+    /// `snapshot`.
+    #[error(
+        "interrupted by {} at step {step}, t = {time:.6e}; the state is in {}\n\
+         continue with: sph1d run --restart {}",
+        interrupt::signal_name(*signal),
+        snapshot.display(),
+        shell_word(&snapshot.display().to_string())
+    )]
+    Interrupted {
+        /// The signal's number (2 SIGINT, 15 SIGTERM).
+        signal: i32,
+        /// The snapshot of the state at the stop.
+        snapshot: PathBuf,
         /// Its step.
         step: u64,
         /// Its time.
@@ -192,8 +219,11 @@ pub fn last_good_name(step: u64) -> String {
 pub struct RunOptions {
     /// Draw a progress bar on stderr when it is a terminal.
     pub progress: bool,
-    /// Write a row of `conservation.csv` every this many steps (at least 1).
+    /// Write a row of `conservation.csv` every this many steps (at least 1), and one
+    /// for the last step.
     pub log_every: u64,
+    /// Stop cleanly after the step in which this flag is set (see [`interrupt`]).
+    pub interrupt: Option<Interrupt>,
 }
 
 impl Default for RunOptions {
@@ -201,6 +231,7 @@ impl Default for RunOptions {
         RunOptions {
             progress: false,
             log_every: 1,
+            interrupt: None,
         }
     }
 }
@@ -317,6 +348,8 @@ fn drive(
     let bar = progress_bar(options.progress);
     let mut index = next_snapshot_index(simulation.time, scene.snapshot_every);
     let mut failure = None;
+    let mut interrupted = None;
+    let interrupt = options.interrupt.as_ref();
     while simulation.time < scene.t_end {
         let mut target = index as f64 * scene.snapshot_every;
         if target > scene.t_end || scene.t_end - target < 1e-9 * scene.t_end {
@@ -344,7 +377,7 @@ fn drive(
             simulation.time = target;
         }
         let clock = Instant::now();
-        if log.wants(simulation.step) {
+        if log.wants(simulation.step) || simulation.time >= scene.t_end {
             let totals = simulation.particles.totals();
             log.record(simulation.step, simulation.time, dt, &totals)?;
         }
@@ -365,6 +398,10 @@ fn drive(
                 simulation.time, simulation.step
             ));
         }
+        if let Some(signal) = interrupt.and_then(Interrupt::signal) {
+            interrupted = Some(signal);
+            break;
+        }
     }
     log.flush()?;
     writer.finish()?;
@@ -373,6 +410,20 @@ fn drive(
             bar.finish_and_clear();
         }
         return Err(stop(&mut simulation, instability, out, &meta));
+    }
+    if let Some(signal) = interrupted {
+        if let Some(bar) = bar {
+            bar.finish_and_clear();
+        }
+        simulation.refresh_equation_of_state();
+        let snapshot = out.join(interrupted_name(simulation.step));
+        snapshot::write(&snapshot, &meta(&simulation), &simulation.particles)?;
+        return Err(RunError::Interrupted {
+            signal,
+            snapshot,
+            step: simulation.step,
+            time: simulation.time,
+        });
     }
     (cost.snapshot_seconds, cost.snapshot_bytes) = (writer.write_seconds, writer.bytes);
     cost.snapshot_wait_seconds = writer.wait_seconds;
@@ -388,6 +439,16 @@ fn drive(
         }
     })?;
     Ok(summary)
+}
+
+/// `word` quoted for a POSIX shell when it holds anything but safe characters.
+fn shell_word(word: &str) -> String {
+    let safe = |c: char| c.is_ascii_alphanumeric() || "-_./:=+@%,".contains(c);
+    if !word.is_empty() && word.chars().all(safe) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
 }
 
 /// Writes the current (last good) state of `simulation` as [`last_good_name`] and
