@@ -226,3 +226,101 @@ fn plot_draws_large_pngs_from_real_snapshots() {
     let err = sph1d(&["plot", path_str(&dir.path().join("summary.json"))]).unwrap_err();
     assert!(format!("{err:#}").contains("summary.json"), "{err:#}");
 }
+
+/// `compare` takes the scene's `l1_window` by default, as the run's own summary does;
+/// `--window A B` and `--all` override it, and the printed line names the window used.
+#[test]
+fn compare_uses_the_scene_s_window_unless_told_otherwise() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("matched");
+    let mut scene = Scene::load("sod-matched").unwrap();
+    scene.particles = 1800;
+    scene.t_end = 0.01;
+    scene.snapshot_every = 0.01;
+    scene.validate().unwrap();
+    let summary = in_pool(2, || run(&scene, &out, &RunOptions::default())).unwrap();
+    let snap = out.join(snapshot_name(1));
+    let report = |extra: &[&str]| {
+        let json = dir.path().join("report.json");
+        let mut args = vec!["compare", path_str(&snap), "-o", path_str(&json)];
+        args.extend(extra);
+        sph1d(&args).unwrap();
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let default = report(&[]);
+    assert_eq!(default["window"]["lower"], 0.7);
+    assert_eq!(default["window"]["upper"], 1.4);
+    let l1 = summary.l1.unwrap();
+    assert_eq!(default["l1"]["rho"].as_f64(), Some(l1.rho), "{default}");
+    let given = report(&["--window", "0.1", "1.9"]);
+    assert_eq!(given["window"]["lower"], 0.1);
+    let all = report(&["--all"]);
+    assert!(all["window"].is_null());
+    assert_eq!(all["particles"], 1800);
+    // The printed line, from the binary.
+    for (extra, text) in [
+        (&[][..], "with 0.7 < x < 1.4 (the scene's l1_window)"),
+        (
+            &["--window", "0.1", "1.9"][..],
+            "with 0.1 < x < 1.9 (--window)",
+        ),
+        (&["--all"][..], "of 1800 particles (all particles)"),
+    ] {
+        let output = crate::common::sph1d(&[&["compare", path_str(&snap)][..], extra].concat());
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(
+            output.status.success(),
+            "{}",
+            crate::common::stderr(&output)
+        );
+        assert!(stdout.contains(text), "{extra:?}: {stdout}");
+    }
+}
+
+/// A snapshot whose compared columns hold NaN is refused as `--restart` refuses it.
+#[test]
+fn compare_refuses_a_snapshot_with_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    small_run(dir.path(), 0.002, 0.002);
+    let mut state = snapshot::read(&dir.path().join(snapshot_name(1))).unwrap();
+    state.particles.velocity[3] = f64::NAN;
+    let bad = dir.path().join("nan.npy");
+    snapshot::write(&bad, &state.meta, &state.particles).unwrap();
+    let err = sph1d(&["compare", path_str(&bad)]).unwrap_err();
+    let message = format!("{err:#}");
+    assert!(
+        message.contains("nan.npy: cannot compare") && message.contains("`v` is NaN in slot 3"),
+        "{message}"
+    );
+    assert_eq!(cli::exit_code(&err), 2);
+    assert!(!dir.path().join("nan.l1.json").exists());
+    let later = sph1d::restart::Changes::t_end(0.004);
+    let restart = sph1d::restart::load(&bad, &later).err().unwrap();
+    assert!(
+        restart.to_string().contains("`v` is NaN in slot 3"),
+        "{restart}"
+    );
+}
+
+/// Output that cannot be written is exit 1, as the README defines; bad input stays 2.
+#[test]
+fn write_failures_are_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    small_run(dir.path(), 0.002, 0.002);
+    let snap = dir.path().join(snapshot_name(1));
+    let a_file = dir.path().join("a_file");
+    std::fs::write(&a_file, "x").unwrap();
+    let inside = a_file.join("out");
+    let inside = path_str(&inside);
+    for args in [
+        vec!["compare", path_str(&snap), "-o", inside],
+        vec!["exact", "sod", "--time", "0.1", "--csv", "-o", inside],
+        vec!["exact", "sod", "--time", "0.1", "-o", inside],
+        vec!["exact", "sod", "--time", "0.1", "-o", path_str(dir.path())],
+    ] {
+        let err = sph1d(&args).unwrap_err();
+        let message = format!("{err:#}");
+        assert_eq!(cli::exit_code(&err), 1, "{args:?}: {message}");
+        assert!(message.contains("cannot write"), "{args:?}: {message}");
+    }
+}

@@ -15,7 +15,7 @@ pub mod values;
 
 use clap::{Parser, Subcommand};
 
-use crate::run::RunError;
+use crate::run::{OutputProblem, RunError};
 use crate::step::integrate::Instability;
 use postprocess::{CompareArgs, ExactArgs, PlotArgs};
 pub use run::RunArgs;
@@ -56,6 +56,29 @@ pub enum Command {
     Sweep(crate::cli::sweep::SweepArgs),
 }
 
+/// Output that could not be written: exit code 1.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {}: {source}", path.display())]
+pub struct WriteFailure {
+    /// The file or folder.
+    pub path: std::path::PathBuf,
+    /// Why.
+    pub source: Box<dyn std::error::Error + Send + Sync>,
+}
+
+impl WriteFailure {
+    /// The failure to write `path`.
+    pub fn new(
+        path: &std::path::Path,
+        source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> WriteFailure {
+        WriteFailure {
+            path: path.to_path_buf(),
+            source: source.into(),
+        }
+    }
+}
+
 /// Bad input found after parsing: exit code 2.
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
@@ -76,12 +99,20 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 /// The process exit code for an error: 1 for an unstable run or failed output, 2 for
 /// bad input, $128 + n$ for a run stopped by signal $n$ (130 SIGINT, 143 SIGTERM).
 pub fn exit_code(error: &anyhow::Error) -> u8 {
-    if error.downcast_ref::<Instability>().is_some() {
+    if error.downcast_ref::<Instability>().is_some()
+        || error.downcast_ref::<WriteFailure>().is_some()
+    {
         return 1;
     }
     match error.downcast_ref::<RunError>() {
         Some(RunError::Interrupted { signal, .. }) => (128 + signal).clamp(1, 255) as u8,
-        Some(RunError::Unstable { .. }) | Some(RunError::Snapshot(_)) | Some(RunError::Log(_)) => 1,
+        Some(RunError::Unstable { .. })
+        | Some(RunError::Snapshot(_))
+        | Some(RunError::Log(_))
+        | Some(RunError::Output {
+            problem: OutputProblem::Summary(_),
+            ..
+        }) => 1,
         Some(RunError::Output { .. })
         | Some(RunError::Restart(_))
         | Some(RunError::InitialState(_))

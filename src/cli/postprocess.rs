@@ -5,7 +5,10 @@
 //!   uniform grid $x_j = (j + \tfrac12) L / M$ and writes it as a snapshot-format NPY file
 //!   ([`crate::exact::diagnostics::exact_profile`] says which columns hold what) or as CSV.
 //! - `compare SNAPSHOT` computes the L1 norms of a snapshot against the exact solution at
-//!   its time ([`crate::exact::diagnostics`]), prints them and writes them as JSON.
+//!   its time ([`crate::exact::diagnostics`]), over the scene's `l1_window` unless
+//!   `--window A B` or `--all` says otherwise, prints them with the window and writes
+//!   them as JSON; a snapshot whose compared columns hold NaN or infinity is refused
+//!   ([`restart::check_finite`]).
 //! - `plot SNAPSHOT|DIR` draws the 2×2 profile figure ([`crate::plot`]) of a snapshot,
 //!   of the last snapshot of a run folder, or of every snapshot (`--all`), with the exact
 //!   solution as a line wherever it is valid.
@@ -21,11 +24,13 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
+use super::WriteFailure;
 use crate::atomic;
 use crate::exact::diagnostics::{self, Comparison, DiagnosticsError, Window};
 use crate::exact::riemann::{ExactRiemann, RiemannError};
 use crate::particles::Particles;
 use crate::plot::{self, Profile, Units};
+use crate::run::restart;
 use crate::scene::Scene;
 use crate::snapshot::{self, Snapshot, SnapshotMeta};
 
@@ -56,9 +61,13 @@ pub struct ExactArgs {
 pub struct CompareArgs {
     /// A snapshot file (`snapshot_NNNN.npy`).
     pub snapshot: PathBuf,
-    /// Average only over the particles with A < x < B.
+    /// Average only over the particles with A < x < B [default: the scene's
+    /// `l1_window`, as recorded in the snapshot, or all particles].
     #[arg(long, num_args = 2, value_names = ["A", "B"], allow_negative_numbers = true)]
     pub window: Option<Vec<f64>>,
+    /// Average over all particles, even when the scene has an `l1_window`.
+    #[arg(long, conflicts_with = "window")]
+    pub all: bool,
     /// JSON output file [default: the snapshot's name with `.l1.json` for `.npy`].
     #[arg(short, long)]
     pub out: Option<PathBuf>,
@@ -127,12 +136,11 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
             .join(format!("exact_t{time}.{extension}"))
     });
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create folder {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| WriteFailure::new(dir, e))?;
     }
     if args.csv {
         atomic::write_atomically(&out, exact_csv(&profile).as_bytes())
-            .with_context(|| format!("cannot write {}", out.display()))?;
+            .map_err(|e| WriteFailure::new(&out, e))?;
     } else {
         let meta = SnapshotMeta {
             time,
@@ -141,7 +149,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
             length: scene.length,
             scene: scene.to_toml(),
         };
-        snapshot::write(&out, &meta, &profile)?;
+        snapshot::write(&out, &meta, &profile).map_err(|e| WriteFailure::new(&out, e))?;
     }
     let interface = ExactRiemann::new(scene.left, scene.right, scene.gamma)?;
     crate::say!(
@@ -198,13 +206,23 @@ struct CompareReport<'a> {
 
 /// Runs `sph1d compare`.
 pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
-    let window = match args.window.as_deref() {
+    let given = match args.window.as_deref() {
         Some(&[lower, upper]) => Some(Window::new(lower, upper)?),
         Some(other) => bail!("--window takes two numbers A B, got {other:?}"),
         None => None,
     };
     let path = &args.snapshot;
     let (snapshot, scene) = read_with_scene(path)?;
+    // The columns the norms read must be numbers, as a restart demands of every column.
+    restart::check_finite(&snapshot.particles, &["x", "rho", "v", "p", "u"])
+        .with_context(|| format!("{}: cannot compare", path.display()))?;
+    let (window, source) = match (given, scene.l1_window, args.all) {
+        (Some(window), _, _) => (Some(window), " (--window)"),
+        (None, Some([lower, upper]), false) => {
+            (Some(Window::new(lower, upper)?), " (the scene's l1_window)")
+        }
+        (None, _, _) => (None, ""),
+    };
     let time = snapshot.meta.time;
     let tube = diagnostics::exact_tube(&scene)
         .with_context(|| format!("scene `{}` has no exact solution", scene.name))?;
@@ -219,10 +237,10 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     let out = args.out.clone().unwrap_or_else(|| sibling(path, "l1.json"));
     let json = serde_json::to_string_pretty(&report).context("cannot encode the report")?;
     atomic::write_atomically(&out, (json + "\n").as_bytes())
-        .with_context(|| format!("cannot write {}", out.display()))?;
+        .map_err(|e| WriteFailure::new(&out, e))?;
     let within = match window {
-        Some(w) => format!(" with {} < x < {}", w.lower, w.upper),
-        None => String::new(),
+        Some(w) => format!(" with {} < x < {}{source}", w.lower, w.upper),
+        None => " (all particles)".to_string(),
     };
     crate::say!(
         "{}: {} at t = {}, {} of {} particles{within}",

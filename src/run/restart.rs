@@ -335,10 +335,24 @@ fn check_state(particles: &Particles, length: f64) -> Result<(), RestartRefusal>
             }
         }
     }
+    check_finite(particles, &Particles::FLOAT_FIELD_NAMES)?;
+    let p = particles;
+    require(&p.position, "x", Expected::InTube { length })?;
+    require(&p.mass, "m", Expected::Positive)?;
+    require(&p.smoothing_length, "h", Expected::Positive)?;
+    require(&p.signal_velocity, "vsig", Expected::Positive)?;
+    require(&p.specific_energy, "u", Expected::NonNegative)?;
+    Ok(())
+}
+
+/// The first NaN or infinite value of the float columns named in `columns` (snapshot
+/// names, e.g. `"rho"`): a restart checks them all, `compare` those it reads.
+pub fn check_finite(particles: &Particles, columns: &[&str]) -> Result<(), RestartRefusal> {
     for (column, name) in particles
         .float_fields()
         .into_iter()
         .zip(Particles::FLOAT_FIELD_NAMES)
+        .filter(|(_, name)| columns.contains(name))
     {
         if let Some(slot) = column.iter().position(|x| !x.is_finite()) {
             return Err(RestartRefusal::NotFinite {
@@ -348,12 +362,6 @@ fn check_state(particles: &Particles, length: f64) -> Result<(), RestartRefusal>
             });
         }
     }
-    let p = particles;
-    require(&p.position, "x", Expected::InTube { length })?;
-    require(&p.mass, "m", Expected::Positive)?;
-    require(&p.smoothing_length, "h", Expected::Positive)?;
-    require(&p.signal_velocity, "vsig", Expected::Positive)?;
-    require(&p.specific_energy, "u", Expected::NonNegative)?;
     Ok(())
 }
 
