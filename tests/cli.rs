@@ -267,3 +267,40 @@ fn postprocessing_refuses_files_that_are_not_snapshots() {
         }
     }
 }
+
+/// `sweep` checks every combination before any run: a key the scene rejects, a
+/// combination it rejects, or an end time past the exact solution's validity (no L1
+/// norms, an empty Pareto front) is exit 2 with nothing written.
+#[test]
+fn sweep_refuses_bad_combinations_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let out_arg = out.to_str().unwrap();
+    let small = ["--particles", "400", "--neighbors", "8"];
+    #[rustfmt::skip]
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["--vary", "sph.bogus=1,2"], &["sph.bogus"]),
+        (&["--vary", "sph.cfl=0.3,2"], &["sph.cfl=2", "`sph.cfl` = 2", "(0, 1]"]),
+        (&["--neighbors", "8,300"], &["k = 300", "`particles` = 400"]),
+        (&["--threads", "-2"], &["'-2' for '--threads", "[1, 65535]"]),
+        (&["--t-end", "0.5"], &["no L1 norms at t_end = 0.5", "validity time 0.142681"]),
+    ];
+    for (extra, expected) in cases {
+        let mut args = vec!["sweep", "sod", "--out", out_arg];
+        args.extend(small);
+        if !extra.contains(&"--t-end") {
+            args.extend(["--t-end", "0.002"]);
+        }
+        args.extend(*extra);
+        let output = sph1d(&args);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+        for part in *expected {
+            assert!(
+                message.contains(part),
+                "{args:?}: `{part}` not in {message}"
+            );
+        }
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}

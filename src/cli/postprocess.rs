@@ -24,6 +24,7 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
+use super::values::{self, whole};
 use super::WriteFailure;
 use crate::atomic;
 use crate::exact::diagnostics::{self, Comparison, DiagnosticsError, Window};
@@ -43,7 +44,7 @@ pub struct ExactArgs {
     /// A built-in scene name (`sod`) or a path to a scene TOML file.
     pub scene: String,
     /// Time at which to sample the exact solution.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = values::non_negative)]
     pub time: f64,
     /// Output file [default: output/SCENE-NAME/exact_tT.npy, or .csv with --csv].
     #[arg(short, long)]
@@ -52,7 +53,7 @@ pub struct ExactArgs {
     #[arg(long)]
     pub csv: bool,
     /// Number M of uniformly spaced sample points x_j = (j + 1/2) L / M.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = whole::<u32>(1, u32::MAX as u64))]
     pub points: u32,
 }
 

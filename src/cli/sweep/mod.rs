@@ -12,8 +12,11 @@
 //! A run is on the Pareto front when no other run is both at least as fast and at least
 //! as accurate in $L_1(\rho)$, and strictly better in one of them ([`pareto_front`]);
 //! this module computes the front, and [`crate::plot::plot_sweep`] draws the front it is
-//! given. `DIR/sweep.csv` holds one row per run (a run that failed — a combination the
-//! scene rejects, or an instability — is a row with its error), and `DIR/sweep.png` draws
+//! given. The command refuses, with exit 2 and before any run, a plan with a
+//! combination the scene rejects or one without L1 norms at its end time (no exact
+//! solution, or past its validity) ([`SweepPlan::check`]). `DIR/sweep.csv` holds one
+//! row per run (a run that failed — an instability, or in [`run_sweep`] a combination
+//! the scene rejects — is a row with its error), and `DIR/sweep.png` draws
 //! $L_1(\rho)$ against wall time, log-log, one series per combination of kernel, finder
 //! and varied keys, the front marked. Both are written atomically ([`crate::atomic`]).
 //!
@@ -31,9 +34,10 @@ use clap::Args;
 
 pub use csv::to_csv;
 pub use pareto::{figure_series, pareto_front, pareto_rows};
-pub use plan::{run_sweep, SweepOutcome, SweepPlan, SweepRow};
+pub use plan::{run_sweep, SweepOutcome, SweepPlan, SweepRefusal, SweepRow};
 
 use crate::atomic;
+use crate::cli::values::{self, whole};
 use crate::plot;
 use crate::run;
 use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
@@ -44,11 +48,11 @@ pub struct SweepArgs {
     /// A built-in scene name or a path to a scene TOML file.
     pub scene: String,
     /// Particle counts, comma-separated [default: the scene's].
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = whole::<usize>(1, u64::MAX))]
     pub particles: Vec<usize>,
     /// Neighbour counts, comma-separated [default: the scene's]; refused in density
     /// mode, where `--vary sph.eta=...` sweeps the smoothing scale.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = whole::<usize>(2, u64::MAX))]
     pub neighbors: Vec<usize>,
     /// Kernels, comma-separated [default: the scene's].
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -64,14 +68,14 @@ pub struct SweepArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// End time [default: the scene's].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
     pub t_end: Option<f64>,
     /// L1 norms over the particles with A < x < B only [default: the scene's
     /// `l1_window`, or all particles].
     #[arg(long, num_args = 2, value_names = ["A", "B"], allow_negative_numbers = true)]
     pub window: Option<Vec<f64>>,
     /// Worker threads of every run [default: all cores].
-    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u16>(1, u16::MAX as u64))]
     pub threads: Option<u16>,
     /// Output folder: sweep.csv, sweep.png and runs/.
     #[arg(long)]
@@ -133,6 +137,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             .map(|item| parse_vary(item))
             .collect::<anyhow::Result<_>>()?,
     };
+    plan.check(&base)?;
     run::prepare_output(&args.out)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(threads) = args.threads {

@@ -1,4 +1,5 @@
-//! What a sweep runs: the plan of combinations ([`SweepPlan`]), one row per run
+//! What a sweep runs: the plan of combinations ([`SweepPlan`]), checked as a whole
+//! before any run ([`SweepPlan::check`], [`SweepRefusal`]), one row per run
 //! ([`SweepRow`]) with how it ended ([`SweepOutcome`]), and the loop that runs the rows
 //! one after another ([`run_sweep`]).
 
@@ -6,6 +7,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::Arc;
 
+use crate::exact::diagnostics;
 use crate::run::{self, RunError, RunSummary};
 use crate::scene::{FinderKind, KernelKind, Scene, SceneError, SmoothingScale};
 use crate::step::stability::Instability;
@@ -152,6 +154,71 @@ impl SweepPlan {
             }
         }
         rows
+    }
+}
+
+/// Why a sweep is refused before any run.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepRefusal {
+    /// The scene rejects a combination.
+    #[error("combination N = {particles}, {smoothing}, {series}: {source}")]
+    Rejected {
+        /// Its $N$.
+        particles: usize,
+        /// Its $k$ or $\eta$.
+        smoothing: SmoothingScale,
+        /// Its kernel, finder and varied values.
+        series: String,
+        /// What the scene says.
+        source: SceneError,
+    },
+    /// A combination has no exact solution at its end time, so no L1 norms.
+    #[error(
+        "combination N = {particles}, {smoothing}, {series}: no L1 norms at t_end = {t_end}: \
+         {reason}"
+    )]
+    NoNorms {
+        /// Its $N$.
+        particles: usize,
+        /// Its $k$ or $\eta$.
+        smoothing: SmoothingScale,
+        /// Its kernel, finder and varied values.
+        series: String,
+        /// Its end time.
+        t_end: f64,
+        /// Why: no exact solution, or the end time is past its validity.
+        reason: String,
+    },
+}
+
+impl SweepPlan {
+    /// Checks every combination before anything runs: the scene must accept it and its
+    /// exact solution must be valid at the end time, or the run would have no L1 norms.
+    pub fn check(&self, base: &Scene) -> Result<(), SweepRefusal> {
+        for row in self.combinations() {
+            let (particles, smoothing, series) = (row.particles, row.smoothing, row.series());
+            let scene = row_scene(base, &row).map_err(|source| SweepRefusal::Rejected {
+                particles,
+                smoothing,
+                series: series.clone(),
+                source,
+            })?;
+            let no_norms = |reason: String| SweepRefusal::NoNorms {
+                particles,
+                smoothing,
+                series: series.clone(),
+                t_end: scene.t_end,
+                reason,
+            };
+            let tube = diagnostics::exact_tube(&scene).map_err(|e| no_norms(e.to_string()))?;
+            if scene.t_end > tube.validity_time() {
+                return Err(no_norms(format!(
+                    "past the exact solution's validity time {:.6} (give --t-end <= it)",
+                    tube.validity_time()
+                )));
+            }
+        }
+        Ok(())
     }
 }
 
