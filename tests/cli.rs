@@ -304,3 +304,57 @@ fn sweep_refuses_bad_combinations_before_any_run() {
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
 }
+
+/// A scene name is bounded, and the error quotes only its start; a sort-finder run that
+/// would take minutes per step says so before it starts.
+#[test]
+fn long_names_are_refused_and_slow_sort_runs_announced() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let scene = scene_file(
+        dir.path(),
+        &format!("name = \"sod\" => name = \"{}\"", "n".repeat(1 << 20)),
+    );
+    let output = sph1d(&["run", &scene, "--out", out.to_str().unwrap()]);
+    let message = stderr(&output);
+    assert_eq!(
+        output.status.code(),
+        Some(2),
+        "{}",
+        &message[..200.min(message.len())]
+    );
+    assert!(
+        message.contains("`name` = \"nnnn") && message.contains("at most 256 bytes"),
+        "{}",
+        &message[..200.min(message.len())]
+    );
+    assert!(message.len() < 300, "the message holds the whole name");
+    assert!(!out.exists());
+
+    use std::io::BufRead;
+    let mut child = binary()
+        .args([
+            "--finder",
+            "sort",
+            "--particles",
+            "1000000",
+            "--threads",
+            "2",
+        ])
+        .args(["--quiet", "--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        line.starts_with("note: the sort finder is the O(N^2 log N) reference: at N = 1000000")
+            && line.contains("hours"),
+        "{line}"
+    );
+}

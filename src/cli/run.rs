@@ -105,6 +105,49 @@ impl RunArgs {
     }
 }
 
+/// Seconds per $N^2 \log_2 N$ and thread of one step with the sort finder, measured
+/// on the 2-core development machine (shared, 2 threads, k = 64, the seed scene):
+/// N = 5 000, 10 000, 20 000 took 0.87, 3.5 and 18 s per step, so
+/// $6 \times 10^{-9}$ s $\times N^2 \log_2 N$ / threads is about right (within a
+/// factor of 2; 1 thread at N = 10 000 took 4.4 s).
+pub const SORT_SECONDS_PER_PAIR_LOG: f64 = 6e-9;
+
+/// Above this estimated time per step, a run with the sort finder says so first.
+pub const SLOW_STEP_SECONDS: f64 = 60.0;
+
+/// The estimated wall time of one step of the O(N² log N) sort finder.
+pub fn sort_step_seconds(particles: usize, threads: usize) -> f64 {
+    let n = particles as f64;
+    SORT_SECONDS_PER_PAIR_LOG * n * n * n.max(2.0).log2() / threads.max(1) as f64
+}
+
+/// A warning for a run with the sort finder that would take more than
+/// [`SLOW_STEP_SECONDS`] per step, or nothing.
+pub fn slow_finder_note(scene: &Scene, threads: usize) -> Option<String> {
+    if scene.sph.finder != FinderKind::Sort {
+        return None;
+    }
+    let seconds = sort_step_seconds(scene.particles, threads);
+    (seconds > SLOW_STEP_SECONDS).then(|| {
+        format!(
+            "note: the sort finder is the O(N^2 log N) reference: at N = {} on {threads} \
+             threads a step will take about {} (the grid finder finds the same neighbours \
+             in O(N))",
+            scene.particles,
+            duration(seconds)
+        )
+    })
+}
+
+/// Seconds as minutes, hours or days.
+fn duration(seconds: f64) -> String {
+    match seconds {
+        s if s < 3600.0 => format!("{:.0} minutes", s / 60.0),
+        s if s < 86400.0 => format!("{:.1} hours", s / 3600.0),
+        s => format!("{:.1} days", s / 86400.0),
+    }
+}
+
 /// Runs `sph1d run`: the scene (or the restart), then the summary on stdout.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let interrupt = run::Interrupt::on_termination_signals()
@@ -141,6 +184,9 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("output").join(&scene.name));
+            if let Some(note) = slow_finder_note(&scene, pool.current_num_threads()) {
+                eprintln!("{note}");
+            }
             (pool.install(|| run::run(&scene, &out, &options))?, out)
         }
     };
@@ -192,4 +238,28 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
         summary.snapshot_gigabytes_per_second,
         out.display()
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_slow_sort_finder_run_is_announced() {
+        let mut scene = Scene::seed();
+        assert_eq!(slow_finder_note(&scene, 2), None);
+        scene.sph.finder = FinderKind::Sort;
+        assert_eq!(slow_finder_note(&scene, 2), None);
+        // The measured point: N = 20 000 on 2 threads, 18 s per step.
+        let estimate = sort_step_seconds(20_000, 2);
+        assert!((9.0..36.0).contains(&estimate), "{estimate}");
+        scene.particles = 1_000_000;
+        let note = slow_finder_note(&scene, 2).unwrap();
+        assert!(
+            note.contains("N = 1000000 on 2 threads") && note.contains("16.6 hours"),
+            "{note}"
+        );
+        assert_eq!(duration(90.0), "2 minutes");
+        assert_eq!(duration(7200.0), "2.0 hours");
+    }
 }

@@ -35,6 +35,7 @@ pub use settings::{
     FinderKind, FluidState, KernelKind, Placement, SmoothingKind, SmoothingScale, SphSettings,
     ViscosityKind, ETA_MAX, ETA_MIN,
 };
+pub use validate::MAX_NAME_BYTES;
 
 fn default_gamma() -> f64 {
     1.4

@@ -1,5 +1,6 @@
 //! Validation: [`Scene::validate`](super::Scene::validate) checks every value of a
-//! scene before a run starts; the error names the key, the value and the valid range.
+//! scene before a run starts; the error names the key, the value and the valid range
+//! (a name longer than [`MAX_NAME_BYTES`] is shown by its start and length).
 
 use super::error::{invalid, SceneError};
 use super::settings::{SmoothingKind, ETA_MAX, ETA_MIN};
@@ -21,9 +22,26 @@ fn non_negative(key: &str, value: f64) -> Result<(), SceneError> {
     }
 }
 
+/// The longest scene name, in bytes: it names a folder and is written into every
+/// snapshot and message.
+pub const MAX_NAME_BYTES: usize = 256;
+
+/// A long name as its first characters and its length, for an error message.
+fn shortened(name: &str) -> String {
+    let head: String = name.chars().take(32).collect();
+    format!("{head:?}... ({} bytes)", name.len())
+}
+
 impl Scene {
     /// Checks every value; the error names the key, the value and the valid range.
     pub fn validate(&self) -> Result<(), SceneError> {
+        if self.name.len() > MAX_NAME_BYTES {
+            return Err(invalid(
+                "name",
+                shortened(&self.name),
+                &format!("at most {MAX_NAME_BYTES} bytes"),
+            ));
+        }
         if self.name.trim().is_empty()
             || !self
                 .name
@@ -165,5 +183,26 @@ impl Scene {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_name_is_refused_with_a_short_message() {
+        let mut scene = Scene::seed();
+        scene.name = "a".repeat(MAX_NAME_BYTES);
+        assert!(scene.validate().is_ok());
+        scene.name = "b".repeat(100 * 1024 * 1024);
+        let message = scene.validate().unwrap_err().to_string();
+        assert!(
+            message.contains("`name` = \"bbbb")
+                && message.contains("... (104857600 bytes)")
+                && message.contains("at most 256 bytes"),
+            "{message}"
+        );
+        assert!(message.len() < 200, "{message}");
     }
 }
