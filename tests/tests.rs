@@ -11,6 +11,7 @@ mod options;
 mod physics;
 mod postprocess;
 mod properties;
+mod readme;
 mod reference;
 mod restart;
 mod smoothing;
