@@ -53,8 +53,9 @@ fn signalled(scene: &str, out: &Path, signal: &str) -> (Option<i32>, String) {
         assert!(clock.elapsed() < Duration::from_secs(120), "no snapshot 1");
         std::thread::sleep(Duration::from_millis(5));
     }
-    let status = Command::new("kill")
-        .args([signal, &child.id().to_string()])
+    // The shell's own `kill`, so that no `kill` program needs to be installed.
+    let status = Command::new("sh")
+        .args(["-c", &format!("kill {signal} {}", child.id())])
         .status()
         .unwrap();
     assert!(status.success());
