@@ -117,6 +117,9 @@ fn a_signal_stops_after_the_step_and_the_printed_restart_continues_bitwise() {
     );
 }
 
+/// In the library: a flag already raised stops the run before its first step, with the
+/// state written and named in the error; restarting from it gives the uninterrupted
+/// run's files.
 #[test]
 fn an_interrupt_writes_the_state_and_restarting_from_it_is_bitwise() {
     let mut scene = sph1d::scene::Scene::seed();
@@ -139,16 +142,16 @@ fn an_interrupt_writes_the_state_and_restarting_from_it_is_bitwise() {
     let RunError::Interrupted {
         signal: 2,
         snapshot,
-        step: 1,
+        step: 0,
         ..
     } = &error
     else {
         panic!("{error}")
     };
-    assert_eq!(snapshot, &dir.path().join("interrupted_step_000001.npy"));
+    assert_eq!(snapshot, &dir.path().join("interrupted_step_000000.npy"));
     let text = error.to_string();
     assert!(
-        text.contains("interrupted by SIGINT at step 1, t = ")
+        text.contains("interrupted by SIGINT at step 0, t = ")
             && text.ends_with(&format!("sph1d run --restart {}", snapshot.display())),
         "{text}"
     );

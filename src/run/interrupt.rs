@@ -2,8 +2,8 @@
 //!
 //! [`Interrupt::on_termination_signals`] replaces the default action of both signals
 //! (end the process, writing nothing) by setting a flag to the signal's number; the
-//! run loop reads it with one relaxed atomic load after each step and, once it is set,
-//! stops there, writes the state as `interrupted_step_NNNNNN.npy` (atomically, like
+//! run loop reads it with one relaxed atomic load before each step and, once it is
+//! set, stops there, writes the state as `interrupted_step_NNNNNN.npy` (atomically, like
 //! every snapshot) and reports it with the command that continues the run
 //! ([`crate::run::RunError::Interrupted`]). A second signal ends the process at once
 //! with the conventional status $128 + n$ (130 for SIGINT, 143 for SIGTERM): a write

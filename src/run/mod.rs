@@ -11,9 +11,10 @@
 //! against $\sum_i m_i |v_i|$, since the total momentum of a shock tube is often zero.
 //!
 //! The conservation log gets a row every `log_every` steps and always one for the last
-//! step. After each step the loop polls an [`Interrupt`] (one relaxed atomic load): on
-//! SIGINT or SIGTERM it stops there and writes the state as [`interrupted_name`], from
-//! which `--restart` continues bitwise as if nothing had happened.
+//! step. Before each step the loop polls an [`Interrupt`] (one relaxed atomic load): on
+//! SIGINT or SIGTERM it stops there, at the end of the step that was running, and
+//! writes the state as [`interrupted_name`], from which `--restart` continues bitwise
+//! as if nothing had happened; a signal during the last step lets the run finish.
 //!
 //! The machinery around the loop: [`output`] writes snapshots off the loop's critical
 //! path, [`conservation`] logs the totals, [`restart`] continues a run from a snapshot,
@@ -253,10 +254,10 @@ pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary
 
 /// Continues the run that wrote `snapshot` to its end time, with the scene's limits and
 /// cadence changed by `changes`, writing the snapshots after it into `out` (see
-/// [`crate::run::restart`]). In `out`, later
-/// snapshots are replaced as the run reaches them and the conservation log is kept up
-/// to the snapshot's step, so a run killed and resumed in its own folder leaves the
-/// same snapshots and log as an uninterrupted one.
+/// [`crate::run::restart`]). In `out`, later snapshots are replaced as the run reaches
+/// them and the conservation log is kept up to the snapshot's step, so a run killed
+/// and resumed in its own folder leaves the same snapshots and log as an uninterrupted
+/// one.
 pub fn resume(
     snapshot: &Path,
     changes: &restart::Changes,
@@ -351,6 +352,12 @@ fn drive(
     let mut interrupted = None;
     let interrupt = options.interrupt.as_ref();
     while simulation.time < scene.t_end {
+        // Here, before the next step, so that a signal during the last step lets the
+        // run finish.
+        if let Some(signal) = interrupt.and_then(Interrupt::signal) {
+            interrupted = Some(signal);
+            break;
+        }
         let mut target = index as f64 * scene.snapshot_every;
         if target > scene.t_end || scene.t_end - target < 1e-9 * scene.t_end {
             target = scene.t_end;
@@ -397,10 +404,6 @@ fn drive(
                 "t = {:.4e}, step {}",
                 simulation.time, simulation.step
             ));
-        }
-        if let Some(signal) = interrupt.and_then(Interrupt::signal) {
-            interrupted = Some(signal);
-            break;
         }
     }
     log.flush()?;
