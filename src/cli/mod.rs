@@ -21,15 +21,13 @@ use postprocess::{CompareArgs, ExactArgs, PlotArgs};
 pub use run::RunArgs;
 
 /// Fast, parallel 1D SPH for shock tubes and Riemann problems.
-///
-/// Without a subcommand, `sph1d [SCENE] [OPTIONS]` is `sph1d run [SCENE] [OPTIONS]`;
-/// `sph1d` alone runs the seed scene `sod`.
 #[derive(Debug, Parser)]
 #[command(
     name = "sph1d",
     version,
     about,
-    long_about,
+    after_help = "Without a subcommand, `sph1d [SCENE] [OPTIONS]` is `sph1d run [SCENE] \
+                  [OPTIONS]`; `sph1d` alone runs the seed scene `sod`.",
     args_conflicts_with_subcommands = true
 )]
 pub struct Cli {
