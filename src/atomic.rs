@@ -56,6 +56,12 @@ pub enum DestinationError {
 }
 
 impl DestinationError {
+    /// Whether the destination was refused for what it is (a folder, a device, a FIFO, a
+    /// socket: bad input), rather than because it could not be inspected.
+    pub fn is_refusal(&self) -> bool {
+        !matches!(self, Self::Inspect { .. })
+    }
+
     /// The destination concerned.
     pub fn path(&self) -> &Path {
         match self {

@@ -75,17 +75,22 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
     #[rustfmt::skip]
     let cases: &[(&str, &[&str], &[&str])] = &[
         ("", &["--particles", "100"], &["`particles` = 100", "must be >= 2 * sph.neighbors + 1 = 129"]),
-        ("", &["--neighbors", "1"], &["`sph.neighbors` = 1", ">= 2"]),
+        ("", &["--neighbors", "1"], &["'1' for '--neighbors", "whole number >= 2"]),
         ("", &["--neighbors", "2000"], &["`particles` = 3600", "4001"]),
-        ("", &["--t-end=-1"], &["`t_end` = -1", "> 0"]),
-        ("", &["--t-end", "nan"], &["`t_end` = NaN", "finite"]),
-        ("", &["--snapshot-every", "0"], &["`snapshot_every` = 0", "> 0"]),
+        ("", &["--t-end=-1"], &["'-1' for '--t-end", "must be finite and > 0"]),
+        ("", &["--t-end", "-1"], &["'-1' for '--t-end", "must be finite and > 0"]),
+        ("", &["--t-end", "nan"], &["'nan' for '--t-end", "finite"]),
+        ("", &["--snapshot-every", "0"], &["'0' for '--snapshot-every", "> 0"]),
         ("", &["--snapshot-every", "1e-9"], &["`snapshot_every` = 0.000000001", "at most 100000 snapshots"]),
-        ("", &["--max-steps", "0"], &["`max_steps` = 0", ">= 1"]),
-        ("", &["--time-step-floor", "1.5"], &["`time_step_floor` = 1.5", "[0, 1)"]),
-        ("", &["--threads", "0"], &["--threads", "0"]),
+        ("", &["--max-steps", "0"], &["'0' for '--max-steps", "[1, 9223372036854775807]"]),
+        ("", &["--max-steps", "18446744073709551615"], &["'18446744073709551615' for '--max-steps", "[1, 9223372036854775807]"]),
+        ("", &["--time-step-floor", "1.5"], &["'1.5' for '--time-step-floor", "[0, 1)"]),
+        ("", &["--threads", "0"], &["'0' for '--threads", "[1, 65535]"]),
+        ("", &["--threads", "-2"], &["'-2' for '--threads", "[1, 65535]"]),
+        ("", &["--log-every", "-7"], &["'-7' for '--log-every", ">= 1"]),
         ("", &["--finder", "octree"], &["--finder", "octree", "grid, sort"]),
-        ("", &["--particles=-5"], &["--particles", "-5"]),
+        ("", &["--particles=-5"], &["'-5' for '--particles", ">= 1"]),
+        ("", &["--particles", "-5"], &["'-5' for '--particles", ">= 1"]),
         ("", &["--particles", "4000000000"], &["`particles` = 4000000000", "GiB", "use at most"]),
         ("", &["--particles", "5000000000"], &["`particles` = 5000000000", "< 2^32"]),
         ("", &["--out", a_file.to_str().unwrap()], &["a_file", "not a folder"]),
@@ -136,12 +141,47 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
     }
 
     for scene in ["no/such/scene.toml", a_folder.as_str()] {
-        let output = sph1d(&["run", scene, "--out", &out_arg]);
-        let message = stderr(&output);
-        assert_eq!(output.status.code(), Some(2), "{message}");
-        assert!(message.contains(scene), "{message}");
-        assert!(!out.exists());
+        for args in [
+            vec!["run", scene, "--out", &out_arg],
+            vec![scene, "--out", &out_arg],
+        ] {
+            let output = sph1d(&args);
+            let message = stderr(&output);
+            assert_eq!(output.status.code(), Some(2), "{message}");
+            assert!(message.contains(scene), "{message}");
+            assert!(!out.exists());
+        }
     }
+}
+
+/// `sph1d [run] [SCENE]`: without a subcommand the arguments are `run`'s, whether the
+/// first is a scene or an option.
+#[test]
+fn run_is_the_default_subcommand() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, first) in [("scene", &["toro1"][..]), ("option", &[][..])] {
+        let out = dir.path().join(name);
+        let mut args = first.to_vec();
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(SMALL);
+        args.push("0.002");
+        let output = sph1d(&args);
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            stderr(&output)
+        );
+        let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+        let scene = if first.is_empty() { "sod" } else { "toro1" };
+        assert!(
+            summary.contains(&format!("\"scene\": \"{scene}\"")),
+            "{summary}"
+        );
+    }
+    // A subcommand still takes its own arguments, and run's options are not its.
+    let output = sph1d(&["exact", "--particles", "400"]);
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
 }
 
 #[test]
@@ -226,4 +266,95 @@ fn postprocessing_refuses_files_that_are_not_snapshots() {
             assert!(!dir.path().join(&written).exists(), "{written} was written");
         }
     }
+}
+
+/// `sweep` checks every combination before any run: a key the scene rejects, a
+/// combination it rejects, or an end time past the exact solution's validity (no L1
+/// norms, an empty Pareto front) is exit 2 with nothing written.
+#[test]
+fn sweep_refuses_bad_combinations_before_any_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let out_arg = out.to_str().unwrap();
+    let small = ["--particles", "400", "--neighbors", "8"];
+    #[rustfmt::skip]
+    let cases: &[(&[&str], &[&str])] = &[
+        (&["--vary", "sph.bogus=1,2"], &["sph.bogus"]),
+        (&["--vary", "sph.cfl=0.3,2"], &["sph.cfl=2", "`sph.cfl` = 2", "(0, 1]"]),
+        (&["--neighbors", "8,300"], &["k = 300", "`particles` = 400"]),
+        (&["--threads", "-2"], &["'-2' for '--threads", "[1, 65535]"]),
+        (&["--t-end", "0.5"], &["no L1 norms at t_end = 0.5", "validity time 0.142681"]),
+    ];
+    for (extra, expected) in cases {
+        let mut args = vec!["sweep", "sod", "--out", out_arg];
+        args.extend(small);
+        if !extra.contains(&"--t-end") {
+            args.extend(["--t-end", "0.002"]);
+        }
+        args.extend(*extra);
+        let output = sph1d(&args);
+        let message = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {message}");
+        for part in *expected {
+            assert!(
+                message.contains(part),
+                "{args:?}: `{part}` not in {message}"
+            );
+        }
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}
+
+/// A scene name is bounded, and the error quotes only its start; a sort-finder run that
+/// would take minutes per step says so before it starts.
+#[test]
+fn long_names_are_refused_and_slow_sort_runs_announced() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let scene = scene_file(
+        dir.path(),
+        &format!("name = \"sod\" => name = \"{}\"", "n".repeat(1 << 20)),
+    );
+    let output = sph1d(&["run", &scene, "--out", out.to_str().unwrap()]);
+    let message = stderr(&output);
+    assert_eq!(
+        output.status.code(),
+        Some(2),
+        "{}",
+        &message[..200.min(message.len())]
+    );
+    assert!(
+        message.contains("`name` = \"nnnn") && message.contains("at most 256 bytes"),
+        "{}",
+        &message[..200.min(message.len())]
+    );
+    assert!(message.len() < 300, "the message holds the whole name");
+    assert!(!out.exists());
+
+    use std::io::BufRead;
+    let mut child = binary()
+        .args([
+            "--finder",
+            "sort",
+            "--particles",
+            "1000000",
+            "--threads",
+            "2",
+        ])
+        .args(["--quiet", "--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        line.starts_with("note: the sort finder is the O(N^2 log N) reference: at N = 1000000")
+            && line.contains("hours"),
+        "{line}"
+    );
 }

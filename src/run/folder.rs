@@ -14,7 +14,7 @@
 //! - **Which files are sph1d's.** Only regular files with the names a run or the
 //!   post-processing of its snapshots writes: `snapshot_NNNN.npy` and its
 //!   `snapshot_NNNN.png` and `snapshot_NNNN.l1.json`, the same three of
-//!   `last_good_step_NNNNNN`, `summary.json`, `conservation.csv`, and the temporaries of
+//!   `last_good_step_NNNNNN` and `interrupted_step_NNNNNN`, `summary.json`, `conservation.csv`, and the temporaries of
 //!   all of these (`NAME.tmp`, `.NAME.XXXXXX.tmp`). Every other file or folder is left
 //!   alone, so a folder holding only files of the user's is used as it is.
 //! - **Same scene.** The scene of the earlier run is the `scene` of `summary.json`, or
@@ -26,7 +26,8 @@
 //! - **Clearing.** A new run removes all of the earlier run's files. A restart keeps the
 //!   snapshots before the first one it will write, their figures and the conservation
 //!   log (which [`crate::run::conservation`] cuts at the snapshot's step), and removes
-//!   the rest: later snapshots, `summary.json` and `last_good_*` files, but never the
+//!   the rest: later snapshots, `summary.json`, `last_good_*` and `interrupted_*` files,
+//!   but never the
 //!   snapshot it restarts from. So a run that fails never leaves the summary of an
 //!   earlier run, and `plot DIR` never draws a stale snapshot.
 //!
@@ -146,7 +147,7 @@ enum Kind {
     Snapshot(usize),
     /// `snapshot_NNNN.png` or `snapshot_NNNN.l1.json`.
     SnapshotProduct(usize),
-    /// `last_good_step_NNNNNN.npy`.
+    /// `last_good_step_NNNNNN.npy` or `interrupted_step_NNNNNN.npy`.
     LastGood,
     /// `last_good_step_NNNNNN.png` or `.l1.json`.
     LastGoodProduct,
@@ -166,10 +167,16 @@ fn snapshot_number(stem: &str) -> Option<usize> {
         .flatten()
 }
 
-/// Whether `stem` is `last_good_step_NNNNNN` (at least six digits).
+/// Whether `stem` is `last_good_step_NNNNNN` or `interrupted_step_NNNNNN` (at least six
+/// digits): a state written when a run stopped early, handled alike.
 fn is_last_good(stem: &str) -> bool {
-    stem.strip_prefix("last_good_step_")
-        .is_some_and(|digits| digits.len() >= 6 && digits.bytes().all(|b| b.is_ascii_digit()))
+    ["last_good_step_", "interrupted_step_"]
+        .iter()
+        .any(|prefix| {
+            stem.strip_prefix(prefix).is_some_and(|digits| {
+                digits.len() >= 6 && digits.bytes().all(|b| b.is_ascii_digit())
+            })
+        })
 }
 
 /// What `name` is, if a run (or `plot` or `compare` of its snapshots) writes it.
@@ -384,6 +391,11 @@ mod tests {
             ("snapshot_0003.l1.json", Some(Kind::SnapshotProduct(3))),
             ("last_good_step_000042.npy", Some(Kind::LastGood)),
             ("last_good_step_000042.png", Some(Kind::LastGoodProduct)),
+            ("interrupted_step_000042.npy", Some(Kind::LastGood)),
+            (
+                "interrupted_step_000042.l1.json",
+                Some(Kind::LastGoodProduct),
+            ),
             ("summary.json", Some(Kind::Summary)),
             ("conservation.csv", Some(Kind::Log)),
             ("snapshot_0003.npy.tmp", Some(Kind::Temporary)),
