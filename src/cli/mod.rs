@@ -101,7 +101,9 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
     use crate::atomic::{AtomicWriteError, DestinationError};
     let refusal = |destination: &DestinationError| destination.is_refusal();
     let refused_destination = error.chain().any(|cause| {
-        cause.downcast_ref::<DestinationError>().is_some_and(refusal)
+        cause
+            .downcast_ref::<DestinationError>()
+            .is_some_and(refusal)
             || matches!(
                 cause.downcast_ref::<AtomicWriteError>(),
                 Some(AtomicWriteError::Refused(destination)) if refusal(destination)
