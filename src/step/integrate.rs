@@ -75,6 +75,28 @@ macro_rules! with_kernel {
     };
 }
 
+/// Pressure and sound speed of slot `i` from its $\rho$ and $u$, written to `pressure`
+/// and `sound_speed`, and the slot's state checks ([`stability::check_state_of`]): the
+/// slot and the reason when it fails.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn equation_of_state_of(
+    gas: IdealGas,
+    i: usize,
+    x: f64,
+    v: f64,
+    rho: f64,
+    u: f64,
+    pressure: &mut f64,
+    sound_speed: &mut f64,
+) -> Option<(usize, InstabilityReason)> {
+    *pressure = gas.pressure(rho, u);
+    *sound_speed = gas.sound_speed(rho, *pressure);
+    stability::check_state_of(x, v, rho, *pressure, u)
+        .err()
+        .map(|reason| (i, reason))
+}
+
 /// The force loop with the viscosity's constant or switched coefficients.
 #[allow(clippy::too_many_arguments)]
 fn forces_with<K: Kernel, G: PairPressure>(
@@ -420,17 +442,10 @@ impl Simulation {
             .enumerate()
             .with_min_len(crate::PAR_MIN_LEN)
             .filter_map(|(i, (pressure, c))| {
-                *pressure = gas.pressure(rho[i], u[i]);
-                *c = gas.sound_speed(rho[i], *pressure);
-                stability::check_state_of(x[i], v[i], rho[i], *pressure, u[i])
-                    .err()
-                    .map(|reason| (i, reason))
+                equation_of_state_of(gas, i, x[i], v[i], rho[i], u[i], pressure, c)
             })
             .min_by_key(|&(i, _)| i);
-        match bad {
-            None => Ok(()),
-            Some((i, reason)) => Err(self.instability(i, reason)),
-        }
+        self.first_failure(bad)
     }
 
     /// [`Simulation::density`] and [`Simulation::equation_of_state_and_check`] in one
@@ -457,13 +472,14 @@ impl Simulation {
             .with_min_len(crate::PAR_MIN_LEN)
             .filter_map(|(i, ((rho, pressure), c))| {
                 *rho = hydro::density_of(kernel, x, m, h, length, i);
-                *pressure = gas.pressure(*rho, u[i]);
-                *c = gas.sound_speed(*rho, *pressure);
-                stability::check_state_of(x[i], v[i], *rho, *pressure, u[i])
-                    .err()
-                    .map(|reason| (i, reason))
+                equation_of_state_of(gas, i, x[i], v[i], *rho, u[i], pressure, c)
             })
             .min_by_key(|&(i, _)| i);
+        self.first_failure(bad)
+    }
+
+    /// `Ok` without a failing slot, else the instability of the first one.
+    fn first_failure(&self, bad: Option<(usize, InstabilityReason)>) -> Result<(), Instability> {
         match bad {
             None => Ok(()),
             Some((i, reason)) => Err(self.instability(i, reason)),
