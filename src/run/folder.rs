@@ -14,9 +14,10 @@
 //! - **Which files are sph1d's.** Only regular files with the names a run or the
 //!   post-processing of its snapshots writes: `snapshot_NNNN.npy` and its
 //!   `snapshot_NNNN.png` and `snapshot_NNNN.l1.json`, the same three of
-//!   `last_good_step_NNNNNN` and `interrupted_step_NNNNNN`, `summary.json`, `conservation.csv`, and the temporaries of
-//!   all of these (`NAME.tmp`, `.NAME.XXXXXX.tmp`). Every other file or folder is left
-//!   alone, so a folder holding only files of the user's is used as it is.
+//!   `last_good_step_NNNNNN` and of `interrupted_step_NNNNNN`, `summary.json`,
+//!   `conservation.csv`, and the temporaries of all of these (`NAME.tmp`,
+//!   `.NAME.XXXXXX.tmp`). Every other file or folder is left alone, so a folder holding
+//!   only files of the user's is used as it is.
 //! - **Same scene.** The scene of the earlier run is the `scene` of `summary.json`, or
 //!   else the `name` in the scene text stored in its snapshots. A folder holding the
 //!   output of a scene of another name is refused ([`FolderError::OtherScene`]) unless
@@ -27,9 +28,8 @@
 //!   snapshots before the first one it will write, their figures and the conservation
 //!   log (which [`crate::run::conservation`] cuts at the snapshot's step), and removes
 //!   the rest: later snapshots, `summary.json`, `last_good_*` and `interrupted_*` files,
-//!   but never the
-//!   snapshot it restarts from. So a run that fails never leaves the summary of an
-//!   earlier run, and `plot DIR` never draws a stale snapshot.
+//!   but never the snapshot it restarts from. So a run that fails never leaves the
+//!   summary of an earlier run, and `plot DIR` never draws a stale snapshot.
 //!
 //! A name of sph1d's that is not a regular file is never removed: a symbolic link is
 //! written through and a device, FIFO or socket refused ([`crate::atomic::destination`]),

@@ -6,8 +6,10 @@
 //! Every operation of [`F64x8`] is the IEEE operation of `f64` lane by lane, with the
 //! same results bit for bit: $a + b$, $a - b$, $a b$, $a / b$ rounded once, `max` and
 //! `min` with the semantics of [`f64::max`] and [`f64::min`] (a NaN operand yields the
-//! other), `copysign` and `abs` on the sign bit. Which of the two a slot goes through
-//! therefore never changes a result. Built for a processor with AVX-512 (the native
+//! other; for $\pm 0$, which `f64::max` leaves unspecified, the lowering LLVM uses on
+//! x86 is copied, so the pair loops keep signed zeros out of the sign of any result),
+//! `copysign` and `abs` on the sign bit. Which of the two a slot goes through
+//! therefore does not change a result. Built for a processor with AVX-512 (the native
 //! build of `.cargo/config.toml` on such a machine), [`F64x8`] is one 512-bit register,
 //! which LLVM's own vectoriser does not use on Intel processors (it prefers 256-bit
 //! vectors there); otherwise it is an array that LLVM vectorises as wide as the

@@ -9,11 +9,13 @@
 //! each piece of work as soon as it is posted, the way persistent workers with spin
 //! barriers would; they return to rayon's own idling when the closure returns.
 //!
-//! A spinner gives up after [`MAX_IDLE`] without finding work. A worker can pick up a
-//! spinner while it waits inside a job of its own (with more than two threads, or when
-//! several runs share one pool); the job then resumes when the spinner returns, so the
-//! bound turns what would otherwise wait for the step's end, and possibly for that very
-//! job, into a delay of at most [`MAX_IDLE`]: never a deadlock.
+//! A spinner gives up after [`MAX_IDLE`] without finding work, and after [`MAX_SPIN`]
+//! in all (by then a step is long enough that wake-ups no longer matter). A worker can
+//! pick up a spinner while it waits inside a job of its own (with more than two threads,
+//! or when several runs share one pool); that job then resumes only when the spinner
+//! returns, so the bounds turn what would otherwise wait for the other step's end, and
+//! possibly for that very job, into a delay of at most [`MAX_SPIN`] plus the piece of
+//! work the spinner is running: never a deadlock.
 //!
 //! Which worker runs which piece never changes a result: every sum in the passes has an
 //! order fixed by the slots alone.
@@ -29,6 +31,10 @@ const POLLS_PER_OS_YIELD: u32 = 64;
 /// idling: longer than the serial stretches between the passes of a step (tens of
 /// microseconds), short next to a step.
 pub const MAX_IDLE: Duration = Duration::from_millis(1);
+
+/// How long a spinner polls at most: a step of N = 36 000 on two threads takes about
+/// 5 ms.
+pub const MAX_SPIN: Duration = Duration::from_millis(50);
 
 /// Runs `work` on the current thread while the other workers of the current rayon pool
 /// spin, taking the pool's pending work at once; `work`'s result. With one thread, or
@@ -50,25 +56,32 @@ pub fn with_workers_spinning<T: Send>(work: impl FnOnce() -> T + Send) -> T {
     })
 }
 
-/// Polls the pool for work until `done`, or until it has found none for [`MAX_IDLE`].
+/// Polls the pool for work until `done`, until it has found none for [`MAX_IDLE`], or
+/// for [`MAX_SPIN`] in all.
 /// The thread that runs `work` (`owner`) may pick up a spinner itself while it waits for
 /// a pass; it leaves at once, since spinning there would wait for its own work.
 fn spin_until(done: &AtomicBool, owner: Option<usize>) {
     if rayon::current_thread_index() == owner {
         return;
     }
+    let started = Instant::now();
     let mut idle_polls = 0u32;
-    let mut idle_since = Instant::now();
+    let mut idle_since = started;
     while !done.load(Ordering::Acquire) {
         match rayon::yield_now() {
-            Some(rayon::Yield::Executed) => idle_polls = 0,
+            Some(rayon::Yield::Executed) => {
+                idle_polls = 0;
+                if started.elapsed() > MAX_SPIN {
+                    return;
+                }
+            }
             _ => {
                 if idle_polls == 0 {
                     idle_since = Instant::now();
                 }
                 idle_polls += 1;
                 if idle_polls.is_multiple_of(POLLS_PER_OS_YIELD) {
-                    if idle_since.elapsed() > MAX_IDLE {
+                    if idle_since.elapsed() > MAX_IDLE || started.elapsed() > MAX_SPIN {
                         return;
                     }
                     std::thread::yield_now();

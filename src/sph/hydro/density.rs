@@ -46,14 +46,13 @@ pub fn density_of<K: Kernel>(
     let inverse_h = 1.0 / h;
     let reach = SUPPORT * h;
     let x = position[i];
-    // $m_j w(q_{ij})$ of the slots from `start` on that lie `outward` within the
-    // reach, zero for the others, and which of them lie within.
+    let own = Own {
+        x,
+        reach,
+        inverse_h,
+    };
     let terms = |start: usize, outward: f64| {
-        let dx = periodic_separation(F64x8::splat(x), F64x8::load_from(position, start), length);
-        let out = F64x8::splat(outward) * dx;
-        let within = out.ge(F64x8::splat(0.0)) & out.lt(F64x8::splat(reach));
-        let term = F64x8::load_from(mass, start) * kernel.w(dx.abs() * F64x8::splat(inverse_h));
-        (F64x8::select(within, term, F64x8::splat(0.0)), within)
+        term::<F64x8, K>(kernel, position, mass, length, &own, start, outward)
     };
     // Sums of m_j w(q_ij), one per lane (as in the force loop; the slot-by-slot
     // terms go to lane 0), then added up in lane order; rho_i is their total
@@ -81,12 +80,11 @@ pub fn density_of<K: Kernel>(
                 s += DENSITY_LANES;
             } else {
                 let j = ring_slot(n, i, s, forward);
-                let dx = periodic_separation(x, position[j], length);
-                let out = outward * dx;
-                if !(out >= 0.0 && out < reach) {
+                let (term, within) =
+                    term::<f64, K>(kernel, position, mass, length, &own, j, outward);
+                if !within {
                     break;
                 }
-                let term = mass[j] * kernel.w(dx.abs() * inverse_h);
                 sums[0] = sums[0].map_first(|sum| sum + term);
                 s += 1;
             }
@@ -98,4 +96,31 @@ pub fn density_of<K: Kernel>(
     }
     let sum: f64 = lanes.iter().sum();
     sum * inverse_h
+}
+
+/// The slot whose density is being summed: its position, reach $2h_i$ and $1/h_i$.
+struct Own {
+    x: f64,
+    reach: f64,
+    inverse_h: f64,
+}
+
+/// $m_j w(q_{ij})$ of slot `j` (or of the eight slots from `j` on, lane by lane) if it
+/// lies `outward` ($-1$ forward, $+1$ backward) within the reach of `own`, else zero,
+/// and whether it does.
+#[inline(always)]
+fn term<R: Real, K: Kernel>(
+    kernel: &K,
+    position: &[f64],
+    mass: &[f64],
+    length: f64,
+    own: &Own,
+    j: usize,
+    outward: f64,
+) -> (R, R::Mask) {
+    let dx = periodic_separation(R::splat(own.x), R::load_from(position, j), length);
+    let out = R::splat(outward) * dx;
+    let within = out.ge(R::splat(0.0)) & out.lt(R::splat(own.reach));
+    let term = R::load_from(mass, j) * kernel.w(dx.abs() * R::splat(own.inverse_h));
+    (R::select(within, term, R::splat(0.0)), within)
 }

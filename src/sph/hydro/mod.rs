@@ -1,9 +1,10 @@
 //! SPH density, pressure forces and artificial viscosity.
 //!
 //! Slots are in cyclic position order, so the particles within reach of slot $i$ are the
-//! slots next to it. Every loop is a parallel gather: slot $i$ writes only its own
-//! entries, summing its neighbours in a fixed order, so results are bitwise identical
-//! for any thread count.
+//! slots next to it. Every loop is a parallel gather: the density loop's slot $i$, and the
+//! force loop's tile of slots, write only their own entries, summing in an order fixed by
+//! the slots (and the tile size) alone, so results are bitwise identical for any thread
+//! count.
 //!
 //! **Density** by summation over the particle's own support, self included:
 //! $$\rho_i = \sum_j m_j W(|x_{ij}|, h_i).$$
