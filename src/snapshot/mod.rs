@@ -762,15 +762,7 @@ mod tests {
         assert_eq!(back.particles, particles);
     }
 
-    /// Names in `folder`, sorted.
-    fn names(folder: &Path) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(folder)
-            .unwrap()
-            .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
-    }
+    use crate::atomic::names;
 
     #[test]
     fn a_full_disk_is_an_error_that_keeps_the_old_file() {
