@@ -417,9 +417,13 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         };
         // The tile slot of slot j, or `len` and beyond when j lies outside the tile.
         let tile_slot = |j: usize| if j >= first { j - first } else { j + n - first };
+        // With supports shorter than a chunk, a chunk may reach past `side`: the slots
+        // there cannot interact with slot i (a pair that interacts lies within `side`
+        // steps), so their lanes add exact zeros.
+        let chunk_limit = if side < LANES { n - 1 } else { side };
         let mut s = from;
         while s <= side {
-            if let Some(start) = chunk_start::<LANES>(n, i, s, true, side) {
+            if let Some(start) = chunk_start::<LANES>(n, i, s, true, chunk_limit) {
                 let t = self.pair_terms::<F64x8>(&own, i, start);
                 if OWNER {
                     own_sums.add_chunk(&t);
