@@ -2,7 +2,7 @@
 //!
 //! The run loop hands each snapshot to [`SnapshotWriter::submit`], which copies the
 //! particle state into a buffer of its own and starts a thread that writes it
-//! ([`snapshot::write`]: memory map, copy, flush, fsync, rename). The loop goes on
+//! ([`snapshot::write`]: memory map, copy, unmap, fsync, rename). The loop goes on
 //! stepping while the file is written, so the fsync's wait for the disk overlaps the
 //! next steps; copying the state costs a memory copy (3.6 million particles × 96 bytes
 //! take well under a second, far less than the write). At most one write is in flight:

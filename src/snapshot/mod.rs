@@ -20,7 +20,7 @@
 //!
 //! Writes are atomic: the file is built under a temporary name in the same folder, its
 //! bytes reserved on disk before it is mapped (so a full disk is an error, not a
-//! `SIGBUS`), flushed and fsynced, then renamed; every failure removes the temporary
+//! `SIGBUS`), unmapped and fsynced, then renamed; every failure removes the temporary
 //! file. The destination must be a regular file or a missing name (a symbolic link is
 //! written through): [`crate::atomic::destination`]. Reads check magic, version,
 //! header, field set (any layout) and file length before mapping anything, then every
@@ -170,7 +170,7 @@ fn reserve_space(file: &File, bytes: u64) -> std::io::Result<()> {
 }
 
 /// Writes a snapshot atomically: to `<path>.tmp` in the same folder, with its space
-/// reserved on disk first, flushed and fsynced, then renamed over `path`. Returns the
+/// reserved on disk first, unmapped and fsynced, then renamed over `path`. Returns the
 /// file's size in bytes. The `alpha` column is written when
 /// `particles.viscosity_alpha` is not empty. A symbolic link `path` is written through
 /// (its target is replaced); a folder, device, FIFO or socket is refused
@@ -239,7 +239,7 @@ fn write_reserving(
         if bytes.len() >= RELEASE_AFTER_WRITE {
             // SAFETY: on a shared file mapping, MADV_DONTNEED only drops this process's
             // page-table entries for the range: the written bytes stay in the page cache
-            // and reach the file with the flush and fsync below, and a later access
+            // and reach the file with the fsync below, and a later access
             // would re-read them from there. It keeps a large snapshot from adding its
             // whole size to the resident set. Advisory: a refusal changes nothing.
             let _ = unsafe {
@@ -269,7 +269,9 @@ fn write_reserving(
     put(&scene, true);
     let checksum_bytes: &[u8] = bytemuck::cast_slice(&checksums);
     map[cursor..cursor + checksum_bytes.len()].copy_from_slice(checksum_bytes);
-    map.flush().map_err(io(&temporary.path, "flush"))?;
+    // Unmapped before the fsync, not flushed through the map with msync: unmapping hands
+    // the dirty pages to the page cache, which the fsync writes out, and a page cleaned
+    // while still mapped costs a TLB shootdown on every core running the simulation.
     drop(map);
     file.sync_all().map_err(io(&temporary.path, "fsync"))?;
     drop(file);
