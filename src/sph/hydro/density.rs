@@ -65,16 +65,20 @@ pub fn density_of<K: Kernel>(
         let mut s = 1;
         while s < n {
             if let Some(start) = chunk_start::<DENSITY_LANES>(n, i, s, forward, n - 1) {
-                let (low, low_within) = terms(start, outward);
-                let (high, high_within) = terms(start + LANES, outward);
-                sums[0] = sums[0] + low;
-                sums[1] = sums[1] + high;
-                let farthest_within = if forward {
-                    lane(high_within, LANES - 1)
-                } else {
-                    lane(low_within, 0)
-                };
-                if !farthest_within {
+                // The nearer half first (the low one forward, the high one backward):
+                // when its farthest slot is out of reach, the farther half adds only
+                // zeros and is skipped.
+                let (near, far) = if forward { (0, 1) } else { (1, 0) };
+                let (near_start, far_start) = (start + near * LANES, start + far * LANES);
+                let farthest_lane = if forward { LANES - 1 } else { 0 };
+                let (near_terms, near_within) = terms(near_start, outward);
+                sums[near] = sums[near] + near_terms;
+                if !lane(near_within, farthest_lane) {
+                    break;
+                }
+                let (far_terms, far_within) = terms(far_start, outward);
+                sums[far] = sums[far] + far_terms;
+                if !lane(far_within, farthest_lane) {
                     break;
                 }
                 s += DENSITY_LANES;
