@@ -92,17 +92,15 @@ pub struct CubicSpline;
 impl Kernel for CubicSpline {
     #[inline(always)]
     fn w<R: Real>(&self, q: R) -> R {
-        let zero = R::splat(0.0);
-        let t = (R::splat(2.0) - q).max(zero);
-        let s = (R::splat(1.0) - q).max(zero);
+        let t = (R::splat(2.0) - q).positive_part();
+        let s = (R::splat(1.0) - q).positive_part();
         (t * t * t - R::splat(4.0) * (s * s * s)) * R::splat(1.0 / 6.0)
     }
 
     #[inline(always)]
     fn dw<R: Real>(&self, q: R) -> R {
-        let zero = R::splat(0.0);
-        let t = (R::splat(2.0) - q).max(zero);
-        let s = (R::splat(1.0) - q).max(zero);
+        let t = (R::splat(2.0) - q).positive_part();
+        let s = (R::splat(1.0) - q).positive_part();
         R::splat(2.0) * (s * s) - R::splat(0.5) * (t * t)
     }
 }
@@ -118,7 +116,7 @@ impl QuinticSpline {
     fn bracket<const FIFTH: bool, R: Real>(q: R) -> R {
         let s = R::splat(1.5) * q;
         let p = |a: f64| {
-            let t = (R::splat(a) - s).max(R::splat(0.0));
+            let t = (R::splat(a) - s).positive_part();
             let t2 = t * t;
             if FIFTH {
                 t2 * t2 * t
@@ -152,14 +150,14 @@ impl Kernel for WendlandC2 {
     #[inline(always)]
     fn w<R: Real>(&self, q: R) -> R {
         let big_q = R::splat(0.5) * q;
-        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
+        let t = (R::splat(1.0) - big_q).positive_part();
         R::splat(0.625) * t * t * t * (R::splat(1.0) + R::splat(3.0) * big_q)
     }
 
     #[inline(always)]
     fn dw<R: Real>(&self, q: R) -> R {
         let big_q = R::splat(0.5) * q;
-        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
+        let t = (R::splat(1.0) - big_q).positive_part();
         R::splat(-3.75) * big_q * t * t
     }
 }
@@ -173,7 +171,7 @@ impl Kernel for WendlandC4 {
     #[inline(always)]
     fn w<R: Real>(&self, q: R) -> R {
         let big_q = R::splat(0.5) * q;
-        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
+        let t = (R::splat(1.0) - big_q).positive_part();
         let t2 = t * t;
         let polynomial = R::splat(1.0) + big_q * (R::splat(5.0) + R::splat(8.0) * big_q);
         R::splat(0.75) * t2 * t2 * t * polynomial
@@ -182,7 +180,7 @@ impl Kernel for WendlandC4 {
     #[inline(always)]
     fn dw<R: Real>(&self, q: R) -> R {
         let big_q = R::splat(0.5) * q;
-        let t = (R::splat(1.0) - big_q).max(R::splat(0.0));
+        let t = (R::splat(1.0) - big_q).positive_part();
         let t2 = t * t;
         R::splat(-5.25) * big_q * t2 * t2 * (R::splat(1.0) + R::splat(4.0) * big_q)
     }

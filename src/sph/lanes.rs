@@ -44,6 +44,9 @@ pub trait Real:
     fn max(self, other: Self) -> Self;
     /// [`f64::min`], lane by lane.
     fn min(self, other: Self) -> Self;
+    /// $\max(x, 0)$ as x86's `maxpd` with 0 first has it, `if 0 > x { 0 } else { x }`:
+    /// one instruction, and a NaN stays NaN (where [`Real::max`] would give 0).
+    fn positive_part(self) -> Self;
     /// $|x|$.
     fn abs(self) -> Self;
     /// [`f64::copysign`]: the magnitude of `self` with the sign of `sign`.
@@ -62,6 +65,16 @@ pub trait Real:
     fn all(mask: Self::Mask) -> bool;
     /// Whether `mask` holds in no lane.
     fn none(mask: Self::Mask) -> bool;
+}
+
+/// [`Real::positive_part`] of one number.
+#[inline(always)]
+fn positive_part(x: f64) -> f64 {
+    if 0.0 > x {
+        0.0
+    } else {
+        x
+    }
 }
 
 impl Real for f64 {
@@ -90,6 +103,10 @@ impl Real for f64 {
     #[inline(always)]
     fn min(self, other: Self) -> Self {
         f64::min(self, other)
+    }
+    #[inline(always)]
+    fn positive_part(self) -> Self {
+        positive_part(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -272,6 +289,11 @@ mod wide {
             let m = simd!(_mm512_min_pd(other.0, self.0));
             let self_nan = simd!(_mm512_cmp_pd_mask::<_CMP_UNORD_Q>(self.0, self.0));
             F64x8(simd!(_mm512_mask_blend_pd(self_nan, m, other.0)))
+        }
+        #[inline(always)]
+        fn positive_part(self) -> Self {
+            // maxpd(a, b) is `if a > b { a } else { b }`, lane by lane.
+            F64x8(simd!(_mm512_max_pd(_mm512_setzero_pd(), self.0)))
         }
         #[inline(always)]
         fn abs(self) -> Self {
@@ -488,6 +510,10 @@ mod wide {
             zip(self, other, f64::min)
         }
         #[inline(always)]
+        fn positive_part(self) -> Self {
+            map(self, super::positive_part)
+        }
+        #[inline(always)]
         fn abs(self) -> Self {
             map(self, f64::abs)
         }
@@ -586,6 +612,17 @@ mod tests {
                 }
             }
             let (neg, abs, sqrt) = (lanes(-va), lanes(va.abs()), lanes(va.sqrt()));
+            let positive = lanes(va.positive_part());
+            for (l, &x) in a.iter().enumerate() {
+                assert!(
+                    same(positive[l], Real::positive_part(x)),
+                    "positive_part({x})"
+                );
+            }
+            // Bit for bit `if 0 > x { 0 } else { x }`: NaN and -0 pass through.
+            assert!(Real::positive_part(f64::NAN).is_nan());
+            assert_eq!(Real::positive_part(-0.0f64).to_bits(), (-0.0f64).to_bits());
+            assert_eq!(Real::positive_part(-2.0f64).to_bits(), 0.0f64.to_bits());
             let mut stored = [0.5; LANES + 2];
             va.store_to(&mut stored, 1);
             assert!((0..LANES).all(|l| same(stored[l + 1], a[l])));
