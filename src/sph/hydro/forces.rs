@@ -80,6 +80,7 @@ impl Sums {
     }
 
     /// $(dv/dt, du/dt, v^{\rm sig}, \text{pairs})$.
+    #[inline(always)]
     fn total(&self) -> (f64, f64, f64, u32) {
         let pairs: f64 = self.pairs.iter().sum();
         (
@@ -118,6 +119,7 @@ impl Partners {
     /// Adds the partners' side of a chunk's pairs to tile slots `t0 .. t0 + LANES`.
     #[inline(always)]
     fn add_chunk(&mut self, t0: usize, terms: &PairTerms<F64x8>) {
+        #[inline(always)]
         fn lanes(a: &mut [f64; TILE + LANES], t0: usize) -> &mut [f64; LANES] {
             (&mut a[t0..t0 + LANES]).try_into().unwrap()
         }

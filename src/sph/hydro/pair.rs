@@ -70,6 +70,7 @@ impl ForceWorkspace {
     }
 
     /// Largest $h$ over slots `first..=last` (cyclically), by whole blocks.
+    #[inline(always)]
     pub(super) fn max_over(&self, first: usize, last: usize) -> f64 {
         let block_max = &self.block_max_smoothing_length;
         let (a, b) = (first / self.block, last / self.block);
@@ -85,6 +86,7 @@ impl ForceWorkspace {
     }
 
     /// Slot `i`'s state as its pairs read it, with the reach `reach`.
+    #[inline(always)]
     pub(super) fn own(&self, input: &ForceInput, i: usize, reach: f64) -> Own {
         Own {
             x: input.position[i],
