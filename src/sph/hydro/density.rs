@@ -41,7 +41,6 @@ pub fn density_of<K: Kernel>(
     length: f64,
     i: usize,
 ) -> f64 {
-    let n = position.len();
     let h = smoothing_length[i];
     let inverse_h = 1.0 / h;
     let reach = SUPPORT * h;
@@ -51,50 +50,94 @@ pub fn density_of<K: Kernel>(
         reach,
         inverse_h,
     };
-    let terms = |start: usize, outward: f64| {
-        term::<F64x8, K>(kernel, position, mass, length, &own, start, outward)
-    };
     // Sums of m_j w(q_ij), one per lane (as in the force loop; the slot-by-slot
-    // terms go to lane 0), then added up in a fixed order: the two vectors lane by
-    // lane, then their lanes as a tree (F64x8::sum_tree); rho_i is the total over h_i.
-    let mut sums = [F64x8::splat(0.0); 2];
-    sums[0] = sums[0].map_first(|_| mass[i] * kernel.w(0.0));
-    for forward in [true, false] {
-        let outward = if forward { -1.0 } else { 1.0 };
-        // Out from slot i until the first slot at r >= 2h (at most n - 1 steps).
+    // terms go to lane 0 of `low`), then added up in a fixed order: the two vectors
+    // lane by lane, then their lanes as a tree (F64x8::sum_tree); rho_i is the total
+    // over h_i. Forward, a 16-slot chunk's nearer half is its low one; backward, its
+    // high one.
+    let mut low = F64x8::splat(0.0).map_first(|_| mass[i] * kernel.w(0.0));
+    let mut high = F64x8::splat(0.0);
+    let side = Side {
+        kernel,
+        position,
+        mass,
+        length,
+        own: &own,
+        i,
+    };
+    side.walk::<true>(&mut low, &mut high);
+    side.walk::<false>(&mut high, &mut low);
+    (low + high).sum_tree() * inverse_h
+}
+
+/// What one side's walk of [`density_of`] reads.
+struct Side<'a, K> {
+    kernel: &'a K,
+    position: &'a [f64],
+    mass: &'a [f64],
+    length: f64,
+    own: &'a Own,
+    i: usize,
+}
+
+impl<K: Kernel> Side<'_, K> {
+    /// Adds the terms of the slots on one side of slot `i`, out from it until the first
+    /// slot at $r \ge 2h$ (at most $n - 1$ steps): a 16-slot chunk's nearer half to
+    /// `near`, its farther half to `far`, and the slot-by-slot terms (where a chunk's
+    /// slots are not contiguous) to lane 0 of the low half's sum (`near` forward, `far`
+    /// backward). The nearer half goes first: when its farthest slot is out of reach,
+    /// the farther half adds only zeros and is skipped.
+    #[inline(always)]
+    fn walk<const FORWARD: bool>(&self, near: &mut F64x8, far: &mut F64x8) {
+        let (n, i) = (self.position.len(), self.i);
+        let outward = if FORWARD { -1.0 } else { 1.0 };
+        let (near_offset, far_offset) = if FORWARD { (0, LANES) } else { (LANES, 0) };
+        let farthest_lane = if FORWARD { LANES - 1 } else { 0 };
+        let terms = |start: usize| {
+            term::<F64x8, K>(
+                self.kernel,
+                self.position,
+                self.mass,
+                self.length,
+                self.own,
+                start,
+                outward,
+            )
+        };
         let mut s = 1;
         while s < n {
-            if let Some(start) = chunk_start::<DENSITY_LANES>(n, i, s, forward, n - 1) {
-                // The nearer half first (the low one forward, the high one backward):
-                // when its farthest slot is out of reach, the farther half adds only
-                // zeros and is skipped.
-                let (near, far) = if forward { (0, 1) } else { (1, 0) };
-                let (near_start, far_start) = (start + near * LANES, start + far * LANES);
-                let farthest_lane = if forward { LANES - 1 } else { 0 };
-                let (near_terms, near_within) = terms(near_start, outward);
-                sums[near] = sums[near] + near_terms;
+            if let Some(start) = chunk_start::<DENSITY_LANES>(n, i, s, FORWARD, n - 1) {
+                let (near_terms, near_within) = terms(start + near_offset);
+                *near = *near + near_terms;
                 if !lane(near_within, farthest_lane) {
                     break;
                 }
-                let (far_terms, far_within) = terms(far_start, outward);
-                sums[far] = sums[far] + far_terms;
+                let (far_terms, far_within) = terms(start + far_offset);
+                *far = *far + far_terms;
                 if !lane(far_within, farthest_lane) {
                     break;
                 }
                 s += DENSITY_LANES;
             } else {
-                let j = ring_slot(n, i, s, forward);
-                let (term, within) =
-                    term::<f64, K>(kernel, position, mass, length, &own, j, outward);
+                let j = ring_slot(n, i, s, FORWARD);
+                let (term, within) = term::<f64, K>(
+                    self.kernel,
+                    self.position,
+                    self.mass,
+                    self.length,
+                    self.own,
+                    j,
+                    outward,
+                );
                 if !within {
                     break;
                 }
-                sums[0] = sums[0].map_first(|sum| sum + term);
+                let low = if FORWARD { &mut *near } else { &mut *far };
+                *low = low.map_first(|sum| sum + term);
                 s += 1;
             }
         }
     }
-    (sums[0] + sums[1]).sum_tree() * inverse_h
 }
 
 /// The slot whose density is being summed: its position, reach $2h_i$ and $1/h_i$.
