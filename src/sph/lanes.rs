@@ -47,6 +47,13 @@ pub trait Real:
     /// $\max(x, 0)$ as x86's `maxpd` with 0 first has it, `if 0 > x { 0 } else { x }`:
     /// one instruction, and a NaN stays NaN (where [`Real::max`] would give 0).
     fn positive_part(self) -> Self;
+    /// `if self > other { self } else { other }`, x86's `maxpd`: one instruction. The
+    /// same as [`Real::max`] for numbers; a NaN `other` stays NaN (a NaN `self` gives
+    /// `other`).
+    fn larger(self, other: Self) -> Self;
+    /// `if self < other { self } else { other }`, x86's `minpd`: [`Real::min`] for
+    /// numbers, in one instruction.
+    fn smaller(self, other: Self) -> Self;
     /// $|x|$.
     fn abs(self) -> Self;
     /// [`f64::copysign`]: the magnitude of `self` with the sign of `sign`.
@@ -74,6 +81,26 @@ fn positive_part(x: f64) -> f64 {
         0.0
     } else {
         x
+    }
+}
+
+/// [`Real::larger`] of two numbers.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// [`Real::smaller`] of two numbers.
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
     }
 }
 
@@ -107,6 +134,14 @@ impl Real for f64 {
     #[inline(always)]
     fn positive_part(self) -> Self {
         positive_part(self)
+    }
+    #[inline(always)]
+    fn larger(self, other: Self) -> Self {
+        larger(self, other)
+    }
+    #[inline(always)]
+    fn smaller(self, other: Self) -> Self {
+        smaller(self, other)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -294,6 +329,15 @@ mod wide {
         fn positive_part(self) -> Self {
             // maxpd(a, b) is `if a > b { a } else { b }`, lane by lane.
             F64x8(simd!(_mm512_max_pd(_mm512_setzero_pd(), self.0)))
+        }
+        #[inline(always)]
+        fn larger(self, other: Self) -> Self {
+            F64x8(simd!(_mm512_max_pd(self.0, other.0)))
+        }
+        #[inline(always)]
+        fn smaller(self, other: Self) -> Self {
+            // minpd(a, b) is `if a < b { a } else { b }`, lane by lane.
+            F64x8(simd!(_mm512_min_pd(self.0, other.0)))
         }
         #[inline(always)]
         fn abs(self) -> Self {
@@ -514,6 +558,14 @@ mod wide {
             map(self, super::positive_part)
         }
         #[inline(always)]
+        fn larger(self, other: Self) -> Self {
+            zip(self, other, super::larger)
+        }
+        #[inline(always)]
+        fn smaller(self, other: Self) -> Self {
+            zip(self, other, super::smaller)
+        }
+        #[inline(always)]
         fn abs(self) -> Self {
             map(self, f64::abs)
         }
@@ -612,6 +664,20 @@ mod tests {
                 }
             }
             let (neg, abs, sqrt) = (lanes(-va), lanes(va.abs()), lanes(va.sqrt()));
+            let (larger, smaller) = (lanes(va.larger(vb)), lanes(va.smaller(vb)));
+            for (l, &x) in a.iter().enumerate() {
+                assert!(
+                    same(larger[l], if x > b { x } else { b }),
+                    "larger({x}, {b})"
+                );
+                assert!(
+                    same(smaller[l], if x < b { x } else { b }),
+                    "smaller({x}, {b})"
+                );
+                assert!(
+                    same(larger[l], Real::larger(x, b)) && same(smaller[l], Real::smaller(x, b))
+                );
+            }
             let positive = lanes(va.positive_part());
             for (l, &x) in a.iter().enumerate() {
                 assert!(

@@ -65,7 +65,7 @@ impl Sums {
         let energy_rate = &mut self.energy_rate;
         (F64x8::load(energy_rate) + t.heating).store(energy_rate);
         let signal = &mut self.signal_velocity;
-        F64x8::load(signal).max(t.signal).store(signal);
+        F64x8::load(signal).larger(t.signal).store(signal);
         let pairs = &mut self.pairs;
         (F64x8::load(pairs) + t.pairs).store(pairs);
     }
@@ -75,7 +75,7 @@ impl Sums {
     fn add_slot(&mut self, t: &PairTerms<f64>) {
         self.acceleration[0] -= t.force;
         self.energy_rate[0] += t.heating;
-        self.signal_velocity[0] = self.signal_velocity[0].max(t.signal);
+        self.signal_velocity[0] = self.signal_velocity[0].larger(t.signal);
         self.pairs[0] += t.pairs;
     }
 
@@ -128,7 +128,7 @@ impl Partners {
         let energy_rate = lanes(&mut self.energy_rate, t0);
         (F64x8::load(energy_rate) + terms.partner_heating).store(energy_rate);
         let signal = lanes(&mut self.signal_velocity, t0);
-        F64x8::load(signal).max(terms.signal).store(signal);
+        F64x8::load(signal).larger(terms.signal).store(signal);
         let pairs = lanes(&mut self.pairs, t0);
         (F64x8::load(pairs) + terms.pairs).store(pairs);
     }
@@ -138,7 +138,7 @@ impl Partners {
     fn add_slot(&mut self, t: usize, terms: &PairTerms<f64>) {
         self.acceleration[t] -= terms.partner_force;
         self.energy_rate[t] += terms.partner_heating;
-        self.signal_velocity[t] = self.signal_velocity[t].max(terms.signal);
+        self.signal_velocity[t] = self.signal_velocity[t].larger(terms.signal);
         self.pairs[t] += terms.pairs;
     }
 }

@@ -210,7 +210,7 @@ impl Sums {
     fn add(&mut self, t: &Terms<F64x8>) {
         self.acceleration = self.acceleration - t.force;
         self.energy_rate = self.energy_rate + t.heating;
-        self.signal_velocity = self.signal_velocity.max(t.signal);
+        self.signal_velocity = self.signal_velocity.larger(t.signal);
         self.pairs = self.pairs + t.pairs;
     }
 
@@ -219,7 +219,7 @@ impl Sums {
     fn add_slot(&mut self, t: &Terms<f64>) {
         self.acceleration = self.acceleration.map_first(|a| a - t.force);
         self.energy_rate = self.energy_rate.map_first(|e| e + t.heating);
-        self.signal_velocity = self.signal_velocity.map_first(|s| s.max(t.signal));
+        self.signal_velocity = self.signal_velocity.map_first(|s| s.larger(t.signal));
         self.pairs = self.pairs.map_first(|p| p + t.pairs);
     }
 

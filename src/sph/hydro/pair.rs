@@ -166,7 +166,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         let r = dx.abs();
         // w' vanishes beyond both supports on its own (up to rounding of q at the edge),
         // so the kernel needs no support test; coincident particles do not interact.
-        let interacts = r.lt(R::splat(SUPPORT) * own_h.max(hj)) & r.ne(zero);
+        let interacts = r.lt(R::splat(SUPPORT) * own_h.larger(hj)) & r.ne(zero);
         let dw_i = kernel.dw(r * own_inverse_h) * (own_inverse_h * own_inverse_h);
         let dw_j = kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj);
         let direction = R::splat(1.0).copysign(dx);
@@ -198,7 +198,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
             direction,
             vij,
         );
-        let signal = R::splat(own.c) + cj - R::splat(3.0) * (vij * direction).min(zero);
+        let signal = R::splat(own.c) + cj - R::splat(3.0) * (vij * direction).smaller(zero);
         Pair {
             dx,
             r,
