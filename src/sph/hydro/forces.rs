@@ -245,7 +245,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     /// $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
     #[inline(always)]
     fn pair_terms<R: Real>(&self, own: &Own, i: usize, j: usize) -> PairTerms<R> {
-        let p = self.pairs.pair::<R>(own, i, j);
+        let p = self.pairs.pair::<R, true>(own, i, j);
         let zero = R::splat(0.0);
         // Forward: slot j lies ahead of i, at x_ij <= 0.
         let out = -p.dx;

@@ -123,7 +123,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
     /// lane by lane).
     #[inline(always)]
     fn terms<R: Real>(&self, own: &Own, i: usize, j: usize) -> Terms<R> {
-        let p = self.pairs.pair::<R>(own, i, j);
+        let p = self.pairs.pair::<R, false>(own, i, j);
         let zero = R::splat(0.0);
         Terms {
             within: p.r.lt(R::splat(own.reach)),

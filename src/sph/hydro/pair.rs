@@ -149,9 +149,11 @@ pub(super) struct Pairs<'a, K, S, G> {
 }
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
-    /// The pair of slot `i` with slot `j` (or with the eight slots from `j` on).
+    /// The pair of slot `i` with slot `j` (or with the eight slots from `j` on). `AHEAD`
+    /// says that every slot `j` lies ahead of slot `i` (`x_ij < 0` wherever the pair
+    /// interacts: a forward walk), so that the direction is $-1$ without looking.
     #[inline(always)]
-    pub fn pair<R: Real>(&self, own: &Own, i: usize, j: usize) -> Pair<R> {
+    pub fn pair<R: Real, const AHEAD: bool>(&self, own: &Own, i: usize, j: usize) -> Pair<R> {
         let (kernel, viscosity, scale) = (self.kernel, &self.viscosity, self.scale);
         let (input, factors) = (self.input, self.factors);
         let xj = R::load_from(input.position, j);
@@ -169,7 +171,11 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         let interacts = r.lt(R::splat(SUPPORT) * own_h.larger(hj)) & r.ne(zero);
         let dw_i = kernel.dw(r * own_inverse_h) * (own_inverse_h * own_inverse_h);
         let dw_j = kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj);
-        let direction = R::splat(1.0).copysign(dx);
+        let direction = if AHEAD {
+            R::splat(-1.0)
+        } else {
+            R::splat(1.0).copysign(dx)
+        };
         let vij = R::splat(own.v) - R::load_from(input.velocity, j);
         // v_ij, or the reconstructed one (dissipation.rs); the heating keeps v_ij.
         let geometry = PairGeometry {
