@@ -28,12 +28,14 @@ pub struct ForceWorkspace {
     pub(super) pressure_term: Vec<f64>,
     pub(super) inverse_smoothing_length: Vec<f64>,
     block_max_smoothing_length: Vec<f64>,
-    block: usize,
+    /// Blocks hold $2^{\rm shift}$ slots, so that a slot's block is a shift away.
+    block_shift: u32,
 }
 
 impl ForceWorkspace {
     /// Fills the factors of every slot of `input`, with block maxima over blocks of
-    /// `block` slots.
+    /// `block` slots (rounded up to a power of two: any blocks bound the reach from
+    /// above, and which ones only decides how many slots past the reach a walk looks).
     pub(super) fn prepare<G: PairPressure>(
         &mut self,
         pressure: &G,
@@ -41,7 +43,8 @@ impl ForceWorkspace {
         block: usize,
     ) {
         let n = input.position.len();
-        self.block = block;
+        let block = block.max(1).next_power_of_two();
+        self.block_shift = block.trailing_zeros();
         self.pressure_term.resize(n, 0.0);
         self.inverse_smoothing_length.resize(n, 0.0);
         self.block_max_smoothing_length
@@ -73,7 +76,7 @@ impl ForceWorkspace {
     #[inline(always)]
     pub(super) fn max_over(&self, first: usize, last: usize) -> f64 {
         let block_max = &self.block_max_smoothing_length;
-        let (a, b) = (first / self.block, last / self.block);
+        let (a, b) = (first >> self.block_shift, last >> self.block_shift);
         if first <= last {
             block_max[a..=b].iter().copied().fold(0.0, f64::max)
         } else {
