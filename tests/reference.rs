@@ -166,6 +166,28 @@ impl Disordered {
         unreachable!()
     }
 
+    /// The same particles with slot `by` first: the positions then drop from near $L$
+    /// to near 0 in the middle of the slot array (as after particles wrapped round
+    /// $0 \equiv L$), instead of at its end.
+    fn rotated(mut self, by: usize) -> Disordered {
+        for field in [
+            &mut self.position,
+            &mut self.velocity,
+            &mut self.acceleration,
+            &mut self.mass,
+            &mut self.density,
+            &mut self.pressure,
+            &mut self.sound_speed,
+            &mut self.specific_energy,
+            &mut self.smoothing_length,
+            &mut self.omega,
+            &mut self.alpha,
+        ] {
+            field.rotate_left(by);
+        }
+        self
+    }
+
     fn len(&self) -> usize {
         self.position.len()
     }
@@ -518,13 +540,18 @@ fn viscosity() -> Viscosity {
 
 #[test]
 fn density_matches_all_pairs() {
-    for (seed, jump) in JUMPS.into_iter().enumerate() {
-        let s = Disordered::new(jump, PARTICLES, seed as u64);
-        each_kernel!(kernel => {
-            let mut density = vec![0.0; s.len()];
-            hydro::density_into(&kernel, &s.position, &s.mass, &s.smoothing_length, s.length, &mut density);
-            check_all(&format!("{jump:?} {kernel:?} density"), &density, &density_all_pairs(&kernel, &s));
-        });
+    // With the positions' drop at the end of the slot array and in its middle: the walks
+    // take plain separations where no drop lies between, the periodic wrap elsewhere.
+    for rotation in [0, PARTICLES / 3] {
+        for (seed, jump) in JUMPS.into_iter().enumerate() {
+            let s = Disordered::new(jump, PARTICLES, seed as u64).rotated(rotation);
+            each_kernel!(kernel => {
+                let mut density = vec![0.0; s.len()];
+                hydro::density_into(&kernel, &s.position, &s.mass, &s.smoothing_length, s.length, &mut density);
+                let what = format!("{jump:?} {kernel:?} density, rotated by {rotation}");
+                check_all(&what, &density, &density_all_pairs(&kernel, &s));
+            });
+        }
     }
 }
 

@@ -5,7 +5,13 @@ use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::lanes::{lane, F64x8, Real, LANES};
-use crate::sph::neighbors::{chunk_start, periodic_separation, ring_slot};
+use crate::sph::neighbors::{chunk_start, ring_slot, separation, unwrapped_run_end};
+
+/// How many slots out the density walks look for a plain run when the positions drop
+/// ahead of the slot ([`unwrapped_run_end`]): past the end of any support of up to 256
+/// neighbours (a support of $k$ neighbours spans fewer than $k$ slots a side). Longer
+/// walks take the periodic wrap past that, with the same results.
+const PLAIN_STEPS: usize = 256;
 
 /// Slots evaluated together in the density loop, whose terms are cheaper: two
 /// [`F64x8`].
@@ -90,11 +96,61 @@ impl<K: Kernel> Side<'_, K> {
     #[inline(always)]
     fn walk<const FORWARD: bool>(&self, near: &mut F64x8, far: &mut F64x8) {
         let (n, i) = (self.position.len(), self.i);
+        let plain_end = unwrapped_run_end(
+            self.position,
+            i,
+            FORWARD,
+            PLAIN_STEPS,
+            self.own.reach,
+            self.length,
+        );
+        // The chunks inside the plain run, then the rest with the periodic wrap.
+        let mut s = 1;
+        if self.chunks::<FORWARD, false>(&mut s, near, far, plain_end) {
+            return;
+        }
+        let end = if FORWARD { n - 1 } else { 0 };
+        if self.chunks::<FORWARD, true>(&mut s, near, far, end) {
+            return;
+        }
+        let outward = if FORWARD { -1.0 } else { 1.0 };
+        while s < n {
+            let j = ring_slot(n, i, s, FORWARD);
+            let (term, within) = term::<f64, K, true>(
+                self.kernel,
+                self.position,
+                self.mass,
+                self.length,
+                self.own,
+                j,
+                outward,
+            );
+            if !within {
+                break;
+            }
+            let low = if FORWARD { &mut *near } else { &mut *far };
+            *low = low.map_first(|sum| sum + term);
+            s += 1;
+        }
+    }
+
+    /// The walk's contiguous 16-slot chunks from step `*s` on, as long as they lie within
+    /// slot `end` (forward: up to it; backward: down to it); true when the walk ended
+    /// there, with `*s` the next step otherwise (the first one past the chunks).
+    #[inline(always)]
+    fn chunks<const FORWARD: bool, const WRAP: bool>(
+        &self,
+        s: &mut usize,
+        near: &mut F64x8,
+        far: &mut F64x8,
+        end: usize,
+    ) -> bool {
+        let (n, i) = (self.position.len(), self.i);
         let outward = if FORWARD { -1.0 } else { 1.0 };
         let (near_offset, far_offset) = if FORWARD { (0, LANES) } else { (LANES, 0) };
         let farthest_lane = if FORWARD { LANES - 1 } else { 0 };
         let terms = |start: usize| {
-            term::<F64x8, K>(
+            term::<F64x8, K, WRAP>(
                 self.kernel,
                 self.position,
                 self.mass,
@@ -104,39 +160,31 @@ impl<K: Kernel> Side<'_, K> {
                 outward,
             )
         };
-        let mut s = 1;
-        while s < n {
-            if let Some(start) = chunk_start::<DENSITY_LANES>(n, i, s, FORWARD, n - 1) {
-                let (near_terms, near_within) = terms(start + near_offset);
-                *near = *near + near_terms;
-                if !lane(near_within, farthest_lane) {
-                    break;
-                }
-                let (far_terms, far_within) = terms(start + far_offset);
-                *far = *far + far_terms;
-                if !lane(far_within, farthest_lane) {
-                    break;
-                }
-                s += DENSITY_LANES;
+        while *s < n {
+            let Some(start) = chunk_start::<DENSITY_LANES>(n, i, *s, FORWARD, n - 1) else {
+                return false;
+            };
+            let inside = if FORWARD {
+                start + DENSITY_LANES - 1 <= end
             } else {
-                let j = ring_slot(n, i, s, FORWARD);
-                let (term, within) = term::<f64, K>(
-                    self.kernel,
-                    self.position,
-                    self.mass,
-                    self.length,
-                    self.own,
-                    j,
-                    outward,
-                );
-                if !within {
-                    break;
-                }
-                let low = if FORWARD { &mut *near } else { &mut *far };
-                *low = low.map_first(|sum| sum + term);
-                s += 1;
+                start >= end
+            };
+            if !inside {
+                return false;
             }
+            let (near_terms, near_within) = terms(start + near_offset);
+            *near = *near + near_terms;
+            if !lane(near_within, farthest_lane) {
+                return true;
+            }
+            let (far_terms, far_within) = terms(start + far_offset);
+            *far = *far + far_terms;
+            if !lane(far_within, farthest_lane) {
+                return true;
+            }
+            *s += DENSITY_LANES;
         }
+        true
     }
 }
 
@@ -149,9 +197,10 @@ struct Own {
 
 /// $m_j w(q_{ij})$ of slot `j` (or of the eight slots from `j` on, lane by lane) if it
 /// lies `outward` ($-1$ forward, $+1$ backward) within the reach of `own`, else zero,
-/// and whether it does.
+/// and whether it does; without `WRAP`, for slots inside the plain run of
+/// [`unwrapped_run_end`].
 #[inline(always)]
-fn term<R: Real, K: Kernel>(
+fn term<R: Real, K: Kernel, const WRAP: bool>(
     kernel: &K,
     position: &[f64],
     mass: &[f64],
@@ -160,7 +209,7 @@ fn term<R: Real, K: Kernel>(
     j: usize,
     outward: f64,
 ) -> (R, R::Mask) {
-    let dx = periodic_separation(R::splat(own.x), R::load_from(position, j), length);
+    let dx = separation::<R, WRAP>(R::splat(own.x), R::load_from(position, j), length);
     let out = R::splat(outward) * dx;
     let within = out.ge(R::splat(0.0)) & out.lt(R::splat(own.reach));
     let term = R::load_from(mass, j) * kernel.w(dx.abs() * R::splat(own.inverse_h));

@@ -30,6 +30,9 @@ pub mod sort;
 
 pub use grid::GridFinder;
 pub use list::{NeighborFinder, NeighborList};
-pub use ring::{chunk_start, nearer, periodic_distance, periodic_separation, ring_slot};
+pub use ring::{
+    chunk_start, nearer, periodic_distance, periodic_separation, ring_slot, separation,
+    unwrapped_run_end,
+};
 pub use select::finder;
 pub use sort::SortFinder;
