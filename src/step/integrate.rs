@@ -252,18 +252,72 @@ fn forces_by_reach<K: Kernel, S: PairViscosityScale, G: PairPressure>(
 }
 
 /// The opening kick and drift of slot `i` from the state the step starts from:
-/// $(x^{n+1}, v^{n+1/2})$, $x^{n+1}$ wrapped into $[0, L)$.
+/// $(x^{n+1}, v^{n+1/2})$ of slot `i` (or of the eight slots from `i` on, lane by lane),
+/// $x^{n+1}$ wrapped into $[0, L)$.
 #[inline(always)]
-fn drift(previous: &Previous, i: usize, half: f64, dt: f64, length: f64) -> (f64, f64) {
-    let v_half = previous.velocity[i] + half * previous.acceleration[i];
-    let mut moved = previous.position[i] + dt * v_half;
-    if moved >= length {
-        moved -= length;
-    } else if moved < 0.0 {
-        moved += length;
-    }
+fn drift<R: Real>(previous: &Previous, i: usize, half: f64, dt: f64, length: f64) -> (R, R) {
+    let v_half = R::load_from(previous.velocity, i)
+        + R::splat(half) * R::load_from(previous.acceleration, i);
+    let moved = R::load_from(previous.position, i) + R::splat(dt) * v_half;
+    let l = R::splat(length);
+    let below = R::select(moved.lt(R::splat(0.0)), moved + l, moved);
+    let wrapped = R::select(moved.ge(l), moved - l, below);
     // Rounding can put x - L + L back at L.
-    (if moved >= length { 0.0 } else { moved }, v_half)
+    (R::select(wrapped.ge(l), R::splat(0.0), wrapped), v_half)
+}
+
+/// The opening kick and the drift of the slots from `i0` on (eight together when the
+/// chunk holds eight), from the kept state into the chunk's `x`, `v`, `u`, $v^{n+1/2}$
+/// and $u^{n+1/2}$; how many of them are followed, in the cyclic order of (x, id), by a
+/// slot that comes before them (each slot also drifts its successor, from the same kept
+/// numbers, so to the same bits).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn kick_and_drift_chunk(
+    previous: &Previous,
+    id: &[u32],
+    (half, dt, length): (f64, f64, f64),
+    i0: usize,
+    x: &mut [f64],
+    v: &mut [f64],
+    u: &mut [f64],
+    v_half: &mut [f64],
+    u_half: &mut [f64],
+) -> usize {
+    let n = id.len();
+    if x.len() == LANES {
+        let (moved, vh) = drift::<F64x8>(previous, i0, half, dt, length);
+        let dudt = F64x8::load_from(previous.energy_rate, i0);
+        let uh = F64x8::load_from(previous.specific_energy, i0) + F64x8::splat(half) * dudt;
+        let a = F64x8::load_from(previous.acceleration, i0);
+        moved.store_to(x, 0);
+        vh.store_to(v_half, 0);
+        uh.store_to(u_half, 0);
+        (vh + F64x8::splat(half) * a).store_to(v, 0);
+        (uh + F64x8::splat(half) * dudt).store_to(u, 0);
+    } else {
+        for l in 0..x.len() {
+            let i = i0 + l;
+            let dudt = previous.energy_rate[i];
+            (x[l], v_half[l]) = drift::<f64>(previous, i, half, dt, length);
+            u_half[l] = previous.specific_energy[i] + half * dudt;
+            v[l] = v_half[l] + half * previous.acceleration[i];
+            u[l] = u_half[l] + half * dudt;
+        }
+    }
+    let last = i0 + x.len() - 1;
+    let next = if last + 1 == n { 0 } else { last + 1 };
+    let (x_next, _) = drift::<f64>(previous, next, half, dt, length);
+    let ahead = |l: usize| {
+        if l + 1 < x.len() {
+            (x[l + 1], id[i0 + l + 1])
+        } else {
+            (x_next, id[next])
+        }
+    };
+    (0..x.len())
+        .filter(|&l| ahead(l) < (x[l], id[i0 + l]))
+        .count()
 }
 
 /// What the closing kick reads: $v^{n+1/2}$, $u^{n+1/2}$, the new rates, and the state
@@ -908,30 +962,21 @@ impl Simulation {
         let p = &mut self.particles;
         let ws = &mut self.workspace;
         let previous = self.last_good.previous();
-        let n = p.len();
         let id = &p.id;
-        // The opening kick and the drift, from the kept state into the particles; each
-        // slot also drifts its successor (from the same kept numbers, so to the same
-        // bits) to count where the cyclic order of (x, id) descends.
+        // The opening kick and the drift, from the kept state into the particles,
+        // counting where the cyclic order of (x, id) descends.
         let descents: usize = p
             .position
-            .par_iter_mut()
-            .zip(p.velocity.par_iter_mut())
-            .zip(p.specific_energy.par_iter_mut())
-            .zip(ws.velocity_half.par_iter_mut())
-            .zip(ws.energy_half.par_iter_mut())
+            .par_chunks_mut(LANES)
+            .zip(p.velocity.par_chunks_mut(LANES))
+            .zip(p.specific_energy.par_chunks_mut(LANES))
+            .zip(ws.velocity_half.par_chunks_mut(LANES))
+            .zip(ws.energy_half.par_chunks_mut(LANES))
             .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN)
-            .map(|(i, ((((x, v), u), v_half), u_half))| {
-                let a = previous.acceleration[i];
-                let dudt = previous.energy_rate[i];
-                (*x, *v_half) = drift(&previous, i, half, dt, length);
-                *u_half = previous.specific_energy[i] + half * dudt;
-                *v = *v_half + half * a;
-                *u = *u_half + half * dudt;
-                let next = if i + 1 == n { 0 } else { i + 1 };
-                let (x_next, _) = drift(&previous, next, half, dt, length);
-                usize::from((x_next, id[next]) < (*x, id[i]))
+            .with_min_len(crate::PAR_MIN_LEN / LANES)
+            .map(|(chunk, ((((x, v), u), v_half), u_half))| {
+                let times = (half, dt, length);
+                kick_and_drift_chunk(&previous, id, times, chunk * LANES, x, v, u, v_half, u_half)
             })
             .sum();
         self.time += dt;
