@@ -45,6 +45,26 @@ fn seed_scene_runs_to_the_end_physically() {
         "{summary:?}"
     );
     assert!(summary.energy_relative_change.abs() < 1e-4, "{summary:?}");
+    // The step loop's time by part: every part was timed, and together they are the
+    // step loop less the step's own overhead.
+    let parts = summary.step_seconds;
+    for (name, seconds) in [
+        ("drift", parts.drift),
+        ("smoothing", parts.smoothing),
+        ("density", parts.density),
+        ("forces", parts.forces),
+        ("kick", parts.kick),
+    ] {
+        assert!(seconds > 0.0, "{name}: {parts:?}");
+    }
+    assert!(
+        parts.total() <= summary.wall_seconds,
+        "{parts:?} {summary:?}"
+    );
+    assert!(
+        parts.total() > 0.5 * summary.wall_seconds,
+        "{parts:?} {summary:?}"
+    );
     // Far from both fans the initial states are untouched.
     for i in 0..p.len() {
         if (p.position[i] - 0.3).abs() < 0.02 {

@@ -216,6 +216,22 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
         summary.particle_updates_per_second,
         summary.total_wall_seconds
     );
+    let parts = summary.step_seconds;
+    let share = |seconds: f64| {
+        if summary.wall_seconds > 0.0 {
+            100.0 * seconds / summary.wall_seconds
+        } else {
+            0.0
+        }
+    };
+    crate::say!(
+        "  of which: drift {:.0} %, smoothing lengths {:.0} %, density {:.0} %, forces {:.0} %, closing kick {:.0} %",
+        share(parts.drift),
+        share(parts.smoothing),
+        share(parts.density),
+        share(parts.forces),
+        share(parts.kick)
+    );
     crate::say!(
         "  energy change {:.3e} (relative), momentum change {:.3e} (relative to sum m|v|)",
         summary.energy_relative_change,

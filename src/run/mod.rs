@@ -42,7 +42,7 @@ use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
 use crate::scene::{Scene, SmoothingScale};
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
-use crate::step::integrate::{Instability, Simulation};
+use crate::step::integrate::{Instability, Simulation, StepTimes};
 pub use interrupt::{interrupted_name, Interrupt};
 use memory::MemoryError;
 use restart::RestartError;
@@ -149,6 +149,10 @@ pub struct RunSummary {
     pub total_wall_seconds: f64,
     /// Particles times the steps of this run divided by `wall_seconds`.
     pub particle_updates_per_second: f64,
+    /// `wall_seconds` by part of the step: opening kick and drift (with any reorder),
+    /// smoothing lengths, density with the equation of state and checks, forces, closing
+    /// kick; what is left of `wall_seconds` is the step's own overhead.
+    pub step_seconds: StepTimes,
     /// Snapshots written.
     pub snapshots: usize,
     /// Times the counting sort had to restore position order.
@@ -519,6 +523,7 @@ fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
         wall_seconds: record.step_seconds,
         total_wall_seconds: record.started.elapsed().as_secs_f64(),
         particle_updates_per_second: ratio(n as f64 * steps_taken as f64, record.step_seconds),
+        step_seconds: simulation.step_times,
         snapshots: record.snapshots,
         reorders: simulation.reorders,
         energy_initial: initial.energy(),

@@ -32,6 +32,8 @@
 //! contact's pressure blip, not from the integration. The finder and the force loop stay
 //! exact through it, since the slots are re-sorted whenever the order changes.
 
+use std::time::Instant;
+
 use rayon::prelude::*;
 
 use crate::particles::Particles;
@@ -427,6 +429,31 @@ struct Workspace {
     last_good_smoothing_length: Vec<f64>,
 }
 
+/// Wall time of the steps taken so far, by part, in seconds: where a step's time goes
+/// (the step loop's timing report, `summary.json`'s `step_seconds`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StepTimes {
+    /// The opening kick and drift, and the counting sort when the order broke.
+    pub drift: f64,
+    /// The smoothing lengths: the neighbour finder, or the solve of $h = \eta m/\rho$
+    /// (with the density it sums).
+    pub smoothing: f64,
+    /// Density, equation of state and state checks (neighbour smoothing; the equation
+    /// of state and checks alone with density smoothing).
+    pub density: f64,
+    /// The force loop, and with them the viscosity switch and conductivity.
+    pub forces: f64,
+    /// The closing kick, its checks and the next Courant step.
+    pub kick: f64,
+}
+
+impl StepTimes {
+    /// The parts added up.
+    pub fn total(&self) -> f64 {
+        self.drift + self.smoothing + self.density + self.forces + self.kick
+    }
+}
+
 /// A simulation: the scene, the particles and the time.
 pub struct Simulation {
     /// The scene being run.
@@ -439,6 +466,10 @@ pub struct Simulation {
     pub step: u64,
     /// Number of times the counting sort reordered the slots.
     pub reorders: u64,
+    /// Where the time of the steps taken went.
+    pub step_times: StepTimes,
+    /// The smoothing and density parts of the last force pass.
+    pass_times: StepTimes,
     /// What the last force pass's solve of $h = \eta m/\rho$ found (density smoothing
     /// only; zero otherwise).
     pub smoothing: smoothing::Summary,
@@ -542,6 +573,8 @@ impl Simulation {
             workspace: Workspace::default(),
             last_good: LastGood::default(),
             courant: None,
+            step_times: StepTimes::default(),
+            pass_times: StepTimes::default(),
         };
         let ws = &mut simulation.workspace;
         for buffer in [&mut ws.velocity_half, &mut ws.energy_half, &mut ws.scratch] {
@@ -559,10 +592,12 @@ impl Simulation {
     /// drift); with
     /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
     fn force_pass(&mut self, dt: f64) -> Result<(), Instability> {
+        let start = Instant::now();
         let max_smoothing_length = match self.scene.sph.smoothing {
             SmoothingKind::Neighbors => Some(self.smoothing_lengths_from_neighbors()?),
             SmoothingKind::Density => None,
         };
+        self.pass_times.smoothing = start.elapsed().as_secs_f64();
         with_kernel!(self.scene.sph.kernel, kernel => {
             self.density_and_forces(kernel, max_smoothing_length, dt)
         })
@@ -630,13 +665,16 @@ impl Simulation {
         // Slots to look at on each side, and the largest h.
         let (slots_per_side, max_smoothing_length) = match max_smoothing_length {
             Some(max_smoothing_length) => {
+                let start = Instant::now();
                 self.density_equation_of_state_and_check(kernel)?;
+                self.pass_times.density = start.elapsed().as_secs_f64();
                 (self.scene.sph.neighbors, max_smoothing_length)
             }
             None => {
                 let p = &mut self.particles;
                 let omega = &mut self.workspace.omega;
                 omega.resize(p.len(), 0.0);
+                let start = Instant::now();
                 let solved = smoothing::solve_into(
                     kernel,
                     self.scene.sph.eta,
@@ -650,7 +688,10 @@ impl Simulation {
                 match solved {
                     Ok(summary) => {
                         self.smoothing = summary;
+                        self.pass_times.smoothing += start.elapsed().as_secs_f64();
+                        let start = Instant::now();
                         self.equation_of_state_and_check()?;
+                        self.pass_times.density = start.elapsed().as_secs_f64();
                         (summary.slots_per_side, summary.max_smoothing_length)
                     }
                     Err(failure) => {
@@ -949,6 +990,7 @@ impl Simulation {
 
     /// [`Simulation::step`] itself.
     fn advance(&mut self, dt: f64) -> Result<(), Instability> {
+        let start = Instant::now();
         self.courant = None;
         if self.scene.sph.smoothing == SmoothingKind::Density {
             self.workspace
@@ -996,7 +1038,9 @@ impl Simulation {
             }
             self.reorders += 1;
         }
+        let drifted = Instant::now();
         self.force_pass(dt)?;
+        let forced = Instant::now();
         // The closing kick, the checks and the next Courant step in one pass.
         let sph = &self.scene.sph;
         let p = &mut self.particles;
@@ -1030,6 +1074,13 @@ impl Simulation {
                     (bad, f64::min(dt_a, dt_b))
                 },
             );
+        let pass = self.pass_times;
+        let times = &mut self.step_times;
+        times.drift += (drifted - start).as_secs_f64();
+        times.smoothing += pass.smoothing;
+        times.density += pass.density;
+        times.forces += (forced - drifted).as_secs_f64() - pass.smoothing - pass.density;
+        times.kick += forced.elapsed().as_secs_f64();
         match bad {
             None => {
                 self.courant = Some(courant);
