@@ -11,13 +11,14 @@ use sph1d::dissipation::ConstantViscosity;
 use sph1d::hydro::{self, ForceWorkspace, Viscosity};
 use sph1d::integrate::Simulation;
 use sph1d::kernel::CubicSpline;
+use sph1d::neighbors::SupportCounts;
 use sph1d::scene::Scene;
 
 fn report(name: &str, n: usize, mut times: Vec<f64>) {
     times.sort_by(f64::total_cmp);
     let per = |t: f64| t / n as f64 * 1e9;
     println!(
-        "{name:>8}: min {:7.1} ns/particle, median {:7.1} ns/particle ({} runs)",
+        "{name:>14}: min {:7.1} ns/particle, median {:7.1} ns/particle ({} runs)",
         per(times[0]),
         per(times[times.len() / 2]),
         times.len()
@@ -64,21 +65,27 @@ fn main() {
         beta: scene.sph.beta,
         epsilon: scene.sph.epsilon,
     };
+    let mut counts = SupportCounts::default();
+    counts.count_into(&p.position, &p.smoothing_length, length);
     let mut workspace = ForceWorkspace::default();
-    let mut times = Vec::with_capacity(repeats);
-    for _ in 0..repeats {
-        let start = Instant::now();
-        let views = hydro::force_views(&mut p, k, length);
-        hydro::forces_into(
-            &CubicSpline,
-            &viscosity,
-            &ConstantViscosity,
-            &sph1d::smoothing::AveragedGradient,
-            &views.input,
-            &mut workspace,
-            views.output,
-        );
-        times.push(start.elapsed().as_secs_f64());
+    // As the run has them (ending at the support counts), then ending at the reach.
+    for (name, counted) in [("forces", true), ("forces (reach)", false)] {
+        let mut times = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
+            let start = Instant::now();
+            let mut views = hydro::force_views(&mut p, k, length);
+            views.input.counts = counted.then_some(&counts);
+            hydro::forces_into(
+                &CubicSpline,
+                &viscosity,
+                &ConstantViscosity,
+                &sph1d::smoothing::AveragedGradient,
+                &views.input,
+                &mut workspace,
+                views.output,
+            );
+            times.push(start.elapsed().as_secs_f64());
+        }
+        report(name, n, times);
     }
-    report("forces", n, times);
 }

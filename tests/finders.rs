@@ -1,7 +1,9 @@
 //! The grid finder against the reference sort finder: identical lists and h.
 
 use sph1d::neighbors::grid::{cyclic_descents, CellGrid};
-use sph1d::neighbors::{GridFinder, NeighborFinder, NeighborList, SortFinder};
+use sph1d::neighbors::{
+    periodic_separation, GridFinder, NeighborFinder, NeighborList, SortFinder, SupportCounts,
+};
 
 /// SplitMix64: a seeded generator, so a failure can be replayed.
 struct SplitMix(u64);
@@ -39,6 +41,38 @@ fn assert_finders_agree(x: &[f64], id: &[u32], length: f64, k: usize, what: &str
     SortFinder.smoothing_lengths_into(x, id, length, k, &mut h_sort);
     GridFinder.smoothing_lengths_into(x, id, length, k, &mut h_grid);
     assert_eq!(h_sort, h_grid, "{what}: smoothing lengths differ (k = {k})");
+    // The support counts: exact from the sort finder (walking out from each slot), the
+    // same from the grid finder's windows but where slots tie at the support's edge,
+    // which the grid's counts may include (they add zeros).
+    let (mut c_sort, mut c_grid) = (SupportCounts::default(), SupportCounts::default());
+    let mut h = vec![0.0; n];
+    SortFinder.smoothing_lengths_and_counts_into(x, id, length, k, &mut h, &mut c_sort);
+    GridFinder.smoothing_lengths_and_counts_into(x, id, length, k, &mut h, &mut c_grid);
+    assert_eq!(
+        h, h_sort,
+        "{what}: smoothing lengths with the counts differ (k = {k})"
+    );
+    for i in 0..n {
+        let (exact, grid) = (
+            (c_sort.before[i], c_sort.after[i]),
+            (c_grid.before[i], c_grid.after[i]),
+        );
+        let reach = 2.0 * h[i];
+        let ties = |counted: u32, forward: bool| {
+            let slot = if forward {
+                (i + counted as usize) % n
+            } else {
+                (i + n - counted as usize) % n
+            };
+            periodic_separation(x[i], x[slot], length).abs() >= reach
+        };
+        let before_ok = grid.0 == exact.0 || (grid.0 == exact.0 + 1 && ties(grid.0, false));
+        let after_ok = grid.1 == exact.1 || (grid.1 == exact.1 + 1 && ties(grid.1, true));
+        assert!(
+            before_ok && after_ok && grid.0 + grid.1 < k as u32,
+            "{what}: support counts of slot {i}: grid {grid:?}, exact {exact:?} (k = {k})"
+        );
+    }
     let (mut l_sort, mut l_grid) = (NeighborList::default(), NeighborList::default());
     SortFinder.neighbor_lists_into(x, id, length, k, &mut l_sort);
     GridFinder.neighbor_lists_into(x, id, length, k, &mut l_grid);

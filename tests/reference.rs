@@ -17,7 +17,7 @@ use sph1d::dissipation::{
 };
 use sph1d::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
 use sph1d::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
-use sph1d::neighbors::periodic_separation;
+use sph1d::neighbors::{periodic_separation, SupportCounts};
 use sph1d::smoothing::{self, AveragedGradient, GradH, PairPressure};
 
 /// Largest difference from the reference, relative to the sum of the absolute values of
@@ -410,10 +410,12 @@ fn forces_fast<K: Kernel>(
     forces_fast_by(Loop::PairOnce, kernel, viscosity, scale, form, s)
 }
 
-/// The two fast force loops.
+/// The fast force loops: pair-once, ending each walk at the reach or (`Counted`) at
+/// the support counts, and gathered.
 #[derive(Clone, Copy, Debug)]
 enum Loop {
     PairOnce,
+    Counted,
     Gathered,
 }
 
@@ -438,7 +440,18 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         sound_speed: &s.sound_speed,
         smoothing_length: &s.smoothing_length,
         slots_per_side: s.slots_per_side(),
+        counts: None,
         length: s.length,
+    };
+    let mut counts = SupportCounts::default();
+    let input = if let Loop::Counted = which {
+        counts.count_into(&s.position, &s.smoothing_length, s.length);
+        ForceInput {
+            counts: Some(&counts),
+            ..input
+        }
+    } else {
+        input
     };
     let output = ForceOutput {
         acceleration: &mut acceleration,
@@ -456,7 +469,7 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         output: ForceOutput,
     ) {
         match which {
-            Loop::PairOnce => {
+            Loop::PairOnce | Loop::Counted => {
                 let mut workspace = ForceWorkspace::default();
                 hydro::forces_into(
                     kernel,
@@ -583,6 +596,21 @@ fn forces_match(form: Form, switched: bool) {
             check_all(&format!("{what}: signal velocity"), &fast.2, &signal);
             assert_eq!(fast.3, reference.3, "{what}: pair counts");
             assert!(reference.3.iter().any(|&p| p > 16), "{what}: too few pairs to test");
+            // Walks that end at the support counts add the same terms in the same
+            // order: the same bits, also with the positions' drop mid-array.
+            if !switched {
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                for rotation in [0, PARTICLES / 3] {
+                    let s = Disordered::new(jump, PARTICLES, 10 + seed as u64).rotated(rotation);
+                    let by = |which| forces_fast_by(which, &kernel, &viscosity, &ConstantViscosity, form, &s);
+                    let (reach, counted) = (by(Loop::PairOnce), by(Loop::Counted));
+                    let what = format!("{what}, rotated by {rotation}, counted");
+                    assert_eq!(bits(&counted.0), bits(&reach.0), "{what}: dv/dt");
+                    assert_eq!(bits(&counted.1), bits(&reach.1), "{what}: du/dt");
+                    assert_eq!(bits(&counted.2), bits(&reach.2), "{what}: signal velocity");
+                    assert_eq!(counted.3, reach.3, "{what}: pair counts");
+                }
+            }
         });
     }
 }

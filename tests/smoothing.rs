@@ -167,6 +167,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             sound_speed: &sound_speed,
             smoothing_length: &h,
             slots_per_side: slots,
+            counts: None,
             length,
         };
         let (mut a, mut dudt, mut vsig, mut pairs) =

@@ -50,7 +50,7 @@ use crate::sph::hydro::{self, ForceInput, ForceOutput, Viscosity};
 use crate::sph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
 use crate::sph::lanes::{F64x8, Real, LANES};
 use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
-use crate::sph::neighbors::{self, NeighborFinder};
+use crate::sph::neighbors::{self, NeighborFinder, SupportCounts};
 use crate::sph::smoothing::{self, AveragedGradient, GradH, PairPressure};
 use crate::step::spin;
 use crate::step::stability::{self, particle_time_step, LastGood, Previous};
@@ -419,6 +419,9 @@ struct Workspace {
     scratch: Vec<f64>,
     scratch_u32: Vec<u32>,
     forces: hydro::ForceWorkspace,
+    /// The support counts of the $h_i$ from the neighbour finder (neighbour smoothing
+    /// only), which end the density and force loops' walks.
+    counts: SupportCounts,
     /// $\Omega_i$ of the grad-h terms (density smoothing only).
     omega: Vec<f64>,
     /// $(\partial_x v)_i$ of the reconstructed viscosity (with `reconstruction` only).
@@ -608,13 +611,26 @@ impl Simulation {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
         let p = &mut self.particles;
-        let max_smoothing_length = self.finder.smoothing_lengths_into(
-            &p.position,
-            &p.id,
-            length,
-            k,
-            &mut p.smoothing_length,
-        );
+        // The support counts only for the pair-once force loop, which ends its walks at
+        // them (the gathered one has no use for them).
+        let max_smoothing_length = if hydro::gathers(k, p.len()) {
+            self.finder.smoothing_lengths_into(
+                &p.position,
+                &p.id,
+                length,
+                k,
+                &mut p.smoothing_length,
+            )
+        } else {
+            self.finder.smoothing_lengths_and_counts_into(
+                &p.position,
+                &p.id,
+                length,
+                k,
+                &mut p.smoothing_length,
+                &mut self.workspace.counts,
+            )
+        };
         let reach = SUPPORT * max_smoothing_length;
         if reach.is_nan() || reach >= 0.5 * length {
             let slot = p
@@ -721,7 +737,10 @@ impl Simulation {
             .reconstruction
             .map(|r| (r, self.workspace.velocity_gradient.as_slice()));
         let views = hydro::force_views(&mut self.particles, slots_per_side, length);
-        let (input, output, alpha) = (views.input, views.output, views.viscosity_alpha);
+        let (mut input, output, alpha) = (views.input, views.output, views.viscosity_alpha);
+        if max_smoothing_length_given && !hydro::gathers(slots_per_side, input.position.len()) {
+            input.counts = Some(&self.workspace.counts);
+        }
         let omega = &self.workspace.omega;
         let forces = &mut self.workspace.forces;
         if max_smoothing_length_given {

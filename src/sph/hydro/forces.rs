@@ -152,9 +152,13 @@ impl Partners {
 /// grad-h form of [`crate::sph::smoothing::GradH`]).
 ///
 /// Each pair is evaluated once, from its earlier slot $i$, and its terms go to both
-/// particles. Slot $i$ visits the slots after it, nearest first, up to $k$ of them and
-/// until one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the maximum over the blocks
-/// of slots that those $k$ slots touch: beyond that no pair can interact. Slots are
+/// particles. Slot $i$ visits the slots after it, nearest first: with the input's
+/// support counts, up to its forward extent (the last slot whose support, or $i$'s,
+/// holds the other, [`crate::sph::neighbors::SupportCounts::forward_extent`]); without,
+/// up to $k$ of them and until one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the
+/// maximum over the blocks of slots that those $k$ slots touch: beyond that no pair can
+/// interact. Both walks add the same terms in the same order, so the results are the
+/// same bit for bit; the first has no distance test deciding where it stops. Slots are
 /// visited in chunks of 8 (`LANES`) where they are contiguous in memory, and a chunk is
 /// the last one when its farthest slot is out of reach.
 ///
@@ -188,43 +192,11 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         },
         side,
     };
-    output
-        .acceleration
-        .par_chunks_mut(TILE)
-        .zip(output.energy_rate.par_chunks_mut(TILE))
-        .zip(output.signal_velocity.par_chunks_mut(TILE))
-        .zip(output.interacting_pairs.par_chunks_mut(TILE))
-        .enumerate()
-        .for_each(
-            |(tile, (((acceleration, energy_rate), signal_velocity), pairs))| {
-                let first = tile * TILE;
-                let len = acceleration.len();
-                let mut partners = Partners::new();
-                // The halo, in slot order: only the pairs that reach into the tile.
-                let halo = side.min(n - len);
-                let mut unused = Sums::new(0.0);
-                for back in (1..=halo).rev() {
-                    let i = ring_slot(n, first, back, false);
-                    walk.pairs_of::<false>(i, back, first, len, &mut partners, &mut unused);
-                }
-                for t in 0..len {
-                    let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
-                    walk.pairs_of::<true>(first + t, 1, first, len, &mut partners, &mut sums);
-                    (
-                        acceleration[t],
-                        energy_rate[t],
-                        signal_velocity[t],
-                        pairs[t],
-                    ) = sums.total();
-                }
-                for t in 0..len {
-                    acceleration[t] += partners.acceleration[t];
-                    energy_rate[t] += partners.energy_rate[t];
-                    signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
-                    pairs[t] += partners.pairs[t] as u32;
-                }
-            },
-        );
+    if input.counts.is_some() {
+        walk.tiles::<true>(output);
+    } else {
+        walk.tiles::<false>(output);
+    }
 }
 
 /// What a slot's walk over its forward pairs reads: the state, the per-slot factors and
@@ -235,6 +207,65 @@ struct ForwardWalk<'a, K, S, G> {
 }
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
+    /// The tiles of [`forces_into`], in parallel; with `COUNTED`, each slot's walk ends
+    /// at its forward extent.
+    fn tiles<const COUNTED: bool>(&self, output: ForceOutput) {
+        let (input, side) = (self.pairs.input, self.side);
+        let n = input.position.len();
+        let walk = self;
+        output
+            .acceleration
+            .par_chunks_mut(TILE)
+            .zip(output.energy_rate.par_chunks_mut(TILE))
+            .zip(output.signal_velocity.par_chunks_mut(TILE))
+            .zip(output.interacting_pairs.par_chunks_mut(TILE))
+            .enumerate()
+            .for_each(
+                |(tile, (((acceleration, energy_rate), signal_velocity), pairs))| {
+                    let first = tile * TILE;
+                    let len = acceleration.len();
+                    let mut partners = Partners::new();
+                    // The halo, in slot order: only the pairs that reach into the tile.
+                    let halo = side.min(n - len);
+                    let mut unused = Sums::new(0.0);
+                    for back in (1..=halo).rev() {
+                        let i = ring_slot(n, first, back, false);
+                        walk.pairs_of::<false, COUNTED>(
+                            i,
+                            back,
+                            first,
+                            len,
+                            &mut partners,
+                            &mut unused,
+                        );
+                    }
+                    for t in 0..len {
+                        let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
+                        walk.pairs_of::<true, COUNTED>(
+                            first + t,
+                            1,
+                            first,
+                            len,
+                            &mut partners,
+                            &mut sums,
+                        );
+                        (
+                            acceleration[t],
+                            energy_rate[t],
+                            signal_velocity[t],
+                            pairs[t],
+                        ) = sums.total();
+                    }
+                    for t in 0..len {
+                        acceleration[t] += partners.acceleration[t];
+                        energy_rate[t] += partners.energy_rate[t];
+                        signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
+                        pairs[t] += partners.pairs[t] as u32;
+                    }
+                },
+            );
+    }
+
     /// The terms of pair $(i, j)$ for slot $j$ after slot $i$ (or of slot $i$'s pairs with
     /// the eight slots from $j$ on, lane by lane), zero when the pair does not interact
     /// (outside the reach, $W'$ vanishing for both smoothing lengths, or coincident
@@ -277,7 +308,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     /// the tile of `len` slots starting at `first`, and slot `i`'s own side to `own_sums`
     /// when `OWNER` (slot `i` lies in the tile; not for its halo).
     #[inline(always)]
-    fn pairs_of<const OWNER: bool>(
+    fn pairs_of<const OWNER: bool, const COUNTED: bool>(
         &self,
         i: usize,
         from: usize,
@@ -289,17 +320,22 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let input = self.pairs.input;
         let n = input.position.len();
         let side = self.side;
-        if side == 0 || from > side {
+        // The last slot to look at, and how far out pairs can interact: with the
+        // support counts the last possible partner, with any reach; else `side` slots
+        // at most, up to the first slot out of reach.
+        let (last, reach) = if COUNTED {
+            (self.pairs.factors.forward_extent(i), f64::INFINITY)
+        } else {
+            let h = input.smoothing_length[i];
+            let h_max = self
+                .pairs
+                .factors
+                .max_over(ring_slot(n, i, 1, true), ring_slot(n, i, side, true));
+            (side, SUPPORT * f64::max(h, h_max))
+        };
+        if last == 0 || from > last {
             return;
         }
-        let h = input.smoothing_length[i];
-        let reach = SUPPORT
-            * f64::max(
-                h,
-                self.pairs
-                    .factors
-                    .max_over(ring_slot(n, i, 1, true), ring_slot(n, i, side, true)),
-            );
         let own = self.pairs.factors.own(input, i, reach);
         // The tile slot of slot j, or `len` and beyond when j lies outside the tile.
         let tile_slot = |j: usize| if j >= first { j - first } else { j + n - first };
@@ -308,7 +344,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         // steps), so their lanes add exact zeros.
         let chunk_limit = if side < LANES { n - 1 } else { side };
         let mut s = from;
-        while s <= side {
+        while s <= last {
             if let Some(start) = chunk_start::<LANES>(n, i, s, true, chunk_limit) {
                 let t = self.pair_terms::<F64x8>(&own, i, start);
                 if OWNER {
@@ -318,14 +354,14 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                 // they lie outside the tile, so that the lanes need no branch.
                 let t0 = tile_slot(start);
                 partners.add_chunk(if t0 < len { t0 } else { TILE }, &t);
-                if !lane(t.within, LANES - 1) {
+                if !COUNTED && !lane(t.within, LANES - 1) {
                     break;
                 }
                 s += LANES;
             } else {
                 let j = ring_slot(n, i, s, true);
                 let t = self.pair_terms::<f64>(&own, i, j);
-                if !t.within {
+                if !COUNTED && !t.within {
                     break;
                 }
                 if OWNER {

@@ -34,10 +34,12 @@
 //! distance from $j$ to its $k$-th nearest, a particle with $k$ or more others between
 //! it and $i$ lies outside both supports. The density loop looks out from slot $i$ on
 //! both sides until $r_{ij} \ge 2h_i$. The force loop evaluates each pair once, from its
-//! earlier slot: slot $i$ looks at most $k$ slots forward, and stops earlier once
-//! $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the largest smoothing length among
-//! those $k$ slots (bounded from above by block maxima); the pair's terms go to both
-//! particles, summed in a fixed order per tile of slots ([`forces_into`]). Supports of
+//! earlier slot: with the support counts of the neighbour finder
+//! ([`crate::sph::neighbors::SupportCounts`]), slot $i$ looks forward exactly as far as
+//! its last possible partner; without them, at most $k$ slots forward, stopping earlier
+//! once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the largest smoothing length
+//! among those $k$ slots (bounded from above by block maxima). The pair's terms go to
+//! both particles, summed in a fixed order per tile of slots ([`forces_into`]). Supports of
 //! fewer than eight slots a side are cheaper gathered from both sides, each slot summing
 //! its own side of its pairs ([`gathered_forces_into`]).
 //! With $h = \eta m/\rho$ ([`crate::sph::smoothing`]) $k$ is the most slots any support spans

@@ -28,6 +28,9 @@ pub struct ForceWorkspace {
     pub(super) pressure_term: Vec<f64>,
     pub(super) inverse_smoothing_length: Vec<f64>,
     block_max_smoothing_length: Vec<f64>,
+    /// How many slots ahead each slot's last possible partner lies, from the support
+    /// counts when the input has them (empty otherwise).
+    forward_extent: Vec<u32>,
     /// Blocks hold $2^{\rm shift}$ slots, so that a slot's block is a shift away.
     block_shift: u32,
 }
@@ -49,27 +52,49 @@ impl ForceWorkspace {
         self.inverse_smoothing_length.resize(n, 0.0);
         self.block_max_smoothing_length
             .resize(n.div_ceil(block), 0.0);
-        self.block_max_smoothing_length
+        // With support counts, each slot's forward extent instead of the block maxima.
+        let side = input.slots_per_side.min(n.saturating_sub(1) / 2);
+        self.forward_extent
+            .resize(if input.counts.is_some() { n } else { 0 }, 0);
+        let fill = |b: usize, h_max: &mut f64, pressure_term: &mut [f64], inverse_h: &mut [f64]| {
+            let first = b * block;
+            *h_max = 0.0;
+            for (s, (pt, ih)) in pressure_term
+                .iter_mut()
+                .zip(inverse_h.iter_mut())
+                .enumerate()
+            {
+                let h = input.smoothing_length[first + s];
+                let rho = input.density[first + s];
+                *pt = pressure.pressure_term(first + s, input.pressure[first + s], rho);
+                *ih = 1.0 / h;
+                *h_max = f64::max(*h_max, h);
+            }
+        };
+        let blocks = self
+            .block_max_smoothing_length
             .par_iter_mut()
             .zip(self.pressure_term.par_chunks_mut(block))
             .zip(self.inverse_smoothing_length.par_chunks_mut(block))
             .enumerate()
-            .with_min_len((crate::PAR_MIN_LEN / block).max(1))
-            .for_each(|(b, ((h_max, pressure_term), inverse_h))| {
-                let first = b * block;
-                *h_max = 0.0;
-                for (s, (pt, ih)) in pressure_term
-                    .iter_mut()
-                    .zip(inverse_h.iter_mut())
-                    .enumerate()
-                {
-                    let h = input.smoothing_length[first + s];
-                    let rho = input.density[first + s];
-                    *pt = pressure.pressure_term(first + s, input.pressure[first + s], rho);
-                    *ih = 1.0 / h;
-                    *h_max = f64::max(*h_max, h);
-                }
-            });
+            .with_min_len((crate::PAR_MIN_LEN / block).max(1));
+        match input.counts {
+            None => blocks.for_each(|(b, ((h_max, pt), ih))| fill(b, h_max, pt, ih)),
+            Some(counts) => blocks
+                .zip(self.forward_extent.par_chunks_mut(block))
+                .for_each(|((b, ((h_max, pt), ih)), extent)| {
+                    fill(b, h_max, pt, ih);
+                    for (s, e) in extent.iter_mut().enumerate() {
+                        *e = counts.forward_extent(b * block + s, side);
+                    }
+                }),
+        }
+    }
+
+    /// How many slots ahead slot `i`'s last possible partner lies (support counts only).
+    #[inline(always)]
+    pub(super) fn forward_extent(&self, i: usize) -> usize {
+        self.forward_extent[i] as usize
     }
 
     /// Largest $h$ over slots `first..=last` (cyclically), by whole blocks.

@@ -2,6 +2,7 @@
 
 use crate::particles::Particles;
 use crate::sph::lanes::Real;
+use crate::sph::neighbors::SupportCounts;
 
 /// Monaghan (1992) artificial viscosity settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,6 +58,11 @@ pub struct ForceInput<'a> {
     /// slots any support spans on one side
     /// ([`crate::sph::smoothing::Summary::slots_per_side`]).
     pub slots_per_side: usize,
+    /// The support counts of the smoothing lengths, when known
+    /// ([`crate::sph::neighbors::SupportCounts`]): each slot's walk then ends at the last
+    /// slot it can interact with. Without them it ends at the first slot beyond
+    /// $2\max(h_i, h_{\max})$; the results are the same bit for bit.
+    pub counts: Option<&'a SupportCounts>,
     /// Domain length $L$.
     pub length: f64,
 }
@@ -105,6 +111,7 @@ pub fn force_views(
             sound_speed: &p.sound_speed,
             smoothing_length: &p.smoothing_length,
             slots_per_side,
+            counts: None,
             length,
         },
         output: ForceOutput {

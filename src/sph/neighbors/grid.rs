@@ -26,6 +26,7 @@ use rayon::prelude::*;
 
 use super::list::{NeighborFinder, NeighborList};
 use super::ring::{nearer, periodic_distance};
+use super::support::SupportCounts;
 
 /// Counting sort of particles into cells, producing a position-order permutation.
 #[derive(Clone, Debug, Default)]
@@ -204,33 +205,93 @@ impl Window {
         Window { left }
     }
 
-    /// Distance from slot `r` to the last of its $k$ nearest: the later in order of the
-    /// window's two ends.
+    /// Distance from slot `r` to the last of its $k$ nearest (the later in order of the
+    /// window's two ends), and the window's slots on each side less that farthest one:
+    /// support counts for $2h = $ that distance ([`SupportCounts`]), every slot outside
+    /// lying at least that far. They are [`SupportCounts::count_into`]'s counts, but for
+    /// a slot at the other end at the very same distance, or coincident with the
+    /// farthest: the slot is then counted, and adds zeros.
     #[inline]
-    fn farthest(self, position: &[f64], id: &[u32], length: f64, k: usize, r: usize) -> f64 {
+    fn farthest(
+        self,
+        position: &[f64],
+        id: &[u32],
+        length: f64,
+        k: usize,
+        r: usize,
+    ) -> (f64, u32, u32) {
         let n = position.len();
         let x = position[r];
-        let right = k - self.left;
+        let (left, right) = (self.left, k - self.left);
         let distance = |slot: usize| periodic_distance(x, position[slot], length);
-        match (self.left, right) {
-            (0, _) => distance(after(n, r, right)),
-            (_, 0) => distance(before(n, r, self.left)),
-            (left, right) => {
-                let (l, rr) = (before(n, r, left), after(n, r, right));
-                let (dl, dr) = (distance(l), distance(rr));
-                if nearer(dl, id[l], dr, id[rr]) {
-                    dr
-                } else {
-                    dl
-                }
-            }
-        }
+        let (l, rr) = (before(n, r, left), after(n, r, right));
+        let (d_left, d_right) = (distance(l), distance(rr));
+        let left_is_farthest = right == 0 || (left > 0 && !nearer(d_left, id[l], d_right, id[rr]));
+        let far = if left_is_farthest { d_left } else { d_right };
+        let (left_is_farthest, right_is_farthest) = (
+            usize::from(left_is_farthest),
+            usize::from(!left_is_farthest),
+        );
+        (
+            far,
+            left.saturating_sub(left_is_farthest) as u32,
+            right.saturating_sub(right_is_farthest) as u32,
+        )
     }
 }
 
 /// The window finder over slots kept in position order by [`CellGrid`].
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GridFinder;
+
+impl GridFinder {
+    /// $h$ of every slot, and with `counts` its support counts, from the windows.
+    fn windows_into(
+        position: &[f64],
+        id: &[u32],
+        length: f64,
+        k: usize,
+        smoothing_length: &mut [f64],
+        counts: Option<&mut SupportCounts>,
+    ) -> f64 {
+        let n = position.len();
+        let run = |chunk: usize, hs: &mut [f64], mut counted: Option<(&mut [u32], &mut [u32])>| {
+            let first = chunk * WINDOW_RUN;
+            let mut window = Window::merged(position, id, length, k, first);
+            let mut largest = 0.0;
+            for (s, h) in hs.iter_mut().enumerate() {
+                let r = first + s;
+                if s > 0 {
+                    window = window.slid(position, id, length, k, r);
+                }
+                let (far, before_r, after_r) = window.farthest(position, id, length, k, r);
+                *h = 0.5 * far;
+                largest = f64::max(largest, *h);
+                if let Some((before, after)) = counted.as_mut() {
+                    (before[s], after[s]) = (before_r, after_r);
+                }
+            }
+            largest
+        };
+        match counts {
+            None => smoothing_length
+                .par_chunks_mut(WINDOW_RUN)
+                .enumerate()
+                .map(|(chunk, hs)| run(chunk, hs, None))
+                .reduce(|| 0.0, f64::max),
+            Some(counts) => {
+                counts.resize(n);
+                smoothing_length
+                    .par_chunks_mut(WINDOW_RUN)
+                    .zip(counts.before.par_chunks_mut(WINDOW_RUN))
+                    .zip(counts.after.par_chunks_mut(WINDOW_RUN))
+                    .enumerate()
+                    .map(|(chunk, ((hs, before), after))| run(chunk, hs, Some((before, after))))
+                    .reduce(|| 0.0, f64::max)
+            }
+        }
+    }
+}
 
 impl NeighborFinder for GridFinder {
     fn smoothing_lengths_into(
@@ -241,24 +302,19 @@ impl NeighborFinder for GridFinder {
         k: usize,
         smoothing_length: &mut [f64],
     ) -> f64 {
-        smoothing_length
-            .par_chunks_mut(WINDOW_RUN)
-            .enumerate()
-            .map(|(chunk, hs)| {
-                let first = chunk * WINDOW_RUN;
-                let mut window = Window::merged(position, id, length, k, first);
-                let mut largest = 0.0;
-                for (s, h) in hs.iter_mut().enumerate() {
-                    let r = first + s;
-                    if s > 0 {
-                        window = window.slid(position, id, length, k, r);
-                    }
-                    *h = 0.5 * window.farthest(position, id, length, k, r);
-                    largest = f64::max(largest, *h);
-                }
-                largest
-            })
-            .reduce(|| 0.0, f64::max)
+        Self::windows_into(position, id, length, k, smoothing_length, None)
+    }
+
+    fn smoothing_lengths_and_counts_into(
+        &mut self,
+        position: &[f64],
+        id: &[u32],
+        length: f64,
+        k: usize,
+        smoothing_length: &mut [f64],
+        counts: &mut SupportCounts,
+    ) -> f64 {
+        Self::windows_into(position, id, length, k, smoothing_length, Some(counts))
     }
 
     fn neighbor_lists_into(

@@ -28,6 +28,8 @@ impl NeighborList {
     }
 }
 
+use super::support::SupportCounts;
+
 /// Finds the $k$ nearest neighbours and the smoothing lengths.
 ///
 /// Positions must be in cyclic position order by `(position, id)` (the integrator keeps
@@ -45,6 +47,23 @@ pub trait NeighborFinder: Send {
         k: usize,
         smoothing_length: &mut [f64],
     ) -> f64;
+
+    /// [`NeighborFinder::smoothing_lengths_into`], and the support counts of those
+    /// $h_i$ into `counts` ([`SupportCounts::count_into`], whose result a finder may
+    /// find another way). Slots must be in cyclic position order.
+    fn smoothing_lengths_and_counts_into(
+        &mut self,
+        position: &[f64],
+        id: &[u32],
+        length: f64,
+        k: usize,
+        smoothing_length: &mut [f64],
+        counts: &mut SupportCounts,
+    ) -> f64 {
+        let largest = self.smoothing_lengths_into(position, id, length, k, smoothing_length);
+        counts.count_into(position, smoothing_length, length);
+        largest
+    }
 
     /// Writes the neighbour lists, each nearest first.
     fn neighbor_lists_into(

@@ -18,7 +18,9 @@
 //! Both use [`periodic_separation`], the one place the periodic distance is computed.
 //!
 //! The ring arithmetic (distances, ordering, slot walks) is in `ring`, [`NeighborList`]
-//! and [`NeighborFinder`] in `list`, and [`finder`] in `select`; this module only
+//! and [`NeighborFinder`] in `list`, [`finder`] in `select`, and [`SupportCounts`] (how
+//! many slots on each side lie inside a support, which end the density and force
+//! loops' walks) in `support`; this module only
 //! declares them and re-exports their items, so `sph1d::neighbors::periodic_separation`
 //! and the like keep their paths.
 
@@ -27,6 +29,7 @@ mod list;
 mod ring;
 mod select;
 pub mod sort;
+mod support;
 
 pub use grid::GridFinder;
 pub use list::{NeighborFinder, NeighborList};
@@ -36,3 +39,4 @@ pub use ring::{
 };
 pub use select::finder;
 pub use sort::SortFinder;
+pub use support::SupportCounts;
