@@ -206,11 +206,7 @@ impl Window {
     }
 
     /// Distance from slot `r` to the last of its $k$ nearest (the later in order of the
-    /// window's two ends), and the window's slots on each side less that farthest one:
-    /// support counts for $2h = $ that distance ([`SupportCounts`]), every slot outside
-    /// lying at least that far. They are [`SupportCounts::count_into`]'s counts, but for
-    /// a slot at the other end at the very same distance, or coincident with the
-    /// farthest: the slot is then counted, and adds zeros.
+    /// window's two ends), and whether that is the left end.
     #[inline]
     fn farthest(
         self,
@@ -219,23 +215,41 @@ impl Window {
         length: f64,
         k: usize,
         r: usize,
-    ) -> (f64, u32, u32) {
+    ) -> (f64, bool) {
         let n = position.len();
         let x = position[r];
-        let (left, right) = (self.left, k - self.left);
+        let right = k - self.left;
         let distance = |slot: usize| periodic_distance(x, position[slot], length);
-        let (l, rr) = (before(n, r, left), after(n, r, right));
-        let (d_left, d_right) = (distance(l), distance(rr));
-        let left_is_farthest = right == 0 || (left > 0 && !nearer(d_left, id[l], d_right, id[rr]));
-        let far = if left_is_farthest { d_left } else { d_right };
-        let (left_is_farthest, right_is_farthest) = (
+        match (self.left, right) {
+            (0, _) => (distance(after(n, r, right)), false),
+            (_, 0) => (distance(before(n, r, self.left)), true),
+            (left, right) => {
+                let (l, rr) = (before(n, r, left), after(n, r, right));
+                let (dl, dr) = (distance(l), distance(rr));
+                if nearer(dl, id[l], dr, id[rr]) {
+                    (dr, false)
+                } else {
+                    (dl, true)
+                }
+            }
+        }
+    }
+
+    /// The window's slots on each side less the farthest one: support counts for $2h$ =
+    /// the distance to it ([`SupportCounts`]), every slot outside lying at least that
+    /// far. They are [`SupportCounts::count_into`]'s counts, but for a slot at the other
+    /// end at the very same distance, or coincident with the farthest: that slot is then
+    /// counted, and adds zeros.
+    #[inline]
+    fn support_counts(self, k: usize, left_is_farthest: bool) -> (u32, u32) {
+        let (left, right) = (self.left, k - self.left);
+        let (left_out, right_out) = (
             usize::from(left_is_farthest),
             usize::from(!left_is_farthest),
         );
         (
-            far,
-            left.saturating_sub(left_is_farthest) as u32,
-            right.saturating_sub(right_is_farthest) as u32,
+            left.saturating_sub(left_out) as u32,
+            right.saturating_sub(right_out) as u32,
         )
     }
 }
@@ -255,6 +269,8 @@ impl GridFinder {
         counts: Option<&mut SupportCounts>,
     ) -> f64 {
         let n = position.len();
+        // One task's slots, from the merged window of its first one: their h, and their
+        // support counts into `counted`; the largest h.
         let run = |chunk: usize, hs: &mut [f64], mut counted: Option<(&mut [u32], &mut [u32])>| {
             let first = chunk * WINDOW_RUN;
             let mut window = Window::merged(position, id, length, k, first);
@@ -264,11 +280,11 @@ impl GridFinder {
                 if s > 0 {
                     window = window.slid(position, id, length, k, r);
                 }
-                let (far, before_r, after_r) = window.farthest(position, id, length, k, r);
+                let (far, left_is_farthest) = window.farthest(position, id, length, k, r);
                 *h = 0.5 * far;
                 largest = f64::max(largest, *h);
                 if let Some((before, after)) = counted.as_mut() {
-                    (before[s], after[s]) = (before_r, after_r);
+                    (before[s], after[s]) = window.support_counts(k, left_is_farthest);
                 }
             }
             largest
