@@ -420,7 +420,7 @@ struct Workspace {
     scratch_u32: Vec<u32>,
     forces: hydro::ForceWorkspace,
     /// The support counts of the $h_i$ from the neighbour finder (neighbour smoothing
-    /// only), which end the density and force loops' walks.
+    /// with the pair-once force loop only), which end that loop's walks.
     counts: SupportCounts,
     /// $\Omega_i$ of the grad-h terms (density smoothing only).
     omega: Vec<f64>,

@@ -7,11 +7,10 @@
 //! a_i = \max\{s : d(i, i + s') < 2h_i \ \forall s' \le s\}.$$
 //! With $h_i$ from the $k$ nearest, the run of the $k$ nearest has the farthest on its
 //! edge ($d = 2h_i$, outside), so $a_i + b_i \le k - 1$. The pair $(i, j)$ with $j$ the
-//! slot $s$ steps after $i$ interacts ($r_{ij} < 2\max(h_i, h_j)$) exactly when
+//! slot $s$ steps after $i$ can interact ($r_{ij} < 2\max(h_i, h_j)$) only when
 //! $s \le a_i$ or $s \le b_j$: the force loop's forward walk from $i$ ends at
 //! $$e_i = \max\bigl(a_i, \max\{s : b_{i+s} \ge s\}\bigr)$$
-//! ([`SupportCounts::forward_extent`]), and the density loop's walks at $b_i$
-//! and $a_i$, with no distance test deciding where they stop.
+//! ([`SupportCounts::forward_extent`]), with no distance test deciding where it stops.
 //!
 //! [`SupportCounts::count_into`] finds the counts from any $h$ by walking out from each
 //! slot; the grid finder finds them with the smoothing lengths, from its windows (the
