@@ -268,58 +268,59 @@ fn drift<R: Real>(previous: &Previous, i: usize, half: f64, dt: f64, length: f64
     (R::select(wrapped.ge(l), R::splat(0.0), wrapped), v_half)
 }
 
-/// The opening kick and the drift of the slots from `i0` on (eight together when the
-/// chunk holds eight), from the kept state into the chunk's `x`, `v`, `u`, $v^{n+1/2}$
-/// and $u^{n+1/2}$; how many of them are followed, in the cyclic order of (x, id), by a
-/// slot that comes before them (each slot also drifts its successor, from the same kept
-/// numbers, so to the same bits).
-#[allow(clippy::too_many_arguments)]
+/// The opening kick and the drift of slot `i` (or of the eight slots from `i` on, lane
+/// by lane), from the kept state into `x`, `v`, `u`, $v^{n+1/2}$ and $u^{n+1/2}$ at `at`.
+#[inline(always)]
+fn kick_and_drift_at<R: Real>(
+    previous: &Previous,
+    i: usize,
+    (half, dt, length): (f64, f64, f64),
+    [x, v, u, v_half, u_half]: [&mut [f64]; 5],
+    at: usize,
+) {
+    let (moved, vh) = drift::<R>(previous, i, half, dt, length);
+    let dudt = R::load_from(previous.energy_rate, i);
+    let uh = R::load_from(previous.specific_energy, i) + R::splat(half) * dudt;
+    moved.store_to(x, at);
+    vh.store_to(v_half, at);
+    uh.store_to(u_half, at);
+    (vh + R::splat(half) * R::load_from(previous.acceleration, i)).store_to(v, at);
+    (uh + R::splat(half) * dudt).store_to(u, at);
+}
+
+/// [`kick_and_drift_at`] of the chunk of slots from `i0` on (eight together when it
+/// holds eight); how many of them are followed, in the cyclic order of (x, id), by a
+/// slot that comes before them. The chunk also drifts the slot after it, from the same
+/// kept numbers as that slot's own chunk, so to the same bits.
 #[inline(always)]
 fn kick_and_drift_chunk(
     previous: &Previous,
     id: &[u32],
-    (half, dt, length): (f64, f64, f64),
+    times: (f64, f64, f64),
     i0: usize,
-    x: &mut [f64],
-    v: &mut [f64],
-    u: &mut [f64],
-    v_half: &mut [f64],
-    u_half: &mut [f64],
+    [x, v, u, v_half, u_half]: [&mut [f64]; 5],
 ) -> usize {
-    let n = id.len();
-    if x.len() == LANES {
-        let (moved, vh) = drift::<F64x8>(previous, i0, half, dt, length);
-        let dudt = F64x8::load_from(previous.energy_rate, i0);
-        let uh = F64x8::load_from(previous.specific_energy, i0) + F64x8::splat(half) * dudt;
-        let a = F64x8::load_from(previous.acceleration, i0);
-        moved.store_to(x, 0);
-        vh.store_to(v_half, 0);
-        uh.store_to(u_half, 0);
-        (vh + F64x8::splat(half) * a).store_to(v, 0);
-        (uh + F64x8::splat(half) * dudt).store_to(u, 0);
+    let (n, len) = (id.len(), x.len());
+    if len == LANES {
+        kick_and_drift_at::<F64x8>(previous, i0, times, [x, v, u, v_half, u_half], 0);
     } else {
-        for l in 0..x.len() {
-            let i = i0 + l;
-            let dudt = previous.energy_rate[i];
-            (x[l], v_half[l]) = drift::<f64>(previous, i, half, dt, length);
-            u_half[l] = previous.specific_energy[i] + half * dudt;
-            v[l] = v_half[l] + half * previous.acceleration[i];
-            u[l] = u_half[l] + half * dudt;
+        for l in 0..len {
+            let out = [&mut *x, &mut *v, &mut *u, &mut *v_half, &mut *u_half];
+            kick_and_drift_at::<f64>(previous, i0 + l, times, out, l);
         }
     }
-    let last = i0 + x.len() - 1;
+    let last = i0 + len - 1;
     let next = if last + 1 == n { 0 } else { last + 1 };
+    let (half, dt, length) = times;
     let (x_next, _) = drift::<f64>(previous, next, half, dt, length);
     let ahead = |l: usize| {
-        if l + 1 < x.len() {
+        if l + 1 < len {
             (x[l + 1], id[i0 + l + 1])
         } else {
             (x_next, id[next])
         }
     };
-    (0..x.len())
-        .filter(|&l| ahead(l) < (x[l], id[i0 + l]))
-        .count()
+    (0..len).filter(|&l| ahead(l) < (x[l], id[i0 + l])).count()
 }
 
 /// What the closing kick reads: $v^{n+1/2}$, $u^{n+1/2}$, the new rates, and the state
@@ -606,14 +607,20 @@ impl Simulation {
         })
     }
 
+    /// Whether the force loop ends its walks at the neighbour finder's support counts:
+    /// the pair-once loop does (with neighbour smoothing), the gathered one has no use
+    /// for them, and then the finder does not count them.
+    fn walks_end_at_counts(&self) -> bool {
+        !hydro::gathers(self.scene.sph.neighbors, self.particles.len())
+    }
+
     /// $h_i$ from the neighbour finder; returns the largest, checked against $L/4$.
     fn smoothing_lengths_from_neighbors(&mut self) -> Result<f64, Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
+        let counted = self.walks_end_at_counts();
         let p = &mut self.particles;
-        // The support counts only for the pair-once force loop, which ends its walks at
-        // them (the gathered one has no use for them).
-        let max_smoothing_length = if hydro::gathers(k, p.len()) {
+        let max_smoothing_length = if !counted {
             self.finder.smoothing_lengths_into(
                 &p.position,
                 &p.id,
@@ -736,9 +743,10 @@ impl Simulation {
         let reconstruction = self
             .reconstruction
             .map(|r| (r, self.workspace.velocity_gradient.as_slice()));
+        let walks_end_at_counts = self.walks_end_at_counts();
         let views = hydro::force_views(&mut self.particles, slots_per_side, length);
         let (mut input, output, alpha) = (views.input, views.output, views.viscosity_alpha);
-        if max_smoothing_length_given && !hydro::gathers(slots_per_side, input.position.len()) {
+        if max_smoothing_length_given && walks_end_at_counts {
             input.counts = Some(&self.workspace.counts);
         }
         let omega = &self.workspace.omega;
@@ -1036,8 +1044,8 @@ impl Simulation {
             .enumerate()
             .with_min_len(crate::PAR_MIN_LEN / LANES)
             .map(|(chunk, ((((x, v), u), v_half), u_half))| {
-                let times = (half, dt, length);
-                kick_and_drift_chunk(&previous, id, times, chunk * LANES, x, v, u, v_half, u_half)
+                let out = [x, v, u, v_half, u_half];
+                kick_and_drift_chunk(&previous, id, (half, dt, length), chunk * LANES, out)
             })
             .sum();
         self.time += dt;
