@@ -154,7 +154,7 @@ impl Partners {
 /// Each pair is evaluated once, from its earlier slot $i$, and its terms go to both
 /// particles. Slot $i$ visits the slots after it, nearest first: with the input's
 /// support counts, up to its forward extent (the last slot whose support, or $i$'s,
-/// holds the other, [`crate::sph::neighbors::SupportCounts::forward_extent`]); without,
+/// holds the other, [`crate::sph::neighbors::SupportCounts::forward_extents_into`]); without,
 /// up to $k$ of them and until one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the
 /// maximum over the blocks of slots that those $k$ slots touch: beyond that no pair can
 /// interact. Both walks add the same terms in the same order, so the results are the

@@ -84,9 +84,7 @@ impl ForceWorkspace {
                 .zip(self.forward_extent.par_chunks_mut(block))
                 .for_each(|((b, ((h_max, pt), ih)), extent)| {
                     fill(b, h_max, pt, ih);
-                    for (s, e) in extent.iter_mut().enumerate() {
-                        *e = counts.forward_extent(b * block + s, side);
-                    }
+                    counts.forward_extents_into(b * block, side, extent);
                 }),
         }
     }

@@ -10,7 +10,7 @@
 //! slot $s$ steps after $i$ can interact ($r_{ij} < 2\max(h_i, h_j)$) only when
 //! $s \le a_i$ or $s \le b_j$: the force loop's forward walk from $i$ ends at
 //! $$e_i = \max\bigl(a_i, \max\{s : b_{i+s} \ge s\}\bigr)$$
-//! ([`SupportCounts::forward_extent`]), with no distance test deciding where it stops.
+//! ([`SupportCounts::forward_extents_into`]), with no distance test deciding where it stops.
 //!
 //! [`SupportCounts::count_into`] finds the counts from any $h$ by walking out from each
 //! slot; the grid finder finds them with the smoothing lengths, from its windows (the
@@ -79,37 +79,98 @@ impl SupportCounts {
             });
     }
 
-    /// $e_i$ of slot `i` (module docs), looking at most `side` slots ahead (the most
-    /// slots between two particles that interact).
-    #[inline]
-    pub fn forward_extent(&self, i: usize, side: usize) -> u32 {
+    /// $e_i$ of the slots `first .. first + extent.len()` into `extent` (module docs),
+    /// looking at most `side` slots ahead of each (the most slots between two particles
+    /// that interact), with `extent.len() + side < N`.
+    ///
+    /// Slot $j$, $t_j$ steps after `first`, reaches back to the slot $t_j - b_j$ steps
+    /// after it, so $i + e_i$ is the farthest $j$ with $t_j - \min(b_j, \text{side})
+    /// \le t_i$ (or $i + a_i$): one pass over the slots ahead marks each $j$ at the first
+    /// slot it reaches, and a running maximum carries it forward, $O(1)$ per slot instead
+    /// of a scan of `side`.
+    pub fn forward_extents_into(&self, first: usize, side: usize, extent: &mut [u32]) {
         let (before, n) = (&self.before, self.len());
-        // The farthest of the slots ahead, `start` steps and on, whose support reaches
-        // back to slot i.
-        let reaching_back = |start: u32, ahead: &[u32]| {
-            let mut farthest = 0;
-            for (s, &b) in ahead.iter().enumerate() {
-                let s = start + s as u32;
-                farthest = farthest.max(if b >= s { s } else { 0 });
-            }
-            farthest
-        };
         let side = side.min(n.saturating_sub(1));
-        let farthest = if i + side < n {
-            reaching_back(1, &before[i + 1..=i + side])
-        } else {
-            // The slots up to the end of the array, then those from slot 0 on.
-            let tail = n - 1 - i;
-            reaching_back(1, &before[i + 1..])
-                .max(reaching_back(tail as u32 + 1, &before[..side - tail]))
-        };
-        self.after[i].max(farthest)
+        let len = extent.len();
+        if len == 0 {
+            return;
+        }
+        debug_assert!(len + side < n, "{len} slots and {side} ahead of {n}");
+        // extent[t] first holds the farthest step t_j (+ 1, 0 for none) of the slots j
+        // whose support reaches back exactly to step t (to step 0, for those reaching
+        // further); the running maximum then turns it into i + e_i.
+        extent.fill(0);
+        let ahead = (len - 1 + side).min(n - 1);
+        for t_j in 1..=ahead {
+            let j = ring_slot(n, first, t_j, true);
+            let reached = t_j.saturating_sub(before[j].min(side as u32) as usize);
+            if reached < len {
+                let mark = &mut extent[reached];
+                *mark = (*mark).max(t_j as u32 + 1);
+            }
+        }
+        let mut farthest = 0;
+        for (t, e) in extent.iter_mut().enumerate() {
+            farthest = farthest.max(*e);
+            let reaching_back = (farthest as usize).saturating_sub(t + 1);
+            *e = self.after[first + t].max(reaching_back.min(side) as u32);
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// $e_i$ of one slot by its definition: the farthest of the `side` slots ahead whose
+    /// `before` count reaches back to slot `i`, or `after[i]`.
+    fn scanned_extent(counts: &SupportCounts, i: usize, side: usize) -> u32 {
+        let n = counts.len();
+        let reaching_back = (1..=side.min(n - 1))
+            .filter(|&s| counts.before[ring_slot(n, i, s, true)] as usize >= s)
+            .max()
+            .unwrap_or(0);
+        counts.after[i].max(reaching_back as u32)
+    }
+
+    /// $e_i$ of one slot from [`SupportCounts::forward_extents_into`], checked against
+    /// its definition.
+    fn extent_of(counts: &SupportCounts, i: usize, side: usize) -> u32 {
+        let mut extent = [0];
+        counts.forward_extents_into(i, side, &mut extent);
+        assert_eq!(extent[0], scanned_extent(counts, i, side), "slot {i}");
+        extent[0]
+    }
+
+    /// Blocks of slots at every offset and length agree with the definition slot by
+    /// slot, for random counts up to and beyond `side` (the ring included).
+    #[test]
+    fn block_extents_match_the_definition() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = |below: u32| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % u64::from(below)) as u32
+        };
+        for (n, side) in [(9, 4), (40, 8), (97, 16), (300, 64)] {
+            for _ in 0..20 {
+                let counts = SupportCounts {
+                    before: (0..n).map(|_| next(side as u32 + 3)).collect(),
+                    after: (0..n).map(|_| next(side as u32 + 1)).collect(),
+                };
+                for len in 1..=side.min(n - 1 - side) {
+                    let first = next((n - len + 1) as u32) as usize;
+                    let mut extent = vec![u32::MAX; len];
+                    counts.forward_extents_into(first, side, &mut extent);
+                    for (t, &e) in extent.iter().enumerate() {
+                        let expected = scanned_extent(&counts, first + t, side);
+                        assert_eq!(e, expected, "n {n} side {side} block {first}+{t}");
+                    }
+                }
+            }
+        }
+    }
 
     /// Counts of a lattice: with $2h = 3.5\Delta x$, three slots a side.
     #[test]
@@ -122,7 +183,7 @@ mod tests {
         assert_eq!(counts.before, vec![3; n]);
         assert_eq!(counts.after, vec![3; n]);
         for i in 0..n {
-            assert_eq!(counts.forward_extent(i, 8), 3);
+            assert_eq!(extent_of(&counts, i, 8), 3);
         }
     }
 
@@ -139,10 +200,10 @@ mod tests {
         assert_eq!((counts.before[10], counts.after[10]), (6, 6));
         assert_eq!((counts.before[3], counts.after[3]), (1, 1));
         for i in 4..10 {
-            assert_eq!(counts.forward_extent(i, 12), 10 - i as u32, "slot {i}");
+            assert_eq!(extent_of(&counts, i, 12), 10 - i as u32, "slot {i}");
         }
-        assert_eq!(counts.forward_extent(3, 12), 1);
-        assert_eq!(counts.forward_extent(10, 12), 6);
+        assert_eq!(extent_of(&counts, 3, 12), 1);
+        assert_eq!(extent_of(&counts, 10, 12), 6);
     }
 
     /// Across the end of the slot array, and with positions that wrap round $L$.
@@ -156,7 +217,7 @@ mod tests {
         assert_eq!(counts.before, vec![2; n]);
         assert_eq!(counts.after, vec![2; n]);
         for i in 0..n {
-            assert_eq!(counts.forward_extent(i, 4), 2);
+            assert_eq!(extent_of(&counts, i, 4), 2);
         }
     }
 }
