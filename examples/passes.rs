@@ -1,4 +1,5 @@
-//! Times the density and force passes alone, many times over, and prints the minimum
+//! Times the density and force passes alone, and the pair counts of a snapshot, many
+//! times over, and prints the minimum
 //! and median cost per particle: the minimum is what a noisy machine distorts least.
 //!
 //! `cargo run --release --example passes -- [N] [K] [STEPS]` (defaults 36000 64 20):
@@ -88,4 +89,18 @@ fn main() {
         }
         report(name, n, times);
     }
+    // Counted at output times only, not every step.
+    let mut times = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let start = Instant::now();
+        hydro::interacting_pairs_into(
+            &p.position,
+            &p.smoothing_length,
+            k,
+            length,
+            &mut p.interacting_pairs,
+        );
+        times.push(start.elapsed().as_secs_f64());
+    }
+    report("pair counts", n, times);
 }

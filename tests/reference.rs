@@ -457,7 +457,6 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         acceleration: &mut acceleration,
         energy_rate: &mut energy_rate,
         signal_velocity: &mut signal,
-        interacting_pairs: &mut pairs,
     };
     fn run<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         which: Loop,
@@ -515,6 +514,14 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
             output,
         ),
     }
+    // The pair counts, which the loops leave to output.
+    hydro::interacting_pairs_into(
+        &s.position,
+        &s.smoothing_length,
+        s.slots_per_side(),
+        s.length,
+        &mut pairs,
+    );
     (acceleration, energy_rate, signal, pairs)
 }
 
@@ -568,6 +575,41 @@ fn density_matches_all_pairs() {
     }
 }
 
+/// The pair counts snapshots show ([`hydro::interacting_pairs_into`], counted apart from
+/// the force loops) against all pairs, with the positions' drop at the end of the slot
+/// array and in its middle.
+#[test]
+fn pair_counts_match_all_pairs() {
+    for rotation in [0, PARTICLES / 3, PARTICLES - 5] {
+        for (seed, jump) in JUMPS.into_iter().enumerate() {
+            let s = Disordered::new(jump, PARTICLES, 20 + seed as u64).rotated(rotation);
+            let mut pairs = vec![u32::MAX; s.len()];
+            hydro::interacting_pairs_into(
+                &s.position,
+                &s.smoothing_length,
+                s.slots_per_side(),
+                s.length,
+                &mut pairs,
+            );
+            let form = Form::AveragedGradient;
+            let reference = forces_all_pairs(
+                &CubicSpline,
+                &viscosity(),
+                &ConstantViscosity,
+                form,
+                &s,
+                None,
+                None,
+            );
+            assert_eq!(pairs, reference.3, "{jump:?} rotated by {rotation}");
+            assert!(
+                pairs.iter().any(|&p| p > 16),
+                "{jump:?}: too few pairs to test"
+            );
+        }
+    }
+}
+
 /// Compares the fast force loop with the reference for one form and viscosity scale.
 fn forces_match(form: Form, switched: bool) {
     let viscosity = viscosity();
@@ -608,7 +650,6 @@ fn forces_match(form: Form, switched: bool) {
                     assert_eq!(bits(&counted.0), bits(&reach.0), "{what}: dv/dt");
                     assert_eq!(bits(&counted.1), bits(&reach.1), "{what}: du/dt");
                     assert_eq!(bits(&counted.2), bits(&reach.2), "{what}: signal velocity");
-                    assert_eq!(counted.3, reach.3, "{what}: pair counts");
                 }
             }
         });

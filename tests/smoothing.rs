@@ -170,15 +170,13 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             counts: None,
             length,
         };
-        let (mut a, mut dudt, mut vsig, mut pairs) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0; n]);
+        let (mut a, mut dudt, mut vsig) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         pressure_form(
             &input,
             ForceOutput {
                 acceleration: &mut a,
                 energy_rate: &mut dudt,
                 signal_velocity: &mut vsig,
-                interacting_pairs: &mut pairs,
             },
         );
         a
@@ -260,7 +258,7 @@ fn a_failed_density_mode_step_restores_the_previous_state_exactly() {
     for _ in 0..5 {
         simulation.step(simulation.courant_time_step()).unwrap();
     }
-    simulation.refresh_equation_of_state();
+    simulation.prepare_output();
     let before = simulation.particles.clone();
     let error = simulation
         .step(1e3 * simulation.courant_time_step())

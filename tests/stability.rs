@@ -66,7 +66,7 @@ fn max_steps_stops_the_run_and_keeps_the_last_good_state() {
     }
     assert_eq!(kept.meta.time, simulation.time);
     // As in every snapshot, P and c are those of the stored rho and u.
-    simulation.refresh_equation_of_state();
+    simulation.prepare_output();
     assert!(
         kept.particles == simulation.particles,
         "the last good state differs"
@@ -239,7 +239,7 @@ fn failed_step_after_several_restores_the_previous_state_exactly() {
     for _ in 0..5 {
         simulation.step(simulation.courant_time_step()).unwrap();
     }
-    simulation.refresh_equation_of_state();
+    simulation.prepare_output();
     let before = simulation.particles.clone();
     let (time, step) = (simulation.time, simulation.step);
     // A thousand Courant steps at once drives some energy negative.

@@ -359,7 +359,7 @@ fn drive(
     cost.log_seconds += clock.elapsed().as_secs_f64();
     let mut writer = SnapshotWriter::default();
     let mut write_snapshot = |simulation: &mut Simulation, index: usize| {
-        simulation.refresh_equation_of_state();
+        simulation.prepare_output();
         let path = out.join(snapshot_name(index));
         writer.submit(path, meta(simulation), &simulation.particles)
     };
@@ -439,7 +439,7 @@ fn drive(
         if let Some(bar) = bar {
             bar.finish_and_clear();
         }
-        simulation.refresh_equation_of_state();
+        simulation.prepare_output();
         let snapshot = out.join(interrupted_name(simulation.step));
         snapshot::write(&snapshot, &meta(&simulation), &simulation.particles)?;
         return Err(RunError::Interrupted {
@@ -483,7 +483,7 @@ fn stop(
     out: &Path,
     meta: &dyn Fn(&Simulation) -> SnapshotMeta,
 ) -> RunError {
-    simulation.refresh_equation_of_state();
+    simulation.prepare_output();
     let last_good = out.join(last_good_name(simulation.step));
     match snapshot::write(&last_good, &meta(simulation), &simulation.particles) {
         Ok(_bytes) => RunError::Unstable {

@@ -519,6 +519,7 @@ impl Simulation {
             simulation.reorders += 1;
         }
         simulation.force_pass(0.0)?;
+        simulation.prepare_output();
         Ok(simulation)
     }
 
@@ -905,7 +906,7 @@ impl Simulation {
 
     /// Pressure and sound speed of the current density and energy. The force pass
     /// evaluates them with the predicted energies $\tilde u$, which the closing kick
-    /// replaces by $u^{n+1}$; output calls this so that a snapshot's $P$ and $c$ are
+    /// replaces by $u^{n+1}$; output calls this ([`Simulation::prepare_output`]) so that a snapshot's $P$ and $c$ are
     /// those of its own $\rho$ and $u$. The next force pass recomputes both, so the run
     /// itself does not change.
     pub fn refresh_equation_of_state(&mut self) {
@@ -915,6 +916,34 @@ impl Simulation {
             &p.specific_energy,
             &mut p.pressure,
             &mut p.sound_speed,
+        );
+    }
+
+    /// The columns a snapshot shows that the steps leave stale: pressure and sound
+    /// speed of the current $\rho$ and $u$ ([`Simulation::refresh_equation_of_state`])
+    /// and the pair counts of the current positions and $h$
+    /// ([`hydro::interacting_pairs_into`]). Output calls this before each snapshot; the
+    /// run itself does not change.
+    pub fn prepare_output(&mut self) {
+        self.refresh_equation_of_state();
+        let p = &mut self.particles;
+        // How far out pairs can interact: k slots with h from the k nearest, the widest
+        // support's slots on one side with h = eta m / rho.
+        let slots_per_side = match self.scene.sph.smoothing {
+            SmoothingKind::Neighbors => self.scene.sph.neighbors,
+            SmoothingKind::Density => {
+                let counts = &mut self.workspace.counts;
+                counts.count_into(&p.position, &p.smoothing_length, self.scene.length);
+                let widest = counts.before.iter().chain(&counts.after).max();
+                widest.map_or(0, |&s| s as usize)
+            }
+        };
+        hydro::interacting_pairs_into(
+            &p.position,
+            &p.smoothing_length,
+            slots_per_side,
+            self.scene.length,
+            &mut p.interacting_pairs,
         );
     }
 
@@ -1004,7 +1033,7 @@ impl Simulation {
                 debug_assert!(solved.is_ok(), "the kept state solved before: {solved:?}");
             }
         }
-        self.refresh_equation_of_state();
+        self.prepare_output();
     }
 
     /// Advances by one kick-drift-kick step of length `dt`. On an error `particles`

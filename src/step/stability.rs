@@ -289,7 +289,6 @@ pub struct LastGood {
     acceleration: Vec<f64>,
     energy_rate: Vec<f64>,
     signal_velocity: Vec<f64>,
-    interacting_pairs: Vec<u32>,
     viscosity_alpha: Vec<f64>,
     /// Ids and masses, copied when the step reorders the slots (`order_kept`).
     id: Vec<u32>,
@@ -320,11 +319,12 @@ pub struct Previous<'a> {
 
 impl LastGood {
     /// Keeps the state of `particles` at the start of a step: their positions,
-    /// velocities, energies, accelerations, energy rates, signal velocities and pair
-    /// counts move here (in O(1), no allocation once the fields have their size), and the
-    /// particles' fields of those names are left holding stale numbers, which the step
-    /// must overwrite: the kick and drift write $x$, $v$, $u$ from [`LastGood::previous`],
-    /// the force pass the rest.
+    /// velocities, energies, accelerations, energy rates and signal velocities move here
+    /// (in O(1), no allocation once the fields have their size), and the particles'
+    /// fields of those names are left holding stale numbers, which the step must
+    /// overwrite: the kick and drift write $x$, $v$, $u$ from [`LastGood::previous`], the
+    /// force pass the rest. (The pair counts are counted afresh for each snapshot,
+    /// [`crate::integrate::Simulation::prepare_output`].)
     pub fn take(&mut self, particles: &mut Particles, time: f64, step: u64) {
         let p = particles;
         let n = p.len();
@@ -339,8 +339,6 @@ impl LastGood {
             kept.resize(n, 0.0);
             std::mem::swap(kept, field);
         }
-        self.interacting_pairs.resize(n, 0);
-        std::mem::swap(&mut self.interacting_pairs, &mut p.interacting_pairs);
         self.viscosity_alpha.clone_from(&p.viscosity_alpha);
         self.order_kept = false;
         self.taken = true;
@@ -381,7 +379,6 @@ impl LastGood {
             p.id.clone_from(&self.id);
             p.mass.clone_from(&self.mass);
         }
-        p.interacting_pairs.clone_from(&self.interacting_pairs);
         for (to, from) in [
             (&mut p.position, &self.position),
             (&mut p.velocity, &self.velocity),
@@ -637,7 +634,6 @@ mod tests {
     fn last_good_keeps_what_a_step_cannot_recompute() {
         let mut p = Particles::from_scene(&Scene::seed());
         p.acceleration.fill(2.0);
-        p.interacting_pairs.fill(5);
         p.viscosity_alpha = vec![0.3; p.len()];
         let mut kept = LastGood::default();
         let mut back = p.clone();
@@ -661,7 +657,6 @@ mod tests {
                 // Only a reordering changes the masses.
                 p.mass.clone_from(&saved.mass);
             }
-            p.interacting_pairs.fill(0);
             p.viscosity_alpha.fill(-1.0);
             assert!(kept.restore_into(&mut p));
             assert_eq!((kept.time, kept.step), (0.5, 7));
@@ -676,10 +671,7 @@ mod tests {
                     "{name}, order changes: {order_changes}"
                 );
             }
-            assert_eq!(
-                (&p.id, &p.interacting_pairs),
-                (&saved.id, &saved.interacting_pairs)
-            );
+            assert_eq!(p.id, saved.id);
             assert_eq!(p.viscosity_alpha, saved.viscosity_alpha);
         }
     }

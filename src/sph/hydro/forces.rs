@@ -1,6 +1,6 @@
-//! The force loop: pressure forces, artificial viscosity, signal velocities and pair
-//! counts of every slot, each pair evaluated once (module docs of
-//! [`crate::sph::hydro`]).
+//! The force loop: pressure forces, artificial viscosity and signal velocities of every
+//! slot, each pair evaluated once (module docs of [`crate::sph::hydro`]). The pair counts
+//! that snapshots show are counted apart, at output times ([`super::interacting_pairs_into`]).
 
 use rayon::prelude::*;
 
@@ -31,8 +31,6 @@ struct PairTerms<R: Real> {
     partner_force: R,
     partner_heating: R,
     signal: R,
-    /// 1 if the pair interacts, else 0.
-    pairs: R,
 }
 
 /// Running sums of one particle's forward pairs, one per lane of a chunk: lane `l` sums
@@ -44,7 +42,6 @@ struct Sums {
     acceleration: [f64; LANES],
     energy_rate: [f64; LANES],
     signal_velocity: [f64; LANES],
-    pairs: [f64; LANES],
 }
 
 impl Sums {
@@ -53,7 +50,6 @@ impl Sums {
             acceleration: [0.0; LANES],
             energy_rate: [0.0; LANES],
             signal_velocity: [signal_velocity; LANES],
-            pairs: [0.0; LANES],
         }
     }
 
@@ -66,8 +62,6 @@ impl Sums {
         (F64x8::load(energy_rate) + t.heating).store(energy_rate);
         let signal = &mut self.signal_velocity;
         F64x8::load(signal).larger(t.signal).store(signal);
-        let pairs = &mut self.pairs;
-        (F64x8::load(pairs) + t.pairs).store(pairs);
     }
 
     /// Adds one pair to lane 0.
@@ -76,13 +70,11 @@ impl Sums {
         self.acceleration[0] -= t.force;
         self.energy_rate[0] += t.heating;
         self.signal_velocity[0] = self.signal_velocity[0].larger(t.signal);
-        self.pairs[0] += t.pairs;
     }
 
-    /// $(dv/dt, du/dt, v^{\rm sig}, \text{pairs})$.
+    /// $(dv/dt, du/dt, v^{\rm sig})$.
     #[inline(always)]
-    fn total(&self) -> (f64, f64, f64, u32) {
-        let pairs: f64 = self.pairs.iter().sum();
+    fn total(&self) -> (f64, f64, f64) {
         (
             self.acceleration.iter().sum(),
             self.energy_rate.iter().sum(),
@@ -90,20 +82,17 @@ impl Sums {
                 .iter()
                 .copied()
                 .fold(f64::NEG_INFINITY, f64::max),
-            pairs as u32,
         )
     }
 }
 
 /// The sums of a tile's slots over their pairs with earlier slots (the partners' side of
 /// each pair), one entry per slot of the tile and `LANES` of padding, so that a chunk
-/// that runs past the tile's end writes into the padding instead of being cut. The pair
-/// counts are kept as `f64` (exact below $2^{53}$), like the lanes they come from.
+/// that runs past the tile's end writes into the padding instead of being cut.
 struct Partners {
     acceleration: [f64; TILE + LANES],
     energy_rate: [f64; TILE + LANES],
     signal_velocity: [f64; TILE + LANES],
-    pairs: [f64; TILE + LANES],
 }
 
 impl Partners {
@@ -112,7 +101,6 @@ impl Partners {
             acceleration: [0.0; TILE + LANES],
             energy_rate: [0.0; TILE + LANES],
             signal_velocity: [f64::NEG_INFINITY; TILE + LANES],
-            pairs: [0.0; TILE + LANES],
         }
     }
 
@@ -129,8 +117,6 @@ impl Partners {
         (F64x8::load(energy_rate) + terms.partner_heating).store(energy_rate);
         let signal = lanes(&mut self.signal_velocity, t0);
         F64x8::load(signal).larger(terms.signal).store(signal);
-        let pairs = lanes(&mut self.pairs, t0);
-        (F64x8::load(pairs) + terms.pairs).store(pairs);
     }
 
     /// Adds the partner's side of a pair to tile slot `t`.
@@ -139,11 +125,10 @@ impl Partners {
         self.acceleration[t] -= terms.partner_force;
         self.energy_rate[t] += terms.partner_heating;
         self.signal_velocity[t] = self.signal_velocity[t].larger(terms.signal);
-        self.pairs[t] += terms.pairs;
     }
 }
 
-/// Accelerations, energy rates, signal velocities and pair counts of every slot;
+/// Accelerations, energy rates and signal velocities of every slot;
 /// $\Pi_{ij}$ is multiplied by `scale` (1 for constant coefficients, the viscosity
 /// switch's $\bar\alpha_{ij}/\alpha_{\max}$ otherwise; [`crate::sph::dissipation`]) and
 /// evaluated on the velocity difference `scale` gives ($v_{ij}$, or the reconstructed
@@ -218,52 +203,43 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             .par_chunks_mut(TILE)
             .zip(output.energy_rate.par_chunks_mut(TILE))
             .zip(output.signal_velocity.par_chunks_mut(TILE))
-            .zip(output.interacting_pairs.par_chunks_mut(TILE))
             .enumerate()
-            .for_each(
-                |(tile, (((acceleration, energy_rate), signal_velocity), pairs))| {
-                    let first = tile * TILE;
-                    let len = acceleration.len();
-                    let mut partners = Partners::new();
-                    // The halo, in slot order: only the pairs that reach into the tile.
-                    let halo = side.min(n - len);
-                    let mut unused = Sums::new(0.0);
-                    for back in (1..=halo).rev() {
-                        let i = ring_slot(n, first, back, false);
-                        walk.pairs_of::<false, COUNTED>(
-                            i,
-                            back,
-                            first,
-                            len,
-                            &mut partners,
-                            &mut unused,
-                        );
-                    }
-                    for t in 0..len {
-                        let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
-                        walk.pairs_of::<true, COUNTED>(
-                            first + t,
-                            1,
-                            first,
-                            len,
-                            &mut partners,
-                            &mut sums,
-                        );
-                        (
-                            acceleration[t],
-                            energy_rate[t],
-                            signal_velocity[t],
-                            pairs[t],
-                        ) = sums.total();
-                    }
-                    for t in 0..len {
-                        acceleration[t] += partners.acceleration[t];
-                        energy_rate[t] += partners.energy_rate[t];
-                        signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
-                        pairs[t] += partners.pairs[t] as u32;
-                    }
-                },
-            );
+            .for_each(|(tile, ((acceleration, energy_rate), signal_velocity))| {
+                let first = tile * TILE;
+                let len = acceleration.len();
+                let mut partners = Partners::new();
+                // The halo, in slot order: only the pairs that reach into the tile.
+                let halo = side.min(n - len);
+                let mut unused = Sums::new(0.0);
+                for back in (1..=halo).rev() {
+                    let i = ring_slot(n, first, back, false);
+                    walk.pairs_of::<false, COUNTED>(
+                        i,
+                        back,
+                        first,
+                        len,
+                        &mut partners,
+                        &mut unused,
+                    );
+                }
+                for t in 0..len {
+                    let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
+                    walk.pairs_of::<true, COUNTED>(
+                        first + t,
+                        1,
+                        first,
+                        len,
+                        &mut partners,
+                        &mut sums,
+                    );
+                    (acceleration[t], energy_rate[t], signal_velocity[t]) = sums.total();
+                }
+                for t in 0..len {
+                    acceleration[t] += partners.acceleration[t];
+                    energy_rate[t] += partners.energy_rate[t];
+                    signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
+                }
+            });
     }
 
     /// The terms of pair $(i, j)$ for slot $j$ after slot $i$ (or of slot $i$'s pairs with
@@ -299,7 +275,6 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             partner_force: R::select(interacts, partner_f, zero),
             partner_heating: R::select(interacts, partner_heating, zero),
             signal: R::select(interacts, p.signal, R::splat(f64::NEG_INFINITY)),
-            pairs: R::select(interacts, R::splat(1.0), zero),
         }
     }
 

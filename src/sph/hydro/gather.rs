@@ -46,7 +46,6 @@ struct Sums {
     acceleration: F64x8,
     energy_rate: F64x8,
     signal_velocity: F64x8,
-    pairs: F64x8,
 }
 
 /// One pair's (or eight pairs', lane by lane) terms for slot $i$, zero where the pair
@@ -56,10 +55,9 @@ struct Terms<R: Real> {
     force: R,
     heating: R,
     signal: R,
-    pairs: R,
 }
 
-/// Accelerations, energy rates, signal velocities and pair counts of every slot, each
+/// Accelerations, energy rates and signal velocities of every slot, each
 /// gathering its own side of its pairs; the same terms as [`super::forces_into`], for
 /// supports of fewer than [`LANES`] slots a side ([`gathers`]). Where [`gathers`] does
 /// not hold, the pair-once loop [`super::forces_into`] does the work.
@@ -94,22 +92,14 @@ pub fn gathered_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         .par_chunks_mut(LANES)
         .zip(output.energy_rate.par_chunks_mut(LANES))
         .zip(output.signal_velocity.par_chunks_mut(LANES))
-        .zip(output.interacting_pairs.par_chunks_mut(LANES))
         .enumerate()
         .with_min_len(crate::PAR_MIN_LEN / LANES)
-        .for_each(
-            |(chunk, (((acceleration, energy_rate), signal_velocity), pairs))| {
-                for l in 0..acceleration.len() {
-                    let i = chunk * LANES + l;
-                    (
-                        acceleration[l],
-                        energy_rate[l],
-                        signal_velocity[l],
-                        pairs[l],
-                    ) = walk.slot(i);
-                }
-            },
-        );
+        .for_each(|(chunk, ((acceleration, energy_rate), signal_velocity))| {
+            for l in 0..acceleration.len() {
+                let i = chunk * LANES + l;
+                (acceleration[l], energy_rate[l], signal_velocity[l]) = walk.slot(i);
+            }
+        });
 }
 
 /// What a slot's walk reads: the state, the per-slot factors and the block maxima of $h$.
@@ -130,13 +120,12 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
             force: R::select(p.interacts, p.force, zero),
             heating: R::select(p.interacts, p.heating, zero),
             signal: R::select(p.interacts, p.signal, R::splat(f64::NEG_INFINITY)),
-            pairs: R::select(p.interacts, R::splat(1.0), zero),
         }
     }
 
-    /// $(dv/dt, du/dt, v^{\rm sig}, \text{pairs})$ of slot `i`.
+    /// $(dv/dt, du/dt, v^{\rm sig})$ of slot `i`.
     #[inline(always)]
-    fn slot(&self, i: usize) -> (f64, f64, f64, u32) {
+    fn slot(&self, i: usize) -> (f64, f64, f64) {
         let input = self.pairs.input;
         let n = input.position.len();
         let (back, ahead) = (
@@ -153,7 +142,6 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
             acceleration: F64x8::splat(0.0),
             energy_rate: F64x8::splat(0.0),
             signal_velocity: F64x8::splat(2.0 * own.c),
-            pairs: F64x8::splat(0.0),
         };
         // The centred chunk, when its slots are contiguous; else both sides from step 1.
         let (mut back, mut ahead) = (1, 1);
@@ -211,7 +199,6 @@ impl Sums {
         self.acceleration = self.acceleration - t.force;
         self.energy_rate = self.energy_rate + t.heating;
         self.signal_velocity = self.signal_velocity.larger(t.signal);
-        self.pairs = self.pairs + t.pairs;
     }
 
     /// Adds one pair to lane 0.
@@ -220,19 +207,17 @@ impl Sums {
         self.acceleration = self.acceleration.map_first(|a| a - t.force);
         self.energy_rate = self.energy_rate.map_first(|e| e + t.heating);
         self.signal_velocity = self.signal_velocity.map_first(|s| s.larger(t.signal));
-        self.pairs = self.pairs.map_first(|p| p + t.pairs);
     }
 
     /// The lanes added up in a fixed order ([`F64x8::sum_tree`]).
     #[inline(always)]
-    fn total(&self) -> (f64, f64, f64, u32) {
+    fn total(&self) -> (f64, f64, f64) {
         let mut signal = [0.0; LANES];
         self.signal_velocity.store(&mut signal);
         (
             self.acceleration.sum_tree(),
             self.energy_rate.sum_tree(),
             signal.into_iter().fold(f64::NEG_INFINITY, f64::max),
-            self.pairs.sum_tree() as u32,
         )
     }
 }

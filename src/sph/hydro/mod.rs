@@ -51,12 +51,14 @@
 mod density;
 mod forces;
 mod gather;
+mod interacting;
 mod pair;
 mod views;
 
 pub use density::{density_into, density_of};
 pub use forces::{forces_into, TILE};
 pub use gather::{gathered_forces_into, gathers};
+pub use interacting::interacting_pairs_into;
 pub use pair::ForceWorkspace;
 pub use views::{force_views, ForceInput, ForceOutput, ForceViews, Viscosity};
 

@@ -143,6 +143,13 @@ pub(super) struct Own {
     pub reach: f64,
 }
 
+/// Whether a pair at distance `r` with smoothing lengths `h_i`, `h_j` interacts,
+/// $0 < r < 2\max(h_i, h_j)$ (lane by lane): coincident particles do not.
+#[inline(always)]
+pub(super) fn interacts<R: Real>(r: R, h_i: R, h_j: R) -> R::Mask {
+    r.lt(R::splat(SUPPORT) * h_i.larger(h_j)) & r.ne(R::splat(0.0))
+}
+
 /// A pair's factors (or eight pairs', lane by lane) and slot $i$'s side of its terms,
 /// not yet masked by `interacts`.
 pub(super) struct Pair<R: Real> {
@@ -193,8 +200,8 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         let dx = crate::sph::neighbors::periodic_separation(R::splat(own.x), xj, input.length);
         let r = dx.abs();
         // w' vanishes beyond both supports on its own (up to rounding of q at the edge),
-        // so the kernel needs no support test; coincident particles do not interact.
-        let interacts = r.lt(R::splat(SUPPORT) * own_h.larger(hj)) & r.ne(zero);
+        // so the kernel needs no support test.
+        let interacts = interacts(r, own_h, hj);
         let dw_i = kernel.dw(r * own_inverse_h) * (own_inverse_h * own_inverse_h);
         let dw_j = kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj);
         let direction = if AHEAD {

@@ -76,8 +76,6 @@ pub struct ForceOutput<'a> {
     pub energy_rate: &'a mut [f64],
     /// Largest signal velocity over the particle's pairs.
     pub signal_velocity: &'a mut [f64],
-    /// Number of interacting pairs of each particle (the snapshot column `neighbors`).
-    pub interacting_pairs: &'a mut [u32],
 }
 
 /// The force loop's views of a particle state: what it reads, what it writes, and the
@@ -118,7 +116,6 @@ pub fn force_views(
             acceleration: &mut p.acceleration,
             energy_rate: &mut p.energy_rate,
             signal_velocity: &mut p.signal_velocity,
-            interacting_pairs: &mut p.interacting_pairs,
         },
         viscosity_alpha: &p.viscosity_alpha,
     }
