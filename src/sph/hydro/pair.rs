@@ -35,10 +35,17 @@ pub struct ForceWorkspace {
     block_shift: u32,
 }
 
+/// Slots per block of the forward extents (a power of two): each block looks `side` slots
+/// past its end, so longer blocks cost less per slot (at k = 8, blocks of 4 slots made
+/// the extents 7 % of a step).
+const EXTENT_BLOCK: usize = 256;
+
 impl ForceWorkspace {
     /// Fills the factors of every slot of `input`, with block maxima over blocks of
     /// `block` slots (rounded up to a power of two: any blocks bound the reach from
     /// above, and which ones only decides how many slots past the reach a walk looks).
+    /// With support counts, the walks need no block maxima, and the forward extents are
+    /// found over blocks of [`EXTENT_BLOCK`] slots where the ring is long enough.
     pub(super) fn prepare<G: PairPressure>(
         &mut self,
         pressure: &G,
@@ -46,14 +53,17 @@ impl ForceWorkspace {
         block: usize,
     ) {
         let n = input.position.len();
-        let block = block.max(1).next_power_of_two();
+        let side = input.slots_per_side.min(n.saturating_sub(1) / 2);
+        let block = match input.counts {
+            Some(_) if EXTENT_BLOCK + side < n => EXTENT_BLOCK,
+            _ => block.max(1).next_power_of_two(),
+        };
         self.block_shift = block.trailing_zeros();
         self.pressure_term.resize(n, 0.0);
         self.inverse_smoothing_length.resize(n, 0.0);
         self.block_max_smoothing_length
             .resize(n.div_ceil(block), 0.0);
         // With support counts, each slot's forward extent instead of the block maxima.
-        let side = input.slots_per_side.min(n.saturating_sub(1) / 2);
         self.forward_extent
             .resize(if input.counts.is_some() { n } else { 0 }, 0);
         let fill = |b: usize, h_max: &mut f64, pressure_term: &mut [f64], inverse_h: &mut [f64]| {
