@@ -569,7 +569,13 @@ fn density_matches_all_pairs() {
                 let mut density = vec![0.0; s.len()];
                 hydro::density_into(&kernel, &s.position, &s.mass, &s.smoothing_length, s.length, &mut density);
                 let what = format!("{jump:?} {kernel:?} density, rotated by {rotation}");
-                check_all(&what, &density, &density_all_pairs(&kernel, &s));
+                let reference = density_all_pairs(&kernel, &s);
+                check_all(&what, &density, &reference);
+                // Side by side in chunks, as far as each chunk's widest support.
+                let mut counts = SupportCounts::default();
+                counts.count_into(&s.position, &s.smoothing_length, s.length);
+                hydro::density_within_into(&kernel, &s.position, &s.mass, &s.smoothing_length, s.length, &counts, &mut density);
+                check_all(&format!("{what}, by the support counts"), &density, &reference);
             });
         }
     }

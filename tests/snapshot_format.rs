@@ -23,8 +23,8 @@ fn golden_scene() -> Scene {
 }
 
 const GOLDEN_BYTES: usize = 29792;
-const GOLDEN_COLUMNS_FNV1A: u64 = 0xe00b_3867_e3a0_7fe0;
-const GOLDEN_FILE_FNV1A: u64 = 0x0ec4_ac0b_3c20_b6fe;
+const GOLDEN_COLUMNS_FNV1A: u64 = 0x2e95_836b_3bbb_c363;
+const GOLDEN_FILE_FNV1A: u64 = 0x5ddc_f5c8_3ff3_1bdf;
 const GOLDEN_HEADER: &str = concat!(
     "{'descr': [('time', '<f8'), ('step', '<u8'), ('gamma', '<f8'), ('length', '<f8'), ",
     "('x', '<f8', (300,)), ('v', '<f8', (300,)), ('u', '<f8', (300,)), ('m', '<f8', ",
@@ -48,12 +48,14 @@ const GOLDEN_HEADER: &str = concat!(
 ///   only on purpose: a physics change, or a change of the arithmetic of the loops
 ///   (the order of a sum, a division replaced by a multiplication), checked against
 ///   the previous digest's run to agree at round-off and noted in the commit. Last
-///   re-pinned when the density's sixteen lanes came to be added as a tree
-///   (`F64x8::sum_tree`) instead of in lane order: the seed run's t = 0 density within
-///   4.4e-16 of the largest, acceleration within 1.1e-15, and the steps, L1 norms and
-///   energy change of the seed, `sod-matched`, Toro's tests and a Cullen-Dehnen run
-///   unchanged to 5 digits. (Before that: when the force loop came to evaluate each
-///   pair once, in tiles.)
+///   re-pinned when the density of neighbour-smoothed runs came to sum each chunk's
+///   eight slots side by side, every slot over its steps in order
+///   (`hydro::densities_within`), instead of walking out from each slot in lanes: the
+///   seed run's t = 0 density within 6.7e-16 of the largest, acceleration within
+///   1.2e-15, and the steps, L1 norms and energy change of the seed, Toro's tests and a
+///   Cullen-Dehnen run unchanged to 6 digits (`sod-matched`, with density smoothing,
+///   bit for bit). (Before that: when the density's sixteen lanes came to be added as a
+///   tree; when the force loop came to evaluate each pair once, in tiles.)
 /// - the file digest alone (header and columns fine): the scene text recorded in the
 ///   snapshot changed, e.g. a new scene key or a changed TOML serialisation (the CRC-32
 ///   of the scene changes with it).

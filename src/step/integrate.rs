@@ -661,17 +661,20 @@ impl Simulation {
         Ok(max_smoothing_length)
     }
 
-    /// Density by summation at the current positions and smoothing lengths.
+    /// Density by summation at the current positions and smoothing lengths, with the
+    /// same loop as the force pass's: by the support counts
+    /// ([`Simulation::smoothing_lengths_from_neighbors`] left them) where the force
+    /// loop ends its walks at them.
     fn density<K: Kernel>(&mut self, kernel: &K) {
+        let counted = self.walks_end_at_counts();
         let p = &mut self.particles;
-        hydro::density_into(
-            kernel,
-            &p.position,
-            &p.mass,
-            &p.smoothing_length,
-            self.scene.length,
-            &mut p.density,
-        );
+        let (x, m, h, length) = (&p.position, &p.mass, &p.smoothing_length, self.scene.length);
+        if counted {
+            let counts = &self.workspace.counts;
+            hydro::density_within_into(kernel, x, m, h, length, counts, &mut p.density);
+        } else {
+            hydro::density_into(kernel, x, m, h, length, &mut p.density);
+        }
     }
 
     /// Density, EOS and forces with one kernel: the kernel is chosen once per pass, and
@@ -852,6 +855,9 @@ impl Simulation {
         kernel: &K,
     ) -> Result<(), Instability> {
         let (gas, length) = (self.gas, self.scene.length);
+        // With support counts, each chunk's slots side by side, as far as its widest
+        // support ([`hydro::densities_within`]).
+        let counts = self.walks_end_at_counts().then_some(&self.workspace.counts);
         let p = &mut self.particles;
         let (x, v, m, h, u) = (
             &p.position,
@@ -869,8 +875,16 @@ impl Simulation {
             .with_min_len(crate::PAR_MIN_LEN / LANES)
             .filter_map(|(chunk, ((rho, pressure), c))| {
                 let i0 = chunk * LANES;
-                for (l, rho) in rho.iter_mut().enumerate() {
-                    *rho = hydro::density_of(kernel, x, m, h, length, i0 + l);
+                match counts {
+                    Some(counts) => {
+                        let sides = counts.widest(i0, rho.len());
+                        hydro::densities_within(kernel, x, m, h, length, i0, sides, rho);
+                    }
+                    None => {
+                        for (l, rho) in rho.iter_mut().enumerate() {
+                            *rho = hydro::density_of(kernel, x, m, h, length, i0 + l);
+                        }
+                    }
                 }
                 // The chunk's own densities, at offset 0.
                 let state = (&x[i0..], &v[i0..], &rho[..], &u[i0..]);
@@ -1002,13 +1016,9 @@ impl Simulation {
         let p = &mut self.particles;
         match self.scene.sph.smoothing {
             SmoothingKind::Neighbors => {
-                self.finder.smoothing_lengths_into(
-                    &p.position,
-                    &p.id,
-                    self.scene.length,
-                    self.scene.sph.neighbors,
-                    &mut p.smoothing_length,
-                );
+                // The kept state passed the support check in its own step.
+                let checked = self.smoothing_lengths_from_neighbors();
+                debug_assert!(checked.is_ok(), "the kept state passed before: {checked:?}");
                 with_kernel!(self.scene.sph.kernel, kernel => self.density(kernel));
             }
             SmoothingKind::Density => {

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::lanes::{lane, F64x8, Real, LANES};
-use crate::sph::neighbors::{chunk_start, ring_slot, separation, unwrapped_run_end};
+use crate::sph::neighbors::{chunk_start, ring_slot, separation, unwrapped_run_end, SupportCounts};
 
 /// How many slots out the density walks look for a plain run when the positions drop
 /// ahead of the slot ([`unwrapped_run_end`]): past the end of any support of up to 256
@@ -74,6 +74,161 @@ pub fn density_of<K: Kernel>(
     side.walk::<true>(&mut low, &mut high);
     side.walk::<false>(&mut high, &mut low);
     (low + high).sum_tree() * inverse_h
+}
+
+/// Densities of the slots `first .. first + density.len()` (at most [`LANES`]) from the
+/// steps `-behind ..= ahead` around each, where `behind` and `ahead` bound their
+/// supports (the most slots at $r < 2h$ on either side, from the neighbour finder's
+/// support counts, [`SupportCounts::widest`]). The slots go side by side, one per lane:
+/// step $s$ loads the eight slots $s$ after `first ..`, contiguous in memory, so a chunk
+/// needs no walk, no test of where a support ends and no sum across lanes. Each slot
+/// adds $m_j W(r_{ij}, h_i)$ over its steps in order, from $-$`behind` (slots outside
+/// its support add exact zeros, so the result does not depend on which chunk it is in
+/// or on the chunk's bounds); where the steps run off either end of the slot array, or
+/// for a partial chunk, the same sums slot by slot. Slots must be in cyclic position
+/// order and every support shorter than half the domain.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn densities_within<K: Kernel>(
+    kernel: &K,
+    position: &[f64],
+    mass: &[f64],
+    smoothing_length: &[f64],
+    length: f64,
+    first: usize,
+    (behind, ahead): (usize, usize),
+    density: &mut [f64],
+) {
+    let n = position.len();
+    let len = density.len();
+    let contiguous = len == LANES && first >= behind && first + LANES + ahead <= n;
+    if contiguous {
+        let (lo, hi) = (first - behind, first + LANES - 1 + ahead);
+        // No drop in position between the first and last slot loaded: plain differences
+        // (unwrapped_run_end's argument, for the whole window).
+        let widest = smoothing_length[first..first + LANES]
+            .iter()
+            .copied()
+            .fold(0.0, f64::max);
+        if position[lo] < position[hi] && SUPPORT * widest < 0.5 * length {
+            chunk_within::<K, false>(
+                kernel,
+                position,
+                mass,
+                smoothing_length,
+                length,
+                first,
+                (lo, first + ahead),
+                density,
+            );
+        } else {
+            chunk_within::<K, true>(
+                kernel,
+                position,
+                mass,
+                smoothing_length,
+                length,
+                first,
+                (lo, first + ahead),
+                density,
+            );
+        }
+        return;
+    }
+    for (l, rho) in density.iter_mut().enumerate() {
+        let i = first + l;
+        let (x, h) = (position[i], smoothing_length[i]);
+        let inverse_h = 1.0 / h;
+        let own = Own {
+            x,
+            reach: SUPPORT * h,
+            inverse_h,
+        };
+        let term = |j| within_term::<f64, K, true>(kernel, position, mass, length, &own, j);
+        let mut sum = 0.0;
+        for s in (1..=behind).rev() {
+            sum += term(ring_slot(n, i, s, false));
+        }
+        for s in 0..=ahead {
+            sum += term(ring_slot(n, i, s, true));
+        }
+        *rho = sum * inverse_h;
+    }
+}
+
+/// [`densities_within`] of a whole chunk whose steps load the slots `starts.0 ..=
+/// starts.1 + LANES - 1`, in the array; plain differences without `WRAP`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn chunk_within<K: Kernel, const WRAP: bool>(
+    kernel: &K,
+    position: &[f64],
+    mass: &[f64],
+    smoothing_length: &[f64],
+    length: f64,
+    first: usize,
+    starts: (usize, usize),
+    density: &mut [f64],
+) {
+    let h = F64x8::load_from(smoothing_length, first);
+    let inverse_h = F64x8::splat(1.0) / h;
+    let (x, reach) = (F64x8::load_from(position, first), F64x8::splat(SUPPORT) * h);
+    let mut sum = F64x8::splat(0.0);
+    for start in starts.0..=starts.1 {
+        let dx = separation::<F64x8, WRAP>(x, F64x8::load_from(position, start), length);
+        let r = dx.abs();
+        let term = F64x8::load_from(mass, start) * kernel.w(r * inverse_h);
+        sum = sum + F64x8::select(r.lt(reach), term, F64x8::splat(0.0));
+    }
+    (sum * inverse_h).store_to(density, 0);
+}
+
+/// $m_j W(r_{ij}, h_i)$ of slot `j` if it lies inside `own`'s support, else zero, as
+/// [`chunk_within`] has it lane by lane.
+#[inline(always)]
+fn within_term<R: Real, K: Kernel, const WRAP: bool>(
+    kernel: &K,
+    position: &[f64],
+    mass: &[f64],
+    length: f64,
+    own: &Own,
+    j: usize,
+) -> R {
+    let dx = separation::<R, WRAP>(R::splat(own.x), R::load_from(position, j), length);
+    let r = dx.abs();
+    let term = R::load_from(mass, j) * kernel.w(r * R::splat(own.inverse_h));
+    R::select(r.lt(R::splat(own.reach)), term, R::splat(0.0))
+}
+
+/// [`densities_within`] of every slot, in parallel by chunks of [`LANES`], each chunk
+/// looking as far as its widest support ([`SupportCounts::widest`]).
+pub fn density_within_into<K: Kernel>(
+    kernel: &K,
+    position: &[f64],
+    mass: &[f64],
+    smoothing_length: &[f64],
+    length: f64,
+    counts: &SupportCounts,
+    density: &mut [f64],
+) {
+    density
+        .par_chunks_mut(LANES)
+        .enumerate()
+        .with_min_len(crate::PAR_MIN_LEN / LANES)
+        .for_each(|(chunk, rho)| {
+            let first = chunk * LANES;
+            let sides = counts.widest(first, rho.len());
+            densities_within(
+                kernel,
+                position,
+                mass,
+                smoothing_length,
+                length,
+                first,
+                sides,
+                rho,
+            );
+        });
 }
 
 /// What one side's walk of [`density_of`] reads.

@@ -33,7 +33,9 @@
 //! The pair $(i, j)$ interacts when $r_{ij} < 2\max(h_i, h_j)$. Since $2h_j$ is the
 //! distance from $j$ to its $k$-th nearest, a particle with $k$ or more others between
 //! it and $i$ lies outside both supports. The density loop looks out from slot $i$ on
-//! both sides until $r_{ij} \ge 2h_i$. The force loop evaluates each pair once, from its
+//! both sides until $r_{ij} \ge 2h_i$; with the neighbour finder's support counts, it
+//! sums eight slots side by side instead, each over the steps that the chunk's widest
+//! support spans ([`densities_within`]). The force loop evaluates each pair once, from its
 //! earlier slot: with the support counts of the neighbour finder
 //! ([`crate::sph::neighbors::SupportCounts`]), slot $i$ looks forward exactly as far as
 //! its last possible partner; without them, at most $k$ slots forward, stopping earlier
@@ -55,7 +57,7 @@ mod interacting;
 mod pair;
 mod views;
 
-pub use density::{density_into, density_of};
+pub use density::{densities_within, density_into, density_of, density_within_into};
 pub use forces::{forces_into, TILE};
 pub use gather::{gathered_forces_into, gathers};
 pub use interacting::interacting_pairs_into;

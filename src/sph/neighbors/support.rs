@@ -79,6 +79,15 @@ impl SupportCounts {
             });
     }
 
+    /// The most slots inside a support before and after any of the slots `first ..
+    /// first + len`: $(\max b_i, \max a_i)$.
+    #[inline]
+    pub fn widest(&self, first: usize, len: usize) -> (usize, usize) {
+        let slots = first..first + len;
+        let most = |counts: &[u32]| counts[slots.clone()].iter().copied().max().unwrap_or(0);
+        (most(&self.before) as usize, most(&self.after) as usize)
+    }
+
     /// $e_i$ of the slots `first .. first + extent.len()` into `extent` (module docs),
     /// looking at most `side` slots ahead of each (the most slots between two particles
     /// that interact), with `extent.len() + side < N`.
