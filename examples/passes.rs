@@ -47,27 +47,28 @@ fn main() {
     let mut p = simulation.particles;
     let length = scene.length;
     let repeats = (2e8 / (n * k) as f64).clamp(5.0, 2000.0) as usize;
-    let mut times = Vec::with_capacity(repeats);
-    for _ in 0..repeats {
-        let start = Instant::now();
-        hydro::density_into(
-            &CubicSpline,
-            &p.position,
-            &p.mass,
-            &p.smoothing_length,
-            length,
-            &mut p.density,
-        );
-        times.push(start.elapsed().as_secs_f64());
+    let mut counts = SupportCounts::default();
+    counts.count_into(&p.position, &p.smoothing_length, length);
+    // As the run has it (by the support counts), then walking out from each slot.
+    for (name, counted) in [("density", true), ("density (walk)", false)] {
+        let mut times = Vec::with_capacity(repeats);
+        for _ in 0..repeats {
+            let start = Instant::now();
+            let (x, m, h) = (&p.position, &p.mass, &p.smoothing_length);
+            if counted {
+                hydro::density_within_into(&CubicSpline, x, m, h, length, &counts, &mut p.density);
+            } else {
+                hydro::density_into(&CubicSpline, x, m, h, length, &mut p.density);
+            }
+            times.push(start.elapsed().as_secs_f64());
+        }
+        report(name, n, times);
     }
-    report("density", n, times);
     let viscosity = Viscosity {
         alpha: scene.sph.alpha,
         beta: scene.sph.beta,
         epsilon: scene.sph.epsilon,
     };
-    let mut counts = SupportCounts::default();
-    counts.count_into(&p.position, &p.smoothing_length, length);
     let mut workspace = ForceWorkspace::default();
     // As the run has them (ending at the support counts), then ending at the reach.
     for (name, counted) in [("forces", true), ("forces (reach)", false)] {
