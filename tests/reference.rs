@@ -430,7 +430,7 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
 ) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<u32>) {
     let n = s.len();
     let (mut acceleration, mut energy_rate) = (vec![0.0; n], vec![0.0; n]);
-    let (mut signal, mut pairs) = (vec![0.0; n], vec![0; n]);
+    let mut signal = vec![0.0; n];
     let input = ForceInput {
         position: &s.position,
         velocity: &s.velocity,
@@ -515,6 +515,12 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         ),
     }
     // The pair counts, which the loops leave to output.
+    (acceleration, energy_rate, signal, pair_counts(s))
+}
+
+/// The pair counts snapshots show, [`hydro::interacting_pairs_into`].
+fn pair_counts(s: &Disordered) -> Vec<u32> {
+    let mut pairs = vec![u32::MAX; s.len()];
     hydro::interacting_pairs_into(
         &s.position,
         &s.smoothing_length,
@@ -522,7 +528,7 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         s.length,
         &mut pairs,
     );
-    (acceleration, energy_rate, signal, pairs)
+    pairs
 }
 
 const JUMPS: [Jump; 3] = [Jump::Seed, Jump::Toro3, Jump::Toro4];
@@ -589,14 +595,7 @@ fn pair_counts_match_all_pairs() {
     for rotation in [0, PARTICLES / 3, PARTICLES - 5] {
         for (seed, jump) in JUMPS.into_iter().enumerate() {
             let s = Disordered::new(jump, PARTICLES, 20 + seed as u64).rotated(rotation);
-            let mut pairs = vec![u32::MAX; s.len()];
-            hydro::interacting_pairs_into(
-                &s.position,
-                &s.smoothing_length,
-                s.slots_per_side(),
-                s.length,
-                &mut pairs,
-            );
+            let pairs = pair_counts(&s);
             let form = Form::AveragedGradient;
             let reference = forces_all_pairs(
                 &CubicSpline,

@@ -110,28 +110,19 @@ pub fn densities_within<K: Kernel>(
             .iter()
             .copied()
             .fold(0.0, f64::max);
+        let chunk = Chunk {
+            kernel,
+            position,
+            mass,
+            smoothing_length,
+            length,
+            first,
+            starts: (lo, first + ahead),
+        };
         if position[lo] < position[hi] && SUPPORT * widest < 0.5 * length {
-            chunk_within::<K, false>(
-                kernel,
-                position,
-                mass,
-                smoothing_length,
-                length,
-                first,
-                (lo, first + ahead),
-                density,
-            );
+            chunk.sums::<false>(density);
         } else {
-            chunk_within::<K, true>(
-                kernel,
-                position,
-                mass,
-                smoothing_length,
-                length,
-                first,
-                (lo, first + ahead),
-                density,
-            );
+            chunk.sums::<true>(density);
         }
         return;
     }
@@ -156,35 +147,42 @@ pub fn densities_within<K: Kernel>(
     }
 }
 
-/// [`densities_within`] of a whole chunk whose steps load the slots `starts.0 ..=
-/// starts.1 + LANES - 1`, in the array; plain differences without `WRAP`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn chunk_within<K: Kernel, const WRAP: bool>(
-    kernel: &K,
-    position: &[f64],
-    mass: &[f64],
-    smoothing_length: &[f64],
+/// A whole chunk of [`densities_within`], whose steps load the slots `starts.0 ..=
+/// starts.1 + LANES - 1`, in the array.
+struct Chunk<'a, K> {
+    kernel: &'a K,
+    position: &'a [f64],
+    mass: &'a [f64],
+    smoothing_length: &'a [f64],
     length: f64,
     first: usize,
     starts: (usize, usize),
-    density: &mut [f64],
-) {
-    let h = F64x8::load_from(smoothing_length, first);
-    let inverse_h = F64x8::splat(1.0) / h;
-    let (x, reach) = (F64x8::load_from(position, first), F64x8::splat(SUPPORT) * h);
-    let mut sum = F64x8::splat(0.0);
-    for start in starts.0..=starts.1 {
-        let dx = separation::<F64x8, WRAP>(x, F64x8::load_from(position, start), length);
-        let r = dx.abs();
-        let term = F64x8::load_from(mass, start) * kernel.w(r * inverse_h);
-        sum = sum + F64x8::select(r.lt(reach), term, F64x8::splat(0.0));
+}
+
+impl<K: Kernel> Chunk<'_, K> {
+    /// The chunk's densities into `density`; plain differences without `WRAP`.
+    #[inline(always)]
+    fn sums<const WRAP: bool>(&self, density: &mut [f64]) {
+        let (position, mass) = (self.position, self.mass);
+        let h = F64x8::load_from(self.smoothing_length, self.first);
+        let inverse_h = F64x8::splat(1.0) / h;
+        let (x, reach) = (
+            F64x8::load_from(position, self.first),
+            F64x8::splat(SUPPORT) * h,
+        );
+        let mut sum = F64x8::splat(0.0);
+        for start in self.starts.0..=self.starts.1 {
+            let dx = separation::<F64x8, WRAP>(x, F64x8::load_from(position, start), self.length);
+            let r = dx.abs();
+            let term = F64x8::load_from(mass, start) * self.kernel.w(r * inverse_h);
+            sum = sum + F64x8::select(r.lt(reach), term, F64x8::splat(0.0));
+        }
+        (sum * inverse_h).store_to(density, 0);
     }
-    (sum * inverse_h).store_to(density, 0);
 }
 
 /// $m_j W(r_{ij}, h_i)$ of slot `j` if it lies inside `own`'s support, else zero, as
-/// [`chunk_within`] has it lane by lane.
+/// [`Chunk::sums`] has it lane by lane.
 #[inline(always)]
 fn within_term<R: Real, K: Kernel, const WRAP: bool>(
     kernel: &K,
