@@ -457,6 +457,7 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         acceleration: &mut acceleration,
         energy_rate: &mut energy_rate,
         signal_velocity: &mut signal,
+        then: None,
     };
     fn run<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         which: Loop,

@@ -177,6 +177,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
                 acceleration: &mut a,
                 energy_rate: &mut dudt,
                 signal_velocity: &mut vsig,
+                then: None,
             },
         );
         a

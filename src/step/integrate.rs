@@ -32,6 +32,7 @@
 //! contact's pressure blip, not from the integration. The finder and the force loop stay
 //! exact through it, since the slots are re-sorted whenever the order changes.
 
+use std::sync::Mutex;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -46,7 +47,7 @@ use crate::sph::dissipation::{
     SlopeLimiter, SwitchInput, SwitchRule, SwitchedViscosity, ViscositySwitch,
 };
 use crate::sph::eos::IdealGas;
-use crate::sph::hydro::{self, ForceInput, ForceOutput, Viscosity};
+use crate::sph::hydro::{self, FinishedTile, ForceInput, ForceOutput, Then, TileFinish, Viscosity};
 use crate::sph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
 use crate::sph::lanes::{F64x8, Real, LANES};
 use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
@@ -412,11 +413,81 @@ impl Kick<'_> {
     }
 }
 
+/// The closing kick of each force tile as soon as its terms are final
+/// ([`hydro::TileFinish`]), on the thread that computed them, into the workspace's
+/// `velocity_next` and `energy_next` (the force loop still reads $v$): what
+/// [`Kick::chunk`] does in a pass of its own, slot for slot the same.
+struct TileKick<'a> {
+    sph: &'a SphSettings,
+    half: f64,
+    velocity_half: &'a [f64],
+    energy_half: &'a [f64],
+    position: &'a [f64],
+    density: &'a [f64],
+    pressure: &'a [f64],
+    smoothing_length: &'a [f64],
+    /// The first failing slot with its reason, and the smallest Courant step, over the
+    /// tiles finished so far (in any order: the first slot and the minimum are the same).
+    outcome: Mutex<KickOutcome>,
+}
+
+/// The first failing slot of a closing kick with its reason, and the next Courant step.
+type KickOutcome = (Option<(usize, InstabilityReason)>, f64);
+
+/// The outcome of two sets of slots: the earlier failing slot, the smaller step.
+fn combine_outcomes((bad_a, dt_a): KickOutcome, (bad_b, dt_b): KickOutcome) -> KickOutcome {
+    let bad = match (bad_a, bad_b) {
+        (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
+        (a, b) => a.or(b),
+    };
+    (bad, f64::min(dt_a, dt_b))
+}
+
+impl TileFinish for TileKick<'_> {
+    fn finish(&self, first: usize, tile: FinishedTile<'_>) {
+        let slots = first..first + tile.acceleration.len();
+        let kick = Kick {
+            half: self.half,
+            velocity_half: &self.velocity_half[slots.clone()],
+            energy_half: &self.energy_half[slots.clone()],
+            acceleration: tile.acceleration,
+            energy_rate: tile.energy_rate,
+            position: &self.position[slots.clone()],
+            density: &self.density[slots.clone()],
+            pressure: &self.pressure[slots.clone()],
+            smoothing_length: &self.smoothing_length[slots],
+            signal_velocity: tile.signal_velocity,
+        };
+        let outcome = tile
+            .velocity
+            .chunks_mut(LANES)
+            .zip(tile.specific_energy.chunks_mut(LANES))
+            .enumerate()
+            .map(|(chunk, (v, u))| {
+                let (bad, dt) = kick.chunk(self.sph, chunk * LANES, v, u);
+                (bad.map(|(i, reason)| (first + i, reason)), dt)
+            })
+            .fold((None, f64::INFINITY), combine_outcomes);
+        let mut kept = self
+            .outcome
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        *kept = combine_outcomes(
+            std::mem::replace(&mut *kept, (None, f64::INFINITY)),
+            outcome,
+        );
+    }
+}
+
 /// Scratch space owned by the simulation: sized once, reused every step.
 #[derive(Clone, Debug, Default)]
 struct Workspace {
     velocity_half: Vec<f64>,
     energy_half: Vec<f64>,
+    /// $v^{n+1}$ and $u^{n+1}$ of a closing kick run in the force tiles ([`TileKick`]),
+    /// swapped into the particles after the force pass.
+    velocity_next: Vec<f64>,
+    energy_next: Vec<f64>,
     scratch: Vec<f64>,
     scratch_u32: Vec<u32>,
     forces: hydro::ForceWorkspace,
@@ -445,9 +516,11 @@ pub struct StepTimes {
     /// Density, equation of state and state checks (neighbour smoothing; the equation
     /// of state and checks alone with density smoothing).
     pub density: f64,
-    /// The force loop, and with them the viscosity switch and conductivity.
+    /// The force loop, and with them the viscosity switch and conductivity; and the
+    /// closing kick where the force tiles run it (scenes without conductivity).
     pub forces: f64,
-    /// The closing kick, its checks and the next Courant step.
+    /// The closing kick, its checks and the next Courant step, where it runs as a pass
+    /// of its own (with conductivity); else the swap of its results into the particles.
     pub kick: f64,
 }
 
@@ -488,6 +561,8 @@ pub struct Simulation {
     /// The Courant step of the state the last [`Simulation::step`] left, from its closing
     /// kick, until [`Simulation::next_time_step`] takes it.
     courant: Option<f64>,
+    /// The outcome of the closing kick the last force pass ran in its tiles, if it did.
+    kicked: Option<KickOutcome>,
 }
 
 impl Simulation {
@@ -518,7 +593,7 @@ impl Simulation {
             );
             simulation.reorders += 1;
         }
-        simulation.force_pass(0.0)?;
+        simulation.force_pass(0.0, None)?;
         simulation.prepare_output();
         Ok(simulation)
     }
@@ -578,11 +653,18 @@ impl Simulation {
             workspace: Workspace::default(),
             last_good: LastGood::default(),
             courant: None,
+            kicked: None,
             step_times: StepTimes::default(),
             pass_times: StepTimes::default(),
         };
         let ws = &mut simulation.workspace;
-        for buffer in [&mut ws.velocity_half, &mut ws.energy_half, &mut ws.scratch] {
+        for buffer in [
+            &mut ws.velocity_half,
+            &mut ws.energy_half,
+            &mut ws.velocity_next,
+            &mut ws.energy_next,
+            &mut ws.scratch,
+        ] {
             buffer.resize(n, 0.0);
         }
         ws.scratch_u32.resize(n, 0);
@@ -596,7 +678,10 @@ impl Simulation {
     /// callers have put in cyclic position order (`from_state` once, `step` after each
     /// drift); with
     /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
-    fn force_pass(&mut self, dt: f64) -> Result<(), Instability> {
+    /// With `closing` ($\Delta t/2$), the force tiles also run the step's closing kick
+    /// where the scene adds nothing to the rates after the force loop (no
+    /// conductivity), leaving its outcome in `kicked` and its $v$, $u$ in the workspace.
+    fn force_pass(&mut self, dt: f64, closing: Option<f64>) -> Result<(), Instability> {
         let start = Instant::now();
         let max_smoothing_length = match self.scene.sph.smoothing {
             SmoothingKind::Neighbors => Some(self.smoothing_lengths_from_neighbors()?),
@@ -604,7 +689,7 @@ impl Simulation {
         };
         self.pass_times.smoothing = start.elapsed().as_secs_f64();
         with_kernel!(self.scene.sph.kernel, kernel => {
-            self.density_and_forces(kernel, max_smoothing_length, dt)
+            self.density_and_forces(kernel, max_smoothing_length, dt, closing)
         })
     }
 
@@ -686,6 +771,7 @@ impl Simulation {
         kernel: &K,
         max_smoothing_length: Option<f64>,
         dt: f64,
+        closing: Option<f64>,
     ) -> Result<(), Instability> {
         let length = self.scene.length;
         let max_smoothing_length_given = max_smoothing_length.is_some();
@@ -748,10 +834,32 @@ impl Simulation {
             .reconstruction
             .map(|r| (r, self.workspace.velocity_gradient.as_slice()));
         let walks_end_at_counts = self.walks_end_at_counts();
+        self.kicked = None;
         let views = hydro::force_views(&mut self.particles, slots_per_side, length);
-        let (mut input, output, alpha) = (views.input, views.output, views.viscosity_alpha);
+        let (mut input, mut output, alpha) = (views.input, views.output, views.viscosity_alpha);
         if max_smoothing_length_given && walks_end_at_counts {
             input.counts = Some(&self.workspace.counts);
+        }
+        // The closing kick in the tiles, unless conductivity changes du/dt after them.
+        let tile_kick = closing
+            .filter(|_| !self.scene.sph.conductivity)
+            .map(|half| TileKick {
+                sph: &self.scene.sph,
+                half,
+                velocity_half: &self.workspace.velocity_half,
+                energy_half: &self.workspace.energy_half,
+                position: input.position,
+                density: input.density,
+                pressure: input.pressure,
+                smoothing_length: input.smoothing_length,
+                outcome: Mutex::new((None, f64::INFINITY)),
+            });
+        if let Some(kick) = &tile_kick {
+            output.then = Some(Then {
+                finish: kick,
+                velocity: &mut self.workspace.velocity_next,
+                specific_energy: &mut self.workspace.energy_next,
+            });
         }
         let omega = &self.workspace.omega;
         let forces = &mut self.workspace.forces;
@@ -780,6 +888,11 @@ impl Simulation {
                 output,
             );
         }
+        self.kicked = tile_kick.map(|kick| {
+            kick.outcome
+                .into_inner()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+        });
         let sph = &self.scene.sph;
         if !sph.conductivity && self.switch.is_none() {
             return Ok(());
@@ -1105,41 +1218,41 @@ impl Simulation {
             self.reorders += 1;
         }
         let drifted = Instant::now();
-        self.force_pass(dt)?;
+        self.force_pass(dt, Some(half))?;
         let forced = Instant::now();
-        // The closing kick, the checks and the next Courant step in one pass.
-        let sph = &self.scene.sph;
+        // The closing kick, the checks and the next Courant step in one pass, unless the
+        // force tiles ran it: then its v and u are swapped in.
         let p = &mut self.particles;
-        let ws = &self.workspace;
-        let kick = Kick {
-            half,
-            velocity_half: &ws.velocity_half,
-            energy_half: &ws.energy_half,
-            acceleration: &p.acceleration,
-            energy_rate: &p.energy_rate,
-            position: &p.position,
-            density: &p.density,
-            pressure: &p.pressure,
-            smoothing_length: &p.smoothing_length,
-            signal_velocity: &p.signal_velocity,
+        let ws = &mut self.workspace;
+        let (bad, courant) = match self.kicked.take() {
+            Some(outcome) => {
+                std::mem::swap(&mut p.velocity, &mut ws.velocity_next);
+                std::mem::swap(&mut p.specific_energy, &mut ws.energy_next);
+                outcome
+            }
+            None => {
+                let kick = Kick {
+                    half,
+                    velocity_half: &ws.velocity_half,
+                    energy_half: &ws.energy_half,
+                    acceleration: &p.acceleration,
+                    energy_rate: &p.energy_rate,
+                    position: &p.position,
+                    density: &p.density,
+                    pressure: &p.pressure,
+                    smoothing_length: &p.smoothing_length,
+                    signal_velocity: &p.signal_velocity,
+                };
+                let sph = &self.scene.sph;
+                p.velocity
+                    .par_chunks_mut(LANES)
+                    .zip(p.specific_energy.par_chunks_mut(LANES))
+                    .enumerate()
+                    .with_min_len(crate::PAR_MIN_LEN / LANES)
+                    .map(|(chunk, (v, u))| kick.chunk(sph, chunk * LANES, v, u))
+                    .reduce(|| (None, f64::INFINITY), combine_outcomes)
+            }
         };
-        let (bad, courant) = p
-            .velocity
-            .par_chunks_mut(LANES)
-            .zip(p.specific_energy.par_chunks_mut(LANES))
-            .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN / LANES)
-            .map(|(chunk, (v, u))| kick.chunk(sph, chunk * LANES, v, u))
-            .reduce(
-                || (None, f64::INFINITY),
-                |(bad_a, dt_a), (bad_b, dt_b)| {
-                    let bad = match (bad_a, bad_b) {
-                        (Some(a), Some(b)) => Some(if a.0 <= b.0 { a } else { b }),
-                        (a, b) => a.or(b),
-                    };
-                    (bad, f64::min(dt_a, dt_b))
-                },
-            );
         let pass = self.pass_times;
         let times = &mut self.step_times;
         times.drift += (drifted - start).as_secs_f64();

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use super::pair::{ForceWorkspace, Own, Pairs};
-use super::views::{ForceInput, ForceOutput, Viscosity};
+use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
 use crate::sph::dissipation::PairViscosityScale;
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::lanes::{lane, F64x8, Real, LANES};
@@ -153,6 +153,8 @@ impl Partners {
 /// its own side of its forward pairs in lanes and its partners' side of its backward
 /// pairs in slot order, and the two totals are added last. Every sum thus has a fixed
 /// order, set by the slots and the tile size alone: the same on any number of threads.
+/// With `output.then`, each tile's [`super::TileFinish`] runs on its slots as soon as
+/// they are final (the integrator's closing kick), on the same thread.
 pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
     kernel: &K,
     viscosity: &Viscosity,
@@ -193,53 +195,77 @@ struct ForwardWalk<'a, K, S, G> {
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
     /// The tiles of [`forces_into`], in parallel; with `COUNTED`, each slot's walk ends
-    /// at its forward extent.
+    /// at its forward extent. With `output.then`, each tile's finish runs right after it.
     fn tiles<const COUNTED: bool>(&self, output: ForceOutput) {
-        let (input, side) = (self.pairs.input, self.side);
-        let n = input.position.len();
-        let walk = self;
-        output
+        let tiles = output
             .acceleration
             .par_chunks_mut(TILE)
             .zip(output.energy_rate.par_chunks_mut(TILE))
-            .zip(output.signal_velocity.par_chunks_mut(TILE))
-            .enumerate()
-            .for_each(|(tile, ((acceleration, energy_rate), signal_velocity))| {
-                let first = tile * TILE;
-                let len = acceleration.len();
-                let mut partners = Partners::new();
-                // The halo, in slot order: only the pairs that reach into the tile.
-                let halo = side.min(n - len);
-                let mut unused = Sums::new(0.0);
-                for back in (1..=halo).rev() {
-                    let i = ring_slot(n, first, back, false);
-                    walk.pairs_of::<false, COUNTED>(
-                        i,
-                        back,
-                        first,
-                        len,
-                        &mut partners,
-                        &mut unused,
-                    );
-                }
-                for t in 0..len {
-                    let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
-                    walk.pairs_of::<true, COUNTED>(
-                        first + t,
-                        1,
-                        first,
-                        len,
-                        &mut partners,
-                        &mut sums,
-                    );
-                    (acceleration[t], energy_rate[t], signal_velocity[t]) = sums.total();
-                }
-                for t in 0..len {
-                    acceleration[t] += partners.acceleration[t];
-                    energy_rate[t] += partners.energy_rate[t];
-                    signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
-                }
-            });
+            .zip(output.signal_velocity.par_chunks_mut(TILE));
+        match output.then {
+            None => tiles.enumerate().for_each(
+                |(tile, ((acceleration, energy_rate), signal_velocity))| {
+                    self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity)
+                },
+            ),
+            Some(then) => tiles
+                .zip(then.velocity.par_chunks_mut(TILE))
+                .zip(then.specific_energy.par_chunks_mut(TILE))
+                .enumerate()
+                .for_each(
+                    |(
+                        tile,
+                        (
+                            (((acceleration, energy_rate), signal_velocity), velocity),
+                            specific_energy,
+                        ),
+                    )| {
+                        self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity);
+                        let finished = FinishedTile {
+                            acceleration,
+                            energy_rate,
+                            signal_velocity,
+                            velocity,
+                            specific_energy,
+                        };
+                        then.finish.finish(tile * TILE, finished);
+                    },
+                ),
+        }
+    }
+
+    /// One tile's terms: its halo's pairs into it, then its own slots' walks.
+    #[inline(always)]
+    fn tile<const COUNTED: bool>(
+        &self,
+        tile: usize,
+        acceleration: &mut [f64],
+        energy_rate: &mut [f64],
+        signal_velocity: &mut [f64],
+    ) {
+        let (input, side) = (self.pairs.input, self.side);
+        let n = input.position.len();
+        let walk = self;
+        let first = tile * TILE;
+        let len = acceleration.len();
+        let mut partners = Partners::new();
+        // The halo, in slot order: only the pairs that reach into the tile.
+        let halo = side.min(n - len);
+        let mut unused = Sums::new(0.0);
+        for back in (1..=halo).rev() {
+            let i = ring_slot(n, first, back, false);
+            walk.pairs_of::<false, COUNTED>(i, back, first, len, &mut partners, &mut unused);
+        }
+        for t in 0..len {
+            let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
+            walk.pairs_of::<true, COUNTED>(first + t, 1, first, len, &mut partners, &mut sums);
+            (acceleration[t], energy_rate[t], signal_velocity[t]) = sums.total();
+        }
+        for t in 0..len {
+            acceleration[t] += partners.acceleration[t];
+            energy_rate[t] += partners.energy_rate[t];
+            signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
+        }
     }
 
     /// The terms of pair $(i, j)$ for slot $j$ after slot $i$ (or of slot $i$'s pairs with

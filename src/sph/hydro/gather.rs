@@ -23,8 +23,9 @@
 
 use rayon::prelude::*;
 
+use super::forces::TILE;
 use super::pair::{ForceWorkspace, Own, Pairs};
-use super::views::{ForceInput, ForceOutput, Viscosity};
+use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
 use crate::sph::dissipation::PairViscosityScale;
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::lanes::{lane, F64x8, Real, LANES};
@@ -100,6 +101,33 @@ pub fn gathered_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
                 (acceleration[l], energy_rate[l], signal_velocity[l]) = walk.slot(i);
             }
         });
+    // A finish, if any, once every slot's terms are final, in tiles as the pair-once loop
+    // would run it.
+    if let Some(then) = output.then {
+        output
+            .acceleration
+            .par_chunks(TILE)
+            .zip(output.energy_rate.par_chunks(TILE))
+            .zip(output.signal_velocity.par_chunks(TILE))
+            .zip(then.velocity.par_chunks_mut(TILE))
+            .zip(then.specific_energy.par_chunks_mut(TILE))
+            .enumerate()
+            .for_each(
+                |(
+                    tile,
+                    ((((acceleration, energy_rate), signal_velocity), velocity), specific_energy),
+                )| {
+                    let finished = FinishedTile {
+                        acceleration,
+                        energy_rate,
+                        signal_velocity,
+                        velocity,
+                        specific_energy,
+                    };
+                    then.finish.finish(tile * TILE, finished);
+                },
+            );
+    }
 }
 
 /// What a slot's walk reads: the state, the per-slot factors and the block maxima of $h$.

@@ -62,7 +62,9 @@ pub use forces::{forces_into, TILE};
 pub use gather::{gathered_forces_into, gathers};
 pub use interacting::interacting_pairs_into;
 pub use pair::ForceWorkspace;
-pub use views::{force_views, ForceInput, ForceOutput, ForceViews, Viscosity};
+pub use views::{
+    force_views, FinishedTile, ForceInput, ForceOutput, ForceViews, Then, TileFinish, Viscosity,
+};
 
 #[cfg(test)]
 mod tests {

@@ -68,7 +68,6 @@ pub struct ForceInput<'a> {
 }
 
 /// What the force loop writes, one entry per slot.
-#[derive(Debug)]
 pub struct ForceOutput<'a> {
     /// $dv_i/dt$.
     pub acceleration: &'a mut [f64],
@@ -76,6 +75,52 @@ pub struct ForceOutput<'a> {
     pub energy_rate: &'a mut [f64],
     /// Largest signal velocity over the particle's pairs.
     pub signal_velocity: &'a mut [f64],
+    /// Work to do on each tile's slots as soon as their terms are final, and the two
+    /// buffers it writes (the integrator's closing kick: [`TileFinish`]).
+    pub then: Option<Then<'a>>,
+}
+
+impl std::fmt::Debug for ForceOutput<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ForceOutput")
+            .field("slots", &self.acceleration.len())
+            .field("then", &self.then.is_some())
+            .finish()
+    }
+}
+
+/// What a force pass does with each tile of slots once their terms are final, on the
+/// thread that computed them: the integrator's closing kick, which so needs no pass of
+/// its own. It must not change anything the force loop reads.
+pub trait TileFinish: Sync {
+    /// The slots `first .. first + tile.acceleration.len()`, with their terms and their
+    /// entries of [`Then`]'s buffers.
+    fn finish(&self, first: usize, tile: FinishedTile<'_>);
+}
+
+/// A tile's final terms, and its entries of the buffers its [`TileFinish`] writes.
+pub struct FinishedTile<'a> {
+    /// $dv_i/dt$ of the tile's slots.
+    pub acceleration: &'a [f64],
+    /// $du_i/dt$.
+    pub energy_rate: &'a [f64],
+    /// Largest signal velocities.
+    pub signal_velocity: &'a [f64],
+    /// The tile's entries of [`Then::velocity`].
+    pub velocity: &'a mut [f64],
+    /// The tile's entries of [`Then::specific_energy`].
+    pub specific_energy: &'a mut [f64],
+}
+
+/// The work of [`TileFinish`] and the buffers it writes, one entry per slot: not the
+/// particles' own velocities and energies, which the force loop reads.
+pub struct Then<'a> {
+    /// What to do with each finished tile.
+    pub finish: &'a dyn TileFinish,
+    /// A buffer of one entry per slot (the kick's $v^{n+1}$).
+    pub velocity: &'a mut [f64],
+    /// Another (the kick's $u^{n+1}$).
+    pub specific_energy: &'a mut [f64],
 }
 
 /// The force loop's views of a particle state: what it reads, what it writes, and the
@@ -116,6 +161,7 @@ pub fn force_views(
             acceleration: &mut p.acceleration,
             energy_rate: &mut p.energy_rate,
             signal_velocity: &mut p.signal_velocity,
+            then: None,
         },
         viscosity_alpha: &p.viscosity_alpha,
     }
