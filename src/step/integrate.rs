@@ -561,8 +561,6 @@ pub struct Simulation {
     /// The Courant step of the state the last [`Simulation::step`] left, from its closing
     /// kick, until [`Simulation::next_time_step`] takes it.
     courant: Option<f64>,
-    /// The outcome of the closing kick the last force pass ran in its tiles, if it did.
-    kicked: Option<KickOutcome>,
 }
 
 impl Simulation {
@@ -653,7 +651,6 @@ impl Simulation {
             workspace: Workspace::default(),
             last_good: LastGood::default(),
             courant: None,
-            kicked: None,
             step_times: StepTimes::default(),
             pass_times: StepTimes::default(),
         };
@@ -680,8 +677,13 @@ impl Simulation {
     /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
     /// With `closing` ($\Delta t/2$), the force tiles also run the step's closing kick
     /// where the scene adds nothing to the rates after the force loop (no
-    /// conductivity), leaving its outcome in `kicked` and its $v$, $u$ in the workspace.
-    fn force_pass(&mut self, dt: f64, closing: Option<f64>) -> Result<(), Instability> {
+    /// conductivity): then it returns the kick's outcome, and leaves its $v$, $u$ in the
+    /// workspace.
+    fn force_pass(
+        &mut self,
+        dt: f64,
+        closing: Option<f64>,
+    ) -> Result<Option<KickOutcome>, Instability> {
         let start = Instant::now();
         let max_smoothing_length = match self.scene.sph.smoothing {
             SmoothingKind::Neighbors => Some(self.smoothing_lengths_from_neighbors()?),
@@ -772,7 +774,7 @@ impl Simulation {
         max_smoothing_length: Option<f64>,
         dt: f64,
         closing: Option<f64>,
-    ) -> Result<(), Instability> {
+    ) -> Result<Option<KickOutcome>, Instability> {
         let length = self.scene.length;
         let max_smoothing_length_given = max_smoothing_length.is_some();
         // Slots to look at on each side, and the largest h.
@@ -834,7 +836,6 @@ impl Simulation {
             .reconstruction
             .map(|r| (r, self.workspace.velocity_gradient.as_slice()));
         let walks_end_at_counts = self.walks_end_at_counts();
-        self.kicked = None;
         let views = hydro::force_views(&mut self.particles, slots_per_side, length);
         let (mut input, mut output, alpha) = (views.input, views.output, views.viscosity_alpha);
         if max_smoothing_length_given && walks_end_at_counts {
@@ -888,14 +889,14 @@ impl Simulation {
                 output,
             );
         }
-        self.kicked = tile_kick.map(|kick| {
+        let kicked = tile_kick.map(|kick| {
             kick.outcome
                 .into_inner()
                 .unwrap_or_else(std::sync::PoisonError::into_inner)
         });
         let sph = &self.scene.sph;
         if !sph.conductivity && self.switch.is_none() {
-            return Ok(());
+            return Ok(kicked);
         }
         let p = &mut self.particles;
         let around = Neighbourhood {
@@ -934,7 +935,7 @@ impl Simulation {
             };
             switch.evolve_into(kernel, &around, &state, dt, &mut p.viscosity_alpha);
         }
-        Ok(())
+        Ok(kicked)
     }
 
     /// Pressure and sound speed of every slot from its density and energy, and the checks
@@ -1218,13 +1219,13 @@ impl Simulation {
             self.reorders += 1;
         }
         let drifted = Instant::now();
-        self.force_pass(dt, Some(half))?;
+        let kicked = self.force_pass(dt, Some(half))?;
         let forced = Instant::now();
         // The closing kick, the checks and the next Courant step in one pass, unless the
         // force tiles ran it: then its v and u are swapped in.
         let p = &mut self.particles;
         let ws = &mut self.workspace;
-        let (bad, courant) = match self.kicked.take() {
+        let (bad, courant) = match kicked {
             Some(outcome) => {
                 std::mem::swap(&mut p.velocity, &mut ws.velocity_next);
                 std::mem::swap(&mut p.specific_energy, &mut ws.energy_next);

@@ -130,12 +130,8 @@ pub fn densities_within<K: Kernel>(
         let i = first + l;
         let (x, h) = (position[i], smoothing_length[i]);
         let inverse_h = 1.0 / h;
-        let own = Own {
-            x,
-            reach: SUPPORT * h,
-            inverse_h,
-        };
-        let term = |j| within_term::<f64, K, true>(kernel, position, mass, length, &own, j);
+        let within = (x, SUPPORT * h, inverse_h);
+        let term = |j| within_term::<f64, K, true>(kernel, position, mass, length, within, j);
         let mut sum = 0.0;
         for s in (1..=behind).rev() {
             sum += term(ring_slot(n, i, s, false));
@@ -170,32 +166,39 @@ impl<K: Kernel> Chunk<'_, K> {
             F64x8::load_from(position, self.first),
             F64x8::splat(SUPPORT) * h,
         );
+        let within = (x, reach, inverse_h);
         let mut sum = F64x8::splat(0.0);
         for start in self.starts.0..=self.starts.1 {
-            let dx = separation::<F64x8, WRAP>(x, F64x8::load_from(position, start), self.length);
-            let r = dx.abs();
-            let term = F64x8::load_from(mass, start) * self.kernel.w(r * inverse_h);
-            sum = sum + F64x8::select(r.lt(reach), term, F64x8::splat(0.0));
+            sum = sum
+                + within_term::<F64x8, K, WRAP>(
+                    self.kernel,
+                    position,
+                    mass,
+                    self.length,
+                    within,
+                    start,
+                );
         }
         (sum * inverse_h).store_to(density, 0);
     }
 }
 
-/// $m_j W(r_{ij}, h_i)$ of slot `j` if it lies inside `own`'s support, else zero, as
-/// [`Chunk::sums`] has it lane by lane.
+/// $m_j W(r_{ij}, h_i)$ of slot `j` (or of the eight slots from `j` on, lane by lane)
+/// if it lies inside the support of the slot at $x_i$, with reach $2h_i$ and $1/h_i$
+/// (`(x, reach, inverse_h)`, one slot's or eight slots'), else zero.
 #[inline(always)]
 fn within_term<R: Real, K: Kernel, const WRAP: bool>(
     kernel: &K,
     position: &[f64],
     mass: &[f64],
     length: f64,
-    own: &Own,
+    (x, reach, inverse_h): (R, R, R),
     j: usize,
 ) -> R {
-    let dx = separation::<R, WRAP>(R::splat(own.x), R::load_from(position, j), length);
+    let dx = separation::<R, WRAP>(x, R::load_from(position, j), length);
     let r = dx.abs();
-    let term = R::load_from(mass, j) * kernel.w(r * R::splat(own.inverse_h));
-    R::select(r.lt(R::splat(own.reach)), term, R::splat(0.0))
+    let term = R::load_from(mass, j) * kernel.w(r * inverse_h);
+    R::select(r.lt(reach), term, R::splat(0.0))
 }
 
 /// [`densities_within`] of every slot, in parallel by chunks of [`LANES`], each chunk
