@@ -393,6 +393,12 @@ mod wide {
     pub fn lane(mask: Mask8, l: usize) -> bool {
         mask & (1 << l) != 0
     }
+
+    /// The lanes `mask` holds in as bits, lane `l` at bit `l`.
+    #[inline(always)]
+    pub fn bits(mask: Mask8) -> u8 {
+        mask
+    }
 }
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
@@ -614,9 +620,18 @@ mod wide {
     pub fn lane(mask: Mask8, l: usize) -> bool {
         mask.0[l]
     }
+
+    /// The lanes `mask` holds in as bits, lane `l` at bit `l`.
+    #[inline(always)]
+    pub fn bits(mask: Mask8) -> u8 {
+        mask.0
+            .iter()
+            .enumerate()
+            .fold(0, |bits, (l, &m)| bits | (u8::from(m) << l))
+    }
 }
 
-pub use wide::{lane, F64x8, Mask8};
+pub use wide::{bits, lane, F64x8, Mask8};
 
 #[cfg(test)]
 mod tests {
@@ -727,6 +742,8 @@ mod tests {
                 let got = lanes(F64x8::select(mask, F64x8::splat(1.0), F64x8::splat(0.0)));
                 assert_eq!(got, expected.map(|e| if e { 1.0 } else { 0.0 }));
                 assert!((0..LANES).all(|l| lane(mask, l) == expected[l]));
+                let expected_bits = (0..LANES).fold(0u8, |b, l| b | (u8::from(expected[l]) << l));
+                assert_eq!(bits(mask), expected_bits);
                 assert_eq!(F64x8::all(mask), expected.iter().all(|&e| e));
                 assert_eq!(F64x8::none(mask), !expected.iter().any(|&e| e));
             }

@@ -19,6 +19,16 @@
 //! of slot $r$ moved right by a few slots: each task merges once, for the first slot of
 //! its range, then slides the run slot by slot (until every slot in it comes before the
 //! two slots just outside it), $O(1)$ amortised per particle.
+//!
+//! **Counting.** Where the slots within $k$ of $r$ ascend from $x_{r-k}$ to $x_{r+k}$
+//! over less than $L/2$ (no drop of the cyclic order and no periodic wrap between them),
+//! the distances $\ell_s = x_r - x_{r-s}$ and $\rho_t = x_{r+t} - x_r$ do not decrease
+//! with $s$ and $t$, so $P(s) = [\ell_s < \rho_{k+1-s}]$ holds for $s = 1, \dots, a$
+//! and fails after: the run's left part $a$ is the number of $s$ with $P(s)$, and when
+//! every comparison is strict ($\ell_a < \rho_{k+1-a}$, $\ell_{a+1} > \rho_{k-a}$) the
+//! walk takes exactly those slots, whatever the ids. For $k \le 8$ the $k$ comparisons are
+//! one vector comparison ([`Window::counted`]), with no branch on the data; a tie among
+//! them leaves the slot to the slide.
 //! Exactly coincident particles are the one case where the run may differ from the
 //! reference's choice among equals.
 
@@ -27,6 +37,7 @@ use rayon::prelude::*;
 use super::list::{NeighborFinder, NeighborList};
 use super::ring::{nearer, periodic_distance};
 use super::support::SupportCounts;
+use crate::sph::lanes::{bits, F64x8, Real, LANES};
 
 /// Counting sort of particles into cells, producing a position-order permutation.
 #[derive(Clone, Debug, Default)]
@@ -205,6 +216,55 @@ impl Window {
         Window { left }
     }
 
+    /// Whether the slots within $k$ of slot `r` lie inside the array and ascend over
+    /// less than half the ring, so that none of their distances to `r` wraps: there
+    /// [`Window::counted`] and [`Window::farthest_plain`] apply. After a drop of the
+    /// cyclic order every position is at most every position before it, so
+    /// $x_{r-k} < x_{r+k}$ rules a drop out.
+    #[inline]
+    fn plain(position: &[f64], length: f64, k: usize, r: usize) -> bool {
+        if r < k.max(LANES) || r + k >= position.len() {
+            return false;
+        }
+        let (first_x, last_x) = (position[r - k], position[r + k]);
+        first_x < last_x && last_x - first_x < 0.5 * length
+    }
+
+    /// The window of slot `r` by counting (module docs), for $2 \le k \le 8$ and a slot
+    /// where [`Window::plain`] holds: the number of lanes where $\ell_s < \rho_{k+1-s}$,
+    /// lane $l$ comparing $s = 8 - l$ (the lanes of $s > k$ are not looked at); `None`
+    /// where two compared distances tie. Where it is `Some`, it is the window
+    /// [`Window::merged`] finds.
+    #[inline]
+    fn counted(position: &[f64], k: usize, r: usize) -> Option<Window> {
+        debug_assert!((1..=LANES).contains(&k));
+        let looked_at = u8::MAX << (LANES - k);
+        let centre = F64x8::splat(position[r]);
+        let left = centre - F64x8::load_from(position, r - LANES);
+        let right = F64x8::load_from(position, r + k - (LANES - 1)) - centre;
+        let nearer_left = bits(left.lt(right)) & looked_at;
+        let nearer_right = bits(left.gt(right)) & looked_at;
+        (nearer_left | nearer_right == looked_at).then_some(Window {
+            left: nearer_left.count_ones() as usize,
+        })
+    }
+
+    /// [`Window::farthest`] where [`Window::plain`] holds: the same distances, as plain
+    /// differences.
+    #[inline]
+    fn farthest_plain(self, position: &[f64], id: &[u32], k: usize, r: usize) -> (f64, bool) {
+        let x = position[r];
+        let (left, right) = (self.left, k - self.left);
+        let (dl, dr) = (x - position[r - left], position[r + right] - x);
+        if left == 0 {
+            (dr, false)
+        } else if right == 0 || !nearer(dl, id[r - left], dr, id[r + right]) {
+            (dl, true)
+        } else {
+            (dr, false)
+        }
+    }
+
     /// Distance from slot `r` to the last of its $k$ nearest (the later in order of the
     /// window's two ends), and whether that is the left end.
     #[inline]
@@ -277,10 +337,18 @@ impl GridFinder {
             let mut largest = 0.0;
             for (s, h) in hs.iter_mut().enumerate() {
                 let r = first + s;
+                let plain = Window::plain(position, length, k, r);
                 if s > 0 {
-                    window = window.slid(position, id, length, k, r);
+                    window = match plain && k <= LANES {
+                        true => Window::counted(position, k, r),
+                        false => None,
+                    }
+                    .unwrap_or_else(|| window.slid(position, id, length, k, r));
                 }
-                let (far, left_is_farthest) = window.farthest(position, id, length, k, r);
+                let (far, left_is_farthest) = match plain {
+                    true => window.farthest_plain(position, id, k, r),
+                    false => window.farthest(position, id, length, k, r),
+                };
                 *h = 0.5 * far;
                 largest = f64::max(largest, *h);
                 if let Some((before, after)) = counted.as_mut() {
@@ -356,5 +424,80 @@ impl NeighborFinder for GridFinder {
                     }
                 });
             });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Positions in cyclic (x, id) order, ascending from slot 0 or rotated by `rotate`
+    /// slots (so that the drop lies inside the array), with ids in slot order before
+    /// the rotation.
+    fn ring(mut position: Vec<f64>, rotate: usize) -> (Vec<f64>, Vec<u32>) {
+        position.sort_by(f64::total_cmp);
+        let mut id: Vec<u32> = (0..position.len() as u32).collect();
+        position.rotate_left(rotate);
+        id.rotate_left(rotate);
+        (position, id)
+    }
+
+    /// Wherever counting decides a window, it is the merge's, and where the slots
+    /// around a slot are plain its farthest neighbour is found alike, for random,
+    /// lattice (exact ties between the two sides), clustered and coincident positions,
+    /// with the drop at the array's end or inside it; counting decides every plain slot
+    /// of random positions, so that the finder does use it.
+    #[test]
+    fn counted_windows_are_the_merged_ones() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 400;
+        let length = 1.0;
+        let random: Vec<f64> = (0..n).map(|_| uniform() * length).collect();
+        let lattice: Vec<f64> = (0..n).map(|i| i as f64 / n as f64).collect();
+        let clustered: Vec<f64> = (0..n)
+            .map(|i| 0.3 + 0.01 * (i / 7) as f64 + 1e-9 * uniform())
+            .collect();
+        let coincident: Vec<f64> = (0..n).map(|i| (i / 3) as f64 / n as f64).collect();
+        for (what, positions) in [
+            ("random", &random),
+            ("lattice", &lattice),
+            ("clustered", &clustered),
+            ("coincident", &coincident),
+        ] {
+            for rotate in [0, n / 3] {
+                let (x, id) = ring(positions.clone(), rotate);
+                for k in (2..=16).chain([33, 64, 70]) {
+                    let mut plain_slots = 0;
+                    for r in 0..n {
+                        if !Window::plain(&x, length, k, r) {
+                            continue;
+                        }
+                        plain_slots += 1;
+                        let merged = Window::merged(&x, &id, length, k, r);
+                        let at = format!("{what}, rotated {rotate}: slot {r}, k {k}");
+                        let (far, left_is_farthest) = merged.farthest(&x, &id, length, k, r);
+                        let plain = merged.farthest_plain(&x, &id, k, r);
+                        assert_eq!(plain.0.to_bits(), far.to_bits(), "{at}");
+                        assert_eq!(plain.1, left_is_farthest, "{at}");
+                        if k > LANES {
+                            continue;
+                        }
+                        match Window::counted(&x, k, r) {
+                            Some(counted) => assert_eq!(counted.left, merged.left, "{at}"),
+                            None => assert!(what != "random", "{at}: undecided"),
+                        }
+                    }
+                    // All but the slots within k of the drop (and the first eight).
+                    let expected = n - 4 * k - LANES;
+                    assert!(plain_slots >= expected, "{what}: {plain_slots} plain slots");
+                }
+            }
+        }
     }
 }
