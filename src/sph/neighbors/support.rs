@@ -108,14 +108,22 @@ impl SupportCounts {
         // extent[t] first holds the farthest step t_j (+ 1, 0 for none) of the slots j
         // whose support reaches back exactly to step t (to step 0, for those reaching
         // further); the running maximum then turns it into i + e_i.
+        // The steps t_j ascend, so each mark is the last one stored there.
         extent.fill(0);
         let ahead = (len - 1 + side).min(n - 1);
-        for t_j in 1..=ahead {
-            let j = ring_slot(n, first, t_j, true);
-            let reached = t_j.saturating_sub(before[j].min(side as u32) as usize);
+        let mut mark = |t_j: usize, before_j: u32| {
+            let reached = t_j.saturating_sub(before_j.min(side as u32) as usize);
             if reached < len {
-                let mark = &mut extent[reached];
-                *mark = (*mark).max(t_j as u32 + 1);
+                extent[reached] = t_j as u32 + 1;
+            }
+        };
+        if first + ahead < n {
+            for (t_j, &before_j) in before[first..=first + ahead].iter().enumerate().skip(1) {
+                mark(t_j, before_j);
+            }
+        } else {
+            for t_j in 1..=ahead {
+                mark(t_j, before[ring_slot(n, first, t_j, true)]);
             }
         }
         let mut farthest = 0;
