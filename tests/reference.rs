@@ -373,7 +373,8 @@ fn forces_all_pairs<K: Kernel>(
                 kernel.derivative(r, hj) * dx / r,
             );
             let grad = 0.5 * (grad_i + grad_j);
-            let pi = scale.scale::<f64>(i, j) * monaghan_pi(viscosity, s, gradient, (i, j), dx, r);
+            let pi = scale.scale::<f64, usize>(i, j)
+                * monaghan_pi(viscosity, s, gradient, (i, j), dx, r);
             let vij = s.velocity[i] - s.velocity[j];
             let mj = s.mass[j];
             let (force, heating) = match form {
@@ -620,42 +621,36 @@ fn pair_counts_match_all_pairs() {
 fn forces_match(form: Form, switched: bool) {
     let viscosity = viscosity();
     for (seed, jump) in JUMPS.into_iter().enumerate() {
-        let s = Disordered::new(jump, PARTICLES, 10 + seed as u64);
-        let switch = SwitchedViscosity {
-            alpha: &s.alpha,
-            half_inverse_alpha_max: 0.5 / viscosity.alpha,
-        };
         each_kernel!(kernel => {
             let what = format!("{jump:?} {kernel:?} {form:?} switched {switched}");
-            let (fast, reference) = if switched {
-                (
-                    forces_fast(&kernel, &viscosity, &switch, form, &s),
-                    forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, None),
-                )
-            } else {
-                (
-                    forces_fast(&kernel, &viscosity, &ConstantViscosity, form, &s),
-                    forces_all_pairs(&kernel, &viscosity, &ConstantViscosity, form, &s, None, None),
-                )
-            };
-            check_all(&format!("{what}: dv/dt"), &fast.0, &reference.0);
-            check_all(&format!("{what}: du/dt"), &fast.1, &reference.1);
-            let signal: Vec<Sum> = reference.2.iter().map(|&v| Sum { value: v, scale: v }).collect();
-            check_all(&format!("{what}: signal velocity"), &fast.2, &signal);
-            assert_eq!(fast.3, reference.3, "{what}: pair counts");
-            assert!(reference.3.iter().any(|&p| p > 16), "{what}: too few pairs to test");
-            // Walks that end at the support counts add the same terms in the same
-            // order: the same bits, also with the positions' drop mid-array.
-            if !switched {
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                for rotation in [0, PARTICLES / 3] {
-                    let s = Disordered::new(jump, PARTICLES, 10 + seed as u64).rotated(rotation);
-                    let by = |which| forces_fast_by(which, &kernel, &viscosity, &ConstantViscosity, form, &s);
-                    let (reach, counted) = (by(Loop::PairOnce), by(Loop::Counted));
-                    let what = format!("{what}, rotated by {rotation}, counted");
-                    assert_eq!(bits(&counted.0), bits(&reach.0), "{what}: dv/dt");
-                    assert_eq!(bits(&counted.1), bits(&reach.1), "{what}: du/dt");
-                    assert_eq!(bits(&counted.2), bits(&reach.2), "{what}: signal velocity");
+            // Both pair-once walks, ending at the reach and (side by side where they
+            // can) at the support counts, also with the positions' drop mid-array.
+            for rotation in [0, PARTICLES / 3] {
+                let s = Disordered::new(jump, PARTICLES, 10 + seed as u64).rotated(rotation);
+                let switch = SwitchedViscosity {
+                    alpha: &s.alpha,
+                    half_inverse_alpha_max: 0.5 / viscosity.alpha,
+                };
+                for which in [Loop::PairOnce, Loop::Counted] {
+                    let (fast, reference) = if switched {
+                        (
+                            forces_fast_by(which, &kernel, &viscosity, &switch, form, &s),
+                            forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, None),
+                        )
+                    } else {
+                        (
+                            forces_fast_by(which, &kernel, &viscosity, &ConstantViscosity, form, &s),
+                            forces_all_pairs(&kernel, &viscosity, &ConstantViscosity, form, &s, None, None),
+                        )
+                    };
+                    let what = format!("{what}, rotated by {rotation}, {which:?}");
+                    check_all(&format!("{what}: dv/dt"), &fast.0, &reference.0);
+                    check_all(&format!("{what}: du/dt"), &fast.1, &reference.1);
+                    let signal: Vec<Sum> =
+                        reference.2.iter().map(|&v| Sum { value: v, scale: v }).collect();
+                    check_all(&format!("{what}: signal velocity"), &fast.2, &signal);
+                    assert_eq!(fast.3, reference.3, "{what}: pair counts");
+                    assert!(reference.3.iter().any(|&p| p > 16), "{what}: too few pairs to test");
                 }
             }
         });
@@ -718,6 +713,10 @@ fn reconstructed_viscosity_forces_match_all_pairs() {
                     ),
                     (
                         forces_fast(&kernel, &viscosity, &switched, form, &s),
+                        forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, Some(&gradient)),
+                    ),
+                    (
+                        forces_fast_by(Loop::Counted, &kernel, &viscosity, &switched, form, &s),
                         forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, Some(&gradient)),
                     ),
                 ] {

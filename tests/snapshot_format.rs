@@ -23,8 +23,8 @@ fn golden_scene() -> Scene {
 }
 
 const GOLDEN_BYTES: usize = 29792;
-const GOLDEN_COLUMNS_FNV1A: u64 = 0x2e95_836b_3bbb_c363;
-const GOLDEN_FILE_FNV1A: u64 = 0x5ddc_f5c8_3ff3_1bdf;
+const GOLDEN_COLUMNS_FNV1A: u64 = 0xae19_0329_440c_cc03;
+const GOLDEN_FILE_FNV1A: u64 = 0x8b44_2755_b367_f970;
 const GOLDEN_HEADER: &str = concat!(
     "{'descr': [('time', '<f8'), ('step', '<u8'), ('gamma', '<f8'), ('length', '<f8'), ",
     "('x', '<f8', (300,)), ('v', '<f8', (300,)), ('u', '<f8', (300,)), ('m', '<f8', ",
@@ -48,13 +48,16 @@ const GOLDEN_HEADER: &str = concat!(
 ///   only on purpose: a physics change, or a change of the arithmetic of the loops
 ///   (the order of a sum, a division replaced by a multiplication), checked against
 ///   the previous digest's run to agree at round-off and noted in the commit. Last
-///   re-pinned when the density of neighbour-smoothed runs came to sum each chunk's
-///   eight slots side by side, every slot over its steps in order
-///   (`hydro::densities_within`), instead of walking out from each slot in lanes: the
-///   seed run's t = 0 density within 6.7e-16 of the largest, acceleration within
-///   1.2e-15, and the steps, L1 norms and energy change of the seed, Toro's tests and a
-///   Cullen-Dehnen run unchanged to 6 digits (`sod-matched`, with density smoothing,
-///   bit for bit). (Before that: when the density's sixteen lanes came to be added as a
+///   re-pinned when the pair-once force loop came to evaluate eight slots side by side
+///   with support counts (`side_by_side` in `hydro::forces`: step s pairs each lane's
+///   slot with the slot s after it, each slot's own side summed over the steps in
+///   order, instead of in lanes added up at the end): the seed run's t = 0
+///   acceleration within 1.7e-15 of the largest, every other column bit for bit, and
+///   the steps of the seed, Toro 1-5, Cullen-Dehnen, Morris-Monaghan, conductivity,
+///   reconstructed and k = 8, 12, 33 runs unchanged, their L1 norms to 7 digits and
+///   energy change to 6 (`sod-matched`, with density smoothing, bit for bit).
+///   (Before that: when the density came to sum each chunk's eight slots side by side,
+///   `hydro::densities_within`; when the density's sixteen lanes came to be added as a
 ///   tree; when the force loop came to evaluate each pair once, in tiles.)
 /// - the file digest alone (header and columns fine): the scene text recorded in the
 ///   snapshot changed, e.g. a new scene key or a changed TOML serialisation (the CRC-32

@@ -101,7 +101,7 @@
 use rayon::prelude::*;
 
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::lanes::Real;
+use crate::sph::lanes::{Real, SlotIndex};
 use crate::sph::neighbors::{periodic_separation, ring_slot};
 
 /// The viscosity coefficient of a pair, relative to the constant one: how the force loop
@@ -109,15 +109,16 @@ use crate::sph::neighbors::{periodic_separation, ring_slot};
 /// compile-time 1.
 pub trait PairViscosityScale: Copy + Send + Sync {
     /// The factor multiplying $\Pi_{ij}$ for slots `i` and `j`.
-    /// Generic over [`Real`]: for eight lanes, slots `j .. j + 8`.
-    fn scale<R: Real>(&self, i: usize, j: usize) -> R;
+    /// Generic over [`Real`]: for eight lanes, slots `j .. j + 8` (and `i` one slot or,
+    /// as [`crate::sph::lanes::Lanes`], eight).
+    fn scale<R: Real, I: SlotIndex>(&self, i: I, j: usize) -> R;
 
     /// The velocity difference $\Pi_{ij}$ is evaluated on: $v_{ij}$ itself, or the
     /// reconstructed $\tilde v_{ij}$ of [`Reconstructed`].
     #[inline(always)]
-    fn viscous_velocity_difference<R: Real>(
+    fn viscous_velocity_difference<R: Real, I: SlotIndex>(
         &self,
-        _i: usize,
+        _i: I,
         _j: usize,
         vij: R,
         _pair: &PairGeometry<R>,
@@ -146,7 +147,7 @@ pub struct ConstantViscosity;
 
 impl PairViscosityScale for ConstantViscosity {
     #[inline(always)]
-    fn scale<R: Real>(&self, _i: usize, _j: usize) -> R {
+    fn scale<R: Real, I: SlotIndex>(&self, _i: I, _j: usize) -> R {
         R::splat(1.0)
     }
 }
@@ -162,8 +163,8 @@ pub struct SwitchedViscosity<'a> {
 
 impl PairViscosityScale for SwitchedViscosity<'_> {
     #[inline(always)]
-    fn scale<R: Real>(&self, i: usize, j: usize) -> R {
-        (R::splat(self.alpha[i]) + R::load_from(self.alpha, j))
+    fn scale<R: Real, I: SlotIndex>(&self, i: I, j: usize) -> R {
+        (i.value_in::<R>(self.alpha) + R::load_from(self.alpha, j))
             * R::splat(self.half_inverse_alpha_max)
     }
 }
@@ -242,20 +243,20 @@ pub struct Reconstructed<'a, S> {
 
 impl<S: PairViscosityScale> PairViscosityScale for Reconstructed<'_, S> {
     #[inline(always)]
-    fn scale<R: Real>(&self, i: usize, j: usize) -> R {
+    fn scale<R: Real, I: SlotIndex>(&self, i: I, j: usize) -> R {
         self.inner.scale(i, j)
     }
 
     #[inline(always)]
-    fn viscous_velocity_difference<R: Real>(
+    fn viscous_velocity_difference<R: Real, I: SlotIndex>(
         &self,
-        i: usize,
+        i: I,
         j: usize,
         vij: R,
         pair: &PairGeometry<R>,
     ) -> R {
         let slope = self.reconstruction.pair_slope(
-            R::splat(self.velocity_gradient[i]),
+            i.value_in::<R>(self.velocity_gradient),
             R::load_from(self.velocity_gradient, j),
             pair,
         );

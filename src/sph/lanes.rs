@@ -74,6 +74,32 @@ pub trait Real:
     fn none(mask: Self::Mask) -> bool;
 }
 
+/// Which slot a pair formula's own particle is, for the per-slot numbers it reads: one
+/// slot (`usize`), the same for every lane, or [`Lanes`], one slot per lane.
+pub trait SlotIndex: Copy {
+    /// The own slot's entry of `values`: `values[i]` in every lane, or `values[i + l]` in
+    /// lane `l`.
+    fn value_in<R: Real>(self, values: &[f64]) -> R;
+}
+
+impl SlotIndex for usize {
+    #[inline(always)]
+    fn value_in<R: Real>(self, values: &[f64]) -> R {
+        R::splat(values[self])
+    }
+}
+
+/// The slots `i .. i + 8`, one per lane of an [`F64x8`] (a slot in the scalar case).
+#[derive(Clone, Copy, Debug)]
+pub struct Lanes(pub usize);
+
+impl SlotIndex for Lanes {
+    #[inline(always)]
+    fn value_in<R: Real>(self, values: &[f64]) -> R {
+        R::load_from(values, self.0)
+    }
+}
+
 /// [`Real::positive_part`] of one number.
 #[inline(always)]
 fn positive_part(x: f64) -> f64 {

@@ -4,11 +4,11 @@
 
 use rayon::prelude::*;
 
-use super::pair::{ForceWorkspace, Own, Pairs};
+use super::pair::{ForceWorkspace, Pairs};
 use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
 use crate::sph::dissipation::PairViscosityScale;
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::lanes::{lane, F64x8, Real, LANES};
+use crate::sph::lanes::{lane, F64x8, Lanes, Real, SlotIndex, LANES};
 use crate::sph::neighbors::{chunk_start, ring_slot};
 use crate::sph::smoothing::PairPressure;
 
@@ -142,17 +142,23 @@ impl Partners {
 /// holds the other, [`crate::sph::neighbors::SupportCounts::forward_extents_into`]); without,
 /// up to $k$ of them and until one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the
 /// maximum over the blocks of slots that those $k$ slots touch: beyond that no pair can
-/// interact. Both walks add the same terms in the same order, so the results are the
-/// same bit for bit; the first has no distance test deciding where it stops. Slots are
-/// visited in chunks of 8 (`LANES`) where they are contiguous in memory, and a chunk is
-/// the last one when its farthest slot is out of reach.
+/// interact. Slots are visited in chunks of 8 (`LANES`) where they are contiguous in
+/// memory, and without counts a chunk is the last one when its farthest slot is out of
+/// reach.
 ///
 /// The slots are summed in tiles of [`TILE`], in parallel. A tile first walks the slots
 /// before it whose pairs reach into it (its halo, at most $k$ slots, evaluated again by
-/// the tile before) and then its own slots, in slot order; each slot of the tile adds up
-/// its own side of its forward pairs in lanes and its partners' side of its backward
-/// pairs in slot order, and the two totals are added last. Every sum thus has a fixed
-/// order, set by the slots and the tile size alone: the same on any number of threads.
+/// the tile before) and then its own slots, in slot order. Without counts, each slot of
+/// the tile adds up its own side of its forward pairs in lanes, added up at the end.
+/// With counts, the tile's slots go eight side by side where the steps stay inside the
+/// slot array (`side_by_side`): step $s$ pairs lane $l$'s slot with the slot $s$ after
+/// it, up to the chunk's widest forward extent, so that each slot's own side is summed
+/// step after step in its lane with no sum across lanes (at $k = 8$ this halves the
+/// pass); the rest go slot by slot. The partners' side of every pair goes to the tile's
+/// slots as it is found, and the two totals are added last. Every sum thus has a fixed
+/// order, set by the slots and the tile size alone: the same on any number of threads,
+/// and for both neighbour finders (whose extents may differ only by slots that add
+/// zeros).
 /// With `output.then`, each tile's [`super::TileFinish`] runs on its slots as soon as
 /// they are final (the integrator's closing kick), on the same thread.
 pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
@@ -256,10 +262,17 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             let i = ring_slot(n, first, back, false);
             walk.pairs_of::<false, COUNTED>(i, back, first, len, &mut partners, &mut unused);
         }
-        for t in 0..len {
+        let mut t = 0;
+        while t < len {
+            let own = (&mut *acceleration, &mut *energy_rate, &mut *signal_velocity);
+            if COUNTED && t + LANES <= len && walk.side_by_side(first, t, len, &mut partners, own) {
+                t += LANES;
+                continue;
+            }
             let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
             walk.pairs_of::<true, COUNTED>(first + t, 1, first, len, &mut partners, &mut sums);
             (acceleration[t], energy_rate[t], signal_velocity[t]) = sums.total();
+            t += 1;
         }
         for t in 0..len {
             acceleration[t] += partners.acceleration[t];
@@ -277,17 +290,17 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     /// would find them. Branch-free, and with one division (in $\Pi_{ij}$):
     /// $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
     #[inline(always)]
-    fn pair_terms<R: Real>(&self, own: &Own, i: usize, j: usize) -> PairTerms<R> {
-        let p = self.pairs.pair::<R, true>(own, i, j);
+    fn pair_terms<R: Real, I: SlotIndex>(&self, reach: f64, i: I, j: usize) -> PairTerms<R> {
+        let p = self.pairs.pair::<R, I, true>(i, j);
         let zero = R::splat(0.0);
         // Forward: slot j lies ahead of i, at x_ij <= 0.
         let out = -p.dx;
-        let within = out.ge(zero) & out.lt(R::splat(own.reach));
+        let within = out.ge(zero) & out.lt(R::splat(reach));
         let interacts = within & p.interacts;
         let (partner_f, partner_heating) = G::pair(
-            R::splat(own.m),
+            i.value_in(self.pairs.input.mass),
             p.pressure_term_j,
-            R::splat(own.pressure_term),
+            i.value_in(&self.pairs.factors.pressure_term),
             p.pi,
             p.dw_j,
             p.dw_i,
@@ -302,6 +315,52 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             partner_heating: R::select(interacts, partner_heating, zero),
             signal: R::select(interacts, p.signal, R::splat(f64::NEG_INFINITY)),
         }
+    }
+
+    /// The pairs of the eight tile slots from `t0` on, side by side (support counts
+    /// only): step $s$ pairs lane $l$'s slot $i_0 + l$ with slot $i_0 + l + s$, for $s$
+    /// up to the chunk's widest forward extent (lanes past their own extent add exact
+    /// zeros, as past the last chunk of a slot's walk). Each slot's own side is summed
+    /// in its lane, step after step, and the partners' side of step $s$ goes to tile
+    /// slots $t_0 + s, \dots$ (those past the tile to the padding, the next tile
+    /// evaluating them as its halo). False, with nothing done, where the steps would
+    /// run past the end of the slot array.
+    #[inline(always)]
+    fn side_by_side(
+        &self,
+        first: usize,
+        t0: usize,
+        len: usize,
+        partners: &mut Partners,
+        (acceleration, energy_rate, signal_velocity): (&mut [f64], &mut [f64], &mut [f64]),
+    ) -> bool {
+        let (input, factors) = (self.pairs.input, self.pairs.factors);
+        let i0 = first + t0;
+        let widest = (i0..i0 + LANES)
+            .map(|i| factors.forward_extent(i))
+            .max()
+            .unwrap_or(0);
+        // Decided by `side`, not by the extents, so that the sort and grid finders
+        // (whose extents may differ by slots that add zeros) take the same path.
+        if i0 + LANES + self.side > input.position.len() {
+            return false;
+        }
+        let mut force = F64x8::splat(0.0);
+        let mut heating = F64x8::splat(0.0);
+        let mut signal = F64x8::splat(2.0) * F64x8::load_from(input.sound_speed, i0);
+        for s in 1..=widest {
+            let t = self.pair_terms::<F64x8, Lanes>(f64::INFINITY, Lanes(i0), i0 + s);
+            force = force - t.force;
+            heating = heating + t.heating;
+            signal = signal.larger(t.signal);
+            if t0 + s < len {
+                partners.add_chunk(t0 + s, &t);
+            }
+        }
+        force.store_to(acceleration, t0);
+        heating.store_to(energy_rate, t0);
+        signal.store_to(signal_velocity, t0);
+        true
     }
 
     /// Evaluates the pairs of slot `i` with the slots `from` steps after it and on, up to
@@ -337,7 +396,6 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         if last == 0 || from > last {
             return;
         }
-        let own = self.pairs.factors.own(input, i, reach);
         // The tile slot of slot j, or `len` and beyond when j lies outside the tile.
         let tile_slot = |j: usize| if j >= first { j - first } else { j + n - first };
         // With supports shorter than a chunk, a chunk may reach past `side`: the slots
@@ -347,7 +405,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let mut s = from;
         while s <= last {
             if let Some(start) = chunk_start::<LANES>(n, i, s, true, chunk_limit) {
-                let t = self.pair_terms::<F64x8>(&own, i, start);
+                let t = self.pair_terms::<F64x8, usize>(reach, i, start);
                 if OWNER {
                     own_sums.add_chunk(&t);
                 }
@@ -361,7 +419,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                 s += LANES;
             } else {
                 let j = ring_slot(n, i, s, true);
-                let t = self.pair_terms::<f64>(&own, i, j);
+                let t = self.pair_terms::<f64, usize>(reach, i, j);
                 if !COUNTED && !t.within {
                     break;
                 }

@@ -24,7 +24,7 @@
 use rayon::prelude::*;
 
 use super::forces::TILE;
-use super::pair::{ForceWorkspace, Own, Pairs};
+use super::pair::{ForceWorkspace, Pairs};
 use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
 use crate::sph::dissipation::PairViscosityScale;
 use crate::sph::kernel::{Kernel, SUPPORT};
@@ -140,11 +140,11 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
     /// Slot $i$'s terms of its pair with slot `j` (or with the eight slots from `j` on,
     /// lane by lane).
     #[inline(always)]
-    fn terms<R: Real>(&self, own: &Own, i: usize, j: usize) -> Terms<R> {
-        let p = self.pairs.pair::<R, false>(own, i, j);
+    fn terms<R: Real>(&self, reach: f64, i: usize, j: usize) -> Terms<R> {
+        let p = self.pairs.pair::<R, usize, false>(i, j);
         let zero = R::splat(0.0);
         Terms {
-            within: p.r.lt(R::splat(own.reach)),
+            within: p.r.lt(R::splat(reach)),
             force: R::select(p.interacts, p.force, zero),
             heating: R::select(p.interacts, p.heating, zero),
             signal: R::select(p.interacts, p.signal, R::splat(f64::NEG_INFINITY)),
@@ -165,16 +165,15 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
                 input.smoothing_length[i],
                 self.pairs.factors.max_over(back, ahead),
             );
-        let own = self.pairs.factors.own(input, i, reach);
         let mut sums = Sums {
             acceleration: F64x8::splat(0.0),
             energy_rate: F64x8::splat(0.0),
-            signal_velocity: F64x8::splat(2.0 * own.c),
+            signal_velocity: F64x8::splat(2.0 * input.sound_speed[i]),
         };
         // The centred chunk, when its slots are contiguous; else both sides from step 1.
         let (mut back, mut ahead) = (1, 1);
         if i >= BEFORE && i + LANES - BEFORE <= n {
-            let t = self.terms::<F64x8>(&own, i, i - BEFORE);
+            let t = self.terms::<F64x8>(reach, i, i - BEFORE);
             sums.add(&t);
             (back, ahead) = (BEFORE + 1, LANES - BEFORE);
             if !lane(t.within, 0) {
@@ -185,7 +184,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
             }
         }
         for (from, forward) in [(back, false), (ahead, true)] {
-            self.side_walk(&own, i, from, forward, &mut sums);
+            self.side_walk(reach, i, from, forward, &mut sums);
         }
         sums.total()
     }
@@ -193,7 +192,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
     /// Slot `i`'s pairs on one side from `from` steps out, in chunks where contiguous,
     /// until the first slot out of reach or past `side` steps.
     #[inline(always)]
-    fn side_walk(&self, own: &Own, i: usize, from: usize, forward: bool, sums: &mut Sums) {
+    fn side_walk(&self, reach: f64, i: usize, from: usize, forward: bool, sums: &mut Sums) {
         let n = self.pairs.input.position.len();
         let side = self.side;
         let mut s = from;
@@ -201,7 +200,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
             // Lanes past `side` steps cannot interact, so a chunk may reach past it
             // (not round the ring: `gathers` asks for n > 4 LANES > 2 (side + LANES)).
             if let Some(start) = chunk_start::<LANES>(n, i, s, forward, n - 1) {
-                let t = self.terms::<F64x8>(own, i, start);
+                let t = self.terms::<F64x8>(reach, i, start);
                 sums.add(&t);
                 let farthest = if forward { LANES - 1 } else { 0 };
                 if !lane(t.within, farthest) {
@@ -210,7 +209,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Walk<'_, K, S, G> {
                 s += LANES;
             } else {
                 let j = ring_slot(n, i, s, forward);
-                let t = self.terms::<f64>(own, i, j);
+                let t = self.terms::<f64>(reach, i, j);
                 if !t.within {
                     break;
                 }

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use super::views::{ForceInput, Viscosity};
 use crate::sph::dissipation::{PairGeometry, PairViscosityScale};
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::lanes::Real;
+use crate::sph::lanes::{Real, SlotIndex};
 use crate::sph::smoothing::PairPressure;
 
 /// Scratch of the force loops, owned by the caller and reused every step: the
@@ -120,37 +120,6 @@ impl ForceWorkspace {
                 .fold(0.0, f64::max)
         }
     }
-
-    /// Slot `i`'s state as its pairs read it, with the reach `reach`.
-    #[inline(always)]
-    pub(super) fn own(&self, input: &ForceInput, i: usize, reach: f64) -> Own {
-        Own {
-            x: input.position[i],
-            v: input.velocity[i],
-            h: input.smoothing_length[i],
-            m: input.mass[i],
-            rho: input.density[i],
-            c: input.sound_speed[i],
-            pressure_term: self.pressure_term[i],
-            inverse_h: self.inverse_smoothing_length[i],
-            reach,
-        }
-    }
-}
-
-/// The particle whose pairs are being evaluated.
-#[derive(Clone, Copy)]
-pub(super) struct Own {
-    pub x: f64,
-    pub v: f64,
-    pub h: f64,
-    pub m: f64,
-    pub rho: f64,
-    pub c: f64,
-    pub pressure_term: f64,
-    pub inverse_h: f64,
-    /// How far out a pair can interact: $2\max(h_i, h_{\max})$ of the loop.
-    pub reach: f64,
 }
 
 /// Whether a pair at distance `r` with smoothing lengths `h_i`, `h_j` interacts,
@@ -192,11 +161,12 @@ pub(super) struct Pairs<'a, K, S, G> {
 }
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
-    /// The pair of slot `i` with slot `j` (or with the eight slots from `j` on). `AHEAD`
-    /// says that every slot `j` lies ahead of slot `i` (`x_ij < 0` wherever the pair
-    /// interacts: a forward walk), so that the direction is $-1$ without looking.
+    /// The pair of slot `i` with slot `j` (or with the eight slots from `j` on; `i` one
+    /// slot, or eight with [`crate::sph::lanes::Lanes`]). `AHEAD` says that every slot
+    /// `j` lies ahead of slot `i` (`x_ij < 0` wherever the pair interacts: a forward
+    /// walk), so that the direction is $-1$ without looking.
     #[inline(always)]
-    pub fn pair<R: Real, const AHEAD: bool>(&self, own: &Own, i: usize, j: usize) -> Pair<R> {
+    pub fn pair<R: Real, I: SlotIndex, const AHEAD: bool>(&self, i: I, j: usize) -> Pair<R> {
         let (kernel, viscosity, scale) = (self.kernel, &self.viscosity, self.scale);
         let (input, factors) = (self.input, self.factors);
         let xj = R::load_from(input.position, j);
@@ -205,9 +175,18 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         let rhoj = R::load_from(input.density, j);
         let pressure_term_j = R::load_from(&factors.pressure_term, j);
         let inverse_hj = R::load_from(&factors.inverse_smoothing_length, j);
-        let (own_h, own_inverse_h) = (R::splat(own.h), R::splat(own.inverse_h));
+        let own_h = i.value_in::<R>(input.smoothing_length);
+        let own_inverse_h = i.value_in::<R>(&factors.inverse_smoothing_length);
+        let (own_c, own_rho) = (
+            i.value_in::<R>(input.sound_speed),
+            i.value_in::<R>(input.density),
+        );
         let zero = R::splat(0.0);
-        let dx = crate::sph::neighbors::periodic_separation(R::splat(own.x), xj, input.length);
+        let dx = crate::sph::neighbors::periodic_separation(
+            i.value_in(input.position),
+            xj,
+            input.length,
+        );
         let r = dx.abs();
         // w' vanishes beyond both supports on its own (up to rounding of q at the edge),
         // so the kernel needs no support test.
@@ -219,7 +198,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         } else {
             R::splat(1.0).copysign(dx)
         };
-        let vij = R::splat(own.v) - R::load_from(input.velocity, j);
+        let vij = i.value_in::<R>(input.velocity) - R::load_from(input.velocity, j);
         // v_ij, or the reconstructed one (dissipation.rs); the heating keeps v_ij.
         let geometry = PairGeometry {
             dx,
@@ -229,17 +208,17 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         };
         let approach = scale.viscous_velocity_difference(i, j, vij, &geometry) * dx;
         let half = R::splat(0.5);
-        let pi = scale.scale::<R>(i, j)
+        let pi = scale.scale::<R, I>(i, j)
             * viscosity.pi(
                 approach,
                 r,
                 half * (own_h + hj),
-                half * (R::splat(own.c) + cj),
-                half * (R::splat(own.rho) + rhoj),
+                half * (own_c + cj),
+                half * (own_rho + rhoj),
             );
         let (force, heating) = G::pair(
             R::load_from(input.mass, j),
-            R::splat(own.pressure_term),
+            i.value_in(&factors.pressure_term),
             pressure_term_j,
             pi,
             dw_i,
@@ -247,7 +226,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
             direction,
             vij,
         );
-        let signal = R::splat(own.c) + cj - R::splat(3.0) * (vij * direction).smaller(zero);
+        let signal = own_c + cj - R::splat(3.0) * (vij * direction).smaller(zero);
         Pair {
             dx,
             r,

@@ -27,7 +27,7 @@
 //! and fails after: the run's left part $a$ is the number of $s$ with $P(s)$, and when
 //! every comparison is strict ($\ell_a < \rho_{k+1-a}$, $\ell_{a+1} > \rho_{k-a}$) the
 //! walk takes exactly those slots, whatever the ids. For $k \le 8$ the $k$ comparisons are
-//! one vector comparison ([`Window::counted`]), with no branch on the data; a tie among
+//! one vector comparison (`Window::counted`), with no branch on the data; a tie among
 //! them leaves the slot to the slide.
 //! Exactly coincident particles are the one case where the run may differ from the
 //! reference's choice among equals.
