@@ -38,7 +38,8 @@
 //! support spans ([`densities_within`]). The force loop evaluates each pair once, from its
 //! earlier slot: with the support counts of the neighbour finder
 //! ([`crate::sph::neighbors::SupportCounts`]), slot $i$ looks forward exactly as far as
-//! its last possible partner; without them, at most $k$ slots forward, stopping earlier
+//! its last possible partner, eight slots side by side (each over the steps of the
+//! chunk's widest forward extent) where the steps stay inside the slot array; without them, at most $k$ slots forward, stopping earlier
 //! once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the largest smoothing length
 //! among those $k$ slots (bounded from above by block maxima). The pair's terms go to
 //! both particles, summed in a fixed order per tile of slots ([`forces_into`]). Supports of
