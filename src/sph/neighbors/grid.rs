@@ -339,15 +339,17 @@ impl GridFinder {
                 let r = first + s;
                 let plain = Window::plain(position, length, k, r);
                 if s > 0 {
-                    window = match plain && k <= LANES {
-                        true => Window::counted(position, k, r),
-                        false => None,
-                    }
-                    .unwrap_or_else(|| window.slid(position, id, length, k, r));
+                    let counted = if plain && k <= LANES {
+                        Window::counted(position, k, r)
+                    } else {
+                        None
+                    };
+                    window = counted.unwrap_or_else(|| window.slid(position, id, length, k, r));
                 }
-                let (far, left_is_farthest) = match plain {
-                    true => window.farthest_plain(position, id, k, r),
-                    false => window.farthest(position, id, length, k, r),
+                let (far, left_is_farthest) = if plain {
+                    window.farthest_plain(position, id, k, r)
+                } else {
+                    window.farthest(position, id, length, k, r)
                 };
                 *h = 0.5 * far;
                 largest = f64::max(largest, *h);
