@@ -53,6 +53,16 @@ impl Sums {
         }
     }
 
+    /// Sums that start from `signal_velocity[l]` in lane `l`: eight slots side by side,
+    /// one per lane, each summing its own pairs ([`ForwardWalk::side_by_side`]).
+    fn per_lane(signal_velocity: [f64; LANES]) -> Self {
+        Sums {
+            acceleration: [0.0; LANES],
+            energy_rate: [0.0; LANES],
+            signal_velocity,
+        }
+    }
+
     /// Adds a chunk's pairs, lane by lane.
     #[inline(always)]
     fn add_chunk(&mut self, t: &PairTerms<F64x8>) {
@@ -264,10 +274,15 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         }
         let mut t = 0;
         while t < len {
-            let own = (&mut *acceleration, &mut *energy_rate, &mut *signal_velocity);
-            if COUNTED && t + LANES <= len && walk.side_by_side(first, t, len, &mut partners, own) {
-                t += LANES;
-                continue;
+            if COUNTED && t + LANES <= len {
+                if let Some(sums) = walk.side_by_side(first, t, len, &mut partners) {
+                    let lanes = t..t + LANES;
+                    acceleration[lanes.clone()].copy_from_slice(&sums.acceleration);
+                    energy_rate[lanes.clone()].copy_from_slice(&sums.energy_rate);
+                    signal_velocity[lanes].copy_from_slice(&sums.signal_velocity);
+                    t += LANES;
+                    continue;
+                }
             }
             let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
             walk.pairs_of::<true, COUNTED>(first + t, 1, first, len, &mut partners, &mut sums);
@@ -322,9 +337,9 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     /// up to the chunk's widest forward extent (lanes past their own extent add exact
     /// zeros, as past the last chunk of a slot's walk). Each slot's own side is summed
     /// in its lane, step after step, and the partners' side of step $s$ goes to tile
-    /// slots $t_0 + s, \dots$ (those past the tile to the padding, the next tile
-    /// evaluating them as its halo). False, with nothing done, where the steps would
-    /// run past the end of the slot array.
+    /// slots $t_0 + s, \dots$ (lanes past the tile's end to the padding; the next tile
+    /// evaluates those pairs as its halo). The eight slots' own sums, or `None`, with
+    /// nothing done, where the steps would run past the end of the slot array.
     #[inline(always)]
     fn side_by_side(
         &self,
@@ -332,35 +347,27 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         t0: usize,
         len: usize,
         partners: &mut Partners,
-        (acceleration, energy_rate, signal_velocity): (&mut [f64], &mut [f64], &mut [f64]),
-    ) -> bool {
+    ) -> Option<Sums> {
         let (input, factors) = (self.pairs.input, self.pairs.factors);
         let i0 = first + t0;
+        // Decided by `side`, not by the extents, so that the sort and grid finders
+        // (whose extents may differ by slots that add zeros) take the same path.
+        if i0 + LANES + self.side > input.position.len() {
+            return None;
+        }
         let widest = (i0..i0 + LANES)
             .map(|i| factors.forward_extent(i))
             .max()
             .unwrap_or(0);
-        // Decided by `side`, not by the extents, so that the sort and grid finders
-        // (whose extents may differ by slots that add zeros) take the same path.
-        if i0 + LANES + self.side > input.position.len() {
-            return false;
-        }
-        let mut force = F64x8::splat(0.0);
-        let mut heating = F64x8::splat(0.0);
-        let mut signal = F64x8::splat(2.0) * F64x8::load_from(input.sound_speed, i0);
+        let mut sums = Sums::per_lane(std::array::from_fn(|l| 2.0 * input.sound_speed[i0 + l]));
         for s in 1..=widest {
             let t = self.pair_terms::<F64x8, Lanes>(f64::INFINITY, Lanes(i0), i0 + s);
-            force = force - t.force;
-            heating = heating + t.heating;
-            signal = signal.larger(t.signal);
+            sums.add_chunk(&t);
             if t0 + s < len {
                 partners.add_chunk(t0 + s, &t);
             }
         }
-        force.store_to(acceleration, t0);
-        heating.store_to(energy_rate, t0);
-        signal.store_to(signal_velocity, t0);
-        true
+        Some(sums)
     }
 
     /// Evaluates the pairs of slot `i` with the slots `from` steps after it and on, up to
