@@ -7,6 +7,7 @@ mod cli;
 mod completions;
 mod files;
 mod finders;
+mod golden;
 mod kill;
 mod limits;
 mod options;
