@@ -12,10 +12,10 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use sph1d::hydro::{self, ForceWorkspace, Viscosity};
-use sph1d::integrate::Simulation;
 use sph1d::kernel::CubicSpline;
 use sph1d::neighbors::{GridFinder, NeighborFinder};
 use sph1d::scene::Scene;
+use sph1d::step::Simulation;
 
 const SIZES: [usize; 4] = [3_600, 36_000, 360_000, 3_600_000];
 
@@ -115,12 +115,12 @@ fn passes(c: &mut Criterion) {
         let mut workspace = ForceWorkspace::default();
         group.bench_with_input(BenchmarkId::new("forces", n), &n, |b, _| {
             b.iter(|| {
-                let views = hydro::force_views(&mut p, k, length);
+                let views = hydro::force_views::<()>(&mut p, k, length);
                 hydro::forces_into(
                     &CubicSpline,
                     &viscosity,
-                    &sph1d::dissipation::ConstantViscosity,
-                    &sph1d::smoothing::AveragedGradient,
+                    &sph1d::hydro::ConstantViscosity,
+                    &sph1d::hydro::AveragedGradient,
                     &views.input,
                     &mut workspace,
                     views.output,

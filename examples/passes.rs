@@ -8,12 +8,12 @@
 
 use std::time::Instant;
 
-use sph1d::dissipation::ConstantViscosity;
+use sph1d::hydro::ConstantViscosity;
 use sph1d::hydro::{self, ForceWorkspace, Viscosity};
-use sph1d::integrate::Simulation;
 use sph1d::kernel::CubicSpline;
 use sph1d::neighbors::SupportCounts;
 use sph1d::scene::Scene;
+use sph1d::step::Simulation;
 
 fn report(name: &str, n: usize, mut times: Vec<f64>) {
     times.sort_by(f64::total_cmp);
@@ -75,13 +75,13 @@ fn main() {
         let mut times = Vec::with_capacity(repeats);
         for _ in 0..repeats {
             let start = Instant::now();
-            let mut views = hydro::force_views(&mut p, k, length);
+            let mut views = hydro::force_views::<()>(&mut p, k, length);
             views.input.counts = counted.then_some(&counts);
             hydro::forces_into(
                 &CubicSpline,
                 &viscosity,
                 &ConstantViscosity,
-                &sph1d::smoothing::AveragedGradient,
+                &sph1d::hydro::AveragedGradient,
                 &views.input,
                 &mut workspace,
                 views.output,

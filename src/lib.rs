@@ -1,11 +1,14 @@
 //! sph1d: fast, data-oriented, parallel 1D Smoothed Particle Hydrodynamics.
 //!
 //! Data flows one way, and the folders depend on each other in that order:
+//! - [`lanes`] (the SIMD lane type the loops are generic over) and [`gas`] (the ideal
+//!   gas and its uniform states) at the bottom: the scene, the engine and the exact
+//!   solution all use them;
 //! - [`scene`] (TOML) → [`particles`] (structure of arrays);
 //! - [`sph`], the physics engine: [`sph::neighbors`] and smoothing lengths (or
-//!   [`sph::smoothing`]: $h = \eta m/\rho$) → density ([`sph::hydro`]) and [`sph::eos`]
+//!   [`sph::smoothing`]: $h = \eta m/\rho$) → density ([`sph::hydro`]) and the equation of state ([`gas`])
 //!   → forces ([`sph::hydro`], [`sph::dissipation`]);
-//! - [`step`]: the kick-drift-kick integrator ([`step::integrate`]) and its stability
+//! - [`step`]: the kick-drift-kick integrator ([`step::Simulation`]) and its stability
 //!   checks ([`step::stability`]);
 //! - [`run`]: the run loop, writing [`snapshot`]s ([`run::output`]), the conservation
 //!   log ([`run::conservation`]) and summaries; [`run::restart`] continues a run from a
@@ -25,6 +28,8 @@
 pub mod atomic;
 pub mod cli;
 pub mod exact;
+pub mod gas;
+pub mod lanes;
 pub mod particles;
 pub mod plot;
 pub mod run;
@@ -36,8 +41,8 @@ pub mod step;
 pub use cli::{postprocess, sweep};
 pub use exact::{diagnostics, riemann};
 pub use run::{conservation, memory, output, restart};
-pub use sph::{dissipation, eos, hydro, kernel, neighbors, smoothing};
-pub use step::{integrate, stability};
+pub use sph::{dissipation, hydro, kernel, neighbors, smoothing};
+pub use step::stability;
 
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.

@@ -44,7 +44,7 @@ pub struct Particles {
     pub signal_velocity: Vec<f64>,
     /// Number of other particles that interact with this one in the force loop (the
     /// snapshot column `neighbors`): counted for output only, by
-    /// [`crate::integrate::Simulation::prepare_output`], and stale between outputs.
+    /// [`crate::step::Simulation::prepare_output`], and stale between outputs.
     pub interacting_pairs: Vec<u32>,
     /// Per-particle viscosity coefficient $\alpha_i$ of the viscosity switch
     /// ([`crate::sph::dissipation`]); empty when the scene does not use a switch. Snapshots

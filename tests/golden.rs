@@ -6,7 +6,9 @@
 //! `sod-matched` (density smoothing with grad-h terms), Toro's tests 1-5 (strong shocks,
 //! near-vacuum, particle crossings), the Morris-Monaghan and Cullen-Dehnen switches,
 //! conductivity, reconstructed viscosity, and the other kernels. Runs are cut short
-//! where the full scene would take long; each still takes hundreds of steps.
+//! and made smaller where the full scene would take long (the sort finder is
+//! $O(N^2 \log N)$ per step); most still take hundreds of steps. The whole set takes
+//! about 20 s.
 //!
 //! A failure lists the snapshot fields whose digest changed. A change of the loops'
 //! arithmetic that is meant (a different order of a sum) is checked against the old
@@ -53,7 +55,12 @@ const CASES: &[Case] = &[
     Case {
         label: "seed-sort",
         scene: "sod",
-        overrides: &["t_end=0.02", "snapshot_every=0.01", "sph.finder=sort"],
+        overrides: &[
+            "t_end=0.02",
+            "snapshot_every=0.01",
+            "sph.finder=sort",
+            "particles=600",
+        ],
     },
     Case {
         label: "k8",
@@ -78,22 +85,22 @@ const CASES: &[Case] = &[
     Case {
         label: "toro2",
         scene: "toro2",
-        overrides: &["particles=3840", "t_end=0.06", "snapshot_every=0.03"],
+        overrides: &["particles=1920", "t_end=0.06", "snapshot_every=0.03"],
     },
     Case {
         label: "toro3",
         scene: "toro3",
-        overrides: &["particles=3400", "t_end=0.006", "snapshot_every=0.003"],
+        overrides: &["particles=1700", "t_end=0.006", "snapshot_every=0.003"],
     },
     Case {
         label: "toro4",
         scene: "toro4",
-        overrides: &["particles=4000", "t_end=0.0175", "snapshot_every=0.00875"],
+        overrides: &["particles=2000", "t_end=0.0175", "snapshot_every=0.00875"],
     },
     Case {
         label: "toro5",
         scene: "toro5",
-        overrides: &["particles=4000", "t_end=0.0175", "snapshot_every=0.00875"],
+        overrides: &["particles=2000", "t_end=0.0175", "snapshot_every=0.00875"],
     },
     Case {
         label: "morris-monaghan",

@@ -2,10 +2,10 @@
 //! neighbour counts up to the periodic limit, several adiabatic indices, density and
 //! pressure ratios of 1e5, and a long run through many wave crossings.
 
-use sph1d::integrate::Simulation;
 use sph1d::particles::Particles;
 use sph1d::run::{run, RunOptions};
 use sph1d::scene::Scene;
+use sph1d::step::Simulation;
 
 fn seed_with(particles: usize, neighbors: usize) -> Scene {
     let mut scene = Scene::seed();

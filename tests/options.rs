@@ -4,8 +4,8 @@
 
 use crate::common::in_pool;
 
-use sph1d::integrate::Simulation;
 use sph1d::scene::{KernelKind, Scene, ViscosityKind};
+use sph1d::step::Simulation;
 
 fn small_scene(overrides: &[String]) -> Scene {
     let mut scene = Scene::seed();

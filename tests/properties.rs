@@ -9,8 +9,8 @@ use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 use clap::Parser;
 use sph1d::cli::{Cli, Command};
-use sph1d::integrate::Simulation;
 use sph1d::scene::Scene;
+use sph1d::step::Simulation;
 
 fn runner(cases: u32, seed: u8) -> TestRunner {
     let config = Config {

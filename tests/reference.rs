@@ -12,13 +12,16 @@
 //! catches a sum that drops one pair.
 
 use sph1d::dissipation::{
-    self, ConductivitySignal, ConstantViscosity, Neighbourhood, PairViscosityScale, Reconstructed,
-    Reconstruction, SlopeLimiter, SwitchInput, SwitchedViscosity,
+    self, ConductivitySignal, Neighbourhood, Reconstructed, Reconstruction, SlopeLimiter,
+    SwitchInput,
 };
-use sph1d::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
+use sph1d::hydro::{
+    self, AveragedGradient, ConstantViscosity, ForceInput, ForceOutput, ForceWorkspace, GradH,
+    PairPressure, PairViscosityScale, SwitchedViscosity, Viscosity,
+};
 use sph1d::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
 use sph1d::neighbors::{periodic_separation, SupportCounts};
-use sph1d::smoothing::{self, AveragedGradient, GradH, PairPressure};
+use sph1d::smoothing;
 
 /// Largest difference from the reference, relative to the sum of the absolute values of
 /// the terms.
@@ -469,10 +472,10 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         input: &ForceInput,
         output: ForceOutput,
     ) {
-        match which {
+        let _: Option<()> = match which {
             Loop::PairOnce | Loop::Counted => {
                 let mut workspace = ForceWorkspace::default();
-                hydro::forces_into(
+                hydro::pair_once_forces_into(
                     kernel,
                     viscosity,
                     scale,
@@ -494,7 +497,7 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
                     output,
                 )
             }
-        }
+        };
     }
     match form {
         Form::AveragedGradient => run(

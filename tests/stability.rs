@@ -2,11 +2,12 @@
 //! time, the particle and the quantity, the snapshots already written stay readable,
 //! and the state before the failed step is written as `last_good_step_NNNNNN.npy`.
 
-use sph1d::integrate::{InstabilityReason, Simulation};
 use sph1d::particles::Particles;
 use sph1d::run::{last_good_name, run, snapshot_name, RunError, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
+use sph1d::step::stability::InstabilityReason;
+use sph1d::step::Simulation;
 
 fn small_seed() -> Scene {
     let mut scene = Scene::seed();
@@ -132,7 +133,7 @@ fn non_finite_state_in_a_step_is_caught_and_the_state_before_it_restored() {
 }
 
 /// A state handed to the simulation (as a restart would), spoiled at slot 5.
-fn spoiled(spoil: impl Fn(&mut Particles)) -> sph1d::integrate::Instability {
+fn spoiled(spoil: impl Fn(&mut Particles)) -> sph1d::step::stability::Instability {
     let scene = small_seed();
     let mut particles = Particles::from_scene(&scene);
     spoil(&mut particles);

@@ -22,7 +22,7 @@ pub mod values;
 use clap::{Parser, Subcommand};
 
 use crate::run::{OutputProblem, RunError};
-use crate::step::integrate::Instability;
+use crate::step::stability::Instability;
 use postprocess::{CompareArgs, ExactArgs, PlotArgs};
 pub use run::RunArgs;
 

@@ -36,7 +36,7 @@ use crate::plot::{self, PowerLawLine, PowerLawPanel};
 use crate::run::{self, memory};
 use crate::scene::{FinderKind, Scene, SmoothingKind};
 use crate::sph::neighbors;
-use crate::step::integrate::Simulation;
+use crate::step::Simulation;
 
 /// The largest particle count of the default lists.
 pub const DEFAULT_MAX_PARTICLES: usize = 10_000_000;
@@ -175,7 +175,7 @@ fn measure(scene: &Scene, steps: usize) -> anyhow::Result<(ScalingRow, f64)> {
     for _ in 0..steps {
         step_seconds.push(step(&mut simulation)?);
     }
-    let mut finder = neighbors::finder(scene.sph.finder);
+    let mut finder: Box<dyn neighbors::NeighborFinder> = scene.sph.finder.into();
     let p = &simulation.particles;
     let mut smoothing_length = vec![0.0; p.len()];
     let mut search_seconds = Vec::with_capacity(steps);

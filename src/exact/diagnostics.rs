@@ -15,9 +15,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::exact::riemann::{PeriodicTube, RiemannError};
+use crate::gas::IdealGas;
 use crate::particles::Particles;
 use crate::scene::Scene;
-use crate::sph::eos::IdealGas;
 
 /// Why error norms or an exact profile could not be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

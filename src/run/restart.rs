@@ -28,7 +28,7 @@ use std::path::{Path, PathBuf};
 use crate::particles::Particles;
 use crate::scene::{Scene, SceneError, SphSettings, ViscosityKind};
 use crate::snapshot::{self, Snapshot, SnapshotError};
-use crate::step::integrate::Simulation;
+use crate::step::Simulation;
 
 /// Why a snapshot cannot be restarted from.
 #[derive(Debug, thiserror::Error)]

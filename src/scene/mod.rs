@@ -27,13 +27,14 @@ mod load;
 mod settings;
 mod validate;
 
+use crate::gas::FluidState;
 use serde::{Deserialize, Serialize};
 
 pub use builtin::BUILT_IN;
 pub use error::SceneError;
 pub use settings::{
-    ConductivitySignalKind, FinderKind, FluidState, KernelKind, Placement, ReconstructionKind,
-    SmoothingKind, SmoothingScale, SphSettings, ViscosityKind, ETA_MAX, ETA_MIN,
+    ConductivitySignalKind, FinderKind, KernelKind, Placement, ReconstructionKind, SmoothingKind,
+    SmoothingScale, SphSettings, ViscosityKind, ETA_MAX, ETA_MIN,
 };
 pub use validate::MAX_NAME_BYTES;
 

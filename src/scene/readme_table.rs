@@ -2,7 +2,8 @@
 //! accept has a row, the keys it calls required are required, and each listed default is
 //! the one the code uses.
 
-use super::{FluidState, Scene, SphSettings};
+use super::{Scene, SphSettings};
+use crate::gas::FluidState;
 
 /// The field names a `Deserialize` struct asks its deserializer for: the derive
 /// passes them to `deserialize_struct`, which this deserializer captures and stops.

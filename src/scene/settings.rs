@@ -1,37 +1,9 @@
-//! The value types of a scene: the two fluid states, the `[sph]` table
+//! The value types of a scene: the `[sph]` table
 //! ([`SphSettings`]) with its kernel, finder, viscosity and smoothing choices and their
 //! defaults, the particle placement, and the smoothing scale ($k$ or $\eta$) that
 //! summaries name.
 
 use serde::{Deserialize, Serialize};
-
-/// One uniform ideal-gas state.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FluidState {
-    /// Mass density $\rho$.
-    pub density: f64,
-    /// Velocity $v$.
-    pub velocity: f64,
-    /// Pressure $P$.
-    pub pressure: f64,
-}
-
-impl FluidState {
-    /// A state from density, velocity and pressure.
-    pub const fn new(density: f64, velocity: f64, pressure: f64) -> Self {
-        FluidState {
-            density,
-            velocity,
-            pressure,
-        }
-    }
-
-    /// Specific internal energy $u = P / ((\gamma - 1)\rho)$.
-    pub fn specific_energy(&self, gamma: f64) -> f64 {
-        crate::sph::eos::IdealGas { gamma }.specific_energy(self.density, self.pressure)
-    }
-}
 
 /// The SPH smoothing kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -265,7 +237,7 @@ pub struct SphSettings {
     #[serde(skip_serializing_if = "is_default::conductivity_signal")]
     pub conductivity_signal: ConductivitySignalKind,
     /// Energy limit on the time step, $\Delta t \le C_u\, u_i / |\dot u_i|$
-    /// ([`crate::step::integrate`]); 0 (default) turns it off.
+    /// ([`crate::step`]); 0 (default) turns it off.
     #[serde(skip_serializing_if = "is_default::energy_cfl")]
     pub energy_cfl: f64,
     /// Force limit on the time step, $\Delta t \le C_a \sqrt{h_i / |a_i|}$; 0 (default)

@@ -21,7 +21,7 @@
 //! assert_eq!(CubicSpline.value(2.0, 1.0), 0.0);
 //! ```
 
-use crate::sph::lanes::Real;
+use crate::lanes::Real;
 
 /// A 1D smoothing kernel with support radius $2h$, written in the dimensionless
 /// $q = r/h$: $W(r, h) = w(q)/h$ and $\partial W/\partial r = w'(q)/h^2$.

@@ -3,8 +3,8 @@
 
 use rayon::prelude::*;
 
+use crate::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::neighbors::{chunk_start, ring_slot, separation, unwrapped_run_end, SupportCounts};
 
 /// How many slots out the density walks look for a plain run when the positions drop

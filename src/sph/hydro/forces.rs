@@ -5,12 +5,12 @@
 use rayon::prelude::*;
 
 use super::pair::{ForceWorkspace, Pairs};
+use super::pressure::PairPressure;
 use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
-use crate::sph::dissipation::PairViscosityScale;
+use super::viscosity::PairViscosityScale;
+use crate::lanes::{lane, F64x8, Lanes, Real, SlotIndex, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::lanes::{lane, F64x8, Lanes, Real, SlotIndex, LANES};
 use crate::sph::neighbors::{chunk_start, ring_slot};
-use crate::sph::smoothing::PairPressure;
 
 /// Slots per tile of the force loop: the tiles are summed in parallel, each on its own,
 /// so their size (not the thread count) fixes the order of every sum. Small enough that
@@ -144,7 +144,7 @@ impl Partners {
 /// evaluated on the velocity difference `scale` gives ($v_{ij}$, or the reconstructed
 /// $\tilde v_{ij}$ of [`crate::sph::dissipation::Reconstructed`]), and the
 /// pressure terms are those of `pressure` (the averaged kernel gradient above, or the
-/// grad-h form of [`crate::sph::smoothing::GradH`]).
+/// grad-h form of [`super::GradH`]).
 ///
 /// Each pair is evaluated once, from its earlier slot $i$, and its terms go to both
 /// particles. Slot $i$ visits the slots after it, nearest first: with the input's
@@ -170,16 +170,17 @@ impl Partners {
 /// and for both neighbour finders (whose extents may differ only by slots that add
 /// zeros).
 /// With `output.then`, each tile's [`super::TileFinish`] runs on its slots as soon as
-/// they are final (the integrator's closing kick), on the same thread.
-pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
+/// they are final (the integrator's closing kick), on the same thread, and the loop
+/// returns their outcomes combined.
+pub fn pair_once_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O: Send>(
     kernel: &K,
     viscosity: &Viscosity,
     scale: &S,
     pressure: &G,
     input: &ForceInput,
     workspace: &mut ForceWorkspace,
-    output: ForceOutput,
-) {
+    output: ForceOutput<'_, O>,
+) -> Option<O> {
     let n = input.position.len();
     let side = input.slots_per_side.min((n - 1) / 2);
     let block = (side / 2).max(1);
@@ -196,9 +197,9 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         side,
     };
     if input.counts.is_some() {
-        walk.tiles::<true>(output);
+        walk.tiles::<true, O>(output)
     } else {
-        walk.tiles::<false>(output);
+        walk.tiles::<false, O>(output)
     }
 }
 
@@ -210,44 +211,45 @@ struct ForwardWalk<'a, K, S, G> {
 }
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
-    /// The tiles of [`forces_into`], in parallel; with `COUNTED`, each slot's walk ends
-    /// at its forward extent. With `output.then`, each tile's finish runs right after it.
-    fn tiles<const COUNTED: bool>(&self, output: ForceOutput) {
+    /// The tiles of [`pair_once_forces_into`], in parallel; with `COUNTED`, each slot's walk ends
+    /// at its forward extent. With `output.then`, each tile's finish runs right after it,
+    /// and the finishes' outcomes combined are returned.
+    fn tiles<const COUNTED: bool, O: Send>(&self, output: ForceOutput<'_, O>) -> Option<O> {
         let tiles = output
             .acceleration
             .par_chunks_mut(TILE)
             .zip(output.energy_rate.par_chunks_mut(TILE))
             .zip(output.signal_velocity.par_chunks_mut(TILE));
-        match output.then {
-            None => tiles.enumerate().for_each(
-                |(tile, ((acceleration, energy_rate), signal_velocity))| {
-                    self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity)
-                },
-            ),
-            Some(then) => tiles
-                .zip(then.velocity.par_chunks_mut(TILE))
-                .zip(then.specific_energy.par_chunks_mut(TILE))
+        let Some(then) = output.then else {
+            tiles
                 .enumerate()
-                .for_each(
-                    |(
-                        tile,
-                        (
-                            (((acceleration, energy_rate), signal_velocity), velocity),
-                            specific_energy,
-                        ),
-                    )| {
-                        self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity);
-                        let finished = FinishedTile {
-                            acceleration,
-                            energy_rate,
-                            signal_velocity,
-                            velocity,
-                            specific_energy,
-                        };
-                        then.finish.finish(tile * TILE, finished);
-                    },
-                ),
-        }
+                .for_each(|(tile, ((acceleration, energy_rate), signal_velocity))| {
+                    self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity)
+                });
+            return None;
+        };
+        let finish = then.finish;
+        tiles
+            .zip(then.velocity.par_chunks_mut(TILE))
+            .zip(then.specific_energy.par_chunks_mut(TILE))
+            .enumerate()
+            .map(
+                |(
+                    tile,
+                    ((((acceleration, energy_rate), signal_velocity), velocity), specific_energy),
+                )| {
+                    self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity);
+                    let finished = FinishedTile {
+                        acceleration,
+                        energy_rate,
+                        signal_velocity,
+                        velocity,
+                        specific_energy,
+                    };
+                    finish.finish(tile * TILE, finished)
+                },
+            )
+            .reduce_with(|a, b| finish.combine(a, b))
     }
 
     /// One tile's terms: its halo's pairs into it, then its own slots' walks.

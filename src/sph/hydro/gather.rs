@@ -1,6 +1,6 @@
 //! The force loop for short supports: each slot gathers its own side of every pair it
 //! is in, looking out on both sides, instead of evaluating each pair once and sending
-//! its terms to both particles ([`super::forces_into`]).
+//! its terms to both particles ([`super::pair_once_forces_into`]).
 //!
 //! The equations are those of [`crate::sph::hydro`]: slot $i$ sums, over the slots $j$
 //! with $0 < r_{ij} < 2\max(h_i, h_j)$,
@@ -25,12 +25,12 @@ use rayon::prelude::*;
 
 use super::forces::TILE;
 use super::pair::{ForceWorkspace, Pairs};
+use super::pressure::PairPressure;
 use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
-use crate::sph::dissipation::PairViscosityScale;
+use super::viscosity::PairViscosityScale;
+use crate::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::neighbors::{chunk_start, ring_slot};
-use crate::sph::smoothing::PairPressure;
 
 /// Lanes of the centred chunk before slot $i$ (the rest, less one for $i$, after it).
 const BEFORE: usize = LANES / 2;
@@ -59,22 +59,23 @@ struct Terms<R: Real> {
 }
 
 /// Accelerations, energy rates and signal velocities of every slot, each
-/// gathering its own side of its pairs; the same terms as [`super::forces_into`], for
-/// supports of fewer than [`LANES`] slots a side ([`gathers`]). Where [`gathers`] does
-/// not hold, the pair-once loop [`super::forces_into`] does the work.
-pub fn gathered_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
+/// gathering its own side of its pairs; the same terms as [`super::pair_once_forces_into`], for
+/// supports of fewer than [`LANES`] slots a side: only where [`gathers`] holds
+/// ([`super::forces_into`] picks this loop or the pair-once one by it).
+pub fn gathered_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O: Send>(
     kernel: &K,
     viscosity: &Viscosity,
     scale: &S,
     pressure: &G,
     input: &ForceInput,
     workspace: &mut ForceWorkspace,
-    output: ForceOutput,
-) {
+    output: ForceOutput<'_, O>,
+) -> Option<O> {
     let n = input.position.len();
-    if !gathers(input.slots_per_side, n) {
-        return super::forces_into(kernel, viscosity, scale, pressure, input, workspace, output);
-    }
+    debug_assert!(
+        gathers(input.slots_per_side, n),
+        "supports too long to gather"
+    );
     let side = input.slots_per_side.min((n - 1) / 2).max(1);
     workspace.prepare(pressure, input, side);
     let walk = Walk {
@@ -103,31 +104,32 @@ pub fn gathered_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         });
     // A finish, if any, once every slot's terms are final, in tiles as the pair-once loop
     // would run it.
-    if let Some(then) = output.then {
-        output
-            .acceleration
-            .par_chunks(TILE)
-            .zip(output.energy_rate.par_chunks(TILE))
-            .zip(output.signal_velocity.par_chunks(TILE))
-            .zip(then.velocity.par_chunks_mut(TILE))
-            .zip(then.specific_energy.par_chunks_mut(TILE))
-            .enumerate()
-            .for_each(
-                |(
-                    tile,
-                    ((((acceleration, energy_rate), signal_velocity), velocity), specific_energy),
-                )| {
-                    let finished = FinishedTile {
-                        acceleration,
-                        energy_rate,
-                        signal_velocity,
-                        velocity,
-                        specific_energy,
-                    };
-                    then.finish.finish(tile * TILE, finished);
-                },
-            );
-    }
+    let then = output.then?;
+    let finish = then.finish;
+    output
+        .acceleration
+        .par_chunks(TILE)
+        .zip(output.energy_rate.par_chunks(TILE))
+        .zip(output.signal_velocity.par_chunks(TILE))
+        .zip(then.velocity.par_chunks_mut(TILE))
+        .zip(then.specific_energy.par_chunks_mut(TILE))
+        .enumerate()
+        .map(
+            |(
+                tile,
+                ((((acceleration, energy_rate), signal_velocity), velocity), specific_energy),
+            )| {
+                let finished = FinishedTile {
+                    acceleration,
+                    energy_rate,
+                    signal_velocity,
+                    velocity,
+                    specific_energy,
+                };
+                finish.finish(tile * TILE, finished)
+            },
+        )
+        .reduce_with(|a, b| finish.combine(a, b))
 }
 
 /// What a slot's walk reads: the state, the per-slot factors and the block maxima of $h$.

@@ -12,7 +12,7 @@
 use rayon::prelude::*;
 
 use super::pair::interacts;
-use crate::sph::lanes::{F64x8, Real, LANES};
+use crate::lanes::{F64x8, Real, LANES};
 use crate::sph::neighbors::{chunk_start, periodic_separation, ring_slot};
 
 /// $n_i$ of every slot into `pairs`, looking `slots_per_side` slots out each way (the

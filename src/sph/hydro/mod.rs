@@ -42,11 +42,11 @@
 //! chunk's widest forward extent) where the steps stay inside the slot array; without them, at most $k$ slots forward, stopping earlier
 //! once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the largest smoothing length
 //! among those $k$ slots (bounded from above by block maxima). The pair's terms go to
-//! both particles, summed in a fixed order per tile of slots ([`forces_into`]). Supports of
+//! both particles, summed in a fixed order per tile of slots ([`pair_once_forces_into`]). Supports of
 //! fewer than eight slots a side are cheaper gathered from both sides, each slot summing
 //! its own side of its pairs ([`gathered_forces_into`]).
 //! With $h = \eta m/\rho$ ([`crate::sph::smoothing`]) $k$ is the most slots any support spans
-//! on one side, and the pressure terms take their grad-h form ([`crate::sph::smoothing::GradH`]).
+//! on one side, and the pressure terms take their grad-h form ([`crate::sph::hydro::GradH`]).
 //!
 //! The loop also records each particle's largest signal velocity
 //! $v^{\rm sig}_i = \max_j (c_i + c_j - 3\min(0, v_{ij} x_{ij}/r_{ij}))$ for the time step.
@@ -56,16 +56,42 @@ mod forces;
 mod gather;
 mod interacting;
 mod pair;
+mod pressure;
 mod views;
+mod viscosity;
 
 pub use density::{densities_within, density_into, density_of, density_within_into};
-pub use forces::{forces_into, TILE};
+pub use forces::{pair_once_forces_into, TILE};
 pub use gather::{gathered_forces_into, gathers};
 pub use interacting::interacting_pairs_into;
 pub use pair::ForceWorkspace;
+pub use pressure::{AveragedGradient, GradH, PairPressure};
 pub use views::{
     force_views, FinishedTile, ForceInput, ForceOutput, ForceViews, Then, TileFinish, Viscosity,
 };
+pub use viscosity::{ConstantViscosity, PairGeometry, PairViscosityScale, SwitchedViscosity};
+
+use crate::sph::kernel::Kernel;
+
+/// Accelerations, energy rates and signal velocities of every slot, by the traversal
+/// for the supports' length: gathered from both sides where they span fewer slots than
+/// a chunk ([`gathers`], [`gathered_forces_into`]), each pair once otherwise
+/// ([`pair_once_forces_into`]). With `output.then`, the outcome of the tiles' finish.
+pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O: Send>(
+    kernel: &K,
+    viscosity: &Viscosity,
+    scale: &S,
+    pressure: &G,
+    input: &ForceInput,
+    workspace: &mut ForceWorkspace,
+    output: ForceOutput<'_, O>,
+) -> Option<O> {
+    if gathers(input.slots_per_side, input.position.len()) {
+        gathered_forces_into(kernel, viscosity, scale, pressure, input, workspace, output)
+    } else {
+        pair_once_forces_into(kernel, viscosity, scale, pressure, input, workspace, output)
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -13,11 +13,11 @@
 
 use rayon::prelude::*;
 
+use super::pressure::PairPressure;
 use super::views::{ForceInput, Viscosity};
-use crate::sph::dissipation::{PairGeometry, PairViscosityScale};
+use super::viscosity::{PairGeometry, PairViscosityScale};
+use crate::lanes::{Real, SlotIndex};
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::lanes::{Real, SlotIndex};
-use crate::sph::smoothing::PairPressure;
 
 /// Scratch of the force loops, owned by the caller and reused every step: the
 /// per-particle factors each pair would otherwise recompute ($P_j/\rho_j^2$, or its grad-h
@@ -162,7 +162,7 @@ pub(super) struct Pairs<'a, K, S, G> {
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
     /// The pair of slot `i` with slot `j` (or with the eight slots from `j` on; `i` one
-    /// slot, or eight with [`crate::sph::lanes::Lanes`]). `AHEAD` says that every slot
+    /// slot, or eight with [`crate::lanes::Lanes`]). `AHEAD` says that every slot
     /// `j` lies ahead of slot `i` (`x_ij < 0` wherever the pair interacts: a forward
     /// walk), so that the direction is $-1$ without looking.
     #[inline(always)]

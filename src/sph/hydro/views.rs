@@ -1,7 +1,7 @@
 //! What the force loop reads and writes, and the viscosity settings it applies.
 
+use crate::lanes::Real;
 use crate::particles::Particles;
-use crate::sph::lanes::Real;
 use crate::sph::neighbors::SupportCounts;
 
 /// Monaghan (1992) artificial viscosity settings.
@@ -67,8 +67,9 @@ pub struct ForceInput<'a> {
     pub length: f64,
 }
 
-/// What the force loop writes, one entry per slot.
-pub struct ForceOutput<'a> {
+/// What the force loop writes, one entry per slot; `O` is what its tile work finds
+/// ([`TileFinish::Outcome`]).
+pub struct ForceOutput<'a, O = ()> {
     /// $dv_i/dt$.
     pub acceleration: &'a mut [f64],
     /// $du_i/dt$.
@@ -77,10 +78,10 @@ pub struct ForceOutput<'a> {
     pub signal_velocity: &'a mut [f64],
     /// Work to do on each tile's slots as soon as their terms are final, and the two
     /// buffers it writes (the integrator's closing kick: [`TileFinish`]).
-    pub then: Option<Then<'a>>,
+    pub then: Option<Then<'a, O>>,
 }
 
-impl std::fmt::Debug for ForceOutput<'_> {
+impl<O> std::fmt::Debug for ForceOutput<'_, O> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ForceOutput")
             .field("slots", &self.acceleration.len())
@@ -91,11 +92,21 @@ impl std::fmt::Debug for ForceOutput<'_> {
 
 /// What a force pass does with each tile of slots once their terms are final, on the
 /// thread that computed them: the integrator's closing kick, which so needs no pass of
-/// its own. It must not change anything the force loop reads.
+/// its own. It must not change anything the force loop reads. Each tile returns what it
+/// found, and the force loop returns the tiles' outcomes combined (a map and a reduce:
+/// no state is shared between tiles).
 pub trait TileFinish: Sync {
+    /// What one tile's work finds.
+    type Outcome: Send;
+
     /// The slots `first .. first + tile.acceleration.len()`, with their terms and their
     /// entries of [`Then`]'s buffers.
-    fn finish(&self, first: usize, tile: FinishedTile<'_>);
+    fn finish(&self, first: usize, tile: FinishedTile<'_>) -> Self::Outcome;
+
+    /// The outcome of two sets of tiles. It must not depend on how the tiles are
+    /// grouped (associative and commutative), so that the result is the same for any
+    /// thread count.
+    fn combine(&self, a: Self::Outcome, b: Self::Outcome) -> Self::Outcome;
 }
 
 /// A tile's final terms, and its entries of the buffers its [`TileFinish`] writes.
@@ -114,9 +125,9 @@ pub struct FinishedTile<'a> {
 
 /// The work of [`TileFinish`] and the buffers it writes, one entry per slot: not the
 /// particles' own velocities and energies, which the force loop reads.
-pub struct Then<'a> {
+pub struct Then<'a, O> {
     /// What to do with each finished tile.
-    pub finish: &'a dyn TileFinish,
+    pub finish: &'a dyn TileFinish<Outcome = O>,
     /// A buffer of one entry per slot (the kick's $v^{n+1}$).
     pub velocity: &'a mut [f64],
     /// Another (the kick's $u^{n+1}$).
@@ -127,22 +138,22 @@ pub struct Then<'a> {
 /// switch's $\alpha_i$ (empty without a switch), borrowed at once from one
 /// [`Particles`].
 #[derive(Debug)]
-pub struct ForceViews<'a> {
+pub struct ForceViews<'a, O = ()> {
     /// What the force loop reads.
     pub input: ForceInput<'a>,
     /// What it writes.
-    pub output: ForceOutput<'a>,
+    pub output: ForceOutput<'a, O>,
     /// $\alpha_i$ of the viscosity switch.
     pub viscosity_alpha: &'a [f64],
 }
 
 /// The views of `particles` for a force pass looking `slots_per_side` slots each way on
 /// a tube of length `length`.
-pub fn force_views(
+pub fn force_views<O>(
     particles: &mut Particles,
     slots_per_side: usize,
     length: f64,
-) -> ForceViews<'_> {
+) -> ForceViews<'_, O> {
     let p = particles;
     ForceViews {
         input: ForceInput {

@@ -37,7 +37,7 @@ use rayon::prelude::*;
 use super::list::{NeighborFinder, NeighborList};
 use super::ring::{nearer, periodic_distance};
 use super::support::SupportCounts;
-use crate::sph::lanes::{bits, F64x8, Real, LANES};
+use crate::lanes::{bits, F64x8, Real, LANES};
 
 /// Counting sort of particles into cells, producing a position-order permutation.
 #[derive(Clone, Debug, Default)]

@@ -18,7 +18,7 @@
 //! Both use [`periodic_separation`], the one place the periodic distance is computed.
 //!
 //! The ring arithmetic (distances, ordering, slot walks) is in `ring`, [`NeighborList`]
-//! and [`NeighborFinder`] in `list`, [`finder`] in `select`, and [`SupportCounts`] (how
+//! and [`NeighborFinder`] in `list`, and [`SupportCounts`] (how
 //! many slots on each side lie inside a support, which end the pair-once force
 //! loop's walks) in `support`; this module only
 //! declares them and re-exports their items, so `sph1d::neighbors::periodic_separation`
@@ -27,7 +27,6 @@
 pub mod grid;
 mod list;
 mod ring;
-mod select;
 pub mod sort;
 mod support;
 
@@ -37,6 +36,5 @@ pub use ring::{
     chunk_start, nearer, periodic_distance, periodic_separation, ring_slot, separation,
     unwrapped_run_end,
 };
-pub use select::finder;
 pub use sort::SortFinder;
 pub use support::SupportCounts;

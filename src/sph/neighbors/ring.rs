@@ -3,7 +3,7 @@
 //! [`nearer`], and the slot arithmetic of walking outwards from a particle,
 //! [`ring_slot`] and [`chunk_start`].
 
-use crate::sph::lanes::Real;
+use crate::lanes::Real;
 
 /// Signed periodic separation $x_i - x_j$ wrapped into $[-L/2, L/2]$, for positions in $[0, L)$.
 /// Generic over [`Real`], so that the pair loops evaluate it on chunks of eight slots.

@@ -1,16 +1,20 @@
-//! Ideal-gas equation of state.
+//! The gas: the ideal-gas equation of state and a uniform state of the gas, shared by
+//! the scene (its initial states), the engine (its pressures and sound speeds) and the
+//! exact solution (its wave states). It depends on nothing else here but the lane type
+//! its formulas are generic over.
 //!
 //! $$P = (\gamma - 1)\,\rho\,u, \qquad c = \sqrt{\gamma P / \rho}, \qquad
 //! u = \frac{P}{(\gamma - 1)\rho}.$$
 //!
 //! ```
-//! let gas = sph1d::eos::IdealGas { gamma: 1.4 };
+//! let gas = sph1d::gas::IdealGas { gamma: 1.4 };
 //! assert!((gas.pressure(1.0, 2.5) - 1.0).abs() < 1e-15);
 //! ```
 
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
-use crate::sph::lanes::Real;
+use crate::lanes::Real;
 
 /// An ideal gas with adiabatic index $\gamma$.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,5 +60,44 @@ impl IdealGas {
                 *p = self.pressure(rho, u);
                 *c = self.sound_speed(rho, *p);
             });
+    }
+}
+
+/// One uniform ideal-gas state: a scene's left or right state, or a state of the exact
+/// solution.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidState {
+    /// Mass density $\rho$.
+    pub density: f64,
+    /// Velocity $v$.
+    pub velocity: f64,
+    /// Pressure $P$.
+    pub pressure: f64,
+}
+
+impl FluidState {
+    /// A state from density, velocity and pressure.
+    pub const fn new(density: f64, velocity: f64, pressure: f64) -> Self {
+        FluidState {
+            density,
+            velocity,
+            pressure,
+        }
+    }
+
+    /// Specific internal energy $u = P / ((\gamma - 1)\rho)$.
+    pub fn specific_energy(&self, gamma: f64) -> f64 {
+        IdealGas { gamma }.specific_energy(self.density, self.pressure)
+    }
+
+    /// Sound speed $c = \sqrt{\gamma P / \rho}$.
+    pub fn sound_speed(&self, gamma: f64) -> f64 {
+        IdealGas { gamma }.sound_speed(self.density, self.pressure)
+    }
+
+    /// The same state seen in the mirrored frame $x \to -x$.
+    pub fn mirrored(self) -> Self {
+        Self::new(self.density, -self.velocity, self.pressure)
     }
 }

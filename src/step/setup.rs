@@ -1,0 +1,164 @@
+//! A simulation set up from a scene: the initial conditions and the first force pass,
+//! or a complete stored state resumed as it is; the scene's settings become the
+//! engine's types here, in one place (the viscosity switch, the reconstruction, the
+//! finder, the gas).
+
+use super::simulation::Workspace;
+use super::stability::{Instability, LastGood};
+use super::{Simulation, StepTimes};
+use crate::gas::IdealGas;
+use crate::particles::Particles;
+use crate::scene::{
+    ConductivitySignalKind, FinderKind, ReconstructionKind, Scene, SphSettings, ViscosityKind,
+};
+use crate::sph::dissipation::{
+    ConductivitySignal, Reconstruction, SlopeLimiter, SwitchRule, ViscositySwitch,
+};
+use crate::sph::hydro::Viscosity;
+use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
+use crate::sph::neighbors::{GridFinder, NeighborFinder, SortFinder};
+use crate::sph::smoothing;
+
+/// The finder a scene asks for.
+impl From<FinderKind> for Box<dyn NeighborFinder> {
+    fn from(kind: FinderKind) -> Self {
+        match kind {
+            FinderKind::Grid => Box::new(GridFinder),
+            FinderKind::Sort => Box::new(SortFinder),
+        }
+    }
+}
+
+/// The viscosity switch the settings ask for, if any.
+impl From<&SphSettings> for Option<ViscositySwitch> {
+    fn from(sph: &SphSettings) -> Self {
+        let rule = match sph.viscosity {
+            ViscosityKind::Constant => return None,
+            ViscosityKind::MorrisMonaghan => SwitchRule::MorrisMonaghan,
+            ViscosityKind::CullenDehnen => SwitchRule::CullenDehnen,
+        };
+        Some(ViscositySwitch {
+            rule,
+            alpha_min: sph.alpha_min,
+            alpha_max: sph.alpha_max,
+            decay: sph.alpha_decay,
+        })
+    }
+}
+
+/// The reconstruction of the viscosity's velocities the settings ask for, if any.
+impl From<&SphSettings> for Option<Reconstruction> {
+    fn from(sph: &SphSettings) -> Self {
+        let limiter = match sph.reconstruction {
+            ReconstructionKind::None => return None,
+            ReconstructionKind::VanLeer => SlopeLimiter::VanLeer,
+            ReconstructionKind::Minmod => SlopeLimiter::Minmod,
+        };
+        Some(Reconstruction {
+            limiter,
+            eta_crit: sph.reconstruction_eta_crit,
+            eta_fold: sph.reconstruction_eta_fold,
+        })
+    }
+}
+
+/// The signal speed of the conductivity.
+impl From<ConductivitySignalKind> for ConductivitySignal {
+    fn from(kind: ConductivitySignalKind) -> Self {
+        match kind {
+            ConductivitySignalKind::Pressure => ConductivitySignal::Pressure,
+            ConductivitySignalKind::Velocity => ConductivitySignal::Velocity,
+        }
+    }
+}
+
+impl Simulation {
+    /// Sets up the scene's initial conditions and the first force pass.
+    pub fn new(scene: &Scene) -> Result<Simulation, Instability> {
+        let particles = Particles::from_scene(scene);
+        Simulation::from_state(scene, particles, 0.0, 0)
+    }
+
+    /// Starts from positions, velocities, energies and masses at `time` after `step`
+    /// steps; densities and forces are computed from them.
+    pub fn from_state(
+        scene: &Scene,
+        particles: Particles,
+        time: f64,
+        step: u64,
+    ) -> Result<Simulation, Instability> {
+        let mut simulation = Simulation::resume(scene, particles, time, step);
+        let p = &mut simulation.particles;
+        if cyclic_descents(&p.position, &p.id) > 1 {
+            let order = simulation
+                .grid
+                .position_order(&p.position, &p.id, scene.length);
+            p.permute(
+                order,
+                &mut simulation.workspace.scratch,
+                &mut simulation.workspace.scratch_u32,
+            );
+            simulation.reorders += 1;
+        }
+        simulation.force_pass(0.0, None)?;
+        simulation.prepare_output();
+        Ok(simulation)
+    }
+
+    /// Continues from a complete state (a snapshot written by this code) as it is: the
+    /// stored forces and signal velocities are those the next step uses, so the run
+    /// goes on exactly as if it had never stopped.
+    pub fn resume(scene: &Scene, particles: Particles, time: f64, step: u64) -> Simulation {
+        let n = particles.len();
+        let sph = &scene.sph;
+        let switch = Option::<ViscositySwitch>::from(sph);
+        let reconstruction = Option::<Reconstruction>::from(sph);
+        let mut particles = particles;
+        match switch {
+            Some(switch) if particles.viscosity_alpha.len() != n => {
+                particles.viscosity_alpha = vec![switch.alpha_max; n];
+            }
+            Some(_) => {}
+            None => particles.viscosity_alpha.clear(),
+        }
+        let mut simulation = Simulation {
+            scene: scene.clone(),
+            particles,
+            time,
+            step,
+            reorders: 0,
+            smoothing: smoothing::Summary::default(),
+            gas: IdealGas { gamma: scene.gamma },
+            viscosity: Viscosity {
+                alpha: switch.map_or(sph.alpha, |s| s.alpha_max),
+                beta: sph.beta,
+                epsilon: sph.epsilon,
+            },
+            switch,
+            reconstruction,
+            grid: CellGrid::default(),
+            finder: scene.sph.finder.into(),
+            workspace: Workspace::default(),
+            last_good: LastGood::default(),
+            courant: None,
+            kick_in_tiles: true,
+            step_times: StepTimes::default(),
+            pass_times: StepTimes::default(),
+        };
+        let ws = &mut simulation.workspace;
+        for buffer in [
+            &mut ws.velocity_half,
+            &mut ws.energy_half,
+            &mut ws.velocity_next,
+            &mut ws.energy_next,
+            &mut ws.scratch,
+        ] {
+            buffer.resize(n, 0.0);
+        }
+        ws.scratch_u32.resize(n, 0);
+        if reconstruction.is_some() {
+            ws.velocity_gradient.resize(n, 0.0);
+        }
+        simulation
+    }
+}
