@@ -2,9 +2,9 @@
 //! 8:1 density contrast, k = 64.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use sph1d::neighbors::{GridFinder, NeighborFinder, SortFinder};
 use sph1d::particles::Particles;
 use sph1d::scene::Scene;
+use sph1d::sph::neighbors::{GridFinder, NeighborFinder, SortFinder};
 
 fn sod_particles(n: usize) -> Particles {
     let mut scene = Scene::seed();

@@ -11,10 +11,10 @@
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use sph1d::hydro::{self, ForceWorkspace, Viscosity};
-use sph1d::kernel::CubicSpline;
-use sph1d::neighbors::{GridFinder, NeighborFinder};
 use sph1d::scene::Scene;
+use sph1d::sph::hydro::{self, ForceWorkspace, Viscosity};
+use sph1d::sph::kernel::CubicSpline;
+use sph1d::sph::neighbors::{GridFinder, NeighborFinder};
 use sph1d::step::Simulation;
 
 const SIZES: [usize; 4] = [3_600, 36_000, 360_000, 3_600_000];
@@ -119,8 +119,8 @@ fn passes(c: &mut Criterion) {
                 hydro::forces_into(
                     &CubicSpline,
                     &viscosity,
-                    &sph1d::hydro::ConstantViscosity,
-                    &sph1d::hydro::AveragedGradient,
+                    &sph1d::sph::hydro::ConstantViscosity,
+                    &sph1d::sph::hydro::AveragedGradient,
                     &views.input,
                     &mut workspace,
                     views.output,

@@ -8,11 +8,11 @@
 
 use std::time::Instant;
 
-use sph1d::hydro::ConstantViscosity;
-use sph1d::hydro::{self, ForceWorkspace, Viscosity};
-use sph1d::kernel::CubicSpline;
-use sph1d::neighbors::SupportCounts;
 use sph1d::scene::Scene;
+use sph1d::sph::hydro::ConstantViscosity;
+use sph1d::sph::hydro::{self, ForceWorkspace, Viscosity};
+use sph1d::sph::kernel::CubicSpline;
+use sph1d::sph::neighbors::SupportCounts;
 use sph1d::step::Simulation;
 
 fn report(name: &str, n: usize, mut times: Vec<f64>) {
@@ -41,7 +41,7 @@ fn main() {
     scene.sph.neighbors = k;
     let mut simulation = Simulation::new(&scene).expect("a physical start");
     for _ in 0..steps {
-        let dt = simulation.time_step().expect("a stable step");
+        let dt = simulation.next_time_step().expect("a stable step");
         simulation.step(dt).expect("a stable step");
     }
     let mut p = simulation.particles;
@@ -81,7 +81,7 @@ fn main() {
                 &CubicSpline,
                 &viscosity,
                 &ConstantViscosity,
-                &sph1d::hydro::AveragedGradient,
+                &sph1d::sph::hydro::AveragedGradient,
                 &views.input,
                 &mut workspace,
                 views.output,

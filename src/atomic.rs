@@ -1,6 +1,6 @@
-//! Atomic writes of whole files: every file `sph1d` writes apart from snapshots (which
-//! keep their own memory-mapped path, [`crate::snapshot::write`]) goes through
-//! [`write_atomically`].
+//! Atomic writes of whole files: every file `sph1d` writes goes through [`AtomicFile`]:
+//! whole byte strings through [`write_atomically`], snapshots through their memory map
+//! ([`crate::snapshot::write`]).
 //!
 //! The bytes go to a temporary file in the destination's own folder (so the final
 //! rename never crosses a file system), named `.NAME.XXXXXX.tmp` after the destination
@@ -202,50 +202,106 @@ fn write_atomically_with(
     path: &Path,
     fill: impl FnOnce(&mut File) -> io::Result<()>,
 ) -> Result<(), AtomicWriteError> {
-    let path = &destination(path)?;
-    let folder = match path.parent() {
-        Some(folder) if !folder.as_os_str().is_empty() => folder.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|name| name.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt as _;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    let mut file = AtomicFile::create(path)?;
+    fill(file.file_mut()).map_err(|source| AtomicWriteError::Write {
+        path: file.path().to_path_buf(),
+        source,
+    })?;
+    file.persist()
+}
+
+/// A file being written atomically: a temporary file beside its destination, named
+/// `.NAME.XXXXXX.tmp`, that [`AtomicFile::persist`] syncs and renames over the
+/// destination. Dropped without `persist` (on any error), it is removed. The one
+/// temporary, sync and rename path of every file sph1d writes, snapshots included.
+#[derive(Debug)]
+pub struct AtomicFile {
+    temporary: tempfile::NamedTempFile,
+    /// The destination, after following links ([`destination`]).
+    path: PathBuf,
+    folder: PathBuf,
+}
+
+impl AtomicFile {
+    /// Creates the temporary file of a write to `path`, checked by [`destination`].
+    /// Its permissions are those of a newly created file (`0o666` less the umask on
+    /// Unix), as `std::fs::write` gives a new file.
+    pub fn create(path: &Path) -> Result<AtomicFile, AtomicWriteError> {
+        let path = destination(path)?;
+        let folder = match path.parent() {
+            Some(folder) if !folder.as_os_str().is_empty() => folder.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let name = path
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let temporary =
+            builder
+                .tempfile_in(&folder)
+                .map_err(|source| AtomicWriteError::CreateTemporary {
+                    path: path.clone(),
+                    folder: folder.clone(),
+                    source,
+                })?;
+        Ok(AtomicFile {
+            temporary,
+            path,
+            folder,
+        })
     }
-    // Dropping `temporary` on any early return below deletes the file.
-    let mut temporary =
-        builder
-            .tempfile_in(&folder)
-            .map_err(|source| AtomicWriteError::CreateTemporary {
-                path: path.to_path_buf(),
-                folder: folder.clone(),
+
+    /// The destination the file will replace (links followed).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The open temporary file.
+    pub fn file(&self) -> &File {
+        self.temporary.as_file()
+    }
+
+    /// The open temporary file, to write to.
+    pub fn file_mut(&mut self) -> &mut File {
+        self.temporary.as_file_mut()
+    }
+
+    /// Syncs the temporary file, renames it over the destination and syncs the folder,
+    /// so that the rename itself is durable where the file system allows opening a
+    /// folder. On failure the temporary file is removed and the destination is as it was.
+    pub fn persist(self) -> Result<(), AtomicWriteError> {
+        let AtomicFile {
+            temporary,
+            path,
+            folder,
+        } = self;
+        temporary
+            .as_file()
+            .sync_all()
+            .map_err(|source| AtomicWriteError::Write {
+                path: path.clone(),
                 source,
             })?;
-    let write_error = |source| AtomicWriteError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    fill(temporary.as_file_mut()).map_err(write_error)?;
-    temporary.as_file().sync_all().map_err(write_error)?;
-    // On failure the error carries the temporary file back; dropping it deletes it.
-    temporary
-        .persist(path)
-        .map_err(|error| AtomicWriteError::Persist {
-            path: path.to_path_buf(),
-            source: error.error,
-        })?;
-    // Make the rename itself durable where the file system allows opening a folder.
-    if let Ok(folder) = File::open(&folder) {
-        let _ = folder.sync_all();
+        // On failure the error carries the temporary file back; dropping it deletes it.
+        temporary
+            .persist(&path)
+            .map_err(|error| AtomicWriteError::Persist {
+                path: path.clone(),
+                source: error.error,
+            })?;
+        if let Ok(folder) = File::open(&folder) {
+            let _ = folder.sync_all();
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// Names in `folder`, sorted: what the tests of atomic and snapshot writes compare.

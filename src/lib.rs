@@ -22,7 +22,7 @@
 //!   ([`cli::postprocess`]) and `sweep` ([`cli::sweep`]).
 //!
 //! The modules of each folder are also re-exported at the top level under their own
-//! names (`sph1d::kernel`, `sph1d::integrate`, ...), the paths of earlier versions.
+//! names (`sph1d::sph::kernel`, `sph1d::integrate`, ...), the paths of earlier versions.
 #![deny(missing_docs)]
 
 pub mod atomic;
@@ -37,12 +37,7 @@ pub mod scene;
 pub mod snapshot;
 pub mod sph;
 pub mod step;
-
-pub use cli::{postprocess, sweep};
-pub use exact::{diagnostics, riemann};
-pub use run::{conservation, memory, output, restart};
-pub use sph::{dissipation, hydro, kernel, neighbors, smoothing};
-pub use step::stability;
+pub mod testing;
 
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.

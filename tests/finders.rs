@@ -1,9 +1,10 @@
 //! The grid finder against the reference sort finder: identical lists and h.
 
-use sph1d::neighbors::grid::{cyclic_descents, CellGrid};
-use sph1d::neighbors::{
-    periodic_separation, GridFinder, NeighborFinder, NeighborList, SortFinder, SupportCounts,
+use sph1d::sph::neighbors::grid::{cyclic_descents, CellGrid};
+use sph1d::sph::neighbors::{
+    periodic_separation, GridFinder, NeighborFinder, SortFinder, SupportCounts,
 };
+use sph1d::testing::NeighborList;
 
 /// SplitMix64: a seeded generator, so a failure can be replayed.
 struct SplitMix(u64);
@@ -159,8 +160,8 @@ fn sort_finder_does_not_need_order() {
 
 #[test]
 fn lattice_density_from_finder_smoothing_lengths_is_exact() {
-    use sph1d::hydro::density_into;
-    use sph1d::kernel::CubicSpline;
+    use sph1d::sph::hydro::density_into;
+    use sph1d::sph::kernel::CubicSpline;
     let (n, length, rho0) = (3600usize, 1.0, 0.125);
     let dx = length / n as f64;
     let position: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dx).collect();

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use sph1d::conservation;
+use sph1d::run::conservation;
 use sph1d::run::snapshot_name;
 use sph1d::snapshot;
 
@@ -53,7 +53,10 @@ fn snapshot_indices(dir: &Path) -> Vec<usize> {
             indices.push(index.parse::<usize>().unwrap());
         } else {
             assert!(
-                name.ends_with(".npy.tmp")
+                // The temporary of a snapshot write a kill cut short (`.NAME.XXXXXX.tmp`).
+                (name.starts_with(".snapshot_")
+                    && name.contains(".npy.")
+                    && name.ends_with(".tmp"))
                     || name == sph1d::run::folder::LOCK_FILE_NAME
                     || name == conservation::FILE_NAME
                     || name == "summary.json",

@@ -31,7 +31,7 @@ fn assert_physical(what: &str, p: &Particles) {
 fn steps(scene: &Scene, steps: usize) -> Simulation {
     let mut simulation = Simulation::new(scene).unwrap();
     for _ in 0..steps {
-        let dt = simulation.time_step().unwrap();
+        let dt = simulation.next_time_step().unwrap();
         simulation.step(dt).unwrap_or_else(|e| panic!("{e}"));
     }
     simulation
@@ -75,7 +75,7 @@ fn neighbor_counts_up_to_the_periodic_limit_run() {
 
 /// Mean |rho - rho_exact| over the particles.
 fn l1_density(scene: &Scene, p: &Particles, t: f64) -> f64 {
-    sph1d::diagnostics::compare(scene, p, t, None)
+    sph1d::exact::diagnostics::compare(scene, p, t, None)
         .unwrap()
         .l1
         .rho
@@ -160,7 +160,7 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
     let t_end = scene.t_end;
     assert!(
         t_end
-            <= sph1d::diagnostics::exact_tube(&scene)
+            <= sph1d::exact::diagnostics::exact_tube(&scene)
                 .unwrap()
                 .validity_time()
     );
@@ -202,7 +202,7 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
         "{summary:?}"
     );
     // Much closer to the exact solution than the initial state is.
-    let l1 = sph1d::diagnostics::compare(&scene, p, t_end, None)
+    let l1 = sph1d::exact::diagnostics::compare(&scene, p, t_end, None)
         .unwrap()
         .l1;
     let mut still = Particles::from_scene(&scene);
@@ -215,7 +215,7 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
         still.density[i] = state.density;
         still.pressure[i] = state.pressure;
     }
-    let standing = sph1d::diagnostics::compare(&scene, &still, t_end, None)
+    let standing = sph1d::exact::diagnostics::compare(&scene, &still, t_end, None)
         .unwrap()
         .l1;
     println!(

@@ -4,7 +4,7 @@ use crate::common::in_pool;
 
 use std::path::Path;
 
-use sph1d::diagnostics;
+use sph1d::exact::diagnostics;
 use sph1d::run::{run, snapshot_name, RunOptions, RunSummary};
 use sph1d::scene::{FinderKind, Scene};
 use sph1d::snapshot;

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use clap::Parser;
 use sph1d::cli::{self, Cli};
-use sph1d::diagnostics::{self, Window};
+use sph1d::exact::diagnostics::{self, Window};
 use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -294,8 +294,8 @@ fn compare_refuses_a_snapshot_with_nan() {
     );
     assert_eq!(cli::exit_code(&err), 2);
     assert!(!dir.path().join("nan.l1.json").exists());
-    let later = sph1d::restart::Changes::t_end(0.004);
-    let restart = sph1d::restart::load(&bad, &later).err().unwrap();
+    let later = sph1d::run::restart::Changes::t_end(0.004);
+    let restart = sph1d::run::restart::load(&bad, &later).err().unwrap();
     assert!(
         restart.to_string().contains("`v` is NaN in slot 3"),
         "{restart}"

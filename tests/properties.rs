@@ -265,7 +265,7 @@ fn random_small_runs_never_panic() {
                 return Ok(());
             };
             while simulation.time < scene.t_end {
-                let Ok(dt) = simulation.time_step() else {
+                let Ok(dt) = simulation.next_time_step() else {
                     break;
                 };
                 if simulation

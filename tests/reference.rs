@@ -11,17 +11,17 @@
 //! pair counts must be equal. `checker_sees_one_missing_pair` shows that the comparison
 //! catches a sum that drops one pair.
 
-use sph1d::dissipation::{
+use sph1d::sph::dissipation::{
     self, ConductivitySignal, Neighbourhood, Reconstructed, Reconstruction, SlopeLimiter,
     SwitchInput,
 };
-use sph1d::hydro::{
+use sph1d::sph::hydro::{
     self, AveragedGradient, ConstantViscosity, ForceInput, ForceOutput, ForceWorkspace, GradH,
     PairPressure, PairViscosityScale, SwitchedViscosity, Viscosity,
 };
-use sph1d::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
-use sph1d::neighbors::{periodic_separation, SupportCounts};
-use sph1d::smoothing;
+use sph1d::sph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2, WendlandC4, SUPPORT};
+use sph1d::sph::neighbors::{periodic_separation, SupportCounts};
+use sph1d::sph::smoothing;
 
 /// Largest difference from the reference, relative to the sum of the absolute values of
 /// the terms.

@@ -5,7 +5,7 @@ use crate::common::{binary, in_pool};
 
 use std::path::Path;
 
-use sph1d::conservation;
+use sph1d::run::conservation;
 use sph1d::run::restart::Changes;
 use sph1d::run::{self, snapshot_name, RunOptions, RunSummary};
 use sph1d::scene::Scene;
@@ -146,7 +146,7 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
         let mut snapshot = stored.clone();
         snapshot.particles.viscosity_alpha.clear();
         sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
-        let err = sph1d::restart::load(&bad, &Default::default())
+        let err = sph1d::run::restart::load(&bad, &Default::default())
             .err()
             .unwrap()
             .to_string();
@@ -157,7 +157,7 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
         let mut snapshot = stored.clone();
         snapshot.particles.viscosity_alpha[5] = 2.0 * scene.sph.alpha_max;
         sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
-        let err = sph1d::restart::load(&bad, &Default::default())
+        let err = sph1d::run::restart::load(&bad, &Default::default())
             .err()
             .unwrap()
             .to_string();
@@ -173,7 +173,7 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
     snapshot.particles.viscosity_alpha = vec![0.5; snapshot.particles.len()];
     let bad = dir.path().join("bad.npy");
     sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
-    let err = sph1d::restart::load(&bad, &Default::default())
+    let err = sph1d::run::restart::load(&bad, &Default::default())
         .err()
         .unwrap()
         .to_string();

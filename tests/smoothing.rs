@@ -6,7 +6,7 @@ use crate::common::in_pool;
 
 use sph1d::particles::Particles;
 use sph1d::scene::{Scene, SmoothingKind};
-use sph1d::smoothing::TOLERANCE;
+use sph1d::sph::smoothing::TOLERANCE;
 use sph1d::step::Simulation;
 
 /// The seed's Sod tube with fewer particles, in density mode.
@@ -115,10 +115,10 @@ fn density_mode_runs_are_bitwise_identical_on_one_and_two_threads() {
 /// four orders of magnitude more.
 #[test]
 fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
-    use sph1d::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
-    use sph1d::hydro::{AveragedGradient, GradH, PairPressure};
-    use sph1d::kernel::CubicSpline;
-    use sph1d::smoothing::solve_into;
+    use sph1d::sph::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
+    use sph1d::sph::hydro::{AveragedGradient, GradH, PairPressure};
+    use sph1d::sph::kernel::CubicSpline;
+    use sph1d::sph::smoothing::solve_into;
 
     let (n, length, gamma, eta) = (200, 1.0, 1.4, 1.2);
     let dx = length / n as f64;
@@ -192,7 +192,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
         hydro::forces_into(
             &CubicSpline,
             &inviscid,
-            &sph1d::hydro::ConstantViscosity,
+            &sph1d::sph::hydro::ConstantViscosity,
             pressure,
             input,
             &mut ForceWorkspace::default(),

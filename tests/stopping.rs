@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use sph1d::conservation;
+use sph1d::run::conservation;
 use sph1d::run::{self, snapshot_name, Interrupt, RunError, RunOptions};
 
 /// A scene long enough (about a second) that a signal sent after its first snapshot

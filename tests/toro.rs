@@ -6,7 +6,7 @@
 //! eighth of the particles to keep the suite fast. The errors at full resolution are in
 //! docs/accuracy.md.
 
-use sph1d::diagnostics::exact_tube;
+use sph1d::exact::diagnostics::exact_tube;
 use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -42,7 +42,9 @@ fn toro_tubes_hold_the_exact_solution_to_toros_end_time() {
 
 /// L1 norms (mean over the particles) of density and pressure at `t`.
 fn l1_density_pressure(scene: &Scene, p: &sph1d::particles::Particles, t: f64) -> (f64, f64) {
-    let l1 = sph1d::diagnostics::compare(scene, p, t, None).unwrap().l1;
+    let l1 = sph1d::exact::diagnostics::compare(scene, p, t, None)
+        .unwrap()
+        .l1;
     (l1.rho, l1.p)
 }
 

@@ -14,16 +14,18 @@
 //!   19 with `alpha`). numpy refuses extra keys in the header dictionary, so the
 //!   checksums are a field: numpy still loads and re-saves the file byte for byte.
 //!
-//! Every `f8` column starts on an 8-byte boundary, so the columns are written and read
-//! through a memory map with `bytemuck` casts of whole slices. numpy reads it with no
+//! Every `f8` column starts on an 8-byte boundary, so the columns are written through
+//! memory maps (windows of the file, each unmapped once filled) and read straight into
+//! the particle columns, with `bytemuck` casts of whole slices. numpy reads it with no
 //! project code: `s = np.load(path, mmap_mode="r"); s["x"], float(s["time"])`.
 //!
-//! Writes are atomic: the file is built under a temporary name in the same folder, its
-//! bytes reserved on disk before it is mapped (so a full disk is an error, not a
+//! Writes are atomic ([`crate::atomic::AtomicFile`], the one temporary, sync and
+//! rename path of every file sph1d writes): the file is built under a temporary name
+//! in the same folder, its bytes reserved on disk before it is mapped (so a full disk is an error, not a
 //! `SIGBUS`), unmapped and fsynced, then renamed; every failure removes the temporary
 //! file. The destination must be a regular file or a missing name (a symbolic link is
 //! written through): [`crate::atomic::destination`]. Reads check magic, version,
-//! header, field set (any layout) and file length before mapping anything, then every
+//! header, field set (any layout) and file length before reading any column, then every
 //! field against its CRC-32 ([`SnapshotError::Checksum`] names the first that
 //! differs). A file written before the checksums (no `crc32` field) reads as before,
 //! with a warning on stderr.
@@ -32,13 +34,13 @@
 
 mod layout;
 
-use std::fs::{File, OpenOptions};
+use std::fs::File;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use memmap2::{Mmap, MmapMut, UncheckedAdvice};
+use memmap2::{MmapMut, MmapOptions};
 
-use crate::atomic::{self, DestinationError};
+use crate::atomic::{AtomicFile, AtomicWriteError, DestinationError};
 use crate::particles::Particles;
 
 #[cfg(target_endian = "big")]
@@ -54,6 +56,10 @@ pub enum SnapshotError {
     /// a socket); nothing was written.
     #[error(transparent)]
     Refused(#[from] DestinationError),
+    /// The temporary file could not be created, synced or renamed into place; nothing
+    /// was replaced.
+    #[error(transparent)]
+    Write(AtomicWriteError),
     /// The file system has no room for the snapshot; nothing was written.
     #[error("{path}: cannot reserve {bytes} bytes ({:.1} MB) for the snapshot", *bytes as f64 / 1e6)]
     Reserve {
@@ -119,6 +125,15 @@ pub struct Snapshot {
     pub particles: Particles,
 }
 
+impl From<AtomicWriteError> for SnapshotError {
+    fn from(error: AtomicWriteError) -> Self {
+        match error {
+            AtomicWriteError::Refused(refusal) => SnapshotError::Refused(refusal),
+            other => SnapshotError::Write(other),
+        }
+    }
+}
+
 fn io<'a>(
     path: &'a Path,
     action: &'static str,
@@ -130,30 +145,28 @@ fn io<'a>(
     }
 }
 
-/// The temporary name a snapshot is built under: `<path>.tmp`, which never matches
-/// `snapshot_*.npy`.
-pub fn temporary_path(path: &Path) -> PathBuf {
-    let mut temporary = path.as_os_str().to_owned();
-    temporary.push(".tmp");
-    PathBuf::from(temporary)
+/// Bytes of the file mapped at once while a snapshot is written (64 MiB; 64 KiB in the
+/// unit tests, so that they cross windows): each window is unmapped once filled, which
+/// hands its pages to the page cache, so a large snapshot never adds more than this to
+/// the resident set.
+const WINDOW: usize = if cfg!(test) { 1 << 16 } else { 1 << 26 };
+
+/// Maps `len` bytes of `file` from `offset`, to be written.
+fn map_window(file: &File, offset: u64, len: usize) -> std::io::Result<MmapMut> {
+    // SAFETY: `file` is the private temporary file of an atomic write (a random name
+    // that no other process opens), its space reserved on disk up to the snapshot's
+    // size, which every window lies within; nothing resizes it while the map lives.
+    unsafe { MmapOptions::new().offset(offset).len(len).map_mut(file) }
 }
 
-/// Columns at least this long (bytes) leave the resident set once copied into the map.
-const RELEASE_AFTER_WRITE: usize = 1 << 20;
-
-/// The temporary file of a write in progress, removed when dropped unless the write
-/// got as far as renaming it into place.
-struct Temporary {
-    path: PathBuf,
-    renamed: bool,
-}
-
-impl Drop for Temporary {
-    fn drop(&mut self) {
-        if !self.renamed {
-            let _ = std::fs::remove_file(&self.path);
-        }
+/// Copies `bytes` into `file` from `offset` through memory maps of at most [`WINDOW`]
+/// bytes.
+fn write_mapped(file: &File, offset: usize, bytes: &[u8]) -> std::io::Result<()> {
+    for (k, piece) in bytes.chunks(WINDOW).enumerate() {
+        let mut map = map_window(file, (offset + k * WINDOW) as u64, piece.len())?;
+        map.copy_from_slice(piece);
     }
+    Ok(())
 }
 
 /// Reserves `bytes` for `file` on disk, so that writing through the memory map can
@@ -169,12 +182,13 @@ fn reserve_space(file: &File, bytes: u64) -> std::io::Result<()> {
     }
 }
 
-/// Writes a snapshot atomically: to `<path>.tmp` in the same folder, with its space
-/// reserved on disk first, unmapped and fsynced, then renamed over `path`. Returns the
+/// Writes a snapshot atomically ([`AtomicFile`]): to a temporary file in the same
+/// folder, with its space reserved on disk first, written through memory maps, unmapped
+/// and fsynced, then renamed over `path`. Returns the
 /// file's size in bytes. The `alpha` column is written when
 /// `particles.viscosity_alpha` is not empty. A symbolic link `path` is written through
 /// (its target is replaced); a folder, device, FIFO or socket is refused
-/// ([`atomic::destination`]). On every error the temporary file is removed and an
+/// ([`crate::atomic::destination`]). On every error the temporary file is removed and an
 /// earlier file at `path` is left as it was.
 pub fn write(
     path: &Path,
@@ -200,89 +214,56 @@ fn write_reserving(
             reason: format!("{} alpha values for {n} particles", alpha.len()),
         });
     }
-    let path = &atomic::destination(path)?;
+    let mut out = AtomicFile::create(path)?;
+    let path = &out.path().to_path_buf();
     let scene_bytes = scene_field_bytes(meta.scene.len());
     let header = header(n, scene_bytes, with_alpha);
     let total = file_bytes(n, meta.scene.len(), with_alpha);
-    let mut temporary = Temporary {
-        path: temporary_path(path),
-        renamed: false,
-    };
-    // A temporary left by a killed run is replaced, never written through.
-    match std::fs::remove_file(&temporary.path) {
-        Ok(()) => {}
-        Err(error) if error.kind() == std::io::ErrorKind::NotFound => {}
-        Err(error) => return Err(io(&temporary.path, "remove the stale temporary")(error)),
-    }
-    let file = OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create_new(true)
-        .open(&temporary.path)
-        .map_err(io(&temporary.path, "create"))?;
-    reserve(&file, total as u64).map_err(|source| SnapshotError::Reserve {
+    reserve(out.file(), total as u64).map_err(|source| SnapshotError::Reserve {
         path: path.to_path_buf(),
         bytes: total as u64,
         source,
     })?;
-    // SAFETY: the file was just created under a private temporary name and its `total`
-    // bytes reserved on disk; no other process maps or resizes it while this map lives.
-    let mut map = unsafe { MmapMut::map_mut(&file) }.map_err(io(&temporary.path, "map"))?;
+    let file = out.file_mut();
     let mut cursor = 0;
     let mut checksums = Vec::with_capacity(layout::checksummed_field_names(with_alpha).len());
-    // Copies `bytes` into the map; a field's bytes also get their CRC-32.
-    let mut put = |bytes: &[u8], field: bool| {
+    // Copies `bytes` into the file; a field's bytes also get their CRC-32.
+    let mut put = |bytes: &[u8], field: bool| -> std::io::Result<()> {
         if field {
             checksums.push(crc32fast::hash(bytes));
         }
-        map[cursor..cursor + bytes.len()].copy_from_slice(bytes);
-        if bytes.len() >= RELEASE_AFTER_WRITE {
-            // SAFETY: on a shared file mapping, MADV_DONTNEED only drops this process's
-            // page-table entries for the range: the written bytes stay in the page cache
-            // and reach the file with the fsync below, and a later access
-            // would re-read them from there. It keeps a large snapshot from adding its
-            // whole size to the resident set. Advisory: a refusal changes nothing.
-            let _ = unsafe {
-                map.unchecked_advise_range(UncheckedAdvice::DontNeed, cursor, bytes.len())
-            };
-        }
+        write_mapped(file, cursor, bytes)?;
         cursor += bytes.len();
+        Ok(())
     };
-    put(MAGIC, false);
-    put(&[1, 0], false);
-    put(&(header.len() as u16).to_le_bytes(), false);
-    put(header.as_bytes(), false);
-    put(&meta.time.to_le_bytes(), true);
-    put(&meta.step.to_le_bytes(), true);
-    put(&meta.gamma.to_le_bytes(), true);
-    put(&meta.length.to_le_bytes(), true);
-    for column in particles.float_fields() {
-        put(bytemuck::cast_slice(column), true);
-    }
-    if with_alpha {
-        put(bytemuck::cast_slice(alpha), true);
-    }
-    put(bytemuck::cast_slice(&particles.id), true);
-    put(bytemuck::cast_slice(&particles.interacting_pairs), true);
-    let mut scene = meta.scene.as_bytes().to_vec();
-    scene.resize(scene_bytes, 0);
-    put(&scene, true);
-    let checksum_bytes: &[u8] = bytemuck::cast_slice(&checksums);
-    map[cursor..cursor + checksum_bytes.len()].copy_from_slice(checksum_bytes);
-    // Unmapped before the fsync, not flushed through the map with msync: unmapping hands
-    // the dirty pages to the page cache, which the fsync writes out, and a page cleaned
-    // while still mapped costs a TLB shootdown on every core running the simulation.
-    drop(map);
-    file.sync_all().map_err(io(&temporary.path, "fsync"))?;
-    drop(file);
-    std::fs::rename(&temporary.path, path).map_err(io(path, "rename into place"))?;
-    temporary.renamed = true;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        // Make the rename itself durable; not all file systems allow opening a folder.
-        if let Ok(dir) = File::open(dir) {
-            let _ = dir.sync_all();
+    let mut fill = || -> std::io::Result<()> {
+        put(MAGIC, false)?;
+        put(&[1, 0], false)?;
+        put(&(header.len() as u16).to_le_bytes(), false)?;
+        put(header.as_bytes(), false)?;
+        put(&meta.time.to_le_bytes(), true)?;
+        put(&meta.step.to_le_bytes(), true)?;
+        put(&meta.gamma.to_le_bytes(), true)?;
+        put(&meta.length.to_le_bytes(), true)?;
+        for column in particles.float_fields() {
+            put(bytemuck::cast_slice(column), true)?;
         }
-    }
+        if with_alpha {
+            put(bytemuck::cast_slice(alpha), true)?;
+        }
+        put(bytemuck::cast_slice(&particles.id), true)?;
+        put(bytemuck::cast_slice(&particles.interacting_pairs), true)?;
+        let mut scene = meta.scene.as_bytes().to_vec();
+        scene.resize(scene_bytes, 0);
+        put(&scene, true)
+    };
+    fill().map_err(io(path, "write"))?;
+    write_mapped(file, cursor, bytemuck::cast_slice(&checksums)).map_err(io(path, "write"))?;
+    // Unmapped before the fsync (each window as it was filled), not flushed through the
+    // map with msync: unmapping hands the dirty pages to the page cache, which the fsync
+    // writes out, and a page cleaned while still mapped costs a TLB shootdown on every
+    // core running the simulation.
+    out.persist()?;
     Ok(total)
 }
 
@@ -392,57 +373,61 @@ fn scene_text(path: &Path, raw: &[u8]) -> Result<String, SnapshotError> {
 
 /// Reads and validates a snapshot.
 pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
-    let Opened { file, data, layout } = open_checked(path)?;
+    use std::io::{Seek, SeekFrom};
+    let Opened {
+        mut file,
+        data,
+        layout,
+    } = open_checked(path)?;
+    file.seek(SeekFrom::Start(data as u64))
+        .map_err(io(path, "seek"))?;
     let Layout {
         n,
         scene_bytes,
         with_alpha,
         with_checksums,
     } = layout;
-    // SAFETY: the file's length was checked against the header just above; sph1d writes
-    // snapshots only under temporary names and renames them into place, so no writer
-    // of ours changes a file under this name while it is mapped.
-    let map = unsafe { Mmap::map(&file) }.map_err(io(path, "map"))?;
-    let mut cursor = data;
+    // Read in order, straight into the (aligned) columns, so the file's own alignment
+    // never matters; the length was checked against the header just above.
+    let mut reader = std::io::BufReader::new(file);
     let mut computed = Vec::new();
-    // The next `bytes` of the record; a field's bytes also get their CRC-32 when the
-    // file carries checksums.
-    let mut take = |bytes: usize| {
-        let slice = &map[cursor..cursor + bytes];
+    // The next `bytes.len()` bytes of the record into `bytes`; a field's bytes also get
+    // their CRC-32 when the file carries checksums.
+    let mut take = |bytes: &mut [u8]| -> Result<(), SnapshotError> {
+        reader.read_exact(bytes).map_err(io(path, "read"))?;
         if with_checksums {
-            computed.push(crc32fast::hash(slice));
+            computed.push(crc32fast::hash(bytes));
         }
-        cursor += bytes;
-        slice
+        Ok(())
     };
-    let scalar = |b: &[u8]| {
+    let mut scalar = || -> Result<[u8; 8], SnapshotError> {
         let mut a = [0u8; 8];
-        a.copy_from_slice(b);
-        a
+        take(&mut a)?;
+        Ok(a)
     };
-    let time = f64::from_le_bytes(scalar(take(8)));
-    let step = u64::from_le_bytes(scalar(take(8)));
-    let gamma = f64::from_le_bytes(scalar(take(8)));
-    let length = f64::from_le_bytes(scalar(take(8)));
+    let time = f64::from_le_bytes(scalar()?);
+    let step = u64::from_le_bytes(scalar()?);
+    let gamma = f64::from_le_bytes(scalar()?);
+    let length = f64::from_le_bytes(scalar()?);
     let mut particles = Particles::default();
     particles.resize(n);
-    // Copy bytes into the (aligned) columns, so the file's own alignment never matters.
     for column in particles.float_fields_mut() {
-        let bytes: &mut [u8] = bytemuck::cast_slice_mut(column.as_mut_slice());
-        bytes.copy_from_slice(take(8 * n));
+        take(bytemuck::cast_slice_mut(column.as_mut_slice()))?;
     }
     if with_alpha {
         particles.viscosity_alpha.resize(n, 0.0);
-        let bytes: &mut [u8] = bytemuck::cast_slice_mut(particles.viscosity_alpha.as_mut_slice());
-        bytes.copy_from_slice(take(8 * n));
+        take(bytemuck::cast_slice_mut(
+            particles.viscosity_alpha.as_mut_slice(),
+        ))?;
     }
     for column in [&mut particles.id, &mut particles.interacting_pairs] {
-        let bytes: &mut [u8] = bytemuck::cast_slice_mut(column.as_mut_slice());
-        bytes.copy_from_slice(take(4 * n));
+        take(bytemuck::cast_slice_mut(column.as_mut_slice()))?;
     }
-    let scene_raw = take(scene_bytes);
+    let mut scene_raw = vec![0u8; scene_bytes];
+    take(&mut scene_raw)?;
     if with_checksums {
-        let stored = &map[cursor..];
+        let mut stored = vec![0u8; 4 * computed.len()];
+        reader.read_exact(&mut stored).map_err(io(path, "read"))?;
         let names = layout::checksummed_field_names(with_alpha);
         let mismatch = names
             .iter()
@@ -465,7 +450,7 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
             path.display()
         );
     }
-    let scene = scene_text(path, scene_raw)?;
+    let scene = scene_text(path, &scene_raw)?;
     Ok(Snapshot {
         meta: SnapshotMeta {
             time,

@@ -34,18 +34,19 @@ fn round_trip_keeps_every_field() {
     assert_eq!(back.meta, meta);
     assert_eq!(back.particles, particles);
     assert_eq!(read_scene(&path).unwrap(), meta.scene);
-    assert!(!dir.path().join("snapshot_0001.npy.tmp").exists());
+    assert_eq!(names(dir.path()), ["snapshot_0001.npy"]);
 }
 
-/// Columns of 1 MiB and more leave the resident set as they are written: what is
-/// read back must still be every byte that was written.
+/// Columns longer than a map window (64 KiB in the tests) are written through several
+/// windows, each unmapped once filled: what is read back must still be every byte that
+/// was written.
 #[test]
-fn round_trip_of_columns_released_after_writing() {
+fn round_trip_across_map_windows() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("snapshot_0002.npy");
     let mut scene = Scene::seed();
     scene.particles = 300_000;
-    assert!(scene.particles * 4 >= RELEASE_AFTER_WRITE);
+    assert!(scene.particles * 8 > 20 * WINDOW);
     let mut particles = Particles::from_scene(&scene);
     for (k, field) in particles.float_fields_mut().into_iter().enumerate() {
         for (i, value) in field.iter_mut().enumerate() {
@@ -333,17 +334,26 @@ fn refused_and_failed_writes_leave_no_temporary() {
         reserve_space(file, bytes)
     };
     let error = write_reserving(&path, &meta, &particles, racing).unwrap_err();
-    assert!(error.to_string().contains("rename"), "{error}");
+    assert!(
+        matches!(
+            error,
+            SnapshotError::Write(AtomicWriteError::Persist { .. })
+        ),
+        "{error}"
+    );
     assert_eq!(names(dir.path()), ["exact.npy", "snapshot_0001.npy"]);
-    // A stale temporary (a killed write) is replaced, even a symbolic link one.
-    let target = dir.path().join("elsewhere");
-    std::fs::write(&target, "keep").unwrap();
+    // A temporary left by a killed write is never written through: each write has a
+    // fresh random name (the run folder's claim removes stale ones).
     let fresh = dir.path().join("s.npy");
+    let stale = dir.path().join(".s.npy.AbCdEf.tmp");
     #[cfg(unix)]
-    std::os::unix::fs::symlink(&target, temporary_path(&fresh)).unwrap();
+    std::os::unix::fs::symlink(dir.path().join("elsewhere"), &stale).unwrap();
+    std::fs::write(dir.path().join("elsewhere"), "keep").unwrap();
     write(&fresh, &meta, &particles).unwrap();
-    assert_eq!(std::fs::read(&target).unwrap(), b"keep");
-    assert!(!temporary_path(&fresh).exists());
+    assert_eq!(
+        std::fs::read(dir.path().join("elsewhere")).unwrap(),
+        b"keep"
+    );
     assert_eq!(read(&fresh).unwrap().particles, particles);
 }
 

@@ -16,7 +16,7 @@
 //! each normalised so that $\int W\,dx = 1$ (tested).
 //!
 //! ```
-//! use sph1d::kernel::{CubicSpline, Kernel};
+//! use sph1d::sph::kernel::{CubicSpline, Kernel};
 //! assert!((CubicSpline.value(0.0, 1.0) - 2.0 / 3.0).abs() < 1e-15);
 //! assert_eq!(CubicSpline.value(2.0, 1.0), 0.0);
 //! ```

@@ -165,15 +165,10 @@ impl Simulation {
             .reduce(|| f64::INFINITY, f64::min)
     }
 
-    /// The Courant time step, checked against the scene's floor and step limit.
-    pub fn time_step(&self) -> Result<f64, Instability> {
-        self.checked_time_step(self.courant_time_step())
-    }
-
-    /// [`Simulation::time_step`] for the step after a [`Simulation::step`], from the
-    /// Courant step its closing kick computed in the same pass (the number
-    /// [`Simulation::courant_time_step`] would give, since the state is the same), so that
-    /// the run loop needs no pass of its own; computed afresh otherwise. The caller must
+    /// The Courant time step, checked against the scene's floor and step limit: after a
+    /// [`Simulation::step`], the Courant step its closing kick computed in the same pass
+    /// (the number [`Simulation::courant_time_step`] would give, since the state is the
+    /// same), so that the run loop needs no pass of its own; computed afresh otherwise. The caller must
     /// not have changed `particles` since the step.
     pub fn next_time_step(&mut self) -> Result<f64, Instability> {
         let dt = match self.courant.take() {

@@ -156,7 +156,7 @@ impl Partners {
 /// memory, and without counts a chunk is the last one when its farthest slot is out of
 /// reach.
 ///
-/// The slots are summed in tiles of [`TILE`], in parallel. A tile first walks the slots
+/// The slots are summed in tiles of 256 slots (`TILE`), in parallel. A tile first walks the slots
 /// before it whose pairs reach into it (its halo, at most $k$ slots, evaluated again by
 /// the tile before) and then its own slots, in slot order. Without counts, each slot of
 /// the tile adds up its own side of its forward pairs in lanes, added up at the end.

@@ -61,7 +61,7 @@ mod views;
 mod viscosity;
 
 pub use density::{densities_within, density_into, density_of, density_within_into};
-pub use forces::{pair_once_forces_into, TILE};
+pub use forces::pair_once_forces_into;
 pub use gather::{gathered_forces_into, gathers};
 pub use interacting::interacting_pairs_into;
 pub use pair::ForceWorkspace;

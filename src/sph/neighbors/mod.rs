@@ -17,21 +17,21 @@
 //!
 //! Both use [`periodic_separation`], the one place the periodic distance is computed.
 //!
-//! The ring arithmetic (distances, ordering, slot walks) is in `ring`, [`NeighborList`]
-//! and [`NeighborFinder`] in `list`, and [`SupportCounts`] (how
+//! The ring arithmetic (distances, ordering, slot walks) is in `ring`, [`NeighborFinder`] (and the lists of
+//! [`crate::testing::NeighborList`]) in `list`, and [`SupportCounts`] (how
 //! many slots on each side lie inside a support, which end the pair-once force
 //! loop's walks) in `support`; this module only
-//! declares them and re-exports their items, so `sph1d::neighbors::periodic_separation`
+//! declares them and re-exports their items, so `sph1d::sph::neighbors::periodic_separation`
 //! and the like keep their paths.
 
 pub mod grid;
-mod list;
+pub(crate) mod list;
 mod ring;
 pub mod sort;
 mod support;
 
 pub use grid::GridFinder;
-pub use list::{NeighborFinder, NeighborList};
+pub use list::NeighborFinder;
 pub use ring::{
     chunk_start, nearer, periodic_distance, periodic_separation, ring_slot, separation,
     unwrapped_run_end,
