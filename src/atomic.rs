@@ -73,7 +73,7 @@ impl DestinationError {
 }
 
 /// What a file type is, for a message.
-fn kind_name(file_type: std::fs::FileType) -> &'static str {
+pub fn kind_name(file_type: std::fs::FileType) -> &'static str {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt as _;

@@ -519,3 +519,67 @@ fn a_restart_in_its_folder_keeps_the_earlier_snapshots_and_its_source() {
     assert!(source.exists());
     assert!(out.join("snapshot_0004.npy").exists());
 }
+
+/// Output that cannot be written for want of space is exit 1 naming the cause, also
+/// for a figure (`plot`, `scaling.png`) and for standard output redirected to a file
+/// (`completions`, `man`): never exit 0 with a truncated file, never exit 2.
+#[test]
+fn a_full_disk_under_figures_and_standard_output_is_exit_1() {
+    if !can_mount_tmpfs() {
+        eprintln!("skipped: `unshare -rm` cannot mount a tmpfs here");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let output = crate::common::sph1d(&[
+        "run",
+        "sod",
+        "--particles",
+        "400",
+        "--neighbors",
+        "16",
+        "--t-end",
+        "0.01",
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let mount = dir.path().join("mount");
+    std::fs::create_dir_all(&mount).unwrap();
+    // Three 64 KiB file systems: one with two pages free (the lock file and
+    // scaling.csv fit, the figure not), two full.
+    let script = r#"for d in a b c; do
+  mkdir -p "$1/$d" && mount -t tmpfs -o size=64k tmpfs "$1/$d" || exit 99
+done
+dd if=/dev/zero of="$1/a/fill" bs=4096 count=14 2>/dev/null
+dd if=/dev/zero of="$1/b/fill" bs=4096 2>/dev/null
+dd if=/dev/zero of="$1/c/fill" bs=4096 2>/dev/null
+"$2" scaling sod --finder grid --particles 1000 --steps 1 --threads 1 --quiet --out "$1/a/s"
+echo "scaling=$?" >&2
+"$2" plot "$3" -o "$1/c/x.png"
+echo "plot=$?" >&2
+"$2" completions bash > "$1/b/completions"
+echo "completions=$?" >&2
+"$2" man > "$1/b/man"
+echo "man=$?" >&2
+exit 0"#;
+    let output = Command::new("unshare")
+        .args(["-rm", "sh", "-c", script, "sh"])
+        .arg(&mount)
+        .arg(env!("CARGO_BIN_EXE_sph1d"))
+        .arg(run.join("snapshot_0001.npy"))
+        .output()
+        .unwrap();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(0), "{err}");
+    for command in ["scaling", "plot", "completions", "man"] {
+        assert!(err.contains(&format!("{command}=1")), "{command}: {err}");
+    }
+    assert!(
+        err.contains("wrote") && err.contains("but not the figure") && err.contains("scaling.png"),
+        "{err}"
+    );
+    assert!(err.matches("No space left on device").count() >= 4, "{err}");
+    assert!(err.contains("cannot write standard output"), "{err}");
+}

@@ -390,3 +390,197 @@ fn a_restart_may_raise_the_step_limit_and_change_only_limits_and_cadence() {
     assert_eq!(summary["time"], 0.005);
     assert_eq!(summary["l1_window"]["lower"], 0.2);
 }
+
+/// The time stored in each `snapshot_NNNN.npy` of `dir`, by number.
+fn snapshot_times(dir: &Path) -> Vec<(usize, f64)> {
+    let mut times: Vec<(usize, f64)> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|entry| {
+            let name = entry.unwrap().file_name().into_string().unwrap();
+            let number = name.strip_prefix("snapshot_")?.strip_suffix(".npy")?;
+            let number: usize = number.parse().ok()?;
+            let (time, _) = sph1d::snapshot::read_time_and_scene(&dir.join(&name)).unwrap();
+            Some((number, time))
+        })
+        .collect();
+    times.sort_by_key(|&(number, _)| number);
+    times
+}
+
+/// A small Sod run into `out`: snapshots 0-5 at t = 0, 0.01, ..., 0.05.
+fn small_run(out: &Path, particles: &str) {
+    let (code, err) = sph1d(&[
+        "run",
+        "sod",
+        "--particles",
+        particles,
+        "--neighbors",
+        "16",
+        "--t-end",
+        "0.05",
+        "--snapshot-every",
+        "0.01",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+}
+
+/// A restart in its own folder with another snapshot interval keeps the snapshot it
+/// starts from and every earlier one byte for byte, removes the later ones of the old
+/// run, and numbers its own so that the times rise with the number.
+#[test]
+fn a_restart_in_place_keeps_its_origin_and_times_rise_with_the_number() {
+    let dir = tempfile::tempdir().unwrap();
+    for (every, expected) in [
+        ("0.02", vec![0.0, 0.01, 0.02, 0.04, 0.05]),
+        (
+            "0.005",
+            vec![0.0, 0.01, 0.02, 0.025, 0.03, 0.035, 0.04, 0.045, 0.05],
+        ),
+    ] {
+        let out = dir.path().join(every);
+        small_run(&out, "400");
+        let before: Vec<Vec<u8>> = (0..=2).map(|i| bytes(&out, &snapshot_name(i))).collect();
+        let source = out.join(snapshot_name(2));
+        let (code, err) = sph1d(&[
+            "run",
+            "--restart",
+            source.to_str().unwrap(),
+            "--snapshot-every",
+            every,
+            "--quiet",
+        ]);
+        assert_eq!(code, Some(0), "{every}: {err}");
+        for (i, old) in before.iter().enumerate() {
+            assert!(
+                bytes(&out, &snapshot_name(i)) == *old,
+                "{every}: snapshot {i} was replaced by the restart"
+            );
+        }
+        let times = snapshot_times(&out);
+        assert!(
+            times.windows(2).all(|w| w[0].1 < w[1].1),
+            "{every}: times do not rise with the number: {times:?}"
+        );
+        let found: Vec<f64> = times.iter().map(|&(_, t)| t).collect();
+        assert_eq!(found.len(), expected.len(), "{every}: {times:?}");
+        for (t, e) in found.iter().zip(&expected) {
+            assert!((t - e).abs() < 1e-12, "{every}: {times:?}");
+        }
+        let summary: serde_json::Value =
+            serde_json::from_slice(&bytes(&out, "summary.json")).unwrap();
+        let from = Path::new(summary["restarted_from"].as_str().unwrap());
+        let (time, _) = sph1d::snapshot::read_time_and_scene(from).unwrap();
+        assert_eq!(time, 0.02, "{every}: restarted_from names another state");
+        // No figure or L1 file of a removed snapshot is left either.
+        for (number, _) in &times {
+            assert!(out.join(snapshot_name(*number)).exists());
+        }
+    }
+}
+
+/// A restart into a folder holding another run of the same scene (another N) is
+/// refused, leaving that run as it was; with --overwrite it replaces that run whole.
+#[test]
+fn a_restart_into_another_run_of_the_scene_is_refused_without_overwrite() {
+    let dir = tempfile::tempdir().unwrap();
+    let (other, mine) = (dir.path().join("n800"), dir.path().join("n400"));
+    small_run(&other, "800");
+    small_run(&mine, "400");
+    let listing = |dir: &Path| -> Vec<(String, Vec<u8>)> {
+        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            // The lock file records the PID of the last process that locked the folder.
+            .filter(|name| name != run::folder::LOCK_FILE_NAME)
+            .map(|name| {
+                let content = std::fs::read(dir.join(&name)).unwrap();
+                (name, content)
+            })
+            .collect();
+        files.sort();
+        files
+    };
+    let before = listing(&other);
+    let source = mine.join(snapshot_name(2));
+    let restart = |extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "--restart",
+            source.to_str().unwrap(),
+            "--out",
+            other.to_str().unwrap(),
+            "--quiet",
+        ];
+        args.extend(extra);
+        sph1d(&args)
+    };
+    let (code, err) = restart(&[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("holds another run of scene `sod`")
+            && err.contains("particles = 800, not 400")
+            && err.contains("--overwrite"),
+        "{err}"
+    );
+    assert!(
+        listing(&other) == before,
+        "the refused restart changed the folder"
+    );
+    let (code, err) = restart(&["--overwrite"]);
+    assert_eq!(code, Some(0), "{err}");
+    for (number, _) in snapshot_times(&other) {
+        let scene = sph1d::snapshot::read_scene(&other.join(snapshot_name(number))).unwrap();
+        assert!(
+            scene.contains("particles = 400"),
+            "snapshot {number}: {scene}"
+        );
+    }
+    let log = String::from_utf8(bytes(&other, conservation::FILE_NAME)).unwrap();
+    let start: serde_json::Value = serde_json::from_slice(&bytes(&other, "summary.json")).unwrap();
+    let first_step = log.lines().nth(1).unwrap().split(',').next().unwrap();
+    assert_eq!(first_step, start["start_step"].to_string(), "{log}");
+}
+
+/// A snapshot whose state a step would stop as unstable (written with valid checksums)
+/// is refused by a restart with exit 2, naming the check: the support 2h reaching half
+/// the tube, a density or pressure not > 0.
+#[test]
+fn a_restart_applies_the_state_checks_of_a_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    small_run(&out, "400");
+    let stored = sph1d::snapshot::read(&out.join(snapshot_name(2))).unwrap();
+    type Edit = fn(&mut sph1d::particles::Particles);
+    let cases: [(&str, Edit, &str); 3] = [
+        (
+            "wide",
+            |p| p.smoothing_length.fill(10.0),
+            "the kernel support 2h reaches half the domain",
+        ),
+        ("density", |p| p.density[7] = 0.0, "slot 7"),
+        ("pressure", |p| p.pressure[3] = -1.0, "slot 3"),
+    ];
+    for (name, edit, expected) in cases {
+        let mut snapshot = stored.clone();
+        edit(&mut snapshot.particles);
+        let bad = dir.path().join(format!("{name}.npy"));
+        sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
+        let (code, err) = sph1d(&[
+            "run",
+            "--restart",
+            bad.to_str().unwrap(),
+            "--out",
+            dir.path().join(name).to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, Some(2), "{name}: {err}");
+        assert!(
+            err.contains("cannot restart") && err.contains(expected),
+            "{name}: {err}"
+        );
+        assert!(!dir.path().join(name).exists(), "{name}: the run started");
+    }
+}

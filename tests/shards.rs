@@ -212,3 +212,89 @@ fn sod_converges_at_first_order_and_shards_merge_into_the_same_sweep() {
         assert!(stderr(&output).contains("--shard"), "{bad}");
     }
 }
+
+/// Every field of `shard.json` the digest does not cover is checked against the plan:
+/// an edited count of combinations, row, wall time, scene, end time or window is
+/// refused with exit 2 naming the shard and the field, never merged (nor allocated).
+#[test]
+fn edited_shard_fields_are_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let shard = dir.path().join("shard");
+    let output = sph1d(&[
+        "sweep",
+        "sod",
+        "--particles",
+        "400,500",
+        "--neighbors",
+        "16",
+        "--t-end",
+        "0.02",
+        "--shard",
+        "0/1",
+        "--out",
+        shard.to_str().unwrap(),
+    ]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let original: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(shard.join("shard.json")).unwrap()).unwrap();
+    let merged = dir.path().join("merged");
+    let merge = |file: &serde_json::Value| {
+        std::fs::write(shard.join("shard.json"), file.to_string()).unwrap();
+        sph1d(&[
+            "sweep",
+            "merge",
+            shard.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+        ])
+    };
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit, &str); 8] = [
+        (
+            "10^12 combinations",
+            |f| f["combinations"] = 1_000_000_000_000u64.into(),
+            "`combinations`",
+        ),
+        (
+            "2^64 - 1 combinations",
+            |f| f["combinations"] = u64::MAX.into(),
+            "`combinations`",
+        ),
+        (
+            "a row's N",
+            |f| f["rows"][0]["particles"] = 123456.into(),
+            "`rows[index 0]`",
+        ),
+        (
+            "a negative wall time",
+            |f| f["rows"][1]["finished"]["wall_seconds"] = (-1.0).into(),
+            "`rows[index 1].wall_seconds`",
+        ),
+        ("the scene", |f| f["scene"] = "toro1".into(), "`scene`"),
+        ("t_end", |f| f["t_end"] = 0.5.into(), "`t_end`"),
+        (
+            "the window",
+            |f| f["window"] = serde_json::json!([0.1, 0.2]),
+            "`window`",
+        ),
+        (
+            "the shard",
+            |f| f["shard"] = "1/2".into(),
+            "`rows[index 0]`",
+        ),
+    ];
+    for (what, edit, field) in edits {
+        let mut file = original.clone();
+        edit(&mut file);
+        let output = merge(&file);
+        let text = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{what}: {text}");
+        assert!(
+            text.contains("shard.json") && text.contains(field),
+            "{what}: {text}"
+        );
+        assert!(!merged.join("sweep.csv").exists(), "{what}: merged");
+    }
+    let output = merge(&original);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+}

@@ -215,3 +215,66 @@ fn the_last_step_is_always_logged() {
     let rows: Vec<&str> = log.lines().skip(1).collect();
     assert_eq!(rows.len() as u64, steps / 7 + 2, "{log}");
 }
+
+/// The command printed on SIGINT continues the run exactly: it repeats `--log-every`
+/// (the continued log has the uninterrupted run's rows) and quotes a folder name that
+/// is not UTF-8 so that the shell passes the very bytes.
+#[test]
+fn the_printed_restart_repeats_log_every_and_quotes_any_path() {
+    use std::os::unix::ffi::OsStrExt;
+    let dir = tempfile::tempdir().unwrap();
+    let scene = long_scene(dir.path());
+    let reference = dir.path().join("reference");
+    let mut args = run_args(&scene, &reference);
+    args.extend(["--log-every", "7"]);
+    let output = sph1d(&args);
+    assert!(output.status.success(), "{}", stderr(&output));
+
+    let name = std::ffi::OsStr::from_bytes(b"it's \xff run");
+    let out = dir.path().join(name);
+    let child = binary()
+        .args([
+            "run",
+            &scene,
+            "--quiet",
+            "--threads",
+            "2",
+            "--log-every",
+            "7",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let clock = Instant::now();
+    while !out.join(snapshot_name(1)).exists() {
+        assert!(clock.elapsed() < Duration::from_secs(120), "no snapshot 1");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let status = Command::new("sh")
+        .args(["-c", &format!("kill -INT {}", child.id())])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    let text = stderr(&output);
+    assert_eq!(output.status.code(), Some(130), "{text}");
+    let command = text
+        .lines()
+        .find_map(|line| line.strip_prefix("continue with: "))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(command.ends_with(" --log-every 7"), "{command}");
+    let command = command.replacen("sph1d", env!("CARGO_BIN_EXE_sph1d"), 1);
+    let output = Command::new("bash")
+        .args(["-c", &format!("{command} --quiet")])
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{command}: {}", stderr(&output));
+    assert!(
+        std::fs::read(out.join(conservation::FILE_NAME)).unwrap()
+            == std::fs::read(reference.join(conservation::FILE_NAME)).unwrap(),
+        "the continued log differs from the uninterrupted one"
+    );
+}

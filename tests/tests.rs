@@ -22,4 +22,5 @@ mod smoothing;
 mod snapshot_format;
 mod stability;
 mod stopping;
+mod studies;
 mod toro;

@@ -63,19 +63,27 @@ pub fn man_pages() -> Vec<(String, Vec<u8>)> {
 
 /// `sph1d completions`.
 pub fn completions(args: &CompletionsArgs) -> anyhow::Result<()> {
+    to_stdout(&completions_text(args.shell))
+}
+
+/// Writes `bytes` to standard output and flushes it: a failure (a full disk behind a
+/// redirection) is a [`WriteFailure`], exit 1; a closed pipe (`| head`) is not.
+fn to_stdout(bytes: &[u8]) -> anyhow::Result<()> {
     use std::io::Write as _;
-    let _ = std::io::stdout().write_all(&completions_text(args.shell));
-    Ok(())
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(bytes).and_then(|()| stdout.flush()) {
+        Err(error) if error.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(WriteFailure::new(std::path::Path::new("standard output"), error).into())
+        }
+        _ => Ok(()),
+    }
 }
 
 /// `sph1d man`.
 pub fn man(args: &ManArgs) -> anyhow::Result<()> {
-    use std::io::Write as _;
     let pages = man_pages();
     match &args.out {
-        None => {
-            let _ = std::io::stdout().write_all(&pages[0].1);
-        }
+        None => to_stdout(&pages[0].1)?,
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|e| WriteFailure::new(dir, e))?;
             for (name, roff) in &pages {

@@ -94,6 +94,110 @@ impl WriteFailure {
 #[error("{0}")]
 pub struct BadInput(pub String);
 
+/// A study (sweep or scaling) stopped by signal `signal` after writing what it had done:
+/// exit code $128 + n$.
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct Stopped {
+    /// The signal's number (2 SIGINT, 15 SIGTERM).
+    pub signal: i32,
+    /// What was done and written, and how to continue.
+    pub message: String,
+}
+
+/// The command line of this process, quoted for the shell: the command that repeats it.
+pub fn shell_command() -> String {
+    let mut words = vec!["sph1d".to_string()];
+    words.extend(
+        std::env::args_os()
+            .skip(1)
+            .map(|word| crate::run::shell_word(&word)),
+    );
+    words.join(" ")
+}
+
+/// The most worker threads a command starts: this many per available core. More only
+/// add the cost of starting and scheduling them (thousands of threads took longer to
+/// start than a small run takes).
+pub const THREADS_PER_CORE: usize = 4;
+
+/// The available parallelism (1 if unknown).
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// A pool of `threads` worker threads, or of `RAYON_NUM_THREADS` without, or of one per
+/// core; more than [`THREADS_PER_CORE`] per core is refused (exit 2) before any starts.
+pub fn thread_pool(threads: Option<u16>) -> anyhow::Result<rayon::ThreadPool> {
+    let max = THREADS_PER_CORE * cores();
+    let refuse = |what: String| -> anyhow::Error {
+        BadInput(format!(
+            "{what}: more than {THREADS_PER_CORE} threads per core ({} cores here), at \
+             most {max}",
+            cores()
+        ))
+        .into()
+    };
+    if let Some(threads) = threads {
+        if threads as usize > max {
+            return Err(refuse(format!("--threads {threads}")));
+        }
+    } else if let Some(value) = std::env::var_os("RAYON_NUM_THREADS") {
+        match value.to_str().map(|v| v.trim().parse::<usize>()) {
+            Some(Ok(n)) if n > max => return Err(refuse(format!("RAYON_NUM_THREADS = {n}"))),
+            Some(Ok(_)) => {}
+            _ => {
+                return Err(BadInput(format!(
+                    "RAYON_NUM_THREADS = {:?}: must be a whole number of threads (0: one per \
+                     core)",
+                    value
+                ))
+                .into())
+            }
+        }
+    }
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(threads) = threads {
+        pool = pool.num_threads(threads as usize);
+    }
+    pool.build()
+        .map_err(|e| anyhow::anyhow!("cannot start the worker threads: {e}"))
+}
+
+/// Refuses an input path that exists and is not a regular file (or a link to one): a
+/// FIFO would block the read, a device never end it (exit 2).
+pub fn regular_input(path: &std::path::Path) -> anyhow::Result<()> {
+    match std::fs::metadata(path) {
+        Ok(metadata) if metadata.is_dir() => {
+            Err(BadInput(format!("{}: is a folder, not a file", path.display())).into())
+        }
+        Ok(metadata) if !metadata.is_file() => Err(BadInput(format!(
+            "{}: is a {}, not a regular file: sph1d reads only regular files",
+            path.display(),
+            crate::atomic::kind_name(metadata.file_type())
+        ))
+        .into()),
+        _ => Ok(()),
+    }
+}
+
+/// Refuses a scene path (not a built-in name) that is not a regular file.
+pub fn scene_input(name_or_path: &str) -> anyhow::Result<()> {
+    let built_in = crate::scene::BUILT_IN
+        .iter()
+        .any(|(name, _)| *name == name_or_path);
+    match built_in {
+        true => Ok(()),
+        false => regular_input(std::path::Path::new(name_or_path)),
+    }
+}
+
+/// [`crate::scene::Scene::load`], refusing a scene path that is not a regular file.
+pub fn load_scene(name_or_path: &str) -> anyhow::Result<crate::scene::Scene> {
+    scene_input(name_or_path)?;
+    Ok(crate::scene::Scene::load(name_or_path)?)
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
@@ -109,7 +213,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// The process exit code for an error: 1 for an unstable run or failed output, 2 for
+/// The process exit code for an error: 1 for an unstable run or failed output (a
+/// figure among it), 2 for
 /// bad input (an output path that may not be replaced, such as a device, among it),
 /// $128 + n$ for a run stopped by signal $n$ (130 SIGINT, 143 SIGTERM).
 pub fn exit_code(error: &anyhow::Error) -> u8 {
@@ -130,6 +235,21 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
     });
     if refused_destination {
         return 2;
+    }
+    let unwritten_figure = error.chain().any(|cause| {
+        matches!(
+            cause.downcast_ref::<crate::plot::PlotError>(),
+            Some(crate::plot::PlotError::Io { .. })
+        )
+    });
+    if unwritten_figure {
+        return 1;
+    }
+    if let Some(stopped) = error.downcast_ref::<Stopped>() {
+        return (128 + stopped.signal).clamp(1, 255) as u8;
+    }
+    if let Some(folder) = error.downcast_ref::<crate::run::folder::FolderError>() {
+        return if folder.is_refusal() { 2 } else { 1 };
     }
     if error.downcast_ref::<Instability>().is_some()
         || error.downcast_ref::<WriteFailure>().is_some()

@@ -116,7 +116,11 @@ fn sibling(path: &Path, extension: &str) -> PathBuf {
 
 /// Runs `sph1d exact`.
 pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
-    let scene = Scene::load(&args.scene)?;
+    let scene = super::load_scene(&args.scene)?;
+    // The profile holds a particle's columns per point, and is written as a snapshot:
+    // the memory check of a run of as many particles.
+    crate::run::memory::check(args.points as usize, crate::run::memory::available_bytes())
+        .with_context(|| format!("--points {}", args.points))?;
     let time = args.time;
     if !(time >= 0.0 && time.is_finite()) {
         bail!("--time {time}: must be finite and >= 0");
@@ -196,6 +200,7 @@ fn exact_csv(profile: &Particles) -> String {
 
 /// A snapshot and the scene it was run from.
 fn read_with_scene(path: &Path) -> anyhow::Result<(Snapshot, Scene)> {
+    super::regular_input(path)?;
     let snapshot = snapshot::read(path)?;
     let scene = Scene::from_toml(&snapshot.meta.scene, &path.display().to_string())
         .with_context(|| format!("{}: the stored scene is not valid", path.display()))?;

@@ -161,13 +161,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         overwrite: args.overwrite,
         interrupt: Some(interrupt),
     };
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(threads) = args.threads {
-        pool = pool.num_threads(threads as usize);
-    }
-    let pool = pool.build().context("cannot start the worker threads")?;
+    let pool = super::thread_pool(args.threads)?;
     let (summary, out) = match &args.restart {
         Some(snapshot) => {
+            super::regular_input(snapshot)?;
             let out = args
                 .out
                 .clone()
@@ -183,6 +180,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
             (summary, out)
         }
         None => {
+            super::scene_input(&args.scene)?;
             let scene = args.scene()?;
             let out = args
                 .out

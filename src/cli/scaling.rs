@@ -302,7 +302,7 @@ fn progress_bar(wanted: bool, total: usize) -> Option<indicatif::ProgressBar> {
 
 /// `sph1d scaling`.
 pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
-    let mut base = Scene::load(&args.scene)?.with_overrides(&args.set)?;
+    let mut base = super::load_scene(&args.scene)?.with_overrides(&args.set)?;
     if base.sph.smoothing != SmoothingKind::Neighbors {
         bail!(
             "scene `{}` sets h from the density (`sph.smoothing = \"density\"`), where the \
@@ -335,15 +335,11 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     };
     let pools = pools
         .into_iter()
-        .map(|threads| {
-            let mut pool = rayon::ThreadPoolBuilder::new();
-            if let Some(threads) = threads {
-                pool = pool.num_threads(threads as usize);
-            }
-            pool.build().context("cannot start the worker threads")
-        })
+        .map(super::thread_pool)
         .collect::<anyhow::Result<Vec<_>>>()?;
-    run::prepare_output(&args.out)?;
+    let _lock = run::folder::lock_folder(&args.out)?;
+    let interrupt = run::Interrupt::on_termination_signals()
+        .context("cannot install the SIGINT and SIGTERM handlers")?;
     let total = pools.len() * finders.len() * particles.len();
     let bar = progress_bar(!args.quiet, total);
     let note = |text: String| match &bar {
@@ -351,10 +347,15 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
         None => eprintln!("{text}"),
     };
     let mut rows = Vec::new();
-    for pool in &pools {
+    let mut stopped = None;
+    'points: for pool in &pools {
         let threads = pool.current_num_threads();
         for &finder in &finders {
             for (i, &n) in particles.iter().enumerate() {
+                if let Some(signal) = interrupt.signal() {
+                    stopped = Some((signal, finder, n, threads));
+                    break 'points;
+                }
                 if let Some(reason) = refusal(finder, n, threads, args.budget) {
                     note(format!(
                         "{} finder, {threads} threads: not started at N = {n} or above: \
@@ -403,6 +404,29 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     }
     if let Some(bar) = bar {
         bar.finish_and_clear();
+    }
+    if let Some((signal, finder, n, threads)) = stopped {
+        let written = match rows.is_empty() {
+            true => "nothing measured, nothing written".to_string(),
+            false => {
+                write_results(&args.out, &base, &rows)?;
+                format!(
+                    "scaling.csv and scaling.png hold the {} points measured",
+                    rows.len()
+                )
+            }
+        };
+        return Err(super::Stopped {
+            signal,
+            message: format!(
+                "scaling interrupted by {} before the {} finder at N = {n} on {threads} \
+                 threads; {written}\nmeasure them all again with: {}",
+                run::interrupt::signal_name(signal),
+                finder.name(),
+                super::shell_command()
+            ),
+        }
+        .into());
     }
     if rows.is_empty() {
         bail!("nothing measured: every point is over the budget or the memory (see above)");
@@ -465,6 +489,12 @@ fn write_results(out: &Path, base: &Scene, rows: &[ScalingRow]) -> anyhow::Resul
     let png = out.join("scaling.png");
     match plot::plot_power_laws(&png, &title, &[panel]) {
         Ok(()) => crate::say!("wrote {} and {}", csv_path.display(), png.display()),
+        // A figure that cannot be written is a failed output (exit 1); one that
+        // cannot be drawn (nothing to draw) is said and skipped.
+        Err(error @ plot::PlotError::Io { .. }) => {
+            return Err(anyhow::Error::new(error)
+                .context(format!("wrote {}, but not the figure", csv_path.display())))
+        }
         Err(error) => crate::say!("wrote {}; no figure: {error}", csv_path.display()),
     }
     Ok(())

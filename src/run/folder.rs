@@ -25,11 +25,18 @@
 //!   default, so the name is what says whose folder it is. Changed settings of the same
 //!   scene (more particles, another kernel) replace the earlier run.
 //! - **Clearing.** A new run removes all of the earlier run's files. A restart keeps the
-//!   snapshots before the first one it will write, their figures and the conservation
-//!   log (which [`crate::run::conservation`] cuts at the snapshot's step), and removes
-//!   the rest: later snapshots, `summary.json`, `last_good_*` and `interrupted_*` files,
-//!   but never the snapshot it restarts from. So a run that fails never leaves the
-//!   summary of an earlier run, and `plot DIR` never draws a stale snapshot.
+//!   snapshots of its run at or before its time (by the time stored in each), their
+//!   figures and the conservation log (which [`crate::run::conservation`] cuts at the
+//!   snapshot's step), and removes the rest: later snapshots, `summary.json`,
+//!   `last_good_*` and `interrupted_*` files, but never the snapshot it restarts from.
+//!   Its own snapshots are numbered from one above the highest kept when the schedule
+//!   would reuse a kept number ([`ClaimedFolder::first_number`]), so numbers rise with
+//!   time. So a run that fails never leaves the summary of an earlier run, and `plot
+//!   DIR` never draws a stale snapshot.
+//! - **Same run.** A restart into a folder holding snapshots of another run of the
+//!   scene (other physics: any key but the restart's own) is refused
+//!   ([`FolderError::OtherRun`]) unless asked to overwrite, which removes all of that
+//!   run's files.
 //!
 //! A name of sph1d's that is not a regular file is never removed: a symbolic link is
 //! written through and a device, FIFO or socket refused ([`crate::atomic::destination`]),
@@ -41,6 +48,8 @@ use std::fs::{File, OpenOptions};
 use std::io::{self, Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
+use crate::run::restart::RESTART_KEYS;
+use crate::scene::Scene;
 use crate::snapshot;
 
 /// Name of the lock file in a run folder.
@@ -81,6 +90,25 @@ pub enum FolderError {
         /// The scene of the earlier run.
         found: String,
         /// The scene of this run.
+        wanted: String,
+    },
+    /// The folder holds the output of another run of the same scene, one a restart
+    /// cannot continue (other physics: another particle count, kernel, ...).
+    #[error(
+        "output folder {} holds another run of scene `{scene}` ({key} = {found}, not {wanted}): \
+         use another --out, or --overwrite to replace sph1d's files there",
+        path.display()
+    )]
+    OtherRun {
+        /// The folder.
+        path: PathBuf,
+        /// The scene's name.
+        scene: String,
+        /// The first scene key that differs.
+        key: String,
+        /// Its value in the folder's run.
+        found: String,
+        /// Its value in this run.
         wanted: String,
     },
     /// The path is a symbolic link to nothing.
@@ -124,13 +152,17 @@ impl FolderError {
 pub enum Keep<'a> {
     /// Nothing: a new run.
     Nothing,
-    /// A restart: the snapshots numbered below `first_new` (with their figures), the
-    /// conservation log, and `source`, the snapshot restarted from.
+    /// A restart: the snapshots of the same run at or before `time` (with their
+    /// figures), the conservation log, and `source`, the snapshot restarted from.
     Restart {
-        /// The number of the first snapshot the restarted run writes.
+        /// The number the restarted run's schedule gives its first snapshot.
         first_new: usize,
+        /// The time of the state restarted from.
+        time: f64,
         /// The snapshot the run restarts from.
         source: &'a Path,
+        /// The restarted run's scene: the earlier run must have the same physics.
+        scene: &'a Scene,
     },
 }
 
@@ -138,6 +170,9 @@ pub enum Keep<'a> {
 #[derive(Debug)]
 pub struct ClaimedFolder {
     _lock: File,
+    /// The number of the first snapshot the run writes: 0 for a new run; for a restart
+    /// the schedule's number, or one more than the highest snapshot kept, if larger.
+    pub first_number: usize,
 }
 
 /// What a name in a run folder is, if sph1d writes it.
@@ -272,28 +307,201 @@ pub fn claim(
             }
         }
     }
-    for (kind, path) in ours {
-        let remove = match keep {
-            Keep::Nothing => true,
-            Keep::Restart { first_new, source } => {
-                let kept = match kind {
-                    Kind::Snapshot(n) | Kind::SnapshotProduct(n) => n < first_new,
-                    Kind::Log => true,
-                    _ => false,
-                };
-                !kept && !same_file(&path, source)
-            }
-        };
+    let (remove, first_number) = match keep {
+        Keep::Nothing => (vec![true; ours.len()], 0),
+        Keep::Restart {
+            first_new,
+            time,
+            source,
+            scene,
+        } => restart_plan(out, &ours, first_new, time, source, scene, overwrite)?,
+    };
+    for ((_, path), remove) in ours.iter().zip(remove) {
         if remove {
-            match std::fs::remove_file(&path) {
+            match std::fs::remove_file(path) {
                 Err(error) if error.kind() != io::ErrorKind::NotFound => {
-                    return Err(io_error(&path, "remove the earlier run's file")(error))
+                    return Err(io_error(path, "remove the earlier run's file")(error))
                 }
                 _ => {}
             }
         }
     }
-    Ok(ClaimedFolder { _lock: lock })
+    Ok(ClaimedFolder {
+        _lock: lock,
+        first_number,
+    })
+}
+
+/// The scene keys of `scene` that are its physics: all but the [`RESTART_KEYS`].
+fn physics(scene: &Scene) -> toml::Table {
+    let mut table: toml::Table = scene.to_toml().parse().unwrap_or_default();
+    for key in RESTART_KEYS {
+        table.remove(key);
+    }
+    table
+}
+
+/// The first key (dotted) whose value differs between `a` and `b`, with both values.
+fn first_difference(a: &toml::Table, b: &toml::Table) -> Option<(String, String, String)> {
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let shown = |v: Option<&toml::Value>| v.map_or("(none)".to_string(), |v| v.to_string());
+    for key in keys {
+        match (a.get(key), b.get(key)) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                if let Some((inner, found, wanted)) = first_difference(x, y) {
+                    return Some((format!("{key}.{inner}"), found, wanted));
+                }
+            }
+            (x, y) if x != y => return Some((key.clone(), shown(x), shown(y))),
+            _ => {}
+        }
+    }
+    None
+}
+
+/// Which of `ours` a restart at `time` removes, and the number of its first snapshot.
+///
+/// A snapshot of another run (other physics) is refused unless `overwrite`, which
+/// removes all of that run's files. Of the same run, the snapshots at or before `time`
+/// are kept with their figures, the later ones removed; `source` is never removed, and
+/// the new snapshots are numbered from one above the highest kept, if the schedule's
+/// `first_new` would reuse a kept one's number, so numbers always rise with time.
+fn restart_plan(
+    out: &Path,
+    ours: &[(Kind, PathBuf)],
+    first_new: usize,
+    time: f64,
+    source: &Path,
+    scene: &Scene,
+    overwrite: bool,
+) -> Result<(Vec<bool>, usize), FolderError> {
+    let wanted = physics(scene);
+    // Each snapshot's time and whether it is of this run (`None`: unreadable).
+    let mut other = None;
+    let read: Vec<Option<(f64, bool)>> = ours
+        .iter()
+        .map(|(kind, path)| {
+            if !matches!(kind, Kind::Snapshot(_) | Kind::LastGood) {
+                return None;
+            }
+            let (stored_time, text) = snapshot::read_time_and_scene(path).ok()?;
+            let stored = Scene::from_toml(&text, &path.display().to_string()).ok()?;
+            let found = physics(&stored);
+            let difference = first_difference(&found, &wanted);
+            let same = difference.is_none();
+            if other.is_none() {
+                other = difference;
+            }
+            Some((stored_time, same))
+        })
+        .collect();
+    if let Some((key, found, wanted)) = other {
+        if !overwrite {
+            return Err(FolderError::OtherRun {
+                path: out.to_path_buf(),
+                scene: scene.name.clone(),
+                key,
+                found,
+                wanted,
+            });
+        }
+        // Replace that run: nothing of it is kept, not even its log.
+        let remove = ours
+            .iter()
+            .map(|(_, path)| !same_file(path, source))
+            .collect();
+        return Ok((remove, first_new));
+    }
+    let mut kept_numbers = std::collections::BTreeSet::new();
+    let mut snapshot_numbers = std::collections::BTreeSet::new();
+    for ((kind, path), read) in ours.iter().zip(&read) {
+        if let Kind::Snapshot(n) = *kind {
+            snapshot_numbers.insert(n);
+            let kept = match read {
+                Some((stored_time, _)) => *stored_time <= time,
+                None => n < first_new,
+            };
+            if kept || same_file(path, source) {
+                kept_numbers.insert(n);
+            }
+        }
+    }
+    let first_number = kept_numbers
+        .last()
+        .map_or(first_new, |&highest| first_new.max(highest + 1));
+    let remove = ours
+        .iter()
+        .map(|(kind, path)| {
+            let kept = match *kind {
+                Kind::Snapshot(n) => kept_numbers.contains(&n),
+                Kind::SnapshotProduct(n) => {
+                    kept_numbers.contains(&n) || (!snapshot_numbers.contains(&n) && n < first_new)
+                }
+                Kind::Log => true,
+                _ => false,
+            };
+            !kept && !same_file(path, source)
+        })
+        .collect();
+    Ok((remove, first_number))
+}
+
+/// Creates `out` if needed and locks it, as [`claim`] does, without looking at its
+/// files: the folder of a sweep or a scaling study, whose runs claim their own folders.
+pub fn lock_folder(out: &Path) -> Result<ClaimedFolder, FolderError> {
+    if out.exists() && !out.is_dir() {
+        return Err(FolderError::NotAFolder {
+            path: out.to_path_buf(),
+        });
+    }
+    std::fs::create_dir_all(out).map_err(|source| FolderError::Io {
+        path: out.to_path_buf(),
+        action: "create",
+        source,
+    })?;
+    Ok(ClaimedFolder {
+        _lock: lock(out)?,
+        first_number: 0,
+    })
+}
+
+/// The scene of the run whose output is in `out` (see [`claim`]), if any file tells.
+pub fn scene_of(out: &Path) -> Option<String> {
+    let files: Vec<(Kind, PathBuf)> = std::fs::read_dir(out)
+        .ok()?
+        .filter_map(|entry| {
+            let entry = entry.ok()?;
+            let kind = entry.file_name().to_str().and_then(kind)?;
+            entry
+                .file_type()
+                .ok()?
+                .is_file()
+                .then(|| (kind, entry.path()))
+        })
+        .collect();
+    earlier_scene(&files)
+}
+
+/// Removes a run's folder: sph1d's files in it (as [`claim`] with nothing kept), its
+/// lock file, then the folder itself if nothing else is left in it.
+pub fn remove_run(out: &Path, scene_name: &str) -> Result<(), FolderError> {
+    drop(claim(out, scene_name, Keep::Nothing, true)?);
+    let lock = out.join(LOCK_FILE_NAME);
+    match std::fs::remove_file(&lock) {
+        Err(error) if error.kind() != io::ErrorKind::NotFound => {
+            return Err(FolderError::Io {
+                path: lock,
+                action: "remove the earlier run's file",
+                source: error,
+            })
+        }
+        _ => {}
+    }
+    // A folder that still holds the user's files stays.
+    let _ = std::fs::remove_dir(out);
+    Ok(())
 }
 
 /// Whether `a` and `b` name the same file.

@@ -4,7 +4,9 @@
 //! Snapshots are taken at $t = 0$, at every multiple of `snapshot_every` and at
 //! `t_end`; a step that would pass one of these times is shortened to land on it.
 //! Snapshot $i$ is the one at $i \cdot$ `snapshot_every` (the last one at `t_end`), so a
-//! run resumed from a snapshot numbers the later ones from its time. The
+//! run resumed from a snapshot numbers the later ones from its time, unless that would
+//! reuse the number of a snapshot kept in its folder ([`folder::claim`]): then on from
+//! that one. The
 //! summary reports the step loop's own wall time (start-up and output excluded) and the
 //! throughput $N \times \text{steps} / t_{\rm wall}$ in particle-updates per second,
 //! with the relative change of total energy and of total momentum; the latter is judged
@@ -67,10 +69,14 @@ pub enum RunError {
     /// `snapshot`.
     #[error(
         "interrupted by {} at step {step}, t = {time:.6e}; the state is in {}\n\
-         continue with: sph1d run --restart {}",
+         continue with: sph1d run --restart {}{}",
         interrupt::signal_name(*signal),
         snapshot.display(),
-        shell_word(&snapshot.display().to_string())
+        shell_word(snapshot.as_os_str()),
+        match log_every {
+            1 => String::new(),
+            n => format!(" --log-every {n}"),
+        }
     )]
     Interrupted {
         /// The signal's number (2 SIGINT, 15 SIGTERM).
@@ -81,6 +87,8 @@ pub enum RunError {
         step: u64,
         /// Its time.
         time: f64,
+        /// The run's `--log-every`, which the command that continues it repeats.
+        log_every: u64,
     },
     /// The initial state fails the checks: bad input, found before anything is written.
     #[error("the initial state is not valid: {0}")]
@@ -265,7 +273,7 @@ pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary
     let simulation = Simulation::new(scene).map_err(RunError::InitialState)?;
     let keep = folder::Keep::Nothing;
     let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
-    drive(simulation, None, out, options, started)
+    drive(simulation, None, 0, out, options, started)
 }
 
 /// Continues the run that wrote `snapshot` to its end time, with the scene's limits and
@@ -283,12 +291,16 @@ pub fn resume(
     let started = Instant::now();
     let simulation = restart::load(snapshot, changes)?;
     let scene = &simulation.scene;
+    let first_new = next_snapshot_index(simulation.time, scene.snapshot_every);
     let keep = folder::Keep::Restart {
-        first_new: next_snapshot_index(simulation.time, scene.snapshot_every),
+        first_new,
+        time: simulation.time,
         source: snapshot,
+        scene,
     };
-    let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
-    drive(simulation, Some(snapshot), out, options, started)
+    let folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
+    let shift = folder.first_number - first_new;
+    drive(simulation, Some(snapshot), shift, out, options, started)
 }
 
 /// The folder a restart writes into by default: the snapshot's own.
@@ -320,9 +332,12 @@ struct Record<'a> {
     started: Instant,
 }
 
+/// Runs `simulation` to its end time; snapshot `i` of the schedule is written as
+/// number `i + shift`.
 fn drive(
     mut simulation: Simulation,
     restarted_from: Option<&Path>,
+    shift: usize,
     out: &Path,
     options: &RunOptions,
     started: Instant,
@@ -360,7 +375,7 @@ fn drive(
     let mut writer = SnapshotWriter::default();
     let mut write_snapshot = |simulation: &mut Simulation, index: usize| {
         simulation.prepare_output();
-        let path = out.join(snapshot_name(index));
+        let path = out.join(snapshot_name(index + shift));
         writer.submit(path, meta(simulation), &simulation.particles)
     };
     if restarted_from.is_none() {
@@ -447,6 +462,7 @@ fn drive(
             snapshot,
             step: simulation.step,
             time: simulation.time,
+            log_every: options.log_every.max(1),
         });
     }
     (cost.snapshot_seconds, cost.snapshot_bytes) = (writer.write_seconds, writer.bytes);
@@ -465,13 +481,28 @@ fn drive(
     Ok(summary)
 }
 
-/// `word` quoted for a POSIX shell when it holds anything but safe characters.
-fn shell_word(word: &str) -> String {
-    let safe = |c: char| c.is_ascii_alphanumeric() || "-_./:=+@%,".contains(c);
-    if !word.is_empty() && word.chars().all(safe) {
-        word.to_string()
-    } else {
-        format!("'{}'", word.replace('\'', "'\\''"))
+/// `word` quoted for the shell when it holds anything but safe characters: in single
+/// quotes, or, when it is not UTF-8, as `$'...'` with its other bytes as `\xNN` (bash,
+/// zsh, ksh), so that the command runs on the very path.
+pub fn shell_word(word: &std::ffi::OsStr) -> String {
+    use std::os::unix::ffi::OsStrExt;
+    let bytes = word.as_bytes();
+    let safe = |b: u8| b.is_ascii_alphanumeric() || b"-_./:=+@%,".contains(&b);
+    match std::str::from_utf8(bytes) {
+        Ok(text) if !text.is_empty() && bytes.iter().all(|&b| safe(b)) => text.to_string(),
+        Ok(text) => format!("'{}'", text.replace('\'', "'\\''")),
+        Err(_) => {
+            let mut quoted = String::from("$'");
+            for &b in bytes {
+                match b {
+                    b'\'' | b'\\' => quoted.extend(['\\', b as char]),
+                    0x20..=0x7e => quoted.push(b as char),
+                    _ => quoted.push_str(&format!("\\x{b:02x}")),
+                }
+            }
+            quoted.push('\'');
+            quoted
+        }
     }
 }
 

@@ -29,6 +29,7 @@ use crate::particles::Particles;
 use crate::scene::{Scene, SceneError, SphSettings, ViscosityKind};
 use crate::snapshot::{self, Snapshot, SnapshotError};
 use crate::step::integrate::Simulation;
+use crate::step::stability::{check_particle, InstabilityReason};
 
 /// Why a snapshot cannot be restarted from.
 #[derive(Debug, thiserror::Error)]
@@ -127,6 +128,15 @@ pub enum RestartRefusal {
         value: f64,
         /// The range.
         expected: Expected,
+    },
+    /// A particle's state fails the checks a step applies (density, pressure, or the
+    /// kernel support reaching half the tube): a run would stop there as unstable.
+    #[error("slot {slot}: {reason}")]
+    Unstable {
+        /// The first failing slot.
+        slot: usize,
+        /// What fails, with the values.
+        reason: InstabilityReason,
     },
     /// The scene uses a viscosity switch but the snapshot has no `alpha` column.
     #[error(
@@ -319,7 +329,8 @@ pub fn load(path: &Path, changes: &Changes) -> Result<Simulation, RestartError> 
 }
 
 /// The stored state must be one this code could have written: ids a permutation of
-/// $0..N$, positions in $[0, L)$, every value finite, $m, h, v^{\rm sig} > 0$, $u \ge 0$.
+/// $0..N$, positions in $[0, L)$, every value finite, $m, h, v^{\rm sig} > 0$, $u \ge 0$,
+/// and each particle passing the checks of a step ($\rho, P > 0$, $2h < L/2$).
 fn check_state(particles: &Particles, length: f64) -> Result<(), RestartRefusal> {
     let n = particles.len();
     let mut seen = vec![false; n];
@@ -342,6 +353,26 @@ fn check_state(particles: &Particles, length: f64) -> Result<(), RestartRefusal>
     require(&p.smoothing_length, "h", Expected::Positive)?;
     require(&p.signal_velocity, "vsig", Expected::Positive)?;
     require(&p.specific_energy, "u", Expected::NonNegative)?;
+    // The checks of a step: every particle's state, and the support 2h inside half
+    // the tube (the largest h is the one a step checks).
+    if let Some(slot) = (0..n).find(|&i| check_particle(p, i).is_err()) {
+        if let Err(reason) = check_particle(p, slot) {
+            return Err(RestartRefusal::Unstable { slot, reason });
+        }
+    }
+    if let Some(slot) = p
+        .smoothing_length
+        .iter()
+        .position(|&h| 2.0 * h >= 0.5 * length)
+    {
+        return Err(RestartRefusal::Unstable {
+            slot,
+            reason: InstabilityReason::SupportTooWide {
+                smoothing_length: p.smoothing_length[slot],
+                half_length: 0.5 * length,
+            },
+        });
+    }
     Ok(())
 }
 

@@ -86,7 +86,11 @@ pub struct Scene {
     pub snapshot_every: f64,
     /// Optional window $[A, B]$: the run's L1 norms are taken over the particles with
     /// $A < x < B$ only (all particles when absent).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "validate::two_numbers"
+    )]
     pub l1_window: Option<[f64; 2]>,
     /// The run stops as unstable when it would need more steps than this.
     #[serde(default = "default_max_steps")]

@@ -22,9 +22,26 @@ fn non_negative(key: &str, value: f64) -> Result<(), SceneError> {
     }
 }
 
-/// The longest scene name, in bytes: it names a folder and is written into every
-/// snapshot and message.
-pub const MAX_NAME_BYTES: usize = 256;
+/// The longest scene name, in bytes: it names a folder (at most 255 bytes on Linux file
+/// systems) and is written into every snapshot and message.
+pub const MAX_NAME_BYTES: usize = 255;
+
+/// `l1_window`: an array of exactly two numbers (serde would take the first two of a
+/// longer one).
+pub(super) fn two_numbers<'de, D>(deserializer: D) -> Result<Option<[f64; 2]>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    use serde::Deserialize;
+    let numbers = Vec::<f64>::deserialize(deserializer)?;
+    match numbers[..] {
+        [lower, upper] => Ok(Some([lower, upper])),
+        _ => Err(serde::de::Error::custom(format!(
+            "l1_window = {numbers:?}: must be two numbers [A, B], not {}",
+            numbers.len()
+        ))),
+    }
+}
 
 /// A long name as its first characters and its length, for an error message.
 fn shortened(name: &str) -> String {
@@ -43,6 +60,7 @@ impl Scene {
             ));
         }
         if self.name.trim().is_empty()
+            || self.name.bytes().all(|b| b == b'.')
             || !self
                 .name
                 .chars()
@@ -51,7 +69,7 @@ impl Scene {
             return Err(invalid(
                 "name",
                 format!("{:?}", self.name),
-                "non-empty, letters, digits, `-`, `_` or `.`",
+                "non-empty, letters, digits, `-`, `_` or `.`, not only dots (it names a folder)",
             ));
         }
         positive("length", self.length)?;
@@ -85,7 +103,9 @@ impl Scene {
             }
         }
         // Both are finite and positive here, so the ratio is a number (perhaps inf).
-        if self.t_end / self.snapshot_every > MAX_SNAPSHOTS {
+        // With the tolerance of the run loop, which merges a snapshot within 1e-9 t_end
+        // of t_end into the last one: t_end / 1e5 itself gives 1e5 snapshots.
+        if self.t_end / self.snapshot_every > MAX_SNAPSHOTS * (1.0 + 1e-9) {
             return Err(invalid(
                 "snapshot_every",
                 self.snapshot_every,
@@ -202,7 +222,7 @@ mod tests {
         assert!(
             message.contains("`name` = \"bbbb")
                 && message.contains("... (104857600 bytes)")
-                && message.contains("at most 256 bytes"),
+                && message.contains("at most 255 bytes"),
             "{message}"
         );
         assert!(message.len() < 200, "{message}");

@@ -379,6 +379,19 @@ pub fn read_scene(path: &Path) -> Result<String, SnapshotError> {
     scene_text(path, &raw)
 }
 
+/// The time and the scene text stored in a snapshot, read without the columns (and
+/// without checking their checksums): where an earlier run's snapshot lies in its run.
+pub fn read_time_and_scene(path: &Path) -> Result<(f64, String), SnapshotError> {
+    use std::io::{Seek, SeekFrom};
+    let scene = read_scene(path)?;
+    let Opened { mut file, data, .. } = open_checked(path)?;
+    file.seek(SeekFrom::Start(data as u64))
+        .map_err(io(path, "seek"))?;
+    let mut raw = [0u8; 8];
+    file.read_exact(&mut raw).map_err(io(path, "read"))?;
+    Ok((f64::from_le_bytes(raw), scene))
+}
+
 /// The scene text of a `scene` field's bytes (NUL-padded UTF-8).
 fn scene_text(path: &Path, raw: &[u8]) -> Result<String, SnapshotError> {
     let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());

@@ -44,7 +44,8 @@ pub use convergence::{convergence, ConvergenceSeries};
 pub use csv::{convergence_csv, to_csv};
 pub use pareto::{figure_series, pareto_front, pareto_rows};
 pub use plan::{
-    run_sweep, run_sweep_indices, RunRecord, SweepOutcome, SweepPlan, SweepRefusal, SweepRow,
+    finished_before, run_folder, run_sweep, run_sweep_indices, RunRecord, SweepOutcome, SweepPlan,
+    SweepRefusal, SweepRow,
 };
 pub use shard::Shard;
 
@@ -134,7 +135,118 @@ pub struct SweepArgs {
     /// Output folder: sweep.csv, sweep.png and runs/ (shard.json with --shard).
     #[arg(long, required = true)]
     pub out: Option<PathBuf>,
+    /// Replace the sweep files and runs in an output folder that holds another scene's
+    /// sweep.
+    #[arg(long)]
+    pub overwrite: bool,
 }
+
+/// Why a sweep's output folder is refused.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepFolderError {
+    /// The folder holds the sweep of another scene.
+    #[error(
+        "output folder {} holds a sweep of scene `{found}`, not `{wanted}`: use another \
+         --out, or --overwrite to replace the sweep's files there",
+        path.display()
+    )]
+    OtherScene {
+        /// The folder.
+        path: PathBuf,
+        /// The scene of the earlier sweep.
+        found: String,
+        /// The scene of this sweep.
+        wanted: String,
+    },
+}
+
+/// The files a sweep writes in its folder besides `runs/`.
+const SWEEP_FILES: [&str; 5] = [
+    "sweep.csv",
+    "sweep.png",
+    "convergence.csv",
+    "convergence.png",
+    shard::FILE_NAME,
+];
+
+/// The run folders `runs/NNN` in `out`, with their numbers.
+fn run_folders(out: &Path) -> Vec<(usize, PathBuf)> {
+    let Ok(entries) = std::fs::read_dir(out.join("runs")) else {
+        return Vec::new();
+    };
+    let mut folders: Vec<(usize, PathBuf)> = entries
+        .filter_map(|entry| {
+            let entry = entry.ok()?;
+            let name = entry.file_name().into_string().ok()?;
+            let number = (name.len() >= 3 && name.bytes().all(|b| b.is_ascii_digit()))
+                .then(|| name.parse().ok())
+                .flatten()?;
+            entry
+                .file_type()
+                .ok()?
+                .is_dir()
+                .then(|| (number, entry.path()))
+        })
+        .collect();
+    folders.sort();
+    folders
+}
+
+/// The scene of the sweep whose files are in `out`: `shard.json`'s `scene`, else the
+/// scene of its lowest-numbered run that tells.
+fn earlier_sweep_scene(out: &Path, runs: &[(usize, PathBuf)]) -> Option<String> {
+    let from_shard = std::fs::read(out.join(shard::FILE_NAME))
+        .ok()
+        .and_then(|bytes| serde_json::from_slice::<serde_json::Value>(&bytes).ok())
+        .and_then(|file| file.get("scene")?.as_str().map(str::to_string));
+    from_shard.or_else(|| runs.iter().find_map(|(_, dir)| run::folder::scene_of(dir)))
+}
+
+/// Readies a locked sweep folder: refuses one holding another scene's sweep unless
+/// `overwrite`, removes the sweep files of an earlier sweep, and the run folders this
+/// sweep will not write (all of them, for another scene's sweep). The runs it will write
+/// stay, so that a finished one is not run again ([`plan::finished_before`]).
+fn prepare_folder(
+    out: &Path,
+    scene: &str,
+    combinations: usize,
+    keep: &dyn Fn(usize) -> bool,
+    overwrite: bool,
+) -> anyhow::Result<()> {
+    let runs = run_folders(out);
+    let foreign = earlier_sweep_scene(out, &runs).filter(|found| found != scene);
+    if let Some(found) = &foreign {
+        if !overwrite {
+            return Err(SweepFolderError::OtherScene {
+                path: out.to_path_buf(),
+                found: found.clone(),
+                wanted: scene.to_string(),
+            }
+            .into());
+        }
+    }
+    for name in SWEEP_FILES {
+        let path = out.join(name);
+        if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) {
+            std::fs::remove_file(&path).map_err(|e| WriteFailure::new(&path, e))?;
+        }
+    }
+    for (index, dir) in runs {
+        if foreign.is_some() || index >= combinations || !keep(index) {
+            run::folder::remove_run(&dir, scene)?;
+        }
+    }
+    Ok(())
+}
+
+/// The scene keys with an axis of their own, and its option: `--vary` refuses them
+/// (two columns of one name, and the rows' own value would be the axis's).
+const OWN_AXES: [(&str, &str); 4] = [
+    ("particles", "--particles"),
+    ("sph.neighbors", "--neighbors"),
+    ("sph.kernel", "--kernel"),
+    ("sph.finder", "--finder"),
+];
 
 /// `--vary KEY=V1,V2,...` as a key and its values.
 fn parse_vary(item: &str) -> anyhow::Result<(String, Vec<String>)> {
@@ -144,6 +256,14 @@ fn parse_vary(item: &str) -> anyhow::Result<(String, Vec<String>)> {
     let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
     if key.trim().is_empty() || values.iter().any(String::is_empty) {
         bail!("--vary {item:?}: needs a key and non-empty values");
+    }
+    if let Some((_, option)) = OWN_AXES.iter().find(|(k, _)| *k == key.trim()) {
+        return Err(crate::cli::BadInput(format!(
+            "--vary {item:?}: `{}` is a sweep axis of its own: use {option} {}",
+            key.trim(),
+            values.join(",")
+        ))
+        .into());
     }
     Ok((key.trim().to_string(), values))
 }
@@ -161,7 +281,7 @@ pub fn sweep_plan(args: &SweepArgs) -> anyhow::Result<(Scene, SweepPlan)> {
     let Some(scene) = &args.scene else {
         bail!("sph1d sweep needs a scene");
     };
-    let mut base = Scene::load(scene)?.with_overrides(&args.set)?;
+    let mut base = crate::cli::load_scene(scene)?.with_overrides(&args.set)?;
     if let Some(t) = args.t_end {
         base.t_end = t;
     }
@@ -220,26 +340,36 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let Some(out) = &args.out else {
         bail!("sph1d sweep needs --out DIR");
     };
-    run::prepare_output(out)?;
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(threads) = args.threads {
-        pool = pool.num_threads(threads as usize);
-    }
-    let pool = pool.build().context("cannot start the worker threads")?;
-    let threads = pool.current_num_threads();
+    let pool = super::thread_pool(args.threads)?;
+    let _lock = run::folder::lock_folder(out)?;
     let shard = args.shard;
     let keep = |i: usize| shard.is_none_or(|s| s.holds(i));
+    prepare_folder(
+        out,
+        &base.name,
+        plan.combinations().len(),
+        &keep,
+        args.overwrite,
+    )?;
+    let interrupt = run::Interrupt::on_termination_signals()
+        .context("cannot install the SIGINT and SIGTERM handlers")?;
+    let threads = pool.current_num_threads();
+    let stop = || interrupt.signal().is_some();
     let indexed = pool.install(|| {
-        run_sweep_indices(&base, &plan, out, keep, |done, total, index, row| {
-            let what = match row.outcome.summary() {
-                Some(s) => format!(
-                    "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}",
+        run_sweep_indices(&base, &plan, out, keep, stop, |done, total, index, row| {
+            let what = match (&row.outcome, row.outcome.record()) {
+                (outcome, Some(s)) => format!(
+                    "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}{}",
                     s.wall_seconds,
                     s.steps,
                     s.particle_updates_per_second,
-                    s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho))
+                    s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
+                    match outcome {
+                        SweepOutcome::Recorded(_) => " (finished before: not run again)",
+                        _ => "",
+                    }
                 ),
-                None => format!("failed: {}", row.outcome),
+                (outcome, None) => format!("failed: {outcome}"),
             };
             let which = match shard {
                 Some(_) => format!(" #{index}"),
@@ -253,6 +383,39 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             );
         })
     });
+    let done = indexed
+        .iter()
+        .filter(|(_, row)| !matches!(row.outcome, SweepOutcome::NotRun))
+        .count();
+    // A signal during the last run lets the sweep finish.
+    if let Some(signal) = interrupt.signal().filter(|_| done < indexed.len()) {
+        let rows: Vec<SweepRow> = indexed.into_iter().map(|(_, row)| row).collect();
+        let what = match shard {
+            // A shard's file is written only whole: `sweep merge` takes it as complete.
+            Some(_) => "no shard.json written".to_string(),
+            None => {
+                let described = Described {
+                    scene: base.name.clone(),
+                    t_end: base.t_end,
+                    window: base.l1_window,
+                    threads: format!("{threads} threads, partial"),
+                };
+                write_outputs(out, &described, &rows)?;
+                "sweep.csv is partial: the runs not done have the error `not run`".to_string()
+            }
+        };
+        return Err(super::Stopped {
+            signal,
+            message: format!(
+                "sweep interrupted by {} after {done} of {} runs; {what}\n\
+                 continue with (the finished runs are not run again): {}",
+                run::interrupt::signal_name(signal),
+                rows.len(),
+                super::shell_command()
+            ),
+        }
+        .into());
+    }
     if let Some(shard) = shard {
         let text = shard::plan_text(&base, &plan);
         let file = shard::ShardFile {
@@ -297,7 +460,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
 pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let merged = shard::merge_shards(&args.shards)?;
-    run::prepare_output(&args.out)?;
+    let _lock = run::folder::lock_folder(&args.out)?;
     let threads = match merged.threads {
         (lo, hi) if lo == hi => format!("{lo} threads"),
         (lo, hi) => format!("{lo}-{hi} threads"),
@@ -335,6 +498,12 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
     let (series, front) = figure_series(rows);
     match plot::plot_sweep(&png, &title, &series, &front) {
         Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        // A figure that cannot be written is a failed output (exit 1); one that
+        // cannot be drawn (nothing to draw) is said and skipped.
+        Err(error @ plot::PlotError::Io { .. }) => {
+            return Err(anyhow::Error::new(error)
+                .context(format!("wrote {}, but not the figure", csv.display())))
+        }
         Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
     }
     crate::say!("Pareto front (fastest first):");
@@ -381,6 +550,12 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
     let png = out.join("convergence.png");
     match plot::plot_power_laws(&png, &title, &convergence::panels(&series)) {
         Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        // A figure that cannot be written is a failed output (exit 1); one that
+        // cannot be drawn (nothing to draw) is said and skipped.
+        Err(error @ plot::PlotError::Io { .. }) => {
+            return Err(anyhow::Error::new(error)
+                .context(format!("wrote {}, but not the figure", csv.display())))
+        }
         Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
     }
     Ok(())
@@ -503,5 +678,7 @@ mod tests {
         assert!(parse_vary("sph.alpha").is_err());
         assert!(parse_vary("=1").is_err());
         assert!(parse_vary("sph.alpha=1,").is_err());
+        let error = parse_vary("particles=400,800").unwrap_err().to_string();
+        assert!(error.contains("use --particles 400,800"), "{error}");
     }
 }

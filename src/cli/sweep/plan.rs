@@ -224,6 +224,18 @@ pub enum SweepRefusal {
         /// What the scene says.
         source: SceneError,
     },
+    /// A combination's particle count does not fit in memory.
+    #[error("combination N = {particles}, {smoothing}, {series}: {source}")]
+    Memory {
+        /// Its $N$.
+        particles: usize,
+        /// Its $k$ or $\eta$.
+        smoothing: SmoothingScale,
+        /// Its kernel, finder and varied values.
+        series: String,
+        /// What the memory check says.
+        source: run::memory::MemoryError,
+    },
     /// A combination has no exact solution at its end time, so no L1 norms.
     #[error(
         "combination N = {particles}, {smoothing}, {series}: no L1 norms at t_end = {t_end}: \
@@ -244,9 +256,11 @@ pub enum SweepRefusal {
 }
 
 impl SweepPlan {
-    /// Checks every combination before anything runs: the scene must accept it and its
-    /// exact solution must be valid at the end time, or the run would have no L1 norms.
+    /// Checks every combination before anything runs: the scene must accept it, it must
+    /// fit in memory ([`run::memory::check`]), and its exact solution must be valid at
+    /// the end time, or the run would have no L1 norms.
     pub fn check(&self, base: &Scene) -> Result<(), SweepRefusal> {
+        let available = run::memory::available_bytes();
         for row in self.combinations() {
             let (particles, smoothing, series) = (row.particles, row.smoothing, row.series());
             let scene = row_scene(base, &row).map_err(|source| SweepRefusal::Rejected {
@@ -254,6 +268,14 @@ impl SweepPlan {
                 smoothing,
                 series: series.clone(),
                 source,
+            })?;
+            run::memory::check(scene.particles, available).map_err(|source| {
+                SweepRefusal::Memory {
+                    particles,
+                    smoothing,
+                    series: series.clone(),
+                    source,
+                }
             })?;
             let no_norms = |reason: String| SweepRefusal::NoNorms {
                 particles,
@@ -307,6 +329,7 @@ pub fn run_sweep(
         plan,
         out,
         |_| true,
+        || false,
         |done, total, _, row| progress(done, total, row),
     )
     .into_iter()
@@ -317,12 +340,15 @@ pub fn run_sweep(
 /// Runs the rows of `plan` whose index (in [`SweepPlan::combinations`]'s order) `keep`
 /// admits, one after another, writing each into `out/runs/NNN` (NNN its index), and
 /// calls `progress(done, total, index, row)` after each; returns the rows with their
-/// indices.
+/// indices. A row whose folder holds a finished run of its scene ([`finished_before`])
+/// is not run again: its outcome is that run's record. Once `stop()` is true (checked
+/// before each run) the remaining rows are left [`SweepOutcome::NotRun`].
 pub fn run_sweep_indices(
     base: &Scene,
     plan: &SweepPlan,
     out: &Path,
     keep: impl Fn(usize) -> bool,
+    stop: impl Fn() -> bool,
     mut progress: impl FnMut(usize, usize, usize, &SweepRow),
 ) -> Vec<(usize, SweepRow)> {
     let mut rows: Vec<(usize, SweepRow)> = plan
@@ -333,23 +359,56 @@ pub fn run_sweep_indices(
         .collect();
     let total = rows.len();
     for (done, (index, row)) in rows.iter_mut().enumerate() {
+        if stop() {
+            break;
+        }
         let index = *index;
-        let folder = out.join("runs").join(format!("{index:03}"));
+        let folder = run_folder(out, index);
         row.outcome = match row_scene(base, row) {
             Ok(scene) => {
                 row.smoothing = scene.sph.smoothing_scale();
-                // runs/NNN is the sweep's own: a new sweep replaces whatever ran there.
-                let options = run::RunOptions {
-                    overwrite: true,
-                    ..run::RunOptions::default()
-                };
-                SweepOutcome::of_run(run::run(&scene, &folder, &options))
+                match finished_before(&folder, &scene) {
+                    Some(record) => SweepOutcome::Recorded(Box::new(record)),
+                    None => {
+                        // runs/NNN is the sweep's own: a new sweep replaces whatever
+                        // ran there.
+                        let options = run::RunOptions {
+                            overwrite: true,
+                            ..run::RunOptions::default()
+                        };
+                        SweepOutcome::of_run(run::run(&scene, &folder, &options))
+                    }
+                }
             }
             Err(error) => SweepOutcome::Rejected(Arc::new(error)),
         };
         progress(done + 1, total, index, row);
     }
     rows
+}
+
+/// The folder of the sweep's run number `index`: `out/runs/NNN`.
+pub fn run_folder(out: &Path, index: usize) -> std::path::PathBuf {
+    out.join("runs").join(format!("{index:03}"))
+}
+
+/// The record of a run of `scene` that finished in `folder`, if there is one: its
+/// `summary.json` names the scene, its particle count and end time, and its snapshot at
+/// the end time holds exactly `scene` (every setting, varied or not).
+pub fn finished_before(folder: &Path, scene: &Scene) -> Option<RunRecord> {
+    let bytes = std::fs::read(folder.join("summary.json")).ok()?;
+    let summary: serde_json::Value = serde_json::from_slice(&bytes).ok()?;
+    let matches = summary.get("scene")?.as_str()? == scene.name
+        && summary.get("particles")?.as_u64()? == scene.particles as u64
+        && summary.get("time")?.as_f64()?.to_bits() == scene.t_end.to_bits();
+    if !matches {
+        return None;
+    }
+    let stored = crate::snapshot::read_scene(&folder.join(run::snapshot_name(1))).ok()?;
+    if stored != scene.to_toml() {
+        return None;
+    }
+    serde_json::from_value(summary).ok()
 }
 
 #[cfg(test)]

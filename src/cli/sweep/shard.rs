@@ -68,16 +68,135 @@ pub fn plan_text(base: &Scene, plan: &SweepPlan) -> String {
     let mut text = base.to_toml();
     text.push_str("\n# combinations\n");
     for (i, row) in plan.combinations().iter().enumerate() {
-        text.push_str(&format!(
-            "{i}: N = {}, {:?}, {}, {}, {:?}\n",
-            row.particles,
-            row.smoothing,
-            row.kernel.name(),
-            row.finder.name(),
-            row.varied
-        ));
+        text.push_str(&combination_line(i, row));
+        text.push('\n');
     }
     text
+}
+
+/// The plan's line of combination `i`.
+fn combination_line(i: usize, row: &SweepRow) -> String {
+    format!(
+        "{i}: N = {}, {:?}, {}, {}, {:?}",
+        row.particles,
+        row.smoothing,
+        row.kernel.name(),
+        row.finder.name(),
+        row.varied
+    )
+}
+
+/// Checks every field of a shard file that the digest does not cover against its plan
+/// (whose digest has been checked): the count of combinations, the scene's name, end
+/// time and window, the shard's indices, each row's settings, and that each finished
+/// run's costs and norms are finite and not negative. The error names the field.
+fn check_fields(path: &Path, file: &ShardFile) -> Result<(), BadInput> {
+    let refuse = |field: &str, problem: String| {
+        Err(BadInput(format!(
+            "{}: field `{field}` {problem} (edited?)",
+            path.display()
+        )))
+    };
+    let (scene_text, lines) = match file.plan.split_once("\n# combinations\n") {
+        Some(parts) => parts,
+        None => return refuse("plan", "has no combinations".to_string()),
+    };
+    let lines: Vec<&str> = lines.lines().collect();
+    if file.combinations != lines.len() {
+        return refuse(
+            "combinations",
+            format!("= {}, but the plan has {}", file.combinations, lines.len()),
+        );
+    }
+    let scene = Scene::from_toml(scene_text, &path.display().to_string())
+        .map_err(|e| BadInput(format!("{}: the plan's scene: {e}", path.display())))?;
+    if file.scene != scene.name {
+        return refuse(
+            "scene",
+            format!("= {:?}, but the plan's is {:?}", file.scene, scene.name),
+        );
+    }
+    if file.t_end.to_bits() != scene.t_end.to_bits() {
+        return refuse(
+            "t_end",
+            format!("= {}, but the plan's is {}", file.t_end, scene.t_end),
+        );
+    }
+    if file.window != scene.l1_window {
+        return refuse(
+            "window",
+            format!(
+                "= {:?}, but the plan's is {:?}",
+                file.window, scene.l1_window
+            ),
+        );
+    }
+    let shard = Shard::parse(&file.shard).map_err(|e| {
+        BadInput(format!(
+            "{}: field `shard` = {:?}: {e}",
+            path.display(),
+            file.shard
+        ))
+    })?;
+    if file.threads == 0 {
+        return refuse("threads", "= 0".to_string());
+    }
+    for row in &file.rows {
+        let at = format!("rows[index {}]", row.index);
+        if !shard.holds(row.index) || row.index >= lines.len() {
+            return refuse(&at, format!("is not a combination of shard {shard}"));
+        }
+        let recorded = row
+            .row()
+            .map_err(|e| BadInput(format!("{}: {at}: {e}", path.display())))?;
+        // The smoothing scale of a density-mode row is the run's effective eta (a
+        // `--vary sph.eta` sets it), not the plan's: compared in neighbour mode only.
+        let line = combination_line(row.index, &recorded);
+        let parts =
+            |line: &str| -> Vec<String> { line.splitn(5, ", ").map(String::from).collect() };
+        let (mut have, mut want) = (parts(&line), parts(lines[row.index]));
+        if want.get(1).is_some_and(|s| s.starts_with("Eta("))
+            && have.get(1).is_some_and(|s| s.starts_with("Eta("))
+        {
+            have.remove(1);
+            want.remove(1);
+        }
+        if have != want {
+            return refuse(
+                &at,
+                format!(
+                    "has settings {line:?}, but the plan's are {:?}",
+                    lines[row.index]
+                ),
+            );
+        }
+        if let Some(record) = &row.finished {
+            let mut numbers = vec![
+                ("wall_seconds", record.wall_seconds),
+                ("total_wall_seconds", record.total_wall_seconds),
+                (
+                    "particle_updates_per_second",
+                    record.particle_updates_per_second,
+                ),
+            ];
+            if let Some(l1) = record.l1 {
+                numbers.extend([
+                    ("l1.rho", l1.rho),
+                    ("l1.v", l1.v),
+                    ("l1.p", l1.p),
+                    ("l1.u", l1.u),
+                ]);
+            }
+            if let Some((name, value)) = numbers.iter().find(|(_, x)| !(x.is_finite() && *x >= 0.0))
+            {
+                return refuse(
+                    &format!("{at}.{name}"),
+                    format!("= {value} is not finite and >= 0"),
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The 64-bit FNV-1a digest of `text`, as 16 hex digits.
@@ -222,6 +341,7 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, BadInput> {
                 file.digest
             )));
         }
+        check_fields(&path, &file)?;
         if let Some((first, other)) = shards.first() {
             if other.digest != file.digest {
                 return Err(BadInput(format!(

@@ -1,0 +1,270 @@
+//! Sweeps and scaling studies keep what they did: one sweep at a time in a folder, no
+//! sweep into another scene's folder without --overwrite, and a signal stops them after
+//! the current run or point with what is done written and exit 130 or 143; a rerun of
+//! the sweep does not run its finished runs again.
+
+use crate::common::{binary, sph1d, stderr};
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A scene of about a second a run, so that a signal lands mid-sweep.
+fn long_scene(dir: &Path, name: &str) -> String {
+    let mut scene = sph1d::scene::Scene::seed();
+    scene.name = name.to_string();
+    scene.particles = 10_000;
+    scene.sph.neighbors = 16;
+    scene.t_end = 0.01;
+    scene.snapshot_every = 0.01;
+    scene.validate().unwrap();
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, scene.to_toml()).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+fn sweep_args<'a>(scene: &'a str, particles: &'a str, out: &'a Path) -> Vec<&'a str> {
+    vec![
+        "sweep",
+        scene,
+        "--particles",
+        particles,
+        "--threads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]
+}
+
+fn spawn(args: &[&str]) -> Child {
+    binary()
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+fn wait_for(what: &str, done: impl Fn() -> bool) {
+    let clock = Instant::now();
+    while !done() {
+        assert!(clock.elapsed() < Duration::from_secs(300), "no {what}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// The shell's own `kill`, so that no `kill` program needs to be installed.
+fn signal(child: &Child, signal: &str) {
+    let status = Command::new("sh")
+        .args(["-c", &format!("kill {signal} {}", child.id())])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+fn csv_rows(path: &Path) -> Vec<csv::StringRecord> {
+    let mut reader = csv::Reader::from_path(path).unwrap();
+    let header = reader.headers().unwrap().clone();
+    assert!(header.iter().any(|h| h == "error"), "{header:?}");
+    reader.records().map(Result::unwrap).collect()
+}
+
+/// A second sweep into a folder a sweep is writing is refused naming the first; SIGINT
+/// stops the first after its current run with a partial sweep.csv, exit 130 and the
+/// command that continues it, which does not run the finished runs again.
+#[test]
+fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = long_scene(dir.path(), "long");
+    let out = dir.path().join("sweep");
+    let particles = "10000,10001,10002,10003";
+    let child = spawn(&sweep_args(&scene, particles, &out));
+    let first = out.join("runs/000/summary.json");
+    wait_for("lock", || {
+        std::fs::read_to_string(out.join(sph1d::run::folder::LOCK_FILE_NAME))
+            .is_ok_and(|pid| pid.trim() == child.id().to_string())
+    });
+    let second = sph1d(&sweep_args(&scene, particles, &out));
+    let text = stderr(&second);
+    assert_eq!(second.status.code(), Some(2), "{text}");
+    assert!(
+        text.contains("in use by another sph1d run")
+            && text.contains(&format!("process {}", child.id())),
+        "{text}"
+    );
+    wait_for("first run", || first.exists());
+    let summary = std::fs::read(&first).unwrap();
+    signal(&child, "-INT");
+    let output = child.wait_with_output().unwrap();
+    let text = stderr(&output);
+    assert_eq!(output.status.code(), Some(130), "{text}");
+    assert!(
+        text.contains("sweep interrupted by SIGINT after") && text.contains("continue with"),
+        "{text}"
+    );
+    let rows = csv_rows(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), 4);
+    let not_run = rows
+        .iter()
+        .filter(|r| r.iter().next_back() == Some("not run"))
+        .count();
+    assert!((1..4).contains(&not_run), "{rows:?}");
+    // The printed command continues the sweep: the finished runs are not run again.
+    let command = text.lines().last().unwrap();
+    let command = command.split("): ").nth(1).unwrap();
+    let output = Command::new("sh")
+        .args([
+            "-c",
+            &command.replacen("sph1d", env!("CARGO_BIN_EXE_sph1d"), 1),
+        ])
+        .output()
+        .unwrap();
+    let text = stderr(&output);
+    assert_eq!(output.status.code(), Some(0), "{text}");
+    assert_eq!(
+        text.matches("finished before: not run again").count(),
+        4 - not_run,
+        "{text}"
+    );
+    assert!(
+        std::fs::read(&first).unwrap() == summary,
+        "run 000 ran again"
+    );
+    let rows = csv_rows(&out.join("sweep.csv"));
+    assert!(
+        rows.iter().all(|r| r.iter().next_back() == Some("")),
+        "{rows:?}"
+    );
+}
+
+/// A sweep into the folder of another scene's sweep is refused; with --overwrite it
+/// replaces that sweep's runs, leaving none of them beside its own.
+#[test]
+fn a_sweep_into_another_scenes_sweep_needs_overwrite() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let mut scene = sph1d::scene::Scene::seed();
+    scene.name = "other".to_string();
+    scene.validate().unwrap();
+    let other = dir.path().join("other.toml");
+    std::fs::write(&other, scene.to_toml()).unwrap();
+    let small = |scene: &str, particles: &str, extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            scene,
+            "--particles",
+            particles,
+            "--neighbors",
+            "16",
+            "--t-end",
+            "0.02",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        sph1d(&args)
+    };
+    let output = small("sod", "400,500,600", &[]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let csv = std::fs::read(out.join("sweep.csv")).unwrap();
+    let output = small(other.to_str().unwrap(), "400", &[]);
+    let text = stderr(&output);
+    assert_eq!(output.status.code(), Some(2), "{text}");
+    assert!(
+        text.contains("holds a sweep of scene `sod`, not `other`") && text.contains("--overwrite"),
+        "{text}"
+    );
+    assert!(std::fs::read(out.join("sweep.csv")).unwrap() == csv);
+    assert!(out.join("runs/002/summary.json").exists());
+    let output = small(other.to_str().unwrap(), "400", &["--overwrite"]);
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    let runs: Vec<String> = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    assert_eq!(runs, ["000"]);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("runs/000/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["scene"], "other");
+    assert_eq!(csv_rows(&out.join("sweep.csv")).len(), 1);
+}
+
+/// SIGTERM stops a scaling study after the current point: the points measured are
+/// written and the exit code is 143.
+#[test]
+fn scaling_stops_on_sigterm_with_the_points_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("scaling");
+    let child = spawn(&[
+        "scaling",
+        "sod",
+        "--finder",
+        "grid",
+        "--particles",
+        "1000,2000,4000,8000,16000,32000,64000,128000,256000,512000,1000000,2000000",
+        "--steps",
+        "3",
+        "--threads",
+        "2",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    // Signal once the first point is measured: its line is on stderr.
+    let mut child = child;
+    let mut err = child.stderr.take().unwrap();
+    let mut seen = Vec::new();
+    let clock = Instant::now();
+    while !String::from_utf8_lossy(&seen).contains("particle-updates/s") {
+        assert!(
+            clock.elapsed() < Duration::from_secs(300),
+            "no point measured"
+        );
+        let mut byte = [0u8; 1];
+        use std::io::Read;
+        if err.read(&mut byte).unwrap() == 0 {
+            break;
+        }
+        seen.push(byte[0]);
+    }
+    signal(&child, "-TERM");
+    use std::io::Read;
+    err.read_to_end(&mut seen).unwrap();
+    let status = child.wait().unwrap();
+    let text = String::from_utf8_lossy(&seen);
+    assert_eq!(status.code(), Some(143), "{text}");
+    assert!(text.contains("scaling interrupted by SIGTERM"), "{text}");
+    let rows = std::fs::read_to_string(out.join("scaling.csv")).unwrap();
+    let measured = rows.lines().count() - 1;
+    assert!((1..12).contains(&measured), "{rows}");
+}
+
+/// `--vary` on a key with an axis of its own is refused with exit 2, naming the option
+/// that sweeps it.
+#[test]
+fn vary_on_a_key_with_its_own_axis_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    for (vary, option) in [
+        ("particles=400,800", "--particles 400,800"),
+        ("sph.neighbors=8,16", "--neighbors 8,16"),
+        ("sph.kernel=wendland-c4", "--kernel wendland-c4"),
+        ("sph.finder=sort,grid", "--finder sort,grid"),
+    ] {
+        let output = sph1d(&[
+            "sweep",
+            "sod",
+            "--vary",
+            vary,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let text = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{vary}: {text}");
+        assert!(
+            text.contains("a sweep axis of its own") && text.contains(option),
+            "{vary}: {text}"
+        );
+        assert!(!out.exists());
+    }
+}
