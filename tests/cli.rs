@@ -584,3 +584,34 @@ fn scene_names_windows_and_the_snapshot_limit_are_checked_exactly() {
     assert_eq!(scene.t_end / scene.snapshot_every, 100000.00000000001);
     scene.validate().unwrap();
 }
+
+/// Messages say each thing once, and numbers as numbers: the OS cause of a failed
+/// write appears once, and 1e-300 is not written out in 300 digits.
+#[test]
+fn messages_repeat_nothing_and_show_numbers_short() {
+    let output = sph1d(&["exact", "sod", "--time", "0.1", "-o", "/proc/nowhere/x.npy"]);
+    let text = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{text}");
+    assert_eq!(
+        text.matches("No such file or directory").count(),
+        1,
+        "{text}"
+    );
+    assert!(text.contains("/proc/nowhere"), "{text}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let output = sph1d(&[
+        "run",
+        "sod",
+        "--snapshot-every",
+        "1e-300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let text = stderr(&output);
+    assert_eq!(output.status.code(), Some(2), "{text}");
+    assert!(
+        text.contains("`snapshot_every` = 1e-300") && text.len() < 300,
+        "{text}"
+    );
+}

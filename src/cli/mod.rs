@@ -198,6 +198,23 @@ pub fn load_scene(name_or_path: &str) -> anyhow::Result<crate::scene::Scene> {
     Ok(crate::scene::Scene::load(name_or_path)?)
 }
 
+/// The message of an error and its causes, `: `-separated, each cause once: a cause
+/// whose text its error already shows is not repeated.
+pub fn message(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let part = cause.to_string();
+        if text.contains(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
+}
+
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {

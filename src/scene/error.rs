@@ -40,7 +40,15 @@ pub enum SceneError {
 pub(super) fn invalid(key: &str, value: impl std::fmt::Display, expected: &str) -> SceneError {
     SceneError::Invalid {
         key: key.to_string(),
-        value: value.to_string(),
+        value: readable(value.to_string()),
         expected: expected.to_string(),
+    }
+}
+
+/// A number whose plain form is long (`1e300` has 301 digits) in scientific form.
+fn readable(value: String) -> String {
+    match value.parse::<f64>() {
+        Ok(x) if value.len() > 24 && x.is_finite() => format!("{x:e}"),
+        _ => value,
     }
 }

@@ -203,14 +203,13 @@ fn earlier_sweep_scene(out: &Path, runs: &[(usize, PathBuf)]) -> Option<String> 
 }
 
 /// Readies a locked sweep folder: refuses one holding another scene's sweep unless
-/// `overwrite`, removes the sweep files of an earlier sweep, and the run folders this
-/// sweep will not write (all of them, for another scene's sweep). The runs it will write
-/// stay, so that a finished one is not run again ([`plan::finished_before`]).
+/// `overwrite`, removes the sweep files of an earlier sweep, and the run folders past
+/// the plan's combinations (all of them, for another scene's sweep). The runs of the
+/// plan stay, so that a finished one is not run again ([`plan::finished_before`]).
 fn prepare_folder(
     out: &Path,
     scene: &str,
     combinations: usize,
-    keep: &dyn Fn(usize) -> bool,
     overwrite: bool,
 ) -> anyhow::Result<()> {
     let runs = run_folders(out);
@@ -231,8 +230,9 @@ fn prepare_folder(
             std::fs::remove_file(&path).map_err(|e| WriteFailure::new(&path, e))?;
         }
     }
+    // The runs of other shards stay: they are runs of this plan.
     for (index, dir) in runs {
-        if foreign.is_some() || index >= combinations || !keep(index) {
+        if foreign.is_some() || index >= combinations {
             run::folder::remove_run(&dir, scene)?;
         }
     }
@@ -344,13 +344,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let _lock = run::folder::lock_folder(out)?;
     let shard = args.shard;
     let keep = |i: usize| shard.is_none_or(|s| s.holds(i));
-    prepare_folder(
-        out,
-        &base.name,
-        plan.combinations().len(),
-        &keep,
-        args.overwrite,
-    )?;
+    prepare_folder(out, &base.name, plan.combinations().len(), args.overwrite)?;
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
     let threads = pool.current_num_threads();
