@@ -16,13 +16,13 @@
 //! - [`exact`]: the exact Riemann solution ([`exact::riemann`]) and the error norms
 //!   against it ([`exact::diagnostics`]);
 //! - [`plot`]: PNG figures of profiles and sweeps;
-//! - [`atomic`]: the atomic write of every output file but the snapshots (used by
-//!   [`run`], [`plot`] and [`cli`]; it depends on nothing else here);
+//! - [`atomic`]: the atomic write of every output file, snapshots included (used by
+//!   [`snapshot`], [`run`], [`plot`] and [`cli`]; it depends on nothing else here);
 //! - [`cli`]: the command line, with the `exact`, `compare` and `plot` subcommands
 //!   ([`cli::postprocess`]) and `sweep` ([`cli::sweep`]).
 //!
-//! The modules of each folder are also re-exported at the top level under their own
-//! names (`sph1d::sph::kernel`, `sph1d::integrate`, ...), the paths of earlier versions.
+//! Every item has one public path, the one its folder shows (`sph1d::sph::kernel`,
+//! `sph1d::step::Simulation`); [`testing`] holds what only tests and benches use.
 #![deny(missing_docs)]
 
 pub mod atomic;
