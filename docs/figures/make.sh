@@ -1,0 +1,130 @@
+#!/usr/bin/env bash
+# bash docs/figures/make.sh [PART...]: regenerates every figure under docs/ and prints
+# the tables of docs/accuracy.md, docs/time-step.md and docs/studies.md into
+# output/figures/tables.md (the runs stay in output/figures/). PARTS: profiles scaling
+# convergence sweeps time-step recommended toro (default: all, in this order; each
+# part writes its own tables file, tables-PART.md, which are then joined).
+# Builds sph1d (SPH1D=BINARY uses that binary instead), then uses only sph1d, and
+# Python: the standard library for the sweep
+# tables, numpy (installed with pip into output/figures/venv) for the others.
+# Takes about 15 minutes on 2 quiet cores. The timings (the x axes of the sweep and
+# scaling figures) depend on the machine and its load; L1 norms and step counts do not.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+if [ -n "${SPH1D:-}" ]; then sph1d=$SPH1D; else cargo build --release; sph1d=target/release/sph1d; fi
+work=output/figures
+mkdir -p "$work"
+parts=("$@")
+[ ${#parts[@]} -gt 0 ] || parts=(profiles scaling convergence sweeps time-step recommended toro)
+
+out=/dev/null
+table() { # TITLE CSV COLUMN...
+  local title=$1; shift
+  { echo "### $title"; echo; python3 docs/figures/sweep_table.py "$@"; echo; } >>"$out"
+}
+numpy() {
+  [ -x "$work/venv/bin/python" ] || python3 -m venv "$work/venv"
+  "$work/venv/bin/python" -c "import numpy" 2>/dev/null || "$work/venv/bin/pip" install --quiet numpy
+  "$work/venv/bin/python" "$@"
+}
+
+profiles() { # README, docs/accuracy.md
+  "$sph1d" run sod --quiet --overwrite --out "$work/sod"
+  "$sph1d" plot "$work/sod/snapshot_0010.npy" -o docs/sod_t0.1.png
+  "$sph1d" run sod-matched --quiet --overwrite --out "$work/sod-matched"
+  "$sph1d" plot "$work/sod-matched/snapshot_0001.npy" -o docs/sod_matched_t0.2.png
+}
+
+scaling() { # README, docs/performance.md, docs/studies.md
+  "$sph1d" scaling --out "$work/scaling"
+  cp "$work/scaling/scaling.png" docs/scaling.png
+  { echo "### scaling"; echo; echo '```'; cat "$work/scaling/scaling.csv"; echo '```'; echo; } >>"$out"
+}
+
+convergence() { # docs/studies.md
+  "$sph1d" sweep sod --particles 900,1800,3600,7200 --set sph.smoothing=density \
+    --set sph.eta=1.0 --set sph.alpha=0.25 --set sph.beta=2 --set sph.cfl=0.8 \
+    --out "$work/convergence-sod"
+  cp "$work/convergence-sod/convergence.png" docs/convergence_sod.png
+  table "sod: convergence" "$work/convergence-sod/sweep.csv" particles steps l1_rho l1_v l1_p l1_u
+  table "sod: convergence orders" "$work/convergence-sod/convergence.csv" quantity runs order
+}
+
+sweeps() { # docs/accuracy.md: each figure is the sweep's sweep.png
+  "$sph1d" sweep sod --neighbors 4,8,16,32,64 --kernel cubic-spline,wendland-c4 \
+    --out "$work/sweep-sod"
+  cp "$work/sweep-sod/sweep.png" docs/sweep_sod.png
+  table "sod: neighbours and kernels" "$work/sweep-sod/sweep.csv" \
+    neighbors kernel steps l1_rho l1_v l1_p l1_u pareto
+
+  "$sph1d" sweep sod-matched --set sph.smoothing=neighbors \
+    --set sph.alpha=1 --set sph.beta=2 --set sph.cfl=0.8 --neighbors 4,8,16 \
+    --kernel cubic-spline,quintic-spline,wendland-c2,wendland-c4 \
+    --out "$work/sweep-matched-kernels"
+  cp "$work/sweep-matched-kernels/sweep.png" docs/sweep_sod_matched.png
+  table "sod-matched: neighbours and kernels" "$work/sweep-matched-kernels/sweep.csv" \
+    neighbors kernel steps l1_rho
+
+  "$sph1d" sweep sod-matched --set sph.eta=1.0 --set sph.alpha=0.25 --set sph.beta=2 \
+    --vary sph.smoothing=neighbors,density --vary sph.cfl=0.6,0.8 \
+    --out "$work/sweep-matched-density"
+  cp "$work/sweep-matched-density/sweep.png" docs/sweep_sod_matched_density.png
+  table "sod-matched: density against neighbour smoothing" \
+    "$work/sweep-matched-density/sweep.csv" neighbors eta sph.smoothing sph.cfl steps l1_rho
+
+  "$sph1d" sweep sod-matched --vary sph.reconstruction=none,van-leer,minmod \
+    --vary sph.cfl=0.5,0.8 --out "$work/sweep-matched-reconstruction"
+  cp "$work/sweep-matched-reconstruction/sweep.png" docs/sweep_sod_matched_reconstruction.png
+  table "sod-matched: reconstructed viscosity" \
+    "$work/sweep-matched-reconstruction/sweep.csv" sph.reconstruction sph.cfl steps \
+    l1_rho l1_v l1_p l1_u
+
+  "$sph1d" sweep sod-matched --vary sph.viscosity=constant,morris-monaghan,cullen-dehnen \
+    --vary sph.conductivity=false,true --out "$work/sweep-matched-options"
+  table "sod-matched: viscosity switches and conductivity" \
+    "$work/sweep-matched-options/sweep.csv" sph.viscosity sph.conductivity steps l1_rho
+
+  "$sph1d" sweep sod-matched --set sph.smoothing=density \
+    --vary sph.eta=0.9,1.0,1.1,1.2,1.5,2.0 --out "$work/sweep-matched-eta"
+  table "sod-matched: eta" "$work/sweep-matched-eta/sweep.csv" eta steps l1_rho
+}
+
+time-step() { # docs/time-step.md: crossings at the contact against k and the step
+  local runs=()
+  for run in "64 0.3" "16 0.3" "8 0.3" "64 0.01875"; do
+    read -r k cfl <<<"$run"
+    "$sph1d" run sod --quiet --overwrite --neighbors "$k" --set sph.cfl="$cfl" \
+      --out "$work/ts-$k-$cfl"
+    runs+=("C = $cfl, k = $k=$work/ts-$k-$cfl")
+  done
+  { echo "### time step"; echo; numpy docs/figures/time_step.py "${runs[@]}"; echo; } >>"$out"
+}
+
+recommended() { # docs/accuracy.md, "Recommended settings"
+  "$sph1d" run sod-matched --quiet --overwrite --out "$work/sod-matched"
+  "$sph1d" run sod-matched --quiet --overwrite --set sph.cfl=0.6 \
+    --out "$work/sod-matched-cfl0.6"
+  "$sph1d" run sod-matched --quiet --overwrite --set sph.smoothing=neighbors \
+    --set sph.neighbors=3 --set sph.alpha=0.5 --set sph.beta=4 --out "$work/sod-matched-k3"
+  { echo "### sod-matched, recommended settings"; echo
+    numpy docs/figures/summary_table.py "built-in=$work/sod-matched" \
+      "cfl 0.6=$work/sod-matched-cfl0.6" "k = 3=$work/sod-matched-k3"; echo; } >>"$out"
+}
+
+toro() { # docs/accuracy.md: Toro's tests with the default settings
+  local runs=()
+  for n in 1 2 3 4 5; do
+    "$sph1d" run "toro$n" --quiet --overwrite --out "$work/toro$n"
+    runs+=("toro$n=$work/toro$n")
+  done
+  { echo "### Toro, default settings"; echo
+    numpy docs/figures/summary_table.py "${runs[@]}"; echo; } >>"$out"
+}
+
+for part in "${parts[@]}"; do
+  out="$work/tables-$part.md"
+  : >"$out"
+  "$part"
+done
+cat "$work"/tables-*.md >"$work/tables.md"
+echo "wrote the figures under docs/ and $work/tables.md" >&2
