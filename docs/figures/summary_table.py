@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 
-print("| scene | steps | L1(ρ) | L1(v) | L1(P) | L1(u) | min ρ | ΔE/E | Δp/Σm\\|v\\| |")
+print("| run | steps | L1(ρ) | L1(v) | L1(P) | L1(u) | min ρ | ΔE/E | Δp/Σm\\|v\\| |")
 print("|---|---|---|---|---|---|---|---|---|")
 for arg in sys.argv[1:]:
     label, folder = arg.rsplit("=", 1)
@@ -20,9 +20,9 @@ for arg in sys.argv[1:]:
     last = sorted(glob.glob(f"{folder}/snapshot_*.npy"))[-1]
     rho_min = float(np.load(last)[()]["rho"].min())
     l1 = s["l1"]
-    cells = [f"{l1[q]:.3g}" for q in ("rho", "v", "p", "u")]
+    cells = [f"{l1[q]:.3e}" for q in ("rho", "v", "p", "u")]
     print(
         f"| {label} | {s['steps']} | " + " | ".join(cells)
-        + f" | {rho_min:.3g} | {s['energy_relative_change']:.2g}"
-        + f" | {s['momentum_relative_change']:.2g} |"
+        + f" | {rho_min:.3g} | {s['energy_relative_change']:.1e}"
+        + f" | {s['momentum_relative_change']:.1e} |"
     )

@@ -3,7 +3,7 @@
     python3 docs/figures/sweep_table.py DIR/sweep.csv COLUMN ...
 
 Prints the header and one row per run, in the CSV's order. Floats in the L1 columns are
-printed with four significant digits; the other cells as written.
+printed as 1.234e-5; the other cells as written.
 """
 import csv
 import sys
@@ -17,6 +17,6 @@ for row in rows:
     for c in columns:
         value = row[c]
         if c.startswith("l1_") and value:
-            value = f"{float(value):.4g}"
+            value = f"{float(value):.3e}"
         cells.append(value)
     print("| " + " | ".join(cells) + " |")
