@@ -75,8 +75,8 @@ fn scaling_writes_one_row_per_finder_and_n_and_fits_each_part() {
     }
     let stdout = String::from_utf8_lossy(&output.stdout);
     for part in ["sort step", "sort search", "grid step", "grid search"] {
-        for threads in ["1", "2"] {
-            let line = format!("{part}, {threads} threads: p = ");
+        for threads in ["1 thread", "2 threads"] {
+            let line = format!("{part}, {threads}: p = ");
             assert!(stdout.contains(&line), "{line} missing in\n{stdout}");
         }
     }

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # bash docs/figures/make.sh [PART...]: regenerates every figure under docs/ and prints
 # the tables of docs/accuracy.md, docs/time-step.md and docs/studies.md into
-# output/figures/tables.md (the runs stay in output/figures/). PARTS: profiles scaling
-# convergence sweeps time-step recommended toro (default: all, in this order; each
-# part writes its own tables file, tables-PART.md, which are then joined).
+# output/figures/tables.md (the runs stay in output/figures/). PARTS (default: all, in
+# this order): profiles scaling convergence sweep-sod sweep-kernels sweep-density
+# sweep-reconstruction sweep-options sweep-eta time-step recommended toro; each writes
+# output/figures/tables-PART.md, and tables.md joins them. REDRAW=1 redraws the sweep
+# figures from the sweeps already run (after a change to the plotting code).
 # Builds sph1d (SPH1D=BINARY uses that binary instead), then uses only sph1d, and
 # Python: the standard library for the sweep
 # tables, numpy (installed with pip into output/figures/venv) for the others.
@@ -15,7 +17,8 @@ if [ -n "${SPH1D:-}" ]; then sph1d=$SPH1D; else cargo build --release; sph1d=tar
 work=output/figures
 mkdir -p "$work"
 parts=("$@")
-[ ${#parts[@]} -gt 0 ] || parts=(profiles scaling convergence sweeps time-step recommended toro)
+[ ${#parts[@]} -gt 0 ] || parts=(profiles scaling convergence sweep-sod sweep-kernels
+  sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended toro)
 
 out=/dev/null
 table() { # TITLE CSV COLUMN...
@@ -36,56 +39,73 @@ profiles() { # README, docs/accuracy.md
 }
 
 scaling() { # README, docs/performance.md, docs/studies.md
-  "$sph1d" scaling --out "$work/scaling"
+  "$sph1d" scaling --particles 1000,2000,5000,10000,20000,50000,100000,200000,500000,1000000 \
+    --steps 3 --out "$work/scaling"
   cp "$work/scaling/scaling.png" docs/scaling.png
   { echo "### scaling"; echo; echo '```'; cat "$work/scaling/scaling.csv"; echo '```'; echo; } >>"$out"
 }
 
+# A sweep run as its one shard, then merged: the merge writes sweep.csv, sweep.png and
+# the convergence files, so REDRAW=1 redraws them from the runs already made.
+sweep() { # DIR SWEEP-ARGS...
+  local dir=$1; shift
+  [ -n "${REDRAW:-}" ] || "$sph1d" sweep "$@" --shard 0/1 --out "$dir/shard"
+  "$sph1d" sweep merge "$dir/shard" --out "$dir"
+}
+
 convergence() { # docs/studies.md
-  "$sph1d" sweep sod --particles 900,1800,3600,7200 --set sph.smoothing=density \
-    --set sph.eta=1.0 --set sph.alpha=0.25 --set sph.beta=2 --set sph.cfl=0.8 \
-    --out "$work/convergence-sod"
+  sweep "$work/convergence-sod" sod --particles 900,1800,3600,7200 \
+    --set sph.smoothing=density --set sph.eta=1.0 --set sph.alpha=0.25 --set sph.beta=2 \
+    --set sph.cfl=0.8
   cp "$work/convergence-sod/convergence.png" docs/convergence_sod.png
   table "sod: convergence" "$work/convergence-sod/sweep.csv" particles steps l1_rho l1_v l1_p l1_u
   table "sod: convergence orders" "$work/convergence-sod/convergence.csv" quantity runs order
 }
 
-sweeps() { # docs/accuracy.md: each figure is the sweep's sweep.png
-  "$sph1d" sweep sod --neighbors 4,8,16,32,64 --kernel cubic-spline,wendland-c4 \
-    --out "$work/sweep-sod"
+# docs/accuracy.md: each figure is the sweep's sweep.png.
+sweep-sod() {
+  sweep "$work/sweep-sod" sod --neighbors 4,8,16,32,64 --kernel cubic-spline,wendland-c4
   cp "$work/sweep-sod/sweep.png" docs/sweep_sod.png
   table "sod: neighbours and kernels" "$work/sweep-sod/sweep.csv" \
     neighbors kernel steps l1_rho l1_v l1_p l1_u pareto
+}
 
-  "$sph1d" sweep sod-matched --set sph.smoothing=neighbors \
+sweep-kernels() {
+  sweep "$work/sweep-matched-kernels" sod-matched --set sph.smoothing=neighbors \
     --set sph.alpha=1 --set sph.beta=2 --set sph.cfl=0.8 --neighbors 4,8,16 \
-    --kernel cubic-spline,quintic-spline,wendland-c2,wendland-c4 \
-    --out "$work/sweep-matched-kernels"
+    --kernel cubic-spline,quintic-spline,wendland-c2,wendland-c4
   cp "$work/sweep-matched-kernels/sweep.png" docs/sweep_sod_matched.png
   table "sod-matched: neighbours and kernels" "$work/sweep-matched-kernels/sweep.csv" \
     neighbors kernel steps l1_rho
+}
 
-  "$sph1d" sweep sod-matched --set sph.eta=1.0 --set sph.alpha=0.25 --set sph.beta=2 \
-    --vary sph.smoothing=neighbors,density --vary sph.cfl=0.6,0.8 \
-    --out "$work/sweep-matched-density"
+sweep-density() {
+  sweep "$work/sweep-matched-density" sod-matched --set sph.eta=1.0 --set sph.alpha=0.25 \
+    --set sph.beta=2 --vary sph.smoothing=neighbors,density --vary sph.cfl=0.6,0.8
   cp "$work/sweep-matched-density/sweep.png" docs/sweep_sod_matched_density.png
   table "sod-matched: density against neighbour smoothing" \
     "$work/sweep-matched-density/sweep.csv" neighbors eta sph.smoothing sph.cfl steps l1_rho
+}
 
-  "$sph1d" sweep sod-matched --vary sph.reconstruction=none,van-leer,minmod \
-    --vary sph.cfl=0.5,0.8 --out "$work/sweep-matched-reconstruction"
+sweep-reconstruction() {
+  sweep "$work/sweep-matched-reconstruction" sod-matched \
+    --vary sph.reconstruction=none,van-leer,minmod --vary sph.cfl=0.5,0.8
   cp "$work/sweep-matched-reconstruction/sweep.png" docs/sweep_sod_matched_reconstruction.png
   table "sod-matched: reconstructed viscosity" \
     "$work/sweep-matched-reconstruction/sweep.csv" sph.reconstruction sph.cfl steps \
     l1_rho l1_v l1_p l1_u
+}
 
-  "$sph1d" sweep sod-matched --vary sph.viscosity=constant,morris-monaghan,cullen-dehnen \
-    --vary sph.conductivity=false,true --out "$work/sweep-matched-options"
+sweep-options() {
+  sweep "$work/sweep-matched-options" sod-matched \
+    --vary sph.viscosity=constant,morris-monaghan,cullen-dehnen --vary sph.conductivity=false,true
   table "sod-matched: viscosity switches and conductivity" \
     "$work/sweep-matched-options/sweep.csv" sph.viscosity sph.conductivity steps l1_rho
+}
 
-  "$sph1d" sweep sod-matched --set sph.smoothing=density \
-    --vary sph.eta=0.9,1.0,1.1,1.2,1.5,2.0 --out "$work/sweep-matched-eta"
+sweep-eta() {
+  sweep "$work/sweep-matched-eta" sod-matched --set sph.smoothing=density \
+    --vary sph.eta=0.9,1.0,1.1,1.2,1.5,2.0
   table "sod-matched: eta" "$work/sweep-matched-eta/sweep.csv" eta steps l1_rho
 }
 

@@ -80,7 +80,8 @@ pub enum UnitsArg {
     /// Code units, as simulated.
     #[default]
     Code,
-    /// Pressure in Pa and specific energy in J/kg (code values times 1e5).
+    /// SI: v in m/s (code values times √1e5), P in Pa and u in J/kg (times 1e5), t in
+    /// s (divided by √1e5).
     Si,
 }
 
@@ -346,10 +347,14 @@ pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<St
     let (snapshot, scene) = read_with_scene(path)?;
     let time = snapshot.meta.time;
     let p = &snapshot.particles;
+    let shown_time = match units {
+        Units::Code => format_time(time),
+        Units::Si => format!("{} s", format_time(time / 1e5f64.sqrt())),
+    };
     let mut title = format!(
         "{} — t = {} — N = {}, {} finder, {}",
         scene.name,
-        format_time(time),
+        shown_time,
         p.len(),
         scene.sph.finder.name(),
         scene.sph.smoothing_scale()
@@ -370,6 +375,7 @@ pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<St
         Err(error) => (None, format!(" (no exact line: {error})")),
     };
     let exact_view = exact.as_ref().map(view);
-    plot::plot_profiles(out, &title, &view(p), exact_view.as_ref(), units)?;
+    let window = scene.l1_window.map(|[a, b]| (a, b));
+    plot::plot_profiles_in_window(out, &title, &view(p), exact_view.as_ref(), units, window)?;
     Ok(note)
 }

@@ -278,6 +278,7 @@ pub fn fits(rows: &[ScalingRow]) -> Vec<ScalingFit> {
 /// A fit's name in the table and the legend.
 fn fit_name(fit: &ScalingFit, threads_vary: bool) -> String {
     let threads = match threads_vary {
+        true if fit.threads == 1 => ", 1 thread".to_string(),
         true => format!(", {} threads", fit.threads),
         false => String::new(),
     };
@@ -444,7 +445,7 @@ fn write_results(out: &Path, base: &Scene, rows: &[ScalingRow]) -> anyhow::Resul
     }
     let panel = PowerLawPanel {
         x_desc: "particles N".to_string(),
-        y_desc: "wall time per step [s]".to_string(),
+        y_desc: "wall time per step or search [s]".to_string(),
         lines: fits
             .iter()
             .map(|fit| PowerLawLine {

@@ -23,6 +23,9 @@ use plotters::prelude::*;
 use super::error::PlotError;
 use super::style::{font, to_msg, Area};
 
+/// The x and y ranges of a figure's axes.
+pub(super) type Ranges = ((f64, f64), (f64, f64));
+
 /// Axis range for the finite ones of `values`: padded by 5 % of the span, and widened
 /// around the value when the data are (nearly) constant. No values, or none finite, is
 /// an error: there would be nothing on the axis.
@@ -144,7 +147,8 @@ impl Ticks {
         let mantissa = (step / 10f64.powi(k)).round();
         let sub = step / if mantissa == 2.0 { 4.0 } else { 5.0 };
         let mag = lo.abs().max(hi.abs());
-        let format = if !(1e-3..1e6).contains(&mag) {
+        // Up to four digits before the point; 300000 is written 3.0e5.
+        let format = if !(1e-3..1e4).contains(&mag) {
             let e = mag.log10().floor() as i32;
             LabelFormat::Scientific((e - k).clamp(0, 15) as usize)
         } else {
@@ -192,7 +196,7 @@ impl Ticks {
                     .filter(|v| (v.log10().round() as i64).rem_euclid(every) == 0)
                     .collect();
                 let light = light_all9(&powers);
-                let plain = bold.iter().all(|v| (1e-3..1e5).contains(v));
+                let plain = bold.iter().all(|v| (1e-3..1e4).contains(v));
                 return Self {
                     bold,
                     light,
@@ -204,7 +208,16 @@ impl Ticks {
                 };
             }
         }
-        if decades > 0.8 {
+        // Within a decade and a half, 1-2-3-5 puts a labelled tick near each end.
+        if decades > 0.45 && decades <= 1.5 {
+            let c = gen_ticks(&[1.0, 2.0, 3.0, 5.0]);
+            if (3..=max_ticks).contains(&c.len()) {
+                let light = light_all9(&c);
+                return shortest(c, light);
+            }
+        }
+        // From 0.45 decades up, 1…9 would crowd the labels at the decade (900, 1000).
+        if decades > 0.45 {
             let c = gen_ticks(&[1.0, 2.0, 5.0]);
             if (2..=max_ticks).contains(&c.len()) {
                 let light = light_all9(&c);
@@ -290,7 +303,7 @@ fn power_of_ten(v: f64) -> String {
 }
 
 /// Fewest significant digits that reproduce `v`: plain decimals for
-/// 0.001…99999, otherwise `2e-5` style.
+/// 0.001…9999, otherwise `2e-5` style.
 fn format_shortest(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
@@ -298,7 +311,7 @@ fn format_shortest(v: f64) -> String {
     let e = v.abs().log10().floor() as i32;
     let mut last = String::new();
     for sig in 1..=6i32 {
-        last = if (-3..=4).contains(&e) {
+        last = if (-3..=3).contains(&e) {
             let d = (sig - 1 - e).max(0) as usize;
             format!("{v:.d$}")
         } else {
@@ -437,7 +450,11 @@ mod tests {
         let t = Ticks::linear((-1.0, 1.0), 7);
         assert_eq!(t.labels(), ["-1.0", "-0.5", "0.0", "0.5", "1.0"]);
         let t = Ticks::linear((0.0, 1.05e5), 7);
-        assert_eq!(t.labels()[1], "20000");
+        assert_eq!(t.labels()[1], "2.0e4");
+        let t = Ticks::linear((0.0, 3.1e5), 7);
+        assert_eq!(t.labels().last().unwrap(), "3.0e5");
+        let t = Ticks::linear((0.0, 9000.0), 7);
+        assert_eq!(t.labels()[1], "2000");
         let t = Ticks::linear((0.0, 3e6), 7);
         assert_eq!(t.format(1.5e6), "1.5e6");
         assert!(t.bold.len() <= 7 && t.bold.len() >= 2);
@@ -447,12 +464,18 @@ mod tests {
         let t = Ticks::log((1e-7, 1e3), 10);
         assert!(t.bold.len() <= 10, "{:?}", t.labels());
         assert_eq!(t.labels(), ["10⁻⁶", "10⁻⁴", "10⁻²", "10⁰", "10²"]);
+        // No 900 next to 1000; a tick near each end of a decade.
+        let t = Ticks::log((370.0, 1730.0), 8);
+        assert_eq!(t.labels(), ["500", "1000"]);
+        let t = Ticks::log((2.5, 21.0), 10);
+        assert_eq!(t.labels(), ["3", "5", "10", "20"]);
         let t = Ticks::log((1.2, 1.6), 10);
         assert!(t.bold.len() >= 2, "{:?}", t.labels());
         assert_eq!(t.labels()[0], "1.2");
 
         assert_eq!(format_shortest(0.002), "0.002");
         assert_eq!(format_shortest(20.0), "20");
+        assert_eq!(format_shortest(20000.0), "2e4");
         assert_eq!(format_shortest(2e-5), "2e-5");
         assert_eq!(format_shortest(0.30000000000000004), "0.3");
         assert_eq!(strip_negative_zero("-0.00".into()), "0.00");

@@ -7,8 +7,8 @@ pub enum Units {
     /// Plot code values as they are, labelled "code units".
     #[default]
     Code,
-    /// Pressure ×1e5 shown in Pa and specific internal energy ×1e5 shown in
-    /// J/kg; density and velocity are plotted unscaled and labelled so.
+    /// SI units with the original code's factor 1e5 on pressure: x in m, ρ in kg/m³
+    /// (unscaled), v ×√1e5 in m/s, P ×1e5 in Pa, u ×1e5 in J/kg; times ÷√1e5 in s.
     Si,
 }
 

@@ -4,8 +4,9 @@
 //!
 //! Each [`PowerLawLine`] is drawn as markers joined by a solid line in its colour, and
 //! its fit $y = c\,x^p$, when it has one, as a dashed line of the same colour across the
-//! line's $x$ range; the legend entry is the line's name (which the caller gives the
-//! exponent). The fit is an input: this module draws what it is given and computes
+//! line's $x$ range; the legend, in a column beside the plot so that it covers no data,
+//! has the line's name (which the caller gives the exponent) and an entry for the
+//! dashed fits. The fit is an input: this module draws what it is given and computes
 //! nothing (the fit is [`crate::cli::fit`]'s). Axes are the log axes of
 //! [`super::axes`]; points that cannot go on log axes are skipped.
 
@@ -13,7 +14,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::axes::{log_range, Axis, Ticks};
+use super::axes::{fit_text, log_range, text_top, widest, Axis, Ranges, Ticks};
 use super::error::PlotError;
 use super::markers::{draw_marker, series_style};
 use super::render::{draw_title, render_png};
@@ -26,8 +27,11 @@ const WIDTH: u32 = 1600;
 const PANEL_HEIGHT: u32 = 620;
 /// Height of the title line.
 const HEADER: u32 = 84;
-/// Legend text size.
+/// Legend text size, and the smallest it is shrunk to before names are shortened.
 const LEGEND_TEXT_PX: f64 = 22.0;
+const LEGEND_MIN_PX: f64 = 16.0;
+/// The legend entry of the dashed lines.
+const FIT_LABEL: &str = "dashed: fit y = c·x^p";
 
 /// One measured series and its fit.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,31 +72,10 @@ pub fn plot_power_laws(
             what: title.to_string(),
         });
     }
-    let mut ranges = Vec::with_capacity(panels.len());
-    for panel in panels {
-        let total: usize = panel.lines.iter().map(|l| l.points.len()).sum();
-        if total == 0 {
-            return Err(PlotError::Empty {
-                what: panel.y_desc.clone(),
-            });
-        }
-        let (xs, ys): (Vec<f64>, Vec<f64>) = panel
-            .lines
-            .iter()
-            .flat_map(|l| l.points.iter().copied())
-            .filter(usable)
-            .unzip();
-        if xs.is_empty() {
-            return Err(PlotError::NoPositiveData {
-                what: panel.y_desc.clone(),
-                count: total,
-            });
-        }
-        ranges.push((
-            log_range(&panel.x_desc, &xs)?,
-            log_range(&panel.y_desc, &ys)?,
-        ));
-    }
+    let ranges = panels
+        .iter()
+        .map(panel_ranges)
+        .collect::<Result<Vec<_>, _>>()?;
     let (columns, rows) = match panels.len() {
         1 => (1, 1),
         n => (2, n.div_ceil(2)),
@@ -112,18 +95,69 @@ pub fn plot_power_laws(
     })
 }
 
+/// A legend entry as the lines it takes when it is too long for one: the name, then
+/// the exponent after the last ": " (`"grid, step: p = 1.02"`), or the whole entry.
+fn entry_lines(name: &str) -> Vec<String> {
+    match name.rsplit_once(": ") {
+        Some((head, tail)) => vec![format!("{head}:"), tail.to_string()],
+        None => vec![name.to_string()],
+    }
+}
+
+/// The x and y ranges of a panel's axes: every usable point of its lines, padded.
+fn panel_ranges(panel: &PowerLawPanel) -> Result<Ranges, PlotError> {
+    let total: usize = panel.lines.iter().map(|l| l.points.len()).sum();
+    if total == 0 {
+        return Err(PlotError::Empty {
+            what: panel.y_desc.clone(),
+        });
+    }
+    let (xs, ys): (Vec<f64>, Vec<f64>) = panel
+        .lines
+        .iter()
+        .flat_map(|l| l.points.iter().copied())
+        .filter(usable)
+        .unzip();
+    if xs.is_empty() {
+        return Err(PlotError::NoPositiveData {
+            what: panel.y_desc.clone(),
+            count: total,
+        });
+    }
+    Ok((
+        log_range(&panel.x_desc, &xs)?,
+        log_range(&panel.y_desc, &ys)?,
+    ))
+}
+
 fn draw_panel(
     area: &Area,
     panel: &PowerLawPanel,
     x_range: (f64, f64),
     y_range: (f64, f64),
 ) -> DrawResult {
+    // Legend column on the right, at most 30 % of the panel; an entry too long for it
+    // goes on two lines, split before its exponent ("name: p = 1.02").
+    let (width, _) = area.dim_in_pixel();
+    let has_fit = panel.lines.iter().any(|l| l.fit.is_some());
+    let mut pieces: Vec<String> = panel
+        .lines
+        .iter()
+        .flat_map(|l| entry_lines(&l.name))
+        .collect();
+    if has_fit {
+        pieces.push(FIT_LABEL.to_string());
+    }
+    let legend_style = font(LEGEND_TEXT_PX).color(&BLACK);
+    let legend_w = (widest(area, &pieces, &legend_style) + 76).clamp(180, width * 3 / 10);
+    let (plot_area, legend_area) = area.split_horizontally(width - legend_w);
+
     let xt = Ticks::log(x_range, 8);
     let yt = Ticks::log(y_range, 8);
     let tick_style = font(TICK_PX).color(&BLACK);
     let y_labels = yt.labels();
-    let y_area = super::axes::widest(area, &y_labels, &tick_style) + AXIS_DESC_PX as u32 + 40;
-    let mut chart = ChartBuilder::on(area)
+    let y_area = widest(area, &y_labels, &tick_style) + AXIS_DESC_PX as u32 + 40;
+    let mut chart = ChartBuilder::on(&plot_area)
         .margin_top(18)
         .margin_right(30)
         .margin_left(8)
@@ -147,23 +181,15 @@ fn draw_panel(
         .axis_style(BLACK.stroke_width(1))
         .draw()
         .map_err(to_msg)?;
-    let mut rising = 0i32;
     for (i, line) in panel.lines.iter().enumerate() {
         let (color, shape) = series_style(i);
         let points: Vec<(f64, f64)> = line.points.iter().copied().filter(usable).collect();
-        if let (Some(first), Some(last)) = (points.first(), points.last()) {
-            rising += if last.1 >= first.1 { 1 } else { -1 };
-        }
         chart
             .draw_series(LineSeries::new(
                 points.iter().copied(),
                 color.stroke_width(2),
             ))
-            .map_err(to_msg)?
-            .label(line.name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
-            });
+            .map_err(to_msg)?;
         if let Some((exponent, prefactor)) = line.fit {
             let (lo, hi) = points.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), p| {
                 (lo.min(p.0), hi.max(p.0))
@@ -182,28 +208,127 @@ fn draw_panel(
             draw_marker(chart.plotting_area(), p, shape, 7, color).map_err(to_msg)?;
         }
     }
-    // Rising lines leave the upper left free, falling ones the upper right.
-    let position = match rising >= 0 {
-        true => SeriesLabelPosition::UpperLeft,
-        false => SeriesLabelPosition::UpperRight,
+    // Legend: marker on a solid line per series, then the dashed fits.
+    const TEXT_X: i32 = 66;
+    let row = 36;
+    let mut y = 40;
+    let max_w = legend_w as i32 - TEXT_X - 10;
+    // Draws an entry at `y`, on two lines if it does not fit on one; returns the
+    // height it took.
+    let entry = |y: i32, text: &str| -> Result<i32, String> {
+        let fits = legend_area
+            .estimate_text_size(text, &font(LEGEND_MIN_PX))
+            .map_err(to_msg)?
+            .0 as i32
+            <= max_w;
+        let lines = if fits {
+            vec![text.to_string()]
+        } else {
+            entry_lines(text)
+        };
+        let mut at = y;
+        for line in &lines {
+            let (line, size) = fit_text(&legend_area, line, LEGEND_TEXT_PX, LEGEND_MIN_PX, max_w)?;
+            legend_area
+                .draw(&Text::new(
+                    line,
+                    (TEXT_X, text_top(at, size)),
+                    font(size).color(&BLACK),
+                ))
+                .map_err(to_msg)?;
+            at += 26;
+        }
+        Ok(row + 26 * (lines.len() as i32 - 1))
     };
-    chart
-        .configure_series_labels()
-        .position(position)
-        .margin(12)
-        .legend_area_size(48)
-        .label_font(font(LEGEND_TEXT_PX).color(&BLACK))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .draw()
-        .map_err(to_msg)?;
+    for (i, line) in panel.lines.iter().enumerate() {
+        let (color, shape) = series_style(i);
+        legend_area
+            .draw(&PathElement::new(
+                vec![(6, y), (54, y)],
+                color.stroke_width(2),
+            ))
+            .map_err(to_msg)?;
+        draw_marker(&legend_area, (30, y), shape, 7, color).map_err(to_msg)?;
+        y += entry(y, &line.name)?;
+    }
+    if has_fit {
+        legend_area
+            .draw(&plotters::element::DashedPathElement::new(
+                vec![(6, y), (54, y)],
+                10,
+                7,
+                BLACK.stroke_width(2),
+            ))
+            .map_err(to_msg)?;
+        entry(y, FIT_LABEL)?;
+    }
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::testing::{files_in, png_size};
+    use crate::plot::testing::{assert_inside, files_in, ink_at_edge, png_size};
+
+    /// A scaling-like panel (rising, two finders, long names) and convergence-like
+    /// panels (falling, N from 400 to 1600, where 900 and 1000 would collide): every
+    /// point inside its axes, and no text cut off by the image's edge.
+    #[test]
+    fn points_inside_the_axes_and_no_text_clipped() {
+        let dir = tempfile::tempdir().unwrap();
+        let rising = PowerLawPanel {
+            x_desc: "particles N".into(),
+            y_desc: "wall time per step or search [s]".into(),
+            lines: vec![
+                line("sort step, 2 threads: p = 2.12", 2.0),
+                line("sort search, 2 threads: p = 2.07", 2.0),
+                line("grid step, 2 threads: p = 1.04", 1.0),
+                line(
+                    "grid search, a name far too long for any legend column: p = 1.07",
+                    1.0,
+                ),
+            ],
+        };
+        let falling = |q: &str| PowerLawPanel {
+            x_desc: "particles N".into(),
+            y_desc: format!("L₁ error of {q}"),
+            lines: vec![PowerLawLine {
+                name: "cubic-spline, eta=1: p = 1.04".into(),
+                points: vec![(400.0, 4e-3), (800.0, 2e-3), (1600.0, 1e-3)],
+                fit: Some((-1.0, 1.6)),
+            }],
+        };
+        let cases = [
+            ("scaling.png", vec![rising]),
+            (
+                "convergence.png",
+                ["ρ", "v", "P", "u"].map(falling).to_vec(),
+            ),
+        ];
+        for (name, panels) in cases {
+            for panel in &panels {
+                let points = panel.lines.iter().flat_map(|l| l.points.iter().copied());
+                assert_inside(name, points.filter(usable), panel_ranges(panel).unwrap());
+            }
+            let path = dir.path().join(name);
+            plot_power_laws(
+                &path,
+                "a title: time per step against N, k = 64, 2 threads",
+                &panels,
+            )
+            .unwrap();
+            assert_eq!(
+                ink_at_edge(&path, 3),
+                None,
+                "{name}: text at the image's edge"
+            );
+        }
+        // A long name keeps its exponent: it is split before it, not cut off.
+        assert_eq!(
+            entry_lines("eta=1, cubic-spline, grid: p = 1.00"),
+            ["eta=1, cubic-spline, grid:", "p = 1.00"]
+        );
+    }
 
     fn line(name: &str, slope: f64) -> PowerLawLine {
         PowerLawLine {

@@ -1,6 +1,6 @@
 //! The shock-tube profile figure: density, velocity, pressure and specific internal
-//! energy against position, 2×2 panels, the SPH particles as dots and the exact
-//! solution (if given) as a line on top.
+//! energy against position, 2×2 panels, the exact solution (if given) as a line and the
+//! SPH particles as dots over it, the L1 window (if given) shaded.
 //!
 //! The panels use the linear axes of [`super::axes`], their ranges taken from the
 //! particles and the exact solution together; non-finite samples are skipped, and the
@@ -25,14 +25,17 @@ const PROFILE_SIZE: (u32, u32) = (1600, 1200);
 const PARTICLE_COLOR: RGBColor = RGBColor(31, 119, 180);
 const EXACT_COLOR: RGBColor = RGBColor(0, 0, 0);
 
-/// Scale factor applied to pressure and specific energy in [`Units::Si`].
+/// Scale factor applied to pressure and specific energy in [`Units::Si`] (the
+/// original code's factor); velocity is scaled by its square root.
 const SI_SCALE: f64 = 1e5;
+
+const WINDOW_COLOR: RGBColor = RGBColor(255, 236, 179);
 
 /// Draws a 2×2 figure (1600×1200 px) of density, velocity, pressure and
 /// specific internal energy against x.
 ///
-/// `particles` are drawn as small blue points; `exact` (if given; it is
-/// expected on a fine, sorted x grid) as a solid black line on top. `title`
+/// `particles` are drawn as small blue points over `exact` (if given; it is
+/// expected on a fine, sorted x grid), a solid black line. `title`
 /// is written across the top (e.g. `"sod — t = 0.1000 — 3600 particles,
 /// grid, k = 64"`). Non-finite samples are skipped; a panel with no finite
 /// sample is an error. Constant fields get a non-degenerate axis range.
@@ -43,11 +46,24 @@ pub fn plot_profiles(
     exact: Option<&Profile>,
     units: Units,
 ) -> Result<(), PlotError> {
+    plot_profiles_in_window(path, title, particles, exact, units, None)
+}
+
+/// [`plot_profiles`] with the L1 window `A < x < B` (in code units) shaded in every panel
+/// and named in the legend.
+pub fn plot_profiles_in_window(
+    path: &Path,
+    title: &str,
+    particles: &Profile,
+    exact: Option<&Profile>,
+    units: Units,
+    window: Option<(f64, f64)>,
+) -> Result<(), PlotError> {
     validate_profile("particles", particles)?;
     if let Some(e) = exact {
         validate_profile("exact", e)?;
     }
-    let panels = build_panels(particles, exact, units)?;
+    let panels = build_panels(particles, exact, units, window)?;
     render_png(path, PROFILE_SIZE, |root| {
         draw_profiles(root, title, &panels)
     })
@@ -103,14 +119,17 @@ impl<'a> Profile<'a> {
 }
 
 /// One of the four sub-plots, with everything it needs to be drawn.
-struct Panel {
+pub(super) struct Panel {
     caption: String,
+    x_desc: String,
     y_desc: String,
-    particles: Points,
+    /// The shaded L1 window, in plotted units.
+    window: Option<(f64, f64)>,
+    pub(super) particles: Points,
     /// Runs of consecutive finite samples of the exact solution.
-    exact: Vec<Points>,
-    x_range: (f64, f64),
-    y_range: (f64, f64),
+    pub(super) exact: Vec<Points>,
+    pub(super) x_range: (f64, f64),
+    pub(super) y_range: (f64, f64),
 }
 
 fn finite_pairs(x: &[f64], y: &[f64], scale: f64) -> Points {
@@ -138,33 +157,53 @@ fn finite_runs(x: &[f64], y: &[f64], scale: f64) -> Vec<Points> {
     runs
 }
 
-fn build_panels(
+pub(super) fn build_panels(
     particles: &Profile,
     exact: Option<&Profile>,
     units: Units,
+    window: Option<(f64, f64)>,
 ) -> Result<Vec<Panel>, PlotError> {
-    let (plain, scaled, si_scale) = match units {
-        Units::Code => ("(code units)", ["(code units)", "(code units)"], 1.0),
-        Units::Si => ("(code units, unscaled)", ["[Pa]", "[J/kg]"], SI_SCALE),
+    // Units and scale factors of x, ρ, v, P, u.
+    let (units_of, scales) = match units {
+        Units::Code => (["(code units)"; 5], [1.0; 5]),
+        Units::Si => (
+            ["[m]", "[kg/m³]", "[m/s]", "[Pa]", "[J/kg]"],
+            [1.0, 1.0, SI_SCALE.sqrt(), SI_SCALE, SI_SCALE],
+        ),
     };
+    let x_desc = format!("position x {}", units_of[0]);
     let fields = [
-        ("density", "density", "ρ", plain, Quantity::Density, 1.0),
-        ("velocity", "velocity", "v", plain, Quantity::Velocity, 1.0),
+        (
+            "density",
+            "density",
+            "ρ",
+            units_of[1],
+            Quantity::Density,
+            scales[1],
+        ),
+        (
+            "velocity",
+            "velocity",
+            "v",
+            units_of[2],
+            Quantity::Velocity,
+            scales[2],
+        ),
         (
             "pressure",
             "pressure",
-            "p",
-            scaled[0],
+            "P",
+            units_of[3],
             Quantity::Pressure,
-            si_scale,
+            scales[3],
         ),
         (
             "specific_energy",
             "specific internal energy",
             "u",
-            scaled[1],
+            units_of[4],
             Quantity::SpecificEnergy,
-            si_scale,
+            scales[4],
         ),
     ];
 
@@ -195,7 +234,9 @@ fn build_panels(
         let ys: Vec<f64> = all().map(|p| p.1).collect();
         panels.push(Panel {
             caption: format!("{name} {symbol}"),
+            x_desc: x_desc.clone(),
             y_desc: format!("{symbol} {unit}"),
+            window: window.map(|(a, b)| (a * scales[0], b * scales[0])),
             x_range: linear_range(&format!("{field}: x"), &xs)?,
             y_range: linear_range(&format!("{field}: values"), &ys)?,
             particles: pts,
@@ -211,9 +252,11 @@ fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
 
     // Legend in the header, right-aligned, so it never covers data.
     let has_exact = panels.iter().any(|p| !p.exact.is_empty());
+    let has_window = panels.iter().any(|p| p.window.is_some());
     let legend = font(LEGEND_PX).color(&BLACK);
     let part_label = "SPH particles";
     let exact_label = "exact solution";
+    let window_label = "L1 window";
     let text_w = |s: &str| {
         header
             .estimate_text_size(s, &legend)
@@ -224,6 +267,9 @@ fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
     if has_exact {
         x -= text_w(exact_label)? + 100;
     }
+    if has_window {
+        x -= text_w(window_label)? + 90;
+    }
     draw_title(&header, title, width as i32 - x + 10)?;
     let y = 38;
     let ty = text_top(y, LEGEND_PX);
@@ -233,8 +279,9 @@ fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
     header
         .draw(&Text::new(part_label, (x + 26, ty), legend.clone()))
         .map_err(to_msg)?;
+    let mut next = x + 26 + text_w(part_label)? + 50;
     if has_exact {
-        let x = x + 26 + text_w(part_label)? + 50;
+        let x = next;
         header
             .draw(&PathElement::new(
                 vec![(x, y), (x + 44, y)],
@@ -243,6 +290,19 @@ fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
             .map_err(to_msg)?;
         header
             .draw(&Text::new(exact_label, (x + 56, ty), legend.clone()))
+            .map_err(to_msg)?;
+        next = x + 56 + text_w(exact_label)? + 44;
+    }
+    if has_window {
+        let x = next;
+        header
+            .draw(&Rectangle::new(
+                [(x, y - 12), (x + 30, y + 12)],
+                WINDOW_COLOR.filled(),
+            ))
+            .map_err(to_msg)?;
+        header
+            .draw(&Text::new(window_label, (x + 42, ty), legend.clone()))
             .map_err(to_msg)?;
     }
 
@@ -278,7 +338,7 @@ fn draw_panel(area: &Area, panel: &Panel) -> DrawResult {
         .configure_mesh()
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
-        .x_desc("position x")
+        .x_desc(panel.x_desc.as_str())
         .y_desc(panel.y_desc.as_str())
         .label_style(tick_style)
         .axis_desc_style(font(AXIS_DESC_PX).color(&BLACK))
@@ -288,10 +348,19 @@ fn draw_panel(area: &Area, panel: &Panel) -> DrawResult {
         .draw()
         .map_err(to_msg)?;
 
-    let dot = PARTICLE_COLOR.mix(0.75).filled();
-    chart
-        .draw_series(panel.particles.iter().map(|&p| Circle::new(p, 2, dot)))
-        .map_err(to_msg)?;
+    if let Some((a, b)) = panel.window {
+        let (lo, hi) = panel.x_range;
+        let (a, b) = (a.max(lo), b.min(hi));
+        if a < b {
+            let (y0, y1) = panel.y_range;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(a, y0), (b, y1)],
+                    WINDOW_COLOR.mix(0.6).filled(),
+                )))
+                .map_err(to_msg)?;
+        }
+    }
     for run in &panel.exact {
         chart
             .draw_series(LineSeries::new(
@@ -300,13 +369,55 @@ fn draw_panel(area: &Area, panel: &Panel) -> DrawResult {
             ))
             .map_err(to_msg)?;
     }
+    let dot = PARTICLE_COLOR.mix(0.75).filled();
+    chart
+        .draw_series(panel.particles.iter().map(|&p| Circle::new(p, 2, dot)))
+        .map_err(to_msg)?;
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::testing::png_size;
+    use crate::plot::testing::{assert_inside, ink_at_edge, png_size};
+
+    /// At N = 7200 with the exact line and the L1 window, in both units: every particle
+    /// and exact sample inside its panel's axes, no text cut off by the image's edge.
+    #[test]
+    fn every_point_inside_the_axes_and_nothing_clipped() {
+        let dir = tempfile::tempdir().unwrap();
+        let parts = sod_like(7200, 0.02);
+        let exact = sod_like(2000, 0.0);
+        for units in [Units::Code, Units::Si] {
+            let window = Some((-0.3, 0.4));
+            let panels = build_panels(&parts.view(), Some(&exact.view()), units, window).unwrap();
+            for panel in &panels {
+                let points = panel.particles.iter().chain(panel.exact.iter().flatten());
+                assert_inside(
+                    &panel.caption,
+                    points.copied(),
+                    (panel.x_range, panel.y_range),
+                );
+            }
+            let path = dir.path().join(format!("{units:?}.png"));
+            let title =
+                "sod-matched — t = 0.2000 — N = 7200, grid finder, η = 1 (exact valid to t = 0.2)";
+            plot_profiles_in_window(
+                &path,
+                title,
+                &parts.view(),
+                Some(&exact.view()),
+                units,
+                window,
+            )
+            .unwrap();
+            assert_eq!(
+                ink_at_edge(&path, 3),
+                None,
+                "{units:?}: text at the image's edge"
+            );
+        }
+    }
 
     struct Owned {
         x: Vec<f64>,

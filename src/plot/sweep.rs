@@ -13,7 +13,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters_backend::BackendCoord;
 
-use super::axes::{fit_text, log_range, text_top, widest, Axis, Ticks};
+use super::axes::{fit_text, log_range, text_top, widest, Axis, Ranges, Ticks};
 use super::error::PlotError;
 use super::input::{SweepPoint, SweepSeries};
 use super::markers::{draw_marker, series_style};
@@ -52,26 +52,7 @@ pub fn plot_sweep(
             what: "sweep".to_string(),
         });
     }
-    let usable = |p: &SweepPoint| {
-        p.wall_seconds.is_finite()
-            && p.l1_density.is_finite()
-            && p.wall_seconds > 0.0
-            && p.l1_density > 0.0
-    };
-    let (tx, ty): (Vec<f64>, Vec<f64>) = series
-        .iter()
-        .flat_map(|s| s.points.iter())
-        .filter(|p| usable(p))
-        .map(|p| (p.wall_seconds, p.l1_density))
-        .unzip();
-    if tx.is_empty() {
-        return Err(PlotError::NoPositiveData {
-            what: "sweep".to_string(),
-            count: total,
-        });
-    }
-    let x_range = log_range("sweep wall time", &tx)?;
-    let y_range = log_range("sweep L1(density)", &ty)?;
+    let (x_range, y_range) = axis_ranges(series, total)?;
     let mut shown: Vec<(usize, usize, &SweepPoint)> = Vec::with_capacity(front.len());
     for &(s, p) in front {
         let point = series
@@ -94,6 +75,34 @@ pub fn plot_sweep(
     render_png(path, SWEEP_SIZE, |root| {
         draw_sweep(root, title, series, &front, x_range, y_range, &usable)
     })
+}
+
+/// Whether a point can go on the log axes.
+fn usable(p: &SweepPoint) -> bool {
+    p.wall_seconds.is_finite()
+        && p.l1_density.is_finite()
+        && p.wall_seconds > 0.0
+        && p.l1_density > 0.0
+}
+
+/// The x (wall time) and y (L1) ranges: every usable point, padded.
+fn axis_ranges(series: &[SweepSeries], total: usize) -> Result<Ranges, PlotError> {
+    let (tx, ty): (Vec<f64>, Vec<f64>) = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| usable(p))
+        .map(|p| (p.wall_seconds, p.l1_density))
+        .unzip();
+    if tx.is_empty() {
+        return Err(PlotError::NoPositiveData {
+            what: "sweep".to_string(),
+            count: total,
+        });
+    }
+    Ok((
+        log_range("sweep wall time", &tx)?,
+        log_range("sweep L1(density)", &ty)?,
+    ))
 }
 
 /// Axis-aligned pixel box, for keeping annotations apart.
@@ -138,7 +147,7 @@ fn draw_sweep(
     let front_label = "Pareto front".to_string();
     let mut names: Vec<String> = series.iter().map(|s| s.name.clone()).collect();
     names.push(front_label.clone());
-    let legend_w = (widest(root, &names, &legend_style) + 100).clamp(260, width * 2 / 5);
+    let legend_w = (widest(root, &names, &legend_style) + 100).clamp(260, width * 3 / 10);
     let (plot_area, legend_area) = body.split_horizontally(width - legend_w);
 
     let xt = Ticks::log(x_range, 10);
@@ -246,9 +255,36 @@ fn draw_sweep(
     Ok(())
 }
 
-/// Writes each Pareto-front point's label next to it, at the first of a few
-/// candidate positions that stays inside the plot and clear of other labels
-/// (and, if possible, of markers). Labels that fit nowhere are left out.
+/// The text a point is annotated with: its label, unless every usable point has the
+/// same label (it then tells the runs apart by nothing), when a front point is named
+/// by its series and the others are not annotated.
+pub(super) fn annotation(
+    series: &[SweepSeries],
+    (s, p): (usize, usize),
+    on_front: bool,
+    usable: &dyn Fn(&SweepPoint) -> bool,
+) -> String {
+    let mut labels = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| usable(p))
+        .map(|p| p.label.as_str());
+    let first = labels.next().unwrap_or("");
+    let informative = labels.any(|l| l != first);
+    let point = &series[s].points[p];
+    if informative {
+        point.label.clone()
+    } else if on_front {
+        series[s].name.clone()
+    } else {
+        String::new()
+    }
+}
+
+/// Writes the Pareto-front points' labels next to them, then those of the other
+/// points, each at the first of a few candidate positions that stays inside the plot
+/// and clear of other labels (and, for the other points, of markers). Labels that fit
+/// nowhere are left out; the legend's marker still names the series.
 fn annotate_front<CT>(
     root: &Area,
     chart: &ChartContext<'_, BitMapBackend<'_>, CT>,
@@ -277,12 +313,31 @@ where
     let h = (ANNOTATION_PX * 1.05).round() as i32;
     let above = (ANNOTATION_PX * 0.3).round() as i32;
     let mut placed: Vec<PixelBox> = Vec::new();
-    for (&(s, p), pt) in front.iter().zip(front_pts) {
-        let label = &series[s].points[p].label;
+    // (series, point), its coordinates, whether it is on the front.
+    type Todo = ((usize, usize), (f64, f64), bool);
+    let others: Vec<Todo> = series
+        .iter()
+        .enumerate()
+        .flat_map(|(s, ser)| {
+            ser.points
+                .iter()
+                .enumerate()
+                .filter(|(_, q)| usable(q))
+                .map(move |(p, q)| ((s, p), (q.wall_seconds, q.l1_density), false))
+        })
+        .filter(|(index, _, _)| !front.contains(index))
+        .collect();
+    let todo = front
+        .iter()
+        .zip(front_pts)
+        .map(|(&index, &pt)| (index, pt, true))
+        .chain(others);
+    for ((s, p), pt, on_front) in todo {
+        let label = &annotation(series, (s, p), on_front, usable);
         if label.is_empty() {
             continue;
         }
-        let (cx, cy) = area.map_coordinate(pt);
+        let (cx, cy) = area.map_coordinate(&pt);
         let w = root.estimate_text_size(label, &style).map_err(to_msg)?.0 as i32;
         let boxes_at = |gap: i32| {
             [
@@ -318,7 +373,11 @@ where
             .chain(&far)
             .find(|b| free(b, true))
             .map(|b| (*b, true))
-            .or_else(|| near.iter().find(|b| free(b, false)).map(|b| (*b, false)));
+            .or_else(|| {
+                near.iter()
+                    .find(|b| on_front && free(b, false))
+                    .map(|b| (*b, false))
+            });
         if let Some((b, clear)) = spot {
             if clear {
                 root.draw(&Rectangle::new(
@@ -342,7 +401,74 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::testing::{files_in, png_size};
+    use crate::plot::testing::{assert_inside, files_in, ink_at_edge, png_size};
+
+    /// A sweep like `sod-matched`'s: eight series of one run each, all at the same N and
+    /// k (so the runs' own labels tell them apart by nothing), long series names.
+    fn same_resolution() -> Vec<SweepSeries> {
+        (0..8)
+            .map(|i| SweepSeries {
+                name: format!(
+                    "cfl={}, viscosity={}, conductivity={}",
+                    [0.3, 0.8][i / 4],
+                    ["constant", "morris-monaghan"][(i / 2) % 2],
+                    i % 2 == 1
+                ),
+                points: vec![SweepPoint {
+                    wall_seconds: 2.7 + 2.0 * i as f64,
+                    l1_density: 4.2e-4 + 2e-5 * ((i * 5) % 8) as f64,
+                    label: "N=7200 k=3".into(),
+                }],
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_point_inside_the_axes_labels_distinct_and_nothing_clipped() {
+        let dir = tempfile::tempdir().unwrap();
+        for (name, series, front) in [
+            ("same.png", same_resolution(), vec![(0, 0), (4, 0), (2, 0)]),
+            ("three.png", three_series(3), front_of(3)),
+        ] {
+            let total = series.iter().map(|s| s.points.len()).sum();
+            let points = series
+                .iter()
+                .flat_map(|s| s.points.iter())
+                .filter(|p| usable(p))
+                .map(|p| (p.wall_seconds, p.l1_density));
+            assert_inside(name, points, axis_ranges(&series, total).unwrap());
+            let path = dir.path().join(name);
+            plot_sweep(
+                &path,
+                "sod-matched: L1(ρ) at t = 0.2 against wall time, 1 thread",
+                &series,
+                &front,
+            )
+            .unwrap();
+            assert_eq!(
+                ink_at_edge(&path, 3),
+                None,
+                "{name}: text at the image's edge"
+            );
+        }
+        // The front's points are named apart although their labels are the same.
+        let series = same_resolution();
+        let names: Vec<String> = [(0, 0), (4, 0), (2, 0)]
+            .iter()
+            .map(|&i| annotation(&series, i, true, &usable))
+            .collect();
+        assert!(
+            names[0] != names[1] && names[1] != names[2] && names[0] != names[2],
+            "{names:?}"
+        );
+        assert_eq!(annotation(&series, (1, 0), false, &usable), "");
+        // Runs that differ in their labels are named by them, on the front or not.
+        let three = three_series(2);
+        assert_eq!(
+            annotation(&three, (1, 2), false, &usable),
+            three[1].points[2].label
+        );
+    }
 
     fn pt(t: f64, e: f64) -> SweepPoint {
         SweepPoint {

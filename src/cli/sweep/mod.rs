@@ -289,9 +289,17 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         scene: base.name.clone(),
         t_end: base.t_end,
         window: base.l1_window,
-        threads: format!("{threads} threads"),
+        threads: threads_text(threads),
     };
     write_outputs(out, &described, &rows)
+}
+
+/// "1 thread", "2 threads".
+fn threads_text(threads: usize) -> String {
+    match threads {
+        1 => "1 thread".to_string(),
+        n => format!("{n} threads"),
+    }
 }
 
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
@@ -299,7 +307,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let merged = shard::merge_shards(&args.shards)?;
     run::prepare_output(&args.out)?;
     let threads = match merged.threads {
-        (lo, hi) if lo == hi => format!("{lo} threads"),
+        (lo, hi) if lo == hi => threads_text(lo),
         (lo, hi) => format!("{lo}-{hi} threads"),
     };
     crate::say!(
@@ -328,7 +336,7 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
         .map(|[a, b]| format!(", {a} < x < {b}"))
         .unwrap_or_default();
     let title = format!(
-        "{}: L1(rho) at t = {}{window} against step-loop wall time, {}",
+        "{}: L₁(ρ) at t = {}{window} against step-loop wall time, {}",
         described.scene, described.t_end, described.threads
     );
     let png = out.join("sweep.png");
