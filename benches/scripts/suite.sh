@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# benches/scripts/suite.sh BIN [ROUNDS]: the issue-11 figures, alternating sph1d (BIN) and
+# benches/scripts/suite.sh BIN [ROUNDS]: sph1d's speed beside a reference, alternating sph1d (BIN) and
 # the minimal reference step of ../shared/limit (built as its README says; SPHLIMIT=path
 # for another build), ROUNDS times (default 5). Prints particle-updates/s per run.
 bin=$1; rounds=${2:-5}
