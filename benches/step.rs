@@ -14,7 +14,7 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use sph1d::scene::Scene;
 use sph1d::sph::hydro::{self, ForceWorkspace, Viscosity};
 use sph1d::sph::kernel::CubicSpline;
-use sph1d::sph::neighbors::{GridFinder, NeighborFinder};
+use sph1d::sph::neighbors::{GridFinder, NeighborFinder, SupportCounts};
 use sph1d::step::Simulation;
 
 const SIZES: [usize; 4] = [3_600, 36_000, 360_000, 3_600_000];
@@ -84,25 +84,28 @@ fn passes(c: &mut Criterion) {
         let mut p = simulation.particles;
         let length = scene.length;
         group.throughput(Throughput::Elements(n as u64));
+        let mut counts = SupportCounts::default();
         group.bench_with_input(BenchmarkId::new("smoothing_lengths", n), &n, |b, _| {
             b.iter(|| {
-                GridFinder.smoothing_lengths_into(
+                GridFinder.smoothing_lengths_and_counts_into(
                     &p.position,
                     &p.id,
                     length,
                     k,
                     &mut p.smoothing_length,
+                    &mut counts,
                 )
             })
         });
         group.bench_with_input(BenchmarkId::new("density", n), &n, |b, _| {
             b.iter(|| {
-                hydro::density_into(
+                hydro::density_within_into(
                     &CubicSpline,
                     &p.position,
                     &p.mass,
                     &p.smoothing_length,
                     length,
+                    &counts,
                     &mut p.density,
                 )
             })
@@ -115,7 +118,7 @@ fn passes(c: &mut Criterion) {
         let mut workspace = ForceWorkspace::default();
         group.bench_with_input(BenchmarkId::new("forces", n), &n, |b, _| {
             b.iter(|| {
-                let views = hydro::force_views::<()>(&mut p, k, length);
+                let views = hydro::force_views::<()>(&mut p, &counts, k, length);
                 hydro::forces_into(
                     &CubicSpline,
                     &viscosity,

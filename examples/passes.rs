@@ -1,6 +1,7 @@
 //! Times the density and force passes alone, and the pair counts of a snapshot, many
-//! times over, and prints the minimum
-//! and median cost per particle: the minimum is what a noisy machine distorts least.
+//! times over, and prints the minimum and median cost per particle: the minimum is what
+//! a noisy machine distorts least. Where the run gathers the forces (fewer than eight
+//! slots a side), the pair-once loop is timed beside it, alternating, on the same state.
 //!
 //! `cargo run --release --example passes -- [N] [K] [STEPS]` (defaults 36000 64 20):
 //! the seed scene at N particles and K neighbours, advanced STEPS steps first so that
@@ -9,8 +10,8 @@
 use std::time::Instant;
 
 use sph1d::scene::Scene;
-use sph1d::sph::hydro::ConstantViscosity;
 use sph1d::sph::hydro::{self, ForceWorkspace, Viscosity};
+use sph1d::sph::hydro::{AveragedGradient, ConstantViscosity};
 use sph1d::sph::kernel::CubicSpline;
 use sph1d::sph::neighbors::SupportCounts;
 use sph1d::step::Simulation;
@@ -19,7 +20,7 @@ fn report(name: &str, n: usize, mut times: Vec<f64>) {
     times.sort_by(f64::total_cmp);
     let per = |t: f64| t / n as f64 * 1e9;
     println!(
-        "{name:>14}: min {:7.1} ns/particle, median {:7.1} ns/particle ({} runs)",
+        "{name:>18}: min {:7.1} ns/particle, median {:7.1} ns/particle ({} runs)",
         per(times[0]),
         per(times[times.len() / 2]),
         times.len()
@@ -49,45 +50,45 @@ fn main() {
     let repeats = (2e8 / (n * k) as f64).clamp(5.0, 2000.0) as usize;
     let mut counts = SupportCounts::default();
     counts.count_into(&p.position, &p.smoothing_length, length);
-    // As the run has it (by the support counts), then walking out from each slot.
-    for (name, counted) in [("density", true), ("density (walk)", false)] {
-        let mut times = Vec::with_capacity(repeats);
-        for _ in 0..repeats {
-            let start = Instant::now();
-            let (x, m, h) = (&p.position, &p.mass, &p.smoothing_length);
-            if counted {
-                hydro::density_within_into(&CubicSpline, x, m, h, length, &counts, &mut p.density);
-            } else {
-                hydro::density_into(&CubicSpline, x, m, h, length, &mut p.density);
-            }
-            times.push(start.elapsed().as_secs_f64());
-        }
-        report(name, n, times);
+    let mut times = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let (x, m, h) = (&p.position, &p.mass, &p.smoothing_length);
+        hydro::density_within_into(&CubicSpline, x, m, h, length, &counts, &mut p.density);
+        times.push(start.elapsed().as_secs_f64());
     }
+    report("density", n, times);
     let viscosity = Viscosity {
         alpha: scene.sph.alpha,
         beta: scene.sph.beta,
         epsilon: scene.sph.epsilon,
     };
     let mut workspace = ForceWorkspace::default();
-    // As the run has them (ending at the support counts), then ending at the reach.
-    for (name, counted) in [("forces", true), ("forces (reach)", false)] {
-        let mut times = Vec::with_capacity(repeats);
-        for _ in 0..repeats {
+    // The force loop the run picks; where it gathers (short supports), the pair-once
+    // loop beside it on the same state, the two alternating.
+    let gathers = hydro::gathers(k, n);
+    let loops: &[&str] = if gathers {
+        &["forces (gathered)", "forces (pair-once)"]
+    } else {
+        &["forces (pair-once)"]
+    };
+    let mut times = vec![Vec::with_capacity(repeats); loops.len()];
+    for _ in 0..repeats {
+        for (l, times) in times.iter_mut().enumerate() {
             let start = Instant::now();
-            let mut views = hydro::force_views::<()>(&mut p, k, length);
-            views.input.counts = counted.then_some(&counts);
-            hydro::forces_into(
-                &CubicSpline,
-                &viscosity,
-                &ConstantViscosity,
-                &sph1d::sph::hydro::AveragedGradient,
-                &views.input,
-                &mut workspace,
-                views.output,
-            );
+            let views = hydro::force_views::<()>(&mut p, &counts, k, length);
+            let (input, output) = (views.input, views.output);
+            let (kernel, pressure) = (&CubicSpline, &AveragedGradient);
+            let (visc, scale, ws) = (&viscosity, &ConstantViscosity, &mut workspace);
+            if gathers && l == 0 {
+                hydro::gathered_forces_into(kernel, visc, scale, pressure, &input, ws, output);
+            } else {
+                hydro::pair_once_forces_into(kernel, visc, scale, pressure, &input, ws, output);
+            }
             times.push(start.elapsed().as_secs_f64());
         }
+    }
+    for (name, times) in loops.iter().zip(times) {
         report(name, n, times);
     }
     // Counted at output times only, not every step.

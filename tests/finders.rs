@@ -160,8 +160,9 @@ fn sort_finder_does_not_need_order() {
 
 #[test]
 fn lattice_density_from_finder_smoothing_lengths_is_exact() {
-    use sph1d::sph::hydro::density_into;
+    use sph1d::sph::hydro::density_within_into;
     use sph1d::sph::kernel::CubicSpline;
+    use sph1d::sph::neighbors::SupportCounts;
     let (n, length, rho0) = (3600usize, 1.0, 0.125);
     let dx = length / n as f64;
     let position: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * dx).collect();
@@ -169,9 +170,25 @@ fn lattice_density_from_finder_smoothing_lengths_is_exact() {
     let mass = vec![rho0 * dx; n];
     for k in [4, 8, 64] {
         let mut h = vec![0.0; n];
-        GridFinder.smoothing_lengths_into(&position, &id, length, k, &mut h);
+        let mut counts = SupportCounts::default();
+        GridFinder.smoothing_lengths_and_counts_into(
+            &position,
+            &id,
+            length,
+            k,
+            &mut h,
+            &mut counts,
+        );
         let mut density = vec![0.0; n];
-        density_into(&CubicSpline, &position, &mass, &h, length, &mut density);
+        density_within_into(
+            &CubicSpline,
+            &position,
+            &mass,
+            &h,
+            length,
+            &counts,
+            &mut density,
+        );
         for (i, rho) in density.iter().enumerate() {
             assert!(
                 (rho - rho0).abs() < 1e-10 * rho0,

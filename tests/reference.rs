@@ -414,12 +414,11 @@ fn forces_fast<K: Kernel>(
     forces_fast_by(Loop::PairOnce, kernel, viscosity, scale, form, s)
 }
 
-/// The fast force loops: pair-once, ending each walk at the reach or (`Counted`) at
-/// the support counts, and gathered.
+/// The fast force loops: pair-once, ending each walk at the support counts, and
+/// gathered.
 #[derive(Clone, Copy, Debug)]
 enum Loop {
     PairOnce,
-    Counted,
     Gathered,
 }
 
@@ -435,6 +434,8 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
     let n = s.len();
     let (mut acceleration, mut energy_rate) = (vec![0.0; n], vec![0.0; n]);
     let mut signal = vec![0.0; n];
+    let mut counts = SupportCounts::default();
+    counts.count_into(&s.position, &s.smoothing_length, s.length);
     let input = ForceInput {
         position: &s.position,
         velocity: &s.velocity,
@@ -444,18 +445,8 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         sound_speed: &s.sound_speed,
         smoothing_length: &s.smoothing_length,
         slots_per_side: s.slots_per_side(),
-        counts: None,
+        counts: &counts,
         length: s.length,
-    };
-    let mut counts = SupportCounts::default();
-    let input = if let Loop::Counted = which {
-        counts.count_into(&s.position, &s.smoothing_length, s.length);
-        ForceInput {
-            counts: Some(&counts),
-            ..input
-        }
-    } else {
-        input
     };
     let output = ForceOutput {
         acceleration: &mut acceleration,
@@ -473,7 +464,7 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         output: ForceOutput,
     ) {
         let _: Option<()> = match which {
-            Loop::PairOnce | Loop::Counted => {
+            Loop::PairOnce => {
                 let mut workspace = ForceWorkspace::default();
                 hydro::pair_once_forces_into(
                     kernel,
@@ -578,15 +569,13 @@ fn density_matches_all_pairs() {
             let s = Disordered::new(jump, PARTICLES, seed as u64).rotated(rotation);
             each_kernel!(kernel => {
                 let mut density = vec![0.0; s.len()];
-                hydro::density_into(&kernel, &s.position, &s.mass, &s.smoothing_length, s.length, &mut density);
                 let what = format!("{jump:?} {kernel:?} density, rotated by {rotation}");
                 let reference = density_all_pairs(&kernel, &s);
-                check_all(&what, &density, &reference);
                 // Side by side in chunks, as far as each chunk's widest support.
                 let mut counts = SupportCounts::default();
                 counts.count_into(&s.position, &s.smoothing_length, s.length);
                 hydro::density_within_into(&kernel, &s.position, &s.mass, &s.smoothing_length, s.length, &counts, &mut density);
-                check_all(&format!("{what}, by the support counts"), &density, &reference);
+                check_all(&what, &density, &reference);
             });
         }
     }
@@ -626,35 +615,33 @@ fn forces_match(form: Form, switched: bool) {
     for (seed, jump) in JUMPS.into_iter().enumerate() {
         each_kernel!(kernel => {
             let what = format!("{jump:?} {kernel:?} {form:?} switched {switched}");
-            // Both pair-once walks, ending at the reach and (side by side where they
-            // can) at the support counts, also with the positions' drop mid-array.
+            // The pair-once walks, side by side where they can, also with the
+            // positions' drop mid-array.
             for rotation in [0, PARTICLES / 3] {
                 let s = Disordered::new(jump, PARTICLES, 10 + seed as u64).rotated(rotation);
                 let switch = SwitchedViscosity {
                     alpha: &s.alpha,
                     half_inverse_alpha_max: 0.5 / viscosity.alpha,
                 };
-                for which in [Loop::PairOnce, Loop::Counted] {
-                    let (fast, reference) = if switched {
-                        (
-                            forces_fast_by(which, &kernel, &viscosity, &switch, form, &s),
-                            forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, None),
-                        )
-                    } else {
-                        (
-                            forces_fast_by(which, &kernel, &viscosity, &ConstantViscosity, form, &s),
-                            forces_all_pairs(&kernel, &viscosity, &ConstantViscosity, form, &s, None, None),
-                        )
-                    };
-                    let what = format!("{what}, rotated by {rotation}, {which:?}");
-                    check_all(&format!("{what}: dv/dt"), &fast.0, &reference.0);
-                    check_all(&format!("{what}: du/dt"), &fast.1, &reference.1);
-                    let signal: Vec<Sum> =
-                        reference.2.iter().map(|&v| Sum { value: v, scale: v }).collect();
-                    check_all(&format!("{what}: signal velocity"), &fast.2, &signal);
-                    assert_eq!(fast.3, reference.3, "{what}: pair counts");
-                    assert!(reference.3.iter().any(|&p| p > 16), "{what}: too few pairs to test");
-                }
+                let (fast, reference) = if switched {
+                    (
+                        forces_fast(&kernel, &viscosity, &switch, form, &s),
+                        forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, None),
+                    )
+                } else {
+                    (
+                        forces_fast(&kernel, &viscosity, &ConstantViscosity, form, &s),
+                        forces_all_pairs(&kernel, &viscosity, &ConstantViscosity, form, &s, None, None),
+                    )
+                };
+                let what = format!("{what}, rotated by {rotation}");
+                check_all(&format!("{what}: dv/dt"), &fast.0, &reference.0);
+                check_all(&format!("{what}: du/dt"), &fast.1, &reference.1);
+                let signal: Vec<Sum> =
+                    reference.2.iter().map(|&v| Sum { value: v, scale: v }).collect();
+                check_all(&format!("{what}: signal velocity"), &fast.2, &signal);
+                assert_eq!(fast.3, reference.3, "{what}: pair counts");
+                assert!(reference.3.iter().any(|&p| p > 16), "{what}: too few pairs to test");
             }
         });
     }
@@ -719,7 +706,7 @@ fn reconstructed_viscosity_forces_match_all_pairs() {
                         forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, Some(&gradient)),
                     ),
                     (
-                        forces_fast_by(Loop::Counted, &kernel, &viscosity, &switched, form, &s),
+                        forces_fast_by(Loop::PairOnce, &kernel, &viscosity, &switched, form, &s),
                         forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, Some(&gradient)),
                     ),
                 ] {
@@ -910,7 +897,12 @@ fn density_mode_density_and_omega_match_all_pairs() {
             let n = s.len();
             let mut h = vec![0.0; n];
             let (mut density, mut omega) = (vec![0.0; n], vec![0.0; n]);
-            smoothing::solve_into(&kernel, 1.2, &s.position, &s.mass, s.length, &mut h, &mut density, &mut omega)
+            smoothing::solve_into(&kernel, 1.2, &s.position, &s.mass, s.length, smoothing::Solved {
+                smoothing_length: &mut h,
+                density: &mut density,
+                omega: &mut omega,
+                counts: &mut SupportCounts::default(),
+            })
                 .unwrap();
             let mut solved = Disordered::new(jump, PARTICLES, 40 + seed as u64);
             solved.smoothing_length.clone_from(&h);

@@ -118,7 +118,8 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
     use sph1d::sph::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
     use sph1d::sph::hydro::{AveragedGradient, GradH, PairPressure};
     use sph1d::sph::kernel::CubicSpline;
-    use sph1d::sph::smoothing::solve_into;
+    use sph1d::sph::neighbors::SupportCounts;
+    use sph1d::sph::smoothing::{solve_into, Solved};
 
     let (n, length, gamma, eta) = (200, 1.0, 1.4, 1.2);
     let dx = length / n as f64;
@@ -133,26 +134,30 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
     let entropy: Vec<f64> = base.iter().map(|&x| 1.0 + 0.3 * (tau * x).cos()).collect();
     let solve = |position: &[f64]| {
         let (mut h, mut rho, mut omega) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut counts = SupportCounts::default();
         solve_into(
             &CubicSpline,
             eta,
             position,
             &mass,
             length,
-            &mut h,
-            &mut rho,
-            &mut omega,
+            Solved {
+                smoothing_length: &mut h,
+                density: &mut rho,
+                omega: &mut omega,
+                counts: &mut counts,
+            },
         )
-        .map(|summary| (h, rho, omega, summary.slots_per_side))
+        .map(|summary| (h, rho, omega, summary.slots_per_side, counts))
         .unwrap()
     };
     let thermal_energy = |position: &[f64]| {
-        let (_, rho, _, _) = solve(position);
+        let (_, rho, _, _, _) = solve(position);
         (0..n)
             .map(|j| mass[j] * entropy[j] * rho[j].powf(gamma - 1.0) / (gamma - 1.0))
             .sum::<f64>()
     };
-    let (h, rho, omega, slots) = solve(&base);
+    let (h, rho, omega, slots, counts) = solve(&base);
     let pressure: Vec<f64> = (0..n).map(|j| entropy[j] * rho[j].powf(gamma)).collect();
     let sound_speed: Vec<f64> = (0..n)
         .map(|j| (gamma * pressure[j] / rho[j]).sqrt())
@@ -168,7 +173,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             sound_speed: &sound_speed,
             smoothing_length: &h,
             slots_per_side: slots,
-            counts: None,
+            counts: &counts,
             length,
         };
         let (mut a, mut dudt, mut vsig) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);

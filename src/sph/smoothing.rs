@@ -46,7 +46,7 @@ use rayon::prelude::*;
 
 use crate::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::neighbors::{periodic_distance, periodic_separation, ring_slot};
+use crate::sph::neighbors::{periodic_distance, periodic_separation, ring_slot, SupportCounts};
 
 /// Relative tolerance on the density constraint, $|f| \le$ `TOLERANCE` $\eta m_i / h$.
 pub const TOLERANCE: f64 = 1e-10;
@@ -100,8 +100,9 @@ pub struct Solution {
     pub density: f64,
     /// $\Omega_i$.
     pub omega: f64,
-    /// Most slots within $2h_i$ on either side of slot $i$.
-    pub slots_per_side: usize,
+    /// Slots within $2h_i$ just before and just after slot $i$: its support counts
+    /// $(b_i, a_i)$ ([`SupportCounts`]).
+    pub support: (u32, u32),
     /// Evaluations of $f$.
     pub iterations: u32,
     /// How many of them were bisection steps.
@@ -131,11 +132,12 @@ pub struct Failure {
     pub error: SmoothingError,
 }
 
-/// $\rho_i(h)$, $\sum_j m_j \partial W/\partial h$ and the slots within reach, at one $h$.
+/// $\rho_i(h)$, $\sum_j m_j \partial W/\partial h$ and the slots within reach before and
+/// after slot $i$, at one $h$.
 struct Sums {
     density: f64,
     density_dh: f64,
-    slots: usize,
+    support: (u32, u32),
 }
 
 /// The sums of slot `i` at smoothing length `h`, or `None` when the support holds half
@@ -155,7 +157,7 @@ fn sums_at<K: Kernel>(
     // h rho(h) and h^2 d rho / dh, scaled at the end.
     let mut density = mass[i] * kernel.w(0.0);
     let mut density_dh = mass[i] * kernel.dw_dh(0.0);
-    let mut slots = 0;
+    let mut support = (0, 0);
     let cap = (n - 1) / 2;
     for forward in [true, false] {
         let mut j = i;
@@ -175,12 +177,16 @@ fn sums_at<K: Kernel>(
             density_dh += mass[j] * kernel.dw_dh(q);
             s += 1;
         }
-        slots = slots.max(s);
+        if forward {
+            support.1 = s as u32;
+        } else {
+            support.0 = s as u32;
+        }
     }
     Some(Sums {
         density: density * inverse_h,
         density_dh: density_dh * (inverse_h * inverse_h),
-        slots,
+        support,
     })
 }
 
@@ -245,7 +251,7 @@ pub fn solve<K: Kernel>(
                 smoothing_length: h,
                 density: sums.density,
                 omega,
-                slots_per_side: sums.slots,
+                support: sums.support,
                 iterations: iteration,
                 bisections,
             });
@@ -282,7 +288,8 @@ pub fn solve<K: Kernel>(
 }
 
 /// The sums of [`sums_at`] for the eight slots from `i0` on, lane `l` for slot
-/// `i0 + l` at smoothing length `h[l]`, walking at most `widest` slots out on each side
+/// `i0 + l` at smoothing length `h[l]` (the support counts as whole numbers, before
+/// then after), walking at most `widest` slots out on each side
 /// (so that every load stays within the slot array); `None` when a lane's support still
 /// holds the slot `widest` out, where [`sums_at`] would walk on. Each lane adds its
 /// terms in [`sums_at`]'s order, and the slots past its first one out of reach add
@@ -296,7 +303,7 @@ fn group_sums_at<K: Kernel>(
     i0: usize,
     widest: usize,
     h: F64x8,
-) -> Option<[F64x8; 3]> {
+) -> Option<[F64x8; 4]> {
     let zero = F64x8::splat(0.0);
     let reach = F64x8::splat(SUPPORT) * h;
     let inverse_h = F64x8::splat(1.0) / h;
@@ -304,7 +311,7 @@ fn group_sums_at<K: Kernel>(
     let own_mass = F64x8::load_from(mass, i0);
     let mut density = own_mass * kernel.w(zero);
     let mut density_dh = own_mass * kernel.dw_dh(zero);
-    let mut slots = zero;
+    let mut support = [zero; 2];
     for forward in [true, false] {
         // Lanes whose walk on this side has not yet met a slot out of reach.
         let mut within = zero.ge(zero);
@@ -326,12 +333,13 @@ fn group_sums_at<K: Kernel>(
         if !F64x8::none(within) {
             return None;
         }
-        slots = slots.max(count);
+        support[usize::from(forward)] = count;
     }
     Some([
         density * inverse_h,
         density_dh * (inverse_h * inverse_h),
-        slots,
+        support[0],
+        support[1],
     ])
 }
 
@@ -375,12 +383,12 @@ fn solve_group<K: Kernel>(
         smoothing_length: 0.0,
         density: 0.0,
         omega: 0.0,
-        slots_per_side: 0,
+        support: (0, 0),
         iterations: 0,
         bisections: 0,
     }; LANES];
     for iteration in 1..=MAX_ITERATIONS {
-        let [density, density_dh, slots] =
+        let [density, density_dh, before, after] =
             group_sums_at(kernel, position, mass, length, i0, widest, h)?;
         let f = density - target / h;
         if !F64x8::all(!active | finite(f)) {
@@ -399,14 +407,14 @@ fn solve_group<K: Kernel>(
                 out
             };
             let (hs, rhos, omegas) = (lanes(h), lanes(density), lanes(omega));
-            let (slots, counts) = (lanes(slots), lanes(bisections));
+            let (before, after, counts) = (lanes(before), lanes(after), lanes(bisections));
             for (l, solution) in solutions.iter_mut().enumerate() {
                 if lane(converged, l) {
                     *solution = Solution {
                         smoothing_length: hs[l],
                         density: rhos[l],
                         omega: omegas[l],
-                        slots_per_side: slots[l] as usize,
+                        support: (before[l] as u32, after[l] as u32),
                         iterations: iteration,
                         bisections: counts[l] as u32,
                     };
@@ -440,24 +448,43 @@ fn solve_group<K: Kernel>(
     None
 }
 
-/// Solves every slot: `smoothing_length` holds the starting guesses (the previous
-/// step's $h$; zero or NaN for none) and receives $h_i$, with $\rho_i$ in `density` and
-/// $\Omega_i$ in `omega`. On failure the first failing slot is reported and the outputs
-/// are partly updated.
-#[allow(clippy::too_many_arguments)]
+/// What [`solve_into`] writes for every slot: $h_i$ (holding the starting guesses on
+/// entry: the previous step's $h$, zero or NaN for none), $\rho_i$, $\Omega_i$ and the
+/// support counts $(b_i, a_i)$ of the solved $h_i$, which the density and force loops
+/// end their walks at.
+pub struct Solved<'a> {
+    /// $h_i$: the starting guesses on entry, the solutions on return.
+    pub smoothing_length: &'a mut [f64],
+    /// $\rho_i(h_i)$.
+    pub density: &'a mut [f64],
+    /// $\Omega_i$.
+    pub omega: &'a mut [f64],
+    /// $(b_i, a_i)$, resized to the slots.
+    pub counts: &'a mut SupportCounts,
+}
+
+/// Solves every slot into `solved`. On failure the first failing slot is reported and
+/// the outputs are partly updated.
 pub fn solve_into<K: Kernel>(
     kernel: &K,
     eta: f64,
     position: &[f64],
     mass: &[f64],
     length: f64,
-    smoothing_length: &mut [f64],
-    density: &mut [f64],
-    omega: &mut [f64],
+    solved: Solved<'_>,
 ) -> Result<Summary, Failure> {
+    let Solved {
+        smoothing_length,
+        density,
+        omega,
+        counts,
+    } = solved;
+    counts.resize(position.len());
     let none = || Ok(Summary::default());
     let add = |summary: Summary, solution: &Solution| Summary {
-        slots_per_side: summary.slots_per_side.max(solution.slots_per_side),
+        slots_per_side: summary
+            .slots_per_side
+            .max(solution.support.0.max(solution.support.1) as usize),
         max_smoothing_length: summary.max_smoothing_length.max(solution.smoothing_length),
         iterations: summary.iterations + u64::from(solution.iterations),
         bisections: summary.bisections + u64::from(solution.bisections),
@@ -466,9 +493,11 @@ pub fn solve_into<K: Kernel>(
         .par_chunks_mut(LANES)
         .zip(density.par_chunks_mut(LANES))
         .zip(omega.par_chunks_mut(LANES))
+        .zip(counts.before.par_chunks_mut(LANES))
+        .zip(counts.after.par_chunks_mut(LANES))
         .enumerate()
         .with_min_len(crate::PAR_MIN_LEN / LANES)
-        .map(|(group, ((h, rho), om))| {
+        .map(|(group, ((((h, rho), om), before), after))| {
             let i0 = group * LANES;
             let mut summary = Summary::default();
             let together = match <&[f64; LANES]>::try_from(&*h) {
@@ -482,6 +511,7 @@ pub fn solve_into<K: Kernel>(
                     h[l] = solution.smoothing_length;
                     rho[l] = solution.density;
                     om[l] = solution.omega;
+                    (before[l], after[l]) = solution.support;
                     summary = add(summary, solution);
                 }
                 return Ok(summary);
@@ -497,6 +527,7 @@ pub fn solve_into<K: Kernel>(
                 h[l] = solution.smoothing_length;
                 rho[l] = solution.density;
                 om[l] = solution.omega;
+                (before[l], after[l]) = solution.support;
                 summary = add(summary, &solution);
             }
             Ok(summary)

@@ -129,9 +129,9 @@ impl Simulation {
         kernel: &K,
     ) -> Result<(), Instability> {
         let (gas, length) = (self.gas, self.scene.length);
-        // With support counts, each chunk's slots side by side, as far as its widest
-        // support ([`hydro::densities_within`]).
-        let counts = self.walks_end_at_counts().then_some(&self.workspace.counts);
+        // Each chunk's slots side by side, as far as its widest support
+        // ([`hydro::densities_within`]).
+        let counts = &self.workspace.counts;
         let p = &mut self.particles;
         let (x, v, m, h, u) = (
             &p.position,
@@ -149,17 +149,8 @@ impl Simulation {
             .with_min_len(crate::PAR_MIN_LEN / LANES)
             .filter_map(|(chunk, ((rho, pressure), c))| {
                 let i0 = chunk * LANES;
-                match counts {
-                    Some(counts) => {
-                        let sides = counts.widest(i0, rho.len());
-                        hydro::densities_within(kernel, x, m, h, length, i0, sides, rho);
-                    }
-                    None => {
-                        for (l, rho) in rho.iter_mut().enumerate() {
-                            *rho = hydro::density_of(kernel, x, m, h, length, i0 + l);
-                        }
-                    }
-                }
+                let sides = counts.widest(i0, rho.len());
+                hydro::densities_within(kernel, x, m, h, length, i0, sides, rho);
                 // The chunk's own densities, at offset 0.
                 let state = (&x[i0..], &v[i0..], &rho[..], &u[i0..]);
                 equation_of_state_of_chunk(gas, 0, state, pressure, c)

@@ -117,37 +117,20 @@ impl Simulation {
         })
     }
 
-    /// Whether the force loop ends its walks at the neighbour finder's support counts:
-    /// the pair-once loop does (with neighbour smoothing), the gathered one has no use
-    /// for them, and then the finder does not count them.
-    pub(super) fn walks_end_at_counts(&self) -> bool {
-        !hydro::gathers(self.scene.sph.neighbors, self.particles.len())
-    }
-
-    /// $h_i$ from the neighbour finder; returns the largest, checked against $L/4$.
+    /// $h_i$ and their support counts from the neighbour finder; returns the largest
+    /// $h_i$, checked against $L/4$.
     pub(super) fn smoothing_lengths_from_neighbors(&mut self) -> Result<f64, Instability> {
         let length = self.scene.length;
         let k = self.scene.sph.neighbors;
-        let counted = self.walks_end_at_counts();
         let p = &mut self.particles;
-        let max_smoothing_length = if !counted {
-            self.finder.smoothing_lengths_into(
-                &p.position,
-                &p.id,
-                length,
-                k,
-                &mut p.smoothing_length,
-            )
-        } else {
-            self.finder.smoothing_lengths_and_counts_into(
-                &p.position,
-                &p.id,
-                length,
-                k,
-                &mut p.smoothing_length,
-                &mut self.workspace.counts,
-            )
-        };
+        let max_smoothing_length = self.finder.smoothing_lengths_and_counts_into(
+            &p.position,
+            &p.id,
+            length,
+            k,
+            &mut p.smoothing_length,
+            &mut self.workspace.counts,
+        );
         let reach = SUPPORT * max_smoothing_length;
         if reach.is_nan() || reach >= 0.5 * length {
             let slot = p
@@ -171,19 +154,13 @@ impl Simulation {
     }
 
     /// Density by summation at the current positions and smoothing lengths, with the
-    /// same loop as the force pass's: by the support counts
-    /// ([`Simulation::smoothing_lengths_from_neighbors`] left them) where the force
-    /// loop ends its walks at them.
+    /// same loop as the force pass's, by the support counts that
+    /// [`Simulation::smoothing_lengths_from_neighbors`] left.
     pub(super) fn density<K: Kernel>(&mut self, kernel: &K) {
-        let counted = self.walks_end_at_counts();
         let p = &mut self.particles;
         let (x, m, h, length) = (&p.position, &p.mass, &p.smoothing_length, self.scene.length);
-        if counted {
-            let counts = &self.workspace.counts;
-            hydro::density_within_into(kernel, x, m, h, length, counts, &mut p.density);
-        } else {
-            hydro::density_into(kernel, x, m, h, length, &mut p.density);
-        }
+        let counts = &self.workspace.counts;
+        hydro::density_within_into(kernel, x, m, h, length, counts, &mut p.density);
     }
 
     /// Density, EOS and forces with one kernel: the kernel is chosen once per pass, and
@@ -209,8 +186,8 @@ impl Simulation {
             }
             None => {
                 let p = &mut self.particles;
-                let omega = &mut self.workspace.omega;
-                omega.resize(p.len(), 0.0);
+                let ws = &mut self.workspace;
+                ws.omega.resize(p.len(), 0.0);
                 let start = Instant::now();
                 let solved = smoothing::solve_into(
                     kernel,
@@ -218,9 +195,12 @@ impl Simulation {
                     &p.position,
                     &p.mass,
                     length,
-                    &mut p.smoothing_length,
-                    &mut p.density,
-                    omega,
+                    smoothing::Solved {
+                        smoothing_length: &mut p.smoothing_length,
+                        density: &mut p.density,
+                        omega: &mut ws.omega,
+                        counts: &mut ws.counts,
+                    },
                 );
                 match solved {
                     Ok(summary) => {
@@ -257,12 +237,13 @@ impl Simulation {
         let reconstruction = self
             .reconstruction
             .map(|r| (r, self.workspace.velocity_gradient.as_slice()));
-        let walks_end_at_counts = self.walks_end_at_counts();
-        let views = hydro::force_views(&mut self.particles, slots_per_side, length);
-        let (mut input, mut output, alpha) = (views.input, views.output, views.viscosity_alpha);
-        if max_smoothing_length_given && walks_end_at_counts {
-            input.counts = Some(&self.workspace.counts);
-        }
+        let views = hydro::force_views(
+            &mut self.particles,
+            &self.workspace.counts,
+            slots_per_side,
+            length,
+        );
+        let (input, mut output, alpha) = (views.input, views.output, views.viscosity_alpha);
         // The closing kick in the tiles, unless conductivity changes du/dt after them.
         let tile_kick = closing
             .filter(|_| self.kick_in_tiles && !self.scene.sph.conductivity)

@@ -222,9 +222,12 @@ impl Simulation {
                         &p.position,
                         &p.mass,
                         self.scene.length,
-                        &mut p.smoothing_length,
-                        &mut p.density,
-                        &mut ws.omega,
+                        smoothing::Solved {
+                            smoothing_length: &mut p.smoothing_length,
+                            density: &mut p.density,
+                            omega: &mut ws.omega,
+                            counts: &mut ws.counts,
+                        },
                     )
                 });
                 debug_assert!(solved.is_ok(), "the kept state solved before: {solved:?}");

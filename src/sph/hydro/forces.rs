@@ -8,8 +8,8 @@ use super::pair::{ForceWorkspace, Pairs};
 use super::pressure::PairPressure;
 use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
 use super::viscosity::PairViscosityScale;
-use crate::lanes::{lane, F64x8, Lanes, Real, SlotIndex, LANES};
-use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::lanes::{F64x8, Lanes, Real, SlotIndex, LANES};
+use crate::sph::kernel::Kernel;
 use crate::sph::neighbors::{chunk_start, ring_slot};
 
 /// Slots per tile of the force loop: the tiles are summed in parallel, each on its own,
@@ -19,11 +19,9 @@ use crate::sph::neighbors::{chunk_start, ring_slot};
 pub const TILE: usize = 256;
 
 /// One pair's contributions to both of its particles (or a chunk of eight pairs', lane
-/// by lane), zero unless the pair interacts; `within` says whether the slot lies inside
-/// the forward reach.
+/// by lane), zero unless the pair interacts.
 #[derive(Clone, Copy)]
 struct PairTerms<R: Real> {
-    within: R::Mask,
     /// $m_j F$ and $m_j H v_{ij}$ of the pair, for particle $i$.
     force: R,
     heating: R,
@@ -147,25 +145,22 @@ impl Partners {
 /// grad-h form of [`super::GradH`]).
 ///
 /// Each pair is evaluated once, from its earlier slot $i$, and its terms go to both
-/// particles. Slot $i$ visits the slots after it, nearest first: with the input's
-/// support counts, up to its forward extent (the last slot whose support, or $i$'s,
-/// holds the other, [`crate::sph::neighbors::SupportCounts::forward_extents_into`]); without,
-/// up to $k$ of them and until one lies at $r_{ij} \ge 2\max(h_i, \max_j h_j)$, the
-/// maximum over the blocks of slots that those $k$ slots touch: beyond that no pair can
-/// interact. Slots are visited in chunks of 8 (`LANES`) where they are contiguous in
-/// memory, and without counts a chunk is the last one when its farthest slot is out of
-/// reach.
+/// particles. Slot $i$ visits the slots after it, nearest first, up to its forward
+/// extent (the last slot whose support, or $i$'s, holds the other, from the input's
+/// support counts: [`crate::sph::neighbors::SupportCounts::forward_extents_into`]):
+/// beyond that no pair can interact.
 ///
-/// The slots are summed in tiles of 256 slots (`TILE`), in parallel. A tile first walks the slots
-/// before it whose pairs reach into it (its halo, at most $k$ slots, evaluated again by
-/// the tile before) and then its own slots, in slot order. Without counts, each slot of
-/// the tile adds up its own side of its forward pairs in lanes, added up at the end.
-/// With counts, the tile's slots go eight side by side where the steps stay inside the
-/// slot array (`side_by_side`): step $s$ pairs lane $l$'s slot with the slot $s$ after
-/// it, up to the chunk's widest forward extent, so that each slot's own side is summed
-/// step after step in its lane with no sum across lanes (at $k = 8$ this halves the
-/// pass); the rest go slot by slot. The partners' side of every pair goes to the tile's
-/// slots as it is found, and the two totals are added last. Every sum thus has a fixed
+/// The slots are summed in tiles of 256 slots (`TILE`), in parallel. A tile first walks
+/// the slots before it whose pairs reach into it (its halo, at most $k$ slots, evaluated
+/// again by the tile before) and then its own slots, in slot order. The tile's slots go
+/// eight side by side where the steps stay inside the slot array (`side_by_side`): step
+/// $s$ pairs lane $l$'s slot with the slot $s$ after it, up to the chunk's widest
+/// forward extent, so that each slot's own side is summed step after step in its lane
+/// with no sum across lanes; the rest (the halo, the slots near the end of the array, a
+/// partial chunk) go slot by slot, visiting their partners in chunks of 8 (`LANES`)
+/// where these are contiguous in memory and adding up their lanes at the end. The
+/// partners' side of every pair goes to the tile's slots as it is found, and the two
+/// totals are added last. Every sum thus has a fixed
 /// order, set by the slots and the tile size alone: the same on any number of threads,
 /// and for both neighbour finders (whose extents may differ only by slots that add
 /// zeros).
@@ -183,8 +178,7 @@ pub fn pair_once_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, 
 ) -> Option<O> {
     let n = input.position.len();
     let side = input.slots_per_side.min((n - 1) / 2);
-    let block = (side / 2).max(1);
-    workspace.prepare(pressure, input, block);
+    workspace.prepare(pressure, input, None);
     let walk = ForwardWalk {
         pairs: Pairs {
             kernel,
@@ -196,25 +190,21 @@ pub fn pair_once_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, 
         },
         side,
     };
-    if input.counts.is_some() {
-        walk.tiles::<true, O>(output)
-    } else {
-        walk.tiles::<false, O>(output)
-    }
+    walk.tiles(output)
 }
 
 /// What a slot's walk over its forward pairs reads: the state, the per-slot factors and
-/// the block maxima of $h$.
+/// the forward extents.
 struct ForwardWalk<'a, K, S, G> {
     pairs: Pairs<'a, K, S, G>,
     side: usize,
 }
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
-    /// The tiles of [`pair_once_forces_into`], in parallel; with `COUNTED`, each slot's walk ends
-    /// at its forward extent. With `output.then`, each tile's finish runs right after it,
-    /// and the finishes' outcomes combined are returned.
-    fn tiles<const COUNTED: bool, O: Send>(&self, output: ForceOutput<'_, O>) -> Option<O> {
+    /// The tiles of [`pair_once_forces_into`], in parallel. With `output.then`, each
+    /// tile's finish runs right after it, and the finishes' outcomes combined are
+    /// returned.
+    fn tiles<O: Send>(&self, output: ForceOutput<'_, O>) -> Option<O> {
         let tiles = output
             .acceleration
             .par_chunks_mut(TILE)
@@ -224,7 +214,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             tiles
                 .enumerate()
                 .for_each(|(tile, ((acceleration, energy_rate), signal_velocity))| {
-                    self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity)
+                    self.tile(tile, acceleration, energy_rate, signal_velocity)
                 });
             return None;
         };
@@ -238,7 +228,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                     tile,
                     ((((acceleration, energy_rate), signal_velocity), velocity), specific_energy),
                 )| {
-                    self.tile::<COUNTED>(tile, acceleration, energy_rate, signal_velocity);
+                    self.tile(tile, acceleration, energy_rate, signal_velocity);
                     let finished = FinishedTile {
                         acceleration,
                         energy_rate,
@@ -254,7 +244,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
 
     /// One tile's terms: its halo's pairs into it, then its own slots' walks.
     #[inline(always)]
-    fn tile<const COUNTED: bool>(
+    fn tile(
         &self,
         tile: usize,
         acceleration: &mut [f64],
@@ -272,11 +262,11 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let mut unused = Sums::new(0.0);
         for back in (1..=halo).rev() {
             let i = ring_slot(n, first, back, false);
-            walk.pairs_of::<false, COUNTED>(i, back, first, len, &mut partners, &mut unused);
+            walk.pairs_of::<false>(i, back, first, len, &mut partners, &mut unused);
         }
         let mut t = 0;
         while t < len {
-            if COUNTED && t + LANES <= len {
+            if t + LANES <= len {
                 if let Some(sums) = walk.side_by_side(first, t, len, &mut partners) {
                     let lanes = t..t + LANES;
                     acceleration[lanes.clone()].copy_from_slice(&sums.acceleration);
@@ -287,7 +277,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                 }
             }
             let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
-            walk.pairs_of::<true, COUNTED>(first + t, 1, first, len, &mut partners, &mut sums);
+            walk.pairs_of::<true>(first + t, 1, first, len, &mut partners, &mut sums);
             (acceleration[t], energy_rate[t], signal_velocity[t]) = sums.total();
             t += 1;
         }
@@ -300,20 +290,17 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
 
     /// The terms of pair $(i, j)$ for slot $j$ after slot $i$ (or of slot $i$'s pairs with
     /// the eight slots from $j$ on, lane by lane), zero when the pair does not interact
-    /// (outside the reach, $W'$ vanishing for both smoothing lengths, or coincident
-    /// particles). Each factor is symmetric in $(i, j)$ (the separation, $\Pi_{ij}$, the
+    /// (not ahead, $W'$ vanishing for both smoothing lengths, or coincident particles). Each factor is symmetric in $(i, j)$ (the separation, $\Pi_{ij}$, the
     /// kernel derivatives) and evaluated once; the pressure terms of both particles follow
     /// from them with the roles swapped, exactly as a loop over the pair from $j$'s side
     /// would find them. Branch-free, and with one division (in $\Pi_{ij}$):
     /// $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
     #[inline(always)]
-    fn pair_terms<R: Real, I: SlotIndex>(&self, reach: f64, i: I, j: usize) -> PairTerms<R> {
+    fn pair_terms<R: Real, I: SlotIndex>(&self, i: I, j: usize) -> PairTerms<R> {
         let p = self.pairs.pair::<R, I, true>(i, j);
         let zero = R::splat(0.0);
         // Forward: slot j lies ahead of i, at x_ij <= 0.
-        let out = -p.dx;
-        let within = out.ge(zero) & out.lt(R::splat(reach));
-        let interacts = within & p.interacts;
+        let interacts = (-p.dx).ge(zero) & p.interacts;
         let (partner_f, partner_heating) = G::pair(
             i.value_in(self.pairs.input.mass),
             p.pressure_term_j,
@@ -325,7 +312,6 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             -p.vij,
         );
         PairTerms {
-            within,
             force: R::select(interacts, p.force, zero),
             heating: R::select(interacts, p.heating, zero),
             partner_force: R::select(interacts, partner_f, zero),
@@ -334,10 +320,10 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         }
     }
 
-    /// The pairs of the eight tile slots from `t0` on, side by side (support counts
-    /// only): step $s$ pairs lane $l$'s slot $i_0 + l$ with slot $i_0 + l + s$, for $s$
-    /// up to the chunk's widest forward extent (lanes past their own extent add exact
-    /// zeros, as past the last chunk of a slot's walk). Each slot's own side is summed
+    /// The pairs of the eight tile slots from `t0` on, side by side: step $s$ pairs lane
+    /// $l$'s slot $i_0 + l$ with slot $i_0 + l + s$, for $s$ up to the chunk's widest
+    /// forward extent (lanes past their own extent add exact zeros, as past the last
+    /// chunk of a slot's walk). Each slot's own side is summed
     /// in its lane, step after step, and the partners' side of step $s$ goes to tile
     /// slots $t_0 + s, \dots$ (lanes past the tile's end to the padding; the next tile
     /// evaluates those pairs as its halo). The eight slots' own sums, or `None`, with
@@ -363,7 +349,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             .unwrap_or(0);
         let mut sums = Sums::per_lane(std::array::from_fn(|l| 2.0 * input.sound_speed[i0 + l]));
         for s in 1..=widest {
-            let t = self.pair_terms::<F64x8, Lanes>(f64::INFINITY, Lanes(i0), i0 + s);
+            let t = self.pair_terms::<F64x8, Lanes>(Lanes(i0), i0 + s);
             sums.add_chunk(&t);
             if t0 + s < len {
                 partners.add_chunk(t0 + s, &t);
@@ -373,11 +359,11 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     }
 
     /// Evaluates the pairs of slot `i` with the slots `from` steps after it and on, up to
-    /// the reach: the partners' side of each goes to `partners` when the partner lies in
-    /// the tile of `len` slots starting at `first`, and slot `i`'s own side to `own_sums`
-    /// when `OWNER` (slot `i` lies in the tile; not for its halo).
+    /// its forward extent: the partners' side of each goes to `partners` when the partner
+    /// lies in the tile of `len` slots starting at `first`, and slot `i`'s own side to
+    /// `own_sums` when `OWNER` (slot `i` lies in the tile; not for its halo).
     #[inline(always)]
-    fn pairs_of<const OWNER: bool, const COUNTED: bool>(
+    fn pairs_of<const OWNER: bool>(
         &self,
         i: usize,
         from: usize,
@@ -389,19 +375,8 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let input = self.pairs.input;
         let n = input.position.len();
         let side = self.side;
-        // The last slot to look at, and how far out pairs can interact: with the
-        // support counts the last possible partner, with any reach; else `side` slots
-        // at most, up to the first slot out of reach.
-        let (last, reach) = if COUNTED {
-            (self.pairs.factors.forward_extent(i), f64::INFINITY)
-        } else {
-            let h = input.smoothing_length[i];
-            let h_max = self
-                .pairs
-                .factors
-                .max_over(ring_slot(n, i, 1, true), ring_slot(n, i, side, true));
-            (side, SUPPORT * f64::max(h, h_max))
-        };
+        // The last slot to look at: the last possible partner.
+        let last = self.pairs.factors.forward_extent(i);
         if last == 0 || from > last {
             return;
         }
@@ -414,7 +389,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let mut s = from;
         while s <= last {
             if let Some(start) = chunk_start::<LANES>(n, i, s, true, chunk_limit) {
-                let t = self.pair_terms::<F64x8, usize>(reach, i, start);
+                let t = self.pair_terms::<F64x8, usize>(i, start);
                 if OWNER {
                     own_sums.add_chunk(&t);
                 }
@@ -422,16 +397,10 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                 // they lie outside the tile, so that the lanes need no branch.
                 let t0 = tile_slot(start);
                 partners.add_chunk(if t0 < len { t0 } else { TILE }, &t);
-                if !COUNTED && !lane(t.within, LANES - 1) {
-                    break;
-                }
                 s += LANES;
             } else {
                 let j = ring_slot(n, i, s, true);
-                let t = self.pair_terms::<f64, usize>(reach, i, j);
-                if !COUNTED && !t.within {
-                    break;
-                }
+                let t = self.pair_terms::<f64, usize>(i, j);
                 if OWNER {
                     own_sums.add_slot(&t);
                 }

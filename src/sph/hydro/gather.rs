@@ -77,7 +77,7 @@ pub fn gathered_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O
         "supports too long to gather"
     );
     let side = input.slots_per_side.min((n - 1) / 2).max(1);
-    workspace.prepare(pressure, input, side);
+    workspace.prepare(pressure, input, Some(side));
     let walk = Walk {
         pairs: Pairs {
             kernel,

@@ -32,19 +32,17 @@
 //!
 //! The pair $(i, j)$ interacts when $r_{ij} < 2\max(h_i, h_j)$. Since $2h_j$ is the
 //! distance from $j$ to its $k$-th nearest, a particle with $k$ or more others between
-//! it and $i$ lies outside both supports. The density loop looks out from slot $i$ on
-//! both sides until $r_{ij} \ge 2h_i$; with the neighbour finder's support counts, it
-//! sums eight slots side by side instead, each over the steps that the chunk's widest
-//! support spans ([`densities_within`]). The force loop evaluates each pair once, from its
-//! earlier slot: with the support counts of the neighbour finder
-//! ([`crate::sph::neighbors::SupportCounts`]), slot $i$ looks forward exactly as far as
-//! its last possible partner, eight slots side by side (each over the steps of the
-//! chunk's widest forward extent) where the steps stay inside the slot array; without them, at most $k$ slots forward, stopping earlier
-//! once $r_{ij} \ge 2\max(h_i, h_{\max})$, with $h_{\max}$ the largest smoothing length
-//! among those $k$ slots (bounded from above by block maxima). The pair's terms go to
-//! both particles, summed in a fixed order per tile of slots ([`pair_once_forces_into`]). Supports of
-//! fewer than eight slots a side are cheaper gathered from both sides, each slot summing
-//! its own side of its pairs ([`gathered_forces_into`]).
+//! it and $i$ lies outside both supports. Both loops know where each support ends from
+//! its support counts ([`crate::sph::neighbors::SupportCounts`]: the neighbour finder
+//! gives them with $h$ from the neighbour count, the $h$ solve with $h = \eta m/\rho$).
+//! The density loop sums eight slots side by side, each over the steps that the chunk's
+//! widest support spans ([`densities_within`]). The force loop evaluates each pair once,
+//! from its earlier slot: slot $i$ looks forward exactly as far as its last possible
+//! partner, eight slots side by side (each over the steps of the chunk's widest forward
+//! extent) where the steps stay inside the slot array. The pair's terms go to both
+//! particles, summed in a fixed order per tile of slots ([`pair_once_forces_into`]).
+//! Supports of fewer than eight slots a side are cheaper gathered from both sides, each
+//! slot summing its own side of its pairs ([`gathered_forces_into`]).
 //! With $h = \eta m/\rho$ ([`crate::sph::smoothing`]) $k$ is the most slots any support spans
 //! on one side, and the pressure terms take their grad-h form ([`crate::sph::hydro::GradH`]).
 //!
@@ -60,7 +58,7 @@ mod pressure;
 mod views;
 mod viscosity;
 
-pub use density::{densities_within, density_into, density_of, density_within_into};
+pub use density::{densities_within, density_within_into};
 pub use forces::pair_once_forces_into;
 pub use gather::{gathered_forces_into, gathers};
 pub use interacting::interacting_pairs_into;
@@ -112,13 +110,16 @@ mod tests {
         let mass = vec![rho0 * dx; n];
         for h in [1.0 * dx, 2.0 * dx, 16.0 * dx] {
             let smoothing_length = vec![h; n];
+            let mut counts = crate::sph::neighbors::SupportCounts::default();
+            counts.count_into(&position, &smoothing_length, length);
             let mut density = vec![0.0; n];
-            density_into(
+            density_within_into(
                 &CubicSpline,
                 &position,
                 &mass,
                 &smoothing_length,
                 length,
+                &counts,
                 &mut density,
             );
             for &rho in &density {

@@ -21,15 +21,17 @@ use crate::sph::kernel::{Kernel, SUPPORT};
 
 /// Scratch of the force loops, owned by the caller and reused every step: the
 /// per-particle factors each pair would otherwise recompute ($P_j/\rho_j^2$, or its grad-h
-/// form, and $1/h_j$), and the largest $h$ of each block of slots, which bounds how far
-/// out from slot $i$ a pair can still interact.
+/// form, and $1/h_j$), and how far out from slot $i$ a pair can still interact: the
+/// forward extents of the pair-once loop, or the largest $h$ of each block of slots for
+/// the gathered one.
 #[derive(Clone, Debug, Default)]
 pub struct ForceWorkspace {
     pub(super) pressure_term: Vec<f64>,
     pub(super) inverse_smoothing_length: Vec<f64>,
+    /// The largest $h$ of each block (gathered loop only; empty otherwise).
     block_max_smoothing_length: Vec<f64>,
     /// How many slots ahead each slot's last possible partner lies, from the support
-    /// counts when the input has them (empty otherwise).
+    /// counts (pair-once loop only; empty otherwise).
     forward_extent: Vec<u32>,
     /// Blocks hold $2^{\rm shift}$ slots, so that a slot's block is a shift away.
     block_shift: u32,
@@ -41,34 +43,36 @@ pub struct ForceWorkspace {
 const EXTENT_BLOCK: usize = 256;
 
 impl ForceWorkspace {
-    /// Fills the factors of every slot of `input`, with block maxima over blocks of
-    /// `block` slots (rounded up to a power of two: any blocks bound the reach from
-    /// above, and which ones only decides how many slots past the reach a walk looks).
-    /// With support counts, the walks need no block maxima, and the forward extents are
-    /// found over blocks of [`EXTENT_BLOCK`] slots where the ring is long enough.
+    /// Fills the factors of every slot of `input`: with `block_maxima`, the largest $h$
+    /// over blocks of that many slots (rounded up to a power of two: any blocks bound the
+    /// reach from above, and which ones only decides how many slots past the reach a walk
+    /// looks); without, the forward extents of the input's support counts, found over
+    /// blocks of [`EXTENT_BLOCK`] slots where the ring is long enough.
     pub(super) fn prepare<G: PairPressure>(
         &mut self,
         pressure: &G,
         input: &ForceInput,
-        block: usize,
+        block_maxima: Option<usize>,
     ) {
         let n = input.position.len();
         let side = input.slots_per_side.min(n.saturating_sub(1) / 2);
-        let block = match input.counts {
-            Some(_) if EXTENT_BLOCK + side < n => EXTENT_BLOCK,
-            _ => block.max(1).next_power_of_two(),
+        let block = match block_maxima {
+            Some(block) => block.max(1).next_power_of_two(),
+            None if EXTENT_BLOCK + side < n => EXTENT_BLOCK,
+            None => (side / 2).max(1).next_power_of_two(),
         };
         self.block_shift = block.trailing_zeros();
         self.pressure_term.resize(n, 0.0);
         self.inverse_smoothing_length.resize(n, 0.0);
-        self.block_max_smoothing_length
-            .resize(n.div_ceil(block), 0.0);
-        // With support counts, each slot's forward extent instead of the block maxima.
-        self.forward_extent
-            .resize(if input.counts.is_some() { n } else { 0 }, 0);
-        let fill = |b: usize, h_max: &mut f64, pressure_term: &mut [f64], inverse_h: &mut [f64]| {
+        let (maxima, extents) = match block_maxima {
+            Some(_) => (n.div_ceil(block), 0),
+            None => (0, n),
+        };
+        self.block_max_smoothing_length.resize(maxima, 0.0);
+        self.forward_extent.resize(extents, 0);
+        let fill = |b: usize, pressure_term: &mut [f64], inverse_h: &mut [f64]| {
             let first = b * block;
-            *h_max = 0.0;
+            let mut h_max = 0.0;
             for (s, (pt, ih)) in pressure_term
                 .iter_mut()
                 .zip(inverse_h.iter_mut())
@@ -78,34 +82,39 @@ impl ForceWorkspace {
                 let rho = input.density[first + s];
                 *pt = pressure.pressure_term(first + s, input.pressure[first + s], rho);
                 *ih = 1.0 / h;
-                *h_max = f64::max(*h_max, h);
+                h_max = f64::max(h_max, h);
             }
+            h_max
         };
         let blocks = self
-            .block_max_smoothing_length
-            .par_iter_mut()
-            .zip(self.pressure_term.par_chunks_mut(block))
+            .pressure_term
+            .par_chunks_mut(block)
             .zip(self.inverse_smoothing_length.par_chunks_mut(block))
             .enumerate()
             .with_min_len((crate::PAR_MIN_LEN / block).max(1));
-        match input.counts {
-            None => blocks.for_each(|(b, ((h_max, pt), ih))| fill(b, h_max, pt, ih)),
-            Some(counts) => blocks
+        if block_maxima.is_some() {
+            blocks
+                .zip(self.block_max_smoothing_length.par_iter_mut())
+                .for_each(|((b, (pt, ih)), h_max)| *h_max = fill(b, pt, ih));
+        } else {
+            let counts = input.counts;
+            blocks
                 .zip(self.forward_extent.par_chunks_mut(block))
-                .for_each(|((b, ((h_max, pt), ih)), extent)| {
-                    fill(b, h_max, pt, ih);
+                .for_each(|((b, (pt, ih)), extent)| {
+                    fill(b, pt, ih);
                     counts.forward_extents_into(b * block, side, extent);
-                }),
+                });
         }
     }
 
-    /// How many slots ahead slot `i`'s last possible partner lies (support counts only).
+    /// How many slots ahead slot `i`'s last possible partner lies (pair-once loop only).
     #[inline(always)]
     pub(super) fn forward_extent(&self, i: usize) -> usize {
         self.forward_extent[i] as usize
     }
 
-    /// Largest $h$ over slots `first..=last` (cyclically), by whole blocks.
+    /// Largest $h$ over slots `first..=last` (cyclically), by whole blocks (gathered loop
+    /// only).
     #[inline(always)]
     pub(super) fn max_over(&self, first: usize, last: usize) -> f64 {
         let block_max = &self.block_max_smoothing_length;

@@ -58,11 +58,10 @@ pub struct ForceInput<'a> {
     /// slots any support spans on one side
     /// ([`crate::sph::smoothing::Summary::slots_per_side`]).
     pub slots_per_side: usize,
-    /// The support counts of the smoothing lengths, when known
-    /// ([`crate::sph::neighbors::SupportCounts`]): each slot's walk then ends at the last
-    /// slot it can interact with. Without them it ends at the first slot beyond
-    /// $2\max(h_i, h_{\max})$; the results are the same bit for bit.
-    pub counts: Option<&'a SupportCounts>,
+    /// The support counts of the smoothing lengths
+    /// ([`crate::sph::neighbors::SupportCounts`]): each slot's walk ends at the last
+    /// slot it can interact with.
+    pub counts: &'a SupportCounts,
     /// Domain length $L$.
     pub length: f64,
 }
@@ -148,12 +147,13 @@ pub struct ForceViews<'a, O = ()> {
 }
 
 /// The views of `particles` for a force pass looking `slots_per_side` slots each way on
-/// a tube of length `length`.
-pub fn force_views<O>(
-    particles: &mut Particles,
+/// a tube of length `length`, with the support counts `counts` of its smoothing lengths.
+pub fn force_views<'a, O>(
+    particles: &'a mut Particles,
+    counts: &'a SupportCounts,
     slots_per_side: usize,
     length: f64,
-) -> ForceViews<'_, O> {
+) -> ForceViews<'a, O> {
     let p = particles;
     ForceViews {
         input: ForceInput {
@@ -165,7 +165,7 @@ pub fn force_views<O>(
             sound_speed: &p.sound_speed,
             smoothing_length: &p.smoothing_length,
             slots_per_side,
-            counts: None,
+            counts,
             length,
         },
         output: ForceOutput {

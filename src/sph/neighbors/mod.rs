@@ -34,7 +34,6 @@ pub use grid::GridFinder;
 pub use list::NeighborFinder;
 pub use ring::{
     chunk_start, nearer, periodic_distance, periodic_separation, ring_slot, separation,
-    unwrapped_run_end,
 };
 pub use sort::SortFinder;
 pub use support::SupportCounts;

@@ -1,6 +1,21 @@
 use super::*;
 use crate::sph::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
 
+/// The outputs of [`solve_into`].
+fn solved<'a>(
+    smoothing_length: &'a mut [f64],
+    density: &'a mut [f64],
+    omega: &'a mut [f64],
+    counts: &'a mut SupportCounts,
+) -> Solved<'a> {
+    Solved {
+        smoothing_length,
+        density,
+        omega,
+        counts,
+    }
+}
+
 fn lattice(n: usize, length: f64, rho0: f64) -> (Vec<f64>, Vec<f64>) {
     let dx = length / n as f64;
     let position = (0..n).map(|i| (i as f64 + 0.5) * dx).collect();
@@ -18,8 +33,14 @@ fn converges_on_a_lattice<K: Kernel>(kernel: K, name: &str) {
     for eta in [1.0, 1.2, 1.5, 2.0] {
         let mut h = vec![0.0; n];
         let (mut rho, mut omega) = (vec![0.0; n], vec![0.0; n]);
+        let mut counts = SupportCounts::default();
         let summary = solve_into(
-            &kernel, eta, &position, &mass, 1.0, &mut h, &mut rho, &mut omega,
+            &kernel,
+            eta,
+            &position,
+            &mass,
+            1.0,
+            solved(&mut h, &mut rho, &mut omega, &mut counts),
         )
         .unwrap();
         for i in 0..n {
@@ -78,11 +99,10 @@ fn cubic_spline_lattice_at_integer_eta_has_omega_one() {
         assert!((s.omega - 1.0).abs() < 1e-9, "{s:?}");
         // Neighbours at 1, ..., 2 eta - 1 spacings, and the one at 2 eta on the edge
         // (W = 0 there) counted or not as h rounds.
-        let edge = (2.0 * eta) as usize;
-        assert!(
-            s.slots_per_side == edge || s.slots_per_side == edge - 1,
-            "{s:?}"
-        );
+        let edge = (2.0 * eta) as u32;
+        for side in [s.support.0, s.support.1] {
+            assert!(side == edge || side == edge - 1, "{s:?}");
+        }
     }
 }
 
@@ -103,15 +123,14 @@ fn converges_across_a_density_jump() {
     let eta = 1.2;
     let mut h = vec![0.0; n];
     let (mut rho, mut omega) = (vec![0.0; n], vec![0.0; n]);
+    let mut counts = SupportCounts::default();
     let summary = solve_into(
         &CubicSpline,
         eta,
         &position,
         &mass,
         length,
-        &mut h,
-        &mut rho,
-        &mut omega,
+        solved(&mut h, &mut rho, &mut omega, &mut counts),
     )
     .unwrap();
     for i in 0..n {
@@ -166,10 +185,20 @@ fn grouped_against_one_particle<K: Kernel>(
     let n = position.len();
     let mut h = guesses.to_vec();
     let (mut rho, mut omega) = (vec![0.0; n], vec![0.0; n]);
+    let mut counts = SupportCounts::default();
     let summary = solve_into(
-        &kernel, eta, position, mass, length, &mut h, &mut rho, &mut omega,
+        &kernel,
+        eta,
+        position,
+        mass,
+        length,
+        solved(&mut h, &mut rho, &mut omega, &mut counts),
     )
     .unwrap();
+    // The support counts of the solved h, as a walk out from each slot finds them.
+    let mut walked = SupportCounts::default();
+    walked.count_into(position, &h, length);
+    assert_eq!(counts, walked, "eta {eta}");
     let (mut iterations, mut bisections) = (0, 0);
     for i in 0..n {
         let s = solve(&kernel, eta, position, mass, length, i, guesses[i]).unwrap();
@@ -183,6 +212,11 @@ fn grouped_against_one_particle<K: Kernel>(
             omega[i].to_bits(),
             s.omega.to_bits(),
             "eta {eta}, Omega {i}"
+        );
+        assert_eq!(
+            (counts.before[i], counts.after[i]),
+            s.support,
+            "eta {eta}, counts {i}"
         );
         iterations += u64::from(s.iterations);
         bisections += u64::from(s.bisections);
@@ -252,15 +286,14 @@ fn an_isolated_particle_is_an_error_not_a_panic() {
     );
     let mut h = vec![0.0; 5];
     let (mut rho, mut omega) = (vec![0.0; 5], vec![0.0; 5]);
+    let mut counts = SupportCounts::default();
     let failure = solve_into(
         &CubicSpline,
         8.0,
         &position,
         &mass,
         1.0,
-        &mut h,
-        &mut rho,
-        &mut omega,
+        solved(&mut h, &mut rho, &mut omega, &mut counts),
     )
     .unwrap_err();
     assert_eq!(failure.slot, 0);
