@@ -1,7 +1,6 @@
 //! Times the density and force passes alone, and the pair counts of a snapshot, many
 //! times over, and prints the minimum and median cost per particle: the minimum is what
-//! a noisy machine distorts least. Where the run gathers the forces (fewer than eight
-//! slots a side), the pair-once loop is timed beside it, alternating, on the same state.
+//! a noisy machine distorts least.
 //!
 //! `cargo run --release --example passes -- [N] [K] [STEPS]` (defaults 36000 64 20):
 //! the seed scene at N particles and K neighbours, advanced STEPS steps first so that
@@ -20,7 +19,7 @@ fn report(name: &str, n: usize, mut times: Vec<f64>) {
     times.sort_by(f64::total_cmp);
     let per = |t: f64| t / n as f64 * 1e9;
     println!(
-        "{name:>18}: min {:7.1} ns/particle, median {:7.1} ns/particle ({} runs)",
+        "{name:>14}: min {:7.1} ns/particle, median {:7.1} ns/particle ({} runs)",
         per(times[0]),
         per(times[times.len() / 2]),
         times.len()
@@ -64,33 +63,22 @@ fn main() {
         epsilon: scene.sph.epsilon,
     };
     let mut workspace = ForceWorkspace::default();
-    // The force loop the run picks; where it gathers (short supports), the pair-once
-    // loop beside it on the same state, the two alternating.
-    let gathers = hydro::gathers(k, n);
-    let loops: &[&str] = if gathers {
-        &["forces (gathered)", "forces (pair-once)"]
-    } else {
-        &["forces (pair-once)"]
-    };
-    let mut times = vec![Vec::with_capacity(repeats); loops.len()];
+    let mut times = Vec::with_capacity(repeats);
     for _ in 0..repeats {
-        for (l, times) in times.iter_mut().enumerate() {
-            let start = Instant::now();
-            let views = hydro::force_views::<()>(&mut p, &counts, k, length);
-            let (input, output) = (views.input, views.output);
-            let (kernel, pressure) = (&CubicSpline, &AveragedGradient);
-            let (visc, scale, ws) = (&viscosity, &ConstantViscosity, &mut workspace);
-            if gathers && l == 0 {
-                hydro::gathered_forces_into(kernel, visc, scale, pressure, &input, ws, output);
-            } else {
-                hydro::pair_once_forces_into(kernel, visc, scale, pressure, &input, ws, output);
-            }
-            times.push(start.elapsed().as_secs_f64());
-        }
+        let start = Instant::now();
+        let views = hydro::force_views::<()>(&mut p, &counts, k, length);
+        hydro::forces_into(
+            &CubicSpline,
+            &viscosity,
+            &ConstantViscosity,
+            &AveragedGradient,
+            &views.input,
+            &mut workspace,
+            views.output,
+        );
+        times.push(start.elapsed().as_secs_f64());
     }
-    for (name, times) in loops.iter().zip(times) {
-        report(name, n, times);
-    }
+    report("forces", n, times);
     // Counted at output times only, not every step.
     let mut times = Vec::with_capacity(repeats);
     for _ in 0..repeats {

@@ -147,7 +147,7 @@ impl Disordered {
 
     /// A state of [`Disordered::new`] with supports of at most a few slots a side: $h$
     /// of 0.5 to 1.2 local spacings, the first draw from `seed` on whose supports span
-    /// fewer than eight slots a side (what the gathered force loop is for).
+    /// fewer than eight slots a side (shorter than one chunk of the force loop).
     fn with_short_supports(jump: Jump, n: usize, seed: u64) -> Disordered {
         for attempt in 0.. {
             let mut s = Disordered::new(jump, n, seed + 1000 * attempt);
@@ -162,7 +162,7 @@ impl Disordered {
                     .abs();
                 s.smoothing_length[i] = spacing * random.between(0.5, 1.2);
             }
-            if hydro::gathers(s.slots_per_side(), n) {
+            if s.slots_per_side() < 8 {
                 return s;
             }
         }
@@ -403,28 +403,8 @@ fn forces_all_pairs<K: Kernel>(
     (acceleration, energy_rate, signal, pairs)
 }
 
-/// The pair-once force loop on `s`.
-fn forces_fast<K: Kernel>(
-    kernel: &K,
-    viscosity: &Viscosity,
-    scale: &impl PairViscosityScale,
-    form: Form,
-    s: &Disordered,
-) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<u32>) {
-    forces_fast_by(Loop::PairOnce, kernel, viscosity, scale, form, s)
-}
-
-/// The fast force loops: pair-once, ending each walk at the support counts, and
-/// gathered.
-#[derive(Clone, Copy, Debug)]
-enum Loop {
-    PairOnce,
-    Gathered,
-}
-
-/// The fast force loop `which` on `s`.
-fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
-    which: Loop,
+/// The force loop on `s`, its walks ending at the support counts.
+fn forces_fast<K: Kernel, S: PairViscosityScale>(
     kernel: &K,
     viscosity: &Viscosity,
     scale: &S,
@@ -455,7 +435,6 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         then: None,
     };
     fn run<K: Kernel, S: PairViscosityScale, G: PairPressure>(
-        which: Loop,
         kernel: &K,
         viscosity: &Viscosity,
         scale: &S,
@@ -463,45 +442,20 @@ fn forces_fast_by<K: Kernel, S: PairViscosityScale>(
         input: &ForceInput,
         output: ForceOutput,
     ) {
-        let _: Option<()> = match which {
-            Loop::PairOnce => {
-                let mut workspace = ForceWorkspace::default();
-                hydro::pair_once_forces_into(
-                    kernel,
-                    viscosity,
-                    scale,
-                    pressure,
-                    input,
-                    &mut workspace,
-                    output,
-                )
-            }
-            Loop::Gathered => {
-                let mut workspace = ForceWorkspace::default();
-                hydro::gathered_forces_into(
-                    kernel,
-                    viscosity,
-                    scale,
-                    pressure,
-                    input,
-                    &mut workspace,
-                    output,
-                )
-            }
-        };
-    }
-    match form {
-        Form::AveragedGradient => run(
-            which,
+        let mut workspace = ForceWorkspace::default();
+        let _: Option<()> = hydro::forces_into(
             kernel,
             viscosity,
             scale,
-            &AveragedGradient,
-            &input,
+            pressure,
+            input,
+            &mut workspace,
             output,
-        ),
+        );
+    }
+    match form {
+        Form::AveragedGradient => run(kernel, viscosity, scale, &AveragedGradient, &input, output),
         Form::GradH => run(
-            which,
             kernel,
             viscosity,
             scale,
@@ -706,7 +660,7 @@ fn reconstructed_viscosity_forces_match_all_pairs() {
                         forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, Some(&gradient)),
                     ),
                     (
-                        forces_fast_by(Loop::PairOnce, &kernel, &viscosity, &switched, form, &s),
+                        forces_fast(&kernel, &viscosity, &switched, form, &s),
                         forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, Some(&gradient)),
                     ),
                 ] {
@@ -723,11 +677,11 @@ fn reconstructed_viscosity_forces_match_all_pairs() {
     }
 }
 
-/// The gathered force loop (each slot its own side of its pairs, for supports of under
-/// eight slots a side) against the reference: both force forms, constant, switched and
+/// The force loop on supports of under eight slots a side (shorter than one of its
+/// chunks) against the reference: both force forms, constant, switched and
 /// reconstructed coefficients, every kernel.
 #[test]
-fn gathered_forces_match_all_pairs() {
+fn short_support_forces_match_all_pairs() {
     let viscosity = viscosity();
     // The reference's limiter (van Leer, without the close-pair factor).
     let reconstruction = Reconstruction {
@@ -752,18 +706,18 @@ fn gathered_forces_match_all_pairs() {
         };
         for form in [Form::AveragedGradient, Form::GradH] {
             each_kernel!(kernel => {
-                let what = format!("{jump:?} {kernel:?} {form:?} gathered");
+                let what = format!("{jump:?} {kernel:?} {form:?} short supports");
                 let runs = [
                     (
-                        forces_fast_by(Loop::Gathered, &kernel, &viscosity, &ConstantViscosity, form, &s),
+                        forces_fast(&kernel, &viscosity, &ConstantViscosity, form, &s),
                         forces_all_pairs(&kernel, &viscosity, &ConstantViscosity, form, &s, None, None),
                     ),
                     (
-                        forces_fast_by(Loop::Gathered, &kernel, &viscosity, &switch, form, &s),
+                        forces_fast(&kernel, &viscosity, &switch, form, &s),
                         forces_all_pairs(&kernel, &viscosity, &switch, form, &s, None, None),
                     ),
                     (
-                        forces_fast_by(Loop::Gathered, &kernel, &viscosity, &reconstructed, form, &s),
+                        forces_fast(&kernel, &viscosity, &reconstructed, form, &s),
                         forces_all_pairs(&kernel, &viscosity, &ConstantViscosity, form, &s, None, Some(&gradient)),
                     ),
                 ];
@@ -776,10 +730,6 @@ fn gathered_forces_match_all_pairs() {
                     assert_eq!(fast.3, reference.3, "{what}: pair counts");
                     assert!(reference.3.iter().any(|&p| p >= 3), "{what}: too few pairs to test");
                 }
-                // The pair-once loop on the same state agrees with it to rounding.
-                let once = forces_fast(&kernel, &viscosity, &ConstantViscosity, form, &s);
-                let gathered = forces_fast_by(Loop::Gathered, &kernel, &viscosity, &ConstantViscosity, form, &s);
-                assert_eq!(once.3, gathered.3, "{what}: pair counts of the two loops");
             });
         }
     }

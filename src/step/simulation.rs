@@ -35,8 +35,8 @@ pub(super) struct Workspace {
     pub(super) scratch: Vec<f64>,
     pub(super) scratch_u32: Vec<u32>,
     pub(super) forces: hydro::ForceWorkspace,
-    /// The support counts of the $h_i$ from the neighbour finder (neighbour smoothing
-    /// with the pair-once force loop only), which end that loop's walks.
+    /// The support counts of the $h_i$, from the neighbour finder or the $h$ solve,
+    /// which end the density and force loops' walks.
     pub(super) counts: SupportCounts,
     /// $\Omega_i$ of the grad-h terms (density smoothing only).
     pub(super) omega: Vec<f64>,

@@ -15,8 +15,8 @@ fn run(scene: &Scene, in_tiles: bool, steps: usize) -> Simulation {
 }
 
 /// The two ways of running the closing kick give the same state bit for bit: positions,
-/// velocities, energies, rates, the time and the next time step; for the pair-once loop
-/// (k = 64), the gathered one (k = 4), density smoothing and a viscosity switch.
+/// velocities, energies, rates, the time and the next time step; at k = 64, on short
+/// supports (k = 4), with density smoothing and with a viscosity switch.
 #[test]
 fn kick_in_the_force_tiles_equals_its_own_pass() {
     let cases: [&[&str]; 4] = [

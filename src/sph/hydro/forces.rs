@@ -167,7 +167,7 @@ impl Partners {
 /// With `output.then`, each tile's [`super::TileFinish`] runs on its slots as soon as
 /// they are final (the integrator's closing kick), on the same thread, and the loop
 /// returns their outcomes combined.
-pub fn pair_once_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O: Send>(
+pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O: Send>(
     kernel: &K,
     viscosity: &Viscosity,
     scale: &S,
@@ -178,7 +178,7 @@ pub fn pair_once_forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, 
 ) -> Option<O> {
     let n = input.position.len();
     let side = input.slots_per_side.min((n - 1) / 2);
-    workspace.prepare(pressure, input, None);
+    workspace.prepare(pressure, input);
     let walk = ForwardWalk {
         pairs: Pairs {
             kernel,
@@ -201,7 +201,7 @@ struct ForwardWalk<'a, K, S, G> {
 }
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
-    /// The tiles of [`pair_once_forces_into`], in parallel. With `output.then`, each
+    /// The tiles of [`forces_into`], in parallel. With `output.then`, each
     /// tile's finish runs right after it, and the finishes' outcomes combined are
     /// returned.
     fn tiles<O: Send>(&self, output: ForceOutput<'_, O>) -> Option<O> {
@@ -297,7 +297,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     /// $x_{ij}/r_{ij}$ is the sign of $x_{ij}$.
     #[inline(always)]
     fn pair_terms<R: Real, I: SlotIndex>(&self, i: I, j: usize) -> PairTerms<R> {
-        let p = self.pairs.pair::<R, I, true>(i, j);
+        let p = self.pairs.pair::<R, I>(i, j);
         let zero = R::splat(0.0);
         // Forward: slot j lies ahead of i, at x_ij <= 0.
         let interacts = (-p.dx).ge(zero) & p.interacts;

@@ -40,9 +40,7 @@
 //! from its earlier slot: slot $i$ looks forward exactly as far as its last possible
 //! partner, eight slots side by side (each over the steps of the chunk's widest forward
 //! extent) where the steps stay inside the slot array. The pair's terms go to both
-//! particles, summed in a fixed order per tile of slots ([`pair_once_forces_into`]).
-//! Supports of fewer than eight slots a side are cheaper gathered from both sides, each
-//! slot summing its own side of its pairs ([`gathered_forces_into`]).
+//! particles, summed in a fixed order per tile of slots ([`forces_into`]).
 //! With $h = \eta m/\rho$ ([`crate::sph::smoothing`]) $k$ is the most slots any support spans
 //! on one side, and the pressure terms take their grad-h form ([`crate::sph::hydro::GradH`]).
 //!
@@ -51,7 +49,6 @@
 
 mod density;
 mod forces;
-mod gather;
 mod interacting;
 mod pair;
 mod pressure;
@@ -59,8 +56,7 @@ mod views;
 mod viscosity;
 
 pub use density::{densities_within, density_within_into};
-pub use forces::pair_once_forces_into;
-pub use gather::{gathered_forces_into, gathers};
+pub use forces::forces_into;
 pub use interacting::interacting_pairs_into;
 pub use pair::ForceWorkspace;
 pub use pressure::{AveragedGradient, GradH, PairPressure};
@@ -68,28 +64,6 @@ pub use views::{
     force_views, FinishedTile, ForceInput, ForceOutput, ForceViews, Then, TileFinish, Viscosity,
 };
 pub use viscosity::{ConstantViscosity, PairGeometry, PairViscosityScale, SwitchedViscosity};
-
-use crate::sph::kernel::Kernel;
-
-/// Accelerations, energy rates and signal velocities of every slot, by the traversal
-/// for the supports' length: gathered from both sides where they span fewer slots than
-/// a chunk ([`gathers`], [`gathered_forces_into`]), each pair once otherwise
-/// ([`pair_once_forces_into`]). With `output.then`, the outcome of the tiles' finish.
-pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O: Send>(
-    kernel: &K,
-    viscosity: &Viscosity,
-    scale: &S,
-    pressure: &G,
-    input: &ForceInput,
-    workspace: &mut ForceWorkspace,
-    output: ForceOutput<'_, O>,
-) -> Option<O> {
-    if gathers(input.slots_per_side, input.position.len()) {
-        gathered_forces_into(kernel, viscosity, scale, pressure, input, workspace, output)
-    } else {
-        pair_once_forces_into(kernel, viscosity, scale, pressure, input, workspace, output)
-    }
-}
 
 #[cfg(test)]
 mod tests {

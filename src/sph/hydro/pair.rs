@@ -1,4 +1,4 @@
-//! What both force loops evaluate for a pair $(i, j)$: the per-slot factors they read
+//! What the force loop evaluates for a pair $(i, j)$: the per-slot factors it reads
 //! instead of recomputing them per pair, and the pair's symmetric factors with slot
 //! $i$'s side of its terms (equations in [`crate::sph::hydro`]).
 //!
@@ -19,115 +19,66 @@ use super::viscosity::{PairGeometry, PairViscosityScale};
 use crate::lanes::{Real, SlotIndex};
 use crate::sph::kernel::{Kernel, SUPPORT};
 
-/// Scratch of the force loops, owned by the caller and reused every step: the
+/// Scratch of the force loop, owned by the caller and reused every step: the
 /// per-particle factors each pair would otherwise recompute ($P_j/\rho_j^2$, or its grad-h
-/// form, and $1/h_j$), and how far out from slot $i$ a pair can still interact: the
-/// forward extents of the pair-once loop, or the largest $h$ of each block of slots for
-/// the gathered one.
+/// form, and $1/h_j$), and how far ahead of slot $i$ a pair can still interact (its
+/// forward extent).
 #[derive(Clone, Debug, Default)]
 pub struct ForceWorkspace {
     pub(super) pressure_term: Vec<f64>,
     pub(super) inverse_smoothing_length: Vec<f64>,
-    /// The largest $h$ of each block (gathered loop only; empty otherwise).
-    block_max_smoothing_length: Vec<f64>,
     /// How many slots ahead each slot's last possible partner lies, from the support
-    /// counts (pair-once loop only; empty otherwise).
+    /// counts.
     forward_extent: Vec<u32>,
-    /// Blocks hold $2^{\rm shift}$ slots, so that a slot's block is a shift away.
-    block_shift: u32,
 }
 
-/// Slots per block of the forward extents (a power of two): each block looks `side` slots
-/// past its end, so longer blocks cost less per slot (at k = 8, blocks of 4 slots made
-/// the extents 7 % of a step).
+/// Slots per block of the forward extents: each block looks `side` slots past its end,
+/// so longer blocks cost less per slot (at k = 8, blocks of 4 slots made the extents 7 %
+/// of a step).
 const EXTENT_BLOCK: usize = 256;
 
 impl ForceWorkspace {
-    /// Fills the factors of every slot of `input`: with `block_maxima`, the largest $h$
-    /// over blocks of that many slots (rounded up to a power of two: any blocks bound the
-    /// reach from above, and which ones only decides how many slots past the reach a walk
-    /// looks); without, the forward extents of the input's support counts, found over
-    /// blocks of [`EXTENT_BLOCK`] slots where the ring is long enough.
-    pub(super) fn prepare<G: PairPressure>(
-        &mut self,
-        pressure: &G,
-        input: &ForceInput,
-        block_maxima: Option<usize>,
-    ) {
+    /// Fills the factors of every slot of `input` and the forward extents of its support
+    /// counts, found over blocks of [`EXTENT_BLOCK`] slots where the ring is long enough
+    /// (of half the widest support otherwise: a block and the slots it looks past must
+    /// fit in the ring).
+    pub(super) fn prepare<G: PairPressure>(&mut self, pressure: &G, input: &ForceInput) {
         let n = input.position.len();
         let side = input.slots_per_side.min(n.saturating_sub(1) / 2);
-        let block = match block_maxima {
-            Some(block) => block.max(1).next_power_of_two(),
-            None if EXTENT_BLOCK + side < n => EXTENT_BLOCK,
-            None => (side / 2).max(1).next_power_of_two(),
+        let block = if EXTENT_BLOCK + side < n {
+            EXTENT_BLOCK
+        } else {
+            (side / 2).max(1)
         };
-        self.block_shift = block.trailing_zeros();
         self.pressure_term.resize(n, 0.0);
         self.inverse_smoothing_length.resize(n, 0.0);
-        let (maxima, extents) = match block_maxima {
-            Some(_) => (n.div_ceil(block), 0),
-            None => (0, n),
-        };
-        self.block_max_smoothing_length.resize(maxima, 0.0);
-        self.forward_extent.resize(extents, 0);
-        let fill = |b: usize, pressure_term: &mut [f64], inverse_h: &mut [f64]| {
-            let first = b * block;
-            let mut h_max = 0.0;
-            for (s, (pt, ih)) in pressure_term
-                .iter_mut()
-                .zip(inverse_h.iter_mut())
-                .enumerate()
-            {
-                let h = input.smoothing_length[first + s];
-                let rho = input.density[first + s];
-                *pt = pressure.pressure_term(first + s, input.pressure[first + s], rho);
-                *ih = 1.0 / h;
-                h_max = f64::max(h_max, h);
-            }
-            h_max
-        };
-        let blocks = self
-            .pressure_term
+        self.forward_extent.resize(n, 0);
+        let counts = input.counts;
+        self.pressure_term
             .par_chunks_mut(block)
             .zip(self.inverse_smoothing_length.par_chunks_mut(block))
+            .zip(self.forward_extent.par_chunks_mut(block))
             .enumerate()
-            .with_min_len((crate::PAR_MIN_LEN / block).max(1));
-        if block_maxima.is_some() {
-            blocks
-                .zip(self.block_max_smoothing_length.par_iter_mut())
-                .for_each(|((b, (pt, ih)), h_max)| *h_max = fill(b, pt, ih));
-        } else {
-            let counts = input.counts;
-            blocks
-                .zip(self.forward_extent.par_chunks_mut(block))
-                .for_each(|((b, (pt, ih)), extent)| {
-                    fill(b, pt, ih);
-                    counts.forward_extents_into(b * block, side, extent);
-                });
-        }
+            .with_min_len((crate::PAR_MIN_LEN / block).max(1))
+            .for_each(|(b, ((pressure_term, inverse_h), extent))| {
+                let first = b * block;
+                for (s, (pt, ih)) in pressure_term
+                    .iter_mut()
+                    .zip(inverse_h.iter_mut())
+                    .enumerate()
+                {
+                    let (h, rho) = (input.smoothing_length[first + s], input.density[first + s]);
+                    *pt = pressure.pressure_term(first + s, input.pressure[first + s], rho);
+                    *ih = 1.0 / h;
+                }
+                counts.forward_extents_into(first, side, extent);
+            });
     }
 
-    /// How many slots ahead slot `i`'s last possible partner lies (pair-once loop only).
+    /// How many slots ahead slot `i`'s last possible partner lies.
     #[inline(always)]
     pub(super) fn forward_extent(&self, i: usize) -> usize {
         self.forward_extent[i] as usize
-    }
-
-    /// Largest $h$ over slots `first..=last` (cyclically), by whole blocks (gathered loop
-    /// only).
-    #[inline(always)]
-    pub(super) fn max_over(&self, first: usize, last: usize) -> f64 {
-        let block_max = &self.block_max_smoothing_length;
-        let (a, b) = (first >> self.block_shift, last >> self.block_shift);
-        if first <= last {
-            block_max[a..=b].iter().copied().fold(0.0, f64::max)
-        } else {
-            block_max[a..]
-                .iter()
-                .chain(&block_max[..=b])
-                .copied()
-                .fold(0.0, f64::max)
-        }
     }
 }
 
@@ -141,9 +92,8 @@ pub(super) fn interacts<R: Real>(r: R, h_i: R, h_j: R) -> R::Mask {
 /// A pair's factors (or eight pairs', lane by lane) and slot $i$'s side of its terms,
 /// not yet masked by `interacts`.
 pub(super) struct Pair<R: Real> {
-    /// $x_{ij}$ and $r_{ij}$.
+    /// $x_{ij}$.
     pub dx: R,
-    pub r: R,
     /// $0 < r_{ij} < 2\max(h_i, h_j)$.
     pub interacts: R::Mask,
     pub dw_i: R,
@@ -171,11 +121,11 @@ pub(super) struct Pairs<'a, K, S, G> {
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
     /// The pair of slot `i` with slot `j` (or with the eight slots from `j` on; `i` one
-    /// slot, or eight with [`crate::lanes::Lanes`]). `AHEAD` says that every slot
-    /// `j` lies ahead of slot `i` (`x_ij < 0` wherever the pair interacts: a forward
-    /// walk), so that the direction is $-1$ without looking.
+    /// slot, or eight with [`crate::lanes::Lanes`]), for slots `j` ahead of slot `i`
+    /// (`x_ij < 0` wherever the pair interacts: the force loop walks forward), so that
+    /// the direction is $-1$ without looking.
     #[inline(always)]
-    pub fn pair<R: Real, I: SlotIndex, const AHEAD: bool>(&self, i: I, j: usize) -> Pair<R> {
+    pub fn pair<R: Real, I: SlotIndex>(&self, i: I, j: usize) -> Pair<R> {
         let (kernel, viscosity, scale) = (self.kernel, &self.viscosity, self.scale);
         let (input, factors) = (self.input, self.factors);
         let xj = R::load_from(input.position, j);
@@ -202,11 +152,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         let interacts = interacts(r, own_h, hj);
         let dw_i = kernel.dw(r * own_inverse_h) * (own_inverse_h * own_inverse_h);
         let dw_j = kernel.dw(r * inverse_hj) * (inverse_hj * inverse_hj);
-        let direction = if AHEAD {
-            R::splat(-1.0)
-        } else {
-            R::splat(1.0).copysign(dx)
-        };
+        let direction = R::splat(-1.0);
         let vij = i.value_in::<R>(input.velocity) - R::load_from(input.velocity, j);
         // v_ij, or the reconstructed one (dissipation.rs); the heating keeps v_ij.
         let geometry = PairGeometry {
@@ -238,7 +184,6 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         let signal = own_c + cj - R::splat(3.0) * (vij * direction).smaller(zero);
         Pair {
             dx,
-            r,
             interacts,
             dw_i,
             dw_j,

@@ -19,8 +19,8 @@
 //!
 //! The ring arithmetic (distances, ordering, slot walks) is in `ring`, [`NeighborFinder`] (and the lists of
 //! [`crate::testing::NeighborList`]) in `list`, and [`SupportCounts`] (how
-//! many slots on each side lie inside a support, which end the pair-once force
-//! loop's walks) in `support`; this module only
+//! many slots on each side lie inside a support, which end the density and force
+//! loops' walks) in `support`; this module only
 //! declares them and re-exports their items, so `sph1d::sph::neighbors::periodic_separation`
 //! and the like keep their paths.
 
