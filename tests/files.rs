@@ -85,6 +85,79 @@ exit $code"#;
     assert!(!names(&copy).iter().any(|name| name.ends_with(".tmp")));
 }
 
+/// A conservation log that fills the disk is cut back to its last whole row: exit 1
+/// naming the log, and every line on disk a complete row of seven fields. The file
+/// system is a 64 KiB tmpfs with room for the lock file, the first snapshot and a few
+/// KiB of the log.
+#[test]
+fn a_full_disk_leaves_the_conservation_log_at_a_whole_row() {
+    if !can_mount_tmpfs() {
+        eprintln!("skipped: `unshare -rm` cannot mount a tmpfs here");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (mount, copy) = (dir.path().join("mount"), dir.path().join("copy"));
+    std::fs::create_dir_all(&mount).unwrap();
+    std::fs::create_dir_all(&copy).unwrap();
+    let script = r#"mount -t tmpfs -o size=64k tmpfs "$1" || exit 99
+dd if=/dev/zero of="$1/fill" bs=4096 count=10 2>/dev/null
+"$2" run sod --particles 100 --neighbors 16 --t-end 2 --snapshot-every 2 --out "$1/o" --quiet
+code=$?
+cp -a "$1/o/." "$3/"
+exit $code"#;
+    let output = Command::new("unshare")
+        .args(["-rm", "sh", "-c", script, "sh"])
+        .arg(&mount)
+        .arg(env!("CARGO_BIN_EXE_sph1d"))
+        .arg(&copy)
+        .output()
+        .unwrap();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("conservation.csv") && err.contains("No space left on device"),
+        "{err}"
+    );
+    let log = std::fs::read_to_string(copy.join("conservation.csv")).unwrap();
+    assert!(
+        log.ends_with('\n'),
+        "a partial last line: {:?}",
+        log.lines().last()
+    );
+    let mut lines = log.lines();
+    assert_eq!(lines.next(), Some(sph1d::run::conservation::HEADER));
+    let rows: Vec<&str> = lines.collect();
+    assert!(rows.len() > 10, "{} rows", rows.len());
+    for row in rows {
+        assert_eq!(row.split(',').count(), 7, "{row}");
+    }
+}
+
+/// A working directory deeper than the system's path limit (4096 bytes) fails at the
+/// first file the run writes, the snapshot at t = 0, before any step: exit 1 with the
+/// operating system's cause, not after the whole run.
+#[test]
+fn a_working_directory_beyond_the_path_limit_fails_before_the_first_step() {
+    let dir = tempfile::tempdir().unwrap();
+    // 22 folders of 200 bytes, entered one by one (no path names them all at once).
+    let script = r#"cd "$1" || exit 99
+name=$(printf 'd%.0s' $(seq 200))
+for i in $(seq 22); do mkdir "$name" && cd -P "$name" || exit 99; done
+"$2" run sod --particles 100 --neighbors 16 --t-end 0.01 --quiet --out o"#;
+    let output = Command::new("sh")
+        .args(["-c", script, "sh"])
+        .arg(dir.path())
+        .arg(env!("CARGO_BIN_EXE_sph1d"))
+        .output()
+        .unwrap();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("snapshot_0000.npy") && err.contains("File name too long"),
+        "{err}"
+    );
+}
+
 #[test]
 fn devices_are_refused_and_stay_devices() {
     use std::os::unix::fs::FileTypeExt as _;

@@ -8,9 +8,12 @@
 //! summed sequentially in slot order ([`Particles::totals`]), so the log is bitwise the
 //! same on any number of threads. `dt` is the step that led to the row's state (0 on the
 //! first row of a run: the state it starts from). Rows are written every `every` steps
-//! (steps that are multiples of `every`, and the run's last step) by a `csv` crate writer
-//! (its own buffer), each number in shortest round-trip notation (`{:e}`) formatted into
-//! one reused field buffer, so a row costs seven formatted fields and no allocation.
+//! (steps that are multiples of `every`, and the run's last step), each number in
+//! shortest round-trip notation (`{:e}`), formatted into a reused buffer of whole rows
+//! (no allocation once it has grown). The buffer goes to the file when it passes
+//! [`BUFFER`] bytes and at every [`ConservationLog::flush`]; if a write fails (a full
+//! disk), the file is cut back to the last whole row that reached it, so the log on disk
+//! never ends in a partial line.
 //!
 //! A run restarted in a folder that already holds a log keeps the complete rows up to
 //! its starting step (a killed run may leave a partial last line) and continues from
@@ -18,7 +21,7 @@
 
 use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
-use std::io::{Read, Seek, SeekFrom};
+use std::io::{Read, Seek, SeekFrom, Write as _};
 use std::path::{Path, PathBuf};
 
 use crate::particles::{Particles, Totals};
@@ -41,11 +44,16 @@ pub struct LogError {
     pub source: std::io::Error,
 }
 
+/// Bytes of rows held before they go to the file.
+const BUFFER: usize = 1 << 16;
+
 /// An open conservation log.
 pub struct ConservationLog {
-    writer: csv::Writer<File>,
-    /// The field being formatted, reused from row to row.
-    field: String,
+    file: File,
+    /// Whole rows not yet written, reused.
+    rows: String,
+    /// Length of the file's whole rows: where a failed write cuts it back to.
+    written: u64,
     path: PathBuf,
     every: u64,
 }
@@ -89,15 +97,15 @@ impl ConservationLog {
         file.set_len(kept as u64).map_err(error("truncate"))?;
         file.seek(SeekFrom::End(0)).map_err(error("seek"))?;
         let mut log = ConservationLog {
-            writer: csv::WriterBuilder::new().from_writer(file),
-            field: String::new(),
+            file,
+            rows: String::with_capacity(BUFFER + 256),
+            written: kept as u64,
             path,
             every: every.max(1),
         };
         if kept == 0 {
-            log.writer
-                .write_record(HEADER.split(','))
-                .map_err(|e| log.error("write", e.into()))?;
+            log.rows.push_str(HEADER);
+            log.rows.push('\n');
             log.record(step, time, 0.0, &particles.totals())?;
         }
         Ok(log)
@@ -124,26 +132,54 @@ impl ConservationLog {
             totals.energy(),
             totals.momentum,
         ];
-        let written = (|| -> csv::Result<()> {
-            self.field.clear();
-            let _ = write!(self.field, "{step}");
-            self.writer.write_field(&self.field)?;
-            for number in numbers {
-                self.field.clear();
-                let _ = write!(self.field, "{number:e}");
-                self.writer.write_field(&self.field)?;
-            }
-            self.writer.write_record(None::<&[u8]>)
-        })();
-        written.map_err(|source| self.error("write", source.into()))
+        // Writing to a String cannot fail.
+        let _ = write!(self.rows, "{step}");
+        for number in numbers {
+            let _ = write!(self.rows, ",{number:e}");
+        }
+        self.rows.push('\n');
+        if self.rows.len() >= BUFFER {
+            self.flush()?;
+        }
+        Ok(())
     }
 
     /// Hands the buffered rows to the operating system (done before every snapshot, so
-    /// a snapshot on disk always has its rows on disk too).
+    /// a snapshot on disk always has its rows on disk too). On a failed write (a full
+    /// disk) the file is cut back to the last whole row that reached it before the
+    /// error is returned.
     pub fn flush(&mut self) -> Result<(), LogError> {
-        self.writer
-            .flush()
-            .map_err(|source| self.error("write", source))
+        let bytes = self.rows.as_bytes();
+        let mut sent = 0;
+        while sent < bytes.len() {
+            match self.file.write(&bytes[sent..]) {
+                Ok(0) => {
+                    let source = std::io::Error::from(std::io::ErrorKind::WriteZero);
+                    return Err(self.cut_back(sent, source));
+                }
+                Ok(n) => sent += n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(source) => return Err(self.cut_back(sent, source)),
+            }
+        }
+        self.written += bytes.len() as u64;
+        self.rows.clear();
+        Ok(())
+    }
+
+    /// After `sent` bytes of the buffer reached the file and a write failed with
+    /// `source`: the file cut back to its last whole row, the buffer emptied.
+    fn cut_back(&mut self, sent: usize, source: std::io::Error) -> LogError {
+        let whole = self.rows.as_bytes()[..sent]
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |last| last + 1);
+        self.written += whole as u64;
+        // Best effort: the write's error is the one to report.
+        let _ = self.file.set_len(self.written);
+        let _ = self.file.seek(SeekFrom::Start(self.written));
+        self.rows.clear();
+        self.error("write", source)
     }
 
     fn error(&self, action: &'static str, source: std::io::Error) -> LogError {
@@ -199,6 +235,24 @@ mod tests {
         assert_eq!(kept_prefix(bytes, 3), upto(4));
         assert_eq!(kept_prefix(b"time,energy\n0,1\n", 5), 0);
         assert_eq!(kept_prefix(b"", 5), 0);
+    }
+
+    /// Rows as the csv crate's reader parses them: seven fields each, the header first.
+    #[test]
+    fn rows_are_seven_plain_fields() {
+        let dir = tempfile::tempdir().unwrap();
+        let particles = Particles::from_scene(&crate::scene::Scene::seed());
+        let mut log = ConservationLog::start(dir.path(), 1, false, 0, 0.0, &particles).unwrap();
+        log.record(1, 1e-3, 1e-3, &particles.totals()).unwrap();
+        log.flush().unwrap();
+        let text = std::fs::read_to_string(dir.path().join(FILE_NAME)).unwrap();
+        let mut reader = csv::Reader::from_reader(text.as_bytes());
+        assert_eq!(reader.headers().unwrap().len(), 7);
+        let rows: Vec<_> = reader.records().map(Result::unwrap).collect();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(&rows[1][0], "1");
+        assert_eq!(rows[1][1].parse::<f64>().unwrap(), 1e-3);
+        assert!(rows.iter().all(|row| row.len() == 7));
     }
 
     #[test]
