@@ -33,8 +33,8 @@ use serde::{Deserialize, Serialize};
 pub use builtin::BUILT_IN;
 pub use error::SceneError;
 pub use settings::{
-    ConductivitySignalKind, FinderKind, KernelKind, Placement, ReconstructionKind, SmoothingKind,
-    SmoothingScale, SphSettings, ViscosityKind, ETA_MAX, ETA_MIN,
+    FinderKind, KernelKind, Placement, ReconstructionKind, SmoothingKind, SmoothingScale,
+    SphSettings, ViscosityKind, ETA_MAX, ETA_MIN,
 };
 pub use validate::MAX_NAME_BYTES;
 

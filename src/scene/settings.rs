@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::sph::dissipation::ConductivitySignal;
+
 /// The SPH smoothing kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
@@ -100,17 +102,6 @@ impl ReconstructionKind {
             ReconstructionKind::Minmod => "minmod",
         }
     }
-}
-
-/// The conductivity's signal velocity ([`crate::sph::dissipation`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum ConductivitySignalKind {
-    /// Price (2008): $\sqrt{|P_i - P_j|/\bar\rho_{ij}}$ (default).
-    #[default]
-    Pressure,
-    /// Approaching pairs only: $\max(0, -v_{ij}x_{ij}/r_{ij})$.
-    Velocity,
 }
 
 /// How the particles are placed on the two sides of the interface (the `placement` key).
@@ -235,7 +226,7 @@ pub struct SphSettings {
     /// The conductivity's signal velocity: from the pressure jump (default) or from
     /// approaching pairs.
     #[serde(skip_serializing_if = "is_default::conductivity_signal")]
-    pub conductivity_signal: ConductivitySignalKind,
+    pub conductivity_signal: ConductivitySignal,
     /// Energy limit on the time step, $\Delta t \le C_u\, u_i / |\dot u_i|$
     /// ([`crate::step`]); 0 (default) turns it off.
     #[serde(skip_serializing_if = "is_default::energy_cfl")]
@@ -268,7 +259,7 @@ pub struct SphSettings {
 /// so a scene that does not use them serialises (and is stored in snapshots) as before.
 mod is_default {
     use super::{
-        ConductivitySignalKind, ReconstructionKind, SmoothingKind, SphSettings, ViscosityKind,
+        ConductivitySignal, ReconstructionKind, SmoothingKind, SphSettings, ViscosityKind,
     };
 
     pub fn viscosity(value: &ViscosityKind) -> bool {
@@ -289,7 +280,7 @@ mod is_default {
     pub fn alpha_u(value: &f64) -> bool {
         *value == SphSettings::default().alpha_u
     }
-    pub fn conductivity_signal(value: &ConductivitySignalKind) -> bool {
+    pub fn conductivity_signal(value: &ConductivitySignal) -> bool {
         *value == SphSettings::default().conductivity_signal
     }
     pub fn energy_cfl(value: &f64) -> bool {
@@ -341,7 +332,7 @@ impl Default for SphSettings {
             alpha_decay: 0.1,
             conductivity: false,
             alpha_u: 1.0,
-            conductivity_signal: ConductivitySignalKind::Pressure,
+            conductivity_signal: ConductivitySignal::Pressure,
             energy_cfl: 0.0,
             force_cfl: 0.0,
             smoothing: SmoothingKind::Neighbors,

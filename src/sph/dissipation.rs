@@ -457,12 +457,25 @@ pub fn velocity_gradients_into<K: Kernel>(
         });
 }
 
-/// The signal velocity $v^u_{ij}$ of the conductivity (module docs).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The signal velocity $v^u_{ij}$ of the conductivity (module docs), the scene's
+/// `sph.conductivity_signal`.
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum ConductivitySignal {
-    /// Price (2008): $\sqrt{|P_i - P_j|/\bar\rho_{ij}}$.
+    /// Price (2008): $\sqrt{|P_i - P_j|/\bar\rho_{ij}}$ (default).
+    #[default]
     Pressure,
-    /// Approaching pairs: $\max(0, -v_{ij}x_{ij}/r_{ij})$.
+    /// Approaching pairs only: $\max(0, -v_{ij}x_{ij}/r_{ij})$.
     Velocity,
 }
 

@@ -304,7 +304,7 @@ impl Simulation {
             length,
         };
         if sph.conductivity {
-            let signal = sph.conductivity_signal.into();
+            let signal = sph.conductivity_signal;
             dissipation::add_conductivity(
                 kernel,
                 sph.alpha_u,

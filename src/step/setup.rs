@@ -1,19 +1,15 @@
 //! A simulation set up from a scene: the initial conditions and the first force pass,
 //! or a complete stored state resumed as it is; the scene's settings become the
 //! engine's types here, in one place (the viscosity switch, the reconstruction, the
-//! finder, the gas).
+//! finder, the gas; the conductivity's signal is the engine's own type in the scene).
 
 use super::simulation::Workspace;
 use super::stability::{Instability, LastGood};
 use super::{Simulation, StepTimes};
 use crate::gas::IdealGas;
 use crate::particles::Particles;
-use crate::scene::{
-    ConductivitySignalKind, FinderKind, ReconstructionKind, Scene, SphSettings, ViscosityKind,
-};
-use crate::sph::dissipation::{
-    ConductivitySignal, Reconstruction, SlopeLimiter, SwitchRule, ViscositySwitch,
-};
+use crate::scene::{FinderKind, ReconstructionKind, Scene, SphSettings, ViscosityKind};
+use crate::sph::dissipation::{Reconstruction, SlopeLimiter, SwitchRule, ViscositySwitch};
 use crate::sph::hydro::Viscosity;
 use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
 use crate::sph::neighbors::{GridFinder, NeighborFinder, SortFinder};
@@ -59,16 +55,6 @@ impl From<&SphSettings> for Option<Reconstruction> {
             eta_crit: sph.reconstruction_eta_crit,
             eta_fold: sph.reconstruction_eta_fold,
         })
-    }
-}
-
-/// The signal speed of the conductivity.
-impl From<ConductivitySignalKind> for ConductivitySignal {
-    fn from(kind: ConductivitySignalKind) -> Self {
-        match kind {
-            ConductivitySignalKind::Pressure => ConductivitySignal::Pressure,
-            ConductivitySignalKind::Velocity => ConductivitySignal::Velocity,
-        }
     }
 }
 
