@@ -156,6 +156,33 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
 
 /// `sph1d [run] [SCENE]`: without a subcommand the arguments are `run`'s, whether the
 /// first is a scene or an option.
+/// `--version` names the version, the commit the binary was built from (12 hex digits,
+/// or `unknown` outside a git checkout) and the CPU target.
+#[test]
+fn version_names_the_commit_and_the_cpu_target() {
+    let output = sph1d(&["--version"]);
+    assert_eq!(output.status.code(), Some(0));
+    let text = String::from_utf8(output.stdout).unwrap();
+    let rest = text
+        .strip_prefix(&format!("sph1d {} (commit ", env!("CARGO_PKG_VERSION")))
+        .unwrap_or_else(|| panic!("{text}"));
+    let commit = rest
+        .split(';')
+        .next()
+        .unwrap()
+        .trim_end_matches("-modified");
+    assert!(
+        commit == "unknown"
+            || (commit.len() == 12 && commit.bytes().all(|b| b.is_ascii_hexdigit())),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("built for {}", std::env::consts::ARCH)),
+        "{text}"
+    );
+    assert!(text.contains("lanes)"), "{text}");
+}
+
 #[test]
 fn run_is_the_default_subcommand() {
     let dir = tempfile::tempdir().unwrap();

@@ -26,11 +26,47 @@ use crate::step::stability::Instability;
 use postprocess::{CompareArgs, ExactArgs, PlotArgs};
 pub use run::RunArgs;
 
+/// What `sph1d --version` prints: the version, the commit the binary was built from,
+/// and the CPU it was built for (the target features its pair loops may use, and
+/// whether [`crate::lanes::F64x8`] is one AVX-512 register or the portable array).
+pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
+    let features: Vec<&str> = [
+        ("avx512f", cfg!(target_feature = "avx512f")),
+        ("avx2", cfg!(target_feature = "avx2")),
+        ("fma", cfg!(target_feature = "fma")),
+        ("sse4.2", cfg!(target_feature = "sse4.2")),
+        ("neon", cfg!(target_feature = "neon")),
+    ]
+    .into_iter()
+    .filter_map(|(name, on)| on.then_some(name))
+    .collect();
+    let features = if features.is_empty() {
+        "baseline".to_string()
+    } else {
+        features.join(", ")
+    };
+    let lanes = if cfg!(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        not(sph1d_portable_lanes)
+    )) {
+        "AVX-512 lanes"
+    } else {
+        "portable lanes"
+    };
+    format!(
+        "{} (commit {}; built for {} with {features}; {lanes})",
+        env!("CARGO_PKG_VERSION"),
+        env!("SPH1D_COMMIT"),
+        std::env::consts::ARCH,
+    )
+});
+
 /// Fast, parallel 1D SPH for shock tubes and Riemann problems.
 #[derive(Debug, Parser)]
 #[command(
     name = "sph1d",
-    version,
+    version = VERSION.as_str(),
     about,
     after_help = "Without a subcommand, `sph1d [SCENE] [OPTIONS]` is `sph1d run [SCENE] \
                   [OPTIONS]`; `sph1d` alone runs the seed scene `sod`.",
