@@ -9,11 +9,29 @@
 //! $x = x_0 + (i + \tfrac12)(L - x_0)/N_R$, with the mass of their side
 //! ([`Scene::particle_masses`]: one mass $m = (M_L + M_R)/N$ for equal-mass placement,
 //! $\rho\,\Delta x$ per side for equal spacing) and $u = P / ((\gamma - 1)\rho)$ of
-//! their side.
+//! their side. Both interfaces, $x_0$ and $0 \equiv L$, then fall between two cells.
+//!
+//! With `interface_phase` $\varphi > 0$ the lattice is shifted. Let $q$ be the
+//! placement's coordinate: the mass coordinate $q(x) = \int_0^x \rho\,dx$ for equal
+//! mass (total $Q = M_L + M_R$, interface at $Q_L = M_L$), $q = x$ for equal spacing
+//! ($Q = L$, $Q_L = x_0$). The ring $[0, Q)$ is cut into $N$ cells of width $w = Q/N$
+//! whose edges are $Q_L - \varphi w + k w \pmod Q$, so that $x_0$ lies the fraction
+//! $\varphi$ into a cell. The same lattice continues through the wrap: $0 \equiv L$
+//! lies the fraction $\varphi - Q_L/w \pmod 1$ into its cell, which is $\varphi$ too
+//! when $Q_L/w$ (i.e. $N M_L/M$, or $N x_0/L$) is a whole number, as in every built-in
+//! scene. A particle sits at the position of its cell's midpoint in $q$ (so
+//! $\varphi = \tfrac12$ puts one on each interface). A cell with $m_L$ of the left state
+//! and $m_R$ of the right ($m_L = q$-overlap for equal mass, $\rho_L\times$ its length
+//! for equal spacing) has $m = m_L + m_R$,
+//! $v = (m_L v_L + m_R v_R)/m$ and
+//! $u = (m_L u_L + m_R u_R)/m + \tfrac12 (m_L m_R/m^2)(v_L - v_R)^2$, the mass-weighted
+//! $u$ plus the kinetic energy the averaging of $v$ removes: total mass, momentum and
+//! energy are the exact integrals of the initial state. Slot 0 holds the leftmost
+//! particle.
 
 use rayon::prelude::*;
 
-use crate::scene::Scene;
+use crate::scene::{Placement, Scene};
 
 /// Particle state, structure of arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -119,6 +137,9 @@ impl Particles {
     /// The initial conditions of `scene`: positions, velocities, masses and energies.
     /// Derived fields (density, pressure, h, forces) are zero until the first force pass.
     pub fn from_scene(scene: &Scene) -> Particles {
+        if scene.interface_phase != 0.0 {
+            return Particles::on_shifted_lattice(scene);
+        }
         let (n_left, _) = scene.part_counts();
         let (mass_left, mass_right) = scene.particle_masses();
         let (spacing_left, spacing_right) = scene.part_spacings();
@@ -148,6 +169,28 @@ impl Particles {
                     *v = scene.right.velocity;
                     *u = energy_right;
                 }
+            });
+        particles
+    }
+
+    /// The initial conditions of a scene with `interface_phase` $\varphi > 0$: the
+    /// shifted lattice of the module's documentation.
+    fn on_shifted_lattice(scene: &Scene) -> Particles {
+        let lattice = Lattice::of(scene);
+        let mut particles = Particles::default();
+        particles.resize(scene.particles);
+        particles
+            .position
+            .par_iter_mut()
+            .zip(particles.velocity.par_iter_mut())
+            .zip(particles.specific_energy.par_iter_mut())
+            .zip(particles.mass.par_iter_mut())
+            .zip(particles.id.par_iter_mut())
+            .enumerate()
+            .with_min_len(crate::PAR_MIN_LEN)
+            .for_each(|(i, ((((x, v), u), m), id))| {
+                *id = i as u32;
+                (*x, *m, *v, *u) = lattice.cell(i);
             });
         particles
     }
@@ -190,6 +233,114 @@ impl Particles {
     }
 }
 
+/// The shifted lattice of `interface_phase` $\varphi > 0$ in the placement's coordinate
+/// $q$ (see the module's documentation).
+struct Lattice<'a> {
+    scene: &'a Scene,
+    /// $Q$: total mass (equal mass) or length.
+    total: f64,
+    /// $Q_L$: the left side's mass or length.
+    left: f64,
+    /// Cell width $w = Q/N$.
+    width: f64,
+    /// Lower edge of cell 0, in $[-w/2, w/2)$, so that its midpoint is the smallest in
+    /// $[0, Q)$.
+    start: f64,
+    /// True for equal-mass placement ($q$ is the mass coordinate).
+    by_mass: bool,
+}
+
+impl<'a> Lattice<'a> {
+    fn of(scene: &'a Scene) -> Lattice<'a> {
+        let by_mass = scene.placement == Placement::EqualMass;
+        let (mass_left, mass_right) = scene.part_masses();
+        let (total, left) = if by_mass {
+            (mass_left + mass_right, mass_left)
+        } else {
+            (scene.length, scene.interface)
+        };
+        let width = total / scene.particles as f64;
+        let edge = (left - scene.interface_phase * width).rem_euclid(width);
+        let start = if edge < 0.5 * width {
+            edge
+        } else {
+            edge - width
+        };
+        Lattice {
+            scene,
+            total,
+            left,
+            width,
+            start,
+            by_mass,
+        }
+    }
+
+    /// The length of $[a, b]$ on the left side, $\bigcup_k [kQ, kQ + Q_L]$, in $q$.
+    fn left_overlap(&self, a: f64, b: f64) -> f64 {
+        (-1..=1)
+            .map(|k| {
+                let lower = k as f64 * self.total;
+                (b.min(lower + self.left) - a.max(lower)).max(0.0)
+            })
+            .sum()
+    }
+
+    /// Whether an interface ($q = kQ$ or $kQ + Q_L$) lies strictly inside $(a, b)$.
+    fn straddles(&self, a: f64, b: f64) -> bool {
+        (-1..=1).any(|k| {
+            let lower = k as f64 * self.total;
+            [lower, lower + self.left].iter().any(|&q| a < q && q < b)
+        })
+    }
+
+    /// Position of the point $q \in [0, Q)$.
+    fn position(&self, q: f64) -> f64 {
+        let scene = self.scene;
+        let x = if !self.by_mass {
+            q
+        } else if q < self.left {
+            q / scene.left.density
+        } else {
+            scene.interface + (q - self.left) / scene.right.density
+        };
+        // Round-off must not carry the last particle onto the wrap.
+        x.clamp(0.0, scene.length * (1.0 - f64::EPSILON))
+    }
+
+    /// Position, mass, velocity and specific energy of cell `i`.
+    fn cell(&self, i: usize) -> (f64, f64, f64, f64) {
+        let scene = self.scene;
+        let (left, right) = (&scene.left, &scene.right);
+        let a = self.start + i as f64 * self.width;
+        let b = a + self.width;
+        let x = self.position(self.start + (i as f64 + 0.5) * self.width);
+        let (density_left, density_right) = if self.by_mass {
+            (1.0, 1.0)
+        } else {
+            (left.density, right.density)
+        };
+        let energy_left = left.specific_energy(scene.gamma);
+        let energy_right = right.specific_energy(scene.gamma);
+        if !self.straddles(a, b) {
+            return if x < scene.interface {
+                (x, density_left * self.width, left.velocity, energy_left)
+            } else {
+                (x, density_right * self.width, right.velocity, energy_right)
+            };
+        }
+        let in_left = self.left_overlap(a, b);
+        let mass_left = density_left * in_left;
+        let mass_right = density_right * (self.width - in_left);
+        let mass = mass_left + mass_right;
+        let velocity = (mass_left * left.velocity + mass_right * right.velocity) / mass;
+        let jump = left.velocity - right.velocity;
+        let energy = (mass_left * energy_left + mass_right * energy_right) / mass
+            + 0.5 * (mass_left * mass_right / (mass * mass)) * jump * jump;
+        (x, mass, velocity, energy)
+    }
+}
+
 /// `out[s] = source[order[s]]`, in parallel.
 fn gather_into<T: Copy + Send + Sync>(source: &[T], order: &[u32], out: &mut [T]) {
     out.par_iter_mut()
@@ -219,50 +370,4 @@ impl Totals {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn seed_initial_conditions() {
-        let scene = Scene::seed();
-        let p = Particles::from_scene(&scene);
-        assert_eq!(p.len(), 3600);
-        assert!(p.mass.iter().all(|&m| (m - 0.00015625).abs() < 1e-18));
-        assert!((p.position[3199] - (0.5 - 0.5 / 6400.0)).abs() < 1e-15);
-        assert!((p.position[3200] - (0.5 + 0.5 / 800.0)).abs() < 1e-15);
-        assert!(p.position.windows(2).all(|w| w[0] < w[1]));
-        assert!(*p.position.last().unwrap() < 1.0);
-        assert!((p.specific_energy[0] - 2.5).abs() < 1e-15);
-        assert!((p.specific_energy[3599] - 2.0).abs() < 1e-15);
-    }
-
-    #[test]
-    fn equal_spacing_initial_conditions() {
-        let mut scene = Scene::seed();
-        scene.placement = crate::scene::Placement::EqualSpacing;
-        scene.right.density = 1e-5;
-        let p = Particles::from_scene(&scene);
-        let dx = 1.0 / 3600.0;
-        assert!(p
-            .position
-            .windows(2)
-            .all(|w| (w[1] - w[0] - dx).abs() < 1e-15));
-        assert!(p.mass[..1800].iter().all(|&m| m == 1.0 * (0.5 / 1800.0)));
-        assert!(p.mass[1800..].iter().all(|&m| m == 1e-5 * (0.5 / 1800.0)));
-        assert!((p.specific_energy[3599] - 0.1 / (0.4 * 1e-5)).abs() < 1e-9);
-    }
-
-    #[test]
-    fn permute_moves_every_field() {
-        let mut p = Particles::from_scene(&Scene::seed());
-        let n = p.len();
-        let order: Vec<u32> = (0..n as u32).rev().collect();
-        let before = p.clone();
-        p.permute(&order, &mut Vec::new(), &mut Vec::new());
-        assert_eq!(p.id[0], before.id[n - 1]);
-        assert_eq!(p.position[0], before.position[n - 1]);
-        assert_eq!(p.specific_energy[1], before.specific_energy[n - 2]);
-        p.permute(&order, &mut Vec::new(), &mut Vec::new());
-        assert_eq!(p, before);
-    }
-}
+mod tests;

@@ -18,6 +18,10 @@
 //!   density ratio of $10^5$ needs, where equal masses would leave the thin side
 //!   $10^{-5}$ of the particles.
 //!
+//! The optional `interface_phase` $\varphi \in [0, 1)$ shifts the lattice of either
+//! placement so that each interface lies a fraction $\varphi$ into a particle's cell;
+//! that particle takes the mass-weighted mix of the two states ([`crate::particles`]).
+//!
 //! The value types are in `settings`, the built-in scenes in `builtin`, reading, writing
 //! and overrides in `load`, the checks in `validate`, and [`SceneError`] in `error`.
 
@@ -37,6 +41,10 @@ pub use settings::{
     SmoothingScale, SphSettings, ViscosityKind, ETA_MAX, ETA_MIN,
 };
 pub use validate::MAX_NAME_BYTES;
+
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
+}
 
 fn default_gamma() -> f64 {
     1.4
@@ -78,6 +86,11 @@ pub struct Scene {
     /// only when not the default, so an equal-mass scene serialises as before.
     #[serde(default, skip_serializing_if = "Placement::is_default")]
     pub placement: Placement,
+    /// Where both interfaces ($x_0$ and $0 \equiv L$) fall in the particle lattice: a
+    /// fraction $\varphi \in [0, 1)$ into a particle's cell ([`crate::particles`]). 0
+    /// (default) puts them between two cells. Written out only when not 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub interface_phase: f64,
     /// Adiabatic index $\gamma$.
     #[serde(default = "default_gamma")]
     pub gamma: f64,
@@ -374,6 +387,36 @@ mod tests {
                 "{bad}: {err}"
             );
         }
+    }
+
+    #[test]
+    fn interface_phase_is_a_checked_key_written_only_when_not_zero() {
+        assert!(!Scene::seed().to_toml().contains("interface_phase"));
+        let scene = Scene::seed()
+            .with_overrides(&["interface_phase=0.25"])
+            .unwrap();
+        assert_eq!(scene.interface_phase, 0.25);
+        assert!(scene.to_toml().contains("interface_phase = 0.25"));
+        assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
+        for bad in ["1", "1.5", "-0.1", "nan", "inf"] {
+            match Scene::seed().with_overrides(&[format!("interface_phase={bad}")]) {
+                Err(SceneError::Invalid {
+                    key,
+                    value,
+                    expected,
+                }) => {
+                    assert_eq!(key, "interface_phase");
+                    assert_eq!(value.to_lowercase(), bad);
+                    assert!(expected.contains("[0, 1)"), "{expected}");
+                }
+                other => panic!("interface_phase={bad}: {other:?}"),
+            }
+        }
+        let err = Scene::seed()
+            .with_overrides(&["interface_phase=half"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("interface_phase"), "{err}");
     }
 
     #[test]

@@ -80,6 +80,13 @@ impl Scene {
                 &format!("must lie strictly inside (0, length = {})", self.length),
             ));
         }
+        if !(self.interface_phase >= 0.0 && self.interface_phase < 1.0) {
+            return Err(invalid(
+                "interface_phase",
+                self.interface_phase,
+                "must be in [0, 1) (a fraction of a particle's cell)",
+            ));
+        }
         if !(self.gamma > 1.0 && self.gamma.is_finite()) {
             return Err(invalid("gamma", self.gamma, "must be finite and > 1"));
         }

@@ -26,13 +26,13 @@ pub(super) fn csv_text(records: &[Vec<String>]) -> String {
 /// Which smoothing columns a set of rows needs: `neighbors` ($k$) for neighbour-mode
 /// rows, `eta` for density-mode rows, both when both occur (`neighbors` when there are
 /// no rows at all).
-struct SmoothingColumns {
+pub(super) struct SmoothingColumns {
     k: bool,
     eta: bool,
 }
 
 impl SmoothingColumns {
-    fn of(scales: &[SmoothingScale]) -> SmoothingColumns {
+    pub(super) fn of(scales: &[SmoothingScale]) -> SmoothingColumns {
         let is_eta = |s: &SmoothingScale| matches!(s, SmoothingScale::Eta(_));
         SmoothingColumns {
             k: scales.is_empty() || !scales.iter().all(is_eta),
@@ -40,7 +40,7 @@ impl SmoothingColumns {
         }
     }
 
-    fn header(&self, record: &mut Vec<String>) {
+    pub(super) fn header(&self, record: &mut Vec<String>) {
         if self.k {
             record.push("neighbors".into());
         }
@@ -49,7 +49,7 @@ impl SmoothingColumns {
         }
     }
 
-    fn fields(&self, scale: SmoothingScale, record: &mut Vec<String>) {
+    pub(super) fn fields(&self, scale: SmoothingScale, record: &mut Vec<String>) {
         let (k, eta) = match scale {
             SmoothingScale::Neighbors(k) => (k.to_string(), String::new()),
             SmoothingScale::Eta(eta) => (String::new(), eta.to_string()),

@@ -26,12 +26,18 @@
 //! combination and writes `shard.json`; `sph1d sweep merge DIR... --out DIR` combines
 //! the shards into the outputs of the whole sweep ([`shard`]).
 //!
+//! When the sweep varies `interface_phase`, the mean, minimum and maximum of each L1
+//! over the phases of every series that differs only in it are printed and written to
+//! `phase_spread.csv` ([`phase_spread`]).
+//!
 //! The plan and its rows are in `plan`, the front and the figure's series in `pareto`, the
-//! CSV text in `csv`; this module holds the command's options and its driver.
+//! CSV text in `csv`, the phase spread in `phase_spread`; this module holds the
+//! command's options and its driver.
 
 mod convergence;
 mod csv;
 mod pareto;
+mod phase_spread;
 mod plan;
 pub mod shard;
 
@@ -43,6 +49,7 @@ use clap::{Args, Subcommand};
 pub use convergence::{convergence, ConvergenceSeries};
 pub use csv::{convergence_csv, to_csv};
 pub use pareto::{figure_series, pareto_front, pareto_rows};
+pub use phase_spread::{phase_spread, phase_spread_csv, PhaseSeries};
 pub use plan::{
     finished_before, run_folder, run_sweep, run_sweep_indices, RunRecord, SweepOutcome, SweepPlan,
     SweepRefusal, SweepRow,
@@ -161,11 +168,12 @@ pub enum SweepFolderError {
 }
 
 /// The files a sweep writes in its folder besides `runs/`.
-const SWEEP_FILES: [&str; 5] = [
+const SWEEP_FILES: [&str; 6] = [
     "sweep.csv",
     "sweep.png",
     "convergence.csv",
     "convergence.png",
+    phase_spread::FILE_NAME,
     shard::FILE_NAME,
 ];
 
@@ -481,7 +489,8 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     write_outputs(&args.out, &described, &merged.rows)
 }
 
-/// Writes `sweep.csv` and `sweep.png`, prints the Pareto front, and, when the rows have
+/// Writes `sweep.csv` and `sweep.png`, prints the Pareto front and the phase spread
+/// (writing `phase_spread.csv` when the sweep varies `interface_phase`), and, when the rows have
 /// two particle counts or more, prints the convergence orders and writes
 /// `convergence.csv` and `convergence.png`.
 fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow::Result<()> {
@@ -527,6 +536,7 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
             );
         }
     }
+    phase_spread::write_phase_spread(out, rows)?;
     let mut counts: Vec<usize> = rows.iter().map(|r| r.particles).collect();
     counts.sort_unstable();
     counts.dedup();
