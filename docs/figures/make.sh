@@ -3,7 +3,7 @@
 # the tables of docs/accuracy.md, docs/time-step.md and docs/studies.md into
 # output/figures/tables.md (the runs stay in output/figures/). PARTS (default: all, in
 # this order): profiles scaling convergence sweep-sod sweep-kernels sweep-density
-# sweep-reconstruction sweep-options sweep-eta time-step recommended toro; each writes
+# sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro; each writes
 # output/figures/tables-PART.md, and tables.md joins them. REDRAW=1 redraws the sweep
 # figures from the sweeps already run (after a change to the plotting code).
 # Builds sph1d (SPH1D=BINARY uses that binary instead), then uses only sph1d, and
@@ -18,7 +18,7 @@ work=output/figures
 mkdir -p "$work"
 parts=("$@")
 [ ${#parts[@]} -gt 0 ] || parts=(profiles scaling convergence sweep-sod sweep-kernels
-  sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended toro)
+  sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro)
 
 out=/dev/null
 table() { # TITLE CSV COLUMN...
@@ -71,7 +71,7 @@ sweep-sod() {
 }
 
 sweep-kernels() {
-  sweep "$work/sweep-matched-kernels" sod-matched --set sph.smoothing=neighbors \
+  sweep "$work/sweep-matched-kernels" sod-matched --set interface_phase=0 --set sph.smoothing=neighbors \
     --set sph.alpha=1 --set sph.beta=2 --set sph.cfl=0.8 --neighbors 4,8,16 \
     --kernel cubic-spline,quintic-spline,wendland-c2,wendland-c4
   cp "$work/sweep-matched-kernels/sweep.png" docs/sweep_sod_matched.png
@@ -80,7 +80,7 @@ sweep-kernels() {
 }
 
 sweep-density() {
-  sweep "$work/sweep-matched-density" sod-matched --set sph.eta=1.0 --set sph.alpha=0.25 \
+  sweep "$work/sweep-matched-density" sod-matched --set interface_phase=0 --set sph.eta=1.0 --set sph.alpha=0.25 \
     --set sph.beta=2 --vary sph.smoothing=neighbors,density --vary sph.cfl=0.6,0.8
   cp "$work/sweep-matched-density/sweep.png" docs/sweep_sod_matched_density.png
   table "sod-matched: density against neighbour smoothing" \
@@ -88,7 +88,7 @@ sweep-density() {
 }
 
 sweep-reconstruction() {
-  sweep "$work/sweep-matched-reconstruction" sod-matched \
+  sweep "$work/sweep-matched-reconstruction" sod-matched --set interface_phase=0 \
     --vary sph.reconstruction=none,van-leer,minmod --vary sph.cfl=0.5,0.8
   cp "$work/sweep-matched-reconstruction/sweep.png" docs/sweep_sod_matched_reconstruction.png
   table "sod-matched: reconstructed viscosity" \
@@ -97,14 +97,14 @@ sweep-reconstruction() {
 }
 
 sweep-options() {
-  sweep "$work/sweep-matched-options" sod-matched \
+  sweep "$work/sweep-matched-options" sod-matched --set interface_phase=0 \
     --vary sph.viscosity=constant,morris-monaghan,cullen-dehnen --vary sph.conductivity=false,true
   table "sod-matched: viscosity switches and conductivity" \
     "$work/sweep-matched-options/sweep.csv" sph.viscosity sph.conductivity steps l1_rho
 }
 
 sweep-eta() {
-  sweep "$work/sweep-matched-eta" sod-matched --set sph.smoothing=density \
+  sweep "$work/sweep-matched-eta" sod-matched --set interface_phase=0 --set sph.smoothing=density \
     --vary sph.eta=0.9,1.0,1.1,1.2,1.5,2.0
   table "sod-matched: eta" "$work/sweep-matched-eta/sweep.csv" eta steps l1_rho
 }
@@ -131,7 +131,23 @@ recommended() { # docs/accuracy.md, "Recommended settings"
       "cfl 0.6=$work/sod-matched-cfl0.6" "k = 3=$work/sod-matched-k3"; echo; } >>"$out"
 }
 
-toro() { # docs/accuracy.md: Toro's tests with the default settings
+phase() { # docs/accuracy.md, "Where the interface falls"
+  for scene in sod sod-matched toro1 toro2 toro3 toro4 toro5; do
+    sweep "$work/phase-$scene" "$scene" --vary interface_phase=0,0.25,0.5,0.75
+    table "$scene: interface phase" "$work/phase-$scene/sweep.csv" interface_phase steps \
+      l1_rho l1_v l1_p l1_u
+  done
+  local columns=(l1_rho_mean l1_rho_min l1_rho_max best_phase worst_phase)
+  { echo "### interface phase spread"; echo
+    python3 docs/figures/sweep_table.py "$work/phase-sod/phase_spread.csv" "${columns[@]}" |
+      head -n 2 | sed 's/^|/| scene |/; 2s/^|/|---|/'
+    for scene in sod sod-matched toro1 toro2 toro3 toro4 toro5; do
+      python3 docs/figures/sweep_table.py "$work/phase-$scene/phase_spread.csv" "${columns[@]}" |
+        tail -n +3 | sed "s/^|/| $scene |/"
+    done; echo; } >>"$out"
+}
+
+toro() { # docs/accuracy.md: Toro's tests with their built-in settings
   local runs=()
   for n in 1 2 3 4 5; do
     "$sph1d" run "toro$n" --quiet --overwrite --out "$work/toro$n"
