@@ -19,7 +19,7 @@
 //! $\varphi$ into a cell. The same lattice continues through the wrap: $0 \equiv L$
 //! lies the fraction $\varphi - Q_L/w \pmod 1$ into its cell, which is $\varphi$ too
 //! when $Q_L/w$ (i.e. $N M_L/M$, or $N x_0/L$) is a whole number, as in every built-in
-//! scene. A particle sits at the position of its cell's midpoint in $q$ (so
+//! scene but `toro5` ($N M_L/M = 7363.56$). A particle sits at the position of its cell's midpoint in $q$ (so
 //! $\varphi = \tfrac12$ puts one on each interface). A cell with $m_L$ of the left state
 //! and $m_R$ of the right ($m_L = q$-overlap for equal mass, $\rho_L\times$ its length
 //! for equal spacing) has $m = m_L + m_R$,

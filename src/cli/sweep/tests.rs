@@ -116,3 +116,45 @@ fn vary_needs_a_key_and_values() {
     let error = parse_vary("particles=400,800").unwrap_err().to_string();
     assert!(error.contains("use --particles 400,800"), "{error}");
 }
+
+#[test]
+fn a_sweep_over_the_interface_phase_has_a_spread() {
+    let mut base = Scene::seed();
+    base.particles = 400;
+    base.t_end = 0.004;
+    base.snapshot_every = 0.004;
+    let plan = SweepPlan {
+        particles: vec![400],
+        smoothing: vec![SmoothingScale::Neighbors(8)],
+        kernels: vec![KernelKind::CubicSpline],
+        finders: vec![FinderKind::Grid],
+        varied: vec![(
+            "interface_phase".to_string(),
+            vec!["0".into(), "0.5".into(), "1".into()],
+        )],
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let rows = run_sweep(&base, &plan, dir.path(), |_, _, _| {});
+    // Phase 1 is refused naming the key; the other two make one series.
+    match &rows[2].outcome {
+        SweepOutcome::Rejected(error) => assert!(error.to_string().contains("interface_phase")),
+        other => panic!("{other:?}"),
+    }
+    let series = phase_spread(&rows);
+    assert_eq!(series.len(), 1);
+    assert_eq!(series[0].runs.len(), 2);
+    let rho: Vec<f64> = rows[..2]
+        .iter()
+        .map(|row| row.outcome.record().unwrap().l1.unwrap().rho)
+        .collect();
+    // The phase moves the error, and the spread is made of those two runs.
+    assert_ne!(rho[0], rho[1]);
+    let (mean, min, max) = series[0].spread(0);
+    assert_eq!((min, max), (rho[0].min(rho[1]), rho[0].max(rho[1])));
+    assert_eq!(mean, 0.5 * (rho[0] + rho[1]));
+    assert!(phase_spread_csv(&series)
+        .lines()
+        .nth(1)
+        .unwrap()
+        .contains(",2,0 0.5,"));
+}
