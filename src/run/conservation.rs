@@ -11,7 +11,7 @@
 //! (steps that are multiples of `every`, and the run's last step), each number in
 //! shortest round-trip notation (`{:e}`), formatted into a reused buffer of whole rows
 //! (no allocation once it has grown). The buffer goes to the file when it passes
-//! [`BUFFER`] bytes and at every [`ConservationLog::flush`]; if a write fails (a full
+//! 64 KiB (`BUFFER`) and at every [`ConservationLog::flush`]; if a write fails (a full
 //! disk), the file is cut back to the last whole row that reached it, so the log on disk
 //! never ends in a partial line.
 //!
