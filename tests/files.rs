@@ -158,6 +158,40 @@ for i in $(seq 22); do mkdir "$name" && cd -P "$name" || exit 99; done
     );
 }
 
+/// A sweep that fills the disk: exit 1, and every failure it prints (a run's row, the
+/// sweep's own files) gives the operating system's cause, once, after the path, once.
+#[test]
+fn a_sweep_on_a_full_disk_names_each_cause_once() {
+    if !can_mount_tmpfs() {
+        eprintln!("skipped: `unshare -rm` cannot mount a tmpfs here");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mount = dir.path().join("mount");
+    std::fs::create_dir_all(&mount).unwrap();
+    let script = r#"mount -t tmpfs -o size=256k tmpfs "$1" || exit 99
+dd if=/dev/zero of="$1/fill" bs=4096 count=50 2>/dev/null
+"$2" sweep sod --particles 200,400 --set sph.neighbors=16 --set t_end=0.01 \
+  --set snapshot_every=0.01 --out "$1/s" >/dev/null"#;
+    let output = Command::new("unshare")
+        .args(["-rm", "sh", "-c", script, "sh"])
+        .arg(&mount)
+        .arg(env!("CARGO_BIN_EXE_sph1d"))
+        .output()
+        .unwrap();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    let failures: Vec<&str> = err
+        .lines()
+        .filter(|line| line.contains("failed:") || line.starts_with("error:"))
+        .collect();
+    assert!(!failures.is_empty(), "{err}");
+    for line in failures {
+        assert_eq!(line.matches("No space left on device").count(), 1, "{line}");
+        assert!(!line.contains("cannot write `"), "the path twice: {line}");
+    }
+}
+
 #[test]
 fn devices_are_refused_and_stay_devices() {
     use std::os::unix::fs::FileTypeExt as _;

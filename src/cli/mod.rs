@@ -102,9 +102,10 @@ pub enum Command {
     Man(generate::ManArgs),
 }
 
-/// Output that could not be written: exit code 1.
+/// Output that could not be written: exit code 1. Its message names the path; the
+/// cause follows as its source ([`message`] joins them).
 #[derive(Debug, thiserror::Error)]
-#[error("cannot write {}: {source}", path.display())]
+#[error("cannot write {}", path.display())]
 pub struct WriteFailure {
     /// The file or folder.
     pub path: std::path::PathBuf,
@@ -235,12 +236,19 @@ pub fn load_scene(name_or_path: &str) -> anyhow::Result<crate::scene::Scene> {
 }
 
 /// The message of an error and its causes, `: `-separated, each cause once: a cause
-/// whose text its error already shows is not repeated.
+/// whose text the message already shows (quoting aside) is not repeated.
 pub fn message(error: &anyhow::Error) -> String {
+    message_of(error.as_ref())
+}
+
+/// [`message`] of any error: its text, then its sources'.
+pub fn message_of(error: &(dyn std::error::Error + 'static)) -> String {
     let mut text = String::new();
-    for cause in error.chain() {
+    let mut next = Some(error);
+    while let Some(cause) = next {
+        next = cause.source();
         let part = cause.to_string();
-        if text.contains(&part) {
+        if text.replace('`', "").contains(&part.replace('`', "")) {
             continue;
         }
         if !text.is_empty() {
@@ -335,6 +343,27 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
 mod tests {
     use super::*;
     use clap::CommandFactory;
+
+    /// A write that failed under an error naming the same path again (the atomic
+    /// writer's) reads "cannot write PATH: CAUSE": the path once, the OS cause once.
+    #[test]
+    fn a_write_failure_names_its_path_and_cause_once() {
+        let path = std::path::Path::new("out/sweep.csv");
+        let io = std::io::Error::from_raw_os_error(28);
+        let inner = crate::atomic::AtomicWriteError::Write {
+            path: path.to_path_buf(),
+            source: io,
+        };
+        let error = anyhow::Error::from(WriteFailure::new(path, inner));
+        let text = message(&error);
+        assert_eq!(
+            text,
+            format!(
+                "cannot write out/sweep.csv: {}",
+                std::io::Error::from_raw_os_error(28)
+            )
+        );
+    }
 
     #[test]
     fn cli_definition_is_consistent() {

@@ -49,10 +49,11 @@ pub enum SweepOutcome {
     Rejected(Arc<SceneError>),
     /// The run became unstable, or its initial state failed the checks
     /// ([`RunError::Unstable`], [`RunError::InitialState`]).
-    #[error(transparent)]
+    #[error("{}", crate::cli::message_of(.0.as_ref()))]
     Unstable(Arc<RunError>),
-    /// The run failed otherwise (memory, output).
-    #[error(transparent)]
+    /// The run failed otherwise (memory, output), with the causes of its error (the
+    /// operating system's, for an output error).
+    #[error("{}", crate::cli::message_of(.0.as_ref()))]
     Failed(Arc<RunError>),
     /// A finished run read back from a shard (`sph1d sweep merge`).
     #[error("finished")]
