@@ -143,10 +143,23 @@ impl Particles {
         let (n_left, _) = scene.part_counts();
         let (mass_left, mass_right) = scene.particle_masses();
         let (spacing_left, spacing_right) = scene.part_spacings();
-        let mut particles = Particles::default();
-        particles.resize(scene.particles);
         let energy_left = scene.left.specific_energy(scene.gamma);
         let energy_right = scene.right.specific_energy(scene.gamma);
+        Particles::placed(scene.particles, |i| {
+            if i < n_left {
+                let x = (i as f64 + 0.5) * spacing_left;
+                (x, mass_left, scene.left.velocity, energy_left)
+            } else {
+                let x = scene.interface + ((i - n_left) as f64 + 0.5) * spacing_right;
+                (x, mass_right, scene.right.velocity, energy_right)
+            }
+        })
+    }
+
+    /// `n` particles in id order, particle `i` at $(x, m, v, u)$ = `cell(i)`.
+    fn placed(n: usize, cell: impl Fn(usize) -> (f64, f64, f64, f64) + Sync) -> Particles {
+        let mut particles = Particles::default();
+        particles.resize(n);
         particles
             .position
             .par_iter_mut()
@@ -158,17 +171,7 @@ impl Particles {
             .with_min_len(crate::PAR_MIN_LEN)
             .for_each(|(i, ((((x, v), u), m), id))| {
                 *id = i as u32;
-                if i < n_left {
-                    *m = mass_left;
-                    *x = (i as f64 + 0.5) * spacing_left;
-                    *v = scene.left.velocity;
-                    *u = energy_left;
-                } else {
-                    *m = mass_right;
-                    *x = scene.interface + ((i - n_left) as f64 + 0.5) * spacing_right;
-                    *v = scene.right.velocity;
-                    *u = energy_right;
-                }
+                (*x, *m, *v, *u) = cell(i);
             });
         particles
     }
@@ -177,22 +180,7 @@ impl Particles {
     /// shifted lattice of the module's documentation.
     fn on_shifted_lattice(scene: &Scene) -> Particles {
         let lattice = Lattice::of(scene);
-        let mut particles = Particles::default();
-        particles.resize(scene.particles);
-        particles
-            .position
-            .par_iter_mut()
-            .zip(particles.velocity.par_iter_mut())
-            .zip(particles.specific_energy.par_iter_mut())
-            .zip(particles.mass.par_iter_mut())
-            .zip(particles.id.par_iter_mut())
-            .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN)
-            .for_each(|(i, ((((x, v), u), m), id))| {
-                *id = i as u32;
-                (*x, *m, *v, *u) = lattice.cell(i);
-            });
-        particles
+        Particles::placed(scene.particles, |i| lattice.cell(i))
     }
 
     /// Reorders every field so that slot `s` takes what was in slot `order[s]`,
