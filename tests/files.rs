@@ -192,6 +192,65 @@ dd if=/dev/zero of="$1/fill" bs=4096 count=50 2>/dev/null
     }
 }
 
+/// A sweep's figure that does not fit on the disk is a failed output: `sweep.png` and
+/// `convergence.png` each give exit 1, naming the figure and the operating system's
+/// cause, after the table beside it was written (`scaling.png`: the full-disk test of
+/// figures and standard output below). The script first makes the sweep with room to
+/// spare, to learn the sizes, then fills the disk to leave room for everything written
+/// before the figure but not for the figure.
+#[test]
+fn a_sweep_figure_on_a_full_disk_is_a_failed_output() {
+    if !can_mount_tmpfs() {
+        eprintln!("skipped: `unshare -rm` cannot mount a tmpfs here");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mount = dir.path().join("mount");
+    std::fs::create_dir_all(&mount).unwrap();
+    let script = r#"M=$1; B=$2; LOG=$3
+mount -t tmpfs -o size=4m tmpfs "$M" || exit 99
+sweep() { "$B" sweep sod --particles 100,200 --set sph.neighbors=16 --set t_end=0.01 \
+  --set snapshot_every=0.01 --out "$1" >/dev/null 2>"$LOG.$2"; }
+kb() { du -sk "$@" | awk '{s += $1} END {print s}'; }
+# Fills the disk to leave $1 KiB (and 8 KiB for the lock and temporary files).
+leave() {
+  rm -f "$M/fill"
+  avail=$(df -k --output=avail "$M" | tail -1)
+  dd if=/dev/zero of="$M/fill" bs=1024 count=$((avail - $1 - 8)) 2>/dev/null
+}
+sweep "$M/room" room || exit 98
+runs=$(kb "$M/room/runs" "$M/room/sweep.csv")
+before_convergence=$(( $(kb "$M/room") - $(kb "$M/room/convergence.png") ))
+rm -rf "$M/room"
+leave "$runs"; sweep "$M/a" sweep.png; echo "sweep.png $?"; rm -rf "$M/a"
+leave "$before_convergence"; sweep "$M/b" convergence.png; echo "convergence.png $?""#;
+    let log = dir.path().join("stderr");
+    let output = Command::new("unshare")
+        .args(["-rm", "sh", "-c", script, "sh"])
+        .arg(&mount)
+        .arg(env!("CARGO_BIN_EXE_sph1d"))
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let codes = String::from_utf8_lossy(&output.stdout);
+    for (figure, table) in [
+        ("sweep.png", "sweep.csv"),
+        ("convergence.png", "convergence.csv"),
+    ] {
+        let err = std::fs::read_to_string(log.with_extension(figure)).unwrap();
+        assert!(codes.contains(&format!("{figure} 1")), "{codes}\n{err}");
+        let last = err.lines().last().unwrap_or_default();
+        assert!(
+            last.starts_with("error: wrote")
+                && last.contains(table)
+                && last.contains(&format!("{figure}`"))
+                && last.contains("No space left on device"),
+            "{figure}: {err}"
+        );
+    }
+}
+
 #[test]
 fn devices_are_refused_and_stay_devices() {
     use std::os::unix::fs::FileTypeExt as _;
