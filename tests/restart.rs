@@ -584,3 +584,50 @@ fn a_restart_applies_the_state_checks_of_a_step() {
         assert!(!dir.path().join(name).exists(), "{name}: the run started");
     }
 }
+
+/// A scene edited inside a snapshot, with its checksums recomputed, is validated like any
+/// scene file and run as edited (docs/method.md, "Restart"): an unknown kernel is refused
+/// with exit 2 naming the key, a known one runs and is the kernel of the snapshots and
+/// the summary it writes.
+#[test]
+fn a_scene_edited_in_a_snapshot_is_validated_and_run_as_edited() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    small_run(&out, "400");
+    let stored = sph1d::snapshot::read(&out.join(snapshot_name(2))).unwrap();
+    let original = "kernel = \"cubic-spline\"";
+    assert!(
+        stored.meta.scene.contains(original),
+        "{}",
+        stored.meta.scene
+    );
+    for (kernel, expected) in [("bogus", Some(2)), ("wendland-c4", Some(0))] {
+        let mut snapshot = stored.clone();
+        snapshot.meta.scene = snapshot
+            .meta
+            .scene
+            .replace(original, &format!("kernel = \"{kernel}\""));
+        let edited = dir.path().join(format!("{kernel}.npy"));
+        sph1d::snapshot::write(&edited, &snapshot.meta, &snapshot.particles).unwrap();
+        let folder = dir.path().join(kernel);
+        let (code, err) = sph1d(&[
+            "run",
+            "--restart",
+            edited.to_str().unwrap(),
+            "--out",
+            folder.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, expected, "{kernel}: {err}");
+        if code == Some(2) {
+            assert!(err.contains("kernel") && err.contains("bogus"), "{err}");
+            assert!(!folder.exists(), "the refused run started");
+            continue;
+        }
+        let (_, scene) =
+            sph1d::snapshot::read_time_and_scene(&folder.join(snapshot_name(3))).unwrap();
+        assert!(scene.contains("kernel = \"wendland-c4\""), "{scene}");
+        let summary = std::fs::read_to_string(folder.join("summary.json")).unwrap();
+        assert!(summary.contains("wendland-c4"), "{summary}");
+    }
+}
