@@ -3,12 +3,12 @@
 //!
 //! The set covers each traversal and option the engine picks between: the seed (grid
 //! finder, k = 64), the seed with the sort finder, k = 8 and k = 3 (few neighbours),
-//! `sod-matched` (density smoothing with grad-h terms), Toro's tests 1-5 (strong shocks,
-//! near-vacuum, particle crossings), the Morris-Monaghan and Cullen-Dehnen switches,
-//! conductivity, reconstructed viscosity, and the other kernels. Runs are cut short
-//! and made smaller where the full scene would take long (the sort finder is
-//! $O(N^2 \log N)$ per step); most still take hundreds of steps. The whole set takes
-//! about 20 s.
+//! `sod-matched` (a particle on the interface), `sod-matched` with density smoothing
+//! (h = eta m/rho with grad-h terms), Toro's tests 1-5 (strong shocks, near-vacuum,
+//! particle crossings), the Morris-Monaghan and Cullen-Dehnen switches, conductivity,
+//! reconstructed viscosity, and the other kernels. Runs are cut short and made smaller
+//! where the full scene would take long (the sort finder is $O(N^2 \log N)$ per step);
+//! most still take hundreds of steps. The whole set takes about 20 s.
 //!
 //! A failure lists the snapshot fields whose digest changed. A change of the loops'
 //! arithmetic that is meant (a different order of a sum) is checked against the old
@@ -76,6 +76,18 @@ const CASES: &[Case] = &[
         label: "sod-matched",
         scene: "sod-matched",
         overrides: &["t_end=0.04", "snapshot_every=0.02"],
+    },
+    Case {
+        label: "density-smoothing",
+        scene: "sod-matched",
+        overrides: &[
+            "sph.smoothing=density",
+            "sph.eta=1.0",
+            "sph.alpha=0.25",
+            "sph.beta=2",
+            "t_end=0.04",
+            "snapshot_every=0.02",
+        ],
     },
     Case {
         label: "toro1",
