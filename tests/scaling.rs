@@ -134,7 +134,10 @@ fn scaling_refuses_bad_input_before_writing() {
         (&["--budget", "0"], "--budget"),
         (&["--steps", "0"], "--steps"),
         (&["--finder", "octree"], "--finder"),
-        (&["sod-matched"], "--set sph.smoothing=neighbors"),
+        (
+            &["--set", "sph.smoothing=density"],
+            "--set sph.smoothing=neighbors",
+        ),
     ] {
         let mut argv = vec!["scaling", "--out", out];
         argv.extend_from_slice(args);

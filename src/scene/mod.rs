@@ -322,8 +322,13 @@ mod tests {
         }
         assert!(Scene::seed().with_overrides(&["sph.neighbors=8"]).is_ok());
         // A scene file's value (every snapshot records one) is not used, nor validated.
-        let matched = Scene::load("sod-matched").unwrap();
+        let text = include_str!("../../data/scenes/sod-matched.toml").replace(
+            "smoothing = \"neighbors\"",
+            "smoothing = \"density\"\neta = 1.0",
+        );
+        let matched = Scene::from_toml(&text, "sod-matched in density mode").unwrap();
         assert_eq!(matched.sph.smoothing_scale(), SmoothingScale::Eta(1.0));
+        assert_eq!(matched.sph.neighbors, 3);
         let mut few = density;
         few.particles = 20;
         few.sph.neighbors = 1000;
