@@ -12,8 +12,10 @@
 //! therefore does not change a result. Built for a processor with AVX-512 (the native
 //! build of `.cargo/config.toml` on such a machine), [`F64x8`] is one 512-bit register,
 //! which LLVM's own vectoriser does not use on Intel processors (it prefers 256-bit
-//! vectors there); otherwise it is an array that LLVM vectorises as wide as the
-//! processor allows.
+//! vectors there); built for one with AVX2, two 256-bit registers, with the masks kept
+//! in registers (the array form's masks are arrays of `bool`, which LLVM packs and
+//! unpacks around every select); otherwise it is an array that LLVM vectorises as wide
+//! as the processor allows.
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -230,19 +232,57 @@ mod avx512;
 ))]
 use avx512 as wide;
 
-/// [`F64x8`] as an array of eight `f64`, lane by lane: everywhere else.
-#[cfg(not(all(
+/// [`F64x8`] as two AVX2 registers: where the crate is built with AVX2 but not
+/// AVX-512F, unless `--cfg sph1d_portable_lanes` asks for the array form.
+#[cfg(all(
     target_arch = "x86_64",
-    target_feature = "avx512f",
+    target_feature = "avx2",
+    not(target_feature = "avx512f"),
     not(sph1d_portable_lanes)
-)))]
+))]
+mod avx2;
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    not(target_feature = "avx512f"),
+    not(sph1d_portable_lanes)
+))]
+use avx2 as wide;
+
+/// [`F64x8`] as an array of eight `f64`, lane by lane: everywhere else. Built for the
+/// tests everywhere, which compare the other forms with it.
+#[cfg(any(
+    test,
+    not(all(
+        target_arch = "x86_64",
+        any(target_feature = "avx512f", target_feature = "avx2"),
+        not(sph1d_portable_lanes)
+    ))
+))]
 mod portable;
 #[cfg(not(all(
     target_arch = "x86_64",
-    target_feature = "avx512f",
+    any(target_feature = "avx512f", target_feature = "avx2"),
     not(sph1d_portable_lanes)
 )))]
 use portable as wide;
+
+/// Which form [`F64x8`] takes in this build: `"AVX-512"`, `"AVX2"` or `"portable"`.
+pub const FORM: &str = if cfg!(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    not(sph1d_portable_lanes)
+)) {
+    "AVX-512"
+} else if cfg!(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    not(sph1d_portable_lanes)
+)) {
+    "AVX2"
+} else {
+    "portable"
+};
 
 pub use wide::{bits, lane, F64x8, Mask8};
 

@@ -28,7 +28,7 @@ pub use run::RunArgs;
 
 /// What `sph1d --version` prints: the version, the commit the binary was built from,
 /// and the CPU it was built for (the target features its pair loops may use, and
-/// whether [`crate::lanes::F64x8`] is one AVX-512 register or the portable array).
+/// which form [`crate::lanes::F64x8`] takes, [`crate::lanes::FORM`]).
 pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     let features: Vec<&str> = [
         ("avx512f", cfg!(target_feature = "avx512f")),
@@ -45,15 +45,7 @@ pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     } else {
         features.join(", ")
     };
-    let lanes = if cfg!(all(
-        target_arch = "x86_64",
-        target_feature = "avx512f",
-        not(sph1d_portable_lanes)
-    )) {
-        "AVX-512 lanes"
-    } else {
-        "portable lanes"
-    };
+    let lanes = format!("{} lanes", crate::lanes::FORM);
     format!(
         "{} (commit {}; built for {} with {features}; {lanes})",
         env!("CARGO_PKG_VERSION"),
