@@ -21,6 +21,9 @@ parts=("$@")
   sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro)
 
 out=/dev/null
+# sod-matched's density-mode settings (docs/accuracy.md, "Recommended settings"), the
+# base of the density, viscosity and reconstruction sweeps.
+density=(--set sph.smoothing=density --set sph.eta=1.0 --set sph.alpha=0.25 --set sph.beta=2)
 table() { # TITLE CSV COLUMN...
   local title=$1; shift
   { echo "### $title"; echo; python3 docs/figures/sweep_table.py "$@"; echo; } >>"$out"
@@ -88,7 +91,7 @@ sweep-density() {
 }
 
 sweep-reconstruction() {
-  sweep "$work/sweep-matched-reconstruction" sod-matched --set interface_phase=0 \
+  sweep "$work/sweep-matched-reconstruction" sod-matched --set interface_phase=0 "${density[@]}" \
     --vary sph.reconstruction=none,van-leer,minmod --vary sph.cfl=0.5,0.8
   cp "$work/sweep-matched-reconstruction/sweep.png" docs/sweep_sod_matched_reconstruction.png
   table "sod-matched: reconstructed viscosity" \
@@ -97,7 +100,7 @@ sweep-reconstruction() {
 }
 
 sweep-options() {
-  sweep "$work/sweep-matched-options" sod-matched --set interface_phase=0 \
+  sweep "$work/sweep-matched-options" sod-matched --set interface_phase=0 "${density[@]}" \
     --vary sph.viscosity=constant,morris-monaghan,cullen-dehnen --vary sph.conductivity=false,true
   table "sod-matched: viscosity switches and conductivity" \
     "$work/sweep-matched-options/sweep.csv" sph.viscosity sph.conductivity steps l1_rho
@@ -105,7 +108,7 @@ sweep-options() {
 
 sweep-eta() {
   sweep "$work/sweep-matched-eta" sod-matched --set interface_phase=0 --set sph.smoothing=density \
-    --vary sph.eta=0.9,1.0,1.1,1.2,1.5,2.0
+    --set sph.alpha=0.25 --set sph.beta=2 --vary sph.eta=0.9,1.0,1.1,1.2,1.5,2.0
   table "sod-matched: eta" "$work/sweep-matched-eta/sweep.csv" eta steps l1_rho
 }
 
@@ -124,11 +127,10 @@ recommended() { # docs/accuracy.md, "Recommended settings"
   "$sph1d" run sod-matched --quiet --overwrite --out "$work/sod-matched"
   "$sph1d" run sod-matched --quiet --overwrite --set sph.cfl=0.6 \
     --out "$work/sod-matched-cfl0.6"
-  "$sph1d" run sod-matched --quiet --overwrite --set sph.smoothing=neighbors \
-    --set sph.neighbors=3 --set sph.alpha=0.5 --set sph.beta=4 --out "$work/sod-matched-k3"
+  "$sph1d" run sod-matched --quiet --overwrite "${density[@]}" --out "$work/sod-matched-density"
   { echo "### sod-matched, recommended settings"; echo
     numpy docs/figures/summary_table.py "built-in=$work/sod-matched" \
-      "cfl 0.6=$work/sod-matched-cfl0.6" "k = 3=$work/sod-matched-k3"; echo; } >>"$out"
+      "cfl 0.6=$work/sod-matched-cfl0.6" "density=$work/sod-matched-density"; echo; } >>"$out"
 }
 
 phase() { # docs/accuracy.md, "Where the interface falls"
@@ -137,12 +139,29 @@ phase() { # docs/accuracy.md, "Where the interface falls"
     table "$scene: interface phase" "$work/phase-$scene/sweep.csv" interface_phase steps \
       l1_rho l1_v l1_p l1_u
   done
+  # sod-matched in density mode, over the same phases and a finer set.
+  sweep "$work/phase-sod-matched-density" sod-matched "${density[@]}" \
+    --vary interface_phase=0,0.25,0.5,0.75
+  table "sod-matched, density smoothing: interface phase" \
+    "$work/phase-sod-matched-density/sweep.csv" interface_phase steps l1_rho l1_v l1_p l1_u
+  sweep "$work/phase-sod-matched-density-fine" sod-matched "${density[@]}" --vary \
+    interface_phase=0,0.1,0.2,0.25,0.3,0.4,0.45,0.5,0.55,0.6,0.62,0.65,0.68,0.7,0.72,0.74,0.75,0.76,0.78,0.8,0.9
+  table "sod-matched, density smoothing: interface phase, finer" \
+    "$work/phase-sod-matched-density-fine/sweep.csv" interface_phase steps l1_rho l1_v l1_p l1_u
   local columns=(l1_rho_mean l1_rho_min l1_rho_max best_phase worst_phase)
   { echo "### interface phase spread"; echo
     python3 docs/figures/sweep_table.py "$work/phase-sod/phase_spread.csv" "${columns[@]}" |
-      head -n 2 | sed 's/^|/| scene |/; 2s/^|/|---|/'
-    for scene in sod sod-matched toro1 toro2 toro3 toro4 toro5; do
+      head -n 2 | sed '1s/^|/| scene |/; 2s/^|/|---|/'
+    for scene in sod sod-matched sod-matched-density toro1 toro2 toro3 toro4 toro5; do
       python3 docs/figures/sweep_table.py "$work/phase-$scene/phase_spread.csv" "${columns[@]}" |
+        tail -n +3 | sed "s/^|/| $scene |/"
+    done
+    echo; echo "### sod-matched: spread of the other norms"; echo
+    echo "| scene | L1(v) mean | min | max | L1(P) mean | min | max | L1(u) mean | min | max |"
+    echo "|---|---|---|---|---|---|---|---|---|---|"
+    for scene in sod-matched sod-matched-density; do
+      python3 docs/figures/sweep_table.py "$work/phase-$scene/phase_spread.csv" \
+        l1_v_mean l1_v_min l1_v_max l1_p_mean l1_p_min l1_p_max l1_u_mean l1_u_min l1_u_max |
         tail -n +3 | sed "s/^|/| $scene |/"
     done; echo; } >>"$out"
 }
