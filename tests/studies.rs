@@ -268,3 +268,70 @@ fn vary_on_a_key_with_its_own_axis_is_refused() {
         assert!(!out.exists());
     }
 }
+
+/// A sweep that varies `interface_phase` writes the spread of each series over the
+/// phases (`phase_spread.csv`: its mean, minimum and maximum of each L1, from the runs'
+/// own L1 norms in `sweep.csv`) and its figure, `phase_spread.png`.
+#[test]
+fn a_sweep_over_the_interface_phase_writes_its_spread_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("phase");
+    let output = sph1d(&[
+        "sweep",
+        "sod",
+        "--particles",
+        "200,400",
+        "--set",
+        "sph.neighbors=16",
+        "--set",
+        "t_end=0.01",
+        "--set",
+        "snapshot_every=0.01",
+        "--vary",
+        "interface_phase=0,0.25,0.5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let read = |name: &str| std::fs::read_to_string(out.join(name)).unwrap();
+    let column = |header: &str, name: &str| header.split(',').position(|c| c == name).unwrap();
+    let sweep = read("sweep.csv");
+    let mut lines = sweep.lines();
+    let header = lines.next().unwrap();
+    let (n, rho) = (column(header, "particles"), column(header, "l1_rho"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6);
+    let spread = read("phase_spread.csv");
+    let mut lines = spread.lines();
+    let header = lines.next().unwrap();
+    let at = |name: &str| column(header, name);
+    let series: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(series.len(), 2, "{spread}");
+    for s in &series {
+        let values: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[n] == s[at("particles")])
+            .map(|r| r[rho].parse().unwrap())
+            .collect();
+        assert_eq!(values.len(), 3);
+        let parse = |name: &str| s[at(name)].parse::<f64>().unwrap();
+        let mean = values.iter().sum::<f64>() / 3.0;
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = values.iter().copied().fold(0.0, f64::max);
+        for (name, expected) in [
+            ("l1_rho_mean", mean),
+            ("l1_rho_min", min),
+            ("l1_rho_max", max),
+        ] {
+            let got = parse(name);
+            assert!(
+                (got - expected).abs() <= 1e-6 * expected,
+                "{name}: {got} against {expected}"
+            );
+        }
+        assert_eq!(s[at("runs")], "3");
+        assert_eq!(s[at("phases")], "0 0.25 0.5");
+    }
+    let png = std::fs::read(out.join("phase_spread.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"), "not a PNG");
+}

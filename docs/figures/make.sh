@@ -148,10 +148,11 @@ phase() { # docs/accuracy.md, "Where the interface falls"
     interface_phase=0,0.1,0.2,0.25,0.3,0.4,0.45,0.5,0.55,0.6,0.62,0.65,0.68,0.7,0.72,0.74,0.75,0.76,0.78,0.8,0.9
   table "sod-matched, density smoothing: interface phase, finer" \
     "$work/phase-sod-matched-density-fine/sweep.csv" interface_phase steps l1_rho l1_v l1_p l1_u
+  cp "$work/phase-sod-matched-density-fine/phase_spread.png" docs/phase_spread_sod_matched.png
   local columns=(l1_rho_mean l1_rho_min l1_rho_max best_phase worst_phase)
   { echo "### interface phase spread"; echo
     python3 docs/figures/sweep_table.py "$work/phase-sod/phase_spread.csv" "${columns[@]}" |
-      head -n 2 | sed '1s/^|/| scene |/; 2s/^|/|---|/'
+      sed -n 1,2p | sed '1s/^|/| scene |/; 2s/^|/|---|/'
     for scene in sod sod-matched sod-matched-density toro1 toro2 toro3 toro4 toro5; do
       python3 docs/figures/sweep_table.py "$work/phase-$scene/phase_spread.csv" "${columns[@]}" |
         tail -n +3 | sed "s/^|/| $scene |/"

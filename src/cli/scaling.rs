@@ -469,6 +469,7 @@ fn write_results(out: &Path, base: &Scene, rows: &[ScalingRow]) -> anyhow::Resul
     }
     let panel = PowerLawPanel {
         x_desc: "particles N".to_string(),
+        x_log: true,
         y_desc: "wall time per step or search [s]".to_string(),
         lines: fits
             .iter()

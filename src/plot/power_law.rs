@@ -1,20 +1,22 @@
 //! Log-log figures of measured points with their fitted power laws: `sph1d scaling`'s
 //! time per step against $N$ (`scaling.png`, one panel) and a sweep's L1 norms against
-//! $N$ (`convergence.png`, one panel per quantity, two columns).
+//! $N$ (`convergence.png`, one panel per quantity, two columns); with a linear x axis,
+//! a sweep's L1 norms against the interface phase (`phase_spread.png`, no fits).
 //!
 //! Each [`PowerLawLine`] is drawn as markers joined by a solid line in its colour, and
 //! its fit $y = c\,x^p$, when it has one, as a dashed line of the same colour across the
 //! line's $x$ range; the legend, in a column beside the plot so that it covers no data,
 //! has the line's name (which the caller gives the exponent) and an entry for the
 //! dashed fits. The fit is an input: this module draws what it is given and computes
-//! nothing (the fit is [`crate::cli::fit`]'s). Axes are the log axes of
-//! [`super::axes`]; points that cannot go on log axes are skipped.
+//! nothing (the fit is [`crate::cli::fit`]'s). Axes are the axes of [`super::axes`],
+//! logarithmic (the x axis linear where the panel says so); points that cannot go on
+//! the axes are skipped.
 
 use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::axes::{fit_text, log_range, text_top, widest, Axis, Ranges, Ticks};
+use super::axes::{fit_text, linear_range, log_range, text_top, widest, Axis, Ranges, Ticks};
 use super::error::PlotError;
 use super::markers::{draw_marker, series_style};
 use super::render::{draw_title, render_png};
@@ -49,14 +51,17 @@ pub struct PowerLawLine {
 pub struct PowerLawPanel {
     /// The x axis' description.
     pub x_desc: String,
+    /// Whether the x axis is logarithmic (the y axis always is).
+    pub x_log: bool,
     /// The y axis' description.
     pub y_desc: String,
     /// The series.
     pub lines: Vec<PowerLawLine>,
 }
 
-fn usable(&(x, y): &(f64, f64)) -> bool {
-    x.is_finite() && y.is_finite() && x > 0.0 && y > 0.0
+/// Whether a point can go on a panel's axes: finite, y > 0, and x > 0 on a log x axis.
+fn usable(x_log: bool) -> impl Fn(&(f64, f64)) -> bool {
+    move |&(x, y)| x.is_finite() && y.is_finite() && (x > 0.0 || !x_log) && y > 0.0
 }
 
 /// Draws `panels` (one: 1600×1000 px; more: two columns of 1600×620 px rows) under
@@ -116,7 +121,7 @@ fn panel_ranges(panel: &PowerLawPanel) -> Result<Ranges, PlotError> {
         .lines
         .iter()
         .flat_map(|l| l.points.iter().copied())
-        .filter(usable)
+        .filter(usable(panel.x_log))
         .unzip();
     if xs.is_empty() {
         return Err(PlotError::NoPositiveData {
@@ -124,10 +129,11 @@ fn panel_ranges(panel: &PowerLawPanel) -> Result<Ranges, PlotError> {
             count: total,
         });
     }
-    Ok((
-        log_range(&panel.x_desc, &xs)?,
-        log_range(&panel.y_desc, &ys)?,
-    ))
+    let x_range = match panel.x_log {
+        true => log_range(&panel.x_desc, &xs)?,
+        false => linear_range(&panel.x_desc, &xs)?,
+    };
+    Ok((x_range, log_range(&panel.y_desc, &ys)?))
 }
 
 fn draw_panel(
@@ -152,7 +158,10 @@ fn draw_panel(
     let legend_w = (widest(area, &pieces, &legend_style) + 76).clamp(180, width * 3 / 10);
     let (plot_area, legend_area) = area.split_horizontally(width - legend_w);
 
-    let xt = Ticks::log(x_range, 8);
+    let xt = match panel.x_log {
+        true => Ticks::log(x_range, 8),
+        false => Ticks::linear(x_range, 8),
+    };
     let yt = Ticks::log(y_range, 8);
     let tick_style = font(TICK_PX).color(&BLACK);
     let y_labels = yt.labels();
@@ -164,7 +173,10 @@ fn draw_panel(
         .margin_bottom(8)
         .x_label_area_size(TICK_PX as u32 + AXIS_DESC_PX as u32 + 34)
         .y_label_area_size(y_area)
-        .build_cartesian_2d(Axis::new(x_range, true, &xt), Axis::new(y_range, true, &yt))
+        .build_cartesian_2d(
+            Axis::new(x_range, panel.x_log, &xt),
+            Axis::new(y_range, true, &yt),
+        )
         .map_err(to_msg)?;
     let fx = |v: &f64| xt.format(*v);
     let fy = |v: &f64| yt.format(*v);
@@ -183,7 +195,12 @@ fn draw_panel(
         .map_err(to_msg)?;
     for (i, line) in panel.lines.iter().enumerate() {
         let (color, shape) = series_style(i);
-        let points: Vec<(f64, f64)> = line.points.iter().copied().filter(usable).collect();
+        let points: Vec<(f64, f64)> = line
+            .points
+            .iter()
+            .copied()
+            .filter(usable(panel.x_log))
+            .collect();
         chart
             .draw_series(LineSeries::new(
                 points.iter().copied(),
@@ -197,7 +214,7 @@ fn draw_panel(
             if lo < hi {
                 let at = |x: f64| (x, prefactor * x.powf(exponent));
                 let ends = [at(lo), at(hi)];
-                if ends.iter().all(usable) {
+                if ends.iter().all(usable(panel.x_log)) {
                     chart
                         .draw_series(DashedLineSeries::new(ends, 10, 7, color.stroke_width(2)))
                         .map_err(to_msg)?;
@@ -277,6 +294,7 @@ mod tests {
     fn points_inside_the_axes_and_no_text_clipped() {
         let dir = tempfile::tempdir().unwrap();
         let rising = PowerLawPanel {
+            x_log: true,
             x_desc: "particles N".into(),
             y_desc: "wall time per step or search [s]".into(),
             lines: vec![
@@ -290,6 +308,7 @@ mod tests {
             ],
         };
         let falling = |q: &str| PowerLawPanel {
+            x_log: true,
             x_desc: "particles N".into(),
             y_desc: format!("L₁ error of {q}"),
             lines: vec![PowerLawLine {
@@ -298,17 +317,43 @@ mod tests {
                 fit: Some((-1.0, 1.6)),
             }],
         };
+        // A phase spread: a linear x axis from 0, two series, no fits.
+        let phases = |q: &str| PowerLawPanel {
+            x_log: false,
+            x_desc: "interface_phase φ".into(),
+            y_desc: format!("L₁ error of {q}"),
+            lines: [("N = 7200, k=3", 4.4e-4), ("N = 7200, eta=1", 4.6e-4)]
+                .map(|(name, top)| PowerLawLine {
+                    name: name.into(),
+                    points: vec![
+                        (0.0, 0.9 * top),
+                        (0.25, top),
+                        (0.5, 0.74 * top),
+                        (0.75, 0.8 * top),
+                    ],
+                    fit: None,
+                })
+                .to_vec(),
+        };
         let cases = [
             ("scaling.png", vec![rising]),
             (
                 "convergence.png",
                 ["ρ", "v", "P", "u"].map(falling).to_vec(),
             ),
+            (
+                "phase_spread.png",
+                ["ρ", "v", "P", "u"].map(phases).to_vec(),
+            ),
         ];
         for (name, panels) in cases {
             for panel in &panels {
                 let points = panel.lines.iter().flat_map(|l| l.points.iter().copied());
-                assert_inside(name, points.filter(usable), panel_ranges(panel).unwrap());
+                assert_inside(
+                    name,
+                    points.filter(usable(panel.x_log)),
+                    panel_ranges(panel).unwrap(),
+                );
             }
             let path = dir.path().join(name);
             plot_power_laws(
@@ -346,6 +391,7 @@ mod tests {
     fn one_panel_and_four_panels_are_drawn() {
         let dir = tempfile::tempdir().unwrap();
         let one = [PowerLawPanel {
+            x_log: true,
             x_desc: "particles N".into(),
             y_desc: "seconds per step".into(),
             lines: vec![line("sort: p = 2", 2.0), line("grid: p = 1", 1.0)],
@@ -355,6 +401,7 @@ mod tests {
         let four: Vec<PowerLawPanel> = ["rho", "v", "P", "u"]
             .iter()
             .map(|q| PowerLawPanel {
+                x_log: true,
                 x_desc: "particles N".into(),
                 y_desc: format!("L1({q})"),
                 lines: vec![line("p = 1", -1.0)],
@@ -377,6 +424,7 @@ mod tests {
             Err(PlotError::Empty { .. })
         ));
         let bad = [PowerLawPanel {
+            x_log: true,
             x_desc: "N".into(),
             y_desc: "t".into(),
             lines: vec![PowerLawLine {

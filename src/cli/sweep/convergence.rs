@@ -133,6 +133,7 @@ pub fn panels(series: &[ConvergenceSeries]) -> Vec<PowerLawPanel> {
         .enumerate()
         .map(|(q, (_, label))| PowerLawPanel {
             x_desc: "particles N".to_string(),
+            x_log: true,
             y_desc: format!("L₁ error of {label}"),
             lines: series
                 .iter()

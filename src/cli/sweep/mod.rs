@@ -28,7 +28,7 @@
 //!
 //! When the sweep varies `interface_phase`, the mean, minimum and maximum of each L1
 //! over the phases of every series that differs only in it are printed and written to
-//! `phase_spread.csv` ([`phase_spread`]).
+//! `phase_spread.csv` and `phase_spread.png` ([`phase_spread`]).
 //!
 //! The plan and its rows are in `plan`, the front and the figure's series in `pareto`, the
 //! CSV text in `csv`, the phase spread in `phase_spread`; this module holds the
@@ -168,12 +168,13 @@ pub enum SweepFolderError {
 }
 
 /// The files a sweep writes in its folder besides `runs/`.
-const SWEEP_FILES: [&str; 6] = [
+const SWEEP_FILES: [&str; 7] = [
     "sweep.csv",
     "sweep.png",
     "convergence.csv",
     "convergence.png",
     phase_spread::FILE_NAME,
+    phase_spread::FIGURE_NAME,
     shard::FILE_NAME,
 ];
 
@@ -490,9 +491,9 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
 }
 
 /// Writes `sweep.csv` and `sweep.png`, prints the Pareto front and the phase spread
-/// (writing `phase_spread.csv` when the sweep varies `interface_phase`), and, when the rows have
-/// two particle counts or more, prints the convergence orders and writes
-/// `convergence.csv` and `convergence.png`.
+/// (writing `phase_spread.csv` and `.png` when the sweep varies `interface_phase`),
+/// and, when the rows have two particle counts or more, prints the convergence orders
+/// and writes `convergence.csv` and `convergence.png`.
 fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow::Result<()> {
     let csv = out.join("sweep.csv");
     atomic::write_atomically(&csv, to_csv(rows).as_bytes())
@@ -536,7 +537,11 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
             );
         }
     }
-    phase_spread::write_phase_spread(out, rows)?;
+    let title = format!(
+        "{}: L1 at t = {}{window} against where the interfaces fall in the lattice",
+        described.scene, described.t_end
+    );
+    phase_spread::write_phase_spread(out, &title, rows)?;
     let mut counts: Vec<usize> = rows.iter().map(|r| r.particles).collect();
     counts.sort_unstable();
     counts.dedup();

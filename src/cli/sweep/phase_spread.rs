@@ -5,6 +5,7 @@
 //! its $n$ finished runs with L1 norms, and the phases of the smallest and largest
 //! $L_1(\rho)$. It measures how much of an error is the luck of where the interfaces
 //! fall in the particle lattice ([`crate::particles`]). A series needs two such runs.
+//! `phase_spread.png` draws each series' $L_1(q)$ against $\varphi$, a panel per $q$.
 
 use std::path::Path;
 
@@ -13,6 +14,7 @@ use super::plan::SweepRow;
 use crate::atomic;
 use crate::cli::WriteFailure;
 use crate::exact::diagnostics::L1Norms;
+use crate::plot::{self, PowerLawLine, PowerLawPanel};
 use crate::scene::{FinderKind, KernelKind, SmoothingScale};
 
 /// The scene key whose values a phase spread runs over.
@@ -20,6 +22,12 @@ pub const PHASE_KEY: &str = "interface_phase";
 
 /// The file a sweep writes the spread into.
 pub const FILE_NAME: &str = "phase_spread.csv";
+
+/// The figure of the spread.
+pub const FIGURE_NAME: &str = "phase_spread.png";
+
+/// The quantities, as the figure's axes name them.
+const QUANTITIES: [&str; 4] = ["ρ", "v", "P", "u"];
 
 /// One series' runs over $\varphi$.
 #[derive(Clone, Debug)]
@@ -50,6 +58,28 @@ impl PhaseSeries {
         let min = values.iter().copied().fold(f64::INFINITY, f64::min);
         let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         (mean, min, max)
+    }
+
+    /// The series' settings: `N = 7200`, `k = 3`, `cubic-spline`, `grid`, then each
+    /// other varied `key=value`.
+    fn settings(&self) -> Vec<String> {
+        let mut settings = vec![
+            format!("N = {}", self.particles),
+            self.smoothing.to_string(),
+            self.kernel.name().to_string(),
+            self.finder.name().to_string(),
+        ];
+        settings.extend(
+            self.others
+                .iter()
+                .map(|(key, value)| format!("{key}={value}")),
+        );
+        settings
+    }
+
+    /// The series' settings as one text: `N = 7200, k = 3, cubic-spline, grid`.
+    pub fn name(&self) -> String {
+        self.settings().join(", ")
     }
 
     /// The phases of the smallest and of the largest $L_1(\rho)$.
@@ -116,16 +146,7 @@ pub fn summary_lines(series: &[PhaseSeries]) -> Vec<String> {
         .map(|s| {
             let (mean, min, max) = s.spread(0);
             let (best, worst) = s.best_and_worst();
-            let mut name = format!(
-                "N = {}, {}, {}, {}",
-                s.particles,
-                s.smoothing,
-                s.kernel.name(),
-                s.finder.name()
-            );
-            for (key, value) in &s.others {
-                name.push_str(&format!(", {key}={value}"));
-            }
+            let name = s.name();
             format!(
                 "  {name}: L1(rho) mean {mean:.4e}, min {min:.4e} ({PHASE_KEY}={best}), \
                  max {max:.4e} ({PHASE_KEY}={worst}) over {} phases",
@@ -173,9 +194,57 @@ pub fn phase_spread_csv(series: &[PhaseSeries]) -> String {
     csv_text(&records)
 }
 
+/// The figure's names of `series`: the settings in which they differ (those all share
+/// are left out, so that the legend stays short), or `N` and the smoothing scale when
+/// there is one series.
+fn labels(series: &[PhaseSeries]) -> Vec<String> {
+    let settings: Vec<Vec<String>> = series.iter().map(PhaseSeries::settings).collect();
+    let shared = |i: usize, value: &String| settings.iter().all(|s| s.get(i) == Some(value));
+    settings
+        .iter()
+        .map(|own| match series.len() {
+            1 => own[..2].join(", "),
+            _ => own
+                .iter()
+                .enumerate()
+                .filter(|(i, value)| !shared(*i, value))
+                .map(|(_, value)| value.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
+        .collect()
+}
+
+/// The figure's panels: one per quantity, a line per series, $L_1$ against $\varphi$.
+pub fn panels(series: &[PhaseSeries]) -> Vec<PowerLawPanel> {
+    let labels = labels(series);
+    QUANTITIES
+        .iter()
+        .enumerate()
+        .map(|(q, label)| PowerLawPanel {
+            x_desc: format!("{PHASE_KEY} φ"),
+            x_log: false,
+            y_desc: format!("L₁ error of {label}"),
+            lines: series
+                .iter()
+                .zip(&labels)
+                .map(|(s, label)| PowerLawLine {
+                    name: label.clone(),
+                    points: s
+                        .runs
+                        .iter()
+                        .filter_map(|(phase, l1)| Some((phase.parse().ok()?, norm(l1, q))))
+                        .collect(),
+                    fit: None,
+                })
+                .collect(),
+        })
+        .collect()
+}
+
 /// When `rows` vary `interface_phase`, prints the spread of each series and writes
-/// [`FILE_NAME`] into `out`.
-pub(super) fn write_phase_spread(out: &Path, rows: &[SweepRow]) -> anyhow::Result<()> {
+/// [`FILE_NAME`] and [`FIGURE_NAME`] (under `title`) into `out`.
+pub(super) fn write_phase_spread(out: &Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
     let series = phase_spread(rows);
     if series.is_empty() {
         return Ok(());
@@ -187,7 +256,17 @@ pub(super) fn write_phase_spread(out: &Path, rows: &[SweepRow]) -> anyhow::Resul
     let csv = out.join(FILE_NAME);
     atomic::write_atomically(&csv, phase_spread_csv(&series).as_bytes())
         .map_err(|e| WriteFailure::new(&csv, e))?;
-    crate::say!("wrote {}", csv.display());
+    let png = out.join(FIGURE_NAME);
+    match plot::plot_power_laws(&png, title, &panels(&series)) {
+        Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        // A figure that cannot be written is a failed output (exit 1); one that
+        // cannot be drawn (nothing to draw) is said and skipped.
+        Err(error @ plot::PlotError::Io { .. }) => {
+            return Err(anyhow::Error::new(error)
+                .context(format!("wrote {}, but not the figure", csv.display())))
+        }
+        Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
+    }
     Ok(())
 }
 
@@ -261,6 +340,13 @@ mod tests {
         );
         assert!(lines[2].ends_with(",0,0.5"), "{}", lines[2]);
         assert!(summary_lines(&series)[0].contains("min 2.0000e0 (interface_phase=0.5)"));
+        let panels = panels(&series);
+        assert_eq!(panels.len(), 4);
+        assert!(!panels[0].x_log);
+        assert_eq!(panels[3].lines[1].points, [(0.0, 4.0), (0.5, 12.0)]);
+        // The two series differ only in the Courant number.
+        assert_eq!(panels[0].lines[0].name, "sph.cfl=0.8");
+        assert_eq!(labels(&series[..1]), ["N = 100, eta = 1"]);
     }
 
     #[test]
