@@ -335,3 +335,70 @@ fn a_sweep_over_the_interface_phase_writes_its_spread_and_figure() {
     let png = std::fs::read(out.join("phase_spread.png")).unwrap();
     assert!(png.starts_with(b"\x89PNG"), "not a PNG");
 }
+
+/// `--jobs 2` runs two combinations at a time: the same runs bit for bit (every
+/// snapshot), the same `sweep.csv` rows in the plan's order but for the wall times, and
+/// `--jobs` beyond the thread count is refused before any run.
+#[test]
+fn jobs_run_combinations_side_by_side_with_the_same_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = |jobs: &str, threads: &str| {
+        let out = dir.path().join(format!("jobs{jobs}"));
+        let output = sph1d(&[
+            "sweep",
+            "sod",
+            "--particles",
+            "400,800",
+            "--neighbors",
+            "8,16",
+            "--set",
+            "t_end=0.02",
+            "--threads",
+            threads,
+            "--jobs",
+            jobs,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        (out, output)
+    };
+    let (one, output) = sweep("1", "2");
+    assert!(output.status.success(), "{}", stderr(&output));
+    let (two, output) = sweep("2", "2");
+    assert!(output.status.success(), "{}", stderr(&output));
+    let without_wall_times = |out: &Path| -> Vec<Vec<String>> {
+        let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let timed = [
+            "wall_seconds",
+            "total_wall_seconds",
+            "particle_updates_per_second",
+            "pareto",
+        ];
+        lines
+            .map(|line| {
+                line.split(',')
+                    .zip(&header)
+                    .filter(|(_, name)| !timed.contains(name))
+                    .map(|(field, _)| field.to_string())
+                    .collect()
+            })
+            .collect()
+    };
+    assert_eq!(without_wall_times(&one), without_wall_times(&two));
+    assert_eq!(without_wall_times(&one).len(), 4);
+    for run in ["000", "001", "002", "003"] {
+        for snapshot in ["snapshot_0000.npy", "snapshot_0001.npy"] {
+            let path = |out: &Path| out.join("runs").join(run).join(snapshot);
+            assert!(
+                std::fs::read(path(&one)).unwrap() == std::fs::read(path(&two)).unwrap(),
+                "runs/{run}/{snapshot} differs"
+            );
+        }
+    }
+    let (refused, output) = sweep("3", "2");
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    assert!(stderr(&output).contains("--jobs 3"), "{}", stderr(&output));
+    assert!(!refused.join("runs").exists());
+}

@@ -3,8 +3,9 @@
 //! A sweep runs every combination of the lists it is given — particle counts $N$,
 //! neighbour counts $k$, kernels, finders, and any scene key with `--vary KEY=V1,V2,...`
 //! (or, in density mode, $\eta$ through `--vary sph.eta=...`)
-//! — one run after another, each on all worker threads, so that each run's step-loop
-//! wall time $t_{\rm wall}$ is its own. Every run writes only its first and last
+//! — `--jobs` runs at a time, each on its share of the worker threads (one run on all
+//! of them, or, by default for small runs, one thread per run), so that each run's
+//! step-loop wall time $t_{\rm wall}$ is its own. Every run writes only its first and last
 //! snapshot (`snapshot_every = t_end`) into `DIR/runs/`; its cost is the step loop's
 //! wall time and its accuracy the L1 norms of [`crate::exact::diagnostics`] at the end time,
 //! over the scene's `l1_window` or the sweep's `--window`.
@@ -132,9 +133,14 @@ pub struct SweepArgs {
     /// `l1_window`, or all particles].
     #[arg(long, num_args = 2, value_names = ["A", "B"], allow_negative_numbers = true)]
     pub window: Option<Vec<f64>>,
-    /// Worker threads of every run [default: all cores].
+    /// Worker threads of the sweep [default: all cores], shared by the runs at a time.
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<u16>(1, u16::MAX as u64))]
     pub threads: Option<u16>,
+    /// Runs at a time, each with threads / jobs worker threads [default: one per thread
+    /// when every run has at most 20 000 particles, else 1]. Results are the same for
+    /// any value, bit for bit.
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u16>(1, u16::MAX as u64))]
+    pub jobs: Option<u16>,
     /// Run only the combinations whose index i has i mod N = I, and write shard.json
     /// for `sph1d sweep merge` (instead of sweep.csv and sweep.png).
     #[arg(long, value_name = "I/N", value_parser = Shard::parse)]
@@ -350,42 +356,52 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         bail!("sph1d sweep needs --out DIR");
     };
     let pool = super::thread_pool(args.threads)?;
+    let threads = pool.current_num_threads();
+    let jobs = jobs_of(args.jobs, threads, &plan)?;
+    let pools = job_pools(pool, jobs, threads)?;
     let _lock = run::folder::lock_folder(out)?;
     let shard = args.shard;
     let keep = |i: usize| shard.is_none_or(|s| s.holds(i));
     prepare_folder(out, &base.name, plan.combinations().len(), args.overwrite)?;
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
-    let threads = pool.current_num_threads();
     let stop = || interrupt.signal().is_some();
-    let indexed = pool.install(|| {
-        run_sweep_indices(&base, &plan, out, keep, stop, |done, total, index, row| {
-            let what = match (&row.outcome, row.outcome.record()) {
-                (outcome, Some(s)) => format!(
-                    "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}{}",
-                    s.wall_seconds,
-                    s.steps,
-                    s.particle_updates_per_second,
-                    s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
-                    match outcome {
-                        SweepOutcome::Recorded(_) => " (finished before: not run again)",
-                        _ => "",
-                    }
-                ),
-                (outcome, None) => format!("failed: {outcome}"),
-            };
-            let which = match shard {
-                Some(_) => format!(" #{index}"),
-                None => String::new(),
-            };
-            eprintln!(
-                "[{done}/{total}]{which} N = {}, {}, {}: {what}",
-                row.particles,
-                row.smoothing,
-                row.series()
-            );
-        })
-    });
+    let indexed = {
+        run_sweep_indices(
+            &base,
+            &plan,
+            out,
+            keep,
+            stop,
+            &pools,
+            |done, total, index, row| {
+                let what = match (&row.outcome, row.outcome.record()) {
+                    (outcome, Some(s)) => format!(
+                        "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}{}",
+                        s.wall_seconds,
+                        s.steps,
+                        s.particle_updates_per_second,
+                        s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
+                        match outcome {
+                            SweepOutcome::Recorded(_) => " (finished before: not run again)",
+                            _ => "",
+                        }
+                    ),
+                    (outcome, None) => format!("failed: {outcome}"),
+                };
+                let which = match shard {
+                    Some(_) => format!(" #{index}"),
+                    None => String::new(),
+                };
+                eprintln!(
+                    "[{done}/{total}]{which} N = {}, {}, {}: {what}",
+                    row.particles,
+                    row.smoothing,
+                    row.series()
+                );
+            },
+        )
+    };
     let done = indexed
         .iter()
         .filter(|(_, row)| !matches!(row.outcome, SweepOutcome::NotRun))
@@ -401,7 +417,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                     scene: base.name.clone(),
                     t_end: base.t_end,
                     window: base.l1_window,
-                    threads: format!("{threads} threads, partial"),
+                    threads: format!("{}, partial", threads_text(threads, jobs)),
                 };
                 write_outputs(out, &described, &rows)?;
                 "sweep.csv is partial: the runs not done have the error `not run`".to_string()
@@ -430,7 +446,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             scene: base.name.clone(),
             t_end: base.t_end,
             window: base.l1_window,
-            threads,
+            threads: threads / jobs,
             rows: indexed
                 .iter()
                 .map(|(index, row)| shard::ShardRow::of(*index, row))
@@ -455,17 +471,63 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         scene: base.name.clone(),
         t_end: base.t_end,
         window: base.l1_window,
-        threads: threads_text(threads),
+        threads: threads_text(threads, jobs),
     };
     write_outputs(out, &described, &rows)
 }
 
-/// "1 thread", "2 threads".
-fn threads_text(threads: usize) -> String {
-    match threads {
+/// "1 thread", "2 threads"; with several jobs, "2 runs at a time, 1 thread each".
+fn threads_text(threads: usize, jobs: usize) -> String {
+    let count = |n: usize| match n {
         1 => "1 thread".to_string(),
         n => format!("{n} threads"),
+    };
+    match jobs {
+        1 => count(threads),
+        jobs => format!("{jobs} runs at a time, {} each", count(threads / jobs)),
     }
+}
+
+/// The largest particle count of a run that the default `--jobs` runs beside others,
+/// one thread each: below it a run's step is short enough that the synchronisation
+/// of two threads costs more than it gains (docs/performance.md).
+pub const SMALL_RUN: usize = 20_000;
+
+/// Runs at a time: `--jobs`, at most the thread count; by default one per thread when
+/// every run of `plan` has at most [`SMALL_RUN`] particles, else 1.
+fn jobs_of(jobs: Option<u16>, threads: usize, plan: &SweepPlan) -> anyhow::Result<usize> {
+    match jobs {
+        Some(jobs) if jobs as usize > threads => Err(super::BadInput(format!(
+            "--jobs {jobs}: more runs at a time than the sweep's {} (each run needs one;              give --threads)",
+            threads_text(threads, 1)
+        ))
+        .into()),
+        Some(jobs) => Ok(jobs as usize),
+        None => {
+            let small = plan.combinations().iter().all(|row| row.particles <= SMALL_RUN);
+            Ok(if small { threads } else { 1 })
+        }
+    }
+}
+
+/// One thread pool per job, each with `threads / jobs` threads; the sweep's own `pool`
+/// when there is one job.
+fn job_pools(
+    pool: rayon::ThreadPool,
+    jobs: usize,
+    threads: usize,
+) -> anyhow::Result<Vec<rayon::ThreadPool>> {
+    if jobs == 1 {
+        return Ok(vec![pool]);
+    }
+    (0..jobs)
+        .map(|_| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads / jobs)
+                .build()
+                .context("cannot start the worker threads of a sweep job")
+        })
+        .collect()
 }
 
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
@@ -473,7 +535,7 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let merged = shard::merge_shards(&args.shards)?;
     let _lock = run::folder::lock_folder(&args.out)?;
     let threads = match merged.threads {
-        (lo, hi) if lo == hi => threads_text(lo),
+        (lo, hi) if lo == hi => threads_text(lo, 1),
         (lo, hi) => format!("{lo}-{hi} threads"),
     };
     crate::say!(

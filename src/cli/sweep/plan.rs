@@ -2,12 +2,13 @@
 //! before any run ([`SweepPlan::check`], [`SweepRefusal`]), one row per run
 //! ([`SweepRow`]) with how it ended ([`SweepOutcome`]; [`RunRecord`] is what the CSV,
 //! the front and the convergence fit read of a finished run, and what a shard keeps),
-//! and the loop that runs the rows one after another ([`run_sweep`], or some of them,
-//! [`run_sweep_indices`]).
+//! and the loop that runs the rows ([`run_sweep`], or some of them, one or several at
+//! a time, [`run_sweep_indices`]).
 
 use std::fmt::Write as _;
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{mpsc, Arc};
 
 use serde::{Deserialize, Serialize};
 
@@ -331,6 +332,7 @@ pub fn run_sweep(
         out,
         |_| true,
         || false,
+        &[],
         |done, total, _, row| progress(done, total, row),
     )
     .into_iter()
@@ -339,17 +341,23 @@ pub fn run_sweep(
 }
 
 /// Runs the rows of `plan` whose index (in [`SweepPlan::combinations`]'s order) `keep`
-/// admits, one after another, writing each into `out/runs/NNN` (NNN its index), and
-/// calls `progress(done, total, index, row)` after each; returns the rows with their
-/// indices. A row whose folder holds a finished run of its scene ([`finished_before`])
-/// is not run again: its outcome is that run's record. Once `stop()` is true (checked
-/// before each run) the remaining rows are left [`SweepOutcome::NotRun`].
+/// admits, writing each into `out/runs/NNN` (NNN its index), and calls
+/// `progress(done, total, index, row)` after each, in the order they finish; returns the
+/// rows with their indices, in the plan's order. With no `pools` the rows run one after
+/// another in the current thread pool; with pools, each pool runs one row at a time,
+/// taking the next row not yet taken, so that `pools.len()` rows run at once (a run's
+/// results do not depend on its pool's thread count, and each measures its own wall
+/// time). A row whose folder holds a finished run of its scene ([`finished_before`]) is
+/// not run again: its outcome is that run's record. Once `stop()` is true (checked
+/// before each run) no row is started: the rows not run are left
+/// [`SweepOutcome::NotRun`].
 pub fn run_sweep_indices(
     base: &Scene,
     plan: &SweepPlan,
     out: &Path,
     keep: impl Fn(usize) -> bool,
-    stop: impl Fn() -> bool,
+    stop: impl Fn() -> bool + Sync,
+    pools: &[rayon::ThreadPool],
     mut progress: impl FnMut(usize, usize, usize, &SweepRow),
 ) -> Vec<(usize, SweepRow)> {
     let mut rows: Vec<(usize, SweepRow)> = plan
@@ -359,33 +367,72 @@ pub fn run_sweep_indices(
         .filter(|(index, _)| keep(*index))
         .collect();
     let total = rows.len();
-    for (done, (index, row)) in rows.iter_mut().enumerate() {
-        if stop() {
-            break;
+    if pools.len() <= 1 {
+        for (done, (index, row)) in rows.iter_mut().enumerate() {
+            if stop() {
+                break;
+            }
+            match pools.first() {
+                Some(pool) => pool.install(|| run_row(base, out, *index, row)),
+                None => run_row(base, out, *index, row),
+            }
+            progress(done + 1, total, *index, row);
         }
-        let index = *index;
-        let folder = run_folder(out, index);
-        row.outcome = match row_scene(base, row) {
-            Ok(scene) => {
-                row.smoothing = scene.sph.smoothing_scale();
-                match finished_before(&folder, &scene) {
-                    Some(record) => SweepOutcome::Recorded(Box::new(record)),
-                    None => {
-                        // runs/NNN is the sweep's own: a new sweep replaces whatever
-                        // ran there.
-                        let options = run::RunOptions {
-                            overwrite: true,
-                            ..run::RunOptions::default()
-                        };
-                        SweepOutcome::of_run(run::run(&scene, &folder, &options))
+        return rows;
+    }
+    let planned = rows.clone();
+    let next = AtomicUsize::new(0);
+    let (finished, results) = mpsc::channel::<(usize, SweepRow)>();
+    std::thread::scope(|scope| {
+        for pool in pools {
+            let finished = finished.clone();
+            let (planned, next, stop) = (&planned, &next, &stop);
+            scope.spawn(move || {
+                while !stop() {
+                    let slot = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((index, row)) = planned.get(slot) else {
+                        break;
+                    };
+                    let mut row = row.clone();
+                    pool.install(|| run_row(base, out, *index, &mut row));
+                    if finished.send((slot, row)).is_err() {
+                        break;
                     }
                 }
-            }
-            Err(error) => SweepOutcome::Rejected(Arc::new(error)),
-        };
-        progress(done + 1, total, index, row);
-    }
+            });
+        }
+        drop(finished);
+        for (done, (slot, row)) in results.iter().enumerate() {
+            rows[slot].1 = row;
+            let (index, row) = &rows[slot];
+            progress(done + 1, total, *index, row);
+        }
+    });
     rows
+}
+
+/// Runs `row` (number `index` of the plan) into `out/runs/NNN`, or takes the record of
+/// the finished run there, and sets its outcome.
+fn run_row(base: &Scene, out: &Path, index: usize, row: &mut SweepRow) {
+    let folder = run_folder(out, index);
+    row.outcome = match row_scene(base, row) {
+        Ok(scene) => {
+            row.smoothing = scene.sph.smoothing_scale();
+            match finished_before(&folder, &scene) {
+                Some(record) => SweepOutcome::Recorded(Box::new(record)),
+                None => {
+                    // runs/NNN is the sweep's own: a new sweep replaces whatever ran
+                    // there.
+                    let options = run::RunOptions {
+                        overwrite: true,
+                        ..run::RunOptions::default()
+                    };
+                    SweepOutcome::of_run(run::run(&scene, &folder, &options))
+                }
+            }
+        }
+        Err(error) => SweepOutcome::Rejected(Arc::new(error)),
+    };
 }
 
 /// The folder of the sweep's run number `index`: `out/runs/NNN`.

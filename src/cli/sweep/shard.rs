@@ -295,7 +295,7 @@ pub struct ShardFile {
     pub t_end: f64,
     /// The L1 window, if any.
     pub window: Option<[f64; 2]>,
-    /// Worker threads of the runs.
+    /// Worker threads of each run.
     pub threads: usize,
     /// The runs, by index.
     pub rows: Vec<ShardRow>,
