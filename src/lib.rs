@@ -43,12 +43,24 @@ pub mod testing;
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.
 pub const PAR_MIN_LEN: usize = 512;
 
-/// Prints a line on stdout, ignoring a closed pipe (`sph1d ... | head`) instead of
-/// panicking as `println!` does.
+/// Prints a line of results on stdout ([`cli::say`]): a closed pipe (`sph1d ... |
+/// head`) is ignored instead of panicking as `println!` does, and any other failure (a
+/// full disk) makes the command end with exit 1 once it is done.
 #[macro_export]
 macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::cli::say(format_args!($($arg)*))
+    };
+}
+
+/// Prints a line of status, progress or warning on stderr (`wrote FILE`, `[3/8] N =
+/// ...`, an error message), ignoring a write that fails: `eprintln!` panics on a stderr
+/// that is a full disk (`2>/dev/full`), which would replace the exit code the command
+/// earned by 101.
+#[macro_export]
+macro_rules! note {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
-        let _ = writeln!(std::io::stdout(), $($arg)*);
+        let _ = writeln!(std::io::stderr(), $($arg)*);
     }};
 }

@@ -514,7 +514,7 @@ fn a_rerun_replaces_the_earlier_runs_files_and_keeps_the_users() {
     assert!(summary.contains("\"snapshots\": 3"), "{summary}");
     // plot DIR draws this run's last snapshot.
     let plotted = sph1d(&["plot", out_s]);
-    assert!(String::from_utf8_lossy(&plotted.stdout).contains("snapshot_0002.png"));
+    assert!(stderr(&plotted).contains("snapshot_0002.png"));
 }
 
 #[test]

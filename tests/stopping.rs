@@ -78,6 +78,8 @@ fn a_signal_stops_after_the_step_and_the_printed_restart_continues_bitwise() {
         message.contains("interrupted by SIGINT at step "),
         "{message}"
     );
+    // A deliberate stop is no error.
+    assert!(!message.contains("error:"), "{message}");
     let command = message
         .lines()
         .find_map(|line| line.strip_prefix("continue with: sph1d "))

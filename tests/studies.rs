@@ -102,6 +102,7 @@ fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
         text.contains("sweep interrupted by SIGINT after") && text.contains("continue with"),
         "{text}"
     );
+    assert!(!text.contains("error:"), "{text}");
     let rows = csv_rows(&out.join("sweep.csv"));
     assert_eq!(rows.len(), 4);
     let not_run = rows
@@ -206,11 +207,11 @@ fn scaling_stops_on_sigterm_with_the_points_measured() {
         "3",
         "--threads",
         "2",
-        "--quiet",
         "--out",
         out.to_str().unwrap(),
     ]);
-    // Signal once the first point is measured: its line is on stderr.
+    // Signal once the first point is measured: its line is on stderr (without
+    // --quiet, which silences it).
     let mut child = child;
     let mut err = child.stderr.take().unwrap();
     let mut seen = Vec::new();
@@ -234,6 +235,7 @@ fn scaling_stops_on_sigterm_with_the_points_measured() {
     let text = String::from_utf8_lossy(&seen);
     assert_eq!(status.code(), Some(143), "{text}");
     assert!(text.contains("scaling interrupted by SIGTERM"), "{text}");
+    assert!(!text.contains("error:"), "{text}");
     let rows = std::fs::read_to_string(out.join("scaling.csv")).unwrap();
     let measured = rows.lines().count() - 1;
     assert!((1..12).contains(&measured), "{rows}");

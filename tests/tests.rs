@@ -5,9 +5,11 @@ mod common;
 
 mod cli;
 mod completions;
+mod conventions;
 mod files;
 mod finders;
 mod golden;
+mod help;
 mod kill;
 mod limits;
 mod options;

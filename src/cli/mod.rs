@@ -13,13 +13,15 @@
 
 pub mod fit;
 pub mod generate;
+pub mod help;
+pub mod keys;
 pub mod postprocess;
 pub mod run;
 pub mod scaling;
 pub mod sweep;
 pub mod values;
 
-use clap::{Parser, Subcommand};
+use clap::{FromArgMatches as _, Parser, Subcommand};
 
 use crate::run::{OutputProblem, RunError};
 use crate::step::stability::Instability;
@@ -68,8 +70,6 @@ pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     name = "sph1d",
     version = VERSION.as_str(),
     about,
-    after_help = "Without a subcommand, `sph1d [SCENE] [OPTIONS]` is `sph1d run [SCENE] \
-                  [OPTIONS]`; `sph1d` alone runs the seed scene `sod`.",
     args_conflicts_with_subcommands = true
 )]
 pub struct Cli {
@@ -96,10 +96,84 @@ pub enum Command {
     Sweep(crate::cli::sweep::SweepCommand),
     /// Time the neighbour finders and the step against N; write scaling.csv and .png.
     Scaling(scaling::ScalingArgs),
+    /// List the scene keys (for scene files and --set) with type, default and range.
+    Keys(keys::KeysArgs),
     /// Print a shell completion script.
     Completions(generate::CompletionsArgs),
     /// Print the man page (or write every page with --out).
     Man(generate::ManArgs),
+}
+
+/// The clap command of [`Cli`] with the examples of [`help`]: what `--help`, the man
+/// pages and the completion scripts are made from.
+pub fn command() -> clap::Command {
+    help::command()
+}
+
+/// Parses the process's arguments with [`command`]; `--help`, `--version` and bad
+/// arguments print and exit as clap does (exit 2 for bad arguments).
+pub fn parse() -> Cli {
+    let mut matches = command().get_matches();
+    Cli::from_arg_matches_mut(&mut matches).unwrap_or_else(|error| error.exit())
+}
+
+/// The first failure to write a result line to standard output ([`say`]).
+static STDOUT_FAILURE: std::sync::Mutex<Option<std::io::Error>> = std::sync::Mutex::new(None);
+
+/// Writes one line of results to standard output (the [`crate::say`] macro). A closed
+/// pipe is ignored; any other failure is kept, and [`run()`] returns it once the command
+/// is done, so that results lost on a full disk are exit 1, not success.
+pub fn say(line: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    let written = stdout
+        .write_fmt(line)
+        .and_then(|()| stdout.write_all(b"\n"))
+        .and_then(|()| stdout.flush());
+    if let Err(error) = written {
+        if error.kind() != std::io::ErrorKind::BrokenPipe {
+            if let Ok(mut first) = STDOUT_FAILURE.lock() {
+                first.get_or_insert(error);
+            }
+        }
+    }
+}
+
+/// The failure [`say`] kept, as a [`WriteFailure`] of standard output.
+fn stdout_failure() -> anyhow::Result<()> {
+    match STDOUT_FAILURE
+        .lock()
+        .ok()
+        .and_then(|mut first| first.take())
+    {
+        Some(error) => {
+            Err(WriteFailure::new(std::path::Path::new("standard output"), error).into())
+        }
+        None => Ok(()),
+    }
+}
+
+/// Writes `bytes` to standard output and flushes it: a failure (a full disk behind a
+/// redirection) is a [`WriteFailure`], exit 1; a closed pipe (`| head`) is not.
+pub fn print(bytes: &[u8]) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(bytes).and_then(|()| stdout.flush()) {
+        Err(error) if error.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(WriteFailure::new(std::path::Path::new("standard output"), error).into())
+        }
+        _ => Ok(()),
+    }
+}
+
+/// What the process prints on stderr for an error that ended a command: `error: ` and
+/// its [`message`], or for a run, sweep or scaling study stopped on purpose by SIGINT or
+/// SIGTERM only its message (what was written and how to continue), which is no error.
+pub fn report(error: &anyhow::Error) -> String {
+    match exit_code(error) {
+        128.. => message(error),
+        _ => format!("error: {}", message(error)),
+    }
 }
 
 /// Output that could not be written: exit code 1. Its message names the path; the
@@ -153,6 +227,15 @@ pub fn shell_command() -> String {
     words.join(" ")
 }
 
+/// `count` and `noun`, plural unless the count is 1: "1 thread", "2 threads", "0 runs".
+pub fn counted(count: impl std::fmt::Display, noun: &str) -> String {
+    let count = count.to_string();
+    match count.as_str() {
+        "1" => format!("1 {noun}"),
+        _ => format!("{count} {noun}s"),
+    }
+}
+
 /// The most worker threads a command starts: this many per available core. More only
 /// add the cost of starting and scheduling them (thousands of threads took longer to
 /// start than a small run takes).
@@ -169,9 +252,9 @@ pub fn thread_pool(threads: Option<u16>) -> anyhow::Result<rayon::ThreadPool> {
     let max = THREADS_PER_CORE * cores();
     let refuse = |what: String| -> anyhow::Error {
         BadInput(format!(
-            "{what}: more than {THREADS_PER_CORE} threads per core ({} cores here), at \
+            "{what}: more than {THREADS_PER_CORE} threads per core ({} here), at \
              most {max}",
-            cores()
+            counted(cores(), "core")
         ))
         .into()
     };
@@ -259,8 +342,14 @@ pub fn message_of(error: &(dyn std::error::Error + 'static)) -> String {
     text
 }
 
-/// Runs the parsed command line.
+/// Runs the parsed command line; a result line that could not be written to standard
+/// output fails a command that otherwise succeeded ([`say`]).
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    run_command(cli).and_then(|()| stdout_failure())
+}
+
+/// [`run()`] without the check of standard output.
+fn run_command(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Exact(args)) => postprocess::exact(&args),
@@ -268,6 +357,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Plot(args)) => postprocess::plot(&args),
         Some(Command::Sweep(args)) => sweep::command(&args),
         Some(Command::Scaling(args)) => scaling::scaling(&args),
+        Some(Command::Keys(args)) => keys::keys(&args),
         Some(Command::Completions(args)) => generate::completions(&args),
         Some(Command::Man(args)) => generate::man(&args),
         None => run::run(&cli.run),
@@ -368,6 +458,7 @@ mod tests {
     #[test]
     fn cli_definition_is_consistent() {
         Cli::command().debug_assert();
+        command().debug_assert();
     }
 
     #[test]

@@ -41,13 +41,14 @@ pub const EXACT_PLOT_POINTS: usize = 4000;
 /// Options of `sph1d exact`.
 #[derive(Debug, Args)]
 pub struct ExactArgs {
-    /// A built-in scene name (`sod`) or a path to a scene TOML file.
+    /// A built-in scene name or a path to a scene TOML file.
+    #[arg(value_name = "SCENE", value_parser = values::SceneName)]
     pub scene: String,
     /// Time at which to sample the exact solution.
     #[arg(long, allow_negative_numbers = true, value_parser = values::non_negative)]
     pub time: f64,
     /// Output file [default: output/SCENE-NAME/exact_tT.npy, or .csv with --csv].
-    #[arg(short, long)]
+    #[arg(short, long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Write CSV (header `x,rho,v,p,u`) instead of NPY.
     #[arg(long)]
@@ -70,7 +71,7 @@ pub struct CompareArgs {
     #[arg(long, conflicts_with = "window")]
     pub all: bool,
     /// JSON output file [default: the snapshot's name with `.l1.json` for `.npy`].
-    #[arg(short, long)]
+    #[arg(short, long, value_name = "FILE")]
     pub out: Option<PathBuf>,
 }
 
@@ -91,7 +92,7 @@ pub struct PlotArgs {
     /// A snapshot file, or a run folder (its last snapshot is drawn).
     pub input: PathBuf,
     /// Output PNG [default: the snapshot's name with `.png` for `.npy`].
-    #[arg(short, long, conflicts_with = "all")]
+    #[arg(short, long, value_name = "FILE", conflicts_with = "all")]
     pub out: Option<PathBuf>,
     /// Units of pressure and energy.
     #[arg(long, value_enum, default_value_t = UnitsArg::Code)]
@@ -159,9 +160,9 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
     }
     let interface = ExactRiemann::new(scene.left, scene.right, scene.gamma)?;
     crate::say!(
-        "{}: exact solution at t = {time} on {} points, valid until t = {:.6}",
+        "{}: exact solution at t = {time} on {}, valid until t = {:.6}",
         scene.name,
-        profile.len(),
+        super::counted(profile.len(), "point"),
         tube.validity_time()
     );
     crate::say!(
@@ -171,7 +172,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
         interface.star_density_left(),
         interface.star_density_right()
     );
-    crate::say!("  wrote {}", out.display());
+    crate::note!("wrote {}", out.display());
     Ok(())
 }
 
@@ -272,7 +273,7 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         l1.p,
         l1.u
     );
-    crate::say!("  wrote {}", out.display());
+    crate::note!("wrote {}", out.display());
     Ok(())
 }
 
@@ -342,7 +343,7 @@ pub fn plot(args: &PlotArgs) -> anyhow::Result<()> {
             None => sibling(path, "png"),
         };
         let note = plot_snapshot(path, &out, units)?;
-        crate::say!("wrote {}{note}", out.display());
+        crate::note!("wrote {}{note}", out.display());
     }
     Ok(())
 }

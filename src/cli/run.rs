@@ -18,11 +18,11 @@ use crate::scene::{FinderKind, Scene, SceneError};
 /// Options of `sph1d run` (also taken by `sph1d` without a subcommand).
 #[derive(Debug, Default, Args)]
 pub struct RunArgs {
-    /// A built-in scene name (`sod`) or a path to a scene TOML file.
-    #[arg(default_value = "sod")]
+    /// A built-in scene name or a path to a scene TOML file.
+    #[arg(value_name = "SCENE", default_value = "sod", value_parser = values::SceneName)]
     pub scene: String,
     /// Output folder [default: output/SCENE-NAME].
-    #[arg(long)]
+    #[arg(short, long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Total particle count N.
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>(1, u64::MAX))]
@@ -31,7 +31,7 @@ pub struct RunArgs {
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>(2, u64::MAX))]
     pub neighbors: Option<usize>,
     /// Neighbour finder.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = values::choice::<FinderKind>())]
     pub finder: Option<FinderKind>,
     /// End time.
     #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
@@ -54,8 +54,8 @@ pub struct RunArgs {
     /// time_step_floor and l1_window, which do not change the physics.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Do not draw a progress bar.
-    #[arg(long)]
+    /// No progress bar.
+    #[arg(short, long)]
     pub quiet: bool,
     /// Continue the run that wrote SNAPSHOT: scene and settings come from the snapshot;
     /// --t-end, --max-steps, --time-step-floor, --snapshot-every (which renumbers the
@@ -133,10 +133,10 @@ pub fn slow_finder_note(scene: &Scene, threads: usize) -> Option<String> {
     let seconds = sort_step_seconds(scene.particles, threads);
     (seconds > SLOW_STEP_SECONDS).then(|| {
         format!(
-            "note: the sort finder is the O(N^2 log N) reference: at N = {} on {threads} \
-             threads a step will take about {} (the grid finder finds the same neighbours \
-             in O(N))",
+            "note: the sort finder is the O(N^2 log N) reference: at N = {} on {} a step \
+             will take about {} (the grid finder finds the same neighbours in O(N))",
             scene.particles,
+            super::counted(threads, "thread"),
             duration(seconds)
         )
     })
@@ -145,7 +145,7 @@ pub fn slow_finder_note(scene: &Scene, threads: usize) -> Option<String> {
 /// Seconds as minutes, hours or days.
 fn duration(seconds: f64) -> String {
     match seconds {
-        s if s < 3600.0 => format!("{:.0} minutes", s / 60.0),
+        s if s < 3600.0 => super::counted(format!("{:.0}", s / 60.0), "minute"),
         s if s < 86400.0 => format!("{:.1} hours", s / 3600.0),
         s => format!("{:.1} days", s / 86400.0),
     }
@@ -187,7 +187,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("output").join(&scene.name));
             if let Some(note) = slow_finder_note(&scene, pool.current_num_threads()) {
-                eprintln!("{note}");
+                crate::note!("{note}");
             }
             (pool.install(|| run::run(&scene, &out, &options))?, out)
         }
@@ -199,14 +199,14 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
 /// Prints the summary of a finished run.
 fn report(summary: &RunSummary, out: &std::path::Path) {
     crate::say!(
-        "{}: N = {}, {}, finder {}, {} threads: t = {} in {} steps",
+        "{}: N = {}, {}, finder {}, {}: t = {} in {}",
         summary.scene,
         summary.particles,
         summary.smoothing,
         summary.finder,
-        summary.threads,
+        super::counted(summary.threads, "thread"),
         summary.time,
-        summary.steps
+        super::counted(summary.steps, "step")
     );
     crate::say!(
         "  step loop {:.3} s ({:.3e} particle-updates/s), total {:.3} s",
@@ -251,8 +251,8 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
         (None, None) => {}
     }
     crate::say!(
-        "  {} snapshots ({:.3} GB/s), conservation.csv and summary.json in {}",
-        summary.snapshots,
+        "  {} ({:.3} GB/s), conservation.csv and summary.json in {}",
+        super::counted(summary.snapshots, "snapshot"),
         summary.snapshot_gigabytes_per_second,
         out.display()
     );

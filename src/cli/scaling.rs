@@ -45,14 +45,14 @@ pub const DEFAULT_MAX_PARTICLES: usize = 10_000_000;
 #[derive(Debug, Args)]
 pub struct ScalingArgs {
     /// A built-in scene name or a path to a scene TOML file (neighbour-count smoothing).
-    #[arg(default_value = "sod")]
+    #[arg(value_name = "SCENE", default_value = "sod", value_parser = values::SceneName)]
     pub scene: String,
     /// Particle counts, comma-separated [default: 1000, 2000, 5000, 10000, ... up to
     /// 10^7, cut by the budget and the memory check].
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = whole::<usize>(1, u64::MAX))]
     pub particles: Vec<usize>,
     /// Neighbour finders, comma-separated [default: sort,grid].
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = values::choice::<FinderKind>())]
     pub finder: Vec<FinderKind>,
     /// Neighbour count k [default: the scene's].
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>(2, u64::MAX))]
@@ -71,11 +71,12 @@ pub struct ScalingArgs {
     /// Override a scene key, `KEY=VALUE` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Do not draw a progress bar.
-    #[arg(long)]
+    /// No progress: no bar, no line per point on stderr (warnings and the results
+    /// stay).
+    #[arg(short, long)]
     pub quiet: bool,
     /// Output folder: scaling.csv and scaling.png.
-    #[arg(long)]
+    #[arg(short, long, value_name = "DIR")]
     pub out: PathBuf,
 }
 
@@ -150,8 +151,9 @@ fn refusal(finder: FinderKind, n: usize, threads: usize, budget: f64) -> Option<
         let estimate = sort_step_seconds(n, threads);
         if estimate > budget {
             return Some(format!(
-                "the sort finder's estimated step at N = {n} on {threads} threads is \
-                 {estimate:.3e} s, over the budget of {budget} s (--budget)"
+                "the sort finder's estimated step at N = {n} on {} is {estimate:.3e} s, \
+                 over the budget of {budget} s (--budget)",
+                super::counted(threads, "thread")
             ));
         }
     }
@@ -278,8 +280,7 @@ pub fn fits(rows: &[ScalingRow]) -> Vec<ScalingFit> {
 /// A fit's name in the table and the legend.
 fn fit_name(fit: &ScalingFit, threads_vary: bool) -> String {
     let threads = match threads_vary {
-        true if fit.threads == 1 => ", 1 thread".to_string(),
-        true => format!(", {} threads", fit.threads),
+        true => format!(", {}", super::counted(fit.threads, "thread")),
         false => String::new(),
     };
     let p = fit
@@ -345,12 +346,13 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     let bar = progress_bar(!args.quiet, total);
     let note = |text: String| match &bar {
         Some(bar) => bar.println(text),
-        None => eprintln!("{text}"),
+        None => crate::note!("{text}"),
     };
     let mut rows = Vec::new();
     let mut stopped = None;
     'points: for pool in &pools {
         let threads = pool.current_num_threads();
+        let on_threads = super::counted(threads, "thread");
         for &finder in &finders {
             for (i, &n) in particles.iter().enumerate() {
                 if let Some(signal) = interrupt.signal() {
@@ -359,7 +361,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
                 }
                 if let Some(reason) = refusal(finder, n, threads, args.budget) {
                     note(format!(
-                        "{} finder, {threads} threads: not started at N = {n} or above: \
+                        "{} finder, {on_threads}: not started at N = {n} or above: \
                          {reason}",
                         finder.name()
                     ));
@@ -369,13 +371,13 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
                     break;
                 }
                 if let Some(bar) = &bar {
-                    bar.set_message(format!("{} N = {n}, {threads} threads", finder.name()));
+                    bar.set_message(format!("{} N = {n}, {on_threads}", finder.name()));
                 }
                 let scene = point_scene(&base, finder, n)?;
                 let (row, warm_up) = pool.install(|| measure(&scene, args.steps))?;
                 let over = row.seconds_per_step.max(warm_up) > args.budget;
                 let line = format!(
-                    "{} N = {n}, k = {}, {threads} threads: step {:.4e} s, search {:.4e} s, \
+                    "{} N = {n}, k = {}, {on_threads}: step {:.4e} s, search {:.4e} s, \
                      {:.3e} particle-updates/s",
                     finder.name(),
                     row.neighbors,
@@ -385,12 +387,13 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
                 );
                 match &bar {
                     Some(bar) => bar.inc(1),
-                    None => eprintln!("{line}"),
+                    None if !args.quiet => crate::note!("{line}"),
+                    None => {}
                 }
                 rows.push(row);
                 if over && i + 1 < particles.len() {
                     note(format!(
-                        "{} finder, {threads} threads: a step at N = {n} took over the \
+                        "{} finder, {on_threads}: a step at N = {n} took over the \
                          budget of {} s (--budget); no larger N",
                         finder.name(),
                         args.budget
@@ -412,18 +415,19 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
             false => {
                 write_results(&args.out, &base, &rows)?;
                 format!(
-                    "scaling.csv and scaling.png hold the {} points measured",
-                    rows.len()
+                    "scaling.csv and scaling.png hold the {} measured",
+                    super::counted(rows.len(), "point")
                 )
             }
         };
         return Err(super::Stopped {
             signal,
             message: format!(
-                "scaling interrupted by {} before the {} finder at N = {n} on {threads} \
-                 threads; {written}\nmeasure them all again with: {}",
+                "scaling interrupted by {} before the {} finder at N = {n} on {}; \
+                 {written}\nmeasure them all again with: {}",
                 run::interrupt::signal_name(signal),
                 finder.name(),
+                super::counted(threads, "thread"),
                 super::shell_command()
             ),
         }
@@ -481,7 +485,7 @@ fn write_results(out: &Path, base: &Scene, rows: &[ScalingRow]) -> anyhow::Resul
     };
     let threads = match threads_vary {
         true => String::new(),
-        false => format!(", {} threads", rows[0].threads),
+        false => format!(", {}", super::counted(rows[0].threads, "thread")),
     };
     let title = format!(
         "{}: time per step and neighbour search against N, k = {}{threads}",
@@ -489,14 +493,14 @@ fn write_results(out: &Path, base: &Scene, rows: &[ScalingRow]) -> anyhow::Resul
     );
     let png = out.join("scaling.png");
     match plot::plot_power_laws(&png, &title, &[panel]) {
-        Ok(()) => crate::say!("wrote {} and {}", csv_path.display(), png.display()),
+        Ok(()) => crate::note!("wrote {} and {}", csv_path.display(), png.display()),
         // A figure that cannot be written is a failed output (exit 1); one that
         // cannot be drawn (nothing to draw) is said and skipped.
         Err(error @ plot::PlotError::Io { .. }) => {
             return Err(anyhow::Error::new(error)
                 .context(format!("wrote {}, but not the figure", csv_path.display())))
         }
-        Err(error) => crate::say!("wrote {}; no figure: {error}", csv_path.display()),
+        Err(error) => crate::note!("wrote {}; no figure: {error}", csv_path.display()),
     }
     Ok(())
 }

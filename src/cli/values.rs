@@ -67,6 +67,127 @@ pub fn finite(text: &str) -> Result<f64, String> {
     float(text, f64::is_finite, "must be a finite number")
 }
 
+/// A scene argument: any text (a built-in name or a path to a TOML file), offering the
+/// built-in names ([`crate::scene::BUILT_IN`]) as its possible values, so that `--help`
+/// lists them and the completion scripts complete them. Unlike clap's possible values
+/// these are not the only ones accepted.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SceneName;
+
+impl clap::builder::TypedValueParser for SceneName {
+    type Value = String;
+
+    fn parse_ref(
+        &self,
+        command: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<String, clap::Error> {
+        clap::builder::StringValueParser::new().parse_ref(command, arg, value)
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(
+            crate::scene::BUILT_IN
+                .iter()
+                .map(|(name, _)| clap::builder::PossibleValue::new(*name)),
+        ))
+    }
+}
+
+/// A choice among the variants of `T`, as `#[arg(value_enum)]` parses it, with the
+/// help of each variant in plain text: the variants' doc comments are written for
+/// rustdoc, and `$2h$` or a `[link]` would reach `--help` as they are ([`plain`]).
+#[derive(Clone, Debug)]
+pub struct Choice<T: clap::ValueEnum + Clone + Send + Sync + 'static>(
+    clap::builder::EnumValueParser<T>,
+);
+
+/// [`Choice`] of `T`.
+pub fn choice<T: clap::ValueEnum + Clone + Send + Sync + 'static>() -> Choice<T> {
+    Choice(clap::builder::EnumValueParser::new())
+}
+
+impl<T: clap::ValueEnum + Clone + Send + Sync + 'static> clap::builder::TypedValueParser
+    for Choice<T>
+{
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        command: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<T, clap::Error> {
+        self.0.parse_ref(command, arg, value)
+    }
+
+    fn possible_values(
+        &self,
+    ) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(
+            T::value_variants()
+                .iter()
+                .filter_map(clap::ValueEnum::to_possible_value)
+                .map(
+                    |value| match value.get_help().map(|help| plain(&help.to_string())) {
+                        Some(help) => value.help(help),
+                        None => value,
+                    },
+                ),
+        ))
+    }
+}
+
+/// Rustdoc text as plain text for `--help`: math without its `$` delimiters (`$2h$`
+/// is `2h`, `$\Pi_{ij}$` is `Π_ij`), links and code without brackets and backquotes.
+pub fn plain(doc: &str) -> String {
+    let mut text = String::new();
+    let mut rest = doc;
+    // `[`name`](target)` or `[`name`]` -> name.
+    while let Some(open) = rest.find('[') {
+        text.push_str(&rest[..open]);
+        let after = &rest[open + 1..];
+        match after.find(']') {
+            Some(close) if after[..close].starts_with('`') => {
+                text.push_str(&after[..close]);
+                rest = &after[close + 1..];
+                if rest.starts_with('(') {
+                    rest = rest.find(')').map_or("", |end| &rest[end + 1..]);
+                }
+            }
+            _ => {
+                text.push('[');
+                rest = after;
+            }
+        }
+    }
+    text.push_str(rest);
+    let symbols = [
+        ("\\Pi", "Π"),
+        ("\\eta", "η"),
+        ("\\rho", "ρ"),
+        ("\\alpha", "α"),
+        ("\\beta", "β"),
+        ("\\Delta ", "Δ"),
+        ("\\Delta", "Δ"),
+        ("\\varphi", "φ"),
+        ("\\,", " "),
+        ("_{", "_"),
+        ("^{", "^"),
+        ("}", ""),
+        ("{", ""),
+        ("$", ""),
+        ("`", ""),
+    ];
+    for (tex, shown) in symbols {
+        text = text.replace(tex, shown);
+    }
+    text
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -543,7 +543,7 @@ fn lock(out: &Path) -> Result<File, FolderError> {
         }
         Err(errno @ (rustix::io::Errno::NOLCK | rustix::io::Errno::OPNOTSUPP)) => {
             // A file system without locks (some network ones): run, but say so.
-            eprintln!(
+            crate::note!(
                 "warning: cannot lock {} ({}): nothing stops a second run from writing there",
                 path.display(),
                 std::io::Error::from(errno)

@@ -457,7 +457,7 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
             });
         }
     } else {
-        eprintln!(
+        crate::note!(
             "warning: {}: written without checksums (by an sph1d before they were added), \
              so damage to its data cannot be detected",
             path.display()

@@ -115,12 +115,12 @@ pub fn summary_lines(series: &[ConvergenceSeries]) -> Vec<String> {
                 .collect();
             let n = &s.points[0];
             format!(
-                "  {}: {} (N = {} … {}, {} runs)",
+                "  {}: {} (N = {} … {}, {})",
                 s.name(),
                 orders.join(", "),
                 n[0].0,
                 n[n.len() - 1].0,
-                n.len()
+                crate::cli::counted(n.len(), "run")
             )
         })
         .collect()

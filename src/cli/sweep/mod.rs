@@ -65,12 +65,7 @@ use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
 
 /// `sph1d sweep`: a sweep, or `sph1d sweep merge`.
 #[derive(Debug, Args)]
-#[command(
-    args_conflicts_with_subcommands = true,
-    subcommand_negates_reqs = true,
-    after_help = "`sph1d sweep merge DIR... --out DIR` combines the shards of a sweep run \
-                  with --shard."
-)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepCommand {
     /// `merge`, or none for a sweep.
     #[command(subcommand)]
@@ -95,7 +90,7 @@ pub struct MergeArgs {
     #[arg(required = true, value_name = "DIR")]
     pub shards: Vec<PathBuf>,
     /// Output folder: sweep.csv, sweep.png, convergence.csv and .png.
-    #[arg(long)]
+    #[arg(short, long, value_name = "DIR")]
     pub out: PathBuf,
 }
 
@@ -103,7 +98,7 @@ pub struct MergeArgs {
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// A built-in scene name or a path to a scene TOML file.
-    #[arg(required = true)]
+    #[arg(value_name = "SCENE", required = true, value_parser = values::SceneName)]
     pub scene: Option<String>,
     /// Particle counts, comma-separated [default: the scene's].
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = whole::<usize>(1, u64::MAX))]
@@ -113,10 +108,10 @@ pub struct SweepArgs {
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true, value_parser = whole::<usize>(2, u64::MAX))]
     pub neighbors: Vec<usize>,
     /// Kernels, comma-separated [default: the scene's].
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = values::choice::<KernelKind>())]
     pub kernel: Vec<KernelKind>,
     /// Neighbour finders, comma-separated [default: the scene's].
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = values::choice::<FinderKind>())]
     pub finder: Vec<FinderKind>,
     /// A scene key to sweep over, `KEY=V1,V2,...` (repeatable), e.g.
     /// `--vary sph.viscosity=constant,morris-monaghan,cullen-dehnen`.
@@ -140,8 +135,12 @@ pub struct SweepArgs {
     #[arg(long, value_name = "I/N", value_parser = Shard::parse)]
     pub shard: Option<Shard>,
     /// Output folder: sweep.csv, sweep.png and runs/ (shard.json with --shard).
-    #[arg(long, required = true)]
+    #[arg(short, long, required = true, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// No progress: no line per finished run on stderr (a run that failed is still
+    /// reported; the results stay).
+    #[arg(short, long)]
+    pub quiet: bool,
     /// Replace the sweep files and runs in an output folder that holds another scene's
     /// sweep.
     #[arg(long)]
@@ -361,9 +360,9 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         run_sweep_indices(&base, &plan, out, keep, stop, |done, total, index, row| {
             let what = match (&row.outcome, row.outcome.record()) {
                 (outcome, Some(s)) => format!(
-                    "{:.3} s, {} steps, {:.3e} updates/s, L1(rho) {}{}",
+                    "{:.3} s, {}, {:.3e} updates/s, L1(rho) {}{}",
                     s.wall_seconds,
-                    s.steps,
+                    crate::cli::counted(s.steps, "step"),
                     s.particle_updates_per_second,
                     s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
                     match outcome {
@@ -377,12 +376,14 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 Some(_) => format!(" #{index}"),
                 None => String::new(),
             };
-            eprintln!(
-                "[{done}/{total}]{which} N = {}, {}, {}: {what}",
-                row.particles,
-                row.smoothing,
-                row.series()
-            );
+            if !args.quiet || row.outcome.record().is_none() {
+                crate::note!(
+                    "[{done}/{total}]{which} N = {}, {}, {}: {what}",
+                    row.particles,
+                    row.smoothing,
+                    row.series()
+                );
+            }
         })
     });
     let done = indexed
@@ -400,7 +401,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                     scene: base.name.clone(),
                     t_end: base.t_end,
                     window: base.l1_window,
-                    threads: format!("{threads} threads, partial"),
+                    threads: format!("{}, partial", threads_text(threads)),
                 };
                 write_outputs(out, &described, &rows)?;
                 "sweep.csv is partial: the runs not done have the error `not run`".to_string()
@@ -409,10 +410,10 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         return Err(super::Stopped {
             signal,
             message: format!(
-                "sweep interrupted by {} after {done} of {} runs; {what}\n\
+                "sweep interrupted by {} after {done} of {}; {what}\n\
                  continue with (the finished runs are not run again): {}",
                 run::interrupt::signal_name(signal),
-                rows.len(),
+                crate::cli::counted(rows.len(), "run"),
                 super::shell_command()
             ),
         }
@@ -439,12 +440,12 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         let json = serde_json::to_string_pretty(&file).context("cannot encode the shard")?;
         atomic::write_atomically(&path, (json + "\n").as_bytes())
             .map_err(|e| WriteFailure::new(&path, e))?;
-        crate::say!(
-            "wrote {} (shard {shard}: {} of {} combinations, plan digest {}); combine the \
-             shards with sph1d sweep merge DIR... --out DIR",
+        crate::note!(
+            "wrote {} (shard {shard}: {} of {}, plan digest {}); combine the shards \
+             with sph1d sweep merge DIR... --out DIR",
             path.display(),
             file.rows.len(),
-            file.combinations,
+            crate::cli::counted(file.combinations, "combination"),
             file.digest
         );
         return Ok(());
@@ -461,10 +462,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
 
 /// "1 thread", "2 threads".
 fn threads_text(threads: usize) -> String {
-    match threads {
-        1 => "1 thread".to_string(),
-        n => format!("{n} threads"),
-    }
+    crate::cli::counted(threads, "thread")
 }
 
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
@@ -475,10 +473,10 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
         (lo, hi) if lo == hi => threads_text(lo),
         (lo, hi) => format!("{lo}-{hi} threads"),
     };
-    crate::say!(
-        "merged {} shards: {} combinations",
-        args.shards.len(),
-        merged.rows.len()
+    crate::note!(
+        "merged {}: {}",
+        crate::cli::counted(args.shards.len(), "shard"),
+        crate::cli::counted(merged.rows.len(), "combination")
     );
     let described = Described {
         scene: merged.scene,
@@ -508,14 +506,14 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
     let png = out.join("sweep.png");
     let (series, front) = figure_series(rows);
     match plot::plot_sweep(&png, &title, &series, &front) {
-        Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
         // A figure that cannot be written is a failed output (exit 1); one that
         // cannot be drawn (nothing to draw) is said and skipped.
         Err(error @ plot::PlotError::Io { .. }) => {
             return Err(anyhow::Error::new(error)
                 .context(format!("wrote {}, but not the figure", csv.display())))
         }
-        Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
+        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
     }
     crate::say!("Pareto front (fastest first):");
     let mut front = pareto_rows(rows);
@@ -561,14 +559,14 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
     );
     let png = out.join("convergence.png");
     match plot::plot_power_laws(&png, &title, &convergence::panels(&series)) {
-        Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
         // A figure that cannot be written is a failed output (exit 1); one that
         // cannot be drawn (nothing to draw) is said and skipped.
         Err(error @ plot::PlotError::Io { .. }) => {
             return Err(anyhow::Error::new(error)
                 .context(format!("wrote {}, but not the figure", csv.display())))
         }
-        Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
+        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
     }
     Ok(())
 }

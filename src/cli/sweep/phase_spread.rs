@@ -128,8 +128,8 @@ pub fn summary_lines(series: &[PhaseSeries]) -> Vec<String> {
             }
             format!(
                 "  {name}: L1(rho) mean {mean:.4e}, min {min:.4e} ({PHASE_KEY}={best}), \
-                 max {max:.4e} ({PHASE_KEY}={worst}) over {} phases",
-                s.runs.len()
+                 max {max:.4e} ({PHASE_KEY}={worst}) over {}",
+                crate::cli::counted(s.runs.len(), "phase")
             )
         })
         .collect()
@@ -187,7 +187,7 @@ pub(super) fn write_phase_spread(out: &Path, rows: &[SweepRow]) -> anyhow::Resul
     let csv = out.join(FILE_NAME);
     atomic::write_atomically(&csv, phase_spread_csv(&series).as_bytes())
         .map_err(|e| WriteFailure::new(&csv, e))?;
-    crate::say!("wrote {}", csv.display());
+    crate::note!("wrote {}", csv.display());
     Ok(())
 }
 

@@ -367,9 +367,10 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, BadInput> {
                 Some(slot) => slot.push((folder, row)),
                 None => {
                     return Err(BadInput(format!(
-                        "{}: index {} is past the plan's {total} combinations",
+                        "{}: index {} is past the plan's {}",
                         folder.display(),
-                        row.index
+                        row.index,
+                        crate::cli::counted(total, "combination")
                     )))
                 }
             }
@@ -403,8 +404,8 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, BadInput> {
             ));
         }
         return Err(BadInput(format!(
-            "cannot merge {} shards: {}",
-            shards.len(),
+            "cannot merge {}: {}",
+            crate::cli::counted(shards.len(), "shard"),
             problems.join("; ")
         )));
     }

@@ -1,0 +1,522 @@
+//! `sph1d keys`: every scene key that a scene file or `--set KEY=VALUE` takes, with its
+//! type, default, valid range and meaning.
+//!
+//! [`KEYS`] is the one list: `sph1d keys` prints it as text, `sph1d keys --markdown` as
+//! the table of README.md's "Scene keys" section, and tests hold the README table to
+//! that output and each key and default to the scene's serde schema
+//! ([`crate::scene::Scene`]), so the three cannot drift apart.
+
+use clap::Args;
+
+use super::BadInput;
+
+/// One scene key. The texts are Markdown, as in README.md (backquotes, `\|` for a bar).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Key {
+    /// The dotted key, `sph.kernel`.
+    pub key: &'static str,
+    /// Its TOML type: `float`, `integer`, `string`, `boolean` or `[float, float]`.
+    pub kind: &'static str,
+    /// Its default as TOML, or `required` or `none`.
+    pub default: &'static str,
+    /// The values it may take (empty: any of its type).
+    pub range: &'static str,
+    /// What it sets.
+    pub meaning: &'static str,
+}
+
+/// Every scene key, in the order of README.md's table.
+pub const KEYS: &[Key] = &[
+    Key {
+        key: "name",
+        kind: "string",
+        default: "required",
+        range: "letters, digits, `-`, `_`, `.`, not only dots; at most 255 bytes",
+        meaning: "default output folder `output/NAME`",
+    },
+    Key {
+        key: "length",
+        kind: "float",
+        default: "required",
+        range: "> 0",
+        meaning: "length L of the periodic domain [0, L)",
+    },
+    Key {
+        key: "interface",
+        kind: "float",
+        default: "required",
+        range: "0 < x₀ < `length`",
+        meaning: "position x₀ of the interface",
+    },
+    Key {
+        key: "particles",
+        kind: "integer",
+        default: "required",
+        range: "≥ 2 `sph.neighbors` + 1 (neighbour mode), < 2³², one on each side",
+        meaning: "particle count N",
+    },
+    Key {
+        key: "placement",
+        kind: "string",
+        default: "`\"equal-mass\"`",
+        range: "`\"equal-mass\"`, `\"equal-spacing\"`",
+        meaning: "equal masses, or spacing L/N with masses ρΔx",
+    },
+    Key {
+        key: "interface_phase",
+        kind: "float",
+        default: "`0.0`",
+        range: "[0, 1)",
+        meaning: "fraction of a particle's cell before each interface ([docs/method.md](docs/method.md))",
+    },
+    Key {
+        key: "gamma",
+        kind: "float",
+        default: "`1.4`",
+        range: "> 1",
+        meaning: "adiabatic index γ",
+    },
+    Key {
+        key: "t_end",
+        kind: "float",
+        default: "required",
+        range: "> 0",
+        meaning: "end time",
+    },
+    Key {
+        key: "snapshot_every",
+        kind: "float",
+        default: "required",
+        range: "> 0, ≥ `t_end`/10⁵",
+        meaning: "interval between snapshots",
+    },
+    Key {
+        key: "l1_window",
+        kind: "[float, float]",
+        default: "none",
+        range: "exactly two numbers, A < B, overlapping (0, `length`)",
+        meaning: "L1 norms over A < x < B only",
+    },
+    Key {
+        key: "max_steps",
+        kind: "integer",
+        default: "`10000000`",
+        range: "≥ 1",
+        meaning: "stop as unstable beyond this many steps",
+    },
+    Key {
+        key: "time_step_floor",
+        kind: "float",
+        default: "`1e-9`",
+        range: "[0, 1)",
+        meaning: "stop as unstable when Δt < this × `t_end` (0: off)",
+    },
+    Key {
+        key: "left.density",
+        kind: "float",
+        default: "required",
+        range: "> 0",
+        meaning: "ρ on the left",
+    },
+    Key {
+        key: "left.velocity",
+        kind: "float",
+        default: "required",
+        range: "finite",
+        meaning: "v on the left",
+    },
+    Key {
+        key: "left.pressure",
+        kind: "float",
+        default: "required",
+        range: "> 0",
+        meaning: "P on the left",
+    },
+    Key {
+        key: "right.density",
+        kind: "float",
+        default: "required",
+        range: "> 0",
+        meaning: "ρ on the right",
+    },
+    Key {
+        key: "right.velocity",
+        kind: "float",
+        default: "required",
+        range: "finite",
+        meaning: "v on the right",
+    },
+    Key {
+        key: "right.pressure",
+        kind: "float",
+        default: "required",
+        range: "> 0",
+        meaning: "P on the right",
+    },
+    Key {
+        key: "sph.kernel",
+        kind: "string",
+        default: "`\"cubic-spline\"`",
+        range: "`\"cubic-spline\"`, `\"quintic-spline\"`, `\"wendland-c2\"`, `\"wendland-c4\"`",
+        meaning: "smoothing kernel",
+    },
+    Key {
+        key: "sph.neighbors",
+        kind: "integer",
+        default: "`64`",
+        range: "≥ 2",
+        meaning: "k: 2h is the distance to the k-th nearest particle (not with `smoothing = \"density\"`)",
+    },
+    Key {
+        key: "sph.finder",
+        kind: "string",
+        default: "`\"grid\"`",
+        range: "`\"grid\"`, `\"sort\"`",
+        meaning: "neighbour finder (`sort`: O(N² log N))",
+    },
+    Key {
+        key: "sph.alpha",
+        kind: "float",
+        default: "`1.0`",
+        range: "≥ 0",
+        meaning: "Monaghan viscosity α",
+    },
+    Key {
+        key: "sph.beta",
+        kind: "float",
+        default: "`2.0`",
+        range: "≥ 0",
+        meaning: "Monaghan viscosity β",
+    },
+    Key {
+        key: "sph.epsilon",
+        kind: "float",
+        default: "`0.01`",
+        range: "> 0",
+        meaning: "softening ε in μᵢⱼ",
+    },
+    Key {
+        key: "sph.cfl",
+        kind: "float",
+        default: "`0.3`",
+        range: "(0, 1]",
+        meaning: "Courant number C of Δt = C h/vˢⁱᵍ",
+    },
+    Key {
+        key: "sph.viscosity",
+        kind: "string",
+        default: "`\"constant\"`",
+        range: "`\"constant\"`, `\"morris-monaghan\"`, `\"cullen-dehnen\"`",
+        meaning: "constant α, or a per-particle switch",
+    },
+    Key {
+        key: "sph.alpha_min",
+        kind: "float",
+        default: "`0.1`",
+        range: "≥ 0, ≤ `sph.alpha_max`",
+        meaning: "the switch's floor of α",
+    },
+    Key {
+        key: "sph.alpha_max",
+        kind: "float",
+        default: "`1.0`",
+        range: "> 0",
+        meaning: "the switch's ceiling of α",
+    },
+    Key {
+        key: "sph.alpha_decay",
+        kind: "float",
+        default: "`0.1`",
+        range: "> 0",
+        meaning: "ℓ of the decay time τ = h/(ℓc)",
+    },
+    Key {
+        key: "sph.conductivity",
+        kind: "boolean",
+        default: "`false`",
+        range: "",
+        meaning: "Price (2008) artificial conductivity",
+    },
+    Key {
+        key: "sph.alpha_u",
+        kind: "float",
+        default: "`1.0`",
+        range: "≥ 0",
+        meaning: "conductivity coefficient α_u",
+    },
+    Key {
+        key: "sph.conductivity_signal",
+        kind: "string",
+        default: "`\"pressure\"`",
+        range: "`\"pressure\"`, `\"velocity\"`",
+        meaning: "conductivity signal: √(\\|ΔP\\|/ρ̄) or approach speed",
+    },
+    Key {
+        key: "sph.energy_cfl",
+        kind: "float",
+        default: "`0.0`",
+        range: "[0, 1]",
+        meaning: "C_u of Δt ≤ C_u u/\\|du/dt\\| (0: off)",
+    },
+    Key {
+        key: "sph.force_cfl",
+        kind: "float",
+        default: "`0.0`",
+        range: "[0, 1]",
+        meaning: "C_a of Δt ≤ C_a √(h/\\|a\\|) (0: off)",
+    },
+    Key {
+        key: "sph.smoothing",
+        kind: "string",
+        default: "`\"neighbors\"`",
+        range: "`\"neighbors\"`, `\"density\"`",
+        meaning: "h from k, or h = η m/ρ with grad-h terms",
+    },
+    Key {
+        key: "sph.eta",
+        kind: "float",
+        default: "`1.2`",
+        range: "[0.9, 16]",
+        meaning: "η of h = η m/ρ (density smoothing)",
+    },
+    Key {
+        key: "sph.reconstruction",
+        kind: "string",
+        default: "`\"none\"`",
+        range: "`\"none\"`, `\"van-leer\"`, `\"minmod\"`",
+        meaning: "viscosity on limited midpoint velocities",
+    },
+    Key {
+        key: "sph.reconstruction_eta_crit",
+        kind: "float",
+        default: "`0.0`",
+        range: "≥ 0",
+        meaning: "Rosswog's η_c fade-out of the reconstruction (0: off)",
+    },
+    Key {
+        key: "sph.reconstruction_eta_fold",
+        kind: "float",
+        default: "`0.2`",
+        range: "> 0",
+        meaning: "width η_f of that fade",
+    },
+];
+
+/// The header of the Markdown table.
+const MARKDOWN_HEADER: &str =
+    "| key | type | default | valid range | meaning |\n|---|---|---|---|---|\n";
+
+/// Options of `sph1d keys`.
+#[derive(Debug, Args)]
+pub struct KeysArgs {
+    /// Only these keys, or every key of a table (`sph`, `left`, `right`) [default: all].
+    #[arg(value_name = "KEY")]
+    pub keys: Vec<String>,
+    /// Print README.md's Markdown table instead of text.
+    #[arg(long)]
+    pub markdown: bool,
+}
+
+/// The keys `selection` names (a key, or a table's keys), in table order; all of them
+/// for an empty selection. A name that is neither is refused (exit 2).
+pub fn select(selection: &[String]) -> Result<Vec<Key>, BadInput> {
+    if selection.is_empty() {
+        return Ok(KEYS.to_vec());
+    }
+    let named = |key: &Key, name: &str| {
+        key.key == name
+            || key
+                .key
+                .strip_prefix(name)
+                .is_some_and(|rest| rest.starts_with('.'))
+    };
+    if let Some(unknown) = selection
+        .iter()
+        .find(|name| !KEYS.iter().any(|key| named(key, name)))
+    {
+        return Err(BadInput(format!(
+            "`{unknown}` is not a scene key or table (sph1d keys lists them)"
+        )));
+    }
+    Ok(KEYS
+        .iter()
+        .filter(|key| selection.iter().any(|name| named(key, name)))
+        .copied()
+        .collect())
+}
+
+/// The rows of `keys` as README.md's Markdown table, header included.
+pub fn markdown(keys: &[Key]) -> String {
+    let mut text = MARKDOWN_HEADER.to_string();
+    for key in keys {
+        let key_cell = format!("`{}`", key.key);
+        text.push('|');
+        for cell in [
+            key_cell.as_str(),
+            key.kind,
+            key.default,
+            key.range,
+            key.meaning,
+        ] {
+            match cell.is_empty() {
+                true => text.push_str(" |"),
+                false => text.push_str(&format!(" {cell} |")),
+            }
+        }
+        text.push('\n');
+    }
+    text
+}
+
+/// Markdown cell text as plain text: no backquotes, `\|` as `|`, a link as its text.
+pub fn plain(markdown: &str) -> String {
+    let mut text = markdown.replace('`', "").replace("\\|", "|");
+    // `[label](target)` -> `label`.
+    while let Some(start) = text.find("](") {
+        let Some(open) = text[..start].rfind('[') else {
+            break;
+        };
+        let Some(close) = text[start..].find(')') else {
+            break;
+        };
+        let label = text[open + 1..start].to_string();
+        text.replace_range(open..start + close + 1, &label);
+    }
+    text
+}
+
+/// `keys` as text: per key, a line with its name, type and default, then its meaning
+/// and its valid range, indented.
+pub fn text(keys: &[Key]) -> String {
+    let mut text = String::new();
+    for key in keys {
+        let default = match key.default {
+            "required" => "required".to_string(),
+            "none" => "default none".to_string(),
+            value => format!("default {}", plain(value)),
+        };
+        text.push_str(&format!("{} ({}, {default})\n", key.key, key.kind));
+        text.push_str(&format!("    {}\n", plain(key.meaning)));
+        if !key.range.is_empty() {
+            text.push_str(&format!("    valid: {}\n", plain(key.range)));
+        }
+    }
+    text
+}
+
+/// `sph1d keys`.
+pub fn keys(args: &KeysArgs) -> anyhow::Result<()> {
+    let keys = select(&args.keys)?;
+    let text = match args.markdown {
+        true => markdown(&keys),
+        false => text(&keys),
+    };
+    super::print(text.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    /// README.md's "Scene keys" table is `sph1d keys --markdown`, line for line.
+    #[test]
+    fn the_readme_table_is_the_markdown_output() {
+        let readme = include_str!("../../README.md");
+        let section = readme
+            .split("\n## ")
+            .find(|section| section.starts_with("Scene keys"))
+            .expect("README.md has a `## Scene keys` section");
+        let table: Vec<&str> = section
+            .lines()
+            .skip_while(|line| !line.starts_with('|'))
+            .take_while(|line| line.starts_with('|'))
+            .collect();
+        let generated = markdown(KEYS);
+        let generated: Vec<&str> = generated.lines().collect();
+        assert_eq!(
+            table, generated,
+            "README.md's key table: paste `sph1d keys --markdown`"
+        );
+    }
+
+    /// The keys are the scene's: each is accepted by `--set`, the seed scene's keys are
+    /// all listed, and a listed default is what a scene without the key gets.
+    #[test]
+    fn every_key_and_default_is_the_schema_s() {
+        let seed = toml::Table::try_from(Scene::seed()).unwrap();
+        let mut seed_keys = Vec::new();
+        for (name, value) in &seed {
+            match value.as_table() {
+                Some(table) => seed_keys.extend(table.keys().map(|key| format!("{name}.{key}"))),
+                None => seed_keys.push(name.clone()),
+            }
+        }
+        for key in &seed_keys {
+            assert!(KEYS.iter().any(|k| k.key == key), "`{key}` is not listed");
+        }
+        for key in KEYS {
+            let (table, last) = key
+                .key
+                .split_once('.')
+                .map_or((None, key.key), |(t, l)| (Some(t), l));
+            let mut without = seed.clone();
+            let holder = match table {
+                Some(table) => without[table].as_table_mut().unwrap(),
+                None => &mut without,
+            };
+            let removed = holder.remove(last);
+            let text = toml::to_string(&without).unwrap();
+            match key.default {
+                "required" => {
+                    assert!(removed.is_some(), "{}", key.key);
+                    assert!(
+                        Scene::from_toml(&text, "test").is_err(),
+                        "{} is required",
+                        key.key
+                    );
+                }
+                "none" => assert!(Scene::from_toml(&text, "test").is_ok(), "{}", key.key),
+                default => {
+                    let default = default.trim_matches('`');
+                    let defaulted = Scene::from_toml(&text, "test").unwrap();
+                    let set = defaulted
+                        .with_overrides(&[format!("{}={default}", key.key)])
+                        .unwrap_or_else(|e| panic!("{}: {e}", key.key));
+                    assert_eq!(set, defaulted, "{}: the default is not {default}", key.key);
+                }
+            }
+        }
+        assert!(Scene::seed()
+            .with_overrides(&["sph.no_such_key=1"])
+            .is_err());
+    }
+
+    #[test]
+    fn a_table_selects_its_keys_and_an_unknown_name_is_refused() {
+        let sph = select(&["sph".to_string()]).unwrap();
+        assert!(sph.iter().all(|key| key.key.starts_with("sph.")), "{sph:?}");
+        assert_eq!(
+            sph.len(),
+            KEYS.iter().filter(|k| k.key.starts_with("sph.")).count()
+        );
+        let one = select(&["sph.eta".to_string()]).unwrap();
+        assert_eq!(one.len(), 1);
+        assert!(select(&["sp".to_string()]).is_err());
+        assert!(select(&["sph.nope".to_string()]).is_err());
+    }
+
+    #[test]
+    fn plain_text_has_no_markdown() {
+        assert_eq!(
+            plain("fraction ([docs/method.md](docs/method.md)) of `x`: √(\\|ΔP\\|)"),
+            "fraction (docs/method.md) of x: √(|ΔP|)"
+        );
+        let text = text(KEYS);
+        assert!(!text.contains('`') && !text.contains("]("), "{text}");
+        assert!(
+            text.contains("sph.kernel (string, default \"cubic-spline\")"),
+            "{text}"
+        );
+    }
+}
