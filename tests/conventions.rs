@@ -330,3 +330,84 @@ fn counts_of_one_are_singular() {
     let csv = std::fs::read_to_string(merged.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2, "{csv}");
 }
+
+/// Nothing is left in the temporary folder (`TMPDIR`): not by the commands, whose
+/// temporary files sit next to their output and are renamed or removed, nor by the A/B
+/// script of benches/scripts, which keeps its results and runs in one folder that it
+/// removes however it ends.
+#[test]
+fn the_temporary_folder_is_left_empty() {
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = dir.path().join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    let left = || std::fs::read_dir(&tmp).unwrap().count();
+    let run = dir.path().join("run");
+    let sweep = dir.path().join("sweep");
+    let man = dir.path().join("man");
+    let snapshot = run.join("snapshot_0001.npy");
+    for args in [
+        vec![
+            "run",
+            "sod",
+            "--particles",
+            "400",
+            "--neighbors",
+            "16",
+            "--t-end",
+            "0.002",
+            "--quiet",
+            "-o",
+            path_str(&run),
+        ],
+        vec!["compare", path_str(&snapshot)],
+        vec!["plot", path_str(&snapshot)],
+        vec![
+            "exact",
+            "sod",
+            "--time",
+            "0.1",
+            "-o",
+            path_str(&dir.path().join("e.csv")),
+            "--csv",
+        ],
+        vec![
+            "sweep",
+            "sod",
+            "--particles",
+            "400",
+            "--neighbors",
+            "16",
+            "--t-end",
+            "0.002",
+            "--threads",
+            "1",
+            "--quiet",
+            "-o",
+            path_str(&sweep),
+        ],
+        vec!["man", "-o", path_str(&man)],
+    ] {
+        let output = binary().args(&args).env("TMPDIR", &tmp).output().unwrap();
+        assert!(output.status.success(), "{args:?}: {}", stderr(&output));
+        assert_eq!(left(), 0, "{args:?} left files in TMPDIR");
+    }
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/scripts/ab.sh");
+    let output = std::process::Command::new("bash")
+        .arg(script)
+        .args([
+            env!("CARGO_BIN_EXE_sph1d"),
+            env!("CARGO_BIN_EXE_sph1d"),
+            "1",
+        ])
+        .arg("tiny|--particles 200 --neighbors 8 --t-end 0.001 --snapshot-every 0.001")
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success() && out.contains("ratio"),
+        "{out}{}",
+        stderr(&output)
+    );
+    assert_eq!(left(), 0, "ab.sh left files in TMPDIR");
+}

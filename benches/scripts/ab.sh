@@ -12,8 +12,10 @@ if [ ${#cases[@]} -eq 0 ]; then
          "k8|--threads 2 --particles 36000 --neighbors 8 --t-end 2e-3 --snapshot-every 1"
          "sod-matched|sod-matched --threads 2")
 fi
-results=$(mktemp)
-run() { local bin=$1 label=$2; shift 2; local d=$(mktemp -d)
+# One temporary folder for the results and the runs, removed however the script ends.
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+results=$tmp/results
+run() { local bin=$1 label=$2; shift 2; local d=$tmp/run
   if "$bin" run --quiet --out $d/r "$@" >/dev/null 2>&1; then
     python3 -c "import json;s=json.load(open('$d/r/summary.json'));print('%-22s %9.3e' % ('$label', s['particle_updates_per_second']))" | tee -a "$results"
   else echo "$label: run failed"; fi
@@ -36,4 +38,3 @@ for label in dict.fromkeys(l for _, l in runs):
     old, new = statistics.median(runs[("old", label)]), statistics.median(runs[("new", label)])
     print(f"{label:<14} old {old:9.3e}  new {new:9.3e}  ratio {new / old:5.3f}")
 PY
-rm -f "$results"

@@ -3,7 +3,9 @@
 # the minimal reference step of ../shared/limit (built as its README says; SPHLIMIT=path
 # for another build), ROUNDS times (default 5). Prints particle-updates/s per run.
 bin=$1; rounds=${2:-5}
-run() { local label=$1; shift; local d=$(mktemp -d)
+# The runs' temporary folder, removed however the script ends.
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+run() { local label=$1; shift; local d=$tmp/run
   "$bin" run --quiet --out $d/r "$@" >/dev/null 2>&1 || echo "$label: run failed"
   python3 -c "import json;s=json.load(open('$d/r/summary.json'));print('%-22s %9.3e' % ('$label', s['particle_updates_per_second']))"
   rm -rf $d; }
