@@ -92,6 +92,14 @@ fn help_is_plain_text_and_names_the_built_in_scenes() {
     }
     let kernels = help(&["sweep".to_string()]);
     assert!(kernels.contains("rescaled to support 2h"), "{kernels}");
+    // Where `--set` takes a key, the help says where the keys are listed.
+    for path in [&["run"][..], &["sweep"], &["scaling"]] {
+        let path: Vec<String> = path.iter().map(|s| s.to_string()).collect();
+        let text = help(&path);
+        let set = text.split("--set <KEY=VALUE>").nth(1).unwrap();
+        let set = &set[..set.find("\n\n").unwrap()];
+        assert!(set.contains("sph1d keys"), "{path:?}: {set}");
+    }
 }
 
 /// Every option named `out` is `-o/--out`, and every command that writes files has one.

@@ -49,8 +49,8 @@ pub struct RunArgs {
     /// Worker threads [default: all cores].
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<u16>(1, u16::MAX as u64))]
     pub threads: Option<u16>,
-    /// Override any scene key, e.g. `--set sph.kernel=wendland-c4` (repeatable; applied
-    /// after the other options). With --restart only t_end, snapshot_every, max_steps,
+    /// Override any scene key (`sph1d keys` lists them), e.g. `--set
+    /// sph.kernel=wendland-c4` (repeatable; applied after the other options). With --restart only t_end, snapshot_every, max_steps,
     /// time_step_floor and l1_window, which do not change the physics.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,

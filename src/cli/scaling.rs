@@ -68,7 +68,7 @@ pub struct ScalingArgs {
     /// estimate exceeds it is not started).
     #[arg(long, value_name = "SECONDS", default_value_t = 10.0, allow_negative_numbers = true, value_parser = values::positive)]
     pub budget: f64,
-    /// Override a scene key, `KEY=VALUE` (repeatable).
+    /// Override a scene key, `KEY=VALUE` (repeatable; `sph1d keys` lists them).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// No progress: no bar, no line per point on stderr (warnings and the results

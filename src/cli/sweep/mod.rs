@@ -113,11 +113,13 @@ pub struct SweepArgs {
     /// Neighbour finders, comma-separated [default: the scene's].
     #[arg(long, value_delimiter = ',', value_parser = values::choice::<FinderKind>())]
     pub finder: Vec<FinderKind>,
-    /// A scene key to sweep over, `KEY=V1,V2,...` (repeatable), e.g.
+    /// A scene key to sweep over (`sph1d keys` lists them), `KEY=V1,V2,...`
+    /// (repeatable), e.g.
     /// `--vary sph.viscosity=constant,morris-monaghan,cullen-dehnen`.
     #[arg(long = "vary", value_name = "KEY=V1,V2")]
     pub vary: Vec<String>,
-    /// Override a scene key in every run, `KEY=VALUE` (repeatable).
+    /// Override a scene key in every run, `KEY=VALUE` (repeatable; `sph1d keys` lists
+    /// them).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// End time [default: the scene's].
