@@ -43,6 +43,16 @@ pub mod testing;
 /// work to amortise the task's cost, small enough to balance two cores at N = 3600.
 pub const PAR_MIN_LEN: usize = 512;
 
+/// `count` and `noun`, plural unless the count is 1, for messages: "1 thread",
+/// "2 threads", "0 runs", "1 byte".
+pub fn counted(count: impl std::fmt::Display, noun: &str) -> String {
+    let count = count.to_string();
+    match count.as_str() {
+        "1" => format!("1 {noun}"),
+        _ => format!("{count} {noun}s"),
+    }
+}
+
 /// Prints a line of results on stdout ([`cli::say`]): a closed pipe (`sph1d ... |
 /// head`) is ignored instead of panicking as `println!` does, and any other failure (a
 /// full disk) makes the command end with exit 1 once it is done.

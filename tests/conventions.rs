@@ -291,9 +291,9 @@ fn quiet_silences_the_progress_of_sweeps_and_scaling() {
 /// One thread, one shard, one combination: singular; two: plural.
 #[test]
 fn counts_of_one_are_singular() {
-    assert_eq!(sph1d::cli::counted(1, "thread"), "1 thread");
-    assert_eq!(sph1d::cli::counted(2_u64, "step"), "2 steps");
-    assert_eq!(sph1d::cli::counted(0, "run"), "0 runs");
+    assert_eq!(sph1d::counted(1, "thread"), "1 thread");
+    assert_eq!(sph1d::counted(2_u64, "step"), "2 steps");
+    assert_eq!(sph1d::counted(0, "run"), "0 runs");
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
     let output = small_run(&run, &["--threads", "1"]);

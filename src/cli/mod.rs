@@ -227,15 +227,6 @@ pub fn shell_command() -> String {
     words.join(" ")
 }
 
-/// `count` and `noun`, plural unless the count is 1: "1 thread", "2 threads", "0 runs".
-pub fn counted(count: impl std::fmt::Display, noun: &str) -> String {
-    let count = count.to_string();
-    match count.as_str() {
-        "1" => format!("1 {noun}"),
-        _ => format!("{count} {noun}s"),
-    }
-}
-
 /// The most worker threads a command starts: this many per available core. More only
 /// add the cost of starting and scheduling them (thousands of threads took longer to
 /// start than a small run takes).
@@ -254,7 +245,7 @@ pub fn thread_pool(threads: Option<u16>) -> anyhow::Result<rayon::ThreadPool> {
         BadInput(format!(
             "{what}: more than {THREADS_PER_CORE} threads per core ({} here), at \
              most {max}",
-            counted(cores(), "core")
+            crate::counted(cores(), "core")
         ))
         .into()
     };

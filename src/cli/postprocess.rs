@@ -162,7 +162,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
     crate::say!(
         "{}: exact solution at t = {time} on {}, valid until t = {:.6}",
         scene.name,
-        super::counted(profile.len(), "point"),
+        crate::counted(profile.len(), "point"),
         tube.validity_time()
     );
     crate::say!(

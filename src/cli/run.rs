@@ -136,7 +136,7 @@ pub fn slow_finder_note(scene: &Scene, threads: usize) -> Option<String> {
             "note: the sort finder is the O(N^2 log N) reference: at N = {} on {} a step \
              will take about {} (the grid finder finds the same neighbours in O(N))",
             scene.particles,
-            super::counted(threads, "thread"),
+            crate::counted(threads, "thread"),
             duration(seconds)
         )
     })
@@ -145,7 +145,7 @@ pub fn slow_finder_note(scene: &Scene, threads: usize) -> Option<String> {
 /// Seconds as minutes, hours or days.
 fn duration(seconds: f64) -> String {
     match seconds {
-        s if s < 3600.0 => super::counted(format!("{:.0}", s / 60.0), "minute"),
+        s if s < 3600.0 => crate::counted(format!("{:.0}", s / 60.0), "minute"),
         s if s < 86400.0 => format!("{:.1} hours", s / 3600.0),
         s => format!("{:.1} days", s / 86400.0),
     }
@@ -204,9 +204,9 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
         summary.particles,
         summary.smoothing,
         summary.finder,
-        super::counted(summary.threads, "thread"),
+        crate::counted(summary.threads, "thread"),
         summary.time,
-        super::counted(summary.steps, "step")
+        crate::counted(summary.steps, "step")
     );
     crate::say!(
         "  step loop {:.3} s ({:.3e} particle-updates/s), total {:.3} s",
@@ -252,7 +252,7 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
     }
     crate::say!(
         "  {} ({:.3} GB/s), conservation.csv and summary.json in {}",
-        super::counted(summary.snapshots, "snapshot"),
+        crate::counted(summary.snapshots, "snapshot"),
         summary.snapshot_gigabytes_per_second,
         out.display()
     );

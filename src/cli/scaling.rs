@@ -153,7 +153,7 @@ fn refusal(finder: FinderKind, n: usize, threads: usize, budget: f64) -> Option<
             return Some(format!(
                 "the sort finder's estimated step at N = {n} on {} is {estimate:.3e} s, \
                  over the budget of {budget} s (--budget)",
-                super::counted(threads, "thread")
+                crate::counted(threads, "thread")
             ));
         }
     }
@@ -280,7 +280,7 @@ pub fn fits(rows: &[ScalingRow]) -> Vec<ScalingFit> {
 /// A fit's name in the table and the legend.
 fn fit_name(fit: &ScalingFit, threads_vary: bool) -> String {
     let threads = match threads_vary {
-        true => format!(", {}", super::counted(fit.threads, "thread")),
+        true => format!(", {}", crate::counted(fit.threads, "thread")),
         false => String::new(),
     };
     let p = fit
@@ -352,7 +352,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     let mut stopped = None;
     'points: for pool in &pools {
         let threads = pool.current_num_threads();
-        let on_threads = super::counted(threads, "thread");
+        let on_threads = crate::counted(threads, "thread");
         for &finder in &finders {
             for (i, &n) in particles.iter().enumerate() {
                 if let Some(signal) = interrupt.signal() {
@@ -416,7 +416,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
                 write_results(&args.out, &base, &rows)?;
                 format!(
                     "scaling.csv and scaling.png hold the {} measured",
-                    super::counted(rows.len(), "point")
+                    crate::counted(rows.len(), "point")
                 )
             }
         };
@@ -427,7 +427,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
                  {written}\nmeasure them all again with: {}",
                 run::interrupt::signal_name(signal),
                 finder.name(),
-                super::counted(threads, "thread"),
+                crate::counted(threads, "thread"),
                 super::shell_command()
             ),
         }
@@ -485,7 +485,7 @@ fn write_results(out: &Path, base: &Scene, rows: &[ScalingRow]) -> anyhow::Resul
     };
     let threads = match threads_vary {
         true => String::new(),
-        false => format!(", {}", super::counted(rows[0].threads, "thread")),
+        false => format!(", {}", crate::counted(rows[0].threads, "thread")),
     };
     let title = format!(
         "{}: time per step and neighbour search against N, k = {}{threads}",

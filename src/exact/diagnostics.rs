@@ -31,7 +31,7 @@ pub enum DiagnosticsError {
         upper: f64,
     },
     /// No particle lies inside the window.
-    #[error("window {lower} < x < {upper} holds none of the {particles} particles")]
+    #[error("window {lower} < x < {upper} holds none of the {}", crate::counted(.particles, "particle"))]
     EmptyWindow {
         /// Lower bound A.
         lower: f64,

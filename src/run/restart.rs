@@ -90,7 +90,7 @@ pub enum RestartRefusal {
         scene_length: f64,
     },
     /// The particle count is not the recorded scene's.
-    #[error("{stored} particles stored, but the recorded scene has {scene}")]
+    #[error("{} stored, but the recorded scene has {scene}", crate::counted(.stored, "particle"))]
     ParticleCount {
         /// Particles in the snapshot.
         stored: usize,

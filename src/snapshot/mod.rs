@@ -211,7 +211,11 @@ fn write_reserving(
     if with_alpha && alpha.len() != n {
         return Err(SnapshotError::Invalid {
             path: path.to_path_buf(),
-            reason: format!("{} alpha values for {n} particles", alpha.len()),
+            reason: format!(
+                "{} for {}",
+                crate::counted(alpha.len(), "alpha value"),
+                crate::counted(n, "particle")
+            ),
         });
     }
     let mut out = AtomicFile::create(path)?;
@@ -286,7 +290,8 @@ fn open_checked(path: &Path) -> Result<Opened, SnapshotError> {
     let mut preamble = [0u8; PREAMBLE];
     if file_len < PREAMBLE {
         return Err(invalid(format!(
-            "{file_len} bytes is too short for an NPY file"
+            "{} is too short for an NPY file",
+            crate::counted(file_len, "byte")
         )));
     }
     file.read_exact(&mut preamble).map_err(io(path, "read"))?;
@@ -327,7 +332,8 @@ fn open_checked(path: &Path) -> Result<Opened, SnapshotError> {
         })?;
     if file_len != expected_len {
         return Err(invalid(format!(
-            "file is {file_len} bytes, but its header describes {expected_len} (truncated or damaged)"
+            "file is {}, but its header describes {expected_len} (truncated or damaged)",
+            crate::counted(file_len, "byte")
         )));
     }
     Ok(Opened {

@@ -120,7 +120,7 @@ pub fn summary_lines(series: &[ConvergenceSeries]) -> Vec<String> {
                 orders.join(", "),
                 n[0].0,
                 n[n.len() - 1].0,
-                crate::cli::counted(n.len(), "run")
+                crate::counted(n.len(), "run")
             )
         })
         .collect()

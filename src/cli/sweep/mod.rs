@@ -364,7 +364,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 (outcome, Some(s)) => format!(
                     "{:.3} s, {}, {:.3e} updates/s, L1(rho) {}{}",
                     s.wall_seconds,
-                    crate::cli::counted(s.steps, "step"),
+                    crate::counted(s.steps, "step"),
                     s.particle_updates_per_second,
                     s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
                     match outcome {
@@ -415,7 +415,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                 "sweep interrupted by {} after {done} of {}; {what}\n\
                  continue with (the finished runs are not run again): {}",
                 run::interrupt::signal_name(signal),
-                crate::cli::counted(rows.len(), "run"),
+                crate::counted(rows.len(), "run"),
                 super::shell_command()
             ),
         }
@@ -447,7 +447,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
              with sph1d sweep merge DIR... --out DIR",
             path.display(),
             file.rows.len(),
-            crate::cli::counted(file.combinations, "combination"),
+            crate::counted(file.combinations, "combination"),
             file.digest
         );
         return Ok(());
@@ -464,7 +464,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
 
 /// "1 thread", "2 threads".
 fn threads_text(threads: usize) -> String {
-    crate::cli::counted(threads, "thread")
+    crate::counted(threads, "thread")
 }
 
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
@@ -477,8 +477,8 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     };
     crate::note!(
         "merged {}: {}",
-        crate::cli::counted(args.shards.len(), "shard"),
-        crate::cli::counted(merged.rows.len(), "combination")
+        crate::counted(args.shards.len(), "shard"),
+        crate::counted(merged.rows.len(), "combination")
     );
     let described = Described {
         scene: merged.scene,

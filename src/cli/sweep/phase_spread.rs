@@ -129,7 +129,7 @@ pub fn summary_lines(series: &[PhaseSeries]) -> Vec<String> {
             format!(
                 "  {name}: L1(rho) mean {mean:.4e}, min {min:.4e} ({PHASE_KEY}={best}), \
                  max {max:.4e} ({PHASE_KEY}={worst}) over {}",
-                crate::cli::counted(s.runs.len(), "phase")
+                crate::counted(s.runs.len(), "phase")
             )
         })
         .collect()

@@ -370,7 +370,7 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, BadInput> {
                         "{}: index {} is past the plan's {}",
                         folder.display(),
                         row.index,
-                        crate::cli::counted(total, "combination")
+                        crate::counted(total, "combination")
                     )))
                 }
             }
@@ -405,7 +405,7 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, BadInput> {
         }
         return Err(BadInput(format!(
             "cannot merge {}: {}",
-            crate::cli::counted(shards.len(), "shard"),
+            crate::counted(shards.len(), "shard"),
             problems.join("; ")
         )));
     }
