@@ -145,7 +145,8 @@ fn a_full_stderr_keeps_the_exit_code() {
 }
 
 /// With stdout on a full disk, a command whose results are lost fails with exit 1 and
-/// says so once: completion scripts, the man page, the key list, exact's results.
+/// says so once: completion scripts, the man page, the key list, exact's results, the
+/// help and the version.
 #[test]
 fn a_full_stdout_is_exit_1_said_once() {
     let dir = tempfile::tempdir().unwrap();
@@ -156,6 +157,9 @@ fn a_full_stdout_is_exit_1_said_once() {
         &["man"],
         &["keys"],
         &["exact", "sod", "--time", "0.1", "-o", path_str(&exact)],
+        &["--help"],
+        &["sweep", "-h"],
+        &["--version"],
     ] {
         let output = with_full("stdout", args);
         let text = stderr(&output);

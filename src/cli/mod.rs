@@ -110,11 +110,39 @@ pub fn command() -> clap::Command {
     help::command()
 }
 
-/// Parses the process's arguments with [`command`]; `--help`, `--version` and bad
-/// arguments print and exit as clap does (exit 2 for bad arguments).
+/// Parses the process's arguments with [`command`]. Bad arguments print and exit as
+/// clap does (exit 2); `--help` and `--version` print on stdout and exit 0, or 1 with a
+/// message when stdout cannot take them (a full disk), which clap would not report.
 pub fn parse() -> Cli {
-    let mut matches = command().get_matches();
-    Cli::from_arg_matches_mut(&mut matches).unwrap_or_else(|error| error.exit())
+    let mut matches = command()
+        .try_get_matches()
+        .unwrap_or_else(|error| exit_on(error));
+    Cli::from_arg_matches_mut(&mut matches).unwrap_or_else(|error| exit_on(error))
+}
+
+/// Ends the process for a clap "error": the help or version text through [`print`],
+/// anything else as clap prints it.
+fn exit_on(error: clap::Error) -> ! {
+    use clap::error::ErrorKind;
+    use std::io::IsTerminal as _;
+    if !matches!(
+        error.kind(),
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion
+    ) {
+        error.exit()
+    }
+    let text = error.render();
+    let text = match std::io::stdout().is_terminal() {
+        true => text.ansi().to_string(),
+        false => text.to_string(),
+    };
+    match print(text.as_bytes()) {
+        Ok(()) => std::process::exit(0),
+        Err(failure) => {
+            crate::note!("{}", report(&failure));
+            std::process::exit(exit_code(&failure).into())
+        }
+    }
 }
 
 /// The first failure to write a result line to standard output ([`say`]).
