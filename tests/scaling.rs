@@ -104,8 +104,7 @@ fn scaling_stops_a_finder_at_the_budget_and_the_memory() {
     let errors = stderr(&output);
     assert_eq!(output.status.code(), Some(0), "{errors}");
     assert!(
-        errors.contains("sort finder, ")
-            && errors.contains(" threads: not started at N = 200000 or above"),
+        errors.contains("sort finder, ") && errors.contains(": not started at N = 200000 or above"),
         "{errors}"
     );
     assert!(errors.contains("over the budget of 5 s"), "{errors}");
