@@ -149,8 +149,8 @@ pub fn summary_lines(series: &[PhaseSeries]) -> Vec<String> {
             let name = s.name();
             format!(
                 "  {name}: L1(rho) mean {mean:.4e}, min {min:.4e} ({PHASE_KEY}={best}), \
-                 max {max:.4e} ({PHASE_KEY}={worst}) over {} phases",
-                s.runs.len()
+                 max {max:.4e} ({PHASE_KEY}={worst}) over {}",
+                crate::counted(s.runs.len(), "phase")
             )
         })
         .collect()
@@ -258,14 +258,14 @@ pub(super) fn write_phase_spread(out: &Path, title: &str, rows: &[SweepRow]) -> 
         .map_err(|e| WriteFailure::new(&csv, e))?;
     let png = out.join(FIGURE_NAME);
     match plot::plot_power_laws(&png, title, &panels(&series)) {
-        Ok(()) => crate::say!("wrote {} and {}", csv.display(), png.display()),
+        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
         // A figure that cannot be written is a failed output (exit 1); one that
         // cannot be drawn (nothing to draw) is said and skipped.
         Err(error @ plot::PlotError::Io { .. }) => {
             return Err(anyhow::Error::new(error)
                 .context(format!("wrote {}, but not the figure", csv.display())))
         }
-        Err(error) => crate::say!("wrote {}; no figure: {error}", csv.display()),
+        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
     }
     Ok(())
 }
