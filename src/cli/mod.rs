@@ -504,7 +504,16 @@ mod tests {
         let scene = args.scene().unwrap();
         assert_eq!((scene.particles, scene.sph.neighbors), (1000, 8));
 
-        let cli = Cli::try_parse_from(["sph1d", "run", "sod-matched", "--neighbors", "8"]).unwrap();
+        let cli = Cli::try_parse_from([
+            "sph1d",
+            "run",
+            "sod-matched",
+            "--set",
+            "sph.smoothing=density",
+            "--neighbors",
+            "8",
+        ])
+        .unwrap();
         let Some(Command::Run(args)) = cli.command else {
             panic!("not a run")
         };
