@@ -172,7 +172,7 @@ fn a_sweep_on_a_full_disk_names_each_cause_once() {
     let script = r#"mount -t tmpfs -o size=256k tmpfs "$1" || exit 99
 dd if=/dev/zero of="$1/fill" bs=4096 count=50 2>/dev/null
 "$2" sweep sod --particles 200,400 --set sph.neighbors=16 --set t_end=0.01 \
-  --set snapshot_every=0.01 --out "$1/s" >/dev/null"#;
+  --set snapshot_every=0.01 --jobs 1 --out "$1/s" >/dev/null"#;
     let output = Command::new("unshare")
         .args(["-rm", "sh", "-c", script, "sh"])
         .arg(&mount)
@@ -209,7 +209,7 @@ fn a_sweep_figure_on_a_full_disk_is_a_failed_output() {
     std::fs::create_dir_all(&mount).unwrap();
     let script = r#"M=$1; B=$2; LOG=$3
 mount -t tmpfs -o size=4m tmpfs "$M" || exit 99
-sweep() { "$B" sweep sod --particles 100,200 --set sph.neighbors=16 --set t_end=0.01 \
+sweep() { "$B" sweep sod --particles 100,200 --set sph.neighbors=16 --set t_end=0.01 --jobs 1 \
   --set snapshot_every=0.01 --out "$1" >/dev/null 2>"$LOG.$2"; }
 kb() { du -sk "$@" | awk '{s += $1} END {print s}'; }
 # Fills the disk to leave $1 KiB (and 8 KiB for the lock and temporary files).

@@ -77,7 +77,9 @@ fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
     let dir = tempfile::tempdir().unwrap();
     let scene = long_scene(dir.path(), "long");
     let out = dir.path().join("sweep");
-    let particles = "10000,10001,10002,10003";
+    // Six runs: with one run per core (the default for runs this small) at most three
+    // have started when the first has finished.
+    let particles = "10000,10001,10002,10003,10004,10005";
     let child = spawn(&sweep_args(&scene, particles, &out));
     let first = out.join("runs/000/summary.json");
     wait_for("lock", || {
@@ -104,12 +106,12 @@ fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
     );
     assert!(!text.contains("error:"), "{text}");
     let rows = csv_rows(&out.join("sweep.csv"));
-    assert_eq!(rows.len(), 4);
+    assert_eq!(rows.len(), 6);
     let not_run = rows
         .iter()
         .filter(|r| r.iter().next_back() == Some("not run"))
         .count();
-    assert!((1..4).contains(&not_run), "{rows:?}");
+    assert!((1..6).contains(&not_run), "{rows:?}");
     // The printed command continues the sweep: the finished runs are not run again.
     let command = text.lines().last().unwrap();
     let command = command.split("): ").nth(1).unwrap();
@@ -124,7 +126,7 @@ fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
     assert_eq!(output.status.code(), Some(0), "{text}");
     assert_eq!(
         text.matches("finished before: not run again").count(),
-        4 - not_run,
+        6 - not_run,
         "{text}"
     );
     assert!(

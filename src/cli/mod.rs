@@ -466,6 +466,27 @@ mod tests {
         );
     }
 
+    /// A run's summary.json that cannot be written names the file and the system's
+    /// cause (the failure of one run of a sweep on a full disk).
+    #[test]
+    fn a_summary_that_cannot_be_written_gives_its_cause() {
+        let path = std::path::Path::new("out/summary.json");
+        let error = crate::run::RunError::Output {
+            path: "out".into(),
+            problem: crate::run::OutputProblem::Summary(crate::atomic::AtomicWriteError::Write {
+                path: path.to_path_buf(),
+                source: std::io::Error::from_raw_os_error(28),
+            }),
+        };
+        assert_eq!(
+            message_of(&error),
+            format!(
+                "output folder out: cannot write summary.json: cannot write `out/summary.json`: {}",
+                std::io::Error::from_raw_os_error(28)
+            )
+        );
+    }
+
     #[test]
     fn cli_definition_is_consistent() {
         Cli::command().debug_assert();

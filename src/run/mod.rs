@@ -114,6 +114,7 @@ pub enum RunError {
         /// The folder.
         path: PathBuf,
         /// What went wrong.
+        #[source]
         problem: OutputProblem,
     },
 }
@@ -129,7 +130,7 @@ pub enum OutputProblem {
     Create(std::io::Error),
     /// `summary.json` could not be written.
     #[error("cannot write summary.json: {0}")]
-    Summary(crate::atomic::AtomicWriteError),
+    Summary(#[source] crate::atomic::AtomicWriteError),
 }
 
 /// The file name of snapshot number `index`.
