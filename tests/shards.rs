@@ -298,3 +298,46 @@ fn edited_shard_fields_are_refused_naming_the_field() {
     let output = merge(&original);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
 }
+
+/// A shard whose rows switch the smoothing mode (`--vary sph.smoothing=...`) merges: each
+/// row records the smoothing scale of its own run (k in neighbour mode, eta in density
+/// mode), not the base scene's, and the merge takes it.
+#[test]
+fn shards_that_vary_the_smoothing_mode_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let arg = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    for (base_mode, shard) in [("neighbors", "n"), ("density", "d")] {
+        let output = sph1d(&[
+            "sweep",
+            "sod",
+            "--particles",
+            "400",
+            "--set",
+            &format!("sph.smoothing={base_mode}"),
+            "--set",
+            "sph.eta=1.0",
+            "--set",
+            "t_end=0.02",
+            "--vary",
+            "sph.smoothing=neighbors,density",
+            "--shard",
+            "0/1",
+            "--out",
+            &arg(shard),
+        ]);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let output = sph1d(&[
+            "sweep",
+            "merge",
+            &arg(shard),
+            "--out",
+            &arg(&format!("{shard}-all")),
+        ]);
+        assert!(output.status.success(), "{base_mode}: {}", stderr(&output));
+        let (header, rows) = table(&dir.path().join(format!("{shard}-all/sweep.csv")));
+        let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[0][column("neighbors")], "64", "{rows:?}");
+        assert_eq!(rows[1][column("eta")], "1", "{rows:?}");
+    }
+}

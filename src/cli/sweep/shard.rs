@@ -149,17 +149,30 @@ fn check_fields(path: &Path, file: &ShardFile) -> Result<(), BadInput> {
         let recorded = row
             .row()
             .map_err(|e| BadInput(format!("{}: {at}: {e}", path.display())))?;
-        // The smoothing scale of a density-mode row is the run's effective eta (a
-        // `--vary sph.eta` sets it), not the plan's: compared in neighbour mode only.
+        // The smoothing scale of a row is the run's effective one, not the plan's: a
+        // density-mode row's eta (a `--vary sph.eta` sets it), and the mode a
+        // `--vary sph.smoothing` gives the row. Compared only where neither applies.
         let line = combination_line(row.index, &recorded);
         let parts =
             |line: &str| -> Vec<String> { line.splitn(5, ", ").map(String::from).collect() };
         let (mut have, mut want) = (parts(&line), parts(lines[row.index]));
-        if want.get(1).is_some_and(|s| s.starts_with("Eta("))
-            && have.get(1).is_some_and(|s| s.starts_with("Eta("))
-        {
-            have.remove(1);
-            want.remove(1);
+        let mode = |scale: &str| match scale {
+            s if s.starts_with("Eta(") => "density",
+            s if s.starts_with("Neighbors(") => "neighbors",
+            _ => "",
+        };
+        let varied_mode = recorded
+            .varied
+            .iter()
+            .find(|(key, _)| key == "sph.smoothing")
+            .map(|(_, value)| value.as_str());
+        if let (Some(h), Some(w)) = (have.get(1), want.get(1)) {
+            let both_density = mode(h) == "density" && mode(w) == "density";
+            let switched = mode(h) != mode(w) && varied_mode == Some(mode(h));
+            if both_density || switched {
+                have.remove(1);
+                want.remove(1);
+            }
         }
         if have != want {
             return refuse(
