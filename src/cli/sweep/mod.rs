@@ -37,6 +37,7 @@
 
 mod convergence;
 mod csv;
+mod jobs;
 mod pareto;
 mod phase_spread;
 mod plan;
@@ -49,6 +50,8 @@ use clap::{Args, Subcommand};
 
 pub use convergence::{convergence, ConvergenceSeries};
 pub use csv::{convergence_csv, to_csv};
+pub use jobs::SMALL_RUN;
+use jobs::{job_pools, jobs_of, threads_text};
 pub use pareto::{figure_series, pareto_front, pareto_rows};
 pub use phase_spread::{phase_spread, phase_spread_csv, PhaseSeries};
 pub use plan::{
@@ -477,59 +480,6 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         threads: threads_text(threads, jobs),
     };
     write_outputs(out, &described, &rows)
-}
-
-/// "1 thread", "2 threads"; with several jobs, "2 runs at a time, 1 thread each".
-fn threads_text(threads: usize, jobs: usize) -> String {
-    match jobs {
-        1 => crate::counted(threads, "thread"),
-        jobs => format!(
-            "{jobs} runs at a time, {} each",
-            crate::counted(threads / jobs, "thread")
-        ),
-    }
-}
-
-/// The largest particle count of a run that the default `--jobs` runs beside others,
-/// one thread each: below it a run's step is short enough that the synchronisation
-/// of two threads costs more than it gains (docs/performance.md).
-pub const SMALL_RUN: usize = 20_000;
-
-/// Runs at a time: `--jobs`, at most the thread count; by default one per thread when
-/// every run of `plan` has at most [`SMALL_RUN`] particles, else 1.
-fn jobs_of(jobs: Option<u16>, threads: usize, plan: &SweepPlan) -> anyhow::Result<usize> {
-    match jobs {
-        Some(jobs) if jobs as usize > threads => Err(super::BadInput(format!(
-            "--jobs {jobs}: more runs at a time than the sweep's {} (each run needs one;              give --threads)",
-            threads_text(threads, 1)
-        ))
-        .into()),
-        Some(jobs) => Ok(jobs as usize),
-        None => {
-            let small = plan.combinations().iter().all(|row| row.particles <= SMALL_RUN);
-            Ok(if small { threads } else { 1 })
-        }
-    }
-}
-
-/// One thread pool per job, each with `threads / jobs` threads; the sweep's own `pool`
-/// when there is one job.
-fn job_pools(
-    pool: rayon::ThreadPool,
-    jobs: usize,
-    threads: usize,
-) -> anyhow::Result<Vec<rayon::ThreadPool>> {
-    if jobs == 1 {
-        return Ok(vec![pool]);
-    }
-    (0..jobs)
-        .map(|_| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads / jobs)
-                .build()
-                .context("cannot start the worker threads of a sweep job")
-        })
-        .collect()
 }
 
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
