@@ -4,7 +4,7 @@
 //! keeps the slots in cyclic position order (see [`crate::sph::neighbors`]), so a particle's
 //! neighbours are its slot neighbours; `id` is the particle's identity, fixed at start.
 //!
-//! Initial conditions: $N_L$ particles evenly spaced on $[0, x_0)$ at
+//! Initial conditions of two states: $N_L$ particles evenly spaced on $[0, x_0)$ at
 //! $x = (i + \tfrac12)\,x_0/N_L$ and $N_R$ on $[x_0, L)$ at
 //! $x = x_0 + (i + \tfrac12)(L - x_0)/N_R$, with the mass of their side
 //! ([`Scene::particle_masses`]: one mass $m = (M_L + M_R)/N$ for equal-mass placement,
@@ -28,10 +28,26 @@
 //! $u$ plus the kinetic energy the averaging of $v$ removes: total mass, momentum and
 //! energy are the exact integrals of the initial state. Slot 0 holds the leftmost
 //! particle.
+//!
+//! `[[region]]`s are placed on the same lattice, always: its $Q_j$ are where the
+//! regions start in $q$, the first interface $Q_1$ lies the fraction $\varphi$ into a
+//! cell (between two cells for $\varphi = 0$), the others wherever they fall, and a cell
+//! straddling several regions mixes them all: $m = \sum_j m_j$, $v = \sum_j m_j v_j/m$,
+//! $u = \sum_j m_j u_j/m + \tfrac12 \sum_{i<j} (m_i m_j/m^2)(v_i - v_j)^2$ (the two-state
+//! formula when two share it). Two regions give the two-state lattice bit for bit
+//! when $\varphi > 0$, and to round-off when $\varphi = 0$.
+//!
+//! A sound wave ([`crate::exact::wave`]) is placed in the same way without interfaces:
+//! cell $i$ is centred on $q_i = (i + \tfrac12) w$, in the mass coordinate $M(x)$ for
+//! equal mass ($w = M(L)/N$, $x_i = M^{-1}(q_i)$) or in $x$ for equal spacing
+//! ($w = L/N$, mass $M(b) - M(a)$ of the cell $[a, b)$), and the particle has the
+//! wave's exact initial $v$ and $u$ at $x_i$.
 
 use rayon::prelude::*;
 
-use crate::scene::{Placement, Scene};
+use crate::exact::wave::SimpleWave;
+use crate::gas::FluidState;
+use crate::scene::{Placement, Profile, Region, Scene, SoundWave};
 
 /// Particle state, structure of arrays.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -136,23 +152,74 @@ impl Particles {
 
     /// The initial conditions of `scene`: positions, velocities, masses and energies.
     /// Derived fields (density, pressure, h, forces) are zero until the first force pass.
+    /// A scene whose particles come from a file (`initial`) gives none here: they are
+    /// read by [`crate::run`].
     pub fn from_scene(scene: &Scene) -> Particles {
-        if scene.interface_phase != 0.0 {
-            return Particles::on_shifted_lattice(scene);
+        match scene.profile() {
+            Profile::TwoStates { .. } if scene.interface_phase == 0.0 => {
+                Particles::on_two_sides(scene)
+            }
+            Profile::TwoStates { .. } | Profile::Regions(_) => {
+                let regions = scene.regions();
+                let lattice = Lattice::of(scene, &regions);
+                Particles::placed(scene.particles, |i| lattice.cell(i))
+            }
+            Profile::Wave(wave) => Particles::on_wave(scene, &wave),
+            Profile::File(_) => Particles::default(),
         }
+    }
+
+    /// The unshifted lattice of a two-state scene: $N_L$ and $N_R$ evenly spaced cells.
+    fn on_two_sides(scene: &Scene) -> Particles {
+        let Some((interface, left, right)) = scene.two_states() else {
+            return Particles::default();
+        };
         let (n_left, _) = scene.part_counts();
         let (mass_left, mass_right) = scene.particle_masses();
         let (spacing_left, spacing_right) = scene.part_spacings();
-        let energy_left = scene.left.specific_energy(scene.gamma);
-        let energy_right = scene.right.specific_energy(scene.gamma);
+        let energy_left = left.specific_energy(scene.gamma);
+        let energy_right = right.specific_energy(scene.gamma);
         Particles::placed(scene.particles, |i| {
             if i < n_left {
                 let x = (i as f64 + 0.5) * spacing_left;
-                (x, mass_left, scene.left.velocity, energy_left)
+                (x, mass_left, left.velocity, energy_left)
             } else {
-                let x = scene.interface + ((i - n_left) as f64 + 0.5) * spacing_right;
-                (x, mass_right, scene.right.velocity, energy_right)
+                let x = interface + ((i - n_left) as f64 + 0.5) * spacing_right;
+                (x, mass_right, right.velocity, energy_right)
             }
+        })
+    }
+
+    /// A sound wave: cell $i$ is $[q_i - w/2, q_i + w/2)$, $q_i = (i + \tfrac12) w$, in
+    /// the mass coordinate (equal mass, $w = \rho_0 L/N$) or in $x$ (equal spacing,
+    /// $w = L/N$, mass $M(b) - M(a)$ of the cell $[a, b)$); the particle has the exact
+    /// initial state at its position.
+    fn on_wave(scene: &Scene, wave: &SoundWave) -> Particles {
+        let exact = SimpleWave::new(
+            wave.background(),
+            wave.amplitude,
+            wave.wavelengths,
+            scene.length,
+            scene.gamma,
+        );
+        let n = scene.particles;
+        let by_mass = scene.placement == Placement::EqualMass;
+        let width = match by_mass {
+            true => exact.mass_to(scene.length) / n as f64,
+            false => scene.length / n as f64,
+        };
+        Particles::placed(n, |i| {
+            let (x, mass) = if by_mass {
+                let x = exact.position_of_mass((i as f64 + 0.5) * width);
+                (x, width)
+            } else {
+                let a = i as f64 * width;
+                let mass = exact.mass_to(a + width) - exact.mass_to(a);
+                (a + 0.5 * width, mass)
+            };
+            let state = exact.initial(x);
+            let x = x.clamp(0.0, scene.length * (1.0 - f64::EPSILON));
+            (x, mass, state.velocity, state.specific_energy(scene.gamma))
         })
     }
 
@@ -174,13 +241,6 @@ impl Particles {
                 (*x, *m, *v, *u) = cell(i);
             });
         particles
-    }
-
-    /// The initial conditions of a scene with `interface_phase` $\varphi > 0$: the
-    /// shifted lattice of the module's documentation.
-    fn on_shifted_lattice(scene: &Scene) -> Particles {
-        let lattice = Lattice::of(scene);
-        Particles::placed(scene.particles, |i| lattice.cell(i))
     }
 
     /// Reorders every field so that slot `s` takes what was in slot `order[s]`,
@@ -221,14 +281,13 @@ impl Particles {
     }
 }
 
-/// The shifted lattice of `interface_phase` $\varphi > 0$ in the placement's coordinate
-/// $q$ (see the module's documentation).
+/// The lattice of uniform regions in the placement's coordinate $q$, shifted by
+/// `interface_phase` (see the module's documentation).
 struct Lattice<'a> {
     scene: &'a Scene,
-    /// $Q$: total mass (equal mass) or length.
-    total: f64,
-    /// $Q_L$: the left side's mass or length.
-    left: f64,
+    regions: &'a [Region],
+    /// $Q_j$: where region $j$ starts in $q$ ($Q_0 = 0$), and $Q$ last.
+    starts: Vec<f64>,
     /// Cell width $w = Q/N$.
     width: f64,
     /// Lower edge of cell 0, in $[-w/2, w/2)$, so that its midpoint is the smallest in
@@ -239,16 +298,23 @@ struct Lattice<'a> {
 }
 
 impl<'a> Lattice<'a> {
-    fn of(scene: &'a Scene) -> Lattice<'a> {
+    fn of(scene: &'a Scene, regions: &'a [Region]) -> Lattice<'a> {
         let by_mass = scene.placement == Placement::EqualMass;
-        let (mass_left, mass_right) = scene.part_masses();
-        let (total, left) = if by_mass {
-            (mass_left + mass_right, mass_left)
-        } else {
-            (scene.length, scene.interface)
-        };
+        let mut starts = vec![0.0];
+        for region in regions {
+            let size = match by_mass {
+                true => region.density * (region.to - region.from),
+                false => region.to - region.from,
+            };
+            // Two states: (rho_L x0, then + rho_R (L - x0)), as `Scene::part_masses`.
+            let last = *starts.last().unwrap_or(&0.0);
+            starts.push(if by_mass { last + size } else { region.to });
+        }
+        let total = *starts.last().unwrap_or(&0.0);
         let width = total / scene.particles as f64;
-        let edge = (left - scene.interface_phase * width).rem_euclid(width);
+        // The first interface (the only one of two states) lies phi into a cell.
+        let first = starts.get(1).copied().unwrap_or(0.0);
+        let edge = (first - scene.interface_phase * width).rem_euclid(width);
         let start = if edge < 0.5 * width {
             edge
         } else {
@@ -256,41 +322,55 @@ impl<'a> Lattice<'a> {
         };
         Lattice {
             scene,
-            total,
-            left,
+            regions,
+            starts,
             width,
             start,
             by_mass,
         }
     }
 
-    /// The length of $[a, b]$ on the left side, $\bigcup_k [kQ, kQ + Q_L]$, in $q$.
-    fn left_overlap(&self, a: f64, b: f64) -> f64 {
+    /// $Q$: total mass (equal mass) or length.
+    fn total(&self) -> f64 {
+        *self.starts.last().unwrap_or(&0.0)
+    }
+
+    /// The length of $[a, b]$ in region $j$, $\bigcup_k [kQ + Q_j, kQ + Q_{j+1}]$, in $q$.
+    fn overlap(&self, j: usize, a: f64, b: f64) -> f64 {
         (-1..=1)
             .map(|k| {
-                let lower = k as f64 * self.total;
-                (b.min(lower + self.left) - a.max(lower)).max(0.0)
+                let lower = k as f64 * self.total() + self.starts[j];
+                let upper = lower + (self.starts[j + 1] - self.starts[j]);
+                (b.min(upper) - a.max(lower)).max(0.0)
             })
             .sum()
     }
 
-    /// Whether an interface ($q = kQ$ or $kQ + Q_L$) lies strictly inside $(a, b)$.
+    /// Whether an interface ($q = kQ + Q_j$) lies strictly inside $(a, b)$.
     fn straddles(&self, a: f64, b: f64) -> bool {
         (-1..=1).any(|k| {
-            let lower = k as f64 * self.total;
-            [lower, lower + self.left].iter().any(|&q| a < q && q < b)
+            let lower = k as f64 * self.total();
+            self.starts[..self.regions.len()]
+                .iter()
+                .any(|&q| a < lower + q && lower + q < b)
         })
+    }
+
+    /// The region holding the point $q \in [0, Q)$.
+    fn region_of(&self, q: f64) -> usize {
+        let after = self.starts[1..].partition_point(|&end| end <= q);
+        after.min(self.regions.len() - 1)
     }
 
     /// Position of the point $q \in [0, Q)$.
     fn position(&self, q: f64) -> f64 {
         let scene = self.scene;
-        let x = if !self.by_mass {
-            q
-        } else if q < self.left {
-            q / scene.left.density
+        let x = if self.by_mass {
+            let j = self.region_of(q);
+            let region = &self.regions[j];
+            region.from + (q - self.starts[j]) / region.density
         } else {
-            scene.interface + (q - self.left) / scene.right.density
+            q
         };
         // Round-off must not carry the last particle onto the wrap.
         x.clamp(0.0, scene.length * (1.0 - f64::EPSILON))
@@ -298,35 +378,52 @@ impl<'a> Lattice<'a> {
 
     /// Position, mass, velocity and specific energy of cell `i`.
     fn cell(&self, i: usize) -> (f64, f64, f64, f64) {
-        let scene = self.scene;
-        let (left, right) = (&scene.left, &scene.right);
+        let gamma = self.scene.gamma;
         let a = self.start + i as f64 * self.width;
         let b = a + self.width;
-        let x = self.position(self.start + (i as f64 + 0.5) * self.width);
-        let (density_left, density_right) = if self.by_mass {
-            (1.0, 1.0)
-        } else {
-            (left.density, right.density)
-        };
-        let energy_left = left.specific_energy(scene.gamma);
-        let energy_right = right.specific_energy(scene.gamma);
+        let q = self.start + (i as f64 + 0.5) * self.width;
+        let x = self.position(q);
+        let density = |r: &Region| if self.by_mass { 1.0 } else { r.density };
         if !self.straddles(a, b) {
-            return if x < scene.interface {
-                (x, density_left * self.width, left.velocity, energy_left)
-            } else {
-                (x, density_right * self.width, right.velocity, energy_right)
-            };
+            let region = &self.regions[self.region_of(q.rem_euclid(self.total()))];
+            let state = region.state();
+            let mass = density(region) * self.width;
+            return (x, mass, state.velocity, state.specific_energy(gamma));
         }
-        let in_left = self.left_overlap(a, b);
-        let mass_left = density_left * in_left;
-        let mass_right = density_right * (self.width - in_left);
-        let mass = mass_left + mass_right;
-        let velocity = (mass_left * left.velocity + mass_right * right.velocity) / mass;
-        let jump = left.velocity - right.velocity;
-        let energy = (mass_left * energy_left + mass_right * energy_right) / mass
-            + 0.5 * (mass_left * mass_right / (mass * mass)) * jump * jump;
-        (x, mass, velocity, energy)
+        // The last region's share is what the others leave, so that two states split
+        // a cell as m_L and w - m_L exactly.
+        let last = self.regions.len() - 1;
+        let mut shares: Vec<(f64, FluidState)> = Vec::with_capacity(self.regions.len());
+        let mut others = 0.0;
+        for (j, region) in self.regions.iter().enumerate() {
+            let inside = match j == last {
+                true => self.width - others,
+                false => self.overlap(j, a, b),
+            };
+            others += inside;
+            shares.push((density(region) * inside, region.state()));
+        }
+        mixed_cell(x, &shares, gamma)
     }
+}
+
+/// A cell holding masses $m_j$ of states $j$: $m = \sum m_j$, $v = \sum m_j v_j / m$ and
+/// $u = \sum m_j u_j / m + \tfrac12 \sum_{i<j} (m_i m_j/m^2)(v_i - v_j)^2$.
+fn mixed_cell(x: f64, shares: &[(f64, FluidState)], gamma: f64) -> (f64, f64, f64, f64) {
+    let mass: f64 = shares.iter().map(|(m, _)| m).sum();
+    let momentum: f64 = shares.iter().map(|(m, s)| m * s.velocity).sum();
+    let thermal: f64 = shares
+        .iter()
+        .map(|(m, s)| m * s.specific_energy(gamma))
+        .sum();
+    let mut mixing = 0.0;
+    for (i, (m_i, s_i)) in shares.iter().enumerate() {
+        for (m_j, s_j) in &shares[i + 1..] {
+            let jump = s_i.velocity - s_j.velocity;
+            mixing += 0.5 * (m_i * m_j / (mass * mass)) * jump * jump;
+        }
+    }
+    (x, mass, momentum / mass, thermal / mass + mixing)
 }
 
 /// `out[s] = source[order[s]]`, in parallel.

@@ -197,7 +197,8 @@ dd if=/dev/zero of="$1/fill" bs=4096 count=50 2>/dev/null
 /// cause, after the table beside it was written (`scaling.png`: the full-disk test of
 /// figures and standard output below). The script first makes the sweep with room to
 /// spare, to learn the sizes, then fills the disk to leave room for everything written
-/// before the figure but not for the figure.
+/// before the figure and half the figure: a margin of tens of pages against files whose
+/// size varies from run to run (wall times in the tables), but not room for the figure.
 #[test]
 fn a_sweep_figure_on_a_full_disk_is_a_failed_output() {
     if !can_mount_tmpfs() {
@@ -212,18 +213,22 @@ mount -t tmpfs -o size=4m tmpfs "$M" || exit 99
 sweep() { "$B" sweep sod --particles 100,200 --set sph.neighbors=16 --set t_end=0.01 --jobs 1 \
   --set snapshot_every=0.01 --out "$1" >/dev/null 2>"$LOG.$2"; }
 kb() { du -sk "$@" | awk '{s += $1} END {print s}'; }
-# Fills the disk to leave $1 KiB (and 8 KiB for the lock and temporary files).
+# Fills the disk to leave $1 KiB.
 leave() {
   rm -f "$M/fill"
   avail=$(df -k --output=avail "$M" | tail -1)
-  dd if=/dev/zero of="$M/fill" bs=1024 count=$((avail - $1 - 8)) 2>/dev/null
+  dd if=/dev/zero of="$M/fill" bs=1024 count=$((avail - $1)) 2>/dev/null
 }
 sweep "$M/room" room || exit 98
-runs=$(kb "$M/room/runs" "$M/room/sweep.csv")
-before_convergence=$(( $(kb "$M/room") - $(kb "$M/room/convergence.png") ))
+sweep_png=$(kb "$M/room/sweep.png")
+convergence_png=$(kb "$M/room/convergence.png")
+before_sweep=$(( $(kb "$M/room") - sweep_png - convergence_png - $(kb "$M/room/convergence.csv") ))
+before_convergence=$(( $(kb "$M/room") - convergence_png ))
 rm -rf "$M/room"
-leave "$runs"; sweep "$M/a" sweep.png; echo "sweep.png $?"; rm -rf "$M/a"
-leave "$before_convergence"; sweep "$M/b" convergence.png; echo "convergence.png $?""#;
+leave $(( before_sweep + sweep_png / 2 )); sweep "$M/a" sweep.png; echo "sweep.png $?"
+rm -rf "$M/a"
+leave $(( before_convergence + convergence_png / 2 )); sweep "$M/b" convergence.png
+echo "convergence.png $?""#;
     let log = dir.path().join("stderr");
     let output = Command::new("unshare")
         .args(["-rm", "sh", "-c", script, "sh"])

@@ -121,8 +121,8 @@ fn density_and_pressure_ratios_of_1e5_start_physically() {
     // 400 000 particles leave 4 there. The dense side's spacing then sets a time step
     // 1e5 times shorter than the thin side's; 10 steps are taken here.
     let mut scene = seed_with(400_000, 16);
-    scene.right.density = 1e-5;
-    scene.right.pressure = 1e-5;
+    scene.right.as_mut().unwrap().density = 1e-5;
+    scene.right.as_mut().unwrap().pressure = 1e-5;
     scene.validate().unwrap();
     assert_eq!(scene.part_counts().1, 4);
     let simulation = steps(&scene, 10);
@@ -160,7 +160,7 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
     let t_end = scene.t_end;
     assert!(
         t_end
-            <= sph1d::exact::diagnostics::exact_tube(&scene)
+            <= sph1d::exact::diagnostics::exact_solution(&scene)
                 .unwrap()
                 .validity_time()
     );
@@ -207,10 +207,10 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
         .l1;
     let mut still = Particles::from_scene(&scene);
     for i in 0..still.len() {
-        let state = if still.position[i] < scene.interface {
-            scene.left
+        let state = if still.position[i] < scene.interface.unwrap() {
+            scene.left.unwrap()
         } else {
-            scene.right
+            scene.right.unwrap()
         };
         still.density[i] = state.density;
         still.pressure[i] = state.pressure;

@@ -103,8 +103,8 @@ fn seed_scene_runs_to_the_end_physically() {
 fn momentum_is_conserved_with_moving_states() {
     let dir = tempfile::tempdir().unwrap();
     let mut scene = small_scene(1200, 16, 0.05);
-    scene.left.velocity = 0.7;
-    scene.right.velocity = -0.3;
+    scene.left.as_mut().unwrap().velocity = 0.7;
+    scene.right.as_mut().unwrap().velocity = -0.3;
     let summary = run_in(&scene, dir.path(), 2);
     assert!(summary.momentum_initial.abs() > 0.1);
     let change = (summary.momentum_final - summary.momentum_initial) / summary.momentum_initial;

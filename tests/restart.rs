@@ -18,7 +18,7 @@ fn scene(t_end: f64) -> Scene {
     let mut scene = Scene::seed();
     scene.particles = 900;
     scene.sph.neighbors = 16;
-    scene.left.velocity = 0.3;
+    scene.left.as_mut().unwrap().velocity = 0.3;
     scene.t_end = t_end;
     scene.snapshot_every = EVERY;
     scene.validate().unwrap();

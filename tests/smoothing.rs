@@ -57,7 +57,7 @@ fn run_to_end(scene: &Scene) -> Simulation {
 fn a_density_mode_sod_run_conserves_energy_and_momentum() {
     for eta in [1.2, 1.5] {
         let mut scene = density_scene(1200, eta, 0.05);
-        scene.left.velocity = 0.3;
+        scene.left.as_mut().unwrap().velocity = 0.3;
         let initial = Particles::from_scene(&scene).totals();
         let end = in_pool(2, || run_to_end(&scene));
         let totals = end.particles.totals();

@@ -20,8 +20,8 @@ fn small_seed() -> Scene {
 /// Two streams colliding at |v| = 1e200: the viscosity overflows in the first step.
 fn colliding_streams() -> Scene {
     let mut scene = small_seed();
-    scene.left.velocity = 1e200;
-    scene.right.velocity = -1e200;
+    scene.left.as_mut().unwrap().velocity = 1e200;
+    scene.right.as_mut().unwrap().velocity = -1e200;
     scene.validate().unwrap();
     scene
 }
@@ -221,8 +221,8 @@ fn unphysical_initial_state_is_bad_input_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let mut scene = small_seed();
-    scene.left.pressure = 1e-320; // u = P / (0.4 rho) underflows: P = 0 after the EOS
-    scene.left.density = 1e300;
+    scene.left.as_mut().unwrap().pressure = 1e-320; // u = P / (0.4 rho) underflows: P = 0 after the EOS
+    scene.left.as_mut().unwrap().density = 1e300;
     let result = run(&scene, &out, &RunOptions::default());
     assert!(
         matches!(result, Err(RunError::InitialState(_))),

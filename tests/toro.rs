@@ -6,7 +6,7 @@
 //! eighth of the particles to keep the suite fast. The errors at full resolution are in
 //! docs/accuracy.md.
 
-use sph1d::exact::diagnostics::exact_tube;
+use sph1d::exact::diagnostics::exact_solution;
 use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -25,14 +25,14 @@ fn toro_tubes_hold_the_exact_solution_to_toros_end_time() {
         let scene = Scene::load(name).unwrap();
         assert_eq!(scene.t_end, t_end, "{name}");
         assert_eq!(scene.gamma, 1.4, "{name}");
-        let validity = exact_tube(&scene).unwrap().validity_time();
+        let validity = exact_solution(&scene).unwrap().validity_time();
         assert!(
             t_end <= validity,
             "{name}: t_end {t_end} > validity {validity}"
         );
         // Left spacing 1/6400, as in the seed scene.
         let (left, _) = scene.part_counts();
-        let spacing = scene.interface / left as f64;
+        let spacing = scene.interface.unwrap() / left as f64;
         assert!(
             (spacing * 6400.0 - 1.0).abs() < 1e-3,
             "{name}: spacing {spacing}"
@@ -105,10 +105,10 @@ fn check_toro_scenes_at_reduced_resolution(settings_for: impl Fn(&str) -> Vec<St
         // t_end: the run must do much better than standing still.
         let mut still = sph1d::particles::Particles::from_scene(&scene);
         for i in 0..still.len() {
-            let state = if still.position[i] < scene.interface {
-                scene.left
+            let state = if still.position[i] < scene.interface.unwrap() {
+                scene.left.unwrap()
             } else {
-                scene.right
+                scene.right.unwrap()
             };
             still.density[i] = state.density;
             still.pressure[i] = state.pressure;
@@ -122,8 +122,16 @@ fn check_toro_scenes_at_reduced_resolution(settings_for: impl Fn(&str) -> Vec<St
             l1_p < 0.5 * still_p,
             "{name}: L1(P) {l1_p} vs standing still {still_p}"
         );
-        let rho_scale = scene.left.density.max(scene.right.density);
-        let p_scale = scene.left.pressure.max(scene.right.pressure);
+        let rho_scale = scene
+            .left
+            .unwrap()
+            .density
+            .max(scene.right.unwrap().density);
+        let p_scale = scene
+            .left
+            .unwrap()
+            .pressure
+            .max(scene.right.unwrap().pressure);
         println!(
             "{name} {settings:?}: N = {}, {} steps, L1(rho) = {l1_rho:.4e} ({:.2e} of max rho), \
              L1(P) = {l1_p:.4e} ({:.2e} of max P), energy change {:.2e}; \

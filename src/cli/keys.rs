@@ -17,7 +17,8 @@ pub struct Key {
     pub key: &'static str,
     /// Its TOML type: `float`, `integer`, `string`, `boolean` or `[float, float]`.
     pub kind: &'static str,
-    /// Its default as TOML, or `required` or `none`.
+    /// Its default as TOML, or `required`, `none`, or `form` (a key of one form of
+    /// initial state, [`crate::scene::Profile`]).
     pub default: &'static str,
     /// The values it may take (empty: any of its type).
     pub range: &'static str,
@@ -44,16 +45,16 @@ pub const KEYS: &[Key] = &[
     Key {
         key: "interface",
         kind: "float",
-        default: "required",
+        default: "form",
         range: "0 < x₀ < `length`",
-        meaning: "position x₀ of the interface",
+        meaning: "two states: position x₀ of the interface",
     },
     Key {
         key: "particles",
         kind: "integer",
-        default: "required",
-        range: "≥ 2 `sph.neighbors` + 1 (neighbour mode), < 2³², one on each side",
-        meaning: "particle count N",
+        default: "form",
+        range: "≥ 2k + 1 (neighbour mode), < 2³²",
+        meaning: "particle count N (the file's with `initial`)",
     },
     Key {
         key: "placement",
@@ -67,7 +68,7 @@ pub const KEYS: &[Key] = &[
         kind: "float",
         default: "`0.0`",
         range: "[0, 1)",
-        meaning: "fraction of a particle's cell before each interface ([docs/method.md](docs/method.md))",
+        meaning: "fraction of a cell before the first interface",
     },
     Key {
         key: "gamma",
@@ -114,44 +115,121 @@ pub const KEYS: &[Key] = &[
     Key {
         key: "left.density",
         kind: "float",
-        default: "required",
+        default: "form",
         range: "> 0",
         meaning: "ρ on the left",
     },
     Key {
         key: "left.velocity",
         kind: "float",
-        default: "required",
+        default: "form",
         range: "finite",
         meaning: "v on the left",
     },
     Key {
         key: "left.pressure",
         kind: "float",
-        default: "required",
+        default: "form",
         range: "> 0",
         meaning: "P on the left",
     },
     Key {
         key: "right.density",
         kind: "float",
-        default: "required",
+        default: "form",
         range: "> 0",
         meaning: "ρ on the right",
     },
     Key {
         key: "right.velocity",
         kind: "float",
-        default: "required",
+        default: "form",
         range: "finite",
         meaning: "v on the right",
     },
     Key {
         key: "right.pressure",
         kind: "float",
-        default: "required",
+        default: "form",
         range: "> 0",
         meaning: "P on the right",
+    },
+    Key {
+        key: "region.from",
+        kind: "float",
+        default: "form",
+        range: "0, then the previous `to`",
+        meaning: "`[[region]]`: start of a uniform region",
+    },
+    Key {
+        key: "region.to",
+        kind: "float",
+        default: "form",
+        range: "> `from`; `length` for the last",
+        meaning: "its end",
+    },
+    Key {
+        key: "region.density",
+        kind: "float",
+        default: "form",
+        range: "> 0",
+        meaning: "its ρ",
+    },
+    Key {
+        key: "region.velocity",
+        kind: "float",
+        default: "form",
+        range: "finite",
+        meaning: "its v",
+    },
+    Key {
+        key: "region.pressure",
+        kind: "float",
+        default: "form",
+        range: "> 0",
+        meaning: "its P",
+    },
+    Key {
+        key: "wave.density",
+        kind: "float",
+        default: "form",
+        range: "> 0",
+        meaning: "sound wave: background ρ₀",
+    },
+    Key {
+        key: "wave.pressure",
+        kind: "float",
+        default: "form",
+        range: "> 0",
+        meaning: "background P₀",
+    },
+    Key {
+        key: "wave.velocity",
+        kind: "float",
+        default: "`0.0`",
+        range: "finite",
+        meaning: "background v₀",
+    },
+    Key {
+        key: "wave.amplitude",
+        kind: "float",
+        default: "form",
+        range: "(0, 1)",
+        meaning: "A of ρ = ρ₀(1 + A sin kx)",
+    },
+    Key {
+        key: "wave.wavelengths",
+        kind: "integer",
+        default: "`1`",
+        range: "[1, N/8]",
+        meaning: "n of k = 2πn/L",
+    },
+    Key {
+        key: "initial",
+        kind: "string",
+        default: "form",
+        range: "an NPY file",
+        meaning: "a snapshot or numpy record, relative to the scene file ([docs/scenes.md](docs/scenes.md))",
     },
     Key {
         key: "sph.kernel",
@@ -165,7 +243,7 @@ pub const KEYS: &[Key] = &[
         kind: "integer",
         default: "`64`",
         range: "≥ 2",
-        meaning: "k: 2h is the distance to the k-th nearest particle (not with `smoothing = \"density\"`)",
+        meaning: "k: 2h reaches the k-th nearest particle (neighbour mode)",
     },
     Key {
         key: "sph.finder",
@@ -393,6 +471,7 @@ pub fn text(keys: &[Key]) -> String {
         let default = match key.default {
             "required" => "required".to_string(),
             "none" => "default none".to_string(),
+            "form" => "with its form of initial state".to_string(),
             value => format!("default {}", plain(value)),
         };
         text.push_str(&format!("{} ({}, {default})\n", key.key, key.kind));
@@ -455,19 +534,37 @@ mod tests {
         for key in &seed_keys {
             assert!(KEYS.iter().any(|k| k.key == key), "`{key}` is not listed");
         }
+        let wave = toml::Table::try_from(Scene::load("sound-wave").unwrap()).unwrap();
         for key in KEYS {
             let (table, last) = key
                 .key
                 .split_once('.')
                 .map_or((None, key.key), |(t, l)| (Some(t), l));
-            let mut without = seed.clone();
+            // A wave's optional keys on the built-in wave; the seed for the others.
+            let mut without = match table {
+                Some("wave") => wave.clone(),
+                _ => seed.clone(),
+            };
             let holder = match table {
-                Some(table) => without[table].as_table_mut().unwrap(),
+                Some(table) => match without.get_mut(table).and_then(|t| t.as_table_mut()) {
+                    Some(holder) => holder,
+                    // Another form's table (regions): the scene tests check those.
+                    None => continue,
+                },
                 None => &mut without,
             };
             let removed = holder.remove(last);
             let text = toml::to_string(&without).unwrap();
             match key.default {
+                "form" => {
+                    if removed.is_some() {
+                        assert!(
+                            Scene::from_toml(&text, "test").is_err(),
+                            "{} is part of a form",
+                            key.key
+                        );
+                    }
+                }
                 "required" => {
                     assert!(removed.is_some(), "{}", key.key);
                     assert!(

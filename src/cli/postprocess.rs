@@ -127,8 +127,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
     if !(time >= 0.0 && time.is_finite()) {
         bail!("--time {time}: must be finite and >= 0");
     }
-    let tube = diagnostics::exact_tube(&scene)
-        .with_context(|| format!("scene `{}` has no exact solution", scene.name))?;
+    let solution = diagnostics::exact_solution(&scene)?;
     let profile =
         diagnostics::exact_profile(&scene, time, args.points as usize).with_context(|| {
             format!(
@@ -158,20 +157,23 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
         };
         snapshot::write(&out, &meta, &profile).map_err(|e| WriteFailure::new(&out, e))?;
     }
-    let interface = ExactRiemann::new(scene.left, scene.right, scene.gamma)?;
     crate::say!(
         "{}: exact solution at t = {time} on {}, valid until t = {:.6}",
         scene.name,
         crate::counted(profile.len(), "point"),
-        tube.validity_time()
+        solution.validity_time()
     );
-    crate::say!(
-        "  at the interface: p* = {:.6}, u* = {:.6}, rho*L = {:.6}, rho*R = {:.6}",
-        interface.star_pressure(),
-        interface.star_velocity(),
-        interface.star_density_left(),
-        interface.star_density_right()
-    );
+    let regions = scene.regions();
+    if let [left, right] = &regions[..] {
+        let interface = ExactRiemann::new(left.state(), right.state(), scene.gamma)?;
+        crate::say!(
+            "  at the interface: p* = {:.6}, u* = {:.6}, rho*L = {:.6}, rho*R = {:.6}",
+            interface.star_pressure(),
+            interface.star_velocity(),
+            interface.star_density_left(),
+            interface.star_density_right()
+        );
+    }
     crate::note!("wrote {}", out.display());
     Ok(())
 }
@@ -239,14 +241,13 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         (None, _, _) => (None, ""),
     };
     let time = snapshot.meta.time;
-    let tube = diagnostics::exact_tube(&scene)
-        .with_context(|| format!("scene `{}` has no exact solution", scene.name))?;
+    let solution = diagnostics::exact_solution(&scene)?;
     let comparison = diagnostics::compare(&scene, &snapshot.particles, time, window)
         .with_context(|| format!("cannot compare {} with the exact solution", path.display()))?;
     let report = CompareReport {
         snapshot: path.display().to_string(),
         scene: &scene.name,
-        validity_time: tube.validity_time(),
+        validity_time: solution.validity_time(),
         comparison,
     };
     let out = args.out.clone().unwrap_or_else(|| sibling(path, "l1.json"));

@@ -3,8 +3,12 @@
 //! For a quantity $q \in \{\rho, v, P, u\}$ the L1 norm is the mean over the particles
 //! in a window $W = \{i : A < x_i < B\}$ (all particles when no window is given)
 //! $$L_1(q) = \frac{1}{|W|} \sum_{i \in W} \big|q_i - q_{\rm exact}(x_i, t)\big|,$$
-//! where $q_{\rm exact}$ is the superposed solution of the periodic tube's two Riemann
-//! problems ([`crate::exact::riemann::PeriodicTube`]) and
+//! where $q_{\rm exact}$ is the scene's exact solution ([`ExactSolution`]): the
+//! superposed solution of the periodic tube's two Riemann problems
+//! ([`crate::exact::riemann::PeriodicTube`]) for two states (or two regions), the
+//! uniform state for one region, the simple wave of [`crate::exact::wave`] for a sound
+//! wave; three regions or more, or particles from a file, have none
+//! ([`DiagnosticsError::NoExact`]); and
 //! $u_{\rm exact} = P_{\rm exact}/((\gamma - 1)\rho_{\rm exact})$. The sums run in
 //! storage order, so the norms are the same on any number of threads. An empty window
 //! is an error, as is a time past the exact solution's validity.
@@ -15,9 +19,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::exact::riemann::{PeriodicTube, RiemannError};
-use crate::gas::IdealGas;
+use crate::exact::wave::{SimpleWave, WaveBreaks};
+use crate::gas::{FluidState, IdealGas};
 use crate::particles::Particles;
-use crate::scene::Scene;
+use crate::scene::{Profile, Scene};
 
 /// Why error norms or an exact profile could not be computed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -49,6 +54,51 @@ pub enum DiagnosticsError {
     /// The exact solution does not exist (vacuum) or is not valid at this time.
     #[error(transparent)]
     Exact(#[from] RiemannError),
+    /// The sound wave has broken into a shock by this time.
+    #[error(transparent)]
+    Wave(#[from] WaveBreaks),
+    /// The scene's initial state has no exact solution here.
+    #[error(
+        "scene `{scene}` has no exact solution ({reason}): compare with a reference run, \
+         `sph1d compare SNAPSHOT --reference REFERENCE.npy`"
+    )]
+    NoExact {
+        /// The scene's name.
+        scene: String,
+        /// Why: its form of initial state.
+        reason: String,
+    },
+}
+
+/// The exact solution of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExactSolution {
+    /// Two states: the periodic tube's two Riemann problems.
+    Tube(Box<PeriodicTube>),
+    /// One region: the state stays.
+    Uniform(FluidState),
+    /// A sound wave.
+    Wave(SimpleWave),
+}
+
+impl ExactSolution {
+    /// The exact state at `x` (any real, wrapped periodically) and time `t` ≥ 0.
+    pub fn sample(&self, x: f64, t: f64) -> Result<FluidState, DiagnosticsError> {
+        Ok(match self {
+            ExactSolution::Tube(tube) => tube.sample(x, t)?,
+            ExactSolution::Uniform(state) => *state,
+            ExactSolution::Wave(wave) => wave.sample(x, t)?,
+        })
+    }
+
+    /// The last time the solution holds (infinite if it always does).
+    pub fn validity_time(&self) -> f64 {
+        match self {
+            ExactSolution::Tube(tube) => tube.validity_time(),
+            ExactSolution::Uniform(_) => f64::INFINITY,
+            ExactSolution::Wave(wave) => wave.break_time,
+        }
+    }
 }
 
 /// L1 norms of density, velocity, pressure and specific internal energy.
@@ -102,15 +152,35 @@ pub struct Comparison {
     pub l1: L1Norms,
 }
 
-/// The exact solution of `scene`: its two superposed Riemann problems.
-pub fn exact_tube(scene: &Scene) -> Result<PeriodicTube, RiemannError> {
-    PeriodicTube::new(
-        scene.length,
-        scene.interface,
-        scene.left,
-        scene.right,
-        scene.gamma,
-    )
+/// The exact solution of `scene` ([`ExactSolution`]), or why it has none.
+pub fn exact_solution(scene: &Scene) -> Result<ExactSolution, DiagnosticsError> {
+    let none = |reason: String| DiagnosticsError::NoExact {
+        scene: scene.name.clone(),
+        reason,
+    };
+    let tube = |interface, left, right| {
+        PeriodicTube::new(scene.length, interface, left, right, scene.gamma)
+            .map(|tube| ExactSolution::Tube(Box::new(tube)))
+            .map_err(DiagnosticsError::from)
+    };
+    match scene.profile() {
+        Profile::TwoStates {
+            interface,
+            left,
+            right,
+        } => tube(interface, left, right),
+        Profile::Regions([only]) => Ok(ExactSolution::Uniform(only.state())),
+        Profile::Regions([left, right]) => tube(right.from, left.state(), right.state()),
+        Profile::Regions(regions) => Err(none(format!("{} regions", regions.len()))),
+        Profile::Wave(wave) => Ok(ExactSolution::Wave(SimpleWave::new(
+            wave.background(),
+            wave.amplitude,
+            wave.wavelengths,
+            scene.length,
+            scene.gamma,
+        ))),
+        Profile::File(path) => Err(none(format!("particles from {}", path.display()))),
+    }
 }
 
 /// L1 norms of `particles` at `time` against the exact solution of `scene`, over the
@@ -124,7 +194,7 @@ pub fn compare(
     if particles.is_empty() {
         return Err(DiagnosticsError::NoParticles);
     }
-    let tube = exact_tube(scene)?;
+    let exact_state = exact_solution(scene)?;
     let eos = IdealGas { gamma: scene.gamma };
     let mut sums = [0.0; 4];
     let mut count = 0usize;
@@ -133,7 +203,7 @@ pub fn compare(
         if window.is_some_and(|w| !w.contains(x)) {
             continue;
         }
-        let exact = tube.sample(x, time)?;
+        let exact = exact_state.sample(x, time)?;
         let exact_energy = eos.specific_energy(exact.density, exact.pressure);
         sums[0] += (particles.density[i] - exact.density).abs();
         sums[1] += (particles.velocity[i] - exact.velocity).abs();
@@ -178,7 +248,7 @@ pub fn exact_profile(
     if points == 0 {
         return Err(DiagnosticsError::NoPoints(points));
     }
-    let tube = exact_tube(scene)?;
+    let exact = exact_solution(scene)?;
     let eos = IdealGas { gamma: scene.gamma };
     let mut profile = Particles::default();
     profile.resize(points);
@@ -194,7 +264,7 @@ pub fn exact_profile(
     let spacing = scene.length / points as f64;
     for j in 0..points {
         let x = (j as f64 + 0.5) * spacing;
-        let state = tube.sample(x, time)?;
+        let state = exact.sample(x, time)?;
         profile.id[j] = j as u32;
         profile.position[j] = x;
         profile.density[j] = state.density;

@@ -17,6 +17,14 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         "ratio-1e5",
         include_str!("../../data/scenes/ratio-1e5.toml"),
     ),
+    (
+        "sound-wave",
+        include_str!("../../data/scenes/sound-wave.toml"),
+    ),
+    (
+        "blast-waves",
+        include_str!("../../data/scenes/blast-waves.toml"),
+    ),
 ];
 
 pub(super) fn built_in_names() -> String {

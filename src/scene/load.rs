@@ -33,7 +33,13 @@ impl Scene {
             path: path.display().to_string(),
             source,
         })?;
-        Scene::from_toml(&text, &path.display().to_string())
+        let mut scene = Scene::from_toml(&text, &path.display().to_string())?;
+        // `initial` is relative to the scene file's folder.
+        if let Some(initial) = scene.initial.as_mut() {
+            let folder = path.parent().unwrap_or(Path::new(""));
+            *initial = folder.join(&*initial).display().to_string();
+        }
+        Ok(scene)
     }
 
     /// An explicit setting `k` of `sph.neighbors` is an error in density mode, where it

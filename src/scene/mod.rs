@@ -1,12 +1,16 @@
-//! Scenes: the TOML description of a 1D Riemann problem on a periodic tube.
+//! Scenes: the TOML description of a 1D problem on a periodic tube.
 //!
-//! A scene puts a `left` state on $[0, x_0)$ and a `right` state on $[x_0, L)$ of the
-//! periodic domain $[0, L)$, both ideal gases with the same $\gamma$. Unknown keys are
-//! rejected, every value is checked before a run starts, and the built-in scenes in
-//! `data/scenes/` are compiled into the binary and chosen by name.
+//! A scene's initial state takes one of four forms ([`Profile`], checked in `profile`):
+//! a `left` state on $[0, x_0)$ and a `right` state on $[x_0, L)$ of the periodic domain
+//! $[0, L)$ (a Riemann problem at $x_0$ and another at $0 \equiv L$); uniform
+//! `[[region]]`s covering the tube in order; a right-moving sound wave on a uniform
+//! background (`[wave]`, [`crate::exact::wave`]); or the particles of an NPY file
+//! (`initial`). All are ideal gases with one $\gamma$. Unknown keys are rejected, every
+//! value is checked before a run starts, and the built-in scenes in `data/scenes/` are
+//! compiled into the binary and chosen by name.
 //!
-//! The optional `placement` key says how the particle count $N$ is split. With
-//! $M_L = \rho_L x_0$ and $M_R = \rho_R (L - x_0)$:
+//! The optional `placement` key says how the particle count $N$ is split. For two
+//! states, with $M_L = \rho_L x_0$ and $M_R = \rho_R (L - x_0)$:
 //! - `"equal-mass"` (default): in proportion to mass, $N_L = \mathrm{round}(N M_L /
 //!   (M_L + M_R))$, every particle of mass $m = (M_L + M_R)/N$; the spacing is $m/\rho$
 //!   on each side. The seed (`sod`) gives $m = 1.5625\times10^{-4}$, $N_L = 3200$,
@@ -18,16 +22,20 @@
 //!   density ratio of $10^5$ needs, where equal masses would leave the thin side
 //!   $10^{-5}$ of the particles.
 //!
-//! The optional `interface_phase` $\varphi \in [0, 1)$ shifts the lattice of either
-//! placement so that each interface lies a fraction $\varphi$ into a particle's cell;
-//! that particle takes the mass-weighted mix of the two states ([`crate::particles`]).
+//! Regions and waves are placed the same two ways ([`crate::particles`]).
 //!
-//! The value types are in `settings`, the built-in scenes in `builtin`, reading, writing
-//! and overrides in `load`, the checks in `validate`, and [`SceneError`] in `error`.
+//! The optional `interface_phase` $\varphi \in [0, 1)$ shifts the lattice of either
+//! placement so that the first interface lies a fraction $\varphi$ into a particle's
+//! cell; that particle takes the mass-weighted mix of the states ([`crate::particles`]).
+//!
+//! The value types are in `settings`, the forms of the initial state in `profile`, the
+//! built-in scenes in `builtin`, reading, writing and overrides in `load`, the checks in
+//! `validate`, and [`SceneError`] in `error`.
 
 mod builtin;
 mod error;
 mod load;
+mod profile;
 mod settings;
 mod validate;
 
@@ -36,6 +44,7 @@ use serde::{Deserialize, Serialize};
 
 pub use builtin::BUILT_IN;
 pub use error::SceneError;
+pub use profile::{Profile, Region, SoundWave, PARTICLES_PER_WAVELENGTH};
 pub use settings::{
     FinderKind, KernelKind, Placement, ReconstructionKind, SmoothingKind, SmoothingScale,
     SphSettings, ViscosityKind, ETA_MAX, ETA_MIN,
@@ -44,6 +53,10 @@ pub use validate::MAX_NAME_BYTES;
 
 fn is_zero(value: &f64) -> bool {
     *value == 0.0
+}
+
+fn is_zero_count(value: &usize) -> bool {
+    *value == 0
 }
 
 fn default_gamma() -> f64 {
@@ -70,7 +83,9 @@ fn default_time_step_floor() -> f64 {
 /// Most snapshots a run may write: `t_end / snapshot_every` must not exceed it.
 pub const MAX_SNAPSHOTS: f64 = 100_000.0;
 
-/// A 1D Riemann problem on a periodic tube, with its run and SPH settings.
+/// A 1D problem on a periodic tube, with its run and SPH settings. Of the four forms
+/// of initial state ([`Profile`]), a valid scene gives exactly one: `interface`,
+/// `left` and `right`; `region`; `wave`; or `initial`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
@@ -78,9 +93,11 @@ pub struct Scene {
     pub name: String,
     /// Length $L$ of the periodic domain $[0, L)$.
     pub length: f64,
-    /// Position $x_0$ of the left|right interface.
-    pub interface: f64,
-    /// Total particle count $N$.
+    /// Position $x_0$ of the left|right interface (two-state scenes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface: Option<f64>,
+    /// Total particle count $N$; with `initial`, the file's (0 until it is read).
+    #[serde(default, skip_serializing_if = "is_zero_count")]
     pub particles: usize,
     /// How the particles are split between the sides and what they weigh. Written out
     /// only when not the default, so an equal-mass scene serialises as before.
@@ -113,49 +130,73 @@ pub struct Scene {
     /// `time_step_floor` $\times\, t_{\rm end}$ (0 turns the check off).
     #[serde(default = "default_time_step_floor")]
     pub time_step_floor: f64,
-    /// State on $[0, x_0)$.
-    pub left: FluidState,
-    /// State on $[x_0, L)$.
-    pub right: FluidState,
+    /// The NPY file of the initial particles (`x`, `v`, `m`, `u`, optional `h`,
+    /// `alpha`, `id`), relative to the scene file's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<String>,
+    /// State on $[0, x_0)$ (two-state scenes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub left: Option<FluidState>,
+    /// State on $[x_0, L)$ (two-state scenes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub right: Option<FluidState>,
+    /// Uniform regions covering $[0, L)$ in order (`[[region]]` tables).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub region: Vec<Region>,
+    /// A sound wave on a uniform background.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wave: Option<SoundWave>,
     /// Numerical settings.
     #[serde(default)]
     pub sph: SphSettings,
 }
 
 impl Scene {
-    /// Mass on the left and right of the interface, $(\rho_L x_0, \rho_R (L - x_0))$.
+    /// The two states of a two-state scene; NaN for the other forms, whose callers
+    /// never ask ([`Scene::two_states`] says which).
+    fn sides(&self) -> (f64, FluidState, FluidState) {
+        let nan = FluidState::new(f64::NAN, f64::NAN, f64::NAN);
+        self.two_states().unwrap_or((f64::NAN, nan, nan))
+    }
+
+    /// Mass on the left and right of the interface, $(\rho_L x_0, \rho_R (L - x_0))$,
+    /// of a two-state scene.
     pub fn part_masses(&self) -> (f64, f64) {
+        let (interface, left, right) = self.sides();
         (
-            self.left.density * self.interface,
-            self.right.density * (self.length - self.interface),
+            left.density * interface,
+            right.density * (self.length - interface),
         )
     }
 
-    /// Particle counts $(N_L, N_R)$: split in proportion to mass (equal-mass
-    /// placement) or to length (equal-spacing placement).
+    /// Particle counts $(N_L, N_R)$ of a two-state scene: split in proportion to mass
+    /// (equal-mass placement) or to length (equal-spacing placement).
     pub fn part_counts(&self) -> (usize, usize) {
         let fraction = match self.placement {
             Placement::EqualMass => {
                 let (mass_left, mass_right) = self.part_masses();
                 mass_left / (mass_left + mass_right)
             }
-            Placement::EqualSpacing => self.interface / self.length,
+            Placement::EqualSpacing => self.sides().0 / self.length,
         };
         let left = (self.particles as f64 * fraction).round() as usize;
-        (left, self.particles - left)
+        (left, self.particles - left.min(self.particles))
     }
 
-    /// Particle spacings $(\Delta x_L, \Delta x_R) = (x_0/N_L, (L - x_0)/N_R)$ at $t = 0$.
+    /// Particle spacings $(\Delta x_L, \Delta x_R) = (x_0/N_L, (L - x_0)/N_R)$ at $t = 0$
+    /// of a two-state scene.
     pub fn part_spacings(&self) -> (f64, f64) {
         let (left, right) = self.part_counts();
+        let interface = self.sides().0;
         (
-            self.interface / left as f64,
-            (self.length - self.interface) / right as f64,
+            interface / left as f64,
+            (self.length - interface) / right as f64,
         )
     }
 
-    /// Mass of one particle on the left and on the right: both $(M_L + M_R)/N$ for
-    /// equal-mass placement, $(\rho_L \Delta x_L, \rho_R \Delta x_R)$ for equal spacing.
+    /// Mass of one particle on the left and on the right of a two-state scene: both
+    /// $(M_L + M_R)/N$ for equal-mass placement, $(\rho_L \Delta x_L, \rho_R \Delta x_R)$
+    /// for equal spacing.
     pub fn particle_masses(&self) -> (f64, f64) {
         match self.placement {
             Placement::EqualMass => {
@@ -165,10 +206,8 @@ impl Scene {
             }
             Placement::EqualSpacing => {
                 let (spacing_left, spacing_right) = self.part_spacings();
-                (
-                    self.left.density * spacing_left,
-                    self.right.density * spacing_right,
-                )
+                let (_, left, right) = self.sides();
+                (left.density * spacing_left, right.density * spacing_right)
             }
         }
     }
@@ -185,7 +224,7 @@ mod tests {
         let (ml, mr) = scene.part_masses();
         assert!(((ml + mr) / scene.particles as f64 - 0.00015625).abs() < 1e-18);
         assert_eq!(scene.sph, SphSettings::default());
-        assert!((scene.left.specific_energy(scene.gamma) - 2.5).abs() < 1e-15);
+        assert!((scene.left.unwrap().specific_energy(scene.gamma) - 2.5).abs() < 1e-15);
     }
 
     #[test]
@@ -231,7 +270,7 @@ mod tests {
             .unwrap();
         assert_eq!(scene.sph.neighbors, 8);
         assert_eq!(scene.sph.finder, FinderKind::Sort);
-        assert_eq!(scene.left.density, 2.0);
+        assert_eq!(scene.left.unwrap().density, 2.0);
         assert_eq!(scene.t_end, 0.05);
         let err = Scene::seed()
             .with_overrides(&["sph.colour=1"])

@@ -1,8 +1,9 @@
 //! The README's scene-key table checked against the schema: every key the serde structs
 //! accept has a row, the keys it calls required are required, and each listed default is
-//! the one the code uses.
+//! the one the code uses. Keys whose default cell says `form` belong to one form of
+//! initial state ([`super::Profile`]): the seed's form is added to the required keys.
 
-use super::{Scene, SphSettings};
+use super::{Region, Scene, SoundWave, SphSettings};
 use crate::gas::FluidState;
 
 /// The field names a `Deserialize` struct asks its deserializer for: the derive
@@ -52,22 +53,21 @@ fn schema_keys() -> std::collections::BTreeSet<String> {
     let tables = [
         ("left", struct_fields::<FluidState>()),
         ("right", struct_fields::<FluidState>()),
+        ("region", struct_fields::<Region>()),
+        ("wave", struct_fields::<SoundWave>()),
         ("sph", struct_fields::<SphSettings>()),
     ];
-    // The tables named above are exactly the scene's tables.
-    let seed = toml::Table::try_from(Scene::seed()).unwrap();
-    let mut nested: Vec<&str> = seed
-        .iter()
-        .filter(|(_, value)| value.is_table())
-        .map(|(key, _)| key.as_str())
-        .collect();
-    nested.sort_unstable();
-    let mut expected: Vec<&str> = tables.iter().map(|(table, _)| *table).collect();
-    expected.sort_unstable();
-    assert_eq!(
-        nested, expected,
-        "the scene's tables changed: update this test"
-    );
+    // Every table of a built-in scene is named above.
+    for (name, _) in super::BUILT_IN {
+        let scene = toml::Table::try_from(Scene::load(name).unwrap()).unwrap();
+        for (key, value) in &scene {
+            let nested = value.is_table() || value.as_array().is_some_and(|a| a[0].is_table());
+            assert!(
+                !nested || tables.iter().any(|(table, _)| table == key),
+                "the scene's tables changed ({name} has `{key}`): update this test"
+            );
+        }
+    }
     let mut keys = std::collections::BTreeSet::new();
     for field in struct_fields::<Scene>() {
         match tables.iter().find(|(table, _)| table == field) {
@@ -132,8 +132,26 @@ fn readme_scene_key_table_matches_the_schema() {
         .filter(|(_, default)| default == "required")
         .map(|(key, _)| key.as_str())
         .collect();
+    // The seed's form of initial state: its keys are `form` rows.
+    let form = [
+        "particles",
+        "interface",
+        "left.density",
+        "left.velocity",
+        "left.pressure",
+        "right.density",
+        "right.velocity",
+        "right.pressure",
+    ];
+    for key in form {
+        assert!(
+            rows.iter()
+                .any(|(row, default)| row == key && default == "form"),
+            "README.md: `{key}` belongs to a form of initial state (default `form`)"
+        );
+    }
     let mut minimal = toml::Table::new();
-    for key in &required {
+    for key in required.iter().chain(&form) {
         let value = key
             .split('.')
             .try_fold(&seed, |table, part| match table.get(part) {
@@ -179,8 +197,21 @@ fn readme_scene_key_table_matches_the_schema() {
     // `none` means the key is absent from that scene.
     let written = toml::Table::try_from(&defaults).unwrap();
     for (key, default) in &rows {
+        if key.starts_with("wave.") && default != "form" {
+            // A wave's optional keys, on the built-in wave.
+            let wave = Scene::load("sound-wave").unwrap();
+            let mut without = toml::Table::try_from(&wave).unwrap();
+            let (_, last) = key.split_once('.').unwrap();
+            without["wave"].as_table_mut().unwrap().remove(last);
+            let without = Scene::from_toml(&toml::to_string(&without).unwrap(), "t").unwrap();
+            let set = without
+                .with_overrides(&[format!("{key}={default}")])
+                .unwrap_or_else(|e| panic!("README.md default of `{key}`: {e}"));
+            assert_eq!(set, without, "README.md says `{key}` defaults to {default}");
+            continue;
+        }
         match default.as_str() {
-            "required" => {}
+            "required" | "form" => {}
             "none" => {
                 let (path, last) = key.rsplit_once('.').map_or(("", key.as_str()), |p| p);
                 let table = if path.is_empty() {

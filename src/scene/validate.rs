@@ -73,13 +73,6 @@ impl Scene {
             ));
         }
         positive("length", self.length)?;
-        if !(self.interface > 0.0 && self.interface < self.length) {
-            return Err(invalid(
-                "interface",
-                self.interface,
-                &format!("must lie strictly inside (0, length = {})", self.length),
-            ));
-        }
         if !(self.interface_phase >= 0.0 && self.interface_phase < 1.0) {
             return Err(invalid(
                 "interface_phase",
@@ -137,17 +130,6 @@ impl Scene {
                 "must be in [0, 1) (a fraction of t_end)",
             ));
         }
-        for (side, state) in [("left", &self.left), ("right", &self.right)] {
-            positive(&format!("{side}.density"), state.density)?;
-            positive(&format!("{side}.pressure"), state.pressure)?;
-            if !state.velocity.is_finite() {
-                return Err(invalid(
-                    &format!("{side}.velocity"),
-                    state.velocity,
-                    "must be finite",
-                ));
-            }
-        }
         let sph = &self.sph;
         if sph.smoothing == SmoothingKind::Neighbors {
             if sph.neighbors < 2 {
@@ -156,7 +138,8 @@ impl Scene {
             // Each particle looks at most k places to either side in position order; the
             // two sides must not overlap on the periodic ring.
             let min_particles = 2 * sph.neighbors + 1;
-            if self.particles < min_particles {
+            // With `initial`, N is known once the file is read (`Scene::load`).
+            if self.particles < min_particles && !(self.initial.is_some() && self.particles == 0) {
                 return Err(invalid(
                     "particles",
                     self.particles,
@@ -166,14 +149,7 @@ impl Scene {
                 ));
             }
         }
-        let (left, right) = self.part_counts();
-        if left == 0 || right == 0 {
-            return Err(invalid(
-                "particles",
-                self.particles,
-                &format!("too few to put a particle on both sides (split {left} | {right})"),
-            ));
-        }
+        self.validate_profile()?;
         if u32::try_from(self.particles).is_err() {
             return Err(invalid("particles", self.particles, "must be < 2^32"));
         }

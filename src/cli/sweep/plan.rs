@@ -286,11 +286,12 @@ impl SweepPlan {
                 t_end: scene.t_end,
                 reason,
             };
-            let tube = diagnostics::exact_tube(&scene).map_err(|e| no_norms(e.to_string()))?;
-            if scene.t_end > tube.validity_time() {
+            let solution =
+                diagnostics::exact_solution(&scene).map_err(|e| no_norms(e.to_string()))?;
+            if scene.t_end > solution.validity_time() {
                 return Err(no_norms(format!(
                     "past the exact solution's validity time {:.6} (give --t-end <= it)",
-                    tube.validity_time()
+                    solution.validity_time()
                 )));
             }
         }

@@ -1,0 +1,328 @@
+//! The initial state of a scene, in one of four forms: two uniform states (`interface`,
+//! `[left]`, `[right]`), a list of uniform `[[region]]`s, a sound wave (`[wave]`), or
+//! the particles of an NPY file (`initial`). [`Scene::profile`] says which, once the
+//! scene is valid; the checks of each form are here too.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::error::{invalid, SceneError};
+use super::Scene;
+use crate::gas::FluidState;
+
+/// One uniform state on $[a, b)$: a `[[region]]` table.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    /// Start $a$ of the region.
+    pub from: f64,
+    /// End $b$ of the region.
+    pub to: f64,
+    /// Density $\rho$.
+    pub density: f64,
+    /// Velocity $v$.
+    pub velocity: f64,
+    /// Pressure $P$.
+    pub pressure: f64,
+}
+
+impl Region {
+    /// The region's state.
+    pub fn state(&self) -> FluidState {
+        FluidState::new(self.density, self.velocity, self.pressure)
+    }
+}
+
+fn default_wavelengths() -> u32 {
+    1
+}
+
+/// A right-moving sound wave on a uniform background: the `[wave]` table
+/// ([`crate::exact::wave`] gives its profile and exact solution).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoundWave {
+    /// Background density $\rho_0$.
+    pub density: f64,
+    /// Background pressure $P_0$.
+    pub pressure: f64,
+    /// Background velocity $v_0$.
+    #[serde(default)]
+    pub velocity: f64,
+    /// Relative density amplitude $A$: $\rho = \rho_0 (1 + A \sin kx)$.
+    pub amplitude: f64,
+    /// Whole wavelengths $n$ in the tube: $\lambda = L/n$.
+    #[serde(default = "default_wavelengths")]
+    pub wavelengths: u32,
+}
+
+impl SoundWave {
+    /// The background state.
+    pub fn background(&self) -> FluidState {
+        FluidState::new(self.density, self.velocity, self.pressure)
+    }
+}
+
+/// The initial state of a valid scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Profile<'a> {
+    /// `left` on $[0, x_0)$, `right` on $[x_0, L)$.
+    TwoStates {
+        /// $x_0$.
+        interface: f64,
+        /// The state on $[0, x_0)$.
+        left: FluidState,
+        /// The state on $[x_0, L)$.
+        right: FluidState,
+    },
+    /// Uniform regions covering $[0, L)$ in order.
+    Regions(&'a [Region]),
+    /// A sound wave.
+    Wave(SoundWave),
+    /// The particles of an NPY file.
+    File(&'a Path),
+}
+
+/// Most wavelengths a tube may hold: each needs particles to resolve it.
+pub const PARTICLES_PER_WAVELENGTH: usize = 8;
+
+impl Scene {
+    /// The initial state the scene gives. Valid scenes have exactly one form;
+    /// [`Scene::validate`] checks this first, so other code may rely on it.
+    pub fn profile(&self) -> Profile<'_> {
+        if let Some(path) = &self.initial {
+            Profile::File(Path::new(path))
+        } else if let Some(wave) = self.wave {
+            Profile::Wave(wave)
+        } else if !self.region.is_empty() {
+            Profile::Regions(&self.region)
+        } else {
+            Profile::TwoStates {
+                interface: self.interface.unwrap_or(f64::NAN),
+                left: self
+                    .left
+                    .unwrap_or(FluidState::new(f64::NAN, 0.0, f64::NAN)),
+                right: self
+                    .right
+                    .unwrap_or(FluidState::new(f64::NAN, 0.0, f64::NAN)),
+            }
+        }
+    }
+
+    /// The two states of a two-state scene, `(x0, left, right)`; `None` for the other
+    /// forms.
+    pub fn two_states(&self) -> Option<(f64, FluidState, FluidState)> {
+        match self.profile() {
+            Profile::TwoStates {
+                interface,
+                left,
+                right,
+            } => Some((interface, left, right)),
+            _ => None,
+        }
+    }
+
+    /// The uniform regions of a two-state or region scene, in order ($[0, x_0)$ and
+    /// $[x_0, L)$ for two states); empty for a wave or a file.
+    pub fn regions(&self) -> Vec<Region> {
+        let region = |from: f64, to: f64, s: FluidState| Region {
+            from,
+            to,
+            density: s.density,
+            velocity: s.velocity,
+            pressure: s.pressure,
+        };
+        match self.profile() {
+            Profile::TwoStates {
+                interface,
+                left,
+                right,
+            } => vec![
+                region(0.0, interface, left),
+                region(interface, self.length, right),
+            ],
+            Profile::Regions(regions) => regions.to_vec(),
+            Profile::Wave(_) | Profile::File(_) => Vec::new(),
+        }
+    }
+
+    /// Exactly one form of initial state, and its values.
+    pub(super) fn validate_profile(&self) -> Result<(), SceneError> {
+        let two = self.interface.is_some() || self.left.is_some() || self.right.is_some();
+        let forms: Vec<&str> = [
+            (two, "interface/[left]/[right]"),
+            (!self.region.is_empty(), "[[region]]"),
+            (self.wave.is_some(), "[wave]"),
+            (self.initial.is_some(), "initial"),
+        ]
+        .iter()
+        .filter(|(given, _)| *given)
+        .map(|(_, name)| *name)
+        .collect();
+        let expected = "exactly one initial state: interface with [left] and [right], \
+                        [[region]] tables, a [wave] table, or initial = \"FILE.npy\"";
+        match forms[..] {
+            [_] => {}
+            [] => return Err(invalid("scene", "no initial state", expected)),
+            _ => return Err(invalid("scene", forms.join(" and "), expected)),
+        }
+        if self.interface_phase != 0.0 && (self.wave.is_some() || self.initial.is_some()) {
+            return Err(invalid(
+                "interface_phase",
+                self.interface_phase,
+                "applies to scenes with interfaces (two states or regions), not a wave or a file",
+            ));
+        }
+        if self.initial.is_none() && self.particles == 0 {
+            return Err(invalid(
+                "particles",
+                0,
+                "required (>= 1), except with initial",
+            ));
+        }
+        if two {
+            self.validate_two_states()
+        } else if let Some(wave) = &self.wave {
+            self.validate_wave(wave)
+        } else if let Some(path) = &self.initial {
+            if path.trim().is_empty() {
+                return Err(invalid("initial", "\"\"", "a path to an NPY file"));
+            }
+            Ok(())
+        } else {
+            self.validate_regions()
+        }
+    }
+
+    fn validate_two_states(&self) -> Result<(), SceneError> {
+        let missing = |key: &str| {
+            invalid(
+                key,
+                "missing",
+                "required with interface, [left] and [right]",
+            )
+        };
+        let interface = self.interface.ok_or_else(|| missing("interface"))?;
+        let left = self.left.ok_or_else(|| missing("left"))?;
+        let right = self.right.ok_or_else(|| missing("right"))?;
+        if !(interface > 0.0 && interface < self.length) {
+            return Err(invalid(
+                "interface",
+                interface,
+                &format!("must lie strictly inside (0, length = {})", self.length),
+            ));
+        }
+        check_state("left", &left)?;
+        check_state("right", &right)?;
+        let (left, right) = self.part_counts();
+        if left == 0 || right == 0 {
+            return Err(invalid(
+                "particles",
+                self.particles,
+                &format!("too few to put a particle on both sides (split {left} | {right})"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_regions(&self) -> Result<(), SceneError> {
+        let regions = &self.region;
+        let mut end = 0.0;
+        for (j, region) in regions.iter().enumerate() {
+            let key = |field: &str| format!("region[{j}].{field}");
+            if region.from != end {
+                let want = if j == 0 {
+                    "must be 0: the regions cover [0, length) in order".to_string()
+                } else {
+                    format!("must equal region[{}].to = {end}: the regions touch", j - 1)
+                };
+                return Err(invalid(&key("from"), region.from, &want));
+            }
+            if !(region.to > region.from && region.to <= self.length) {
+                return Err(invalid(
+                    &key("to"),
+                    region.to,
+                    &format!(
+                        "must lie in (from = {}, length = {}]",
+                        region.from, self.length
+                    ),
+                ));
+            }
+            check_state(&format!("region[{j}]"), &region.state())?;
+            end = region.to;
+        }
+        if end != self.length {
+            let last = regions.len() - 1;
+            return Err(invalid(
+                &format!("region[{last}].to"),
+                end,
+                &format!(
+                    "must equal length = {}: the regions cover the tube",
+                    self.length
+                ),
+            ));
+        }
+        // Each region holds at least one particle's share of the placement coordinate.
+        let share = |r: &Region| match self.placement {
+            super::Placement::EqualMass => r.density * (r.to - r.from),
+            super::Placement::EqualSpacing => r.to - r.from,
+        };
+        let total: f64 = regions.iter().map(share).sum();
+        if let Some(j) = regions
+            .iter()
+            .position(|r| share(r) * (self.particles as f64) < total)
+        {
+            return Err(invalid(
+                "particles",
+                self.particles,
+                &format!("too few to put a particle in region[{j}]"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_wave(&self, wave: &SoundWave) -> Result<(), SceneError> {
+        check_state("wave", &wave.background())?;
+        if !(wave.amplitude > 0.0 && wave.amplitude < 1.0) {
+            return Err(invalid(
+                "wave.amplitude",
+                wave.amplitude,
+                "must be in (0, 1) (relative to wave.density)",
+            ));
+        }
+        let most = (self.particles / PARTICLES_PER_WAVELENGTH).max(1);
+        if wave.wavelengths == 0 || wave.wavelengths as usize > most {
+            return Err(invalid(
+                "wave.wavelengths",
+                wave.wavelengths,
+                &format!(
+                    "must be in [1, particles / {PARTICLES_PER_WAVELENGTH} = {most}] \
+                     (whole wavelengths in the tube)"
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A state's density and pressure positive, its velocity finite; keys `{table}.density`.
+fn check_state(table: &str, state: &FluidState) -> Result<(), SceneError> {
+    for (field, value) in [("density", state.density), ("pressure", state.pressure)] {
+        if !(value > 0.0 && value.is_finite()) {
+            return Err(invalid(
+                &format!("{table}.{field}"),
+                value,
+                "must be finite and > 0",
+            ));
+        }
+    }
+    if !state.velocity.is_finite() {
+        return Err(invalid(
+            &format!("{table}.velocity"),
+            state.velocity,
+            "must be finite",
+        ));
+    }
+    Ok(())
+}
