@@ -281,6 +281,9 @@ impl Particles {
     }
 }
 
+/// The fraction of a cell within which an interface counts as on the cell's edge.
+const SLIVER: f64 = 1e-9;
+
 /// The lattice of uniform regions in the placement's coordinate $q$, shifted by
 /// `interface_phase` (see the module's documentation).
 struct Lattice<'a> {
@@ -346,13 +349,18 @@ impl<'a> Lattice<'a> {
             .sum()
     }
 
-    /// Whether an interface ($q = kQ + Q_j$) lies strictly inside $(a, b)$.
+    /// Whether an interface ($q = kQ + Q_j$) lies inside $(a, b)$, more than
+    /// [`SLIVER`] of a cell from its edges: an interface closer than that to an edge is
+    /// taken to lie on it (round-off of $a = a_0 + i w$ would otherwise mix a sliver of
+    /// $10^{-11}$ of the next region into the cell, which shows in $u$ where $u$ jumps by
+    /// $10^5$).
     fn straddles(&self, a: f64, b: f64) -> bool {
+        let margin = SLIVER * self.width;
         (-1..=1).any(|k| {
             let lower = k as f64 * self.total();
             self.starts[..self.regions.len()]
                 .iter()
-                .any(|&q| a < lower + q && lower + q < b)
+                .any(|&q| a + margin < lower + q && lower + q < b - margin)
         })
     }
 

@@ -3,7 +3,8 @@
 # the tables of docs/accuracy.md, docs/time-step.md and docs/studies.md into
 # output/figures/tables.md (the runs stay in output/figures/). PARTS (default: all, in
 # this order): profiles scaling convergence sweep-sod sweep-kernels sweep-density
-# sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro; each writes
+# sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro smooth
+# blast; each writes
 # output/figures/tables-PART.md, and tables.md joins them. REDRAW=1 redraws the sweep
 # figures from the sweeps already run (after a change to the plotting code).
 # Builds sph1d (SPH1D=BINARY uses that binary instead), then uses only sph1d, and
@@ -18,7 +19,8 @@ work=output/figures
 mkdir -p "$work"
 parts=("$@")
 [ ${#parts[@]} -gt 0 ] || parts=(profiles scaling convergence sweep-sod sweep-kernels
-  sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro)
+  sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro
+  smooth blast)
 
 out=/dev/null
 # sod-matched's density-mode settings (docs/accuracy.md, "Recommended settings"), the
@@ -175,6 +177,37 @@ toro() { # docs/accuracy.md: Toro's tests with their built-in settings
   done
   { echo "### Toro, default settings"; echo
     numpy docs/figures/summary_table.py "${runs[@]}"; echo; } >>"$out"
+}
+
+smooth() { # docs/accuracy.md, "Smooth flow"; docs/scenes.md
+  local n=200,400,800,1600,3200 orders=(kernel eta neighbors quantity particles_min particles_max order)
+  sweep "$work/wave" sound-wave --particles "$n"
+  cp "$work/wave/convergence.png" docs/convergence_wave.png
+  table "sound-wave as built in" "$work/wave/sweep.csv" particles steps l1_rho l1_v l1_p l1_u
+  table "sound-wave as built in: orders" "$work/wave/convergence.csv" quantity order
+  sweep "$work/wave-kernels" sound-wave --particles "$n,6400" \
+    --kernel cubic-spline,quintic-spline,wendland-c2,wendland-c4 --vary sph.eta=1.2,1.6,2.4
+  table "sound-wave: kernels and eta, L1(v)" "$work/wave-kernels/sweep.csv" kernel eta particles l1_v
+  table "sound-wave: kernels and eta, orders" "$work/wave-kernels/convergence.csv" "${orders[@]}"
+  sweep "$work/wave-neighbors" sound-wave --particles "$n" --set sph.smoothing=neighbors \
+    --neighbors 16,64 --kernel cubic-spline,wendland-c4 --vary sph.alpha=0,1
+  table "sound-wave: neighbour smoothing, L1(v)" "$work/wave-neighbors/sweep.csv" \
+    kernel neighbors sph.alpha particles l1_v
+  sweep "$work/wave-amplitude" sound-wave --particles 800,3200 --vary wave.amplitude=1e-4,1e-3,1e-2
+  table "sound-wave: amplitude" "$work/wave-amplitude/sweep.csv" wave.amplitude particles l1_rho l1_v
+  { echo "### sound-wave: linear against exact"; echo
+    numpy docs/figures/wave_reference.py "$sph1d"; echo; } >>"$out"
+}
+
+blast() { # docs/scenes.md: blast-waves against a run of 4 times the particles
+  "$sph1d" run blast-waves --quiet --overwrite --out "$work/blast"
+  "$sph1d" run blast-waves --quiet --overwrite --particles 16000 --out "$work/blast-16000"
+  "$sph1d" plot "$work/blast/snapshot_0010.npy" -o docs/blast_waves_t0.038.png
+  { echo "### blast-waves against N = 16000"; echo
+    "$sph1d" compare "$work/blast/snapshot_0010.npy" \
+      --reference "$work/blast-16000/snapshot_0010.npy" --out "$work/blast/l1.json"
+    numpy docs/figures/summary_table.py "4000=$work/blast" "16000=$work/blast-16000"
+    echo; } >>"$out"
 }
 
 for part in "${parts[@]}"; do

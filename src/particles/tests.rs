@@ -208,7 +208,9 @@ fn two_regions_are_placed_as_two_states() {
             for (a, b) in states.mass.iter().zip(&regions.mass) {
                 assert!((a - b).abs() < 1e-12 * a, "{name}: {a} {b}");
             }
-            assert_eq!(states.specific_energy, regions.specific_energy, "{name}");
+            for (a, b) in states.specific_energy.iter().zip(&regions.specific_energy) {
+                assert!((a - b).abs() < 1e-12 * a, "{name}: {a} {b}");
+            }
         }
     }
 }
