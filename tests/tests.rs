@@ -20,6 +20,7 @@ mod readme;
 mod reference;
 mod restart;
 mod scaling;
+mod scenes;
 mod shards;
 mod smoothing;
 mod snapshot_format;

@@ -326,3 +326,209 @@ fn check_state(table: &str, state: &FluidState) -> Result<(), SceneError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const REGIONS: &str = r#"name = "three"
+length = 1.0
+particles = 300
+t_end = 0.01
+snapshot_every = 0.01
+[[region]]
+from = 0.0
+to = 0.1
+density = 1.0
+velocity = 0.0
+pressure = 1000.0
+[[region]]
+from = 0.1
+to = 0.9
+density = 1.0
+velocity = 0.0
+pressure = 0.01
+[[region]]
+from = 0.9
+to = 1.0
+density = 1.0
+velocity = 0.0
+pressure = 100.0
+"#;
+
+    /// The error of `text` (which must be refused) as (key, value, expected).
+    fn refusal(text: &str) -> (String, String, String) {
+        match Scene::from_toml(text, "test") {
+            Err(SceneError::Invalid {
+                key,
+                value,
+                expected,
+            }) => (key, value, expected),
+            other => panic!("not refused as invalid: {other:?}\n{text}"),
+        }
+    }
+
+    #[test]
+    fn regions_parse_round_trip_and_give_their_profile() {
+        let scene = Scene::from_toml(REGIONS, "t").unwrap();
+        assert!(matches!(scene.profile(), Profile::Regions(r) if r.len() == 3));
+        assert_eq!(scene.regions()[2].pressure, 100.0);
+        assert_eq!(scene.two_states(), None);
+        assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
+        let seed = Scene::seed();
+        let regions = seed.regions();
+        assert_eq!(
+            (regions[0].to, regions[1].from, regions[1].to),
+            (0.5, 0.5, 1.0)
+        );
+    }
+
+    #[test]
+    fn regions_that_do_not_cover_the_tube_in_order_are_refused() {
+        for (from, to, key, words) in [
+            (
+                "from = 0.0\nto = 0.1",
+                "from = 0.05\nto = 0.1",
+                "region[0].from",
+                "must be 0",
+            ),
+            (
+                "from = 0.1\nto = 0.9",
+                "from = 0.2\nto = 0.9",
+                "region[1].from",
+                "region[0].to",
+            ),
+            (
+                "from = 0.1\nto = 0.9",
+                "from = 0.1\nto = 0.1",
+                "region[1].to",
+                "(from = 0.1",
+            ),
+            (
+                "from = 0.9\nto = 1.0",
+                "from = 0.9\nto = 0.95",
+                "region[2].to",
+                "length = 1",
+            ),
+            (
+                "from = 0.9\nto = 1.0",
+                "from = 0.9\nto = 1.5",
+                "region[2].to",
+                "length = 1",
+            ),
+        ] {
+            let text = REGIONS.replacen(from, to, 1);
+            let (k, _, expected) = refusal(&text);
+            assert_eq!(k, key, "{to}");
+            assert!(expected.contains(words), "{key}: {expected}");
+        }
+        for (from, to, key) in [
+            (
+                "density = 1.0\nvelocity = 0.0\npressure = 0.01",
+                "density = -1.0\nvelocity = 0.0\npressure = 0.01",
+                "region[1].density",
+            ),
+            ("pressure = 100.0", "pressure = 0.0", "region[2].pressure"),
+            ("pressure = 100.0", "pressure = inf", "region[2].pressure"),
+            (
+                "velocity = 0.0\npressure = 1000.0",
+                "velocity = nan\npressure = 1000.0",
+                "region[0].velocity",
+            ),
+        ] {
+            let (k, _, _) = refusal(&REGIONS.replacen(from, to, 1));
+            assert_eq!(k, key);
+        }
+        let (key, _, expected) = refusal(&REGIONS.replace("particles = 300", "particles = 5"));
+        assert_eq!(key, "particles");
+        assert!(expected.contains("region[0]"), "{expected}");
+    }
+
+    #[test]
+    fn a_scene_gives_exactly_one_form() {
+        let seed = Scene::seed().to_toml();
+        let (key, value, expected) = refusal(&format!(
+            "{REGIONS}[left]\ndensity = 1.0\nvelocity = 0.0\npressure = 1.0\n"
+        ));
+        assert_eq!(key, "scene");
+        assert!(
+            value.contains("[left]") && value.contains("[[region]]"),
+            "{value}"
+        );
+        assert!(expected.contains("exactly one"), "{expected}");
+        let none: String = seed
+            .split("\n[")
+            .next()
+            .unwrap()
+            .lines()
+            .filter(|line| !line.starts_with("interface"))
+            .map(|line| format!("{line}\n"))
+            .collect();
+        let (key, value, _) = refusal(&none);
+        assert_eq!(
+            (key.as_str(), value.as_str()),
+            ("scene", "no initial state")
+        );
+        // Half a two-state form names what is missing.
+        let (key, _, _) = refusal(&seed.replace("interface = 0.5\n", ""));
+        assert_eq!(key, "interface");
+        let wave = Scene::load("sound-wave").unwrap().to_toml();
+        let (key, _, _) = refusal(&wave.replace("name = ", "interface_phase = 0.5\nname = "));
+        assert_eq!(key, "interface_phase");
+        let (key, _, _) = refusal(&wave.replace("particles = 800\n", ""));
+        assert_eq!(key, "particles");
+    }
+
+    #[test]
+    fn wave_keys_are_checked_naming_the_key_value_and_range() {
+        let wave = Scene::load("sound-wave").unwrap();
+        assert!(matches!(wave.profile(), Profile::Wave(w) if w.amplitude == 1e-4));
+        for (key, value, words) in [
+            ("wave.amplitude", "0", "(0, 1)"),
+            ("wave.amplitude", "1", "(0, 1)"),
+            ("wave.amplitude", "-0.1", "(0, 1)"),
+            ("wave.amplitude", "nan", "(0, 1)"),
+            ("wave.wavelengths", "0", "[1, particles / 8 = 100]"),
+            ("wave.wavelengths", "101", "[1, particles / 8 = 100]"),
+            ("wave.density", "0", "> 0"),
+            ("wave.pressure", "-1", "> 0"),
+            ("wave.velocity", "inf", "finite"),
+        ] {
+            match wave.with_overrides(&[format!("{key}={value}")]) {
+                Err(SceneError::Invalid {
+                    key: k,
+                    value: v,
+                    expected,
+                }) => {
+                    assert_eq!(k, key);
+                    assert_eq!(v.to_lowercase(), value);
+                    assert!(expected.contains(words), "{key}: {expected}");
+                }
+                other => panic!("{key}={value}: {other:?}"),
+            }
+        }
+        let err = wave
+            .with_overrides(&["wave.wavelengths=-1"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("wavelengths"), "{err}");
+        let two = wave
+            .with_overrides(&["wave.wavelengths=2", "wave.velocity=0.5"])
+            .unwrap();
+        assert_eq!(two.wave.unwrap().wavelengths, 2);
+        assert_eq!(Scene::from_toml(&two.to_toml(), "t").unwrap(), two);
+    }
+
+    #[test]
+    fn an_initial_file_scene_needs_no_particles_or_states() {
+        let text = "name = \"f\"\nlength = 1.0\ninitial = \"state.npy\"\nt_end = 0.1\nsnapshot_every = 0.1\n";
+        let scene = Scene::from_toml(text, "t").unwrap();
+        assert_eq!(scene.particles, 0);
+        assert!(matches!(scene.profile(), Profile::File(p) if p == Path::new("state.npy")));
+        assert!(scene.regions().is_empty());
+        let (key, _, _) = refusal(&text.replace("\"state.npy\"", "\"\""));
+        assert_eq!(key, "initial");
+        let (key, _, _) = refusal(&format!("interface_phase = 0.5\n{text}"));
+        assert_eq!(key, "interface_phase");
+    }
+}

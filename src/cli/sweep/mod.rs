@@ -532,8 +532,11 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
         }
         Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
     }
-    crate::say!("Pareto front (fastest first):");
     let mut front = pareto_rows(rows);
+    match front.is_empty() {
+        true => crate::say!("no Pareto front: no run has L1 norms"),
+        false => crate::say!("Pareto front (fastest first):"),
+    }
     front.sort_by(|&a, &b| {
         let (ta, tb) = (rows[a].cost_and_error(), rows[b].cost_and_error());
         ta.map(|t| t.0)

@@ -12,7 +12,7 @@ use std::sync::{mpsc, Arc};
 
 use serde::{Deserialize, Serialize};
 
-use crate::exact::diagnostics::{self, L1Norms};
+use crate::exact::diagnostics::{self, DiagnosticsError, L1Norms};
 use crate::run::{self, RunError, RunSummary};
 use crate::scene::{FinderKind, KernelKind, Scene, SceneError, SmoothingScale};
 use crate::step::stability::Instability;
@@ -259,10 +259,13 @@ pub enum SweepRefusal {
 
 impl SweepPlan {
     /// Checks every combination before anything runs: the scene must accept it, it must
-    /// fit in memory ([`run::memory::check`]), and its exact solution must be valid at
-    /// the end time, or the run would have no L1 norms.
+    /// fit in memory ([`run::memory::check`]), and its exact solution, if it has one,
+    /// must exist and be valid at the end time, or the run would have no L1 norms. A
+    /// scene with no exact solution at all ([`DiagnosticsError::NoExact`]) is swept for
+    /// its cost only.
     pub fn check(&self, base: &Scene) -> Result<(), SweepRefusal> {
         let available = run::memory::available_bytes();
+        let mut cost_only = false;
         for row in self.combinations() {
             let (particles, smoothing, series) = (row.particles, row.smoothing, row.series());
             let scene = row_scene(base, &row).map_err(|source| SweepRefusal::Rejected {
@@ -286,8 +289,19 @@ impl SweepPlan {
                 t_end: scene.t_end,
                 reason,
             };
-            let solution =
-                diagnostics::exact_solution(&scene).map_err(|e| no_norms(e.to_string()))?;
+            // No exact solution at all (three regions, a file): the sweep reports cost
+            // only, or L1 against a reference.
+            let solution = match diagnostics::exact_solution(&scene) {
+                Ok(solution) => solution,
+                Err(reason @ DiagnosticsError::NoExact { .. }) => {
+                    if !cost_only {
+                        crate::note!("{reason}; the sweep reports cost only");
+                        cost_only = true;
+                    }
+                    continue;
+                }
+                Err(error) => return Err(no_norms(error.to_string())),
+            };
             if scene.t_end > solution.validity_time() {
                 return Err(no_norms(format!(
                     "past the exact solution's validity time {:.6} (give --t-end <= it)",
