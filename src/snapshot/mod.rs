@@ -30,9 +30,11 @@
 //! differs). A file written before the checksums (no `crc32` field) reads as before,
 //! with a warning on stderr.
 //!
-//! The header format is in `layout`; this module writes and reads the files.
+//! The header format is in `layout`; this module writes and reads the files, and
+//! `record` reads a starting state from any single-record NPY file ([`read_initial`]).
 
 mod layout;
+mod record;
 
 use std::fs::File;
 use std::io::Read;
@@ -48,6 +50,7 @@ compile_error!("snapshots are written as little-endian memory images");
 
 pub use layout::{file_bytes, ALPHA_FIELD_NAME, CHECKSUM_FIELD_NAME};
 use layout::{header, parse_header, record_bytes, scene_field_bytes, Layout, MAGIC, PREAMBLE};
+pub use record::{read_initial, InitialColumns, InitialError, Requirement};
 
 /// Why a snapshot could not be written or read.
 #[derive(Debug, thiserror::Error)]
