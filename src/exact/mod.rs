@@ -4,5 +4,6 @@
 //! window of the tube ([`diagnostics`]).
 
 pub mod diagnostics;
+pub mod reference;
 pub mod riemann;
 pub mod wave;
