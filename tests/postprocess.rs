@@ -7,6 +7,7 @@ use std::path::Path;
 use clap::Parser;
 use sph1d::cli::{self, Cli};
 use sph1d::exact::diagnostics::{self, Window};
+use sph1d::exact::reference;
 use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -327,4 +328,114 @@ fn write_failures_are_exit_1() {
     let args = ["exact", "sod", "--time", "0.1", "-o", path_str(dir.path())];
     let err = sph1d(&args).unwrap_err();
     assert_eq!(cli::exit_code(&err), 2, "{err:#}");
+}
+
+/// `compare --reference` scores a run against a run of 4 times as many particles, at
+/// the same time, instead of the exact solution: at t = 0.02 the 400-particle run is
+/// closer to the 1600-particle one (L1(ρ) 6.2e-3) than to the exact solution (8.2e-3),
+/// since both runs smear the waves alike; the reference against itself is 0. Past the
+/// exact solution's validity, only a reference can score a run. A reference at another
+/// time is bad input (exit 2) naming both times.
+#[test]
+fn compare_against_a_reference_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_into = |name: &str, particles: &str, t_end: &str| {
+        let out = dir.path().join(name);
+        let args = [
+            "run",
+            "sod",
+            "--particles",
+            particles,
+            "--neighbors",
+            "16",
+            "--t-end",
+            t_end,
+            "--snapshot-every",
+            "0.01",
+            "--out",
+            path_str(&out),
+            "--quiet",
+        ];
+        in_pool(2, || sph1d(&args)).unwrap();
+        out
+    };
+    let coarse = run_into("A", "400", "0.02");
+    let fine = run_into("B", "1600", "0.02");
+    let (a, b) = (coarse.join(snapshot_name(2)), fine.join(snapshot_name(2)));
+    let json = dir.path().join("report.json");
+    let report = |args: &[&str]| {
+        sph1d(&[args, &["-o", path_str(&json)]].concat()).unwrap();
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let rho = |report: &serde_json::Value| report["l1"]["rho"].as_f64().unwrap();
+    let exact = report(&["compare", path_str(&a)]);
+    let against = report(&["compare", path_str(&a), "--reference", path_str(&b)]);
+    assert_eq!(against["reference"], path_str(&b), "{against}");
+    assert!(exact.get("reference").is_none(), "{exact}");
+    assert!(against.get("validity_time").is_none(), "{against}");
+    assert!(exact["validity_time"].as_f64().unwrap() > 0.14, "{exact}");
+    assert_eq!(against["particles"], 400);
+    assert!(
+        rho(&against) < rho(&exact) && rho(&against) > 0.1 * rho(&exact),
+        "{against} vs {exact}"
+    );
+    // The same numbers as the library's comparison.
+    let (s, r) = (snapshot::read(&a).unwrap(), snapshot::read(&b).unwrap());
+    let direct = reference::compare_with_reference(
+        &s.particles,
+        &r.particles,
+        s.meta.length,
+        s.meta.time,
+        None,
+    )
+    .unwrap();
+    assert_eq!(rho(&against), direct.l1.rho);
+    let itself = report(&["compare", path_str(&b), "--reference", path_str(&b)]);
+    for q in ["rho", "v", "p", "u"] {
+        assert_eq!(itself["l1"][q], 0.0, "{q}: {itself}");
+    }
+    // The window options work as without a reference.
+    let quiet = report(&[
+        "compare",
+        path_str(&a),
+        "--reference",
+        path_str(&b),
+        "--window",
+        "0.2",
+        "0.3",
+    ]);
+    assert_eq!(quiet["window"]["lower"], 0.2);
+    assert!(quiet["l1"]["v"].as_f64().unwrap() < 1e-12, "{quiet}");
+    // The printed line names the reference.
+    let output = crate::common::sph1d(&["compare", path_str(&a), "--reference", path_str(&b)]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let named = format!("against the reference {} (1600 particles)", path_str(&b));
+    assert!(
+        output.status.success() && stdout.contains(&named),
+        "{stdout}"
+    );
+
+    let earlier = fine.join(snapshot_name(1));
+    let err = sph1d(&["compare", path_str(&a), "--reference", path_str(&earlier)]).unwrap_err();
+    let message = format!("{err:#}");
+    assert_eq!(cli::exit_code(&err), 2, "{message}");
+    assert!(
+        message.contains("has t = 0.02") && message.contains("has t = 0.01"),
+        "{message}"
+    );
+
+    // Past the validity time (0.1427) there is no exact solution to compare with.
+    let coarse = run_into("late-A", "400", "0.15");
+    let fine = run_into("late-B", "800", "0.15");
+    let (a, b) = (last_snapshot(&coarse), last_snapshot(&fine));
+    let err = sph1d(&["compare", path_str(&a)]).unwrap_err();
+    assert!(format!("{err:#}").contains("validity time"), "{err:#}");
+    let against = report(&["compare", path_str(&a), "--reference", path_str(&b)]);
+    assert_eq!(against["time"], 0.15);
+    assert!(rho(&against) > 0.0 && rho(&against) < 0.1, "{against}");
+}
+
+/// The last snapshot of a run folder.
+fn last_snapshot(run: &Path) -> std::path::PathBuf {
+    cli::postprocess::run_snapshots(run).unwrap().pop().unwrap()
 }

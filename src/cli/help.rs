@@ -217,6 +217,12 @@ pub const PAGES: &[Page] = &[
                           l1.json",
                 what: "Over 0.2 < x < 0.8 only, into l1.json.",
             },
+            Example {
+                command: "sph1d compare output/sod/snapshot_0010.npy --reference \
+                          output/sod-fine/snapshot_0010.npy",
+                what: "Against a finer run of the scene at the same time, interpolated \
+                       in x, instead of the exact solution.",
+            },
         ],
         files: &[(
             "SNAPSHOT.l1.json",

@@ -80,7 +80,7 @@ pub enum Command {
     Run(RunArgs),
     /// Write a scene's exact solution at a time as NPY (snapshot layout) or CSV.
     Exact(ExactArgs),
-    /// L1 norms of a snapshot against the exact solution, printed and written as JSON.
+    /// L1 norms against the exact solution or a reference run, printed and written as JSON.
     Compare(CompareArgs),
     /// Draw a snapshot (or a run folder's last snapshot) as a 2x2 PNG.
     Plot(PlotArgs),

@@ -8,7 +8,10 @@
 //!   its time ([`crate::exact::diagnostics`]), over the scene's `l1_window` unless
 //!   `--window A B` or `--all` says otherwise, prints them with the window and writes
 //!   them as JSON; a snapshot whose compared columns hold NaN or infinity is refused
-//!   ([`restart::check_finite`]).
+//!   ([`restart::check_finite`]). `--reference REF` compares with another snapshot
+//!   instead, a run of the same scene at higher resolution, interpolated in position
+//!   ([`crate::exact::reference`]): it must have the snapshot's time, tube length and
+//!   $\gamma$, and no exact solution is needed.
 //! - `plot SNAPSHOT|DIR` draws the 2×2 profile figure ([`crate::plot`]) of a snapshot,
 //!   of the last snapshot of a run folder, or of every snapshot (`--all`), with the exact
 //!   solution as a line wherever it is valid.
@@ -25,9 +28,10 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 
 use super::values::{self, whole};
-use super::WriteFailure;
+use super::{BadInput, WriteFailure};
 use crate::atomic;
 use crate::exact::diagnostics::{self, Comparison, DiagnosticsError, Window};
+use crate::exact::reference::compare_with_reference;
 use crate::exact::riemann::{ExactRiemann, RiemannError};
 use crate::particles::Particles;
 use crate::plot::{self, Profile, Units};
@@ -70,6 +74,10 @@ pub struct CompareArgs {
     /// Average over all particles, even when the scene has an `l1_window`.
     #[arg(long, conflicts_with = "window")]
     pub all: bool,
+    /// Compare with this snapshot (a run of the same scene at higher resolution, at the
+    /// same time), interpolated linearly in x, instead of the exact solution.
+    #[arg(long, value_name = "REF")]
+    pub reference: Option<PathBuf>,
     /// JSON output file [default: the snapshot's name with `.l1.json` for `.npy`].
     #[arg(short, long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -216,7 +224,12 @@ fn read_with_scene(path: &Path) -> anyhow::Result<(Snapshot, Scene)> {
 struct CompareReport<'a> {
     snapshot: String,
     scene: &'a str,
-    validity_time: f64,
+    /// The reference snapshot, when compared with one instead of the exact solution.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reference: Option<String>,
+    /// The exact solution's validity time; none with a reference.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    validity_time: Option<f64>,
     #[serde(flatten)]
     comparison: Comparison,
 }
@@ -241,13 +254,44 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         (None, _, _) => (None, ""),
     };
     let time = snapshot.meta.time;
-    let solution = diagnostics::exact_solution(&scene)?;
-    let comparison = diagnostics::compare(&scene, &snapshot.particles, time, window)
-        .with_context(|| format!("cannot compare {} with the exact solution", path.display()))?;
+    let (comparison, validity_time, against) = match &args.reference {
+        Some(reference_path) => {
+            let reference = read_reference(reference_path, path, &snapshot.meta)?;
+            let comparison = compare_with_reference(
+                &snapshot.particles,
+                &reference.particles,
+                snapshot.meta.length,
+                time,
+                window,
+            )
+            .with_context(|| {
+                format!(
+                    "cannot compare {} with the reference {}",
+                    path.display(),
+                    reference_path.display()
+                )
+            })?;
+            let against = format!(
+                ", against the reference {} ({})",
+                reference_path.display(),
+                crate::counted(reference.particles.len(), "particle")
+            );
+            (comparison, None, against)
+        }
+        None => {
+            let solution = diagnostics::exact_solution(&scene)?;
+            let comparison = diagnostics::compare(&scene, &snapshot.particles, time, window)
+                .with_context(|| {
+                    format!("cannot compare {} with the exact solution", path.display())
+                })?;
+            (comparison, Some(solution.validity_time()), String::new())
+        }
+    };
     let report = CompareReport {
         snapshot: path.display().to_string(),
         scene: &scene.name,
-        validity_time: solution.validity_time(),
+        reference: args.reference.as_ref().map(|r| r.display().to_string()),
+        validity_time,
         comparison,
     };
     let out = args.out.clone().unwrap_or_else(|| sibling(path, "l1.json"));
@@ -259,7 +303,7 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         None => " (all particles)".to_string(),
     };
     crate::say!(
-        "{}: {} at t = {}, {} of {} particles{within}",
+        "{}: {} at t = {}, {} of {} particles{within}{against}",
         path.display(),
         scene.name,
         format_time(time),
@@ -276,6 +320,37 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     );
     crate::note!("wrote {}", out.display());
     Ok(())
+}
+
+/// The reference snapshot of `sph1d compare --reference`: its columns must be numbers,
+/// and its time, tube length and $\gamma$ those of `snapshot` (`meta`); else bad input.
+fn read_reference(path: &Path, snapshot: &Path, meta: &SnapshotMeta) -> anyhow::Result<Snapshot> {
+    super::regular_input(path)?;
+    let reference = snapshot::read(path)?;
+    restart::check_finite(&reference.particles, &["x", "rho", "v", "p", "u"])
+        .with_context(|| format!("{}: cannot compare with it", path.display()))?;
+    let theirs = &reference.meta;
+    let differ = |what: &str, ours: f64, theirs: f64| -> anyhow::Error {
+        BadInput(format!(
+            "{} has {what} {ours}, but the reference {} has {what} {theirs}: a reference \
+             must be the same tube at the same time",
+            snapshot.display(),
+            path.display()
+        ))
+        .into()
+    };
+    // NaN is never close.
+    let same_time = (meta.time - theirs.time).abs() <= 1e-9 * meta.time.abs().max(1.0);
+    if !same_time {
+        return Err(differ("t =", meta.time, theirs.time));
+    }
+    if meta.length != theirs.length {
+        return Err(differ("length", meta.length, theirs.length));
+    }
+    if meta.gamma != theirs.gamma {
+        return Err(differ("gamma", meta.gamma, theirs.gamma));
+    }
+    Ok(reference)
 }
 
 /// The snapshots of a run folder, in order of their number.
