@@ -332,10 +332,11 @@ fn write_failures_are_exit_1() {
 
 /// `compare --reference` scores a run against a run of 4 times as many particles, at
 /// the same time, instead of the exact solution: at t = 0.02 the 400-particle run is
-/// closer to the 1600-particle one (L1(ρ) 6.2e-3) than to the exact solution (8.2e-3),
-/// since both runs smear the waves alike; the reference against itself is 0. Past the
+/// closer to the 1600-particle one (L1(ρ) 6.2e-3) than to the exact solution (8.2e-3;
+/// the fine run's own is 3.1e-3); the reference against itself is 0. Past the
 /// exact solution's validity, only a reference can score a run. A reference at another
-/// time is bad input (exit 2) naming both times.
+/// time is bad input (exit 2) naming both times. A scene of three regions, which has no
+/// exact solution, is scored against a reference too.
 #[test]
 fn compare_against_a_reference_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -433,6 +434,34 @@ fn compare_against_a_reference_run() {
     let against = report(&["compare", path_str(&a), "--reference", path_str(&b)]);
     assert_eq!(against["time"], 0.15);
     assert!(rho(&against) > 0.0 && rho(&against) < 0.1, "{against}");
+
+    // Three regions have no exact solution at all: a reference scores the run.
+    let blast = |name: &str, particles: &str| {
+        let out = dir.path().join(name);
+        let args = [
+            "run",
+            "blast-waves",
+            "--particles",
+            particles,
+            "--neighbors",
+            "16",
+            "--out",
+            path_str(&out),
+            "--quiet",
+        ];
+        in_pool(2, || sph1d(&args)).unwrap();
+        last_snapshot(&out)
+    };
+    let (a, b) = (blast("blast-A", "400"), blast("blast-B", "800"));
+    let err = sph1d(&["compare", path_str(&a)]).unwrap_err();
+    assert!(format!("{err:#}").contains("no exact solution"), "{err:#}");
+    assert_eq!(cli::exit_code(&err), 2);
+    let against = report(&["compare", path_str(&a), "--reference", path_str(&b)]);
+    assert!(against.get("validity_time").is_none(), "{against}");
+    assert!(
+        rho(&against) > 0.0 && rho(&against).is_finite(),
+        "{against}"
+    );
 }
 
 /// The last snapshot of a run folder.
