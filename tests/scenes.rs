@@ -208,3 +208,218 @@ fn a_sweep_of_a_scene_without_exact_solution_reports_cost_only() {
         );
     }
 }
+
+/// An NPY file of one record with `<f8` arrays `columns`, as `np.save` writes it.
+fn npy(path: &std::path::Path, columns: &[(&str, &[f64])]) {
+    let descr: Vec<String> = columns
+        .iter()
+        .map(|(name, values)| format!("('{name}', '<f8', ({},))", values.len()))
+        .collect();
+    let mut header = format!(
+        "{{'descr': [{}], 'fortran_order': False, 'shape': (), }}",
+        descr.join(", ")
+    );
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    for (_, values) in columns {
+        bytes.extend(values.iter().flat_map(|v| v.to_le_bytes()));
+    }
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn a_snapshot_fed_back_as_initial_runs_as_the_restart_from_it() {
+    use sph1d::exact::diagnostics::compare;
+    use sph1d::scene::Scene;
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let run = |args: &[&str]| {
+        let output = sph1d(args);
+        assert!(output.status.success(), "{args:?}: {}", stderr(&output));
+    };
+    let (a, b) = (path("a"), path("b"));
+    let common = ["--particles", "800", "--neighbors", "16", "-q"];
+    run(&[
+        &[
+            "run",
+            "sod",
+            "--t-end",
+            "0.05",
+            "--snapshot-every",
+            "0.025",
+            "--out",
+            &a,
+        ][..],
+        &common,
+    ]
+    .concat());
+    run(&[
+        "run",
+        "--restart",
+        &format!("{a}/snapshot_0001.npy"),
+        "--out",
+        &b,
+        "-q",
+    ]);
+    // The snapshot's own settings, from its time on: relative to the scene's folder.
+    std::fs::write(
+        dir.path().join("again.toml"),
+        "name = \"again\"\nlength = 1.0\ninitial = \"a/snapshot_0001.npy\"\nt_end = 0.025\n\
+         snapshot_every = 0.025\n[sph]\nneighbors = 16\n",
+    )
+    .unwrap();
+    let c = path("c");
+    run(&["run", &path("again.toml"), "--out", &c, "-q"]);
+    let summary = |folder: &str| json(&std::path::Path::new(folder).join("summary.json"));
+    let (restarted, again) = (summary(&b), summary(&c));
+    let steps =
+        |s: &serde_json::Value| s["steps"].as_u64().unwrap() - s["start_step"].as_u64().unwrap();
+    assert_eq!(steps(&restarted), steps(&again));
+    assert_eq!(again["particles"], 800);
+    assert!(again["l1_note"]
+        .as_str()
+        .unwrap()
+        .contains("no exact solution"));
+    // The same state at the end, to round-off: Sod's L1 norms of both to 6 digits.
+    let read = |file: String| sph1d::snapshot::read(std::path::Path::new(&file)).unwrap();
+    let (end_b, end_c) = (
+        read(format!("{b}/snapshot_0002.npy")),
+        read(format!("{c}/snapshot_0001.npy")),
+    );
+    let sod = Scene::seed();
+    let l1_b = compare(&sod, &end_b.particles, 0.05, None).unwrap().l1;
+    let l1_c = compare(&sod, &end_c.particles, 0.05, None).unwrap().l1;
+    for (x, y) in [
+        (l1_b.rho, l1_c.rho),
+        (l1_b.v, l1_c.v),
+        (l1_b.p, l1_c.p),
+        (l1_b.u, l1_c.u),
+    ] {
+        assert!((x - y).abs() <= 5e-7 * x, "{x} {y}");
+    }
+    // Not bitwise: the run's last force pass took the viscosity's velocities predicted
+    // to the end of the step, the new run's first one the final velocities, so the first
+    // step's viscous forces differ at O(dt). The positions stay within 4e-10 (measured).
+    assert_eq!(end_b.particles.id, end_c.particles.id);
+    let (xb, xc) = (&end_b.particles.position, &end_c.particles.position);
+    for (x, y) in xb.iter().zip(xc) {
+        assert!((x - y).abs() < 1e-8, "{x} {y}");
+    }
+}
+
+#[test]
+fn an_initial_state_from_numpy_runs_and_bad_files_are_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let n = 400;
+    let x: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
+    let u: Vec<f64> = x.iter().map(|&x| if x < 0.5 { 2.5 } else { 2.0 }).collect();
+    let (v, m) = (vec![0.0; n], vec![1.0 / n as f64; n]);
+    let scene = "name = \"numpy\"\nlength = 1.0\ninitial = \"state.npy\"\nt_end = 0.02\n\
+                 snapshot_every = 0.02\n[sph]\nneighbors = 16\n";
+    std::fs::write(dir.path().join("scene.toml"), scene).unwrap();
+    let scene_path = dir.path().join("scene.toml");
+    let out = dir.path().join("out");
+    let run = || {
+        sph1d(&[
+            "run",
+            scene_path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ])
+    };
+    npy(
+        &dir.path().join("state.npy"),
+        &[("x", &x), ("v", &v), ("m", &m), ("u", &u)],
+    );
+    let output = run();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let summary = json(&out.join("summary.json"));
+    assert_eq!(summary["particles"], n);
+    assert_eq!(summary["time"].as_f64(), Some(0.02));
+    let mut nan = u.clone();
+    nan[7] = f64::NAN;
+    let mut early = x.clone();
+    early.swap(10, 11);
+    let short = &m[..n - 1];
+    for (columns, words) in [
+        (
+            vec![("x", &x[..]), ("v", &v[..]), ("m", &m[..])],
+            vec!["`u`"],
+        ),
+        (
+            vec![("x", &x[..]), ("v", &v[..]), ("m", &m[..]), ("u", &nan[..])],
+            vec!["u", "7", "NaN"],
+        ),
+        (
+            vec![
+                ("x", &early[..]),
+                ("v", &v[..]),
+                ("m", &m[..]),
+                ("u", &u[..]),
+            ],
+            vec!["x", "11"],
+        ),
+        (
+            vec![("x", &x[..]), ("v", &v[..]), ("m", short), ("u", &u[..])],
+            vec!["m"],
+        ),
+    ] {
+        std::fs::remove_dir_all(&out).ok();
+        npy(&dir.path().join("state.npy"), &columns);
+        let output = run();
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{words:?}: {err}");
+        assert!(err.contains("state.npy"), "{err}");
+        for word in words {
+            assert!(err.contains(word), "`{word}` not in {err}");
+        }
+        assert!(!out.exists(), "{err}");
+    }
+    std::fs::remove_file(dir.path().join("state.npy")).unwrap();
+    let output = run();
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    // A count that is not the file's is refused.
+    npy(
+        &dir.path().join("state.npy"),
+        &[("x", &x), ("v", &v), ("m", &m), ("u", &u)],
+    );
+    std::fs::write(&scene_path, format!("particles = 500\n{scene}")).unwrap();
+    let output = run();
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(2), "{err}");
+    assert!(err.contains("particles") && err.contains("400"), "{err}");
+    // Studies that place particles of their own refuse a file's.
+    std::fs::write(&scene_path, scene).unwrap();
+    let scene_arg = scene_path.to_str().unwrap();
+    let sweep = dir.path().join("sweep");
+    for args in [
+        &[
+            "sweep",
+            scene_arg,
+            "--particles",
+            "200,400",
+            "--out",
+            sweep.to_str().unwrap(),
+        ][..],
+        &[
+            "scaling",
+            scene_arg,
+            "--particles",
+            "200",
+            "--out",
+            sweep.to_str().unwrap(),
+        ][..],
+    ] {
+        let output = sph1d(args);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("file"), "{err}");
+        assert!(!sweep.exists(), "{args:?}");
+    }
+}

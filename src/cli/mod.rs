@@ -326,7 +326,9 @@ pub fn scene_input(name_or_path: &str) -> anyhow::Result<()> {
 /// [`crate::scene::Scene::load`], refusing a scene path that is not a regular file.
 pub fn load_scene(name_or_path: &str) -> anyhow::Result<crate::scene::Scene> {
     scene_input(name_or_path)?;
-    Ok(crate::scene::Scene::load(name_or_path)?)
+    let scene = crate::scene::Scene::load(name_or_path)?;
+    // An `initial` file gives N, and is checked before anything runs.
+    Ok(crate::run::initial::counted(&scene)?)
 }
 
 /// The message of an error and its causes, `: `-separated, each cause once: a cause
@@ -435,6 +437,7 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         Some(RunError::Output { .. })
         | Some(RunError::Restart(_))
         | Some(RunError::InitialState(_))
+        | Some(RunError::InitialFile(_))
         | Some(RunError::Memory(_))
         | None => 2,
     }

@@ -305,6 +305,13 @@ fn progress_bar(wanted: bool, total: usize) -> Option<indicatif::ProgressBar> {
 /// `sph1d scaling`.
 pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     let mut base = super::load_scene(&args.scene)?.with_overrides(&args.set)?;
+    if let Some(file) = &base.initial {
+        return Err(super::BadInput(format!(
+            "scaling places N particles of its own; scene `{}` takes its particles from {file}",
+            base.name
+        ))
+        .into());
+    }
     if base.sph.smoothing != SmoothingKind::Neighbors {
         bail!(
             "scene `{}` sets h from the density (`sph.smoothing = \"density\"`), where the \

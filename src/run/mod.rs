@@ -26,6 +26,7 @@
 
 pub mod conservation;
 pub mod folder;
+pub mod initial;
 pub mod interrupt;
 pub mod memory;
 pub mod output;
@@ -39,7 +40,7 @@ use std::time::Instant;
 use crate::atomic;
 use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
-use crate::scene::Scene;
+use crate::scene::{Profile, Scene};
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 use crate::step::stability::Instability;
 use crate::step::Simulation;
@@ -93,6 +94,9 @@ pub enum RunError {
     /// The initial state fails the checks: bad input, found before anything is written.
     #[error("the initial state is not valid: {0}")]
     InitialState(Instability),
+    /// The particles of an `initial` file cannot be read or do not fit the scene.
+    #[error(transparent)]
+    InitialFile(#[from] initial::InitialStateError),
     /// Not enough memory for the particle count.
     #[error(transparent)]
     Memory(#[from] MemoryError),
@@ -194,8 +198,19 @@ impl Default for RunOptions {
 pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     check_output(out)?;
-    memory::check(scene.particles, memory::available_bytes())?;
-    let simulation = Simulation::new(scene).map_err(RunError::InitialState)?;
+    let simulation = match scene.profile() {
+        Profile::File(path) => {
+            let scene = initial::counted(scene)?;
+            memory::check(scene.particles, memory::available_bytes())?;
+            let particles = initial::particles(&scene, path)?;
+            Simulation::from_state(&scene, particles, 0.0, 0)
+        }
+        _ => {
+            memory::check(scene.particles, memory::available_bytes())?;
+            Simulation::new(scene)
+        }
+    }
+    .map_err(RunError::InitialState)?;
     let keep = folder::Keep::Nothing;
     let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
     drive(simulation, None, 0, out, options, started)

@@ -268,6 +268,19 @@ impl SweepPlan {
         let mut cost_only = false;
         for row in self.combinations() {
             let (particles, smoothing, series) = (row.particles, row.smoothing, row.series());
+            if base.initial.is_some() && particles != base.particles {
+                let source = SceneError::Invalid {
+                    key: "--particles".to_string(),
+                    value: particles.to_string(),
+                    expected: format!("the scene's particles come from a file: {}", base.particles),
+                };
+                return Err(SweepRefusal::Rejected {
+                    particles,
+                    smoothing,
+                    series,
+                    source,
+                });
+            }
             let scene = row_scene(base, &row).map_err(|source| SweepRefusal::Rejected {
                 particles,
                 smoothing,
