@@ -6,7 +6,8 @@
 # sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro smooth
 # blast; each writes
 # output/figures/tables-PART.md, and tables.md joins them. REDRAW=1 redraws the sweep
-# figures from the sweeps already run (after a change to the plotting code).
+# figures from the sweeps already run (after a change to the plotting code), and runs
+# only those not run yet.
 # Builds sph1d (SPH1D=BINARY uses that binary instead), then uses only sph1d, and
 # Python: the standard library for the sweep
 # tables, numpy (installed with pip into output/figures/venv) for the others.
@@ -54,7 +55,8 @@ scaling() { # README, docs/performance.md, docs/studies.md
 # the convergence files, so REDRAW=1 redraws them from the runs already made.
 sweep() { # DIR SWEEP-ARGS...
   local dir=$1; shift
-  [ -n "${REDRAW:-}" ] || "$sph1d" sweep "$@" --shard 0/1 --out "$dir/shard"
+  [ -n "${REDRAW:-}" ] && [ -f "$dir/shard/shard.json" ] ||
+    "$sph1d" sweep "$@" --shard 0/1 --out "$dir/shard"
   "$sph1d" sweep merge "$dir/shard" --out "$dir"
 }
 
@@ -180,7 +182,7 @@ toro() { # docs/accuracy.md: Toro's tests with their built-in settings
 }
 
 smooth() { # docs/accuracy.md, "Smooth flow"; docs/scenes.md
-  local n=200,400,800,1600,3200 orders=(kernel eta neighbors quantity particles_min particles_max order)
+  local n=200,400,800,1600,3200 orders=(kernel eta quantity particles_min particles_max order)
   sweep "$work/wave" sound-wave --particles "$n"
   cp "$work/wave/convergence.png" docs/convergence_wave.png
   table "sound-wave as built in" "$work/wave/sweep.csv" particles steps l1_rho l1_v l1_p l1_u

@@ -307,7 +307,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     let mut base = super::load_scene(&args.scene)?.with_overrides(&args.set)?;
     if let Some(file) = &base.initial {
         return Err(super::BadInput(format!(
-            "scaling places N particles of its own; scene `{}` takes its particles from {file}",
+            "scaling places N particles of its own; scene `{}` takes its particles from the file {file}",
             base.name
         ))
         .into());

@@ -194,8 +194,24 @@ pub fn compare(
     if particles.is_empty() {
         return Err(DiagnosticsError::NoParticles);
     }
-    let exact_state = exact_solution(scene)?;
+    let exact = exact_solution(scene)?;
     let eos = IdealGas { gamma: scene.gamma };
+    l1_against(particles, time, window, |x| {
+        let state = exact.sample(x, time)?;
+        let energy = eos.specific_energy(state.density, state.pressure);
+        Ok([state.density, state.velocity, state.pressure, energy])
+    })
+}
+
+/// L1 norms of `particles` against `target(x)`, the $(\rho, v, P, u)$ a comparison
+/// holds them to at position $x$, over the particles inside `window`: the one sum of
+/// every comparison, in storage order, so the same on any number of threads.
+pub fn l1_against<E: From<DiagnosticsError>>(
+    particles: &Particles,
+    time: f64,
+    window: Option<Window>,
+    mut target: impl FnMut(f64) -> Result<[f64; 4], E>,
+) -> Result<Comparison, E> {
     let mut sums = [0.0; 4];
     let mut count = 0usize;
     for i in 0..particles.len() {
@@ -203,12 +219,16 @@ pub fn compare(
         if window.is_some_and(|w| !w.contains(x)) {
             continue;
         }
-        let exact = exact_state.sample(x, time)?;
-        let exact_energy = eos.specific_energy(exact.density, exact.pressure);
-        sums[0] += (particles.density[i] - exact.density).abs();
-        sums[1] += (particles.velocity[i] - exact.velocity).abs();
-        sums[2] += (particles.pressure[i] - exact.pressure).abs();
-        sums[3] += (particles.specific_energy[i] - exact_energy).abs();
+        let target = target(x)?;
+        let state = [
+            particles.density[i],
+            particles.velocity[i],
+            particles.pressure[i],
+            particles.specific_energy[i],
+        ];
+        for q in 0..4 {
+            sums[q] += (state[q] - target[q]).abs();
+        }
         count += 1;
     }
     if count == 0 {
@@ -219,7 +239,8 @@ pub fn compare(
                 particles: particles.len(),
             },
             None => DiagnosticsError::NoParticles,
-        });
+        }
+        .into());
     }
     let mean = |sum: f64| sum / count as f64;
     Ok(Comparison {

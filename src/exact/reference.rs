@@ -15,7 +15,7 @@
 //! summed in storage order, so the norms are the same on any number of threads. An
 //! empty window is an error.
 
-use crate::exact::diagnostics::{Comparison, DiagnosticsError, L1Norms, Window};
+use crate::exact::diagnostics::{l1_against, Comparison, DiagnosticsError, Window};
 use crate::particles::Particles;
 
 /// Why a state could not be compared with a reference.
@@ -138,53 +138,13 @@ pub fn compare_with_reference(
         return Err(DiagnosticsError::NoParticles.into());
     }
     let profile = ReferenceProfile::new(reference, length)?;
-    let mut sums = [0.0; 4];
-    let mut count = 0usize;
-    for i in 0..particles.len() {
-        let x = particles.position[i];
-        if window.is_some_and(|w| !w.contains(x)) {
-            continue;
-        }
-        let target = profile.sample(x);
-        let state = [
-            particles.density[i],
-            particles.velocity[i],
-            particles.pressure[i],
-            particles.specific_energy[i],
-        ];
-        for q in 0..4 {
-            sums[q] += (state[q] - target[q]).abs();
-        }
-        count += 1;
-    }
-    if count == 0 {
-        return Err(match window {
-            Some(w) => DiagnosticsError::EmptyWindow {
-                lower: w.lower,
-                upper: w.upper,
-                particles: particles.len(),
-            },
-            None => DiagnosticsError::NoParticles,
-        }
-        .into());
-    }
-    let mean = |sum: f64| sum / count as f64;
-    Ok(Comparison {
-        time,
-        particles: count,
-        window,
-        l1: L1Norms {
-            rho: mean(sums[0]),
-            v: mean(sums[1]),
-            p: mean(sums[2]),
-            u: mean(sums[3]),
-        },
-    })
+    l1_against(particles, time, window, |x| Ok(profile.sample(x)))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::exact::diagnostics::L1Norms;
 
     /// A state of `n` particles at `positions` with $\rho = a + b x$, $v = 2x - 1$,
     /// $P = 3 - x$ and $u = 0.5 x$: linear in $x$.

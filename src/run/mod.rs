@@ -96,7 +96,7 @@ pub enum RunError {
     InitialState(Instability),
     /// The particles of an `initial` file cannot be read or do not fit the scene.
     #[error(transparent)]
-    InitialFile(#[from] initial::InitialStateError),
+    InitialFile(Box<initial::InitialStateError>),
     /// Not enough memory for the particle count.
     #[error(transparent)]
     Memory(#[from] MemoryError),
@@ -159,6 +159,12 @@ pub fn next_snapshot_index(time: f64, snapshot_every: f64) -> usize {
 /// The file name of the last good state before a failed step.
 pub fn last_good_name(step: u64) -> String {
     format!("last_good_step_{step:06}.npy")
+}
+
+impl From<initial::InitialStateError> for RunError {
+    fn from(error: initial::InitialStateError) -> Self {
+        RunError::InitialFile(Box::new(error))
+    }
 }
 
 /// Settings of a run that are not part of the scene.

@@ -439,7 +439,8 @@ pressure = 100.0
             let (k, _, _) = refusal(&REGIONS.replacen(from, to, 1));
             assert_eq!(k, key);
         }
-        let (key, _, expected) = refusal(&REGIONS.replace("particles = 300", "particles = 5"));
+        let few = REGIONS.replace("particles = 300", "particles = 5") + "[sph]\nneighbors = 2\n";
+        let (key, _, expected) = refusal(&few);
         assert_eq!(key, "particles");
         assert!(expected.contains("region[0]"), "{expected}");
     }
