@@ -183,6 +183,8 @@ toro() { # docs/accuracy.md: Toro's tests with their built-in settings
 
 smooth() { # docs/accuracy.md, "Smooth flow"; docs/scenes.md
   local n=200,400,800,1600,3200 orders=(kernel eta quantity particles_min particles_max order)
+  "$sph1d" run sound-wave --quiet --overwrite --out "$work/sound-wave"
+  "$sph1d" plot "$work/sound-wave/snapshot_0010.npy" -o docs/sound_wave_t1.png
   sweep "$work/wave" sound-wave --particles "$n"
   cp "$work/wave/convergence.png" docs/convergence_wave.png
   table "sound-wave as built in" "$work/wave/sweep.csv" particles steps l1_rho l1_v l1_p l1_u
