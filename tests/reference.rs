@@ -847,7 +847,7 @@ fn density_mode_density_and_omega_match_all_pairs() {
             let n = s.len();
             let mut h = vec![0.0; n];
             let (mut density, mut omega) = (vec![0.0; n], vec![0.0; n]);
-            smoothing::solve_into(&kernel, 1.2, &s.position, &s.mass, s.length, smoothing::Solved {
+            smoothing::solve_into(&kernel, smoothing::Constraint::new(1.2), &s.position, &s.mass, s.length, smoothing::Solved {
                 smoothing_length: &mut h,
                 density: &mut density,
                 omega: &mut omega,

@@ -137,7 +137,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
         let mut counts = SupportCounts::default();
         solve_into(
             &CubicSpline,
-            eta,
+            sph1d::sph::smoothing::Constraint::new(eta),
             position,
             &mass,
             length,

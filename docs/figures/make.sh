@@ -189,10 +189,14 @@ smooth() { # docs/accuracy.md, "Smooth flow"; docs/scenes.md
   cp "$work/wave/convergence.png" docs/convergence_wave.png
   table "sound-wave as built in" "$work/wave/sweep.csv" particles steps l1_rho l1_v l1_p l1_u
   table "sound-wave as built in: orders" "$work/wave/convergence.csv" quantity order
-  sweep "$work/wave-kernels" sound-wave --particles "$n,6400" \
+  sweep "$work/wave-kernels" sound-wave --particles "$n,6400" --set sph.smoothing_tolerance=1e-10 \
     --kernel cubic-spline,quintic-spline,wendland-c2,wendland-c4 --vary sph.eta=1.2,1.6,2.4
   table "sound-wave: kernels and eta, L1(v)" "$work/wave-kernels/sweep.csv" kernel eta particles l1_v
   table "sound-wave: kernels and eta, orders" "$work/wave-kernels/convergence.csv" "${orders[@]}"
+  sweep "$work/wave-tolerance" sound-wave --particles 3200,6400 \
+    --vary sph.smoothing_tolerance=1e-10,1e-13 --vary sph.eta=1.6,2.4
+  table "sound-wave: the tolerance of the solve for h" "$work/wave-tolerance/sweep.csv" \
+    particles eta sph.smoothing_tolerance steps l1_v l1_u
   sweep "$work/wave-neighbors" sound-wave --particles "$n" --set sph.smoothing=neighbors \
     --neighbors 16,64 --kernel cubic-spline,wendland-c4 --vary sph.alpha=0,1
   table "sound-wave: neighbour smoothing, L1(v)" "$work/wave-neighbors/sweep.csv" \

@@ -358,6 +358,13 @@ pub const KEYS: &[Key] = &[
         meaning: "η of h = η m/ρ (density smoothing)",
     },
     Key {
+        key: "sph.smoothing_tolerance",
+        kind: "float",
+        default: "`1e-10`",
+        range: "[1e-14, 1e-4]",
+        meaning: "residual of the h solve (density smoothing)",
+    },
+    Key {
         key: "sph.reconstruction",
         kind: "string",
         default: "`\"none\"`",

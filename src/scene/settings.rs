@@ -177,6 +177,13 @@ pub const ETA_MIN: f64 = 0.9;
 /// Largest `eta`: the support then holds $4\eta = 64$ neighbours, the default `neighbors`.
 pub const ETA_MAX: f64 = 16.0;
 
+/// Smallest `sph.smoothing_tolerance`: a density sum carries a relative round-off of
+/// about $10^{-15}$, which a tighter tolerance could not reach.
+pub const SMOOTHING_TOLERANCE_MIN: f64 = 1e-14;
+
+/// Largest `sph.smoothing_tolerance`.
+pub const SMOOTHING_TOLERANCE_MAX: f64 = 1e-4;
+
 /// Numerical settings: the scene's optional `[sph]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -242,6 +249,11 @@ pub struct SphSettings {
     /// particle spacings each way.
     #[serde(skip_serializing_if = "is_default::eta")]
     pub eta: f64,
+    /// Relative residual at which the solve for $h = \eta m/\rho$ stops
+    /// ([`crate::sph::smoothing`]): where a smooth flow's density differences between
+    /// neighbours fall towards it, it is the error's floor (docs/accuracy.md).
+    #[serde(skip_serializing_if = "is_default::smoothing_tolerance")]
+    pub smoothing_tolerance: f64,
     /// Viscosity on velocities reconstructed to each pair's midpoint with a slope
     /// limiter, or not (default).
     #[serde(skip_serializing_if = "is_default::reconstruction")]
@@ -295,6 +307,9 @@ mod is_default {
     pub fn eta(value: &f64) -> bool {
         *value == SphSettings::default().eta
     }
+    pub fn smoothing_tolerance(value: &f64) -> bool {
+        *value == SphSettings::default().smoothing_tolerance
+    }
     pub fn reconstruction(value: &ReconstructionKind) -> bool {
         *value == SphSettings::default().reconstruction
     }
@@ -339,6 +354,7 @@ impl Default for SphSettings {
             // ndspmhd's default hfact: 2.4 spacings each way, the usual choice for the
             // cubic spline (Price 2012), where density noise stays small at low cost.
             eta: 1.2,
+            smoothing_tolerance: crate::sph::smoothing::TOLERANCE,
             reconstruction: ReconstructionKind::None,
             reconstruction_eta_crit: 0.0,
             // Rosswog (2020).

@@ -3,7 +3,9 @@
 //! (a name longer than [`MAX_NAME_BYTES`] is shown by its start and length).
 
 use super::error::{invalid, SceneError};
-use super::settings::{SmoothingKind, ETA_MAX, ETA_MIN};
+use super::settings::{
+    SmoothingKind, ETA_MAX, ETA_MIN, SMOOTHING_TOLERANCE_MAX, SMOOTHING_TOLERANCE_MIN,
+};
 use super::{Scene, MAX_SNAPSHOTS};
 
 fn positive(key: &str, value: f64) -> Result<(), SceneError> {
@@ -174,6 +176,14 @@ impl Scene {
                 &format!("must be in [{ETA_MIN}, {ETA_MAX}]"),
             ));
         }
+        let (lowest, highest) = (SMOOTHING_TOLERANCE_MIN, SMOOTHING_TOLERANCE_MAX);
+        if !(sph.smoothing_tolerance >= lowest && sph.smoothing_tolerance <= highest) {
+            return Err(invalid(
+                "sph.smoothing_tolerance",
+                sph.smoothing_tolerance,
+                &format!("must be in [{lowest:e}, {highest:e}]"),
+            ));
+        }
         non_negative("sph.reconstruction_eta_crit", sph.reconstruction_eta_crit)?;
         positive("sph.reconstruction_eta_fold", sph.reconstruction_eta_fold)?;
         if !(sph.cfl > 0.0 && sph.cfl <= 1.0) {
@@ -194,6 +204,25 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_smoothing_tolerance_is_checked_and_written_only_when_set() {
+        assert!(!Scene::seed().to_toml().contains("smoothing_tolerance"));
+        let tight = Scene::seed()
+            .with_overrides(&["sph.smoothing_tolerance=1e-13"])
+            .unwrap();
+        assert_eq!(tight.sph.smoothing_tolerance, 1e-13);
+        assert_eq!(Scene::from_toml(&tight.to_toml(), "t").unwrap(), tight);
+        for bad in ["1e-15", "1e-3", "0", "-1e-10", "nan"] {
+            match Scene::seed().with_overrides(&[format!("sph.smoothing_tolerance={bad}")]) {
+                Err(SceneError::Invalid { key, expected, .. }) => {
+                    assert_eq!(key, "sph.smoothing_tolerance");
+                    assert!(expected.contains("[1e-14, 1e-4]"), "{expected}");
+                }
+                other => panic!("{bad}: {other:?}"),
+            }
+        }
+    }
 
     #[test]
     fn a_long_name_is_refused_with_a_short_message() {

@@ -48,7 +48,28 @@ use crate::lanes::{lane, F64x8, Real, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{periodic_distance, periodic_separation, ring_slot, SupportCounts};
 
-/// Relative tolerance on the density constraint, $|f| \le$ `TOLERANCE` $\eta m_i / h$.
+/// The density constraint $\rho_i h_i = \eta m_i$ and the relative residual at which
+/// its solve stops.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constraint {
+    /// $\eta$.
+    pub eta: f64,
+    /// Stop once $|f| \le$ `tolerance` $\eta m_i / h$.
+    pub tolerance: f64,
+}
+
+impl Constraint {
+    /// $\eta$ with the default [`TOLERANCE`].
+    pub fn new(eta: f64) -> Constraint {
+        Constraint {
+            eta,
+            tolerance: TOLERANCE,
+        }
+    }
+}
+
+/// Default relative tolerance on the density constraint, $|f| \le$ `tolerance`
+/// $\eta m_i / h$ (the scene key `sph.smoothing_tolerance`).
 pub const TOLERANCE: f64 = 1e-10;
 
 /// Most evaluations of $f$ per particle. Newton from the previous step's $h$ takes one
@@ -61,13 +82,16 @@ pub enum SmoothingError {
     /// The iteration cap was reached before the tolerance.
     #[error(
         "h = eta m / rho did not converge in {iterations} iterations: h = {smoothing_length:.6e}, \
-         relative residual |rho h / (eta m) - 1| = {residual:.3e} > {TOLERANCE:e}"
+         relative residual |rho h / (eta m) - 1| = {residual:.3e} > {tolerance:e} \
+         (sph.smoothing_tolerance)"
     )]
     NotConverged {
         /// The last iterate.
         smoothing_length: f64,
         /// $|f|\,h / (\eta m)$ there.
         residual: f64,
+        /// The tolerance it did not reach.
+        tolerance: f64,
         /// Evaluations made.
         iterations: u32,
     },
@@ -210,13 +234,14 @@ fn first_guess(position: &[f64], length: f64, eta: f64, i: usize) -> f64 {
 /// finite and $> 0$). Slots must be in cyclic position order, and $N \ge 3$.
 pub fn solve<K: Kernel>(
     kernel: &K,
-    eta: f64,
+    constraint: Constraint,
     position: &[f64],
     mass: &[f64],
     length: f64,
     i: usize,
     guess: f64,
 ) -> Result<Solution, SmoothingError> {
+    let Constraint { eta, tolerance } = constraint;
     let max_h = 0.25 * length;
     let too_wide = |h: f64| SmoothingError::SupportTooWide {
         smoothing_length: h,
@@ -242,7 +267,7 @@ pub fn solve<K: Kernel>(
             return Err(SmoothingError::NotFinite(h));
         }
         let residual = f.abs() * h / target;
-        if residual <= TOLERANCE {
+        if residual <= tolerance {
             let omega = 1.0 + h / sums.density * sums.density_dh;
             if !(omega > 0.0 && omega.is_finite()) {
                 return Err(SmoothingError::Omega(omega));
@@ -283,6 +308,7 @@ pub fn solve<K: Kernel>(
     Err(SmoothingError::NotConverged {
         smoothing_length: h,
         residual: (sums.density - target / h).abs() * h / target,
+        tolerance,
         iterations: MAX_ITERATIONS,
     })
 }
@@ -349,13 +375,14 @@ fn group_sums_at<K: Kernel>(
 /// a support reaching the ends of the slot array).
 fn solve_group<K: Kernel>(
     kernel: &K,
-    eta: f64,
+    constraint: Constraint,
     position: &[f64],
     mass: &[f64],
     length: f64,
     i0: usize,
     guess: F64x8,
 ) -> Option<[Solution; LANES]> {
+    let Constraint { eta, tolerance } = constraint;
     let n = position.len();
     if i0 + LANES > n {
         return None;
@@ -395,7 +422,7 @@ fn solve_group<K: Kernel>(
             return None;
         }
         let residual = f.abs() * h / target;
-        let converged = active & F64x8::splat(TOLERANCE).ge(residual);
+        let converged = active & F64x8::splat(tolerance).ge(residual);
         if !F64x8::none(converged) {
             let omega = one + h / density * density_dh;
             if !F64x8::all(!converged | (omega.gt(zero) & finite(omega))) {
@@ -467,7 +494,7 @@ pub struct Solved<'a> {
 /// the outputs are partly updated.
 pub fn solve_into<K: Kernel>(
     kernel: &K,
-    eta: f64,
+    constraint: Constraint,
     position: &[f64],
     mass: &[f64],
     length: f64,
@@ -501,9 +528,15 @@ pub fn solve_into<K: Kernel>(
             let i0 = group * LANES;
             let mut summary = Summary::default();
             let together = match <&[f64; LANES]>::try_from(&*h) {
-                Ok(guess) => {
-                    solve_group(kernel, eta, position, mass, length, i0, F64x8::load(guess))
-                }
+                Ok(guess) => solve_group(
+                    kernel,
+                    constraint,
+                    position,
+                    mass,
+                    length,
+                    i0,
+                    F64x8::load(guess),
+                ),
                 Err(_) => None,
             };
             if let Some(solutions) = together {
@@ -517,12 +550,10 @@ pub fn solve_into<K: Kernel>(
                 return Ok(summary);
             }
             for l in 0..h.len() {
-                let solution =
-                    solve(kernel, eta, position, mass, length, i0 + l, h[l]).map_err(|error| {
-                        Failure {
-                            slot: i0 + l,
-                            error,
-                        }
+                let solution = solve(kernel, constraint, position, mass, length, i0 + l, h[l])
+                    .map_err(|error| Failure {
+                        slot: i0 + l,
+                        error,
                     })?;
                 h[l] = solution.smoothing_length;
                 rho[l] = solution.density;

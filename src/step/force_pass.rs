@@ -191,7 +191,10 @@ impl Simulation {
                 let start = Instant::now();
                 let solved = smoothing::solve_into(
                     kernel,
-                    self.scene.sph.eta,
+                    smoothing::Constraint {
+                        eta: self.scene.sph.eta,
+                        tolerance: self.scene.sph.smoothing_tolerance,
+                    },
                     &p.position,
                     &p.mass,
                     length,

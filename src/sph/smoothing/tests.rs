@@ -36,7 +36,7 @@ fn converges_on_a_lattice<K: Kernel>(kernel: K, name: &str) {
         let mut counts = SupportCounts::default();
         let summary = solve_into(
             &kernel,
-            eta,
+            Constraint::new(eta),
             &position,
             &mass,
             1.0,
@@ -90,7 +90,16 @@ fn cubic_spline_lattice_at_integer_eta_has_omega_one() {
     let (position, mass) = lattice(n, 1.0, rho0);
     let dx = 1.0 / n as f64;
     for eta in [1.0, 2.0] {
-        let s = solve(&CubicSpline, eta, &position, &mass, 1.0, 17, 0.0).unwrap();
+        let s = solve(
+            &CubicSpline,
+            Constraint::new(eta),
+            &position,
+            &mass,
+            1.0,
+            17,
+            0.0,
+        )
+        .unwrap();
         assert!(
             (s.smoothing_length / (eta * dx) - 1.0).abs() < 1e-10,
             "{s:?}"
@@ -126,7 +135,7 @@ fn converges_across_a_density_jump() {
     let mut counts = SupportCounts::default();
     let summary = solve_into(
         &CubicSpline,
-        eta,
+        Constraint::new(eta),
         &position,
         &mass,
         length,
@@ -159,16 +168,43 @@ fn newton_outside_the_bracket_falls_back_to_bisection() {
     let (position, mass) = lattice(n, 1.0, rho0);
     let dx = 1.0 / n as f64;
     let eta = 1.2;
-    let near = solve(&CubicSpline, eta, &position, &mass, 1.0, 3, 0.0).unwrap();
+    let near = solve(
+        &CubicSpline,
+        Constraint::new(eta),
+        &position,
+        &mass,
+        1.0,
+        3,
+        0.0,
+    )
+    .unwrap();
     assert_eq!(near.bisections, 0, "{near:?}");
-    let far = solve(&CubicSpline, eta, &position, &mass, 1.0, 3, 3.0 * eta * dx).unwrap();
+    let far = solve(
+        &CubicSpline,
+        Constraint::new(eta),
+        &position,
+        &mass,
+        1.0,
+        3,
+        3.0 * eta * dx,
+    )
+    .unwrap();
     assert!(far.bisections > 0, "{far:?}");
     assert!(
         (far.smoothing_length / near.smoothing_length - 1.0).abs() < 1e-9,
         "{far:?} vs {near:?}"
     );
     // From far too small a guess the iteration still converges.
-    let tiny = solve(&CubicSpline, eta, &position, &mass, 1.0, 3, 1e-6 * dx).unwrap();
+    let tiny = solve(
+        &CubicSpline,
+        Constraint::new(eta),
+        &position,
+        &mass,
+        1.0,
+        3,
+        1e-6 * dx,
+    )
+    .unwrap();
     assert!((tiny.smoothing_length / near.smoothing_length - 1.0).abs() < 1e-9);
 }
 
@@ -188,7 +224,7 @@ fn grouped_against_one_particle<K: Kernel>(
     let mut counts = SupportCounts::default();
     let summary = solve_into(
         &kernel,
-        eta,
+        Constraint::new(eta),
         position,
         mass,
         length,
@@ -201,7 +237,16 @@ fn grouped_against_one_particle<K: Kernel>(
     assert_eq!(counts, walked, "eta {eta}");
     let (mut iterations, mut bisections) = (0, 0);
     for i in 0..n {
-        let s = solve(&kernel, eta, position, mass, length, i, guesses[i]).unwrap();
+        let s = solve(
+            &kernel,
+            Constraint::new(eta),
+            position,
+            mass,
+            length,
+            i,
+            guesses[i],
+        )
+        .unwrap();
         assert_eq!(
             h[i].to_bits(),
             s.smoothing_length.to_bits(),
@@ -226,7 +271,16 @@ fn grouped_against_one_particle<K: Kernel>(
     let together = (0..n / LANES)
         .filter(|&g| {
             let guess = F64x8::load_from(guesses, g * LANES);
-            solve_group(&kernel, eta, position, mass, length, g * LANES, guess).is_some()
+            solve_group(
+                &kernel,
+                Constraint::new(eta),
+                position,
+                mass,
+                length,
+                g * LANES,
+                guess,
+            )
+            .is_some()
         })
         .count();
     (h, together)
@@ -279,7 +333,16 @@ fn an_isolated_particle_is_an_error_not_a_panic() {
     // eta is large enough that half the particles are needed.
     let position = vec![0.0, 0.001, 0.002, 0.5, 0.501];
     let mass = vec![1.0; 5];
-    let err = solve(&CubicSpline, 8.0, &position, &mass, 1.0, 0, 0.0).unwrap_err();
+    let err = solve(
+        &CubicSpline,
+        Constraint::new(8.0),
+        &position,
+        &mass,
+        1.0,
+        0,
+        0.0,
+    )
+    .unwrap_err();
     assert!(
         matches!(err, SmoothingError::SupportTooWide { .. }),
         "{err:?}"
@@ -289,7 +352,7 @@ fn an_isolated_particle_is_an_error_not_a_panic() {
     let mut counts = SupportCounts::default();
     let failure = solve_into(
         &CubicSpline,
-        8.0,
+        Constraint::new(8.0),
         &position,
         &mass,
         1.0,
@@ -298,5 +361,14 @@ fn an_isolated_particle_is_an_error_not_a_panic() {
     .unwrap_err();
     assert_eq!(failure.slot, 0);
     let nan = vec![0.0, f64::NAN, 0.5];
-    assert!(solve(&CubicSpline, 1.2, &nan, &[1.0; 3], 1.0, 0, 0.0).is_err());
+    assert!(solve(
+        &CubicSpline,
+        Constraint::new(1.2),
+        &nan,
+        &[1.0; 3],
+        1.0,
+        0,
+        0.0
+    )
+    .is_err());
 }
