@@ -322,6 +322,15 @@ mod is_default {
 }
 
 impl SphSettings {
+    /// The density constraint of `smoothing = "density"`: $\eta$ and the tolerance of
+    /// its solve.
+    pub fn constraint(&self) -> crate::sph::smoothing::Constraint {
+        crate::sph::smoothing::Constraint {
+            eta: self.eta,
+            tolerance: self.smoothing_tolerance,
+        }
+    }
+
     /// What sets the smoothing lengths in this mode: $k$ or $\eta$.
     pub fn smoothing_scale(&self) -> SmoothingScale {
         match self.smoothing {

@@ -191,10 +191,7 @@ impl Simulation {
                 let start = Instant::now();
                 let solved = smoothing::solve_into(
                     kernel,
-                    smoothing::Constraint {
-                        eta: self.scene.sph.eta,
-                        tolerance: self.scene.sph.smoothing_tolerance,
-                    },
+                    self.scene.sph.constraint(),
                     &p.position,
                     &p.mass,
                     length,

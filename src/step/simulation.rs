@@ -216,23 +216,20 @@ impl Simulation {
                     .clone_from(&ws.last_good_smoothing_length);
                 ws.omega.resize(p.len(), 0.0);
                 let solved = with_kernel!(self.scene.sph.kernel, kernel => {
-                                   smoothing::solve_into(
-                                       kernel,
-                                       smoothing::Constraint {
-                eta: self.scene.sph.eta,
-                tolerance: self.scene.sph.smoothing_tolerance,
-                },
-                                       &p.position,
-                                       &p.mass,
-                                       self.scene.length,
-                                       smoothing::Solved {
-                                           smoothing_length: &mut p.smoothing_length,
-                                           density: &mut p.density,
-                                           omega: &mut ws.omega,
-                                           counts: &mut ws.counts,
-                                       },
-                                   )
-                               });
+                    smoothing::solve_into(
+                        kernel,
+                        self.scene.sph.constraint(),
+                        &p.position,
+                        &p.mass,
+                        self.scene.length,
+                        smoothing::Solved {
+                            smoothing_length: &mut p.smoothing_length,
+                            density: &mut p.density,
+                            omega: &mut ws.omega,
+                            counts: &mut ws.counts,
+                        },
+                    )
+                });
                 debug_assert!(solved.is_ok(), "the kept state solved before: {solved:?}");
             }
         }
