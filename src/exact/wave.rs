@@ -90,13 +90,11 @@ impl SimpleWave {
 
     /// $\max_\xi (-s'(\xi))$: sampled on 4096 phases, then refined by golden section.
     fn steepest_compression(&self) -> f64 {
-        let (a, g) = (self.amplitude, self.gamma);
-        let scale = 0.5 * (g + 1.0) * self.sound_speed * a * self.wavenumber;
-        let slope =
-            |theta: f64| -scale * (1.0 + a * theta.sin()).powf(0.5 * (g - 3.0)) * theta.cos();
-        if scale == 0.0 {
+        if self.amplitude == 0.0 {
             return 0.0;
         }
+        let k = self.wavenumber;
+        let slope = |theta: f64| -self.speed(theta / k).1;
         let count = 4096;
         let step = std::f64::consts::TAU / count as f64;
         let best = (0..count)

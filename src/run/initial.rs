@@ -27,17 +27,12 @@ pub enum InitialStateError {
     },
 }
 
-/// The particles of `path` for `scene`.
-pub fn particles(scene: &Scene, path: &Path) -> Result<Particles, InitialStateError> {
-    let columns = read_initial(path, scene.length)?;
-    Ok(from_columns(columns))
-}
-
 /// `scene` with `particles` set to the file's count (refused when the scene gives
-/// another), validated again with it: what `sph1d` checks before a run starts.
-pub fn counted(scene: &Scene) -> Result<Scene, InitialStateError> {
+/// another), validated again with it, and the file's particles: one read of the file.
+/// A scene without `initial` is returned as it is, with no particles.
+pub fn load(scene: &Scene) -> Result<(Scene, Option<Particles>), InitialStateError> {
     let Some(path) = scene.initial.clone() else {
-        return Ok(scene.clone());
+        return Ok((scene.clone(), None));
     };
     let columns = read_initial(Path::new(&path), scene.length)?;
     let n = columns.position.len();
@@ -55,7 +50,12 @@ pub fn counted(scene: &Scene) -> Result<Scene, InitialStateError> {
     let mut counted = scene.clone();
     counted.particles = n;
     counted.validate().map_err(refuse)?;
-    Ok(counted)
+    Ok((counted, Some(from_columns(columns))))
+}
+
+/// [`load`] without the particles: what `sph1d` checks before a run starts.
+pub fn counted(scene: &Scene) -> Result<Scene, InitialStateError> {
+    load(scene).map(|(scene, _)| scene)
 }
 
 /// The state of the columns at $t = 0$.

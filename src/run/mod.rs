@@ -40,7 +40,7 @@ use std::time::Instant;
 use crate::atomic;
 use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
-use crate::scene::{Profile, Scene};
+use crate::scene::Scene;
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 use crate::step::stability::Instability;
 use crate::step::Simulation;
@@ -204,17 +204,11 @@ impl Default for RunOptions {
 pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     check_output(out)?;
-    let simulation = match scene.profile() {
-        Profile::File(path) => {
-            let scene = initial::counted(scene)?;
-            memory::check(scene.particles, memory::available_bytes())?;
-            let particles = initial::particles(&scene, path)?;
-            Simulation::from_state(&scene, particles, 0.0, 0)
-        }
-        _ => {
-            memory::check(scene.particles, memory::available_bytes())?;
-            Simulation::new(scene)
-        }
+    let (scene, from_file) = initial::load(scene)?;
+    memory::check(scene.particles, memory::available_bytes())?;
+    let simulation = match from_file {
+        Some(particles) => Simulation::from_state(&scene, particles, 0.0, 0),
+        None => Simulation::new(&scene),
     }
     .map_err(RunError::InitialState)?;
     let keep = folder::Keep::Nothing;

@@ -8,6 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::error::{invalid, SceneError};
+use super::validate::positive;
 use super::Scene;
 use crate::gas::FluidState;
 
@@ -308,15 +309,8 @@ impl Scene {
 
 /// A state's density and pressure positive, its velocity finite; keys `{table}.density`.
 fn check_state(table: &str, state: &FluidState) -> Result<(), SceneError> {
-    for (field, value) in [("density", state.density), ("pressure", state.pressure)] {
-        if !(value > 0.0 && value.is_finite()) {
-            return Err(invalid(
-                &format!("{table}.{field}"),
-                value,
-                "must be finite and > 0",
-            ));
-        }
-    }
+    positive(&format!("{table}.density"), state.density)?;
+    positive(&format!("{table}.pressure"), state.pressure)?;
     if !state.velocity.is_finite() {
         return Err(invalid(
             &format!("{table}.velocity"),

@@ -8,7 +8,7 @@ use super::settings::{
 };
 use super::{Scene, MAX_SNAPSHOTS};
 
-fn positive(key: &str, value: f64) -> Result<(), SceneError> {
+pub(super) fn positive(key: &str, value: f64) -> Result<(), SceneError> {
     if value > 0.0 && value.is_finite() {
         Ok(())
     } else {
