@@ -146,7 +146,7 @@ pub enum AtomicWriteError {
     #[error(transparent)]
     Refused(#[from] DestinationError),
     /// The temporary file could not be created in the destination's folder.
-    #[error("cannot create a temporary file in `{}` for `{}`", folder.display(), path.display())]
+    #[error("cannot create a temporary file in `{}`", folder.display())]
     CreateTemporary {
         /// The destination.
         path: PathBuf,
@@ -185,6 +185,21 @@ impl AtomicWriteError {
             | Self::Write { path, .. }
             | Self::Persist { path, .. } => path,
         }
+    }
+}
+
+/// The system's error inside `tempfile`'s, which appends the random temporary name
+/// (`… at path "…/.NAME.XXXXXX.tmp"`): the name tells the user nothing the message's
+/// folder does not. `tempfile` keeps the system's error private, so its text is cut
+/// before the suffix; the kind is kept.
+fn without_temporary_path(error: io::Error) -> io::Error {
+    if error.get_ref().is_none() {
+        return error;
+    }
+    let text = error.to_string();
+    match text.rsplit_once(" at path ") {
+        Some((cause, _)) => io::Error::new(error.kind(), cause.to_string()),
+        None => error,
     }
 }
 
@@ -250,7 +265,7 @@ impl AtomicFile {
                 .map_err(|source| AtomicWriteError::CreateTemporary {
                     path: path.clone(),
                     folder: folder.clone(),
-                    source,
+                    source: without_temporary_path(source),
                 })?;
         Ok(AtomicFile {
             temporary,

@@ -443,6 +443,16 @@ fn a_restart_in_place_keeps_its_origin_and_times_rise_with_the_number() {
         let out = dir.path().join(every);
         small_run(&out, "400");
         let before: Vec<Vec<u8>> = (0..=2).map(|i| bytes(&out, &snapshot_name(i))).collect();
+        // A figure of every snapshot and an L1 file of the last, which the restart
+        // replaces or removes.
+        let (code, err) = sph1d(&["plot", out.to_str().unwrap(), "--all"]);
+        assert_eq!(code, Some(0), "{err}");
+        let last = out.join(snapshot_name(5));
+        let (code, err) = sph1d(&["compare", last.to_str().unwrap()]);
+        assert_eq!(code, Some(0), "{err}");
+        assert!(
+            out.join("snapshot_0005.png").exists() && out.join("snapshot_0005.l1.json").exists()
+        );
         let source = out.join(snapshot_name(2));
         let (code, err) = sph1d(&[
             "run",
@@ -474,7 +484,15 @@ fn a_restart_in_place_keeps_its_origin_and_times_rise_with_the_number() {
         let from = Path::new(summary["restarted_from"].as_str().unwrap());
         let (time, _) = sph1d::snapshot::read_time_and_scene(from).unwrap();
         assert_eq!(time, 0.02, "{every}: restarted_from names another state");
-        // No figure or L1 file of a removed snapshot is left either.
+        // No figure or L1 file of a removed or replaced snapshot is left either: only
+        // the kept snapshots' figures remain.
+        for entry in std::fs::read_dir(&out).unwrap() {
+            let name = entry.unwrap().file_name().into_string().unwrap();
+            if name.ends_with(".png") || name.ends_with(".l1.json") {
+                let number: usize = name["snapshot_".len()..][..4].parse().unwrap();
+                assert!(number <= 2, "{every}: {name} of the old run is left");
+            }
+        }
         for (number, _) in &times {
             assert!(out.join(snapshot_name(*number)).exists());
         }

@@ -179,8 +179,11 @@ fn a_sweep_into_another_scenes_sweep_needs_overwrite() {
     );
     assert!(std::fs::read(out.join("sweep.csv")).unwrap() == csv);
     assert!(out.join("runs/002/summary.json").exists());
+    // A file of the user's own in the folder: --overwrite removes only the sweep's.
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let output = small(other.to_str().unwrap(), "400", &["--overwrite"]);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    assert_eq!(std::fs::read(out.join("notes.txt")).unwrap(), b"mine");
     let runs: Vec<String> = std::fs::read_dir(out.join("runs"))
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())

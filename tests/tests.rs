@@ -13,6 +13,7 @@ mod help;
 mod kill;
 mod limits;
 mod options;
+mod outputs;
 mod physics;
 mod postprocess;
 mod properties;

@@ -213,9 +213,22 @@ impl WriteFailure {
         path: &std::path::Path,
         source: impl Into<Box<dyn std::error::Error + Send + Sync>>,
     ) -> WriteFailure {
+        let source = source.into();
+        // An atomic write's error names the destination again: keep only its cause
+        // where that is all it adds ("cannot write X: cannot inspect `X`: …").
+        let source = match source.downcast::<crate::atomic::AtomicWriteError>() {
+            Ok(atomic) => match *atomic {
+                crate::atomic::AtomicWriteError::Write { source, .. }
+                | crate::atomic::AtomicWriteError::Refused(
+                    crate::atomic::DestinationError::Inspect { source, .. },
+                ) => source.into(),
+                other => other.into(),
+            },
+            Err(source) => source,
+        };
         WriteFailure {
             path: path.to_path_buf(),
-            source: source.into(),
+            source,
         }
     }
 }

@@ -95,6 +95,9 @@ pub enum PlotError {
 impl From<AtomicWriteError> for PlotError {
     fn from(error: AtomicWriteError) -> Self {
         let (action, path, source) = match error {
+            AtomicWriteError::Refused(DestinationError::Inspect { path, source }) => {
+                ("write", path, source)
+            }
             AtomicWriteError::Refused(refusal) => return PlotError::Refused(refusal),
             AtomicWriteError::CreateTemporary { folder, source, .. } => {
                 ("create a temporary file in", folder, source)
