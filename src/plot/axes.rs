@@ -90,6 +90,57 @@ pub(super) fn log_range(what: &str, values: &[f64]) -> Result<(f64, f64), PlotEr
     Ok((l, h))
 }
 
+/// `range` (a log axis's, from [`log_range`]) widened where needed so that a labelled
+/// tick of [`Ticks::log`] lies at or below `min` and at or above `max`: every point
+/// then reads between two labels. The first candidate that does so is taken: the
+/// range itself; within half a decade, widened to the next multiple of its own tick
+/// step; widened to the nearest value below (above) the data on a ladder, 1-2-3-5,
+/// then 1-2-5, then powers of ten.
+pub(super) fn log_range_with_ticks(
+    range: (f64, f64),
+    (min, max): (f64, f64),
+    max_ticks: usize,
+) -> (f64, f64) {
+    let covers = |range: (f64, f64)| {
+        let ticks = Ticks::log(range, max_ticks);
+        match (ticks.bold.first(), ticks.bold.last()) {
+            (Some(&first), Some(&last)) => {
+                first <= min * (1.0 + 1e-9) && last >= max * (1.0 - 1e-9)
+            }
+            _ => false,
+        }
+    };
+    if covers(range) {
+        return range;
+    }
+    let ticks = Ticks::log(range, max_ticks);
+    if ticks.bold.len() >= 2 && (range.1 / range.0).log10() <= 0.45 {
+        let step = ticks.bold[1] - ticks.bold[0];
+        let (lo, hi) = ((min / step).floor() * step, (max / step).ceil() * step);
+        let widened = (
+            range.0.min(lo * (1.0 - 1e-9)),
+            range.1.max(hi * (1.0 + 1e-9)),
+        );
+        if lo > 0.0 && covers(widened) {
+            return widened;
+        }
+    }
+    let ladders: [&[f64]; 3] = [&[1.0, 2.0, 3.0, 5.0], &[1.0, 2.0, 5.0], &[1.0]];
+    for ladder in ladders {
+        let rungs = |v: f64| {
+            let k = v.log10().floor() as i32;
+            (k - 1..=k + 1).flat_map(move |k| ladder.iter().map(move |m| m * 10f64.powi(k)))
+        };
+        let below = rungs(min).filter(|&r| r <= min).fold(f64::NAN, f64::max);
+        let above = rungs(max).filter(|&r| r >= max).fold(f64::NAN, f64::min);
+        let widened = (range.0.min(below / 1.02), range.1.max(above * 1.02));
+        if covers(widened) {
+            return widened;
+        }
+    }
+    range
+}
+
 /// `Err` when `values` is empty (`Empty`) or none of them can go on the axis (`none`).
 fn on_axis(
     what: &str,
@@ -164,7 +215,14 @@ impl Ticks {
     /// Ticks for a logarithmic axis over `[lo, hi]` (`0 < lo < hi`): powers
     /// of ten for wide ranges, 1-2-5 or 1…9 × 10^k for narrower ones, plain
     /// linear ticks within a factor of two or so.
-    pub(super) fn log((lo, hi): (f64, f64), max_ticks: usize) -> Self {
+    pub(super) fn log(range: (f64, f64), max_ticks: usize) -> Self {
+        Self::log_spaced(range, max_ticks, 0.0)
+    }
+
+    /// [`Ticks::log`] with labelled ticks at least `min_gap` decades apart (for an x
+    /// axis, the decades its widest label takes): a ladder whose closest pair is nearer
+    /// (2 and 3 of 1-2-3-5 are 0.18 decades apart) gives way to a coarser one.
+    pub(super) fn log_spaced((lo, hi): (f64, f64), max_ticks: usize, min_gap: f64) -> Self {
         let decades = (hi / lo).log10();
         let (k0, k1) = (lo.log10().floor() as i32 - 1, hi.log10().ceil() as i32 + 1);
         let gen_ticks = |mantissas: &[f64]| -> Vec<f64> {
@@ -209,7 +267,7 @@ impl Ticks {
             }
         }
         // Within a decade and a half, 1-2-3-5 puts a labelled tick near each end.
-        if decades > 0.45 && decades <= 1.5 {
+        if decades > 0.45 && decades <= 1.5 && min_gap <= (3.0f64 / 2.0).log10() {
             let c = gen_ticks(&[1.0, 2.0, 3.0, 5.0]);
             if (3..=max_ticks).contains(&c.len()) {
                 let light = light_all9(&c);
@@ -217,14 +275,27 @@ impl Ticks {
             }
         }
         // From 0.45 decades up, 1…9 would crowd the labels at the decade (900, 1000).
-        if decades > 0.45 {
+        if decades > 0.45 && min_gap <= 2f64.log10() {
             let c = gen_ticks(&[1.0, 2.0, 5.0]);
             if (2..=max_ticks).contains(&c.len()) {
                 let light = light_all9(&c);
                 return shortest(c, light);
             }
         }
-        if decades > 0.25 {
+        // Labels too wide for 1-2-5: 1-3, then powers of ten.
+        if decades > 0.45 && min_gap > 2f64.log10() {
+            // (Powers of ten, the last resort, even if only one falls in the range.)
+            let ladders: [(&[f64], f64, usize); 2] =
+                [(&[1.0, 3.0], 3f64.log10(), 2), (&[1.0], 1.0, 1)];
+            for (ladder, gap, fewest) in ladders {
+                let c = gen_ticks(ladder);
+                if (min_gap <= gap || fewest == 1) && (fewest..=max_ticks).contains(&c.len()) {
+                    let light = light_all9(&c);
+                    return shortest(c, light);
+                }
+            }
+        }
+        if decades > 0.25 && min_gap <= (10f64 / 9.0).log10() {
             let c = gen_ticks(&all9);
             if (2..=max_ticks).contains(&c.len()) {
                 return shortest(c, Vec::new());
@@ -243,6 +314,12 @@ impl Ticks {
             LabelFormat::PowerOfTen => power_of_ten(v),
         };
         strip_negative_zero(s)
+    }
+
+    /// The labelled ticks' values.
+    #[cfg(test)]
+    pub(super) fn labelled(&self) -> &[f64] {
+        &self.bold
     }
 
     pub(super) fn labels(&self) -> Vec<String> {
@@ -442,6 +519,30 @@ mod tests {
     use super::*;
     use crate::plot::testing::files_in;
     use crate::plot::{plot_profiles, plot_sweep, Profile, SweepPoint, SweepSeries, Units};
+
+    /// Labelled log ticks keep the gap asked for: N from 180 to 3500 gives 1-2-3-5
+    /// ticks (2000 and 3000 0.18 decades apart) without one, 1-2-5 with a gap of 0.2
+    /// decades, 1-3 with 0.35 and powers of ten with 0.6.
+    #[test]
+    fn log_ticks_keep_their_gap() {
+        let range = (180.0, 3500.0);
+        assert_eq!(
+            Ticks::log(range, 8).labels(),
+            ["200", "300", "500", "1000", "2000", "3000"]
+        );
+        for (gap, expected) in [
+            (0.2, &["200", "500", "1000", "2000"][..]),
+            (0.35, &["300", "1000", "3000"][..]),
+            (0.6, &["1000"][..]),
+        ] {
+            let ticks = Ticks::log_spaced(range, 8, gap);
+            let close = ticks.bold.windows(2).any(|w| (w[1] / w[0]).log10() < gap);
+            assert!(!close, "gap {gap}: {:?}", ticks.labels());
+            if expected.len() > 1 {
+                assert_eq!(ticks.labels(), expected, "gap {gap}");
+            }
+        }
+    }
 
     #[test]
     fn tick_choice_and_formatting() {

@@ -16,7 +16,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::axes::{fit_text, linear_range, log_range, text_top, widest, Axis, Ranges, Ticks};
+use super::axes::{
+    fit_text, linear_range, log_range, log_range_with_ticks, text_top, widest, Axis, Ranges, Ticks,
+};
 use super::error::PlotError;
 use super::markers::{draw_marker, series_style};
 use super::render::{draw_title, render_png};
@@ -100,13 +102,27 @@ pub fn plot_power_laws(
     })
 }
 
-/// A legend entry as the lines it takes when it is too long for one: the name, then
-/// the exponent after the last ": " (`"grid, step: p = 1.02"`), or the whole entry.
-fn entry_lines(name: &str) -> Vec<String> {
-    match name.rsplit_once(": ") {
-        Some((head, tail)) => vec![format!("{head}:"), tail.to_string()],
-        None => vec![name.to_string()],
+/// Most labelled ticks on a panel's axes.
+const MAX_TICKS: usize = 8;
+
+/// A legend entry as the lines it takes when it is too long for one line of which
+/// `fits` says whether it fits: the name, wrapped after its commas, then the exponent
+/// after the last ": " (`"grid, step: p = 1.02"`) on a line of its own.
+fn entry_lines(name: &str, fits: impl Fn(&str) -> bool) -> Vec<String> {
+    let (head, tail) = match name.rsplit_once(": ") {
+        Some((head, tail)) => (format!("{head}:"), Some(tail)),
+        None => (name.to_string(), None),
+    };
+    let mut lines: Vec<String> = Vec::new();
+    for word in head.split_inclusive(", ") {
+        match lines.last_mut() {
+            Some(line) if fits(format!("{line}{word}").trim_end()) => line.push_str(word),
+            _ => lines.push(word.to_string()),
+        }
     }
+    let mut lines: Vec<String> = lines.iter().map(|l| l.trim_end().to_string()).collect();
+    lines.extend(tail.map(str::to_string));
+    lines
 }
 
 /// The x and y ranges of a panel's axes: every usable point of its lines, padded.
@@ -133,7 +149,14 @@ fn panel_ranges(panel: &PowerLawPanel) -> Result<Ranges, PlotError> {
         true => log_range(&panel.x_desc, &xs)?,
         false => linear_range(&panel.x_desc, &xs)?,
     };
-    Ok((x_range, log_range(&panel.y_desc, &ys)?))
+    let y_extremes = ys.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &y| {
+        (lo.min(y), hi.max(y))
+    });
+    let y_range = log_range(&panel.y_desc, &ys)?;
+    Ok((
+        x_range,
+        log_range_with_ticks(y_range, y_extremes, MAX_TICKS),
+    ))
 }
 
 fn draw_panel(
@@ -149,7 +172,7 @@ fn draw_panel(
     let mut pieces: Vec<String> = panel
         .lines
         .iter()
-        .flat_map(|l| entry_lines(&l.name))
+        .flat_map(|l| entry_lines(&l.name, |_| false))
         .collect();
     if has_fit {
         pieces.push(FIT_LABEL.to_string());
@@ -158,14 +181,21 @@ fn draw_panel(
     let legend_w = (widest(area, &pieces, &legend_style) + 76).clamp(180, width * 3 / 10);
     let (plot_area, legend_area) = area.split_horizontally(width - legend_w);
 
-    let xt = match panel.x_log {
-        true => Ticks::log(x_range, 8),
-        false => Ticks::linear(x_range, 8),
-    };
-    let yt = Ticks::log(y_range, 8);
+    let yt = Ticks::log(y_range, MAX_TICKS);
     let tick_style = font(TICK_PX).color(&BLACK);
     let y_labels = yt.labels();
     let y_area = widest(area, &y_labels, &tick_style) + AXIS_DESC_PX as u32 + 40;
+    // On a log x axis, labelled ticks at least a label's width (and a gap) apart.
+    let xt = match panel.x_log {
+        true => {
+            let plot_px = (width - legend_w).saturating_sub(y_area + 38).max(1) as f64;
+            let per_decade = plot_px / (x_range.1 / x_range.0).log10();
+            let labels = Ticks::log(x_range, MAX_TICKS).labels();
+            let label_px = widest(area, &labels, &tick_style) as f64 + 16.0;
+            Ticks::log_spaced(x_range, MAX_TICKS, label_px / per_decade)
+        }
+        false => Ticks::linear(x_range, MAX_TICKS),
+    };
     let mut chart = ChartBuilder::on(&plot_area)
         .margin_top(18)
         .margin_right(30)
@@ -232,16 +262,18 @@ fn draw_panel(
     let max_w = legend_w as i32 - TEXT_X - 10;
     // Draws an entry at `y`, on two lines if it does not fit on one; returns the
     // height it took.
+    let fits_at = |text: &str, size: f64| {
+        legend_area
+            .estimate_text_size(text, &font(size))
+            .is_ok_and(|(w, _)| w as i32 <= max_w)
+    };
+    // An entry that fits on one line, shrunk if need be, stays on one; a longer one
+    // wraps into lines that fit at the full size, so that its lines match.
     let entry = |y: i32, text: &str| -> Result<i32, String> {
-        let fits = legend_area
-            .estimate_text_size(text, &font(LEGEND_MIN_PX))
-            .map_err(to_msg)?
-            .0 as i32
-            <= max_w;
-        let lines = if fits {
+        let lines = if fits_at(text, LEGEND_MIN_PX) {
             vec![text.to_string()]
         } else {
-            entry_lines(text)
+            entry_lines(text, |line| fits_at(line, LEGEND_TEXT_PX))
         };
         let mut at = y;
         for line in &lines {
@@ -286,6 +318,62 @@ fn draw_panel(
 mod tests {
     use super::*;
     use crate::plot::testing::{assert_inside, files_in, ink_at_edge, png_size};
+
+    /// Every panel's y axis has a labelled tick at or below its lowest point and at or
+    /// above its highest: a convergence panel from 5e-3 down to 6.9e-4 (where 1-2-3-5
+    /// ticks of the padded range stop at 1e-3), one within a factor of 1.3, one over
+    /// four decades.
+    #[test]
+    fn labelled_ticks_bracket_every_panel_s_points() {
+        for ys in [
+            vec![5.0e-3, 2.6e-3, 1.3e-3, 6.9e-4],
+            vec![4.1e-4, 3.6e-4, 3.2e-4],
+            vec![2.3e-1, 1.1e-2, 4.0e-4, 7.7e-5],
+        ] {
+            let panel = PowerLawPanel {
+                x_log: true,
+                x_desc: "particles N".into(),
+                y_desc: "L₁ error of u".into(),
+                lines: vec![PowerLawLine {
+                    name: "a".into(),
+                    points: ys
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &y)| (800.0 * 2f64.powi(i as i32), y))
+                        .collect(),
+                    fit: None,
+                }],
+            };
+            let (_, y_range) = panel_ranges(&panel).unwrap();
+            let ticks = Ticks::log(y_range, MAX_TICKS);
+            let values = ticks.labelled();
+            let (lo, hi) = ys
+                .iter()
+                .fold((f64::INFINITY, 0.0f64), |(a, b), &y| (a.min(y), b.max(y)));
+            assert!(
+                values.first().is_some_and(|&t| t <= lo),
+                "{ys:?}: {ticks:?}"
+            );
+            assert!(values.last().is_some_and(|&t| t >= hi), "{ys:?}: {ticks:?}");
+            assert!(y_range.0 <= lo && y_range.1 >= hi);
+        }
+    }
+
+    /// A legend entry too long for its column wraps after its commas, the exponent on
+    /// a line of its own, so that nothing is cut.
+    #[test]
+    fn long_legend_entries_wrap_after_commas() {
+        let fits = |s: &str| s.chars().count() <= 20;
+        assert_eq!(
+            entry_lines("eta=1, cubic-spline, grid, k=64: p = 1.00", fits),
+            ["eta=1, cubic-spline,", "grid, k=64:", "p = 1.00"]
+        );
+        assert_eq!(
+            entry_lines("grid step: p = 1.02", |_| false),
+            ["grid step:", "p = 1.02"]
+        );
+        assert_eq!(entry_lines("N = 7200, k=3", |_| true), ["N = 7200, k=3"]);
+    }
 
     /// A scaling-like panel (rising, two finders, long names) and convergence-like
     /// panels (falling, N from 400 to 1600, where 900 and 1000 would collide): every
@@ -370,7 +458,7 @@ mod tests {
         }
         // A long name keeps its exponent: it is split before it, not cut off.
         assert_eq!(
-            entry_lines("eta=1, cubic-spline, grid: p = 1.00"),
+            entry_lines("eta=1, cubic-spline, grid: p = 1.00", |s| s.len() <= 26),
             ["eta=1, cubic-spline, grid:", "p = 1.00"]
         );
     }

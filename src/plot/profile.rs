@@ -256,7 +256,7 @@ fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
     let legend = font(LEGEND_PX).color(&BLACK);
     let part_label = "SPH particles";
     let exact_label = "exact solution";
-    let window_label = "L1 window";
+    let window_label = "L₁ window";
     let text_w = |s: &str| {
         header
             .estimate_text_size(s, &legend)

@@ -555,7 +555,7 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
         }
     }
     let title = format!(
-        "{}: L1 at t = {}{window} against where the interfaces fall in the lattice",
+        "{}: L₁ at t = {}{window} against where the interfaces fall in the lattice",
         described.scene, described.t_end
     );
     phase_spread::write_phase_spread(out, &title, rows)?;
@@ -578,7 +578,7 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
     atomic::write_atomically(&csv, convergence_csv(&series).as_bytes())
         .map_err(|e| WriteFailure::new(&csv, e))?;
     let title = format!(
-        "{}: L1 at t = {}{window} against N, with the fitted orders p of L1 ∝ N^-p",
+        "{}: L₁ at t = {}{window} against N, with the fitted orders p of L₁ ∝ N^-p",
         described.scene, described.t_end
     );
     let png = out.join("convergence.png");
