@@ -27,8 +27,9 @@
 //! and fails after: the run's left part $a$ is the number of $s$ with $P(s)$, and when
 //! every comparison is strict ($\ell_a < \rho_{k+1-a}$, $\ell_{a+1} > \rho_{k-a}$) the
 //! walk takes exactly those slots, whatever the ids. For $k \le 8$ the $k$ comparisons are
-//! one vector comparison (`Window::counted`), with no branch on the data; a tie among
-//! them leaves the slot to the slide.
+//! one vector comparison (`Window::counted`), with no branch on the data; one tie among
+//! them (the middle pair of an odd $k$ on a uniform lattice) is decided by the ids as
+//! the walk decides it, and more leave the slot to the slide.
 //! Exactly coincident particles are the one case where the run may differ from the
 //! reference's choice among equals.
 
@@ -232,20 +233,40 @@ impl Window {
 
     /// The window of slot `r` by counting (module docs), for $2 \le k \le 8$ and a slot
     /// where [`Window::plain`] holds: the number of lanes where $\ell_s < \rho_{k+1-s}$,
-    /// lane $l$ comparing $s = 8 - l$ (the lanes of $s > k$ are not looked at); `None`
-    /// where two compared distances tie. Where it is `Some`, it is the window
+    /// lane $l$ comparing $s = 8 - l$ (the lanes of $s > k$ are not looked at).
+    ///
+    /// One tie $\ell_s = \rho_{k+1-s} = d$ (the middle pair of an odd $k$ on a uniform
+    /// lattice, every slot of it) is decided by the ids, as the merge decides it, when
+    /// both sides rise strictly into it ($\ell_{s-1} < \ell_s$, $\rho_{k-s} <
+    /// \rho_{k+1-s}$): then exactly $k - 1$ slots lie nearer than $d$, the merge takes
+    /// them first, and its last step compares the two slots at $d$. `None` for two
+    /// ties or more, or a tie without that rise. Where it is `Some`, it is the window
     /// [`Window::merged`] finds.
     #[inline]
-    fn counted(position: &[f64], k: usize, r: usize) -> Option<Window> {
+    fn counted(position: &[f64], id: &[u32], k: usize, r: usize) -> Option<Window> {
         debug_assert!((1..=LANES).contains(&k));
         let looked_at = u8::MAX << (LANES - k);
-        let centre = F64x8::splat(position[r]);
+        let x = position[r];
+        let centre = F64x8::splat(x);
         let left = centre - F64x8::load_from(position, r - LANES);
         let right = F64x8::load_from(position, r + k - (LANES - 1)) - centre;
         let nearer_left = bits(left.lt(right)) & looked_at;
         let nearer_right = bits(left.gt(right)) & looked_at;
-        (nearer_left | nearer_right == looked_at).then_some(Window {
-            left: nearer_left.count_ones() as usize,
+        let ties = looked_at & !(nearer_left | nearer_right);
+        let counted = nearer_left.count_ones() as usize;
+        if ties == 0 {
+            return Some(Window { left: counted });
+        }
+        if !ties.is_power_of_two() {
+            return None;
+        }
+        // The tie's lane l compares slot r - s with slot r + t, s = 8 - l, t = k + 1 - s.
+        let s = LANES - ties.trailing_zeros() as usize;
+        let t = k + 1 - s;
+        let rises_left = s == 1 || x - position[r - s + 1] < x - position[r - s];
+        let rises_right = t == 1 || position[r + t - 1] - x < position[r + t] - x;
+        (rises_left && rises_right).then(|| Window {
+            left: counted + usize::from(id[r - s] < id[r + t]),
         })
     }
 
@@ -340,7 +361,7 @@ impl GridFinder {
                 let plain = Window::plain(position, length, k, r);
                 if s > 0 {
                     let counted = if plain && k <= LANES {
-                        Window::counted(position, k, r)
+                        Window::counted(position, id, k, r)
                     } else {
                         None
                     };
@@ -490,9 +511,11 @@ mod tests {
                         if k > LANES {
                             continue;
                         }
-                        match Window::counted(&x, k, r) {
+                        match Window::counted(&x, &id, k, r) {
                             Some(counted) => assert_eq!(counted.left, merged.left, "{at}"),
-                            None => assert!(what != "random", "{at}: undecided"),
+                            None => {
+                                assert!(what != "random" && what != "lattice", "{at}: undecided")
+                            }
                         }
                     }
                     // All but the slots within k of the drop (and the first eight).
