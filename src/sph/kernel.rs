@@ -105,6 +105,35 @@ impl Kernel for CubicSpline {
     }
 }
 
+impl CubicSpline {
+    /// The cumulative spline $S(\xi) = \int_{-\infty}^{\xi} W(s, 1)\,ds$: 0 for
+    /// $\xi \le -2$, 1 for $\xi \ge 2$, $S(-\xi) = 1 - S(\xi)$, and for $\xi \ge 0$
+    /// $$S(\xi) = 1 - \tfrac1{24}\big[(2 - \xi)_+^4 - 4 (1 - \xi)_+^4\big],$$
+    /// which is $\tfrac12$ at 0 exactly. It joins two states smoothly over
+    /// $\xi \in [-2, 2]$ ([`crate::particles`], `interface_width`).
+    pub fn cumulative(xi: f64) -> f64 {
+        let t = (2.0 - xi.abs()).max(0.0);
+        let s = (1.0 - xi.abs()).max(0.0);
+        let tail = (t * t * t * t - 4.0 * (s * s * s * s)) / 24.0;
+        if xi >= 0.0 {
+            1.0 - tail
+        } else {
+            tail
+        }
+    }
+
+    /// The excess of [`CubicSpline::cumulative`] over the unit step $H$,
+    /// $E(\xi) = \int_{-\infty}^{\xi} (S - H)\,ds
+    /// = \tfrac1{120}\big[(2 - |\xi|)_+^5 - 4 (1 - |\xi|)_+^5\big]$: even, zero for
+    /// $|\xi| \ge 2$, $\tfrac{7}{30}$ at 0, and $\int (S - H)\,d\xi = 0$, so a smoothed
+    /// jump moves no mass past its support.
+    pub fn cumulative_excess(xi: f64) -> f64 {
+        let t = (2.0 - xi.abs()).max(0.0);
+        let s = (1.0 - xi.abs()).max(0.0);
+        (t * t * t * t * t - 4.0 * (s * s * s * s * s)) / 120.0
+    }
+}
+
 /// The M6 quintic spline, rescaled to support $2h$: with $s = \tfrac32 q$,
 /// $w = \tfrac1{80}[(3 - s)_+^5 - 6(2 - s)_+^5 + 15(1 - s)_+^5]$.
 #[derive(Clone, Copy, Debug, Default)]
@@ -265,6 +294,55 @@ mod tests {
         vanishes_at_support_and_matches_derivative(QuinticSpline, "quintic spline");
         vanishes_at_support_and_matches_derivative(WendlandC2, "Wendland C2");
         vanishes_at_support_and_matches_derivative(WendlandC4, "Wendland C4");
+    }
+
+    #[test]
+    fn the_cumulative_spline_is_a_smooth_step_whose_slope_is_the_kernel() {
+        let step = CubicSpline::cumulative;
+        for xi in [-2.0, -2.5, -1e300, f64::NEG_INFINITY] {
+            assert_eq!(step(xi), 0.0, "{xi}");
+        }
+        for xi in [2.0, 2.5, 1e300, f64::INFINITY] {
+            assert_eq!(step(xi), 1.0, "{xi}");
+        }
+        assert_eq!(step(0.0), 0.5);
+        let d = 1e-6;
+        let mut last = 0.0;
+        for i in -2100..=2100 {
+            let xi = i as f64 * 1e-3;
+            let value = step(xi);
+            assert!(value >= last, "S decreases at {xi}");
+            last = value;
+            assert!(
+                (value + step(-xi) - 1.0).abs() < 1e-15,
+                "S is not odd about 1/2"
+            );
+            let slope = (step(xi + d) - step(xi - d)) / (2.0 * d);
+            let kernel = CubicSpline.value(xi.abs(), 1.0);
+            assert!(
+                (slope - kernel).abs() < 1e-8,
+                "{xi}: S' {slope}, W {kernel}"
+            );
+            // The excess over the step has S - H as its slope.
+            let excess = CubicSpline::cumulative_excess;
+            let slope = (excess(xi + d) - excess(xi - d)) / (2.0 * d);
+            let jump = if xi >= 0.0 { 1.0 } else { 0.0 };
+            if xi.abs() > 2.0 * d {
+                assert!((slope - (value - jump)).abs() < 1e-8, "{xi}: E' {slope}");
+            }
+        }
+        assert_eq!(CubicSpline::cumulative_excess(2.0), 0.0);
+        assert!((CubicSpline::cumulative_excess(0.0) - 7.0 / 30.0).abs() < 1e-16);
+        // The excess is the integral of S - H from -2: zero again at 2.
+        let n = 400_000;
+        let total: f64 = (0..n)
+            .map(|i| {
+                let xi = -2.0 + (i as f64 + 0.5) * 4.0 / n as f64;
+                step(xi) - if xi >= 0.0 { 1.0 } else { 0.0 }
+            })
+            .sum::<f64>()
+            * (4.0 / n as f64);
+        assert!(total.abs() < 1e-12, "{total}");
     }
 
     #[test]
