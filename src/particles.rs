@@ -37,11 +37,17 @@
 //! formula when two share it). Two regions give the two-state lattice bit for bit
 //! when $\varphi > 0$, and to round-off when $\varphi = 0$.
 //!
+//! With `interface_width` $w > 0$ the two states are joined over $\pm w$ left spacings
+//! by the cumulative cubic spline, on the same lattice, each particle taking its cell's
+//! mass-weighted share of the smoothed profile (`src/particles/smoothed.rs`).
+//!
 //! A sound wave ([`crate::exact::wave`]) is placed in the same way without interfaces:
 //! cell $i$ is centred on $q_i = (i + \tfrac12) w$, in the mass coordinate $M(x)$ for
 //! equal mass ($w = M(L)/N$, $x_i = M^{-1}(q_i)$) or in $x$ for equal spacing
 //! ($w = L/N$, mass $M(b) - M(a)$ of the cell $[a, b)$), and the particle has the
 //! wave's exact initial $v$ and $u$ at $x_i$.
+
+mod smoothed;
 
 use rayon::prelude::*;
 
@@ -156,6 +162,7 @@ impl Particles {
     /// read by [`crate::run`].
     pub fn from_scene(scene: &Scene) -> Particles {
         match scene.profile() {
+            Profile::TwoStates { .. } if scene.interface_width > 0.0 => smoothed::place(scene),
             Profile::TwoStates { .. } if scene.interface_phase == 0.0 => {
                 Particles::on_two_sides(scene)
             }

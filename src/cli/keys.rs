@@ -71,6 +71,13 @@ pub const KEYS: &[Key] = &[
         meaning: "fraction of a cell before the first interface",
     },
     Key {
+        key: "interface_width",
+        kind: "float",
+        default: "`0.0`",
+        range: "0, or [10⁻⁶, min(x₀, L − x₀)/(2Δx_L)]",
+        meaning: "jumps smoothed over ± this many left spacings Δx_L ([docs/scenes.md](docs/scenes.md))",
+    },
+    Key {
         key: "gamma",
         kind: "float",
         default: "`1.4`",

@@ -28,6 +28,9 @@
 //! placement so that the first interface lies a fraction $\varphi$ into a particle's
 //! cell; that particle takes the mass-weighted mix of the states ([`crate::particles`]).
 //!
+//! The optional `interface_width` $w$ of a two-state scene smooths both jumps over
+//! $\pm w$ left spacings with the cumulative cubic spline ([`crate::particles`]).
+//!
 //! The value types are in `settings`, the forms of the initial state in `profile`, the
 //! built-in scenes in `builtin`, reading, writing and overrides in `load`, the checks in
 //! `validate`, and [`SceneError`] in `error`.
@@ -44,7 +47,7 @@ use serde::{Deserialize, Serialize};
 
 pub use builtin::BUILT_IN;
 pub use error::SceneError;
-pub use profile::{Profile, Region, SoundWave, PARTICLES_PER_WAVELENGTH};
+pub use profile::{Profile, Region, SoundWave, INTERFACE_WIDTH_MIN, PARTICLES_PER_WAVELENGTH};
 pub use settings::{
     FinderKind, KernelKind, Placement, ReconstructionKind, SmoothingKind, SmoothingScale,
     SphSettings, ViscosityKind, ETA_MAX, ETA_MIN,
@@ -108,6 +111,11 @@ pub struct Scene {
     /// (default) puts them between two cells. Written out only when not 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub interface_phase: f64,
+    /// A smoothed start: the width $w$ of both jumps, in left spacings $\Delta x_L$ (each
+    /// spans $x_c \pm w \Delta x_L$, [`crate::particles`]). 0 (default) is the sharp
+    /// start. Written out only when not 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub interface_width: f64,
     /// Adiabatic index $\gamma$.
     #[serde(default = "default_gamma")]
     pub gamma: f64,
@@ -157,6 +165,19 @@ impl Scene {
     fn sides(&self) -> (f64, FluidState, FluidState) {
         let nan = FluidState::new(f64::NAN, f64::NAN, f64::NAN);
         self.two_states().unwrap_or((f64::NAN, nan, nan))
+    }
+
+    /// What a run's L1 norms are measured against when it is not the scene's own
+    /// initial state: a smoothed start (`interface_width`) is scored against the exact
+    /// solution of the sharp one. `None` otherwise.
+    pub fn l1_note(&self) -> Option<String> {
+        (self.interface_width > 0.0).then(|| {
+            format!(
+                "L1 against the exact solution of the sharp start: interface_width = {} \
+                 smooths its jumps, so the run solves a different problem",
+                self.interface_width
+            )
+        })
     }
 
     /// Mass on the left and right of the interface, $(\rho_L x_0, \rho_R (L - x_0))$,
@@ -461,6 +482,61 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("interface_phase"), "{err}");
+    }
+
+    #[test]
+    fn interface_width_is_checked_against_the_room_between_the_interfaces() {
+        let matched = Scene::load("sod-matched").unwrap();
+        assert!(!matched.to_toml().contains("interface_width"));
+        // x0 = 1 and L - x0 = 1 hold two jumps of 2 R = 2 w / 6400 each up to w = 3200.
+        for good in ["1", "1.5", "1e-6", "3200"] {
+            let scene = matched
+                .with_overrides(&[format!("interface_width={good}")])
+                .unwrap();
+            assert_eq!(scene.interface_width, good.parse::<f64>().unwrap());
+            assert!(scene.to_toml().contains("interface_width = "));
+            assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
+        }
+        for bad in ["-1", "nan", "inf", "5e-7", "3200.001", "1e9"] {
+            match matched.with_overrides(&[format!("interface_width={bad}")]) {
+                Err(SceneError::Invalid {
+                    key,
+                    value,
+                    expected,
+                }) => {
+                    assert_eq!(key, "interface_width");
+                    let (got, want) = (value.parse::<f64>().unwrap(), bad.parse::<f64>().unwrap());
+                    assert!(got == want || got.is_nan() && want.is_nan(), "{value}");
+                    assert!(expected.contains("[1e-6, 3200]"), "{bad}: {expected}");
+                }
+                other => panic!("interface_width={bad}: {other:?}"),
+            }
+        }
+        // The seed's x0 = 0.5 in a tube of 1, at the same left spacing: half the room.
+        let err = Scene::seed()
+            .with_overrides(&["interface_width=1600.5"])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("[1e-6, 1600]"), "{err}");
+        // Only two states have the interfaces it smooths.
+        let file = "name = \"f\"\nlength = 1.0\ninitial = \"state.npy\"\nt_end = 0.1\n\
+                    snapshot_every = 0.1\ninterface_width = 1.0\n";
+        let wave = Scene::load("sound-wave").unwrap().to_toml();
+        let regions = Scene::load("blast-waves").unwrap().to_toml();
+        for text in [
+            file.to_string(),
+            format!("interface_width = 1.0\n{wave}"),
+            format!("interface_width = 1.0\n{regions}"),
+            format!("interface_width = nan\n{wave}"),
+        ] {
+            match Scene::from_toml(&text, "t") {
+                Err(SceneError::Invalid { key, expected, .. }) => {
+                    assert_eq!(key, "interface_width", "{text}");
+                    assert!(expected.contains("two-state"), "{expected}");
+                }
+                other => panic!("{other:?}\n{text}"),
+            }
+        }
     }
 
     #[test]

@@ -85,6 +85,11 @@ pub enum Profile<'a> {
     File(&'a Path),
 }
 
+/// The narrowest smoothed start, in left spacings: a narrower one is the sharp start
+/// to within $10^{-6}$ of a cell, with a support radius closing on the round-off of
+/// the positions.
+pub const INTERFACE_WIDTH_MIN: f64 = 1e-6;
+
 /// Most wavelengths a tube may hold: each needs particles to resolve it.
 pub const PARTICLES_PER_WAVELENGTH: usize = 8;
 
@@ -175,6 +180,14 @@ impl Scene {
                 "applies to scenes with interfaces (two states or regions), not a wave or a file",
             ));
         }
+        if self.interface_width != 0.0 && !two {
+            return Err(invalid(
+                "interface_width",
+                self.interface_width,
+                "applies to two-state scenes (interface with [left] and [right]), \
+                 not [[region]] tables, a [wave] or a file",
+            ));
+        }
         if self.initial.is_none() && self.particles == 0 {
             return Err(invalid(
                 "particles",
@@ -222,6 +235,37 @@ impl Scene {
                 "particles",
                 self.particles,
                 &format!("too few to put a particle on both sides (split {left} | {right})"),
+            ));
+        }
+        self.validate_interface_width()
+    }
+
+    /// The support radius $R = w\,\Delta x_L$ of each smoothed jump of a two-state
+    /// scene (`interface_width` $w$ in left spacings; 0 for a sharp start).
+    pub fn interface_radius(&self) -> f64 {
+        self.interface_width * self.part_spacings().0
+    }
+
+    /// `interface_width`: 0, or wide enough to resolve and narrow enough that the jump
+    /// at $x_0$ and the one at $0 \equiv L$, each $\pm R$, neither overlap nor reach
+    /// the other interface: $2R \le \min(x_0, L - x_0)$.
+    fn validate_interface_width(&self) -> Result<(), SceneError> {
+        let width = self.interface_width;
+        if width == 0.0 {
+            return Ok(());
+        }
+        let interface = self.interface.unwrap_or(f64::NAN);
+        let spacing = self.part_spacings().0;
+        let widest = interface.min(self.length - interface) / (2.0 * spacing);
+        if !(width >= INTERFACE_WIDTH_MIN && width <= widest) {
+            return Err(invalid(
+                "interface_width",
+                width,
+                &format!(
+                    "must be 0 (a sharp start) or in [{INTERFACE_WIDTH_MIN:e}, {widest}]: in left \
+                     spacings of {spacing:e}, the jumps at interface and at 0 = length span \
+                     ± interface_width spacings each and must not overlap"
+                ),
             ));
         }
         Ok(())
