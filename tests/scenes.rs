@@ -1,6 +1,7 @@
 //! Scenes beyond two uniform states: the sound wave converges at second order as
 //! shipped, three regions run stably with no exact solution, two regions have Sod's,
-//! and bad keys of each form are refused naming the key.
+//! a smoothed start runs, restarts and sweeps, and bad keys of each form are refused
+//! naming the key.
 
 use crate::common::{sph1d, stderr};
 
@@ -422,4 +423,109 @@ fn an_initial_state_from_numpy_runs_and_bad_files_are_exit_2() {
         assert!(err.contains("file"), "{err}");
         assert!(!sweep.exists(), "{args:?}");
     }
+}
+
+#[test]
+fn a_smoothed_start_runs_restarts_sweeps_and_refuses_a_bad_width() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let args = ["run", "sod-matched", "--t-end", "0.02", "--out"];
+        let output = sph1d(&[&args[..], &[out.to_str().unwrap()], extra].concat());
+        assert!(output.status.success(), "{name}: {}", stderr(&output));
+        (out, String::from_utf8_lossy(&output.stdout).into_owned())
+    };
+    let (sharp, _) = run("sharp", &[]);
+    let (smooth, printed) = run("smooth", &["--set", "interface_width=1"]);
+    let (sharp, smooth_summary) = (
+        json(&sharp.join("summary.json")),
+        smooth.join("summary.json"),
+    );
+    let summary = json(&smooth_summary);
+    // Against the sharp problem's solution, and saying so.
+    assert_ne!(summary["l1"], sharp["l1"], "{summary}");
+    assert!(sharp.get("l1_note").is_none_or(|n| n.is_null()), "{sharp}");
+    let note = summary["l1_note"].as_str().unwrap();
+    assert!(
+        note.contains("sharp start") && note.contains("interface_width = 1"),
+        "{note}"
+    );
+    assert!(printed.contains("sharp start"), "{printed}");
+    // The snapshots carry the key, so a restart continues the smoothed run exactly.
+    let output = sph1d(&[
+        "run",
+        "--restart",
+        smooth.join("snapshot_0000.npy").to_str().unwrap(),
+        "--out",
+        dir.path().join("restart").to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let restarted = json(&dir.path().join("restart/summary.json"));
+    assert_eq!(restarted["l1"], summary["l1"]);
+    assert_eq!(restarted["steps"], summary["steps"]);
+    // A sweep over the width.
+    let sweep = dir.path().join("sweep");
+    let output = sph1d(&[
+        "sweep",
+        "sod-matched",
+        "--t-end",
+        "0.01",
+        "--vary",
+        "interface_width=0,1,1.5",
+        "--out",
+        sweep.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let csv = std::fs::read_to_string(sweep.join("sweep.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    let widths: Vec<&str> = rows.iter().map(|r| r[column("interface_width")]).collect();
+    assert_eq!(widths, ["0", "1", "1.5"]);
+    let l1: Vec<&str> = rows.iter().map(|r| r[column("l1_rho")]).collect();
+    assert!(l1[0] != l1[1] && l1[1] != l1[2], "{l1:?}");
+    assert!(rows.iter().all(|r| r[column("error")].is_empty()), "{csv}");
+    // Bad widths: exit 2 naming the key, the value and the range, nothing written.
+    let out = dir.path().join("bad");
+    for (value, words) in [
+        ("-1", ["interface_width", "-1", "[1e-6, 3200]"]),
+        ("3201", ["interface_width", "3201", "[1e-6, 3200]"]),
+        ("nan", ["interface_width", "NaN", "[1e-6, 3200]"]),
+    ] {
+        let set = format!("interface_width={value}");
+        let output = sph1d(&[
+            "run",
+            "sod-matched",
+            "--set",
+            &set,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = stderr(&output);
+        assert_eq!(output.status.code(), Some(2), "{set}: {err}");
+        for word in words {
+            assert!(err.contains(word), "{set}: `{word}` not in {err}");
+        }
+        assert!(!out.exists(), "{set}: wrote {}", out.display());
+    }
+    let output = sph1d(&[
+        "run",
+        "sound-wave",
+        "--set",
+        "interface_width=1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&output);
+    assert_eq!(output.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("interface_width") && err.contains("two-state"),
+        "{err}"
+    );
 }

@@ -230,6 +230,10 @@ struct CompareReport<'a> {
     /// The exact solution's validity time; none with a reference.
     #[serde(skip_serializing_if = "Option::is_none")]
     validity_time: Option<f64>,
+    /// What the exact solution is of, when not the run's own problem
+    /// ([`Scene::l1_note`]); none with a reference.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    l1_note: Option<String>,
     #[serde(flatten)]
     comparison: Comparison,
 }
@@ -254,7 +258,7 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         (None, _, _) => (None, ""),
     };
     let time = snapshot.meta.time;
-    let (comparison, validity_time, against) = match &args.reference {
+    let (comparison, validity_time, against, l1_note) = match &args.reference {
         Some(reference_path) => {
             let reference = read_reference(reference_path, path, &snapshot.meta)?;
             let comparison = compare_with_reference(
@@ -276,7 +280,7 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
                 reference_path.display(),
                 crate::counted(reference.particles.len(), "particle")
             );
-            (comparison, None, against)
+            (comparison, None, against, None)
         }
         None => {
             let solution = diagnostics::exact_solution(&scene)?;
@@ -284,7 +288,12 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
                 .with_context(|| {
                     format!("cannot compare {} with the exact solution", path.display())
                 })?;
-            (comparison, Some(solution.validity_time()), String::new())
+            (
+                comparison,
+                Some(solution.validity_time()),
+                String::new(),
+                scene.l1_note(),
+            )
         }
     };
     let report = CompareReport {
@@ -292,6 +301,7 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         scene: &scene.name,
         reference: args.reference.as_ref().map(|r| r.display().to_string()),
         validity_time,
+        l1_note: l1_note.clone(),
         comparison,
     };
     let out = args.out.clone().unwrap_or_else(|| sibling(path, "l1.json"));
@@ -318,6 +328,9 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         l1.p,
         l1.u
     );
+    if let Some(note) = l1_note {
+        crate::say!("  {note}");
+    }
     crate::note!("wrote {}", out.display());
     Ok(())
 }

@@ -235,8 +235,8 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
         summary.energy_relative_change,
         summary.momentum_relative_change
     );
-    match (&summary.l1, &summary.l1_note) {
-        (Some(l1), _) => crate::say!(
+    if let Some(l1) = &summary.l1 {
+        crate::say!(
             "  L1 against the exact solution{}: rho {:.4e}, v {:.4e}, p {:.4e}, u {:.4e}",
             summary
                 .l1_window
@@ -246,9 +246,10 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
             l1.v,
             l1.p,
             l1.u
-        ),
-        (None, Some(note)) => crate::say!("  {note}"),
-        (None, None) => {}
+        );
+    }
+    if let Some(note) = &summary.l1_note {
+        crate::say!("  {note}");
     }
     crate::say!(
         "  {} ({:.3} GB/s), conservation.csv and summary.json in {}",

@@ -65,7 +65,10 @@ pub struct RunSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub l1_window: Option<Window>,
     /// Why `l1` is missing (the end time is past the exact solution's validity, or the
-    /// scene has no exact solution).
+    /// scene has no exact solution), or, with `l1`, that it is against another problem
+    /// than the run's ([`Scene::l1_note`]: a smoothed start).
+    ///
+    /// [`Scene::l1_note`]: crate::scene::Scene::l1_note
     #[serde(skip_serializing_if = "Option::is_none")]
     pub l1_note: Option<String>,
     /// The snapshot this run was restarted from, if any; the initial values above are
@@ -118,7 +121,7 @@ pub(super) fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
         .and_then(|[lower, upper]| Window::new(lower, upper).ok());
     let (l1, l1_note) =
         match diagnostics::compare(scene, &simulation.particles, simulation.time, window) {
-            Ok(comparison) => (Some(comparison.l1), None),
+            Ok(comparison) => (Some(comparison.l1), scene.l1_note()),
             Err(error) => (None, Some(format!("no L1 norms: {error}"))),
         };
     let (initial, finals) = (record.initial, simulation.particles.totals());

@@ -113,7 +113,9 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
                     None => record.extend(std::iter::repeat_n(String::new(), 4)),
                 }
                 record.push(front.binary_search(&i).is_ok().to_string());
-                record.push(r.l1_note.unwrap_or_default());
+                // A note beside L1 norms (a smoothed start) is no error.
+                let error = r.l1_note.filter(|_| r.l1.is_none());
+                record.push(error.unwrap_or_default());
             }
             None => {
                 record.extend(std::iter::repeat_n(String::new(), 8));
