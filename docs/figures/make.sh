@@ -3,8 +3,8 @@
 # the tables of docs/accuracy.md, docs/time-step.md and docs/studies.md into
 # output/figures/tables.md (the runs stay in output/figures/). PARTS (default: all, in
 # this order): profiles scaling convergence sweep-sod sweep-kernels sweep-density
-# sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro smooth
-# blast; each writes
+# sweep-reconstruction sweep-options sweep-eta time-step recommended phase width toro
+# smooth blast; each writes
 # output/figures/tables-PART.md, and tables.md joins them. REDRAW=1 redraws the sweep
 # figures from the sweeps already run (after a change to the plotting code), and runs
 # only those not run yet.
@@ -20,8 +20,8 @@ work=output/figures
 mkdir -p "$work"
 parts=("$@")
 [ ${#parts[@]} -gt 0 ] || parts=(profiles scaling convergence sweep-sod sweep-kernels
-  sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended phase toro
-  smooth blast)
+  sweep-density sweep-reconstruction sweep-options sweep-eta time-step recommended phase width
+  toro smooth blast)
 
 out=/dev/null
 # sod-matched's density-mode settings (docs/accuracy.md, "Recommended settings"), the
@@ -169,6 +169,24 @@ phase() { # docs/accuracy.md, "Where the interface falls"
         l1_v_mean l1_v_min l1_v_max l1_p_mean l1_p_min l1_p_max l1_u_mean l1_u_min l1_u_max |
         tail -n +3 | sed "s/^|/| $scene |/"
     done; echo; } >>"$out"
+}
+
+width() { # docs/accuracy.md, "A smoothed start"
+  local columns=(steps l1_rho l1_v l1_p l1_u)
+  sweep "$work/width" sod-matched --vary interface_width=0,0.5,1,1.5,2
+  table "sod-matched: interface width" "$work/width/sweep.csv" interface_width "${columns[@]}"
+  { echo "### sod-matched: smoothed against sharp start at t = 0"; echo
+    numpy docs/figures/width_start.py "$work"/width/shard/runs/*/snapshot_0000.npy; echo; } >>"$out"
+  # The same profiles at 4 times the particles: 4 times as many of its spacings.
+  sweep "$work/width-28800" sod-matched --particles 28800 --vary interface_width=0,2,4,6,8
+  table "sod-matched, N = 28800: interface width" "$work/width-28800/sweep.csv" \
+    interface_width "${columns[@]}"
+  sweep "$work/width-phase" sod-matched --vary interface_width=0,1,2 \
+    --vary interface_phase=0,0.25,0.5,0.75
+  table "sod-matched: interface width and phase" "$work/width-phase/sweep.csv" \
+    interface_width interface_phase steps l1_rho
+  table "sod-matched: interface width, spread over the phase" \
+    "$work/width-phase/phase_spread.csv" interface_width l1_rho_mean l1_rho_min l1_rho_max
 }
 
 toro() { # docs/accuracy.md: Toro's tests with their built-in settings
