@@ -158,7 +158,10 @@ fn a_read_only_file_system_is_exit_1_for_every_command() {
         commands.len(),
         "{text}"
     );
-    assert!(!text.contains("at path"), "a temporary name is shown: {text}");
+    assert!(
+        !text.contains("at path"),
+        "a temporary name is shown: {text}"
+    );
 }
 
 /// A lock file that cannot be opened (a folder of that name) stops a run and a sweep
