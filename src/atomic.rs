@@ -146,7 +146,7 @@ pub enum AtomicWriteError {
     #[error(transparent)]
     Refused(#[from] DestinationError),
     /// The temporary file could not be created in the destination's folder.
-    #[error("cannot create a temporary file in `{}`", folder.display())]
+    #[error("cannot create a temporary file in `{}` for `{}`", folder.display(), path.display())]
     CreateTemporary {
         /// The destination.
         path: PathBuf,

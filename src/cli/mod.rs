@@ -222,6 +222,13 @@ impl WriteFailure {
                 | crate::atomic::AtomicWriteError::Refused(
                     crate::atomic::DestinationError::Inspect { source, .. },
                 ) => source.into(),
+                crate::atomic::AtomicWriteError::CreateTemporary { folder, source, .. } => {
+                    let text = format!(
+                        "cannot create a temporary file in `{}`: {source}",
+                        folder.display()
+                    );
+                    std::io::Error::new(source.kind(), text).into()
+                }
                 other => other.into(),
             },
             Err(source) => source,
