@@ -51,6 +51,10 @@ impl ConvergenceSeries {
             self.finder.name().to_string(),
         ];
         for (key, value) in &self.varied {
+            // A varied eta is the smoothing scale already named first.
+            if key == "sph.eta" && matches!(self.smoothing, SmoothingScale::Eta(_)) {
+                continue;
+            }
             let key = key.strip_prefix("sph.").unwrap_or(key);
             parts.push(format!("{key}={value}"));
         }
@@ -149,4 +153,34 @@ pub fn panels(series: &[ConvergenceSeries]) -> Vec<PowerLawPanel> {
                 .collect(),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A series that varies eta names it once, as its smoothing scale; other varied
+    /// keys follow the kernel and finder.
+    #[test]
+    fn a_varied_eta_is_named_once() {
+        let series = |varied: &[(&str, &str)]| ConvergenceSeries {
+            smoothing: SmoothingScale::Eta(1.6),
+            kernel: KernelKind::WendlandC4,
+            finder: FinderKind::Grid,
+            varied: varied
+                .iter()
+                .map(|&(k, v)| (k.to_string(), v.to_string()))
+                .collect(),
+            points: Default::default(),
+            fits: [None; 4],
+        };
+        assert_eq!(
+            series(&[("sph.eta", "1.6")]).name(),
+            "eta=1.6, wendland-c4, grid"
+        );
+        assert_eq!(
+            series(&[("sph.eta", "1.6"), ("sph.smoothing_tolerance", "1e-13")]).name(),
+            "eta=1.6, wendland-c4, grid, smoothing_tolerance=1e-13"
+        );
+    }
 }
