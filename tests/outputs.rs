@@ -7,21 +7,30 @@ use std::process::Command;
 
 use crate::common::{sph1d, stderr};
 
+/// The options of a small run: N = 400, k = 16, to t = 0.01.
+const SMALL: [&str; 6] = ["--particles", "400", "--neighbors", "16", "--t-end", "0.01"];
+
+/// `command sod` (run or sweep) of a small run into `out`, quietly.
+fn small(command: &str, out: &Path) -> std::process::Output {
+    let mut args = vec![command, "sod", "--quiet", "--out", out.to_str().unwrap()];
+    args.extend(SMALL);
+    sph1d(&args)
+}
+
 /// The commands that write, each given `out` as its output (a folder, or a file for
 /// `plot`, `exact` and `compare`), with `snapshot` an existing snapshot.
 fn writing_commands(out: &Path, snapshot: &Path) -> Vec<(&'static str, Vec<String>)> {
     let out = out.to_str().unwrap();
     let snapshot = snapshot.to_str().unwrap().to_string();
-    let small = ["--particles", "400", "--neighbors", "16", "--t-end", "0.01"];
     let words = |words: &[&str]| words.iter().map(|w| w.to_string()).collect::<Vec<_>>();
     vec![
         (
             "run",
-            words(&[&["run", "sod", "-q", "--out", out][..], &small].concat()),
+            words(&[&["run", "sod", "-q", "--out", out][..], &SMALL].concat()),
         ),
         (
             "sweep",
-            words(&[&["sweep", "sod", "-q", "--out", out][..], &small].concat()),
+            words(&[&["sweep", "sod", "-q", "--out", out][..], &SMALL].concat()),
         ),
         (
             "scaling",
@@ -67,19 +76,7 @@ fn writing_commands(out: &Path, snapshot: &Path) -> Vec<(&'static str, Vec<Strin
 /// A small finished run, for the commands that read a snapshot.
 fn snapshot_of_a_small_run(dir: &Path) -> std::path::PathBuf {
     let run = dir.join("run");
-    let output = sph1d(&[
-        "run",
-        "sod",
-        "--particles",
-        "400",
-        "--neighbors",
-        "16",
-        "--t-end",
-        "0.01",
-        "--quiet",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
+    let output = small("run", &run);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
     run.join("snapshot_0001.npy")
 }
@@ -172,19 +169,7 @@ fn a_lock_file_that_cannot_be_opened_gives_its_cause() {
     for command in ["run", "sweep"] {
         let out = dir.path().join(command);
         std::fs::create_dir_all(out.join(".sph1d.lock")).unwrap();
-        let output = sph1d(&[
-            command,
-            "sod",
-            "--particles",
-            "400",
-            "--neighbors",
-            "16",
-            "--t-end",
-            "0.01",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let output = small(command, &out);
         let err = stderr(&output);
         assert_eq!(output.status.code(), Some(1), "{command}: {err}");
         assert!(
