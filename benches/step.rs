@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use sph1d::scene::Scene;
-use sph1d::sph::hydro::{self, ForceWorkspace, Viscosity};
+use sph1d::sph::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
 use sph1d::sph::kernel::CubicSpline;
 use sph1d::sph::neighbors::{GridFinder, NeighborFinder, SupportCounts};
 use sph1d::step::Simulation;
@@ -118,15 +118,31 @@ fn passes(c: &mut Criterion) {
         let mut workspace = ForceWorkspace::default();
         group.bench_with_input(BenchmarkId::new("forces", n), &n, |b, _| {
             b.iter(|| {
-                let views = hydro::force_views::<()>(&mut p, &counts, k, length);
+                let input = ForceInput {
+                    position: &p.position,
+                    velocity: &p.velocity,
+                    mass: &p.mass,
+                    density: &p.density,
+                    pressure: &p.pressure,
+                    sound_speed: &p.sound_speed,
+                    smoothing_length: &p.smoothing_length,
+                    slots_per_side: k,
+                    length,
+                };
+                let output = ForceOutput {
+                    acceleration: &mut p.acceleration,
+                    energy_rate: &mut p.energy_rate,
+                    signal_velocity: &mut p.signal_velocity,
+                };
                 hydro::forces_into(
                     &CubicSpline,
                     &viscosity,
                     &sph1d::sph::hydro::ConstantViscosity,
                     &sph1d::sph::hydro::AveragedGradient,
-                    &views.input,
+                    &input,
+                    &counts,
                     &mut workspace,
-                    views.output,
+                    output,
                 )
             })
         });

@@ -9,7 +9,7 @@
 use std::time::Instant;
 
 use sph1d::scene::Scene;
-use sph1d::sph::hydro::{self, ForceWorkspace, Viscosity};
+use sph1d::sph::hydro::{self, ForceInput, ForceOutput, ForceWorkspace, Viscosity};
 use sph1d::sph::hydro::{AveragedGradient, ConstantViscosity};
 use sph1d::sph::kernel::CubicSpline;
 use sph1d::sph::neighbors::SupportCounts;
@@ -66,15 +66,31 @@ fn main() {
     let mut times = Vec::with_capacity(repeats);
     for _ in 0..repeats {
         let start = Instant::now();
-        let views = hydro::force_views::<()>(&mut p, &counts, k, length);
+        let input = ForceInput {
+            position: &p.position,
+            velocity: &p.velocity,
+            mass: &p.mass,
+            density: &p.density,
+            pressure: &p.pressure,
+            sound_speed: &p.sound_speed,
+            smoothing_length: &p.smoothing_length,
+            slots_per_side: k,
+            length,
+        };
+        let output = ForceOutput {
+            acceleration: &mut p.acceleration,
+            energy_rate: &mut p.energy_rate,
+            signal_velocity: &mut p.signal_velocity,
+        };
         hydro::forces_into(
             &CubicSpline,
             &viscosity,
             &ConstantViscosity,
             &AveragedGradient,
-            &views.input,
+            &input,
+            &counts,
             &mut workspace,
-            views.output,
+            output,
         );
         times.push(start.elapsed().as_secs_f64());
     }

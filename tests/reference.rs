@@ -425,14 +425,12 @@ fn forces_fast<K: Kernel, S: PairViscosityScale>(
         sound_speed: &s.sound_speed,
         smoothing_length: &s.smoothing_length,
         slots_per_side: s.slots_per_side(),
-        counts: &counts,
         length: s.length,
     };
     let output = ForceOutput {
         acceleration: &mut acceleration,
         energy_rate: &mut energy_rate,
         signal_velocity: &mut signal,
-        then: None,
     };
     fn run<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         kernel: &K,
@@ -440,27 +438,38 @@ fn forces_fast<K: Kernel, S: PairViscosityScale>(
         scale: &S,
         pressure: &G,
         input: &ForceInput,
+        counts: &SupportCounts,
         output: ForceOutput,
     ) {
         let mut workspace = ForceWorkspace::default();
-        let _: Option<()> = hydro::forces_into(
+        hydro::forces_into(
             kernel,
             viscosity,
             scale,
             pressure,
             input,
+            counts,
             &mut workspace,
             output,
         );
     }
     match form {
-        Form::AveragedGradient => run(kernel, viscosity, scale, &AveragedGradient, &input, output),
+        Form::AveragedGradient => run(
+            kernel,
+            viscosity,
+            scale,
+            &AveragedGradient,
+            &input,
+            &counts,
+            output,
+        ),
         Form::GradH => run(
             kernel,
             viscosity,
             scale,
             &GradH { omega: &s.omega },
             &input,
+            &counts,
             output,
         ),
     }
@@ -799,11 +808,13 @@ fn conductivity_matches_all_pairs() {
                     alpha_u,
                     signal,
                     &around,
-                    &s.velocity,
-                    &s.mass,
-                    &s.density,
-                    &s.pressure,
-                    &s.specific_energy,
+                    &dissipation::ConductivityInput {
+                        velocity: &s.velocity,
+                        mass: &s.mass,
+                        density: &s.density,
+                        pressure: &s.pressure,
+                        specific_energy: &s.specific_energy,
+                    },
                     &mut energy_rate,
                 );
                 let reference: Vec<Sum> = (0..s.len())

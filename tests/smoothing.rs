@@ -173,7 +173,6 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             sound_speed: &sound_speed,
             smoothing_length: &h,
             slots_per_side: slots,
-            counts: &counts,
             length,
         };
         let (mut a, mut dudt, mut vsig) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -183,12 +182,16 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
                 acceleration: &mut a,
                 energy_rate: &mut dudt,
                 signal_velocity: &mut vsig,
-                then: None,
             },
         );
         a
     };
-    fn forces<G: PairPressure>(pressure: &G, input: &ForceInput, output: ForceOutput) {
+    fn forces<G: PairPressure>(
+        pressure: &G,
+        input: &ForceInput,
+        counts: &SupportCounts,
+        output: ForceOutput,
+    ) {
         let inviscid = Viscosity {
             alpha: 0.0,
             beta: 0.0,
@@ -200,12 +203,15 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             &sph1d::sph::hydro::ConstantViscosity,
             pressure,
             input,
+            counts,
             &mut ForceWorkspace::default(),
             output,
         );
     }
-    let grad_h = accelerations(&|input, output| forces(&GradH { omega: &omega }, input, output));
-    let averaged = accelerations(&|input, output| forces(&AveragedGradient, input, output));
+    let grad_h =
+        accelerations(&|input, output| forces(&GradH { omega: &omega }, input, &counts, output));
+    let averaged =
+        accelerations(&|input, output| forces(&AveragedGradient, input, &counts, output));
     let (mut worst_grad_h, mut worst_averaged) = (0.0f64, 0.0f64);
     let delta = 1e-3 * dx;
     for i in (0..n).step_by(7) {

@@ -177,7 +177,7 @@ fn measure(scene: &Scene, steps: usize) -> anyhow::Result<(ScalingRow, f64)> {
     for _ in 0..steps {
         step_seconds.push(step(&mut simulation)?);
     }
-    let mut finder: Box<dyn neighbors::NeighborFinder> = scene.sph.finder.into();
+    let finder: Box<dyn neighbors::NeighborFinder> = scene.sph.finder.into();
     let p = &simulation.particles;
     let mut smoothing_length = vec![0.0; p.len()];
     let mut search_seconds = Vec::with_capacity(steps);

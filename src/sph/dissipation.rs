@@ -370,73 +370,65 @@ impl ViscositySwitch {
         dt: f64,
         alpha: &mut [f64],
     ) {
+        let block = crate::PAR_MIN_LEN;
+        alpha
+            .par_chunks_mut(block)
+            .enumerate()
+            .for_each(|(b, alpha)| self.evolve_of(kernel, around, state, dt, b * block, alpha));
+    }
+
+    /// [`ViscositySwitch::evolve_into`] of the slots `first .. first + alpha.len()`,
+    /// whose $\alpha_i$ are `alpha`.
+    #[inline(always)]
+    pub fn evolve_of<K: Kernel>(
+        &self,
+        kernel: &K,
+        around: &Neighbourhood,
+        state: &SwitchInput,
+        dt: f64,
+        first: usize,
+        alpha: &mut [f64],
+    ) {
+        let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
         match self.rule {
+            // The backward-Euler step.
             SwitchRule::MorrisMonaghan => {
-                self.morris_monaghan_into(kernel, around, state, dt, alpha)
-            }
-            SwitchRule::CullenDehnen => self.cullen_dehnen_into(kernel, around, state, dt, alpha),
-        }
-    }
-
-    /// The Morris & Monaghan backward-Euler step.
-    fn morris_monaghan_into<K: Kernel>(
-        &self,
-        kernel: &K,
-        around: &Neighbourhood,
-        state: &SwitchInput,
-        dt: f64,
-        alpha: &mut [f64],
-    ) {
-        let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
-        alpha
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN)
-            .for_each(|(i, a)| {
-                let h = around.smoothing_length[i];
-                let divergence = velocity_divergence(kernel, around, state, i);
-                let source = (-divergence).max(0.0);
-                let inverse_tau = decay * state.sound_speed[i] / h;
-                *a = (*a + dt * (alpha_min * inverse_tau + source * alpha_max))
-                    / (1.0 + dt * (inverse_tau + source));
-            });
-    }
-
-    /// The Cullen & Dehnen step: $\alpha_{\rm loc}$ from the rate of change of the
-    /// divergence, a jump up to it or an exponential decay towards it.
-    fn cullen_dehnen_into<K: Kernel>(
-        &self,
-        kernel: &K,
-        around: &Neighbourhood,
-        state: &SwitchInput,
-        dt: f64,
-        alpha: &mut [f64],
-    ) {
-        let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
-        alpha
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN)
-            .for_each(|(i, a)| {
-                let h = around.smoothing_length[i];
-                let divergence_rate = divergence_rate(kernel, around, state, i);
-                let shock = (-divergence_rate).max(0.0);
-                let signal = 0.5 * state.signal_velocity[i];
-                let support = SUPPORT * h;
-                let h2_shock = support * support * shock;
-                let alpha_local = if h2_shock > 0.0 {
-                    alpha_max * h2_shock / (signal * signal + h2_shock)
-                } else {
-                    0.0
-                };
-                let next = if *a < alpha_local {
-                    alpha_local
-                } else {
+                for (s, a) in alpha.iter_mut().enumerate() {
+                    let i = first + s;
+                    let h = around.smoothing_length[i];
+                    let divergence = velocity_divergence(kernel, around, state, i);
+                    let source = (-divergence).max(0.0);
                     let inverse_tau = decay * state.sound_speed[i] / h;
-                    alpha_local + (*a - alpha_local) * (-dt * inverse_tau).exp()
-                };
-                *a = next.clamp(alpha_min, alpha_max);
-            });
+                    *a = (*a + dt * (alpha_min * inverse_tau + source * alpha_max))
+                        / (1.0 + dt * (inverse_tau + source));
+                }
+            }
+            // alpha_loc from the rate of change of the divergence, a jump up to it or an
+            // exponential decay towards it.
+            SwitchRule::CullenDehnen => {
+                for (s, a) in alpha.iter_mut().enumerate() {
+                    let i = first + s;
+                    let h = around.smoothing_length[i];
+                    let divergence_rate = divergence_rate(kernel, around, state, i);
+                    let shock = (-divergence_rate).max(0.0);
+                    let signal = 0.5 * state.signal_velocity[i];
+                    let support = SUPPORT * h;
+                    let h2_shock = support * support * shock;
+                    let alpha_local = if h2_shock > 0.0 {
+                        alpha_max * h2_shock / (signal * signal + h2_shock)
+                    } else {
+                        0.0
+                    };
+                    let next = if *a < alpha_local {
+                        alpha_local
+                    } else {
+                        let inverse_tau = decay * state.sound_speed[i] / h;
+                        alpha_local + (*a - alpha_local) * (-dt * inverse_tau).exp()
+                    };
+                    *a = next.clamp(alpha_min, alpha_max);
+                }
+            }
+        }
     }
 }
 
@@ -448,13 +440,26 @@ pub fn velocity_gradients_into<K: Kernel>(
     velocity: &[f64],
     gradient: &mut [f64],
 ) {
+    let block = crate::PAR_MIN_LEN;
     gradient
-        .par_iter_mut()
+        .par_chunks_mut(block)
         .enumerate()
-        .with_min_len(crate::PAR_MIN_LEN)
-        .for_each(|(i, g)| {
-            [*g] = linear_gradients(kernel, around, mass, [velocity], i);
-        });
+        .for_each(|(b, g)| velocity_gradients_of(kernel, around, mass, velocity, b * block, g));
+}
+
+/// [`velocity_gradients_into`] of the slots `first .. first + gradient.len()`.
+#[inline(always)]
+pub fn velocity_gradients_of<K: Kernel>(
+    kernel: &K,
+    around: &Neighbourhood,
+    mass: &[f64],
+    velocity: &[f64],
+    first: usize,
+    gradient: &mut [f64],
+) {
+    for (s, g) in gradient.iter_mut().enumerate() {
+        [*g] = linear_gradients(kernel, around, mass, [velocity], first + s);
+    }
 }
 
 /// The signal velocity $v^u_{ij}$ of the conductivity (module docs), the scene's
@@ -479,41 +484,76 @@ pub enum ConductivitySignal {
     Velocity,
 }
 
+/// What the conductivity reads of every slot.
+#[derive(Clone, Copy, Debug)]
+pub struct ConductivityInput<'a> {
+    /// Velocities.
+    pub velocity: &'a [f64],
+    /// Masses.
+    pub mass: &'a [f64],
+    /// Densities.
+    pub density: &'a [f64],
+    /// Pressures.
+    pub pressure: &'a [f64],
+    /// Specific energies.
+    pub specific_energy: &'a [f64],
+}
+
 /// Adds the conductivity term with coefficient `alpha_u` and the signal velocity
 /// `signal` to `energy_rate`.
-#[allow(clippy::too_many_arguments)]
 pub fn add_conductivity<K: Kernel>(
     kernel: &K,
     alpha_u: f64,
     signal: ConductivitySignal,
     around: &Neighbourhood,
-    velocity: &[f64],
-    mass: &[f64],
-    density: &[f64],
-    pressure: &[f64],
-    specific_energy: &[f64],
+    state: &ConductivityInput,
     energy_rate: &mut [f64],
 ) {
+    let block = crate::PAR_MIN_LEN;
     energy_rate
-        .par_iter_mut()
+        .par_chunks_mut(block)
         .enumerate()
-        .with_min_len(crate::PAR_MIN_LEN)
-        .for_each(|(i, dudt)| {
-            let h = around.smoothing_length[i];
-            let (rho, p, u, v) = (density[i], pressure[i], specific_energy[i], velocity[i]);
-            let mut sum = 0.0;
-            around.for_each_pair(i, |j, dx, r| {
-                let hj = around.smoothing_length[j];
-                let dw = 0.5 * (kernel.derivative(r, h) + kernel.derivative(r, hj));
-                let rho_mean = 0.5 * (rho + density[j]);
-                let signal = match signal {
-                    ConductivitySignal::Pressure => ((p - pressure[j]).abs() / rho_mean).sqrt(),
-                    ConductivitySignal::Velocity => (-(v - velocity[j]) * dx / r).max(0.0),
-                };
-                sum += mass[j] / rho_mean * signal * (u - specific_energy[j]) * dw;
-            });
-            *dudt += 0.5 * alpha_u * sum;
+        .for_each(|(b, dudt)| {
+            add_conductivity_of(kernel, alpha_u, signal, around, state, b * block, dudt)
         });
+}
+
+/// [`add_conductivity`] for the slots `first .. first + energy_rate.len()`, whose
+/// $du/dt$ are `energy_rate`.
+#[inline(always)]
+pub fn add_conductivity_of<K: Kernel>(
+    kernel: &K,
+    alpha_u: f64,
+    signal: ConductivitySignal,
+    around: &Neighbourhood,
+    state: &ConductivityInput,
+    first: usize,
+    energy_rate: &mut [f64],
+) {
+    let ConductivityInput {
+        velocity,
+        mass,
+        density,
+        pressure,
+        specific_energy,
+    } = *state;
+    for (s, dudt) in energy_rate.iter_mut().enumerate() {
+        let i = first + s;
+        let h = around.smoothing_length[i];
+        let (rho, p, u, v) = (density[i], pressure[i], specific_energy[i], velocity[i]);
+        let mut sum = 0.0;
+        around.for_each_pair(i, |j, dx, r| {
+            let hj = around.smoothing_length[j];
+            let dw = 0.5 * (kernel.derivative(r, h) + kernel.derivative(r, hj));
+            let rho_mean = 0.5 * (rho + density[j]);
+            let signal = match signal {
+                ConductivitySignal::Pressure => ((p - pressure[j]).abs() / rho_mean).sqrt(),
+                ConductivitySignal::Velocity => (-(v - velocity[j]) * dx / r).max(0.0),
+            };
+            sum += mass[j] / rho_mean * signal * (u - specific_energy[j]) * dw;
+        });
+        *dudt += 0.5 * alpha_u * sum;
+    }
 }
 
 #[cfg(test)]

@@ -490,6 +490,35 @@ pub struct Solved<'a> {
     pub counts: &'a mut SupportCounts,
 }
 
+/// [`Solved`] for the slots of a range: one entry per slot of the range each.
+pub struct SolvedSlots<'a> {
+    /// $h_i$: the starting guesses on entry, the solutions on return.
+    pub smoothing_length: &'a mut [f64],
+    /// $\rho_i(h_i)$.
+    pub density: &'a mut [f64],
+    /// $\Omega_i$.
+    pub omega: &'a mut [f64],
+    /// $b_i$.
+    pub before: &'a mut [u32],
+    /// $a_i$.
+    pub after: &'a mut [u32],
+}
+
+/// What the solve of a range of slots found, combined with another range's: the
+/// largest supports and $h$, the counts added; the first failing slot.
+fn combined(a: Result<Summary, Failure>, b: Result<Summary, Failure>) -> Result<Summary, Failure> {
+    match (a, b) {
+        (Ok(a), Ok(b)) => Ok(Summary {
+            slots_per_side: a.slots_per_side.max(b.slots_per_side),
+            max_smoothing_length: a.max_smoothing_length.max(b.max_smoothing_length),
+            iterations: a.iterations + b.iterations,
+            bisections: a.bisections + b.bisections,
+        }),
+        (Err(a), Err(b)) => Err(if a.slot <= b.slot { a } else { b }),
+        (Err(e), Ok(_)) | (Ok(_), Err(e)) => Err(e),
+    }
+}
+
 /// Solves every slot into `solved`. On failure the first failing slot is reported and
 /// the outputs are partly updated.
 pub fn solve_into<K: Kernel>(
@@ -507,7 +536,44 @@ pub fn solve_into<K: Kernel>(
         counts,
     } = solved;
     counts.resize(position.len());
-    let none = || Ok(Summary::default());
+    let block = crate::PAR_MIN_LEN;
+    smoothing_length
+        .par_chunks_mut(block)
+        .zip(density.par_chunks_mut(block))
+        .zip(omega.par_chunks_mut(block))
+        .zip(counts.before.par_chunks_mut(block))
+        .zip(counts.after.par_chunks_mut(block))
+        .enumerate()
+        .map(
+            |(b, ((((smoothing_length, density), omega), before), after))| {
+                let slots = SolvedSlots {
+                    smoothing_length,
+                    density,
+                    omega,
+                    before,
+                    after,
+                };
+                solve_of(kernel, constraint, position, mass, length, b * block, slots)
+            },
+        )
+        .reduce(|| Ok(Summary::default()), combined)
+}
+
+/// [`solve_into`] of the slots `first .. first + solved.smoothing_length.len()`
+/// (`first` a multiple of [`LANES`]), eight at a time where they can go together: the
+/// same results slot for slot, whatever the range. On failure the range's first failing
+/// slot is reported.
+#[inline(always)]
+pub fn solve_of<K: Kernel>(
+    kernel: &K,
+    constraint: Constraint,
+    position: &[f64],
+    mass: &[f64],
+    length: f64,
+    first: usize,
+    solved: SolvedSlots<'_>,
+) -> Result<Summary, Failure> {
+    debug_assert_eq!(first % LANES, 0);
     let add = |summary: Summary, solution: &Solution| Summary {
         slots_per_side: summary
             .slots_per_side
@@ -516,63 +582,59 @@ pub fn solve_into<K: Kernel>(
         iterations: summary.iterations + u64::from(solution.iterations),
         bisections: summary.bisections + u64::from(solution.bisections),
     };
-    smoothing_length
-        .par_chunks_mut(LANES)
-        .zip(density.par_chunks_mut(LANES))
-        .zip(omega.par_chunks_mut(LANES))
-        .zip(counts.before.par_chunks_mut(LANES))
-        .zip(counts.after.par_chunks_mut(LANES))
+    let mut summary = Summary::default();
+    let SolvedSlots {
+        smoothing_length,
+        density,
+        omega,
+        before,
+        after,
+    } = solved;
+    for (group, ((((h, rho), om), before), after)) in smoothing_length
+        .chunks_mut(LANES)
+        .zip(density.chunks_mut(LANES))
+        .zip(omega.chunks_mut(LANES))
+        .zip(before.chunks_mut(LANES))
+        .zip(after.chunks_mut(LANES))
         .enumerate()
-        .with_min_len(crate::PAR_MIN_LEN / LANES)
-        .map(|(group, ((((h, rho), om), before), after))| {
-            let i0 = group * LANES;
-            let mut summary = Summary::default();
-            let together = match <&[f64; LANES]>::try_from(&*h) {
-                Ok(guess) => solve_group(
-                    kernel,
-                    constraint,
-                    position,
-                    mass,
-                    length,
-                    i0,
-                    F64x8::load(guess),
-                ),
-                Err(_) => None,
-            };
-            if let Some(solutions) = together {
-                for (l, solution) in solutions.iter().enumerate() {
-                    h[l] = solution.smoothing_length;
-                    rho[l] = solution.density;
-                    om[l] = solution.omega;
-                    (before[l], after[l]) = solution.support;
-                    summary = add(summary, solution);
-                }
-                return Ok(summary);
-            }
-            for l in 0..h.len() {
-                let solution = solve(kernel, constraint, position, mass, length, i0 + l, h[l])
-                    .map_err(|error| Failure {
-                        slot: i0 + l,
-                        error,
-                    })?;
+    {
+        let i0 = first + group * LANES;
+        let together = match <&[f64; LANES]>::try_from(&*h) {
+            Ok(guess) => solve_group(
+                kernel,
+                constraint,
+                position,
+                mass,
+                length,
+                i0,
+                F64x8::load(guess),
+            ),
+            Err(_) => None,
+        };
+        if let Some(solutions) = together {
+            for (l, solution) in solutions.iter().enumerate() {
                 h[l] = solution.smoothing_length;
                 rho[l] = solution.density;
                 om[l] = solution.omega;
                 (before[l], after[l]) = solution.support;
-                summary = add(summary, &solution);
+                summary = add(summary, solution);
             }
-            Ok(summary)
-        })
-        .reduce(none, |a: Result<Summary, Failure>, b| match (a, b) {
-            (Ok(a), Ok(b)) => Ok(Summary {
-                slots_per_side: a.slots_per_side.max(b.slots_per_side),
-                max_smoothing_length: a.max_smoothing_length.max(b.max_smoothing_length),
-                iterations: a.iterations + b.iterations,
-                bisections: a.bisections + b.bisections,
-            }),
-            (Err(a), Err(b)) => Err(if a.slot <= b.slot { a } else { b }),
-            (Err(e), Ok(_)) | (Ok(_), Err(e)) => Err(e),
-        })
+            continue;
+        }
+        for l in 0..h.len() {
+            let solution = solve(kernel, constraint, position, mass, length, i0 + l, h[l])
+                .map_err(|error| Failure {
+                    slot: i0 + l,
+                    error,
+                })?;
+            h[l] = solution.smoothing_length;
+            rho[l] = solution.density;
+            om[l] = solution.omega;
+            (before[l], after[l]) = solution.support;
+            summary = add(summary, &solution);
+        }
+    }
+    Ok(summary)
 }
 
 #[cfg(test)]

@@ -4,10 +4,7 @@
 //! [`stability::check_state_of`] in the same pass; with neighbour smoothing, each chunk's
 //! densities are summed first, in the same pass.
 
-use rayon::prelude::*;
-
-use super::stability::{self, Instability, InstabilityReason};
-use super::Simulation;
+use super::stability::{self, InstabilityReason};
 use crate::gas::IdealGas;
 use crate::lanes::{F64x8, Real, LANES};
 use crate::sph::hydro;
@@ -18,7 +15,7 @@ use crate::sph::kernel::Kernel;
 /// slot and the reason when it fails.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn equation_of_state_of(
+fn equation_of_state_of_slot(
     gas: IdealGas,
     i: usize,
     x: f64,
@@ -82,7 +79,7 @@ fn equation_of_state_of_chunk(
     let mut first = None;
     for l in 0..pressure.len() {
         let i = i0 + l;
-        let bad = equation_of_state_of(
+        let bad = equation_of_state_of_slot(
             gas,
             i,
             x[i],
@@ -97,66 +94,62 @@ fn equation_of_state_of_chunk(
     first
 }
 
-impl Simulation {
-    /// Pressure and sound speed of every slot from its density and energy, and the checks
-    /// of [`stability::check_state_of`], in one pass; the first failing slot, if any.
-    pub(super) fn equation_of_state_and_check(&mut self) -> Result<(), Instability> {
-        let gas = self.gas;
-        let p = &mut self.particles;
-        let state = (
-            &p.position[..],
-            &p.velocity[..],
-            &p.density[..],
-            &p.specific_energy[..],
-        );
-        let bad = p
-            .pressure
-            .par_chunks_mut(LANES)
-            .zip(p.sound_speed.par_chunks_mut(LANES))
-            .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN / LANES)
-            .filter_map(|(chunk, (pressure, c))| {
-                equation_of_state_of_chunk(gas, chunk * LANES, state, pressure, c)
-            })
-            .min_by_key(|&(i, _)| i);
-        self.first_failure(bad)
-    }
+/// Pressure and sound speed of the slots `first .. first + pressure.len()` (`first` a
+/// multiple of [`LANES`]) from their densities `density` and the specific energies and
+/// velocities of every slot (`u`, `v`), into `pressure` and `sound_speed`, with the checks
+/// of [`stability::check_state_of`]: the range's first failing slot, if any.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn equation_of_state_of(
+    gas: IdealGas,
+    first: usize,
+    (x, v, u): (&[f64], &[f64], &[f64]),
+    density: &[f64],
+    pressure: &mut [f64],
+    sound_speed: &mut [f64],
+) -> Option<(usize, InstabilityReason)> {
+    pressure
+        .chunks_mut(LANES)
+        .zip(sound_speed.chunks_mut(LANES))
+        .enumerate()
+        .find_map(|(chunk, (pressure, c))| {
+            let (i0, at) = (first + chunk * LANES, chunk * LANES);
+            let state = (&x[i0..], &v[i0..], &density[at..], &u[i0..]);
+            equation_of_state_of_chunk(gas, 0, state, pressure, c)
+                .map(|(l, reason)| (i0 + l, reason))
+        })
+}
 
-    /// [`Simulation::density`] and [`Simulation::equation_of_state_and_check`] in one
-    /// pass: each chunk's densities, then their pressures, sound speeds and checks.
-    pub(super) fn density_equation_of_state_and_check<K: Kernel>(
-        &mut self,
-        kernel: &K,
-    ) -> Result<(), Instability> {
-        let (gas, length) = (self.gas, self.scene.length);
-        // Each chunk's slots side by side, as far as its widest support
-        // ([`hydro::densities_within`]).
-        let counts = &self.workspace.counts;
-        let p = &mut self.particles;
-        let (x, v, m, h, u) = (
-            &p.position,
-            &p.velocity,
-            &p.mass,
-            &p.smoothing_length,
-            &p.specific_energy,
-        );
-        let bad = p
-            .density
-            .par_chunks_mut(LANES)
-            .zip(p.pressure.par_chunks_mut(LANES))
-            .zip(p.sound_speed.par_chunks_mut(LANES))
-            .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN / LANES)
-            .filter_map(|(chunk, ((rho, pressure), c))| {
-                let i0 = chunk * LANES;
-                let sides = counts.widest(i0, rho.len());
-                hydro::densities_within(kernel, x, m, h, length, i0, sides, rho);
-                // The chunk's own densities, at offset 0.
-                let state = (&x[i0..], &v[i0..], &rho[..], &u[i0..]);
-                equation_of_state_of_chunk(gas, 0, state, pressure, c)
-                    .map(|(l, reason)| (i0 + l, reason))
-            })
-            .min_by_key(|&(i, _)| i);
-        self.first_failure(bad)
-    }
+/// Density by summation ([`hydro::densities_within`]) of the slots `first .. first +
+/// density.len()` (`first` a multiple of [`LANES`]), chunk by chunk as far as each
+/// chunk's widest support (`before` and `after`, the range's support counts), each
+/// chunk's densities followed at once by their pressures, sound speeds and checks
+/// ([`equation_of_state_of`]): the range's first failing slot, if any.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn density_and_equation_of_state_of<K: Kernel>(
+    kernel: &K,
+    gas: IdealGas,
+    length: f64,
+    first: usize,
+    (x, v, m, u): (&[f64], &[f64], &[f64], &[f64]),
+    (smoothing_length, before, after): (&[f64], &[u32], &[u32]),
+    [density, pressure, sound_speed]: [&mut [f64]; 3],
+) -> Option<(usize, InstabilityReason)> {
+    let widest = |counts: &[u32]| counts.iter().copied().max().unwrap_or(0) as usize;
+    density
+        .chunks_mut(LANES)
+        .zip(pressure.chunks_mut(LANES))
+        .zip(sound_speed.chunks_mut(LANES))
+        .enumerate()
+        .find_map(|(chunk, ((rho, pressure), c))| {
+            let (i0, at) = (first + chunk * LANES, chunk * LANES);
+            let own = at..at + rho.len();
+            let sides = (widest(&before[own.clone()]), widest(&after[own.clone()]));
+            let h = &smoothing_length[own];
+            hydro::densities_within(kernel, x, m, h, length, i0, sides, rho);
+            let state = (&x[i0..], &v[i0..], &rho[..], &u[i0..]);
+            equation_of_state_of_chunk(gas, 0, state, pressure, c)
+                .map(|(l, reason)| (i0 + l, reason))
+        })
 }

@@ -1,26 +1,23 @@
-//! The force pass of a step: smoothing lengths (from the neighbour finder, or solved
-//! with the density, $h = \eta m/\rho$), density and the equation of state
-//! ([`super::eos`]), the velocity gradients of the reconstruction, the force loop, then
-//! conductivity and the viscosity switch's $\alpha_i$. The one dispatch from the scene's
-//! settings to the loops of [`crate::sph::hydro`]: [`with_kernel`] picks the kernel
-//! and `force_loop` the pressure form and viscosity scale, so each loop is compiled for
-//! one combination.
+//! Running a partitioned pass ([`super::pass`]) over the simulation's state: the one
+//! dispatch from the scene's kernel to the loops ([`with_kernel`], so that each is
+//! compiled for one kernel), the ranges balanced by the previous pass's tile weights,
+//! the broadcast, the reordering of the slots when the drift broke their cyclic order,
+//! and the threads' reports combined into the pass's outcome.
 
+use std::sync::Mutex;
+
+use rayon::prelude::*;
 use std::time::Instant;
 
-use super::kick::{KickOutcome, TileKick};
+use super::kick::{combine_outcomes, KickOutcome};
+use super::partition::{on_every_thread, Barrier, Column};
+use super::pass::{Columns, Ended, Pass, PhaseTimes, Plan, Report};
 use super::stability::{Instability, InstabilityReason};
 use super::Simulation;
 use crate::scene::SmoothingKind;
-use crate::sph::dissipation::{
-    self, Neighbourhood, Reconstructed, Reconstruction, SwitchInput, ViscositySwitch,
-};
-use crate::sph::hydro::{
-    self, AveragedGradient, ConstantViscosity, ForceInput, ForceOutput, GradH, PairPressure,
-    SwitchedViscosity, Then, Viscosity,
-};
+use crate::sph::hydro::TILE;
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::smoothing;
+use crate::sph::smoothing::Summary;
 
 /// Runs `$body` with `$kernel` bound to the kernel `$kind` names, so that each loop is
 /// compiled for one kernel.
@@ -46,289 +43,199 @@ macro_rules! with_kernel {
         }
     };
 }
-pub(super) use with_kernel;
 
-/// The force loop with the viscosity's constant or switched coefficients ($\alpha_i$ of
-/// `alpha`), on $v_{ij}$ or, with `reconstruction`, on the velocities reconstructed with
-/// the slopes it holds; the outcome of the tiles' closing kick, if `output` asks for it.
-#[allow(clippy::too_many_arguments)]
-fn force_loop<K: Kernel, G: PairPressure>(
-    kernel: &K,
-    viscosity: &Viscosity,
-    switch: Option<ViscositySwitch>,
-    alpha: &[f64],
-    reconstruction: Option<(Reconstruction, &[f64])>,
-    pressure: &G,
-    input: &ForceInput,
-    workspace: &mut hydro::ForceWorkspace,
-    output: ForceOutput<'_, KickOutcome>,
-) -> Option<KickOutcome> {
-    /// [`hydro::forces_into`] with the viscosity scale `$scale`, reconstructed or not.
-    macro_rules! with_scale {
-        ($scale:expr) => {
-            match reconstruction {
-                None => hydro::forces_into(
-                    kernel, viscosity, &$scale, pressure, input, workspace, output,
-                ),
-                Some((reconstruction, velocity_gradient)) => {
-                    let scale = Reconstructed {
-                        inner: $scale,
-                        velocity_gradient,
-                        reconstruction,
-                    };
-                    hydro::forces_into(
-                        kernel, viscosity, &scale, pressure, input, workspace, output,
-                    )
-                }
-            }
-        };
-    }
-    match switch {
-        None => with_scale!(ConstantViscosity),
-        Some(switch) => with_scale!(SwitchedViscosity {
-            alpha,
-            half_inverse_alpha_max: 0.5 / switch.alpha_max,
-        }),
-    }
+/// What a pass found: thread 0's phase times and the closing kick's outcome.
+pub(super) struct Outcome {
+    /// When the pass's phases ended.
+    pub times: PhaseTimes,
+    /// When the slots were put back in cyclic order, if the drift broke it.
+    pub reordered: Option<Instant>,
+    /// The closing kick's first failing slot and next Courant step (with a kick).
+    pub kick: Option<KickOutcome>,
 }
 
 impl Simulation {
-    /// Smoothing lengths, density, EOS and forces at the current positions, which the
-    /// callers have put in cyclic position order (`from_state` once, `step` after each
-    /// drift); with
-    /// the viscosity switch, then advances each $\alpha_i$ by `dt` (the step just taken).
-    /// With `closing` ($\Delta t/2$), the force tiles also run the step's closing kick
-    /// where the scene adds nothing to the rates after the force loop (no
-    /// conductivity): then it returns the kick's outcome, and leaves its $v$, $u$ in the
-    /// workspace.
-    pub(super) fn force_pass(
-        &mut self,
-        dt: f64,
-        closing: Option<f64>,
-    ) -> Result<Option<KickOutcome>, Instability> {
-        let start = Instant::now();
-        let max_smoothing_length = match self.scene.sph.smoothing {
-            SmoothingKind::Neighbors => Some(self.smoothing_lengths_from_neighbors()?),
-            SmoothingKind::Density => None,
-        };
-        self.pass_times.smoothing = start.elapsed().as_secs_f64();
-        with_kernel!(self.scene.sph.kernel, kernel => {
-            self.density_and_forces(kernel, max_smoothing_length, dt, closing)
+    /// Runs the phases `plan` asks for on every thread of the current pool, each on its
+    /// own range of slots; reorders the slots in between when the drift broke their
+    /// cyclic order. Stores the solve's summary (density smoothing).
+    pub(super) fn run_pass(&mut self, plan: Plan) -> Result<Outcome, Instability> {
+        let threads = rayon::current_num_threads();
+        let n = self.particles.len();
+        {
+            let ws = &mut self.workspace;
+            ws.tile_weight.resize(n.div_ceil(TILE), 0);
+            ws.ranges.balance(n, threads, &ws.tile_weight);
+            if ws.reports.len() != threads {
+                ws.reports = (0..threads)
+                    .map(|_| Mutex::new(Report::default()))
+                    .collect();
+            }
+        }
+        let mut ended = with_kernel!(self.scene.sph.kernel, kernel => self.broadcast(kernel, plan));
+        let mut reordered = None;
+        if ended == Ended::Reorder {
+            self.reorder();
+            reordered = Some(Instant::now());
+            let plan = Plan {
+                drift: None,
+                ..plan
+            };
+            ended = with_kernel!(self.scene.sph.kernel, kernel => self.broadcast(kernel, plan));
+        }
+        let reports: Vec<Report> = self
+            .workspace
+            .reports
+            .iter_mut()
+            .map(|r| std::mem::take(r.get_mut().unwrap_or_else(|e| e.into_inner())))
+            .collect();
+        let times = reports.first().map(|r| r.times).unwrap_or_default();
+        if self.scene.sph.smoothing == SmoothingKind::Density {
+            self.smoothing = Summary::default();
+            for r in &reports {
+                match &r.smoothing {
+                    Some(Err(failure)) => {
+                        let first = reports
+                            .iter()
+                            .filter_map(|r| r.smoothing.as_ref()?.as_ref().err())
+                            .min_by_key(|f| f.slot)
+                            .unwrap_or(failure);
+                        return Err(self.instability(first.slot, first.error.into()));
+                    }
+                    Some(Ok(s)) => {
+                        let total = &mut self.smoothing;
+                        total.slots_per_side = total.slots_per_side.max(s.slots_per_side);
+                        total.max_smoothing_length =
+                            total.max_smoothing_length.max(s.max_smoothing_length);
+                        total.iterations += s.iterations;
+                        total.bisections += s.bisections;
+                    }
+                    None => {}
+                }
+            }
+        } else {
+            let largest = reports
+                .iter()
+                .map(|r| r.largest_smoothing_length)
+                .fold(0.0, f64::max);
+            self.check_support(largest)?;
+        }
+        let state = reports.iter().filter_map(|r| r.state).min_by_key(|s| s.0);
+        self.first_failure(state)?;
+        debug_assert_eq!(ended, Ended::Done);
+        let kick = reports
+            .iter()
+            .filter_map(|r| r.kick)
+            .reduce(combine_outcomes);
+        Ok(Outcome {
+            times,
+            reordered,
+            kick,
         })
     }
 
-    /// $h_i$ and their support counts from the neighbour finder; returns the largest
-    /// $h_i$, checked against $L/4$.
-    pub(super) fn smoothing_lengths_from_neighbors(&mut self) -> Result<f64, Instability> {
+    /// The largest $h$ of the neighbour count checked against $L/4$: the support
+    /// reaching half the ring stops the run, naming the first slot with that $h$ (or a
+    /// NaN one).
+    fn check_support(&self, largest: f64) -> Result<(), Instability> {
         let length = self.scene.length;
-        let k = self.scene.sph.neighbors;
-        let p = &mut self.particles;
-        let max_smoothing_length = self.finder.smoothing_lengths_and_counts_into(
-            &p.position,
-            &p.id,
-            length,
-            k,
-            &mut p.smoothing_length,
-            &mut self.workspace.counts,
-        );
-        let reach = SUPPORT * max_smoothing_length;
-        if reach.is_nan() || reach >= 0.5 * length {
-            let slot = p
-                .smoothing_length
-                .iter()
-                .position(|&h| h == max_smoothing_length || h.is_nan())
-                .unwrap_or(0);
-            let reason = if max_smoothing_length.is_finite() {
-                InstabilityReason::SupportTooWide {
-                    smoothing_length: max_smoothing_length,
-                    half_length: 0.5 * length,
-                }
-            } else {
-                InstabilityReason::SmoothingLengthNotFinite {
-                    smoothing_length: max_smoothing_length,
-                }
-            };
-            return Err(self.instability(slot, reason));
+        let reach = SUPPORT * largest;
+        if !(reach.is_nan() || reach >= 0.5 * length) {
+            return Ok(());
         }
-        Ok(max_smoothing_length)
-    }
-
-    /// Density by summation at the current positions and smoothing lengths, with the
-    /// same loop as the force pass's, by the support counts that
-    /// [`Simulation::smoothing_lengths_from_neighbors`] left.
-    pub(super) fn density<K: Kernel>(&mut self, kernel: &K) {
-        let p = &mut self.particles;
-        let (x, m, h, length) = (&p.position, &p.mass, &p.smoothing_length, self.scene.length);
-        let counts = &self.workspace.counts;
-        hydro::density_within_into(kernel, x, m, h, length, counts, &mut p.density);
-    }
-
-    /// Density, EOS and forces with one kernel: the kernel is chosen once per pass, and
-    /// each loop is compiled for it. With `max_smoothing_length` the $h_i$ are set (from
-    /// the neighbour count); without, they are solved with the density
-    /// ([`smoothing::solve_into`], starting from the previous step's).
-    pub(super) fn density_and_forces<K: Kernel>(
-        &mut self,
-        kernel: &K,
-        max_smoothing_length: Option<f64>,
-        dt: f64,
-        closing: Option<f64>,
-    ) -> Result<Option<KickOutcome>, Instability> {
-        let length = self.scene.length;
-        let max_smoothing_length_given = max_smoothing_length.is_some();
-        // Slots to look at on each side, and the largest h.
-        let (slots_per_side, max_smoothing_length) = match max_smoothing_length {
-            Some(max_smoothing_length) => {
-                let start = Instant::now();
-                self.density_equation_of_state_and_check(kernel)?;
-                self.pass_times.density = start.elapsed().as_secs_f64();
-                (self.scene.sph.neighbors, max_smoothing_length)
+        let slot = self
+            .particles
+            .smoothing_length
+            .iter()
+            .position(|&h| h == largest || h.is_nan())
+            .unwrap_or(0);
+        let reason = if largest.is_finite() {
+            InstabilityReason::SupportTooWide {
+                smoothing_length: largest,
+                half_length: 0.5 * length,
             }
-            None => {
-                let p = &mut self.particles;
-                let ws = &mut self.workspace;
-                ws.omega.resize(p.len(), 0.0);
-                let start = Instant::now();
-                let solved = smoothing::solve_into(
-                    kernel,
-                    self.scene.sph.constraint(),
-                    &p.position,
-                    &p.mass,
-                    length,
-                    smoothing::Solved {
-                        smoothing_length: &mut p.smoothing_length,
-                        density: &mut p.density,
-                        omega: &mut ws.omega,
-                        counts: &mut ws.counts,
-                    },
-                );
-                match solved {
-                    Ok(summary) => {
-                        self.smoothing = summary;
-                        self.pass_times.smoothing += start.elapsed().as_secs_f64();
-                        let start = Instant::now();
-                        self.equation_of_state_and_check()?;
-                        self.pass_times.density = start.elapsed().as_secs_f64();
-                        (summary.slots_per_side, summary.max_smoothing_length)
-                    }
-                    Err(failure) => {
-                        return Err(self.instability(failure.slot, failure.error.into()))
-                    }
-                }
-            }
-        };
-        if self.reconstruction.is_some() {
-            let p = &self.particles;
-            let around = Neighbourhood {
-                position: &p.position,
-                smoothing_length: &p.smoothing_length,
-                slots_per_side,
-                reach: SUPPORT * max_smoothing_length,
-                length,
-            };
-            dissipation::velocity_gradients_into(
-                kernel,
-                &around,
-                &p.mass,
-                &p.velocity,
-                &mut self.workspace.velocity_gradient,
-            );
-        }
-        let reconstruction = self
-            .reconstruction
-            .map(|r| (r, self.workspace.velocity_gradient.as_slice()));
-        let views = hydro::force_views(
-            &mut self.particles,
-            &self.workspace.counts,
-            slots_per_side,
-            length,
-        );
-        let (input, mut output, alpha) = (views.input, views.output, views.viscosity_alpha);
-        // The closing kick in the tiles, unless conductivity changes du/dt after them.
-        let tile_kick = closing
-            .filter(|_| self.kick_in_tiles && !self.scene.sph.conductivity)
-            .map(|half| TileKick {
-                sph: &self.scene.sph,
-                half,
-                velocity_half: &self.workspace.velocity_half,
-                energy_half: &self.workspace.energy_half,
-                position: input.position,
-                density: input.density,
-                pressure: input.pressure,
-                smoothing_length: input.smoothing_length,
-            });
-        if let Some(kick) = &tile_kick {
-            output.then = Some(Then {
-                finish: kick,
-                velocity: &mut self.workspace.velocity_next,
-                specific_energy: &mut self.workspace.energy_next,
-            });
-        }
-        let omega = &self.workspace.omega;
-        let forces = &mut self.workspace.forces;
-        let kicked = if max_smoothing_length_given {
-            force_loop(
-                kernel,
-                &self.viscosity,
-                self.switch,
-                alpha,
-                reconstruction,
-                &AveragedGradient,
-                &input,
-                forces,
-                output,
-            )
         } else {
-            force_loop(
-                kernel,
-                &self.viscosity,
-                self.switch,
-                alpha,
-                reconstruction,
-                &GradH { omega },
-                &input,
-                forces,
-                output,
-            )
+            InstabilityReason::SmoothingLengthNotFinite {
+                smoothing_length: largest,
+            }
         };
-        let sph = &self.scene.sph;
-        if !sph.conductivity && self.switch.is_none() {
-            return Ok(kicked);
-        }
+        Err(self.instability(slot, reason))
+    }
+
+    /// The slots put back in cyclic position order (counting sort), with the step's
+    /// half-step values carried along.
+    fn reorder(&mut self) {
+        let length = self.scene.length;
         let p = &mut self.particles;
-        let around = Neighbourhood {
-            position: &p.position,
-            smoothing_length: &p.smoothing_length,
-            slots_per_side,
-            reach: SUPPORT * max_smoothing_length,
-            length,
+        let ws = &mut self.workspace;
+        self.last_good.keep_order(p);
+        let order = self.grid.position_order(&p.position, &p.id, length);
+        p.permute(order, &mut ws.scratch, &mut ws.scratch_u32);
+        for field in [&mut ws.velocity_half, &mut ws.energy_half] {
+            ws.scratch
+                .par_iter_mut()
+                .zip(order.par_iter())
+                .with_min_len(crate::PAR_MIN_LEN)
+                .for_each(|(o, &from)| *o = field[from as usize]);
+            std::mem::swap(field, &mut ws.scratch);
+        }
+        self.reorders += 1;
+    }
+
+    /// One broadcast of the pass `plan` with `kernel`: how thread 0's part ended (every
+    /// thread decides alike after each barrier).
+    fn broadcast<K: Kernel>(&mut self, kernel: &K, plan: Plan) -> Ended {
+        let sph = &self.scene.sph;
+        let p = &mut self.particles;
+        let ws = &mut self.workspace;
+        let n = p.len();
+        ws.ensure(n, sph.smoothing, self.reconstruction.is_some());
+        let columns = Columns {
+            position: Column::new(&mut p.position),
+            velocity: Column::new(&mut p.velocity),
+            specific_energy: Column::new(&mut p.specific_energy),
+            velocity_half: Column::new(&mut ws.velocity_half),
+            energy_half: Column::new(&mut ws.energy_half),
+            smoothing_length: Column::new(&mut p.smoothing_length),
+            before: Column::new(&mut ws.counts.before),
+            after: Column::new(&mut ws.counts.after),
+            density: Column::new(&mut p.density),
+            pressure: Column::new(&mut p.pressure),
+            sound_speed: Column::new(&mut p.sound_speed),
+            omega: Column::new(&mut ws.omega),
+            pressure_term: Column::new(&mut ws.pressure_term),
+            inverse_smoothing_length: Column::new(&mut ws.inverse_smoothing_length),
+            forward_extent: Column::new(&mut ws.forward_extent),
+            velocity_gradient: Column::new(&mut ws.velocity_gradient),
+            acceleration: Column::new(&mut p.acceleration),
+            energy_rate: Column::new(&mut p.energy_rate),
+            signal_velocity: Column::new(&mut p.signal_velocity),
+            velocity_next: Column::new(&mut ws.velocity_next),
+            energy_next: Column::new(&mut ws.energy_next),
+            viscosity_alpha: Column::new(&mut p.viscosity_alpha),
+            tile_weight: Column::new(&mut ws.tile_weight),
         };
-        if sph.conductivity {
-            let signal = sph.conductivity_signal;
-            dissipation::add_conductivity(
-                kernel,
-                sph.alpha_u,
-                signal,
-                &around,
-                &p.velocity,
-                &p.mass,
-                &p.density,
-                &p.pressure,
-                &p.specific_energy,
-                &mut p.energy_rate,
-            );
-        }
-        if let Some(switch) = self.switch.filter(|_| dt > 0.0) {
-            let state = SwitchInput {
-                velocity: &p.velocity,
-                acceleration: &p.acceleration,
-                mass: &p.mass,
-                density: &p.density,
-                sound_speed: &p.sound_speed,
-                signal_velocity: &p.signal_velocity,
-            };
-            switch.evolve_into(kernel, &around, &state, dt, &mut p.viscosity_alpha);
-        }
-        Ok(kicked)
+        let pass = Pass {
+            kernel,
+            sph,
+            length: self.scene.length,
+            gas: self.gas,
+            viscosity: self.viscosity,
+            switch: self.switch,
+            reconstruction: self.reconstruction,
+            finder: self.finder.as_ref(),
+            plan,
+            id: &p.id,
+            mass: &p.mass,
+            previous: self.last_good.previous(),
+            columns,
+            ranges: &ws.ranges,
+            barrier: Barrier::new(ws.ranges.threads()),
+            reports: &ws.reports,
+        };
+        let ended = on_every_thread(|t, threads| {
+            debug_assert_eq!(threads, pass.ranges.threads());
+            pass.run_thread(t)
+        });
+        ended[0]
     }
 }

@@ -2,13 +2,11 @@
 //! kick and drift $v^{n+1/2} = v^n + \tfrac{\Delta t}{2}a^n$,
 //! $x^{n+1} = x^n + \Delta t\,v^{n+1/2}$ (wrapped into $[0, L)$), and the closing kick
 //! $v^{n+1} = v^{n+1/2} + \tfrac{\Delta t}{2}a^{n+1}$ with its state checks and the
-//! next Courant step, run either in a pass of its own ([`Kick::chunk`] over the slots)
-//! or inside the force tiles ([`TileKick`]), slot for slot the same.
+//! next Courant step, each on a range of slots (a thread's, in the partitioned step).
 
 use super::stability::{self, InstabilityReason, Previous};
 use crate::lanes::{F64x8, Real, LANES};
 use crate::scene::SphSettings;
-use crate::sph::hydro::{FinishedTile, TileFinish};
 
 /// The opening kick and drift of slot `i` from the state the step starts from:
 /// $(x^{n+1}, v^{n+1/2})$ of slot `i` (or of the eight slots from `i` on, lane by lane),
@@ -169,22 +167,6 @@ impl Kick<'_> {
     }
 }
 
-/// The closing kick of each force tile as soon as its terms are final
-/// ([`TileFinish`]), on the thread that computed them, into the workspace's
-/// `velocity_next` and `energy_next` (the force loop still reads $v$): what
-/// [`Kick::chunk`] does in a pass of its own, slot for slot the same. Each tile returns
-/// its outcome, and the force loop combines them ([`combine_outcomes`]).
-pub(super) struct TileKick<'a> {
-    pub(super) sph: &'a SphSettings,
-    pub(super) half: f64,
-    pub(super) velocity_half: &'a [f64],
-    pub(super) energy_half: &'a [f64],
-    pub(super) position: &'a [f64],
-    pub(super) density: &'a [f64],
-    pub(super) pressure: &'a [f64],
-    pub(super) smoothing_length: &'a [f64],
-}
-
 /// The first failing slot of a closing kick with its reason, and the next Courant step.
 pub(super) type KickOutcome = (Option<(usize, InstabilityReason)>, f64);
 
@@ -201,35 +183,50 @@ pub(super) fn combine_outcomes(
     (bad, f64::min(dt_a, dt_b))
 }
 
-impl TileFinish for TileKick<'_> {
-    type Outcome = KickOutcome;
+/// [`kick_and_drift_chunk`] of the slots `first .. first + x.len()` (`first` a
+/// multiple of [`LANES`]), into their entries `x`, `v`, `u`, $v^{n+1/2}$ and
+/// $u^{n+1/2}$; how many of them are followed by a slot that comes before them.
+#[inline(always)]
+pub(super) fn kick_and_drift_of(
+    previous: &Previous,
+    id: &[u32],
+    times: (f64, f64, f64),
+    first: usize,
+    [x, v, u, v_half, u_half]: [&mut [f64]; 5],
+) -> usize {
+    x.chunks_mut(LANES)
+        .zip(v.chunks_mut(LANES))
+        .zip(u.chunks_mut(LANES))
+        .zip(v_half.chunks_mut(LANES))
+        .zip(u_half.chunks_mut(LANES))
+        .enumerate()
+        .map(|(chunk, ((((x, v), u), v_half), u_half))| {
+            let out = [x, v, u, v_half, u_half];
+            kick_and_drift_chunk(previous, id, times, first + chunk * LANES, out)
+        })
+        .sum()
+}
 
-    fn finish(&self, first: usize, tile: FinishedTile<'_>) -> KickOutcome {
-        let slots = first..first + tile.acceleration.len();
-        let kick = Kick {
-            half: self.half,
-            velocity_half: &self.velocity_half[slots.clone()],
-            energy_half: &self.energy_half[slots.clone()],
-            acceleration: tile.acceleration,
-            energy_rate: tile.energy_rate,
-            position: &self.position[slots.clone()],
-            density: &self.density[slots.clone()],
-            pressure: &self.pressure[slots.clone()],
-            smoothing_length: &self.smoothing_length[slots],
-            signal_velocity: tile.signal_velocity,
-        };
-        tile.velocity
+impl Kick<'_> {
+    /// The closing kick of all the slots the kick reads (its slices are those of one
+    /// range, indexed from 0), into `velocity` and `specific_energy`: the first failing
+    /// slot, numbered from `first`, and the smallest Courant step.
+    #[inline(always)]
+    pub(super) fn of_range(
+        &self,
+        sph: &SphSettings,
+        first: usize,
+        velocity: &mut [f64],
+        specific_energy: &mut [f64],
+    ) -> KickOutcome {
+        velocity
             .chunks_mut(LANES)
-            .zip(tile.specific_energy.chunks_mut(LANES))
+            .zip(specific_energy.chunks_mut(LANES))
             .enumerate()
             .map(|(chunk, (v, u))| {
-                let (bad, dt) = kick.chunk(self.sph, chunk * LANES, v, u);
+                let (bad, dt) = self.chunk(sph, chunk * LANES, v, u);
                 (bad.map(|(i, reason)| (first + i, reason)), dt)
             })
             .fold((None, f64::INFINITY), combine_outcomes)
-    }
-
-    fn combine(&self, a: KickOutcome, b: KickOutcome) -> KickOutcome {
-        combine_outcomes(a, b)
     }
 }

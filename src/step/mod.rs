@@ -32,22 +32,29 @@
 //! contact's pressure blip, not from the integration. The finder and the force loop stay
 //! exact through it, since the slots are re-sorted whenever the order changes.
 //!
+//! A step is one partitioned pass (`partition`, `pass`): each thread of the rayon pool
+//! owns a range of slots and runs the phases of the step on it back to back, with a
+//! barrier between phases where a phase reads what the one before wrote for other
+//! threads' slots.
+//!
 //! The parts, by role: [`Simulation`] holds the state and takes a step
 //! (`simulation`); `setup` turns the scene's settings into the engine's types;
-//! `force_pass` is the one dispatch from those settings to the loops of
-//! [`crate::sph`], each compiled for one kernel, pressure form and viscosity scale;
-//! `kick` holds the kicks and the drift; `eos` the equation-of-state pass with its state
-//! checks; [`StepTimes`] where a step's time goes. [`stability`] holds the checks that
-//! stop a run leaving the physical regime, the per-particle time-step limits and the
-//! last good state kept for output; [`spin`] keeps the pool's workers awake through a
-//! step.
+//! `partition` cuts the slots into the threads' ranges and shares the columns between
+//! them; `pass` is what a thread runs on its range, phase after phase, with the one
+//! dispatch from the settings to the loops of [`crate::sph`] (each compiled for one
+//! kernel, pressure form and viscosity scale), and `force_pass` runs a pass over the
+//! simulation's state; `kick` holds the kicks and the drift; `eos` the density and
+//! equation of state with their state checks; [`StepTimes`] where a step's time goes.
+//! [`stability`] holds the checks that stop a run leaving the physical regime, the
+//! per-particle time-step limits and the last good state kept for output.
 
 mod eos;
 mod force_pass;
 mod kick;
+mod partition;
+mod pass;
 mod setup;
 mod simulation;
-pub mod spin;
 pub mod stability;
 mod timing;
 

@@ -3,6 +3,7 @@
 //! engine's types here, in one place (the viscosity switch, the reconstruction, the
 //! finder, the gas; the conductivity's signal is the engine's own type in the scene).
 
+use super::pass::Plan;
 use super::simulation::Workspace;
 use super::stability::{Instability, LastGood};
 use super::{Simulation, StepTimes};
@@ -86,7 +87,13 @@ impl Simulation {
             );
             simulation.reorders += 1;
         }
-        simulation.force_pass(0.0, None)?;
+        let plan = Plan {
+            drift: None,
+            forces: true,
+            kick: None,
+            switch_dt: 0.0,
+        };
+        simulation.run_pass(plan)?;
         simulation.prepare_output();
         Ok(simulation)
     }
@@ -127,24 +134,12 @@ impl Simulation {
             workspace: Workspace::default(),
             last_good: LastGood::default(),
             courant: None,
-            kick_in_tiles: true,
             step_times: StepTimes::default(),
-            pass_times: StepTimes::default(),
         };
         let ws = &mut simulation.workspace;
-        for buffer in [
-            &mut ws.velocity_half,
-            &mut ws.energy_half,
-            &mut ws.velocity_next,
-            &mut ws.energy_next,
-            &mut ws.scratch,
-        ] {
-            buffer.resize(n, 0.0);
-        }
+        ws.ensure(n, sph.smoothing, reconstruction.is_some());
+        ws.scratch.resize(n, 0.0);
         ws.scratch_u32.resize(n, 0);
-        if reconstruction.is_some() {
-            ws.velocity_gradient.resize(n, 0.0);
-        }
         simulation
     }
 }

@@ -1,20 +1,18 @@
 //! The simulation: the scene, the particle state, the time, and one kick-drift-kick
-//! step ([`Simulation::step`]): the opening kick and drift ([`super::kick`]), the
-//! counting sort back into cyclic position order where particles overtook each other,
-//! the force pass ([`super::force_pass`]), and the closing kick with the next Courant
-//! step, in the force tiles or in a pass of its own.
+//! step ([`Simulation::step`]), a partitioned pass ([`super::pass`]) of the opening kick
+//! and drift, the force pass and the closing kick with the next Courant step, the slots
+//! reordered in between where particles overtook each other.
 
+use std::sync::Mutex;
 use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::force_pass::with_kernel;
-use super::kick::{combine_outcomes, kick_and_drift_chunk, Kick};
-use super::spin;
+use super::partition::Ranges;
+use super::pass::{Plan, Report};
 use super::stability::{self, particle_time_step, Instability, InstabilityReason, LastGood};
 use super::StepTimes;
 use crate::gas::IdealGas;
-use crate::lanes::LANES;
 use crate::particles::Particles;
 use crate::scene::{Scene, SmoothingKind};
 use crate::sph::dissipation::{Reconstruction, ViscositySwitch};
@@ -24,20 +22,24 @@ use crate::sph::neighbors::{NeighborFinder, SupportCounts};
 use crate::sph::smoothing;
 
 /// Scratch space owned by the simulation: sized once, reused every step.
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub(super) struct Workspace {
     pub(super) velocity_half: Vec<f64>,
     pub(super) energy_half: Vec<f64>,
-    /// $v^{n+1}$ and $u^{n+1}$ of a closing kick run in the force tiles ([`TileKick`]),
-    /// swapped into the particles after the force pass.
+    /// $v^{n+1}$ and $u^{n+1}$ of the closing kick (the force loop still reads the
+    /// predicted $v$ and $u$), swapped into the particles after the step.
     pub(super) velocity_next: Vec<f64>,
     pub(super) energy_next: Vec<f64>,
     pub(super) scratch: Vec<f64>,
     pub(super) scratch_u32: Vec<u32>,
-    pub(super) forces: hydro::ForceWorkspace,
     /// The support counts of the $h_i$, from the neighbour finder or the $h$ solve,
     /// which end the density and force loops' walks.
     pub(super) counts: SupportCounts,
+    /// The force loop's per-slot factors: $P_i/\rho_i^2$ (or its grad-h form), $1/h_i$
+    /// and the forward extents of the walks.
+    pub(super) pressure_term: Vec<f64>,
+    pub(super) inverse_smoothing_length: Vec<f64>,
+    pub(super) forward_extent: Vec<u32>,
     /// $\Omega_i$ of the grad-h terms (density smoothing only).
     pub(super) omega: Vec<f64>,
     /// $(\partial_x v)_i$ of the reconstructed viscosity (with `reconstruction` only).
@@ -46,6 +48,35 @@ pub(super) struct Workspace {
     /// last good state that density smoothing cannot recompute from the others, being
     /// the Newton iteration's result from the step before.
     pub(super) last_good_smoothing_length: Vec<f64>,
+    /// The work of each force tile in the last pass, which balances the next pass's
+    /// ranges ([`Ranges::balance`]).
+    pub(super) tile_weight: Vec<u64>,
+    /// Each thread's range of slots in the current pass.
+    pub(super) ranges: Ranges,
+    /// What each thread found in the current pass.
+    pub(super) reports: Vec<Mutex<Report>>,
+}
+
+impl Workspace {
+    /// Every column sized for `n` slots (those of the options not asked for empty).
+    pub(super) fn ensure(&mut self, n: usize, smoothing: SmoothingKind, reconstruction: bool) {
+        for buffer in [
+            &mut self.velocity_half,
+            &mut self.energy_half,
+            &mut self.velocity_next,
+            &mut self.energy_next,
+            &mut self.pressure_term,
+            &mut self.inverse_smoothing_length,
+        ] {
+            buffer.resize(n, 0.0);
+        }
+        self.counts.resize(n);
+        self.forward_extent.resize(n, 0);
+        let density = smoothing == SmoothingKind::Density;
+        self.omega.resize(if density { n } else { 0 }, 0.0);
+        self.velocity_gradient
+            .resize(if reconstruction { n } else { 0 }, 0.0);
+    }
 }
 
 /// A simulation: the scene, the particles and the time.
@@ -62,8 +93,6 @@ pub struct Simulation {
     pub reorders: u64,
     /// Where the time of the steps taken went.
     pub step_times: StepTimes,
-    /// The smoothing and density parts of the last force pass.
-    pub(super) pass_times: StepTimes,
     /// What the last force pass's solve of $h = \eta m/\rho$ found (density smoothing
     /// only; zero otherwise).
     pub smoothing: smoothing::Summary,
@@ -78,9 +107,6 @@ pub struct Simulation {
     /// The Courant step of the state the last [`Simulation::step`] left, from its closing
     /// kick, until [`Simulation::next_time_step`] takes it.
     pub(super) courant: Option<f64>,
-    /// Whether the force tiles run the closing kick where the scene allows it (always,
-    /// but in the test that compares it with the kick's own pass).
-    pub(super) kick_in_tiles: bool,
 }
 
 impl Simulation {
@@ -199,53 +225,32 @@ impl Simulation {
         self.time = self.last_good.time;
         self.step = self.last_good.step;
         // h and rho of the kept positions, as the pass that ended the kept step had
-        // them (same positions, same loops), and P, c of the kept energies.
-        let p = &mut self.particles;
-        match self.scene.sph.smoothing {
-            SmoothingKind::Neighbors => {
-                // The kept state passed the support check in its own step.
-                let checked = self.smoothing_lengths_from_neighbors();
-                debug_assert!(checked.is_ok(), "the kept state passed before: {checked:?}");
-                with_kernel!(self.scene.sph.kernel, kernel => self.density(kernel));
-            }
-            SmoothingKind::Density => {
-                // The kept h solves rho h = eta m at the kept positions: the solve
-                // stops at its first evaluation, with the pass's rho bit for bit.
-                let ws = &mut self.workspace;
-                p.smoothing_length
-                    .clone_from(&ws.last_good_smoothing_length);
-                ws.omega.resize(p.len(), 0.0);
-                let solved = with_kernel!(self.scene.sph.kernel, kernel => {
-                    smoothing::solve_into(
-                        kernel,
-                        self.scene.sph.constraint(),
-                        &p.position,
-                        &p.mass,
-                        self.scene.length,
-                        smoothing::Solved {
-                            smoothing_length: &mut p.smoothing_length,
-                            density: &mut p.density,
-                            omega: &mut ws.omega,
-                            counts: &mut ws.counts,
-                        },
-                    )
-                });
-                debug_assert!(solved.is_ok(), "the kept state solved before: {solved:?}");
-            }
+        // them (same positions, same loops): with density smoothing the kept h solves
+        // rho h = eta m at the kept positions, so the solve stops at its first
+        // evaluation, with the pass's rho bit for bit.
+        if self.scene.sph.smoothing == SmoothingKind::Density {
+            let kept = &self.workspace.last_good_smoothing_length;
+            self.particles.smoothing_length.clone_from(kept);
         }
+        let summary = self.smoothing;
+        let plan = Plan {
+            drift: None,
+            forces: false,
+            kick: None,
+            switch_dt: 0.0,
+        };
+        let restored = self.run_pass(plan);
+        debug_assert!(restored.is_ok(), "the kept state passed before");
+        self.smoothing = summary;
         self.prepare_output();
     }
 
-    /// Advances by one kick-drift-kick step of length `dt`. On an error `particles`
-    /// holds a partly computed state (fields the step had not yet written hold stale
-    /// numbers), and the state at the start of the step can be put back with
-    /// [`Simulation::restore_last_good`]. The pool's other workers spin through the step ([`spin::with_workers_spinning`]).
+    /// Advances by one kick-drift-kick step of length `dt`, one partitioned pass on the
+    /// current rayon pool ([`super::pass`]). On an error `particles` holds a partly
+    /// computed state (fields the step had not yet written hold stale numbers), and the
+    /// state at the start of the step can be put back with
+    /// [`Simulation::restore_last_good`].
     pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
-        spin::with_workers_spinning(|| self.advance(dt))
-    }
-
-    /// [`Simulation::step`] itself.
-    pub(super) fn advance(&mut self, dt: f64) -> Result<(), Instability> {
         let start = Instant::now();
         self.courant = None;
         if self.scene.sph.smoothing == SmoothingKind::Density {
@@ -255,88 +260,38 @@ impl Simulation {
         }
         self.last_good
             .take(&mut self.particles, self.time, self.step);
-        let length = self.scene.length;
-        let half = 0.5 * dt;
-        let p = &mut self.particles;
-        let ws = &mut self.workspace;
-        let previous = self.last_good.previous();
-        let id = &p.id;
-        // The opening kick and the drift, from the kept state into the particles,
-        // counting where the cyclic order of (x, id) descends.
-        let descents: usize = p
-            .position
-            .par_chunks_mut(LANES)
-            .zip(p.velocity.par_chunks_mut(LANES))
-            .zip(p.specific_energy.par_chunks_mut(LANES))
-            .zip(ws.velocity_half.par_chunks_mut(LANES))
-            .zip(ws.energy_half.par_chunks_mut(LANES))
-            .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN / LANES)
-            .map(|(chunk, ((((x, v), u), v_half), u_half))| {
-                let out = [x, v, u, v_half, u_half];
-                kick_and_drift_chunk(&previous, id, (half, dt, length), chunk * LANES, out)
-            })
-            .sum();
         self.time += dt;
         self.step += 1;
-        // The force pass may reorder slots: carry the half-step values along.
-        if descents > 1 {
-            self.last_good.keep_order(p);
-            let order = self.grid.position_order(&p.position, &p.id, length);
-            p.permute(order, &mut ws.scratch, &mut ws.scratch_u32);
-            for field in [&mut ws.velocity_half, &mut ws.energy_half] {
-                ws.scratch
-                    .par_iter_mut()
-                    .zip(order.par_iter())
-                    .with_min_len(crate::PAR_MIN_LEN)
-                    .for_each(|(o, &from)| *o = field[from as usize]);
-                std::mem::swap(field, &mut ws.scratch);
-            }
-            self.reorders += 1;
-        }
-        let drifted = Instant::now();
-        let kicked = self.force_pass(dt, Some(half))?;
-        let forced = Instant::now();
-        // The closing kick, the checks and the next Courant step in one pass, unless the
-        // force tiles ran it: then its v and u are swapped in.
+        let half = 0.5 * dt;
+        let plan = Plan {
+            drift: Some((half, dt)),
+            forces: true,
+            kick: Some(half),
+            switch_dt: dt,
+        };
+        let outcome = self.run_pass(plan)?;
         let p = &mut self.particles;
         let ws = &mut self.workspace;
-        let (bad, courant) = match kicked {
-            Some(outcome) => {
-                std::mem::swap(&mut p.velocity, &mut ws.velocity_next);
-                std::mem::swap(&mut p.specific_energy, &mut ws.energy_next);
-                outcome
-            }
-            None => {
-                let kick = Kick {
-                    half,
-                    velocity_half: &ws.velocity_half,
-                    energy_half: &ws.energy_half,
-                    acceleration: &p.acceleration,
-                    energy_rate: &p.energy_rate,
-                    position: &p.position,
-                    density: &p.density,
-                    pressure: &p.pressure,
-                    smoothing_length: &p.smoothing_length,
-                    signal_velocity: &p.signal_velocity,
-                };
-                let sph = &self.scene.sph;
-                p.velocity
-                    .par_chunks_mut(LANES)
-                    .zip(p.specific_energy.par_chunks_mut(LANES))
-                    .enumerate()
-                    .with_min_len(crate::PAR_MIN_LEN / LANES)
-                    .map(|(chunk, (v, u))| kick.chunk(sph, chunk * LANES, v, u))
-                    .reduce(|| (None, f64::INFINITY), combine_outcomes)
-            }
-        };
-        let pass = self.pass_times;
+        std::mem::swap(&mut p.velocity, &mut ws.velocity_next);
+        std::mem::swap(&mut p.specific_energy, &mut ws.energy_next);
+        let end = Instant::now();
+        // Thread 0's phase ends split the step's wall time into its parts, which add
+        // up to it.
+        let t = outcome.times;
+        let drifted = outcome.reordered.or(t.drifted).unwrap_or(start).max(start);
+        let smoothed = t.smoothed.unwrap_or(drifted).max(drifted);
+        let densities = t.densities.unwrap_or(smoothed).max(smoothed);
+        let forces = t.forces.unwrap_or(densities).max(densities);
+        let kicked = t.kicked.unwrap_or(forces).max(forces);
+        let switched = t.switched.unwrap_or(kicked).max(kicked);
+        let seconds = |from: Instant, to: Instant| (to - from).as_secs_f64();
         let times = &mut self.step_times;
-        times.drift += (drifted - start).as_secs_f64();
-        times.smoothing += pass.smoothing;
-        times.density += pass.density;
-        times.forces += (forced - drifted).as_secs_f64() - pass.smoothing - pass.density;
-        times.kick += forced.elapsed().as_secs_f64();
+        times.drift += seconds(start, drifted);
+        times.smoothing += seconds(drifted, smoothed);
+        times.density += seconds(smoothed, densities);
+        times.forces += seconds(densities, forces) + seconds(kicked, switched);
+        times.kick += seconds(forces, kicked) + seconds(switched, end.max(switched));
+        let (bad, courant) = outcome.kick.unwrap_or((None, f64::INFINITY));
         match bad {
             None => {
                 self.courant = Some(courant);

@@ -1,50 +1,66 @@
-//! The closing kick run inside the force tiles against the kick's own pass.
+//! The partitioned step on different thread counts, against one thread.
 
 use super::Simulation;
 use crate::scene::Scene;
 
-/// `steps` steps of `scene` with the closing kick in the force tiles or in its own pass.
-fn run(scene: &Scene, in_tiles: bool, steps: usize) -> Simulation {
-    let mut simulation = Simulation::new(scene).unwrap();
-    simulation.kick_in_tiles = in_tiles;
-    for _ in 0..steps {
-        let dt = simulation.next_time_step().unwrap();
-        simulation.step(dt).unwrap();
-    }
-    simulation
+/// `steps` steps of `scene` on a pool of `threads` threads.
+fn run(scene: &Scene, threads: usize, steps: usize) -> Simulation {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut simulation = Simulation::new(scene).unwrap();
+        for _ in 0..steps {
+            let dt = simulation.next_time_step().unwrap();
+            simulation.step(dt).unwrap();
+        }
+        simulation
+    })
 }
 
-/// The two ways of running the closing kick give the same state bit for bit: positions,
-/// velocities, energies, rates, the time and the next time step; at k = 64, on short
-/// supports (k = 4), with density smoothing and with a viscosity switch.
+/// Any number of threads, and so any cut of the slots into ranges (the ranges of 3 and 5
+/// threads end inside the denser half, away from the tiles' natural halves), gives the
+/// state of one thread bit for bit: positions, velocities, energies, rates, the time and
+/// the next time step; at k = 64, on short supports (k = 4), with density smoothing, a
+/// viscosity switch, and conductivity with the reconstruction.
 #[test]
-fn kick_in_the_force_tiles_equals_its_own_pass() {
-    let cases: [&[&str]; 4] = [
+fn every_thread_count_gives_the_state_of_one() {
+    let cases: [&[&str]; 5] = [
         &["particles=1200"],
         &["particles=1200", "sph.neighbors=4"],
         &["particles=1200", "sph.smoothing=density", "sph.eta=1.0"],
         &["particles=1200", "sph.viscosity=cullen-dehnen"],
+        &[
+            "particles=1200",
+            "sph.conductivity=true",
+            "sph.reconstruction=van-leer",
+            "sph.viscosity=morris-monaghan",
+        ],
     ];
     for overrides in cases {
         let scene = Scene::seed().with_overrides(overrides).unwrap();
-        let mut tiles = run(&scene, true, 40);
-        let mut pass = run(&scene, false, 40);
-        assert_eq!(tiles.step, pass.step);
-        assert_eq!(tiles.time.to_bits(), pass.time.to_bits(), "{overrides:?}");
-        let (a, b) = (&tiles.particles, &pass.particles);
-        assert_eq!(a.id, b.id, "{overrides:?}");
-        for ((name, x), y) in crate::particles::Particles::FLOAT_FIELD_NAMES
-            .iter()
-            .zip(a.float_fields())
-            .zip(b.float_fields())
-        {
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert!(bits(x) == bits(y), "{overrides:?}: {name} differs");
+        let mut one = run(&scene, 1, 40);
+        for threads in [2, 3, 5] {
+            let mut many = run(&scene, threads, 40);
+            let at = format!("{overrides:?} on {threads} threads");
+            assert_eq!(one.step, many.step);
+            assert_eq!(one.time.to_bits(), many.time.to_bits(), "{at}");
+            let (a, b) = (&one.particles, &many.particles);
+            assert_eq!(a.id, b.id, "{at}");
+            for ((name, x), y) in crate::particles::Particles::FLOAT_FIELD_NAMES
+                .iter()
+                .zip(a.float_fields())
+                .zip(b.float_fields())
+            {
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert!(bits(x) == bits(y), "{at}: {name} differs");
+            }
+            let (a, b) = (
+                one.next_time_step().unwrap(),
+                many.next_time_step().unwrap(),
+            );
+            assert_eq!(a.to_bits(), b.to_bits(), "{at}");
         }
-        let (a, b) = (
-            tiles.next_time_step().unwrap(),
-            pass.next_time_step().unwrap(),
-        );
-        assert_eq!(a.to_bits(), b.to_bits(), "{overrides:?}");
     }
 }

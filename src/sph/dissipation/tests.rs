@@ -353,11 +353,13 @@ fn conductivity_conserves_energy_and_flows_from_hot_to_cold() {
         1.0,
         ConductivitySignal::Pressure,
         &around,
-        &vec![0.0; n],
-        &mass,
-        &density,
-        &pressure,
-        &specific_energy,
+        &ConductivityInput {
+            velocity: &vec![0.0; n],
+            mass: &mass,
+            density: &density,
+            pressure: &pressure,
+            specific_energy: &specific_energy,
+        },
         &mut energy_rate,
     );
     let total: f64 = mass.iter().zip(&energy_rate).map(|(m, r)| m * r).sum();
@@ -382,11 +384,13 @@ fn conductivity_conserves_energy_and_flows_from_hot_to_cold() {
             1.0,
             ConductivitySignal::Velocity,
             &around,
-            velocity,
-            &mass,
-            &density,
-            &pressure,
-            &specific_energy,
+            &ConductivityInput {
+                velocity,
+                mass: &mass,
+                density: &density,
+                pressure: &pressure,
+                specific_energy: &specific_energy,
+            },
             &mut energy_rate,
         );
         if on {

@@ -8,7 +8,8 @@ use crate::lanes::{F64x8, Real, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{ring_slot, separation, SupportCounts};
 
-/// Densities of the slots `first .. first + density.len()` (at most [`LANES`]) from the
+/// Densities of the slots `first .. first + density.len()` (at most [`LANES`]), whose
+/// smoothing lengths are `smoothing_length` (theirs only: one per slot of `density`), from the
 /// steps `-behind ..= ahead` around each, where `behind` and `ahead` bound their
 /// supports (the most slots at $r < 2h$ on either side, from the neighbour finder's
 /// support counts, [`SupportCounts::widest`]). The slots go side by side, one per lane:
@@ -39,10 +40,7 @@ pub fn densities_within<K: Kernel>(
         // No drop in position between the first and last slot loaded (in cyclic order
         // the positions ascend but for one drop from near L to near 0): plain
         // differences ([`separation`]).
-        let widest = smoothing_length[first..first + LANES]
-            .iter()
-            .copied()
-            .fold(0.0, f64::max);
+        let widest = smoothing_length.iter().copied().fold(0.0, f64::max);
         let chunk = Chunk {
             kernel,
             position,
@@ -61,7 +59,7 @@ pub fn densities_within<K: Kernel>(
     }
     for (l, rho) in density.iter_mut().enumerate() {
         let i = first + l;
-        let (x, h) = (position[i], smoothing_length[i]);
+        let (x, h) = (position[i], smoothing_length[l]);
         let inverse_h = 1.0 / h;
         let within = (x, SUPPORT * h, inverse_h);
         let term = |j| within_term::<f64, K, true>(kernel, position, mass, length, within, j);
@@ -93,7 +91,7 @@ impl<K: Kernel> Chunk<'_, K> {
     #[inline(always)]
     fn sums<const WRAP: bool>(&self, density: &mut [f64]) {
         let (position, mass) = (self.position, self.mass);
-        let h = F64x8::load_from(self.smoothing_length, self.first);
+        let h = F64x8::load_from(self.smoothing_length, 0);
         let inverse_h = F64x8::splat(1.0) / h;
         let (x, reach) = (
             F64x8::load_from(position, self.first),
@@ -156,7 +154,7 @@ pub fn density_within_into<K: Kernel>(
                 kernel,
                 position,
                 mass,
-                smoothing_length,
+                &smoothing_length[first..first + rho.len()],
                 length,
                 first,
                 sides,

@@ -4,13 +4,13 @@
 
 use rayon::prelude::*;
 
-use super::pair::{ForceWorkspace, Pairs};
+use super::pair::{ForceFactors, ForceWorkspace, Pairs};
 use super::pressure::PairPressure;
-use super::views::{FinishedTile, ForceInput, ForceOutput, Viscosity};
+use super::views::{ForceInput, ForceOutput, Viscosity};
 use super::viscosity::PairViscosityScale;
 use crate::lanes::{F64x8, Lanes, Real, SlotIndex, LANES};
 use crate::sph::kernel::Kernel;
-use crate::sph::neighbors::{chunk_start, ring_slot};
+use crate::sph::neighbors::{chunk_start, ring_slot, SupportCounts};
 
 /// Slots per tile of the force loop: the tiles are summed in parallel, each on its own,
 /// so their size (not the thread count) fixes the order of every sum. Small enough that
@@ -164,33 +164,91 @@ impl Partners {
 /// order, set by the slots and the tile size alone: the same on any number of threads,
 /// and for both neighbour finders (whose extents may differ only by slots that add
 /// zeros).
-/// With `output.then`, each tile's [`super::TileFinish`] runs on its slots as soon as
-/// they are final (the integrator's closing kick), on the same thread, and the loop
-/// returns their outcomes combined.
-pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure, O: Send>(
+/// The tiles are independent of each other, so a range of whole tiles can be summed
+/// on its own ([`forces_of_tiles`], a thread's range in a partitioned step), with the
+/// results of the whole pass.
+#[allow(clippy::too_many_arguments)]
+pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
     kernel: &K,
     viscosity: &Viscosity,
     scale: &S,
     pressure: &G,
     input: &ForceInput,
+    counts: &SupportCounts,
     workspace: &mut ForceWorkspace,
-    output: ForceOutput<'_, O>,
-) -> Option<O> {
+    output: ForceOutput<'_>,
+) {
+    workspace.prepare(pressure, input, counts);
+    let factors = workspace.factors();
+    output
+        .acceleration
+        .par_chunks_mut(TILE)
+        .zip(output.energy_rate.par_chunks_mut(TILE))
+        .zip(output.signal_velocity.par_chunks_mut(TILE))
+        .enumerate()
+        .for_each(|(tile, ((acceleration, energy_rate), signal_velocity))| {
+            let output = ForceOutput {
+                acceleration,
+                energy_rate,
+                signal_velocity,
+            };
+            forces_of_tiles(
+                kernel,
+                viscosity,
+                scale,
+                pressure,
+                input,
+                &factors,
+                tile * TILE,
+                output,
+            );
+        });
+}
+
+/// The terms of [`forces_into`] for the whole tiles of slots `first .. first +
+/// output.acceleration.len()` (`first` a multiple of [`TILE`]), one tile after the
+/// other, from the per-slot factors of every slot (`factors`, of
+/// [`ForceWorkspace::prepare`] or filled range by range with [`super::pressure_terms_of`] and
+/// [`SupportCounts::forward_extents_of`]).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn forces_of_tiles<K: Kernel, S: PairViscosityScale, G: PairPressure>(
+    kernel: &K,
+    viscosity: &Viscosity,
+    scale: &S,
+    _pressure: &G,
+    input: &ForceInput,
+    factors: &ForceFactors,
+    first: usize,
+    output: ForceOutput<'_>,
+) {
+    debug_assert_eq!(first % TILE, 0);
     let n = input.position.len();
-    let side = input.slots_per_side.min((n - 1) / 2);
-    workspace.prepare(pressure, input);
     let walk = ForwardWalk {
         pairs: Pairs {
             kernel,
             viscosity: *viscosity,
             scale,
             input,
-            factors: workspace,
+            factors,
             pressure: std::marker::PhantomData::<G>,
         },
-        side,
+        side: input.slots_per_side.min((n - 1) / 2),
     };
-    walk.tiles(output)
+    for (tile, ((acceleration, energy_rate), signal_velocity)) in output
+        .acceleration
+        .chunks_mut(TILE)
+        .zip(output.energy_rate.chunks_mut(TILE))
+        .zip(output.signal_velocity.chunks_mut(TILE))
+        .enumerate()
+    {
+        walk.tile(
+            first / TILE + tile,
+            acceleration,
+            energy_rate,
+            signal_velocity,
+        );
+    }
 }
 
 /// What a slot's walk over its forward pairs reads: the state, the per-slot factors and
@@ -201,47 +259,6 @@ struct ForwardWalk<'a, K, S, G> {
 }
 
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
-    /// The tiles of [`forces_into`], in parallel. With `output.then`, each
-    /// tile's finish runs right after it, and the finishes' outcomes combined are
-    /// returned.
-    fn tiles<O: Send>(&self, output: ForceOutput<'_, O>) -> Option<O> {
-        let tiles = output
-            .acceleration
-            .par_chunks_mut(TILE)
-            .zip(output.energy_rate.par_chunks_mut(TILE))
-            .zip(output.signal_velocity.par_chunks_mut(TILE));
-        let Some(then) = output.then else {
-            tiles
-                .enumerate()
-                .for_each(|(tile, ((acceleration, energy_rate), signal_velocity))| {
-                    self.tile(tile, acceleration, energy_rate, signal_velocity)
-                });
-            return None;
-        };
-        let finish = then.finish;
-        tiles
-            .zip(then.velocity.par_chunks_mut(TILE))
-            .zip(then.specific_energy.par_chunks_mut(TILE))
-            .enumerate()
-            .map(
-                |(
-                    tile,
-                    ((((acceleration, energy_rate), signal_velocity), velocity), specific_energy),
-                )| {
-                    self.tile(tile, acceleration, energy_rate, signal_velocity);
-                    let finished = FinishedTile {
-                        acceleration,
-                        energy_rate,
-                        signal_velocity,
-                        velocity,
-                        specific_energy,
-                    };
-                    finish.finish(tile * TILE, finished)
-                },
-            )
-            .reduce_with(|a, b| finish.combine(a, b))
-    }
-
     /// One tile's terms: its halo's pairs into it, then its own slots' walks.
     #[inline(always)]
     fn tile(
@@ -304,7 +321,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let (partner_f, partner_heating) = G::pair(
             i.value_in(self.pairs.input.mass),
             p.pressure_term_j,
-            i.value_in(&self.pairs.factors.pressure_term),
+            i.value_in(self.pairs.factors.pressure_term),
             p.pi,
             p.dw_j,
             p.dw_i,

@@ -56,13 +56,11 @@ mod views;
 mod viscosity;
 
 pub use density::{densities_within, density_within_into};
-pub use forces::forces_into;
+pub use forces::{forces_into, forces_of_tiles, TILE};
 pub use interacting::interacting_pairs_into;
-pub use pair::ForceWorkspace;
+pub use pair::{extent_block, pressure_terms_of, ForceFactors, ForceWorkspace, EXTENT_BLOCK};
 pub use pressure::{AveragedGradient, GradH, PairPressure};
-pub use views::{
-    force_views, FinishedTile, ForceInput, ForceOutput, ForceViews, Then, TileFinish, Viscosity,
-};
+pub use views::{ForceInput, ForceOutput, Viscosity};
 pub use viscosity::{ConstantViscosity, PairGeometry, PairViscosityScale, SwitchedViscosity};
 
 #[cfg(test)]

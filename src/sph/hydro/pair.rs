@@ -18,42 +18,93 @@ use super::views::{ForceInput, Viscosity};
 use super::viscosity::{PairGeometry, PairViscosityScale};
 use crate::lanes::{Real, SlotIndex};
 use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::neighbors::SupportCounts;
 
 /// Scratch of the force loop, owned by the caller and reused every step: the
 /// per-particle factors each pair would otherwise recompute ($P_j/\rho_j^2$, or its grad-h
 /// form, and $1/h_j$), and how far ahead of slot $i$ a pair can still interact (its
-/// forward extent).
+/// forward extent), for [`super::forces_into`]. A partitioned step keeps these columns
+/// itself and fills them range by range ([`pressure_terms_of`],
+/// [`SupportCounts::forward_extents_of`]).
 #[derive(Clone, Debug, Default)]
 pub struct ForceWorkspace {
-    pub(super) pressure_term: Vec<f64>,
-    pub(super) inverse_smoothing_length: Vec<f64>,
-    /// How many slots ahead each slot's last possible partner lies, from the support
-    /// counts.
+    pressure_term: Vec<f64>,
+    inverse_smoothing_length: Vec<f64>,
     forward_extent: Vec<u32>,
+}
+
+/// The per-slot factors the force loop reads, one entry per slot.
+#[derive(Clone, Copy, Debug)]
+pub struct ForceFactors<'a> {
+    /// $P_i/\rho_i^2$, or its grad-h form ([`PairPressure::pressure_term`]).
+    pub pressure_term: &'a [f64],
+    /// $1/h_i$.
+    pub inverse_smoothing_length: &'a [f64],
+    /// How many slots ahead each slot's last possible partner lies, from the support
+    /// counts ([`SupportCounts::forward_extents_of`]).
+    pub forward_extent: &'a [u32],
+}
+
+impl ForceFactors<'_> {
+    /// How many slots ahead slot `i`'s last possible partner lies.
+    #[inline(always)]
+    pub(super) fn forward_extent(&self, i: usize) -> usize {
+        self.forward_extent[i] as usize
+    }
 }
 
 /// Slots per block of the forward extents: each block looks `side` slots past its end,
 /// so longer blocks cost less per slot (at k = 8, blocks of 4 slots made the extents 7 %
 /// of a step).
-const EXTENT_BLOCK: usize = 256;
+pub const EXTENT_BLOCK: usize = 256;
+
+/// The slots per block of [`SupportCounts::forward_extents_of`] for `n` slots looking
+/// `side` ahead: [`EXTENT_BLOCK`] where the ring is long enough, half the widest support
+/// otherwise (a block and the slots it looks past must fit in the ring).
+pub fn extent_block(n: usize, side: usize) -> usize {
+    if EXTENT_BLOCK + side < n {
+        EXTENT_BLOCK
+    } else {
+        (side / 2).max(1)
+    }
+}
+
+/// The pressure terms ([`PairPressure::pressure_term`]) and $1/h$ of the slots `first ..
+/// first + pressure_term.len()`, from their pressures, densities and smoothing lengths
+/// (`pressure`, `density` and `smoothing_length` of those slots).
+#[inline(always)]
+pub fn pressure_terms_of<G: PairPressure>(
+    form: &G,
+    first: usize,
+    (pressure, density, smoothing_length): (&[f64], &[f64], &[f64]),
+    pressure_term: &mut [f64],
+    inverse_smoothing_length: &mut [f64],
+) {
+    for (s, (pt, ih)) in pressure_term
+        .iter_mut()
+        .zip(inverse_smoothing_length.iter_mut())
+        .enumerate()
+    {
+        *pt = form.pressure_term(first + s, pressure[s], density[s]);
+        *ih = 1.0 / smoothing_length[s];
+    }
+}
 
 impl ForceWorkspace {
     /// Fills the factors of every slot of `input` and the forward extents of its support
-    /// counts, found over blocks of [`EXTENT_BLOCK`] slots where the ring is long enough
-    /// (of half the widest support otherwise: a block and the slots it looks past must
-    /// fit in the ring).
-    pub(super) fn prepare<G: PairPressure>(&mut self, pressure: &G, input: &ForceInput) {
+    /// counts `counts`, over blocks of [`extent_block`] slots.
+    pub(super) fn prepare<G: PairPressure>(
+        &mut self,
+        pressure: &G,
+        input: &ForceInput,
+        counts: &SupportCounts,
+    ) {
         let n = input.position.len();
         let side = input.slots_per_side.min(n.saturating_sub(1) / 2);
-        let block = if EXTENT_BLOCK + side < n {
-            EXTENT_BLOCK
-        } else {
-            (side / 2).max(1)
-        };
+        let block = extent_block(n, side);
         self.pressure_term.resize(n, 0.0);
         self.inverse_smoothing_length.resize(n, 0.0);
         self.forward_extent.resize(n, 0);
-        let counts = input.counts;
         self.pressure_term
             .par_chunks_mut(block)
             .zip(self.inverse_smoothing_length.par_chunks_mut(block))
@@ -62,23 +113,24 @@ impl ForceWorkspace {
             .with_min_len((crate::PAR_MIN_LEN / block).max(1))
             .for_each(|(b, ((pressure_term, inverse_h), extent))| {
                 let first = b * block;
-                for (s, (pt, ih)) in pressure_term
-                    .iter_mut()
-                    .zip(inverse_h.iter_mut())
-                    .enumerate()
-                {
-                    let (h, rho) = (input.smoothing_length[first + s], input.density[first + s]);
-                    *pt = pressure.pressure_term(first + s, input.pressure[first + s], rho);
-                    *ih = 1.0 / h;
-                }
+                let slots = first..first + extent.len();
+                let state = (
+                    &input.pressure[slots.clone()],
+                    &input.density[slots.clone()],
+                    &input.smoothing_length[slots],
+                );
+                pressure_terms_of(pressure, first, state, pressure_term, inverse_h);
                 counts.forward_extents_into(first, side, extent);
             });
     }
 
-    /// How many slots ahead slot `i`'s last possible partner lies.
-    #[inline(always)]
-    pub(super) fn forward_extent(&self, i: usize) -> usize {
-        self.forward_extent[i] as usize
+    /// The factors [`ForceWorkspace::prepare`] filled.
+    pub(super) fn factors(&self) -> ForceFactors<'_> {
+        ForceFactors {
+            pressure_term: &self.pressure_term,
+            inverse_smoothing_length: &self.inverse_smoothing_length,
+            forward_extent: &self.forward_extent,
+        }
     }
 }
 
@@ -115,7 +167,7 @@ pub(super) struct Pairs<'a, K, S, G> {
     pub viscosity: Viscosity,
     pub scale: &'a S,
     pub input: &'a ForceInput<'a>,
-    pub factors: &'a ForceWorkspace,
+    pub factors: &'a ForceFactors<'a>,
     pub pressure: std::marker::PhantomData<G>,
 }
 
@@ -132,10 +184,10 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         let hj = R::load_from(input.smoothing_length, j);
         let cj = R::load_from(input.sound_speed, j);
         let rhoj = R::load_from(input.density, j);
-        let pressure_term_j = R::load_from(&factors.pressure_term, j);
-        let inverse_hj = R::load_from(&factors.inverse_smoothing_length, j);
+        let pressure_term_j = R::load_from(factors.pressure_term, j);
+        let inverse_hj = R::load_from(factors.inverse_smoothing_length, j);
         let own_h = i.value_in::<R>(input.smoothing_length);
-        let own_inverse_h = i.value_in::<R>(&factors.inverse_smoothing_length);
+        let own_inverse_h = i.value_in::<R>(factors.inverse_smoothing_length);
         let (own_c, own_rho) = (
             i.value_in::<R>(input.sound_speed),
             i.value_in::<R>(input.density),
@@ -173,7 +225,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
             );
         let (force, heating) = G::pair(
             R::load_from(input.mass, j),
-            i.value_in(&factors.pressure_term),
+            i.value_in(factors.pressure_term),
             pressure_term_j,
             pi,
             dw_i,

@@ -1,8 +1,7 @@
-//! What the force loop reads and writes, and the viscosity settings it applies.
+//! What the force loop reads and writes, as column slices, and the viscosity settings
+//! it applies.
 
 use crate::lanes::Real;
-use crate::particles::Particles;
-use crate::sph::neighbors::SupportCounts;
 
 /// Monaghan (1992) artificial viscosity settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,122 +57,17 @@ pub struct ForceInput<'a> {
     /// slots any support spans on one side
     /// ([`crate::sph::smoothing::Summary::slots_per_side`]).
     pub slots_per_side: usize,
-    /// The support counts of the smoothing lengths
-    /// ([`crate::sph::neighbors::SupportCounts`]): each slot's walk ends at the last
-    /// slot it can interact with.
-    pub counts: &'a SupportCounts,
     /// Domain length $L$.
     pub length: f64,
 }
 
-/// What the force loop writes, one entry per slot; `O` is what its tile work finds
-/// ([`TileFinish::Outcome`]).
-pub struct ForceOutput<'a, O = ()> {
+/// What the force loop writes, one entry per slot of the slots it sums.
+#[derive(Debug)]
+pub struct ForceOutput<'a> {
     /// $dv_i/dt$.
     pub acceleration: &'a mut [f64],
     /// $du_i/dt$.
     pub energy_rate: &'a mut [f64],
     /// Largest signal velocity over the particle's pairs.
     pub signal_velocity: &'a mut [f64],
-    /// Work to do on each tile's slots as soon as their terms are final, and the two
-    /// buffers it writes (the integrator's closing kick: [`TileFinish`]).
-    pub then: Option<Then<'a, O>>,
-}
-
-impl<O> std::fmt::Debug for ForceOutput<'_, O> {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ForceOutput")
-            .field("slots", &self.acceleration.len())
-            .field("then", &self.then.is_some())
-            .finish()
-    }
-}
-
-/// What a force pass does with each tile of slots once their terms are final, on the
-/// thread that computed them: the integrator's closing kick, which so needs no pass of
-/// its own. It must not change anything the force loop reads. Each tile returns what it
-/// found, and the force loop returns the tiles' outcomes combined (a map and a reduce:
-/// no state is shared between tiles).
-pub trait TileFinish: Sync {
-    /// What one tile's work finds.
-    type Outcome: Send;
-
-    /// The slots `first .. first + tile.acceleration.len()`, with their terms and their
-    /// entries of [`Then`]'s buffers.
-    fn finish(&self, first: usize, tile: FinishedTile<'_>) -> Self::Outcome;
-
-    /// The outcome of two sets of tiles. It must not depend on how the tiles are
-    /// grouped (associative and commutative), so that the result is the same for any
-    /// thread count.
-    fn combine(&self, a: Self::Outcome, b: Self::Outcome) -> Self::Outcome;
-}
-
-/// A tile's final terms, and its entries of the buffers its [`TileFinish`] writes.
-pub struct FinishedTile<'a> {
-    /// $dv_i/dt$ of the tile's slots.
-    pub acceleration: &'a [f64],
-    /// $du_i/dt$.
-    pub energy_rate: &'a [f64],
-    /// Largest signal velocities.
-    pub signal_velocity: &'a [f64],
-    /// The tile's entries of [`Then::velocity`].
-    pub velocity: &'a mut [f64],
-    /// The tile's entries of [`Then::specific_energy`].
-    pub specific_energy: &'a mut [f64],
-}
-
-/// The work of [`TileFinish`] and the buffers it writes, one entry per slot: not the
-/// particles' own velocities and energies, which the force loop reads.
-pub struct Then<'a, O> {
-    /// What to do with each finished tile.
-    pub finish: &'a dyn TileFinish<Outcome = O>,
-    /// A buffer of one entry per slot (the kick's $v^{n+1}$).
-    pub velocity: &'a mut [f64],
-    /// Another (the kick's $u^{n+1}$).
-    pub specific_energy: &'a mut [f64],
-}
-
-/// The force loop's views of a particle state: what it reads, what it writes, and the
-/// switch's $\alpha_i$ (empty without a switch), borrowed at once from one
-/// [`Particles`].
-#[derive(Debug)]
-pub struct ForceViews<'a, O = ()> {
-    /// What the force loop reads.
-    pub input: ForceInput<'a>,
-    /// What it writes.
-    pub output: ForceOutput<'a, O>,
-    /// $\alpha_i$ of the viscosity switch.
-    pub viscosity_alpha: &'a [f64],
-}
-
-/// The views of `particles` for a force pass looking `slots_per_side` slots each way on
-/// a tube of length `length`, with the support counts `counts` of its smoothing lengths.
-pub fn force_views<'a, O>(
-    particles: &'a mut Particles,
-    counts: &'a SupportCounts,
-    slots_per_side: usize,
-    length: f64,
-) -> ForceViews<'a, O> {
-    let p = particles;
-    ForceViews {
-        input: ForceInput {
-            position: &p.position,
-            velocity: &p.velocity,
-            mass: &p.mass,
-            density: &p.density,
-            pressure: &p.pressure,
-            sound_speed: &p.sound_speed,
-            smoothing_length: &p.smoothing_length,
-            slots_per_side,
-            counts,
-            length,
-        },
-        output: ForceOutput {
-            acceleration: &mut p.acceleration,
-            energy_rate: &mut p.energy_rate,
-            signal_velocity: &mut p.signal_velocity,
-            then: None,
-        },
-        viscosity_alpha: &p.viscosity_alpha,
-    }
 }

@@ -37,7 +37,6 @@ use rayon::prelude::*;
 
 use super::list::{NeighborFinder, NeighborList};
 use super::ring::{nearer, periodic_distance};
-use super::support::SupportCounts;
 use crate::lanes::{bits, F64x8, Real, LANES};
 
 /// Counting sort of particles into cells, producing a position-order permutation.
@@ -146,9 +145,6 @@ pub fn visit_k_nearest(
     }
     taken_left
 }
-
-/// Slots whose windows one task finds by sliding from its first slot's merged window.
-const WINDOW_RUN: usize = 1024;
 
 /// The $k$ nearest of a slot $r$ as the run of slots $r - a, \dots, r + b$ with
 /// $a + b = k$ ($r$ itself excluded); `left` is $a$.
@@ -339,93 +335,51 @@ impl Window {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct GridFinder;
 
-impl GridFinder {
-    /// $h$ of every slot, and with `counts` its support counts, from the windows.
-    fn windows_into(
+impl NeighborFinder for GridFinder {
+    /// The windows of the range: its first slot's merged, then each slid from the one
+    /// before (or counted, for $k \le 8$ where the slots around are plain).
+    fn smoothing_lengths_of(
+        &self,
         position: &[f64],
         id: &[u32],
         length: f64,
         k: usize,
+        first: usize,
         smoothing_length: &mut [f64],
-        counts: Option<&mut SupportCounts>,
+        mut counts: Option<(&mut [u32], &mut [u32])>,
     ) -> f64 {
-        let n = position.len();
-        // One task's slots, from the merged window of its first one: their h, and their
-        // support counts into `counted`; the largest h.
-        let run = |chunk: usize, hs: &mut [f64], mut counted: Option<(&mut [u32], &mut [u32])>| {
-            let first = chunk * WINDOW_RUN;
-            let mut window = Window::merged(position, id, length, k, first);
-            let mut largest = 0.0;
-            for (s, h) in hs.iter_mut().enumerate() {
-                let r = first + s;
-                let plain = Window::plain(position, length, k, r);
-                if s > 0 {
-                    let counted = if plain && k <= LANES {
-                        Window::counted(position, id, k, r)
-                    } else {
-                        None
-                    };
-                    window = counted.unwrap_or_else(|| window.slid(position, id, length, k, r));
-                }
-                let (far, left_is_farthest) = if plain {
-                    window.farthest_plain(position, id, k, r)
+        if smoothing_length.is_empty() {
+            return 0.0;
+        }
+        let mut window = Window::merged(position, id, length, k, first);
+        let mut largest = 0.0;
+        for (s, h) in smoothing_length.iter_mut().enumerate() {
+            let r = first + s;
+            let plain = Window::plain(position, length, k, r);
+            if s > 0 {
+                let counted = if plain && k <= LANES {
+                    Window::counted(position, id, k, r)
                 } else {
-                    window.farthest(position, id, length, k, r)
+                    None
                 };
-                *h = 0.5 * far;
-                largest = f64::max(largest, *h);
-                if let Some((before, after)) = counted.as_mut() {
-                    (before[s], after[s]) = window.support_counts(k, left_is_farthest);
-                }
+                window = counted.unwrap_or_else(|| window.slid(position, id, length, k, r));
             }
-            largest
-        };
-        match counts {
-            None => smoothing_length
-                .par_chunks_mut(WINDOW_RUN)
-                .enumerate()
-                .map(|(chunk, hs)| run(chunk, hs, None))
-                .reduce(|| 0.0, f64::max),
-            Some(counts) => {
-                counts.resize(n);
-                smoothing_length
-                    .par_chunks_mut(WINDOW_RUN)
-                    .zip(counts.before.par_chunks_mut(WINDOW_RUN))
-                    .zip(counts.after.par_chunks_mut(WINDOW_RUN))
-                    .enumerate()
-                    .map(|(chunk, ((hs, before), after))| run(chunk, hs, Some((before, after))))
-                    .reduce(|| 0.0, f64::max)
+            let (far, left_is_farthest) = if plain {
+                window.farthest_plain(position, id, k, r)
+            } else {
+                window.farthest(position, id, length, k, r)
+            };
+            *h = 0.5 * far;
+            largest = f64::max(largest, *h);
+            if let Some((before, after)) = counts.as_mut() {
+                (before[s], after[s]) = window.support_counts(k, left_is_farthest);
             }
         }
-    }
-}
-
-impl NeighborFinder for GridFinder {
-    fn smoothing_lengths_into(
-        &mut self,
-        position: &[f64],
-        id: &[u32],
-        length: f64,
-        k: usize,
-        smoothing_length: &mut [f64],
-    ) -> f64 {
-        Self::windows_into(position, id, length, k, smoothing_length, None)
-    }
-
-    fn smoothing_lengths_and_counts_into(
-        &mut self,
-        position: &[f64],
-        id: &[u32],
-        length: f64,
-        k: usize,
-        smoothing_length: &mut [f64],
-        counts: &mut SupportCounts,
-    ) -> f64 {
-        Self::windows_into(position, id, length, k, smoothing_length, Some(counts))
+        largest
     }
 
     fn neighbor_lists_into(
-        &mut self,
+        &self,
         position: &[f64],
         id: &[u32],
         length: f64,

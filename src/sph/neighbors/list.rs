@@ -28,31 +28,64 @@ impl NeighborList {
     }
 }
 
+use rayon::prelude::*;
+
 use super::support::SupportCounts;
+
+/// Slots per task of the whole-array methods of [`NeighborFinder`]: each task finds its
+/// first slot's window from scratch and slides it along the rest.
+pub const FINDER_RUN: usize = 1024;
 
 /// Finds the $k$ nearest neighbours and the smoothing lengths.
 ///
 /// Positions must be in cyclic position order by `(position, id)` (the integrator keeps
 /// them so with [`grid::CellGrid::position_order`]); the reference finder does not rely on it.
+/// A finder finds the slots of a range ([`NeighborFinder::smoothing_lengths_of`]), so
+/// that each thread of a partitioned step finds its own; the whole-array methods run it
+/// on ranges in parallel. The results of a slot do not depend on the range it is found in.
 ///
 /// [`grid::CellGrid::position_order`]: super::grid::CellGrid::position_order
-pub trait NeighborFinder: Send {
+pub trait NeighborFinder: Send + Sync {
+    /// Writes $h_i$ of the slots `first .. first + smoothing_length.len()` and, with
+    /// `counts`, their support counts $(b_i, a_i)$ ([`SupportCounts`], whose result a
+    /// finder may find another way); returns the largest of those $h_i$ (0 for no slot; a
+    /// NaN $h_i$ is passed over, as [`f64::max`] does).
+    #[allow(clippy::too_many_arguments)]
+    fn smoothing_lengths_of(
+        &self,
+        position: &[f64],
+        id: &[u32],
+        length: f64,
+        k: usize,
+        first: usize,
+        smoothing_length: &mut [f64],
+        counts: Option<(&mut [u32], &mut [u32])>,
+    ) -> f64;
+
     /// Writes $h_i$ for every particle and returns the largest, found in the same pass
     /// (0 for no particles; a NaN $h_i$ is passed over, as [`f64::max`] does).
     fn smoothing_lengths_into(
-        &mut self,
+        &self,
         position: &[f64],
         id: &[u32],
         length: f64,
         k: usize,
         smoothing_length: &mut [f64],
-    ) -> f64;
+    ) -> f64 {
+        smoothing_length
+            .par_chunks_mut(FINDER_RUN)
+            .enumerate()
+            .map(|(run, h)| {
+                self.smoothing_lengths_of(position, id, length, k, run * FINDER_RUN, h, None)
+            })
+            .reduce(|| 0.0, f64::max)
+    }
 
     /// [`NeighborFinder::smoothing_lengths_into`], and the support counts of those
     /// $h_i$ into `counts` ([`SupportCounts::count_into`], whose result a finder may
     /// find another way). Slots must be in cyclic position order.
     fn smoothing_lengths_and_counts_into(
-        &mut self,
+        &self,
         position: &[f64],
         id: &[u32],
         length: f64,
@@ -60,14 +93,23 @@ pub trait NeighborFinder: Send {
         smoothing_length: &mut [f64],
         counts: &mut SupportCounts,
     ) -> f64 {
-        let largest = self.smoothing_lengths_into(position, id, length, k, smoothing_length);
-        counts.count_into(position, smoothing_length, length);
-        largest
+        counts.resize(position.len());
+        smoothing_length
+            .par_chunks_mut(FINDER_RUN)
+            .zip(counts.before.par_chunks_mut(FINDER_RUN))
+            .zip(counts.after.par_chunks_mut(FINDER_RUN))
+            .enumerate()
+            .map(|(run, ((h, before), after))| {
+                let first = run * FINDER_RUN;
+                let counts = Some((before, after));
+                self.smoothing_lengths_of(position, id, length, k, first, h, counts)
+            })
+            .reduce(|| 0.0, f64::max)
     }
 
     /// Writes the neighbour lists, each nearest first.
     fn neighbor_lists_into(
-        &mut self,
+        &self,
         position: &[f64],
         id: &[u32],
         length: f64,

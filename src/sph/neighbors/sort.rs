@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use super::list::{NeighborFinder, NeighborList};
 use super::ring::periodic_distance;
+use super::support::SupportCounts;
 
 /// The reference finder: all distances, sorted.
 #[derive(Clone, Copy, Debug, Default)]
@@ -36,27 +37,34 @@ fn k_nearest_reference(
 }
 
 impl NeighborFinder for SortFinder {
-    fn smoothing_lengths_into(
-        &mut self,
+    /// Each slot's $k$ nearest by sorting all its distances, and its support counts by
+    /// walking out from it ([`SupportCounts::count_of`]). The candidates' buffer is
+    /// allocated once per call.
+    fn smoothing_lengths_of(
+        &self,
         position: &[f64],
         id: &[u32],
         length: f64,
         k: usize,
+        first: usize,
         smoothing_length: &mut [f64],
+        counts: Option<(&mut [u32], &mut [u32])>,
     ) -> f64 {
-        smoothing_length
-            .par_iter_mut()
-            .enumerate()
-            .map_init(Vec::new, |candidates, (i, h)| {
-                k_nearest_reference(position, id, length, k, i, candidates);
-                *h = 0.5 * candidates.last().map_or(0.0, |c| c.0);
-                *h
-            })
-            .reduce(|| 0.0, f64::max)
+        let mut candidates = Vec::with_capacity(position.len());
+        let mut largest = 0.0;
+        for (s, h) in smoothing_length.iter_mut().enumerate() {
+            k_nearest_reference(position, id, length, k, first + s, &mut candidates);
+            *h = 0.5 * candidates.last().map_or(0.0, |c| c.0);
+            largest = f64::max(largest, *h);
+        }
+        if let Some((before, after)) = counts {
+            SupportCounts::count_of(position, length, first, smoothing_length, before, after);
+        }
+        largest
     }
 
     fn neighbor_lists_into(
-        &mut self,
+        &self,
         position: &[f64],
         id: &[u32],
         length: f64,

@@ -56,27 +56,51 @@ impl SupportCounts {
     pub fn count_into(&mut self, position: &[f64], smoothing_length: &[f64], length: f64) {
         let n = position.len();
         self.resize(n);
+        let block = crate::PAR_MIN_LEN;
         self.before
-            .par_iter_mut()
-            .zip(self.after.par_iter_mut())
+            .par_chunks_mut(block)
+            .zip(self.after.par_chunks_mut(block))
             .enumerate()
-            .with_min_len(crate::PAR_MIN_LEN)
-            .for_each(|(i, (before, after))| {
-                let reach = SUPPORT * smoothing_length[i];
-                let inside = |s: usize, forward: bool| {
-                    periodic_distance(position[i], position[ring_slot(n, i, s, forward)], length)
-                        < reach
-                };
-                let mut a = 0;
-                while a + 1 < n && inside(a + 1, true) {
-                    a += 1;
-                }
-                let mut b = 0;
-                while a + b + 1 < n && inside(b + 1, false) {
-                    b += 1;
-                }
-                (*before, *after) = (b as u32, a as u32);
+            .for_each(|(b, (before, after))| {
+                let first = b * block;
+                let h = &smoothing_length[first..first + before.len()];
+                Self::count_of(position, length, first, h, before, after);
             });
+    }
+
+    /// [`SupportCounts::count_into`] of the slots `first .. first + before.len()`, whose
+    /// smoothing lengths are `smoothing_length`, into `before` and `after`.
+    pub fn count_of(
+        position: &[f64],
+        length: f64,
+        first: usize,
+        smoothing_length: &[f64],
+        before: &mut [u32],
+        after: &mut [u32],
+    ) {
+        let n = position.len();
+        for (s, ((b_i, a_i), &h)) in before
+            .iter_mut()
+            .zip(after.iter_mut())
+            .zip(smoothing_length)
+            .enumerate()
+        {
+            let i = first + s;
+            let reach = SUPPORT * h;
+            let inside = |s: usize, forward: bool| {
+                periodic_distance(position[i], position[ring_slot(n, i, s, forward)], length)
+                    < reach
+            };
+            let mut a = 0;
+            while a + 1 < n && inside(a + 1, true) {
+                a += 1;
+            }
+            let mut b = 0;
+            while a + b + 1 < n && inside(b + 1, false) {
+                b += 1;
+            }
+            (*b_i, *a_i) = (b as u32, a as u32);
+        }
     }
 
     /// The most slots inside a support before and after any of the slots `first ..
@@ -98,7 +122,19 @@ impl SupportCounts {
     /// slot it reaches, and a running maximum carries it forward, $O(1)$ per slot instead
     /// of a scan of `side`.
     pub fn forward_extents_into(&self, first: usize, side: usize, extent: &mut [u32]) {
-        let (before, n) = (&self.before, self.len());
+        Self::forward_extents_of(&self.before, &self.after, first, side, extent);
+    }
+
+    /// [`SupportCounts::forward_extents_into`] from the counts `before` and `after` of
+    /// every slot.
+    pub fn forward_extents_of(
+        before: &[u32],
+        after: &[u32],
+        first: usize,
+        side: usize,
+        extent: &mut [u32],
+    ) {
+        let n = before.len();
         let side = side.min(n.saturating_sub(1));
         let len = extent.len();
         if len == 0 {
@@ -130,7 +166,7 @@ impl SupportCounts {
         for (t, e) in extent.iter_mut().enumerate() {
             farthest = farthest.max(*e);
             let reaching_back = (farthest as usize).saturating_sub(t + 1);
-            *e = self.after[first + t].max(reaching_back.min(side) as u32);
+            *e = after[first + t].max(reaching_back.min(side) as u32);
         }
     }
 }

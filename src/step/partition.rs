@@ -1,0 +1,320 @@
+//! The partitioned step: every thread of the current rayon pool owns one range of slots
+//! for a whole step and runs the passes back to back on it, with a barrier between two
+//! passes where the second reads what the first wrote for the neighbours' slots.
+//!
+//! A step is one [`rayon::broadcast`] ([`on_every_thread`]): one job per thread of the
+//! pool, so `--threads` and `RAYON_NUM_THREADS` keep their meaning. Inside it the threads
+//! wait for each other at a [`Barrier`] (tens of nanoseconds when they arrive together) instead of
+//! forking and joining a pass's tasks through rayon's queues, and a thread's slots stay
+//! in its core's cache from pass to pass.
+//!
+//! **Ranges.** [`Ranges::balanced`] cuts the slots into one contiguous range per thread,
+//! each made of whole force tiles ([`crate::sph::hydro::TILE`] slots, so that the force
+//! loop's sums keep the order the tiles fix), with about the same work: the work of a
+//! tile is its slots plus the pairs its support counts span ([`tile_weight`]), counted by
+//! the step before. Which thread computes a slot never changes a result: every pass is
+//! a gather whose sums have an order fixed by the slots alone, and the reductions over
+//! threads (the smallest time step, the first failing slot, the largest $h$) do not
+//! depend on how the slots are grouped.
+//!
+//! **Columns.** [`Column`] is the one place where the threads share the state's
+//! columns: within a pass each thread writes only its own range of a column
+//! ([`Column::write`]) and reads whole only the columns no thread writes in that pass
+//! ([`Column::read`]); the barrier between two passes orders the writes of one before
+//! the reads of the next.
+//!
+//! **Deadlock freedom.** The jobs of one broadcast never wait for rayon's work (no
+//! parallel iterator, no join, no yield to rayon inside): each runs to its end once
+//! started. Rayon queues every broadcast on every thread at once and in the same order
+//! (first in, first out), so two steps that share a pool (two simulations stepped from
+//! two threads) run one after the other on every thread, never each waiting for the
+//! other's job.
+
+use std::marker::PhantomData;
+use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Condvar, Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+use crate::sph::hydro::TILE;
+
+/// How long a waiting thread polls before it sleeps until the last thread arrives:
+/// longer than the wait for a balanced pass's last thread on a quiet machine (a few
+/// microseconds), short enough that a thread waiting for one the operating system has
+/// taken off its core (another process running) gives its core back soon.
+const SPIN: Duration = Duration::from_micros(50);
+
+/// Polls between two looks at the clock while spinning.
+const POLLS_PER_CLOCK: u32 = 64;
+
+/// A barrier for the threads of one broadcast: [`Barrier::wait`] returns once every
+/// thread has called it, and every write a thread made before its call is visible to
+/// every thread after theirs. A waiting thread spins for [`SPIN`], then sleeps.
+#[derive(Debug)]
+pub(super) struct Barrier {
+    threads: usize,
+    arrived: AtomicUsize,
+    generation: AtomicUsize,
+    /// Threads asleep in the current generation.
+    sleepers: AtomicUsize,
+    lock: Mutex<()>,
+    woken: Condvar,
+}
+
+impl Barrier {
+    /// A barrier for `threads` threads.
+    pub(super) fn new(threads: usize) -> Barrier {
+        Barrier {
+            threads,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+            sleepers: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            woken: Condvar::new(),
+        }
+    }
+
+    /// Waits until all threads have arrived. The last to arrive opens the next
+    /// generation: the arrivals' read-modify-writes carry every earlier arrival's writes
+    /// to it (acquire-release), and its store of the generation carries them to the
+    /// waiters; it wakes those asleep. A sleeper counts itself, then looks at the
+    /// generation, under the lock it waits on, and the last arrival stores the
+    /// generation before it looks at the count (all sequentially consistent): either
+    /// it sees the sleeper, or the sleeper sees the new generation.
+    pub(super) fn wait(&self) {
+        if self.threads < 2 {
+            return;
+        }
+        let generation = self.generation.load(Ordering::SeqCst);
+        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.threads {
+            self.arrived.store(0, Ordering::Relaxed);
+            self.generation.store(generation + 1, Ordering::SeqCst);
+            if self.sleepers.load(Ordering::SeqCst) > 0 {
+                let _guard = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+                self.woken.notify_all();
+            }
+            return;
+        }
+        let opened = || self.generation.load(Ordering::SeqCst) != generation;
+        let started = Instant::now();
+        let mut polls = 0u32;
+        while !opened() {
+            polls += 1;
+            if polls.is_multiple_of(POLLS_PER_CLOCK) && started.elapsed() > SPIN {
+                break;
+            }
+            std::hint::spin_loop();
+        }
+        if opened() {
+            return;
+        }
+        let mut guard = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+        self.sleepers.fetch_add(1, Ordering::SeqCst);
+        while !opened() {
+            guard = self
+                .woken
+                .wait(guard)
+                .unwrap_or_else(PoisonError::into_inner);
+        }
+        self.sleepers.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// The work of a force tile for balancing the ranges: its slots, each counted with the
+/// slots its support spans on both sides ($1 + b_i + a_i$, the support counts).
+pub(super) fn tile_weight(before: &[u32], after: &[u32]) -> u64 {
+    before
+        .iter()
+        .zip(after)
+        .map(|(&b, &a)| 1 + u64::from(b) + u64::from(a))
+        .sum()
+}
+
+/// One contiguous range of slots per thread, each of whole tiles of [`TILE`] slots (the
+/// last tile may be shorter): thread `t` owns `bounds[t] .. bounds[t + 1]`.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub(super) struct Ranges {
+    bounds: Vec<usize>,
+}
+
+impl Ranges {
+    /// The ranges of `n` slots for `threads` threads with about equal work, the work of
+    /// tile `t` being `weights[t]` (every tile alike when `weights` does not hold one per
+    /// tile): thread `t`'s range ends at the first tile boundary where the work before it
+    /// reaches $(t + 1)/T$ of the total.
+    pub(super) fn balance(&mut self, n: usize, threads: usize, weights: &[u64]) {
+        let tiles = n.div_ceil(TILE);
+        let threads = threads.max(1);
+        self.bounds.clear();
+        self.bounds.push(0);
+        let uniform = weights.len() != tiles;
+        let weight = |tile: usize| if uniform { 1 } else { weights[tile].max(1) };
+        let total: u64 = (0..tiles).map(weight).sum();
+        let mut done = 0u64;
+        let mut tile = 0;
+        for t in 1..threads {
+            // Work the first t ranges hold together, rounded to the nearest.
+            let share = (total * t as u64 + threads as u64 / 2) / threads as u64;
+            while tile < tiles && done + weight(tile) / 2 < share {
+                done += weight(tile);
+                tile += 1;
+            }
+            self.bounds.push((tile * TILE).min(n));
+        }
+        self.bounds.push(n);
+    }
+
+    /// Thread `t`'s slots.
+    pub(super) fn of(&self, t: usize) -> Range<usize> {
+        self.bounds[t]..self.bounds[t + 1]
+    }
+
+    /// Number of threads the ranges are cut for.
+    pub(super) fn threads(&self) -> usize {
+        self.bounds.len().saturating_sub(1)
+    }
+}
+
+/// Runs `op(thread, threads)` once on every thread of the current rayon pool (on the
+/// calling thread alone for a pool of one) and returns the results in thread order.
+/// `op` must not wait for rayon's work (module docs).
+pub(super) fn on_every_thread<R: Send>(op: impl Fn(usize, usize) -> R + Sync) -> Vec<R> {
+    let threads = rayon::current_num_threads();
+    if threads < 2 {
+        return vec![op(0, 1)];
+    }
+    rayon::broadcast(|context| op(context.index(), context.num_threads()))
+}
+
+/// A column of the state (a slice of one field, one entry per slot), shared by the
+/// threads of a partitioned step. The borrow it was made from is held for as long as
+/// the column lives, so nothing outside the step can touch the slots meanwhile.
+pub(super) struct Column<'a, T> {
+    start: *mut T,
+    len: usize,
+    borrowed: PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: a column is a `&mut [T]` shared between threads under the discipline of
+// `read` and `write`, which keeps every access either shared and read-only or exclusive
+// to one thread, as for a `&[T]` (needs `T: Sync`) or a `&mut [T]` (needs `T: Send`).
+unsafe impl<T: Send + Sync> Sync for Column<'_, T> {}
+// SAFETY: as above; the column only refers to the borrowed slice.
+unsafe impl<T: Send + Sync> Send for Column<'_, T> {}
+
+impl<'a, T> Column<'a, T> {
+    /// The column of `values`, borrowed for the column's life.
+    pub(super) fn new(values: &'a mut [T]) -> Self {
+        Column {
+            start: values.as_mut_ptr(),
+            len: values.len(),
+            borrowed: PhantomData,
+        }
+    }
+
+    /// Number of slots.
+    pub(super) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Every slot, to read.
+    ///
+    /// # Safety
+    /// No thread may write any slot of the column while the returned slice lives (the
+    /// column is read-only in the current pass).
+    pub(super) unsafe fn read(&self) -> &[T] {
+        // SAFETY: `start` and `len` come from a live `&'a mut [T]`; the caller
+        // guarantees that no write overlaps the shared borrow.
+        unsafe { std::slice::from_raw_parts(self.start, self.len) }
+    }
+
+    /// The slots of `range`, to write.
+    ///
+    /// # Safety
+    /// `range` must be the calling thread's own in the current pass: no other thread
+    /// may read or write any of its slots while the returned slice lives, and the caller
+    /// holds no other borrow of them.
+    #[allow(clippy::mut_from_ref)]
+    pub(super) unsafe fn write(&self, range: Range<usize>) -> &mut [T] {
+        assert!(range.start <= range.end && range.end <= self.len);
+        // SAFETY: in bounds (checked above) of a live `&'a mut [T]`, and exclusive to
+        // this thread by the caller's guarantee.
+        unsafe { std::slice::from_raw_parts_mut(self.start.add(range.start), range.len()) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Ranges cover every slot once, in order, cut at tile boundaries, and split the
+    /// work evenly when the tiles weigh alike or differ.
+    #[test]
+    fn ranges_are_whole_tiles_of_about_equal_work() {
+        let mut ranges = Ranges::default();
+        for (n, threads) in [
+            (0, 1),
+            (100, 2),
+            (3600, 2),
+            (3600, 3),
+            (36_000, 2),
+            (1000, 8),
+        ] {
+            ranges.balance(n, threads, &[]);
+            assert_eq!(ranges.threads(), threads);
+            let mut next = 0;
+            for t in 0..threads {
+                let range = ranges.of(t);
+                assert_eq!(range.start, next, "n {n}, {threads} threads");
+                assert!(range.start % TILE == 0 || range.start == n);
+                next = range.end;
+            }
+            assert_eq!(next, n);
+        }
+        // 15 tiles of equal weight on 2 threads: 8 and 7 tiles (or 7 and 8).
+        ranges.balance(15 * TILE, 2, &[]);
+        assert!(ranges.of(0).len().abs_diff(ranges.of(1).len()) <= TILE);
+        // The first tiles weigh 3 times the others: fewer of them in the first range.
+        let tiles = 20;
+        let weights: Vec<u64> = (0..tiles).map(|t| if t < 10 { 300 } else { 100 }).collect();
+        ranges.balance(tiles * TILE, 2, &weights);
+        let first = ranges.of(0).len() / TILE;
+        let work: u64 = weights[..first].iter().sum();
+        let total: u64 = weights.iter().sum();
+        assert!(
+            (work as f64 / total as f64 - 0.5).abs() < 0.1,
+            "{first} tiles, {work}"
+        );
+    }
+
+    /// The barrier orders every thread's writes before every thread's reads, round
+    /// after round.
+    #[test]
+    fn the_barrier_separates_rounds() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap();
+        let rounds = 500;
+        let mut values = vec![0u64; 3];
+        let barrier = Barrier::new(3);
+        let column = Column::new(&mut values);
+        let sums = pool.install(|| {
+            on_every_thread(|t, threads| {
+                assert_eq!(threads, 3);
+                let mut seen = 0;
+                for round in 1..=rounds {
+                    // SAFETY: each thread writes its own slot, then all read after the
+                    // barrier, and write again only after a second one.
+                    unsafe { column.write(t..t + 1)[0] = round };
+                    barrier.wait();
+                    seen += unsafe { column.read() }.iter().sum::<u64>();
+                    barrier.wait();
+                }
+                seen
+            })
+        });
+        let expected: u64 = (1..=rounds).map(|r| 3 * r).sum();
+        assert_eq!(sums, vec![expected; 3]);
+    }
+}

@@ -1,0 +1,645 @@
+//! One partitioned pass over the state ([`super::partition`]): what each thread runs on
+//! its own range of slots, phase after phase, and what it reports.
+//!
+//! The phases of a step, with the barriers between them:
+//! 1. the opening kick and drift; *barrier*; if the slots left cyclic position order,
+//!    every thread stops here, and the step reorders them and starts again at 2;
+//! 2. the smoothing lengths and support counts (the neighbour finder, or the solve of
+//!    $h = \eta m/\rho$ with the density), the density, the equation of state with the
+//!    state checks, and the force loop's per-slot pressure terms; *barrier*;
+//! 3. the forward extents of the force walks (and the velocity gradients of the
+//!    reconstruction); *barrier*;
+//! 4. the force loop on the thread's tiles, the conductivity, and the closing kick with
+//!    its checks and Courant step; with a viscosity switch, *barrier*, then the switch's
+//!    $\alpha_i$.
+//!
+//! Phase 2 needs only the positions of the other slots (and its own smoothing lengths),
+//! phase 3 their support counts, phase 4 their densities, pressures, sound speeds,
+//! pressure terms and extents, the switch their accelerations: each barrier comes
+//! before the first read of what the other threads wrote. A failure found in a phase
+//! (a support too wide, an $h$ that does not converge, a bad state) stops every thread
+//! after the barrier that follows it, and the step reports the first failing slot.
+
+use std::ops::Range;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use super::eos::{density_and_equation_of_state_of, equation_of_state_of};
+use super::kick::{kick_and_drift_of, Kick, KickOutcome};
+use super::partition::{tile_weight, Barrier, Column, Ranges};
+use super::stability::{InstabilityReason, Previous};
+use crate::gas::IdealGas;
+use crate::scene::{SmoothingKind, SphSettings};
+use crate::sph::dissipation::{
+    add_conductivity_of, velocity_gradients_of, ConductivityInput, Neighbourhood, Reconstructed,
+    Reconstruction, SwitchInput, ViscositySwitch,
+};
+use crate::sph::hydro::{
+    extent_block, forces_of_tiles, pressure_terms_of, AveragedGradient, ConstantViscosity,
+    ForceFactors, ForceInput, ForceOutput, GradH, PairPressure, PairViscosityScale,
+    SwitchedViscosity, Viscosity, TILE,
+};
+use crate::sph::kernel::{Kernel, SUPPORT};
+use crate::sph::neighbors::{NeighborFinder, SupportCounts};
+use crate::sph::smoothing::{self, Failure, SolvedSlots, Summary};
+
+/// Which phases a pass runs.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Plan {
+    /// The opening kick and drift, $(\Delta t/2, \Delta t)$.
+    pub drift: Option<(f64, f64)>,
+    /// Phases 3 and 4 (without: the smoothing lengths and the density only).
+    pub forces: bool,
+    /// The closing kick, $\Delta t/2$.
+    pub kick: Option<f64>,
+    /// The step the switch advances its $\alpha_i$ by (0: not advanced).
+    pub switch_dt: f64,
+}
+
+/// What one thread found in a pass, read by the others after a barrier and by the step
+/// after the pass.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Report {
+    /// Slots of the range followed, in cyclic order, by a slot that comes before them.
+    pub descents: usize,
+    /// The largest $h_i$ of the range (neighbour smoothing).
+    pub largest_smoothing_length: f64,
+    /// The solve of $h = \eta m/\rho$ of the range (density smoothing).
+    pub smoothing: Option<Result<Summary, Failure>>,
+    /// The range's first slot whose state fails the checks after the equation of state.
+    pub state: Option<(usize, InstabilityReason)>,
+    /// The closing kick's outcome.
+    pub kick: Option<KickOutcome>,
+    /// When the thread left each phase (thread 0's are the pass's part times).
+    pub times: PhaseTimes,
+}
+
+/// When a thread left each phase of a pass.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct PhaseTimes {
+    /// The barrier after the drift.
+    pub drifted: Option<Instant>,
+    /// The smoothing lengths found.
+    pub smoothed: Option<Instant>,
+    /// The barrier after the density and equation of state.
+    pub densities: Option<Instant>,
+    /// The force loop and the conductivity done.
+    pub forces: Option<Instant>,
+    /// The closing kick done.
+    pub kicked: Option<Instant>,
+    /// The switch done.
+    pub switched: Option<Instant>,
+}
+
+/// How a thread's pass ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Ended {
+    /// Every planned phase ran.
+    Done,
+    /// The drift broke the cyclic position order: the slots must be reordered.
+    Reorder,
+    /// A check failed (the reports say which).
+    Failed,
+}
+
+/// The columns a pass writes, shared by its threads.
+pub(super) struct Columns<'a> {
+    pub position: Column<'a, f64>,
+    pub velocity: Column<'a, f64>,
+    pub specific_energy: Column<'a, f64>,
+    pub velocity_half: Column<'a, f64>,
+    pub energy_half: Column<'a, f64>,
+    pub smoothing_length: Column<'a, f64>,
+    pub before: Column<'a, u32>,
+    pub after: Column<'a, u32>,
+    pub density: Column<'a, f64>,
+    pub pressure: Column<'a, f64>,
+    pub sound_speed: Column<'a, f64>,
+    pub omega: Column<'a, f64>,
+    pub pressure_term: Column<'a, f64>,
+    pub inverse_smoothing_length: Column<'a, f64>,
+    pub forward_extent: Column<'a, u32>,
+    pub velocity_gradient: Column<'a, f64>,
+    pub acceleration: Column<'a, f64>,
+    pub energy_rate: Column<'a, f64>,
+    pub signal_velocity: Column<'a, f64>,
+    pub velocity_next: Column<'a, f64>,
+    pub energy_next: Column<'a, f64>,
+    pub viscosity_alpha: Column<'a, f64>,
+    /// One entry per force tile: its weight for the next step's ranges.
+    pub tile_weight: Column<'a, u64>,
+}
+
+/// Everything a pass reads besides the columns: the settings, the columns no phase
+/// writes, the state the step starts from, the ranges and the threads' reports.
+pub(super) struct Pass<'a, K> {
+    pub kernel: &'a K,
+    pub sph: &'a SphSettings,
+    pub length: f64,
+    pub gas: IdealGas,
+    pub viscosity: Viscosity,
+    pub switch: Option<ViscositySwitch>,
+    pub reconstruction: Option<Reconstruction>,
+    pub finder: &'a dyn NeighborFinder,
+    pub plan: Plan,
+    pub id: &'a [u32],
+    pub mass: &'a [f64],
+    pub previous: Previous<'a>,
+    pub columns: Columns<'a>,
+    pub ranges: &'a Ranges,
+    pub barrier: Barrier,
+    pub reports: &'a [Mutex<Report>],
+}
+
+/// Locks a report: its lock is never held across a panic of the pass's own code but
+/// for a bug, so a poisoned one is taken as it is.
+fn report(reports: &[Mutex<Report>], t: usize) -> std::sync::MutexGuard<'_, Report> {
+    reports[t]
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+impl<K: Kernel> Pass<'_, K> {
+    /// Every thread's reports, folded with `f` from `init`.
+    fn fold<T>(&self, init: T, mut f: impl FnMut(T, &Report) -> T) -> T {
+        let mut value = init;
+        for t in 0..self.reports.len() {
+            value = f(value, &report(self.reports, t));
+        }
+        value
+    }
+
+    /// Thread `t`'s pass on its range ([`Ranges::of`]).
+    pub(super) fn run_thread(&self, t: usize) -> Ended {
+        let range = self.ranges.of(t);
+        *report(self.reports, t) = Report::default();
+        let mut times = PhaseTimes::default();
+        if let Some(drift) = self.plan.drift {
+            let descents = self.drift(drift, range.clone());
+            report(self.reports, t).descents = descents;
+            self.barrier.wait();
+            times.drifted = Some(Instant::now());
+            report(self.reports, t).times = times;
+            if self.fold(0, |sum, r| sum + r.descents) > 1 {
+                return Ended::Reorder;
+            }
+        }
+        let (state, smoothing, largest) = self.smoothing_and_density(range.clone(), &mut times);
+        {
+            let mut own = report(self.reports, t);
+            (own.state, own.smoothing, own.largest_smoothing_length) = (state, smoothing, largest);
+        }
+        self.barrier.wait();
+        times.densities = Some(Instant::now());
+        report(self.reports, t).times = times;
+        let Some((slots_per_side, largest)) = self.smoothing_found() else {
+            return Ended::Failed;
+        };
+        if self.fold(false, |bad, r| bad || r.state.is_some()) {
+            return Ended::Failed;
+        }
+        if !self.plan.forces {
+            return Ended::Done;
+        }
+        self.extents_and_gradients(range.clone(), slots_per_side, largest);
+        self.barrier.wait();
+        self.forces(range.clone(), slots_per_side, largest);
+        times.forces = Some(Instant::now());
+        if let Some(half) = self.plan.kick {
+            let outcome = self.closing_kick(half, range.clone());
+            report(self.reports, t).kick = Some(outcome);
+        }
+        times.kicked = Some(Instant::now());
+        if let Some(switch) = self.switch.filter(|_| self.plan.switch_dt > 0.0) {
+            self.barrier.wait();
+            self.evolve_switch(switch, range, slots_per_side, largest);
+            times.switched = Some(Instant::now());
+        }
+        report(self.reports, t).times = times;
+        Ended::Done
+    }
+
+    /// Phase 1 on `range`: the opening kick and drift from the kept state; the range's
+    /// descents of the cyclic order.
+    fn drift(&self, (half, dt): (f64, f64), range: Range<usize>) -> usize {
+        let c = &self.columns;
+        // SAFETY: phase 1 writes the range's own slots of these five columns only, and
+        // reads none of them (it reads the kept state).
+        let out = unsafe {
+            [
+                c.position.write(range.clone()),
+                c.velocity.write(range.clone()),
+                c.specific_energy.write(range.clone()),
+                c.velocity_half.write(range.clone()),
+                c.energy_half.write(range.clone()),
+            ]
+        };
+        let times = (half, dt, self.length);
+        kick_and_drift_of(&self.previous, self.id, times, range.start, out)
+    }
+
+    /// Phase 2 on `range`: smoothing lengths and support counts, density, equation of
+    /// state and checks, pressure terms and tile weights. The range's first failing
+    /// state, its solve of $h$ (density smoothing) and its largest $h$.
+    #[allow(clippy::type_complexity)]
+    fn smoothing_and_density(
+        &self,
+        range: Range<usize>,
+        times: &mut PhaseTimes,
+    ) -> (
+        Option<(usize, InstabilityReason)>,
+        Option<Result<Summary, Failure>>,
+        f64,
+    ) {
+        let c = &self.columns;
+        let first = range.start;
+        // SAFETY: phase 2 reads the positions, velocities and energies, which no thread
+        // writes in it, and writes the range's own slots of the other columns below
+        // (and reads of those only its own).
+        let (x, v, u) = unsafe {
+            (
+                c.position.read(),
+                c.velocity.read(),
+                c.specific_energy.read(),
+            )
+        };
+        let own = |column| own_slots(column, &range);
+        let (h, rho, pressure, sound_speed) = (
+            own(&c.smoothing_length),
+            own(&c.density),
+            own(&c.pressure),
+            own(&c.sound_speed),
+        );
+        let (before, after) =
+            unsafe { (c.before.write(range.clone()), c.after.write(range.clone())) };
+        let (mut smoothing, mut largest) = (None, 0.0);
+        let omega: &mut [f64] = match self.sph.smoothing {
+            SmoothingKind::Neighbors => {
+                let k = self.sph.neighbors;
+                let counts = Some((&mut *before, &mut *after));
+                largest =
+                    self.finder
+                        .smoothing_lengths_of(x, self.id, self.length, k, first, h, counts);
+                times.smoothed = Some(Instant::now());
+                // A support of half the ring or more stops the step before the density.
+                if SUPPORT * largest >= 0.5 * self.length || largest.is_nan() {
+                    return (None, None, largest);
+                }
+                &mut []
+            }
+            SmoothingKind::Density => {
+                let omega = own(&c.omega);
+                let solved = SolvedSlots {
+                    smoothing_length: &mut *h,
+                    density: &mut *rho,
+                    omega: &mut *omega,
+                    before: &mut *before,
+                    after: &mut *after,
+                };
+                let constraint = self.sph.constraint();
+                let (kernel, mass, length) = (self.kernel, self.mass, self.length);
+                let solve = smoothing::solve_of(kernel, constraint, x, mass, length, first, solved);
+                times.smoothed = Some(Instant::now());
+                let failed = solve.is_err();
+                smoothing = Some(solve);
+                if failed {
+                    return (None, smoothing, 0.0);
+                }
+                omega
+            }
+        };
+        let state = match self.sph.smoothing {
+            SmoothingKind::Neighbors => density_and_equation_of_state_of(
+                self.kernel,
+                self.gas,
+                self.length,
+                first,
+                (x, v, self.mass, u),
+                (h, before, after),
+                [&mut *rho, &mut *pressure, &mut *sound_speed],
+            ),
+            SmoothingKind::Density => {
+                equation_of_state_of(self.gas, first, (x, v, u), rho, pressure, sound_speed)
+            }
+        };
+        if !self.plan.forces {
+            return (state, smoothing, largest);
+        }
+        let (pressure_term, inverse_h) = (own(&c.pressure_term), own(&c.inverse_smoothing_length));
+        let slots = (&*pressure, &*rho, &*h);
+        // The forms' per-slot factors of the range's slots, numbered from 0 in `omega`.
+        match self.sph.smoothing {
+            SmoothingKind::Neighbors => {
+                pressure_terms_of(&AveragedGradient, 0, slots, pressure_term, inverse_h)
+            }
+            SmoothingKind::Density => {
+                let form = GradH { omega };
+                pressure_terms_of(&form, 0, slots, pressure_term, inverse_h)
+            }
+        }
+        if !range.is_empty() {
+            let tiles = range.start / TILE..range.end.div_ceil(TILE);
+            // SAFETY: the range's own tiles: ranges are whole tiles.
+            let weights = unsafe { c.tile_weight.write(tiles) };
+            for (w, (b, a)) in weights
+                .iter_mut()
+                .zip(before.chunks(TILE).zip(after.chunks(TILE)))
+            {
+                *w = tile_weight(b, a);
+            }
+        }
+        (state, smoothing, largest)
+    }
+
+    /// After phase 2: the most slots between two particles that interact and the
+    /// largest $h$, or `None` when the smoothing lengths failed (a support too wide, a
+    /// solve that failed).
+    fn smoothing_found(&self) -> Option<(usize, f64)> {
+        match self.sph.smoothing {
+            SmoothingKind::Neighbors => {
+                let largest = self.fold(0.0, |h: f64, r| h.max(r.largest_smoothing_length));
+                let reach = SUPPORT * largest;
+                (!reach.is_nan() && reach < 0.5 * self.length)
+                    .then_some((self.sph.neighbors, largest))
+            }
+            SmoothingKind::Density => {
+                let mut found = Some((0, 0.0));
+                for t in 0..self.reports.len() {
+                    match (&report(self.reports, t).smoothing, found) {
+                        (Some(Err(_)), _) => found = None,
+                        (Some(Ok(s)), Some((side, largest))) => {
+                            found = Some((
+                                s.slots_per_side.max(side),
+                                s.max_smoothing_length.max(largest),
+                            ))
+                        }
+                        _ => {}
+                    }
+                }
+                found
+            }
+        }
+    }
+
+    /// The neighbourhood of the pair walks outside the force loop.
+    fn neighbourhood<'b>(
+        &self,
+        position: &'b [f64],
+        smoothing_length: &'b [f64],
+        slots_per_side: usize,
+        largest: f64,
+    ) -> Neighbourhood<'b> {
+        Neighbourhood {
+            position,
+            smoothing_length,
+            slots_per_side,
+            reach: SUPPORT * largest,
+            length: self.length,
+        }
+    }
+
+    /// Phase 3 on `range`: the forward extents of the force walks, and the velocity
+    /// gradients of the reconstruction.
+    fn extents_and_gradients(&self, range: Range<usize>, slots_per_side: usize, largest: f64) {
+        let c = &self.columns;
+        let n = c.position.len();
+        let side = slots_per_side.min(n.saturating_sub(1) / 2);
+        let block = extent_block(n, side);
+        // SAFETY: phase 3 reads the support counts, positions, masses, velocities and
+        // smoothing lengths, which no thread writes in it, and writes the range's own
+        // extents and gradients.
+        let (before, after) = unsafe { (c.before.read(), c.after.read()) };
+        let extent = unsafe { c.forward_extent.write(range.clone()) };
+        for (b, extent) in extent.chunks_mut(block).enumerate() {
+            let first = range.start + b * block;
+            SupportCounts::forward_extents_of(before, after, first, side, extent);
+        }
+        if self.reconstruction.is_some() {
+            let (x, v, h) = unsafe {
+                (
+                    c.position.read(),
+                    c.velocity.read(),
+                    c.smoothing_length.read(),
+                )
+            };
+            let around = self.neighbourhood(x, h, slots_per_side, largest);
+            let gradient = unsafe { c.velocity_gradient.write(range.clone()) };
+            velocity_gradients_of(self.kernel, &around, self.mass, v, range.start, gradient);
+        }
+    }
+
+    /// Phase 4's force loop on the range's tiles, and the conductivity.
+    fn forces(&self, range: Range<usize>, slots_per_side: usize, largest: f64) {
+        let c = &self.columns;
+        // SAFETY: phase 4 reads every column below but the rates, which it writes for
+        // the range's own slots only (and the kick's and switch's own columns).
+        let input = unsafe {
+            ForceInput {
+                position: c.position.read(),
+                velocity: c.velocity.read(),
+                mass: self.mass,
+                density: c.density.read(),
+                pressure: c.pressure.read(),
+                sound_speed: c.sound_speed.read(),
+                smoothing_length: c.smoothing_length.read(),
+                slots_per_side,
+                length: self.length,
+            }
+        };
+        let factors = unsafe {
+            ForceFactors {
+                pressure_term: c.pressure_term.read(),
+                inverse_smoothing_length: c.inverse_smoothing_length.read(),
+                forward_extent: c.forward_extent.read(),
+            }
+        };
+        let output = unsafe {
+            ForceOutput {
+                acceleration: c.acceleration.write(range.clone()),
+                energy_rate: c.energy_rate.write(range.clone()),
+                signal_velocity: c.signal_velocity.write(range.clone()),
+            }
+        };
+        let alpha = unsafe { c.viscosity_alpha.read() };
+        let omega = unsafe { c.omega.read() };
+        let gradient = unsafe { c.velocity_gradient.read() };
+        let loop_with = ForceLoop {
+            pass: self,
+            input: &input,
+            factors: &factors,
+            first: range.start,
+        };
+        match self.sph.smoothing {
+            SmoothingKind::Neighbors => {
+                loop_with.with_scale(&AveragedGradient, alpha, gradient, output)
+            }
+            SmoothingKind::Density => {
+                loop_with.with_scale(&GradH { omega }, alpha, gradient, output)
+            }
+        }
+        if self.sph.conductivity {
+            let around = self.neighbourhood(
+                input.position,
+                input.smoothing_length,
+                slots_per_side,
+                largest,
+            );
+            let state = ConductivityInput {
+                velocity: input.velocity,
+                mass: self.mass,
+                density: input.density,
+                pressure: input.pressure,
+                // SAFETY: read-only in phase 4.
+                specific_energy: unsafe { c.specific_energy.read() },
+            };
+            // SAFETY: the range's own rates, written by this thread's force loop above.
+            let energy_rate = unsafe { c.energy_rate.write(range.clone()) };
+            add_conductivity_of(
+                self.kernel,
+                self.sph.alpha_u,
+                self.sph.conductivity_signal,
+                &around,
+                &state,
+                range.start,
+                energy_rate,
+            );
+        }
+    }
+
+    /// Phase 4's closing kick on `range`, into the next velocities and energies.
+    fn closing_kick(&self, half: f64, range: Range<usize>) -> KickOutcome {
+        let c = &self.columns;
+        // SAFETY: the range's own slots: the rates this thread just wrote, the kept half
+        // step, and its own entries of the next state; positions, densities, pressures
+        // and smoothing lengths are read-only in phase 4.
+        let kick = unsafe {
+            Kick {
+                half,
+                velocity_half: c.velocity_half.write(range.clone()),
+                energy_half: c.energy_half.write(range.clone()),
+                acceleration: c.acceleration.write(range.clone()),
+                energy_rate: c.energy_rate.write(range.clone()),
+                position: &c.position.read()[range.clone()],
+                density: &c.density.read()[range.clone()],
+                pressure: &c.pressure.read()[range.clone()],
+                smoothing_length: &c.smoothing_length.read()[range.clone()],
+                signal_velocity: c.signal_velocity.write(range.clone()),
+            }
+        };
+        let (velocity, energy) = unsafe {
+            (
+                c.velocity_next.write(range.clone()),
+                c.energy_next.write(range.clone()),
+            )
+        };
+        kick.of_range(self.sph, range.start, velocity, energy)
+    }
+
+    /// After the barrier that follows phase 4: the switch's $\alpha_i$ of `range`.
+    fn evolve_switch(
+        &self,
+        switch: ViscositySwitch,
+        range: Range<usize>,
+        slots_per_side: usize,
+        largest: f64,
+    ) {
+        let c = &self.columns;
+        // SAFETY: after the barrier nothing but the range's own alpha is written.
+        let (x, h) = unsafe { (c.position.read(), c.smoothing_length.read()) };
+        let state = unsafe {
+            SwitchInput {
+                velocity: c.velocity.read(),
+                acceleration: c.acceleration.read(),
+                mass: self.mass,
+                density: c.density.read(),
+                sound_speed: c.sound_speed.read(),
+                signal_velocity: c.signal_velocity.read(),
+            }
+        };
+        let around = self.neighbourhood(x, h, slots_per_side, largest);
+        let alpha = unsafe { c.viscosity_alpha.write(range.clone()) };
+        let dt = self.plan.switch_dt;
+        switch.evolve_of(self.kernel, &around, &state, dt, range.start, alpha);
+    }
+}
+
+/// The slots of `range` of `column` in phase 2, to write.
+#[allow(clippy::mut_from_ref)]
+fn own_slots<'c>(column: &'c Column<'_, f64>, range: &Range<usize>) -> &'c mut [f64] {
+    // SAFETY: called in phase 2 for the thread's own range, whose slots no other thread
+    // touches in that phase, once per column (each slice is the only borrow of them).
+    unsafe { column.write(range.clone()) }
+}
+
+/// The force loop of a thread's tiles, compiled for each pressure form and viscosity
+/// scale.
+struct ForceLoop<'a, 'b, K> {
+    pass: &'a Pass<'b, K>,
+    input: &'a ForceInput<'a>,
+    factors: &'a ForceFactors<'a>,
+    first: usize,
+}
+
+impl<K: Kernel> ForceLoop<'_, '_, K> {
+    /// The loop with the pressure form `pressure`, and the viscosity's constant or
+    /// switched coefficients (`alpha`), on $v_{ij}$ or on the reconstructed velocities
+    /// of the slopes `gradient`.
+    fn with_scale<G: PairPressure>(
+        &self,
+        pressure: &G,
+        alpha: &[f64],
+        gradient: &[f64],
+        output: ForceOutput<'_>,
+    ) {
+        match self.pass.switch {
+            None => self.reconstructed(pressure, ConstantViscosity, gradient, output),
+            Some(switch) => {
+                let scale = SwitchedViscosity {
+                    alpha,
+                    half_inverse_alpha_max: 0.5 / switch.alpha_max,
+                };
+                self.reconstructed(pressure, scale, gradient, output)
+            }
+        }
+    }
+
+    /// The loop with `scale`, reconstructed or not.
+    fn reconstructed<G: PairPressure, S: PairViscosityScale>(
+        &self,
+        pressure: &G,
+        scale: S,
+        velocity_gradient: &[f64],
+        output: ForceOutput<'_>,
+    ) {
+        match self.pass.reconstruction {
+            None => self.run(pressure, &scale, output),
+            Some(reconstruction) => {
+                let scale = Reconstructed {
+                    inner: scale,
+                    velocity_gradient,
+                    reconstruction,
+                };
+                self.run(pressure, &scale, output)
+            }
+        }
+    }
+
+    fn run<G: PairPressure, S: PairViscosityScale>(
+        &self,
+        pressure: &G,
+        scale: &S,
+        output: ForceOutput<'_>,
+    ) {
+        let pass = self.pass;
+        forces_of_tiles(
+            pass.kernel,
+            &pass.viscosity,
+            scale,
+            pressure,
+            self.input,
+            self.factors,
+            self.first,
+            output,
+        );
+    }
+}
