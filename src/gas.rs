@@ -26,13 +26,13 @@ pub struct IdealGas {
 impl IdealGas {
     /// Pressure $P = (\gamma - 1)\rho u$ (of one particle, or of eight lane by lane,
     /// with the same bits).
-    #[inline]
+    #[inline(always)]
     pub fn pressure<R: Real>(&self, density: R, specific_energy: R) -> R {
         R::splat(self.gamma - 1.0) * density * specific_energy
     }
 
     /// Sound speed $c = \sqrt{\gamma P / \rho}$.
-    #[inline]
+    #[inline(always)]
     pub fn sound_speed<R: Real>(&self, density: R, pressure: R) -> R {
         (R::splat(self.gamma) * pressure / density).sqrt()
     }

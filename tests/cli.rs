@@ -181,6 +181,45 @@ fn version_names_the_commit_and_the_cpu_target() {
         "{text}"
     );
     assert!(text.contains("lanes)"), "{text}");
+    // The lanes named are the form the run takes: SPH1D_LANES's, else the widest.
+    let forced = binary()
+        .env("SPH1D_LANES", "portable")
+        .arg("--version")
+        .output()
+        .unwrap();
+    let text = String::from_utf8(forced.stdout).unwrap();
+    assert!(text.contains("; portable lanes)"), "{text}");
+}
+
+/// A `SPH1D_LANES` that names no lane form is refused by name before anything runs,
+/// exit 2; an empty one counts as unset.
+#[test]
+fn an_unknown_lane_form_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let out = out.to_str().unwrap();
+    let args = [
+        "run",
+        "sod",
+        "--particles",
+        "200",
+        "--neighbors",
+        "8",
+        "--t-end",
+        "1e-3",
+    ];
+    let args: Vec<&str> = args.into_iter().chain(["--quiet", "--out", out]).collect();
+    let with_lanes = |form: &str| binary().env("SPH1D_LANES", form).args(&args).output();
+    let refused = with_lanes("sse9").unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    let text = stderr(&refused);
+    assert!(
+        text.contains("SPH1D_LANES=\"sse9\" names no lane form"),
+        "{text}"
+    );
+    assert!(!std::path::Path::new(out).exists());
+    let empty = with_lanes("").unwrap();
+    assert_eq!(empty.status.code(), Some(0), "{empty:?}");
 }
 
 #[test]

@@ -29,8 +29,8 @@ use postprocess::{CompareArgs, ExactArgs, PlotArgs};
 pub use run::RunArgs;
 
 /// What `sph1d --version` prints: the version, the commit the binary was built from,
-/// and the CPU it was built for (the target features its pair loops may use, and
-/// which form [`crate::lanes::F64x8`] takes, [`crate::lanes::FORM`]).
+/// the CPU it was built for, and the form of the lanes its pair loops run on here (the
+/// widest this processor has, or `SPH1D_LANES`'s: [`crate::lanes::LaneForm::chosen`]).
 pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     let features: Vec<&str> = [
         ("avx512f", cfg!(target_feature = "avx512f")),
@@ -47,7 +47,7 @@ pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     } else {
         features.join(", ")
     };
-    let lanes = format!("{} lanes", crate::lanes::FORM);
+    let lanes = format!("{} lanes", crate::lanes::LaneForm::chosen().name());
     format!(
         "{} (commit {}; built for {} with {features}; {lanes})",
         env!("CARGO_PKG_VERSION"),
@@ -381,8 +381,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     run_command(cli).and_then(|()| stdout_failure())
 }
 
-/// [`run()`] without the check of standard output.
+/// [`run()`] without the check of standard output. A `SPH1D_LANES` that names no lane
+/// form, or one this processor lacks, is refused first (exit 2).
 fn run_command(cli: Cli) -> anyhow::Result<()> {
+    crate::lanes::LaneForm::from_environment().map_err(|e| BadInput(e.to_string()))?;
     match cli.command {
         Some(Command::Run(args)) => run::run(&args),
         Some(Command::Exact(args)) => postprocess::exact(&args),

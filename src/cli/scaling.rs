@@ -177,19 +177,29 @@ fn measure(scene: &Scene, steps: usize) -> anyhow::Result<(ScalingRow, f64)> {
     for _ in 0..steps {
         step_seconds.push(step(&mut simulation)?);
     }
-    let finder: Box<dyn neighbors::NeighborFinder> = scene.sph.finder.into();
     let p = &simulation.particles;
     let mut smoothing_length = vec![0.0; p.len()];
     let mut search_seconds = Vec::with_capacity(steps);
+    let (x, id, length, k) = (&p.position, &p.id, scene.length, scene.sph.neighbors);
+    use neighbors::NeighborFinder as _;
     for _ in 0..steps {
         let clock = Instant::now();
-        finder.smoothing_lengths_into(
-            &p.position,
-            &p.id,
-            scene.length,
-            scene.sph.neighbors,
-            &mut smoothing_length,
-        );
+        match scene.sph.finder {
+            FinderKind::Grid => neighbors::GridFinder.smoothing_lengths_into(
+                x,
+                id,
+                length,
+                k,
+                &mut smoothing_length,
+            ),
+            FinderKind::Sort => neighbors::SortFinder.smoothing_lengths_into(
+                x,
+                id,
+                length,
+                k,
+                &mut smoothing_length,
+            ),
+        };
         search_seconds.push(clock.elapsed().as_secs_f64());
     }
     let row = ScalingRow {

@@ -7,9 +7,10 @@ use std::ops::{Add, BitAnd, BitAndAssign, BitOr, Div, Mul, Neg, Not, Sub};
 use super::{Real, LANES};
 
 /// Evaluates AVX2 intrinsics.
-// SAFETY: this module is compiled only where the whole crate is built with AVX2 (the
-// `cfg` of `mod avx2` in `lanes`), so every instruction the intrinsics emit exists on
-// the machine the crate runs on, and they read and write registers only.
+// SAFETY: the values of this module's types exist only inside code that
+// `LaneForm::run` runs for `LaneForm::Avx2`, which it does only after finding
+// AVX2 on the processor, so every instruction the intrinsics emit exists on the
+// machine that runs them, and they read and write registers only.
 macro_rules! simd {
     ($e:expr) => {
         unsafe { $e }

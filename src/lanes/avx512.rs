@@ -6,9 +6,10 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 use super::{Real, LANES};
 
 /// Evaluates AVX-512 intrinsics.
-// SAFETY: this module is compiled only where the whole crate is built with AVX-512F
-// (the `cfg` of `mod avx512` in `lanes`), so every instruction the intrinsics emit exists on the machine
-// the crate runs on, and they read and write registers only.
+// SAFETY: the values of this module's types exist only inside code that
+// `LaneForm::run` runs for `LaneForm::Avx512`, which it does only after finding
+// AVX-512F on the processor, so every instruction the intrinsics emit exists on the
+// machine that runs them, and they read and write registers only.
 macro_rules! simd {
     ($e:expr) => {
         unsafe { $e }

@@ -1,23 +1,22 @@
-//! The lane operations of each form of [`F64x8`] this build has (the native one and the
-//! portable array, which the tests build everywhere) against `f64`, bit for bit.
+//! The lane operations of each form of [`Wide`] this processor has against `f64`, bit
+//! for bit.
 
-/// The test of one form, in a module named after it.
-macro_rules! every_lane_operation_matches_f64_bit_for_bit {
-    ($form:ident) => {
-        mod $form {
-            use crate::lanes::$form::{bits, lane, F64x8};
-            use crate::lanes::{Real, LANES};
+use crate::lanes::{LaneForm, Lanewise, Real, Wide, LANES};
 
-            fn lanes(v: F64x8) -> [f64; LANES] {
-                let mut out = [0.0; LANES];
-                v.store(&mut out);
-                out
-            }
+fn lanes<F64x8: Wide>(v: F64x8) -> [f64; LANES] {
+    let mut out = [0.0; LANES];
+    v.store(&mut out);
+    out
+}
 
-            /// Every operation of the eight lanes gives the bits of the `f64` one,
-            /// including NaN, signed zeros and infinities.
-            #[test]
-            fn every_lane_operation_matches_f64_bit_for_bit() {
+/// Every operation of the eight lanes gives the bits of the `f64` one, including NaN,
+/// signed zeros and infinities.
+#[inline(always)]
+fn every_lane_operation_matches_f64_bit_for_bit<F64x8: Wide>() {
+    let (lane, bits) = (F64x8::lane, F64x8::bits);
+    {
+        {
+            {
                 let specials = [
                     0.0,
                     -0.0,
@@ -125,29 +124,46 @@ macro_rules! every_lane_operation_matches_f64_bit_for_bit {
                 }
             }
         }
-    };
+    }
 }
 
-every_lane_operation_matches_f64_bit_for_bit!(portable);
-#[cfg(all(
-    target_arch = "x86_64",
-    target_feature = "avx2",
-    not(target_feature = "avx512f"),
-    not(sph1d_portable_lanes)
-))]
-every_lane_operation_matches_f64_bit_for_bit!(avx2);
-#[cfg(all(
-    target_arch = "x86_64",
-    target_feature = "avx512f",
-    not(sph1d_portable_lanes)
-))]
-every_lane_operation_matches_f64_bit_for_bit!(avx512);
+/// The check of one form, compiled with its instructions as the loops are.
+struct Check;
 
-/// The form the build picked is the one [`crate::lanes::FORM`] names.
-#[test]
-fn the_form_is_named() {
-    assert!(["AVX-512", "AVX2", "portable"].contains(&crate::lanes::FORM));
-    if cfg!(sph1d_portable_lanes) {
-        assert_eq!(crate::lanes::FORM, "portable");
+impl Lanewise for Check {
+    type Output = ();
+    #[inline(always)]
+    fn run<W: Wide>(self) {
+        every_lane_operation_matches_f64_bit_for_bit::<W>()
     }
+}
+
+/// Each form this processor has, compiled with its instructions as the loops are
+/// ([`LaneForm::run`]); the portable one everywhere.
+#[test]
+fn every_form_matches_f64_bit_for_bit() {
+    let forms: Vec<LaneForm> = LaneForm::supported().collect();
+    assert!(forms.contains(&LaneForm::Portable));
+    for form in forms {
+        form.run(Check);
+    }
+}
+
+/// The forms' names parse back, the best form is supported, and `SPH1D_LANES` values
+/// that name no form or a form the processor lacks are refused by name.
+#[test]
+fn forms_are_named_and_checked() {
+    for form in LaneForm::ALL {
+        assert_eq!(LaneForm::parse(form.name()), Some(form));
+    }
+    assert_eq!(LaneForm::parse("AVX512"), None);
+    assert!(LaneForm::best().is_supported());
+    assert!(LaneForm::chosen().is_supported());
+    let unknown = super::LaneFormError::Unknown("wide".into()).to_string();
+    assert!(unknown.contains("\"wide\"") && unknown.contains("avx512, avx2 or portable"));
+    let lacking = super::LaneFormError::Unsupported(LaneForm::Avx512).to_string();
+    assert!(
+        lacking.contains("AVX-512F") && lacking.contains("portable"),
+        "{lacking}"
+    );
 }

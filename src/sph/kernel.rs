@@ -143,8 +143,9 @@ impl QuinticSpline {
     /// $(3 - s)_+^n - 6(2 - s)_+^n + 15(1 - s)_+^n$ for $n$ = 4 (`FIFTH` false) or 5.
     #[inline(always)]
     fn bracket<const FIFTH: bool, R: Real>(q: R) -> R {
-        let s = R::splat(1.5) * q;
-        let p = |a: f64| {
+        /// $(a - s)_+^n$ (a function, not a closure, so that it is always inlined).
+        #[inline(always)]
+        fn power<const FIFTH: bool, R: Real>(a: f64, s: R) -> R {
             let t = (R::splat(a) - s).positive_part();
             let t2 = t * t;
             if FIFTH {
@@ -152,7 +153,9 @@ impl QuinticSpline {
             } else {
                 t2 * t2
             }
-        };
+        }
+        let s = R::splat(1.5) * q;
+        let p = |a: f64| power::<FIFTH, R>(a, s);
         p(3.0) - R::splat(6.0) * p(2.0) + R::splat(15.0) * p(1.0)
     }
 }

@@ -34,7 +34,7 @@
 //! within the support of $i$ or $i$ within that of $j$, the same number of slots apart.
 //! A parallel gather, each particle's sums in a fixed order, so bitwise identical for
 //! any thread count. The particles are solved eight at a time, one per lane of an
-//! [`F64x8`] (slots $i_0, \dots, i_0 + 7$ side by side, their neighbours $s$ slots out
+//! [`Wide`] number (slots $i_0, \dots, i_0 + 7$ side by side, their neighbours $s$ slots out
 //! loaded together): each lane adds the same terms in the same order as the one-particle
 //! [`solve`], the lanes out of reach adding exact zeros, and takes the same Newton or
 //! bisection steps, so the results are those of [`solve`] bit for bit. A group that
@@ -44,7 +44,7 @@
 
 use rayon::prelude::*;
 
-use crate::lanes::{lane, F64x8, Real, LANES};
+use crate::lanes::{LaneForm, Lanewise, Wide, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{periodic_distance, periodic_separation, ring_slot, SupportCounts};
 
@@ -321,20 +321,21 @@ pub fn solve<K: Kernel>(
 /// terms in [`sums_at`]'s order, and the slots past its first one out of reach add
 /// exact zeros (the distances grow along a side), so its sums are [`sums_at`]'s bit for
 /// bit.
-fn group_sums_at<K: Kernel>(
+#[inline(always)]
+fn group_sums_at<W: Wide, K: Kernel>(
     kernel: &K,
     position: &[f64],
     mass: &[f64],
     length: f64,
     i0: usize,
     widest: usize,
-    h: F64x8,
-) -> Option<[F64x8; 4]> {
-    let zero = F64x8::splat(0.0);
-    let reach = F64x8::splat(SUPPORT) * h;
-    let inverse_h = F64x8::splat(1.0) / h;
-    let x = F64x8::load_from(position, i0);
-    let own_mass = F64x8::load_from(mass, i0);
+    h: W,
+) -> Option<[W; 4]> {
+    let zero = W::splat(0.0);
+    let reach = W::splat(SUPPORT) * h;
+    let inverse_h = W::splat(1.0) / h;
+    let x = W::load_from(position, i0);
+    let own_mass = W::load_from(mass, i0);
     let mut density = own_mass * kernel.w(zero);
     let mut density_dh = own_mass * kernel.dw_dh(zero);
     let mut support = [zero; 2];
@@ -344,19 +345,19 @@ fn group_sums_at<K: Kernel>(
         let mut count = zero;
         for s in 1..=widest {
             let j = if forward { i0 + s } else { i0 - s };
-            let r = periodic_separation(x, F64x8::load_from(position, j), length).abs();
+            let r = periodic_separation(x, W::load_from(position, j), length).abs();
             // A NaN distance ends a lane's walk, as in `sums_at`.
-            within &= r.lt(reach);
-            if F64x8::none(within) {
+            within = within & r.lt(reach);
+            if W::none(within) {
                 break;
             }
             let q = r * inverse_h;
-            let m = F64x8::load_from(mass, j);
-            density = density + F64x8::select(within, m * kernel.w(q), zero);
-            density_dh = density_dh + F64x8::select(within, m * kernel.dw_dh(q), zero);
-            count = F64x8::select(within, count + F64x8::splat(1.0), count);
+            let m = W::load_from(mass, j);
+            density = density + W::select(within, m * kernel.w(q), zero);
+            density_dh = density_dh + W::select(within, m * kernel.dw_dh(q), zero);
+            count = W::select(within, count + W::splat(1.0), count);
         }
-        if !F64x8::none(within) {
+        if !W::none(within) {
             return None;
         }
         support[usize::from(forward)] = count;
@@ -373,14 +374,15 @@ fn group_sums_at<K: Kernel>(
 /// `guess[l]`: the same operations lane by lane, so the same solutions bit for bit, or
 /// `None` where [`solve`] must decide (a guess that is not finite and $> 0$, any error,
 /// a support reaching the ends of the slot array).
-fn solve_group<K: Kernel>(
+#[inline(always)]
+fn solve_group<W: Wide, K: Kernel>(
     kernel: &K,
     constraint: Constraint,
     position: &[f64],
     mass: &[f64],
     length: f64,
     i0: usize,
-    guess: F64x8,
+    guess: W,
 ) -> Option<[Solution; LANES]> {
     let Constraint { eta, tolerance } = constraint;
     let n = position.len();
@@ -389,16 +391,16 @@ fn solve_group<K: Kernel>(
     }
     // Loads reach slots i0 - widest and i0 + 7 + widest; sums_at's own cap is (n - 1) / 2.
     let widest = ((n - 1) / 2).min(i0).min(n - LANES - i0);
-    let (zero, one) = (F64x8::splat(0.0), F64x8::splat(1.0));
-    let infinity = F64x8::splat(f64::INFINITY);
-    let finite = |v: F64x8| v.abs().lt(infinity);
-    let max_h = F64x8::splat(0.25 * length);
-    let target = F64x8::splat(eta) * F64x8::load_from(mass, i0);
-    if !F64x8::all(guess.gt(zero) & finite(guess)) {
+    let (zero, one) = (W::splat(0.0), W::splat(1.0));
+    let infinity = W::splat(f64::INFINITY);
+    let finite = |v: W| v.abs().lt(infinity);
+    let max_h = W::splat(0.25 * length);
+    let target = W::splat(eta) * W::load_from(mass, i0);
+    if !W::all(guess.gt(zero) & finite(guess)) {
         return None;
     }
     let mut h = guess.min(max_h);
-    if !F64x8::all(finite(target) & finite(F64x8::load_from(position, i0))) {
+    if !W::all(finite(target) & finite(W::load_from(position, i0))) {
         return None;
     }
     let (mut lo, mut hi) = (zero, max_h);
@@ -418,17 +420,17 @@ fn solve_group<K: Kernel>(
         let [density, density_dh, before, after] =
             group_sums_at(kernel, position, mass, length, i0, widest, h)?;
         let f = density - target / h;
-        if !F64x8::all(!active | finite(f)) {
+        if !W::all(!active | finite(f)) {
             return None;
         }
         let residual = f.abs() * h / target;
-        let converged = active & F64x8::splat(tolerance).ge(residual);
-        if !F64x8::none(converged) {
+        let converged = active & W::splat(tolerance).ge(residual);
+        if !W::none(converged) {
             let omega = one + h / density * density_dh;
-            if !F64x8::all(!converged | (omega.gt(zero) & finite(omega))) {
+            if !W::all(!converged | (omega.gt(zero) & finite(omega))) {
                 return None;
             }
-            let lanes = |v: F64x8| {
+            let lanes = |v: W| {
                 let mut out = [0.0; LANES];
                 v.store(&mut out);
                 out
@@ -436,7 +438,7 @@ fn solve_group<K: Kernel>(
             let (hs, rhos, omegas) = (lanes(h), lanes(density), lanes(omega));
             let (before, after, counts) = (lanes(before), lanes(after), lanes(bisections));
             for (l, solution) in solutions.iter_mut().enumerate() {
-                if lane(converged, l) {
+                if W::lane(converged, l) {
                     *solution = Solution {
                         smoothing_length: hs[l],
                         density: rhos[l],
@@ -447,15 +449,15 @@ fn solve_group<K: Kernel>(
                     };
                 }
             }
-            active &= !converged;
-            if F64x8::none(active) {
+            active = active & !converged;
+            if W::none(active) {
                 return Some(solutions);
             }
         }
         let below = f.lt(zero);
-        lo = F64x8::select(active & below, h, lo);
-        hi = F64x8::select(active & !below, h, hi);
-        if !F64x8::none(active & below & h.ge(max_h)) {
+        lo = W::select(active & below, h, lo);
+        hi = W::select(active & !below, h, hi);
+        if !W::none(active & below & h.ge(max_h)) {
             return None;
         }
         // A Newton step that did not reduce |f| is followed by a bisection.
@@ -463,14 +465,14 @@ fn solve_group<K: Kernel>(
         let slope = density_dh + target / (h * h);
         let newton = h - f / slope;
         let take_newton = !newton_failed & newton.gt(lo) & newton.lt(hi);
-        let midpoint = F64x8::splat(0.5) * (lo + hi);
-        bisections = F64x8::select(active & !take_newton, bisections + one, bisections);
-        previous_residual = F64x8::select(
+        let midpoint = W::splat(0.5) * (lo + hi);
+        bisections = W::select(active & !take_newton, bisections + one, bisections);
+        previous_residual = W::select(
             active,
-            F64x8::select(take_newton, residual, infinity),
+            W::select(take_newton, residual, infinity),
             previous_residual,
         );
-        h = F64x8::select(active, F64x8::select(take_newton, newton, midpoint), h);
+        h = W::select(active, W::select(take_newton, newton, midpoint), h);
     }
     None
 }
@@ -553,10 +555,46 @@ pub fn solve_into<K: Kernel>(
                     before,
                     after,
                 };
-                solve_of(kernel, constraint, position, mass, length, b * block, slots)
+                LaneForm::chosen().run(Solve {
+                    kernel,
+                    constraint,
+                    columns: (position, mass),
+                    length,
+                    first: b * block,
+                    solved: slots,
+                })
             },
         )
         .reduce(|| Ok(Summary::default()), combined)
+}
+
+/// [`solve_of`] on the lanes it is run with.
+struct Solve<'a, K> {
+    kernel: &'a K,
+    constraint: Constraint,
+    columns: (&'a [f64], &'a [f64]),
+    length: f64,
+    first: usize,
+    solved: SolvedSlots<'a>,
+}
+
+impl<K: Kernel> Lanewise for Solve<'_, K> {
+    type Output = Result<Summary, Failure>;
+    #[inline(always)]
+    fn run<W: Wide>(self) -> Self::Output {
+        let (position, mass) = self.columns;
+        let (kernel, constraint, length, first) =
+            (self.kernel, self.constraint, self.length, self.first);
+        solve_of::<W, K>(
+            kernel,
+            constraint,
+            position,
+            mass,
+            length,
+            first,
+            self.solved,
+        )
+    }
 }
 
 /// [`solve_into`] of the slots `first .. first + solved.smoothing_length.len()`
@@ -564,7 +602,7 @@ pub fn solve_into<K: Kernel>(
 /// same results slot for slot, whatever the range. On failure the range's first failing
 /// slot is reported.
 #[inline(always)]
-pub fn solve_of<K: Kernel>(
+pub fn solve_of<W: Wide, K: Kernel>(
     kernel: &K,
     constraint: Constraint,
     position: &[f64],
@@ -600,14 +638,14 @@ pub fn solve_of<K: Kernel>(
     {
         let i0 = first + group * LANES;
         let together = match <&[f64; LANES]>::try_from(&*h) {
-            Ok(guess) => solve_group(
+            Ok(guess) => solve_group::<W, K>(
                 kernel,
                 constraint,
                 position,
                 mass,
                 length,
                 i0,
-                F64x8::load(guess),
+                W::load(guess),
             ),
             Err(_) => None,
         };

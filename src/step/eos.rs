@@ -6,7 +6,7 @@
 
 use super::stability::{self, InstabilityReason};
 use crate::gas::IdealGas;
-use crate::lanes::{F64x8, Real, LANES};
+use crate::lanes::{Real, Wide, LANES};
 use crate::sph::hydro;
 use crate::sph::kernel::Kernel;
 
@@ -55,7 +55,7 @@ fn equation_of_state_at<R: Real>(
 /// [`equation_of_state_at`] of a chunk of slots from `i0` (eight together when it holds
 /// eight), and its first failing slot, if any, with the reason.
 #[inline(always)]
-fn equation_of_state_of_chunk(
+fn equation_of_state_of_chunk<W: Wide>(
     gas: IdealGas,
     i0: usize,
     state: (&[f64], &[f64], &[f64], &[f64]),
@@ -63,7 +63,7 @@ fn equation_of_state_of_chunk(
     sound_speed: &mut [f64],
 ) -> Option<(usize, InstabilityReason)> {
     if pressure.len() == LANES
-        && F64x8::all(equation_of_state_at::<F64x8>(
+        && W::all(equation_of_state_at::<W>(
             gas,
             i0,
             state,
@@ -100,7 +100,7 @@ fn equation_of_state_of_chunk(
 /// of [`stability::check_state_of`]: the range's first failing slot, if any.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(super) fn equation_of_state_of(
+pub(super) fn equation_of_state_of<W: Wide>(
     gas: IdealGas,
     first: usize,
     (x, v, u): (&[f64], &[f64], &[f64]),
@@ -108,16 +108,18 @@ pub(super) fn equation_of_state_of(
     pressure: &mut [f64],
     sound_speed: &mut [f64],
 ) -> Option<(usize, InstabilityReason)> {
-    pressure
+    for (chunk, (pressure, c)) in pressure
         .chunks_mut(LANES)
         .zip(sound_speed.chunks_mut(LANES))
         .enumerate()
-        .find_map(|(chunk, (pressure, c))| {
-            let (i0, at) = (first + chunk * LANES, chunk * LANES);
-            let state = (&x[i0..], &v[i0..], &density[at..], &u[i0..]);
-            equation_of_state_of_chunk(gas, 0, state, pressure, c)
-                .map(|(l, reason)| (i0 + l, reason))
-        })
+    {
+        let (i0, at) = (first + chunk * LANES, chunk * LANES);
+        let state = (&x[i0..], &v[i0..], &density[at..], &u[i0..]);
+        if let Some((l, reason)) = equation_of_state_of_chunk::<W>(gas, 0, state, pressure, c) {
+            return Some((i0 + l, reason));
+        }
+    }
+    None
 }
 
 /// Density by summation ([`hydro::densities_within`]) of the slots `first .. first +
@@ -127,7 +129,7 @@ pub(super) fn equation_of_state_of(
 /// ([`equation_of_state_of`]): the range's first failing slot, if any.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(super) fn density_and_equation_of_state_of<K: Kernel>(
+pub(super) fn density_and_equation_of_state_of<W: Wide, K: Kernel>(
     kernel: &K,
     gas: IdealGas,
     length: f64,
@@ -136,20 +138,24 @@ pub(super) fn density_and_equation_of_state_of<K: Kernel>(
     (smoothing_length, before, after): (&[f64], &[u32], &[u32]),
     [density, pressure, sound_speed]: [&mut [f64]; 3],
 ) -> Option<(usize, InstabilityReason)> {
-    let widest = |counts: &[u32]| counts.iter().copied().max().unwrap_or(0) as usize;
-    density
+    for (chunk, ((rho, pressure), c)) in density
         .chunks_mut(LANES)
         .zip(pressure.chunks_mut(LANES))
         .zip(sound_speed.chunks_mut(LANES))
         .enumerate()
-        .find_map(|(chunk, ((rho, pressure), c))| {
-            let (i0, at) = (first + chunk * LANES, chunk * LANES);
-            let own = at..at + rho.len();
-            let sides = (widest(&before[own.clone()]), widest(&after[own.clone()]));
-            let h = &smoothing_length[own];
-            hydro::densities_within(kernel, x, m, h, length, i0, sides, rho);
-            let state = (&x[i0..], &v[i0..], &rho[..], &u[i0..]);
-            equation_of_state_of_chunk(gas, 0, state, pressure, c)
-                .map(|(l, reason)| (i0 + l, reason))
-        })
+    {
+        let (i0, at) = (first + chunk * LANES, chunk * LANES);
+        let own = at..at + rho.len();
+        let sides = (
+            hydro::widest(&before[own.clone()]),
+            hydro::widest(&after[own.clone()]),
+        );
+        let h = &smoothing_length[own];
+        hydro::densities_within::<W, K>(kernel, x, m, h, length, i0, sides, rho);
+        let state = (&x[i0..], &v[i0..], &rho[..], &u[i0..]);
+        if let Some((l, reason)) = equation_of_state_of_chunk::<W>(gas, 0, state, pressure, c) {
+            return Some((i0 + l, reason));
+        }
+    }
+    None
 }

@@ -5,7 +5,7 @@
 //! next Courant step, each on a range of slots (a thread's, in the partitioned step).
 
 use super::stability::{self, InstabilityReason, Previous};
-use crate::lanes::{F64x8, Real, LANES};
+use crate::lanes::{Real, Wide, LANES};
 use crate::scene::SphSettings;
 
 /// The opening kick and drift of slot `i` from the state the step starts from:
@@ -48,7 +48,7 @@ fn kick_and_drift_at<R: Real>(
 /// slot that comes before them. The chunk also drifts the slot after it, from the same
 /// kept numbers as that slot's own chunk, so to the same bits.
 #[inline(always)]
-pub(super) fn kick_and_drift_chunk(
+pub(super) fn kick_and_drift_chunk<W: Wide>(
     previous: &Previous,
     id: &[u32],
     times: (f64, f64, f64),
@@ -57,7 +57,7 @@ pub(super) fn kick_and_drift_chunk(
 ) -> usize {
     let (n, len) = (id.len(), x.len());
     if len == LANES {
-        kick_and_drift_at::<F64x8>(previous, i0, times, [x, v, u, v_half, u_half], 0);
+        kick_and_drift_at::<W>(previous, i0, times, [x, v, u, v_half, u_half], 0);
     } else {
         for l in 0..len {
             let out = [&mut *x, &mut *v, &mut *u, &mut *v_half, &mut *u_half];
@@ -130,7 +130,7 @@ impl Kick<'_> {
     /// [`Kick::at`] of a chunk of slots from `i0` (eight together when it holds eight):
     /// its first failing slot with the reason, and its smallest Courant step.
     #[inline(always)]
-    pub(super) fn chunk(
+    pub(super) fn chunk<W: Wide>(
         &self,
         sph: &SphSettings,
         i0: usize,
@@ -138,8 +138,8 @@ impl Kick<'_> {
         specific_energy: &mut [f64],
     ) -> (Option<(usize, InstabilityReason)>, f64) {
         if velocity.len() == LANES {
-            let (good, dt) = self.at::<F64x8>(sph, i0, velocity, specific_energy, 0);
-            if F64x8::all(good) {
+            let (good, dt) = self.at::<W>(sph, i0, velocity, specific_energy, 0);
+            if W::all(good) {
                 let mut lanes = [0.0; LANES];
                 dt.store(&mut lanes);
                 return (None, lanes.into_iter().fold(f64::INFINITY, f64::min));
@@ -187,24 +187,28 @@ pub(super) fn combine_outcomes(
 /// multiple of [`LANES`]), into their entries `x`, `v`, `u`, $v^{n+1/2}$ and
 /// $u^{n+1/2}$; how many of them are followed by a slot that comes before them.
 #[inline(always)]
-pub(super) fn kick_and_drift_of(
+pub(super) fn kick_and_drift_of<W: Wide>(
     previous: &Previous,
     id: &[u32],
     times: (f64, f64, f64),
     first: usize,
     [x, v, u, v_half, u_half]: [&mut [f64]; 5],
 ) -> usize {
-    x.chunks_mut(LANES)
+    // A `for` loop, not an iterator's `sum`: the chunk's lane code must be inlined into
+    // the function the lane form's instructions are enabled in ([`crate::lanes`]).
+    let mut descents = 0;
+    for (chunk, ((((x, v), u), v_half), u_half)) in x
+        .chunks_mut(LANES)
         .zip(v.chunks_mut(LANES))
         .zip(u.chunks_mut(LANES))
         .zip(v_half.chunks_mut(LANES))
         .zip(u_half.chunks_mut(LANES))
         .enumerate()
-        .map(|(chunk, ((((x, v), u), v_half), u_half))| {
-            let out = [x, v, u, v_half, u_half];
-            kick_and_drift_chunk(previous, id, times, first + chunk * LANES, out)
-        })
-        .sum()
+    {
+        let out = [x, v, u, v_half, u_half];
+        descents += kick_and_drift_chunk::<W>(previous, id, times, first + chunk * LANES, out);
+    }
+    descents
 }
 
 impl Kick<'_> {
@@ -212,21 +216,23 @@ impl Kick<'_> {
     /// range, indexed from 0), into `velocity` and `specific_energy`: the first failing
     /// slot, numbered from `first`, and the smallest Courant step.
     #[inline(always)]
-    pub(super) fn of_range(
+    pub(super) fn of_range<W: Wide>(
         &self,
         sph: &SphSettings,
         first: usize,
         velocity: &mut [f64],
         specific_energy: &mut [f64],
     ) -> KickOutcome {
-        velocity
+        let mut outcome = (None, f64::INFINITY);
+        for (chunk, (v, u)) in velocity
             .chunks_mut(LANES)
             .zip(specific_energy.chunks_mut(LANES))
             .enumerate()
-            .map(|(chunk, (v, u))| {
-                let (bad, dt) = self.chunk(sph, chunk * LANES, v, u);
-                (bad.map(|(i, reason)| (first + i, reason)), dt)
-            })
-            .fold((None, f64::INFINITY), combine_outcomes)
+        {
+            let (bad, dt) = self.chunk::<W>(sph, chunk * LANES, v, u);
+            let bad = bad.map(|(i, reason)| (first + i, reason));
+            outcome = combine_outcomes(outcome, (bad, dt));
+        }
+        outcome
     }
 }

@@ -29,6 +29,8 @@ use super::kick::{kick_and_drift_of, Kick, KickOutcome};
 use super::partition::{tile_weight, Barrier, Column, Ranges};
 use super::stability::{InstabilityReason, Previous};
 use crate::gas::IdealGas;
+use crate::lanes::{LaneForm, Lanewise, Wide};
+use crate::scene::FinderKind;
 use crate::scene::{SmoothingKind, SphSettings};
 use crate::sph::dissipation::{
     add_conductivity_of, velocity_gradients_of, ConductivityInput, Neighbourhood, Reconstructed,
@@ -40,7 +42,7 @@ use crate::sph::hydro::{
     SwitchedViscosity, Viscosity, TILE,
 };
 use crate::sph::kernel::{Kernel, SUPPORT};
-use crate::sph::neighbors::{NeighborFinder, SupportCounts};
+use crate::sph::neighbors::{GridFinder, NeighborFinder, SortFinder, SupportCounts};
 use crate::sph::smoothing::{self, Failure, SolvedSlots, Summary};
 
 /// Which phases a pass runs.
@@ -140,7 +142,8 @@ pub(super) struct Pass<'a, K> {
     pub viscosity: Viscosity,
     pub switch: Option<ViscositySwitch>,
     pub reconstruction: Option<Reconstruction>,
-    pub finder: &'a dyn NeighborFinder,
+    pub finder: FinderKind,
+    pub form: LaneForm,
     pub plan: Plan,
     pub id: &'a [u32],
     pub mass: &'a [f64],
@@ -174,8 +177,14 @@ impl<K: Kernel> Pass<'_, K> {
         let range = self.ranges.of(t);
         *report(self.reports, t) = Report::default();
         let mut times = PhaseTimes::default();
+        let form = self.form;
         if let Some(drift) = self.plan.drift {
-            let descents = self.drift(drift, range.clone());
+            let range = range.clone();
+            let descents = form.run(Drift {
+                pass: self,
+                drift,
+                range,
+            });
             report(self.reports, t).descents = descents;
             self.barrier.wait();
             times.drifted = Some(Instant::now());
@@ -184,7 +193,11 @@ impl<K: Kernel> Pass<'_, K> {
                 return Ended::Reorder;
             }
         }
-        let (state, smoothing, largest) = self.smoothing_and_density(range.clone(), &mut times);
+        let (state, smoothing, largest) = form.run(Smoothing {
+            pass: self,
+            range: range.clone(),
+            times: &mut times,
+        });
         {
             let mut own = report(self.reports, t);
             (own.state, own.smoothing, own.largest_smoothing_length) = (state, smoothing, largest);
@@ -203,12 +216,13 @@ impl<K: Kernel> Pass<'_, K> {
         }
         self.extents_and_gradients(range.clone(), slots_per_side, largest);
         self.barrier.wait();
-        self.forces(range.clone(), slots_per_side, largest);
-        times.forces = Some(Instant::now());
-        if let Some(half) = self.plan.kick {
-            let outcome = self.closing_kick(half, range.clone());
-            report(self.reports, t).kick = Some(outcome);
-        }
+        let kick = form.run(Forces {
+            pass: self,
+            range: range.clone(),
+            found: (slots_per_side, largest),
+            times: &mut times,
+        });
+        report(self.reports, t).kick = kick;
         times.kicked = Some(Instant::now());
         if let Some(switch) = self.switch.filter(|_| self.plan.switch_dt > 0.0) {
             self.barrier.wait();
@@ -221,7 +235,8 @@ impl<K: Kernel> Pass<'_, K> {
 
     /// Phase 1 on `range`: the opening kick and drift from the kept state; the range's
     /// descents of the cyclic order.
-    fn drift(&self, (half, dt): (f64, f64), range: Range<usize>) -> usize {
+    #[inline(always)]
+    fn drift<W: Wide>(&self, (half, dt): (f64, f64), range: Range<usize>) -> usize {
         let c = &self.columns;
         // SAFETY: phase 1 writes the range's own slots of these five columns only, and
         // reads none of them (it reads the kept state).
@@ -235,14 +250,15 @@ impl<K: Kernel> Pass<'_, K> {
             ]
         };
         let times = (half, dt, self.length);
-        kick_and_drift_of(&self.previous, self.id, times, range.start, out)
+        kick_and_drift_of::<W>(&self.previous, self.id, times, range.start, out)
     }
 
     /// Phase 2 on `range`: smoothing lengths and support counts, density, equation of
     /// state and checks, pressure terms and tile weights. The range's first failing
     /// state, its solve of $h$ (density smoothing) and its largest $h$.
     #[allow(clippy::type_complexity)]
-    fn smoothing_and_density(
+    #[inline(always)]
+    fn smoothing_and_density<W: Wide>(
         &self,
         range: Range<usize>,
         times: &mut PhaseTimes,
@@ -277,9 +293,15 @@ impl<K: Kernel> Pass<'_, K> {
             SmoothingKind::Neighbors => {
                 let k = self.sph.neighbors;
                 let counts = Some((&mut *before, &mut *after));
-                largest =
-                    self.finder
-                        .smoothing_lengths_of(x, self.id, self.length, k, first, h, counts);
+                let (id, length) = (self.id, self.length);
+                largest = match self.finder {
+                    FinderKind::Grid => {
+                        GridFinder.smoothing_lengths_of::<W>(x, id, length, k, first, h, counts)
+                    }
+                    FinderKind::Sort => {
+                        SortFinder.smoothing_lengths_of::<W>(x, id, length, k, first, h, counts)
+                    }
+                };
                 times.smoothed = Some(Instant::now());
                 // A support of half the ring or more stops the step before the density.
                 if SUPPORT * largest >= 0.5 * self.length || largest.is_nan() {
@@ -298,7 +320,8 @@ impl<K: Kernel> Pass<'_, K> {
                 };
                 let constraint = self.sph.constraint();
                 let (kernel, mass, length) = (self.kernel, self.mass, self.length);
-                let solve = smoothing::solve_of(kernel, constraint, x, mass, length, first, solved);
+                let solve =
+                    smoothing::solve_of::<W, K>(kernel, constraint, x, mass, length, first, solved);
                 times.smoothed = Some(Instant::now());
                 let failed = solve.is_err();
                 smoothing = Some(solve);
@@ -309,7 +332,7 @@ impl<K: Kernel> Pass<'_, K> {
             }
         };
         let state = match self.sph.smoothing {
-            SmoothingKind::Neighbors => density_and_equation_of_state_of(
+            SmoothingKind::Neighbors => density_and_equation_of_state_of::<W, K>(
                 self.kernel,
                 self.gas,
                 self.length,
@@ -319,7 +342,7 @@ impl<K: Kernel> Pass<'_, K> {
                 [&mut *rho, &mut *pressure, &mut *sound_speed],
             ),
             SmoothingKind::Density => {
-                equation_of_state_of(self.gas, first, (x, v, u), rho, pressure, sound_speed)
+                equation_of_state_of::<W>(self.gas, first, (x, v, u), rho, pressure, sound_speed)
             }
         };
         if !self.plan.forces {
@@ -429,7 +452,8 @@ impl<K: Kernel> Pass<'_, K> {
     }
 
     /// Phase 4's force loop on the range's tiles, and the conductivity.
-    fn forces(&self, range: Range<usize>, slots_per_side: usize, largest: f64) {
+    #[inline(always)]
+    fn forces<W: Wide>(&self, range: Range<usize>, slots_per_side: usize, largest: f64) {
         let c = &self.columns;
         // SAFETY: phase 4 reads every column below but the rates, which it writes for
         // the range's own slots only (and the kick's and switch's own columns).
@@ -471,10 +495,10 @@ impl<K: Kernel> Pass<'_, K> {
         };
         match self.sph.smoothing {
             SmoothingKind::Neighbors => {
-                loop_with.with_scale(&AveragedGradient, alpha, gradient, output)
+                loop_with.with_scale::<W, _>(&AveragedGradient, alpha, gradient, output)
             }
             SmoothingKind::Density => {
-                loop_with.with_scale(&GradH { omega }, alpha, gradient, output)
+                loop_with.with_scale::<W, _>(&GradH { omega }, alpha, gradient, output)
             }
         }
         if self.sph.conductivity {
@@ -507,7 +531,8 @@ impl<K: Kernel> Pass<'_, K> {
     }
 
     /// Phase 4's closing kick on `range`, into the next velocities and energies.
-    fn closing_kick(&self, half: f64, range: Range<usize>) -> KickOutcome {
+    #[inline(always)]
+    fn closing_kick<W: Wide>(&self, half: f64, range: Range<usize>) -> KickOutcome {
         let c = &self.columns;
         // SAFETY: the range's own slots: the rates this thread just wrote, the kept half
         // step, and its own entries of the next state; positions, densities, pressures
@@ -532,7 +557,7 @@ impl<K: Kernel> Pass<'_, K> {
                 c.energy_next.write(range.clone()),
             )
         };
-        kick.of_range(self.sph, range.start, velocity, energy)
+        kick.of_range::<W>(self.sph, range.start, velocity, energy)
     }
 
     /// After the barrier that follows phase 4: the switch's $\alpha_i$ of `range`.
@@ -563,6 +588,63 @@ impl<K: Kernel> Pass<'_, K> {
     }
 }
 
+/// Phase 1 of a thread ([`Pass::drift`]) on the lanes it is run with.
+struct Drift<'p, 'a, K> {
+    pass: &'p Pass<'a, K>,
+    drift: (f64, f64),
+    range: Range<usize>,
+}
+
+impl<K: Kernel> Lanewise for Drift<'_, '_, K> {
+    type Output = usize;
+    #[inline(always)]
+    fn run<W: Wide>(self) -> usize {
+        self.pass.drift::<W>(self.drift, self.range)
+    }
+}
+
+/// Phase 2 of a thread ([`Pass::smoothing_and_density`]) on the lanes it is run with.
+struct Smoothing<'p, 'a, K> {
+    pass: &'p Pass<'a, K>,
+    range: Range<usize>,
+    times: &'p mut PhaseTimes,
+}
+
+impl<K: Kernel> Lanewise for Smoothing<'_, '_, K> {
+    type Output = (
+        Option<(usize, InstabilityReason)>,
+        Option<Result<Summary, Failure>>,
+        f64,
+    );
+    #[inline(always)]
+    fn run<W: Wide>(self) -> Self::Output {
+        self.pass.smoothing_and_density::<W>(self.range, self.times)
+    }
+}
+
+/// Phase 4 of a thread, the force loop and the closing kick ([`Pass::forces`],
+/// [`Pass::closing_kick`]), on the lanes it is run with; `found` is the most slots
+/// between two particles that interact and the largest $h$.
+struct Forces<'p, 'a, K> {
+    pass: &'p Pass<'a, K>,
+    range: Range<usize>,
+    found: (usize, f64),
+    times: &'p mut PhaseTimes,
+}
+
+impl<K: Kernel> Lanewise for Forces<'_, '_, K> {
+    type Output = Option<KickOutcome>;
+    #[inline(always)]
+    fn run<W: Wide>(self) -> Option<KickOutcome> {
+        let (pass, range) = (self.pass, self.range);
+        let (slots_per_side, largest) = self.found;
+        pass.forces::<W>(range.clone(), slots_per_side, largest);
+        self.times.forces = Some(Instant::now());
+        let half = pass.plan.kick?;
+        Some(pass.closing_kick::<W>(half, range))
+    }
+}
+
 /// The slots of `range` of `column` in phase 2, to write.
 #[allow(clippy::mut_from_ref)]
 fn own_slots<'c>(column: &'c Column<'_, f64>, range: &Range<usize>) -> &'c mut [f64] {
@@ -584,7 +666,8 @@ impl<K: Kernel> ForceLoop<'_, '_, K> {
     /// The loop with the pressure form `pressure`, and the viscosity's constant or
     /// switched coefficients (`alpha`), on $v_{ij}$ or on the reconstructed velocities
     /// of the slopes `gradient`.
-    fn with_scale<G: PairPressure>(
+    #[inline(always)]
+    fn with_scale<W: Wide, G: PairPressure>(
         &self,
         pressure: &G,
         alpha: &[f64],
@@ -592,19 +675,20 @@ impl<K: Kernel> ForceLoop<'_, '_, K> {
         output: ForceOutput<'_>,
     ) {
         match self.pass.switch {
-            None => self.reconstructed(pressure, ConstantViscosity, gradient, output),
+            None => self.reconstructed::<W, G, _>(pressure, ConstantViscosity, gradient, output),
             Some(switch) => {
                 let scale = SwitchedViscosity {
                     alpha,
                     half_inverse_alpha_max: 0.5 / switch.alpha_max,
                 };
-                self.reconstructed(pressure, scale, gradient, output)
+                self.reconstructed::<W, G, _>(pressure, scale, gradient, output)
             }
         }
     }
 
     /// The loop with `scale`, reconstructed or not.
-    fn reconstructed<G: PairPressure, S: PairViscosityScale>(
+    #[inline(always)]
+    fn reconstructed<W: Wide, G: PairPressure, S: PairViscosityScale>(
         &self,
         pressure: &G,
         scale: S,
@@ -612,26 +696,27 @@ impl<K: Kernel> ForceLoop<'_, '_, K> {
         output: ForceOutput<'_>,
     ) {
         match self.pass.reconstruction {
-            None => self.run(pressure, &scale, output),
+            None => self.run::<W, G, S>(pressure, &scale, output),
             Some(reconstruction) => {
                 let scale = Reconstructed {
                     inner: scale,
                     velocity_gradient,
                     reconstruction,
                 };
-                self.run(pressure, &scale, output)
+                self.run::<W, G, _>(pressure, &scale, output)
             }
         }
     }
 
-    fn run<G: PairPressure, S: PairViscosityScale>(
+    #[inline(always)]
+    fn run<W: Wide, G: PairPressure, S: PairViscosityScale>(
         &self,
         pressure: &G,
         scale: &S,
         output: ForceOutput<'_>,
     ) {
         let pass = self.pass;
-        forces_of_tiles(
+        forces_of_tiles::<W, K, S, G>(
             pass.kernel,
             &pass.viscosity,
             scale,

@@ -1,30 +1,20 @@
 //! A simulation set up from a scene: the initial conditions and the first force pass,
 //! or a complete stored state resumed as it is; the scene's settings become the
 //! engine's types here, in one place (the viscosity switch, the reconstruction, the
-//! finder, the gas; the conductivity's signal is the engine's own type in the scene).
+//! lanes, the gas; the conductivity's signal is the engine's own type in the scene).
 
 use super::pass::Plan;
 use super::simulation::Workspace;
 use super::stability::{Instability, LastGood};
 use super::{Simulation, StepTimes};
 use crate::gas::IdealGas;
+use crate::lanes::LaneForm;
 use crate::particles::Particles;
-use crate::scene::{FinderKind, ReconstructionKind, Scene, SphSettings, ViscosityKind};
+use crate::scene::{ReconstructionKind, Scene, SphSettings, ViscosityKind};
 use crate::sph::dissipation::{Reconstruction, SlopeLimiter, SwitchRule, ViscositySwitch};
 use crate::sph::hydro::Viscosity;
 use crate::sph::neighbors::grid::{cyclic_descents, CellGrid};
-use crate::sph::neighbors::{GridFinder, NeighborFinder, SortFinder};
 use crate::sph::smoothing;
-
-/// The finder a scene asks for.
-impl From<FinderKind> for Box<dyn NeighborFinder> {
-    fn from(kind: FinderKind) -> Self {
-        match kind {
-            FinderKind::Grid => Box::new(GridFinder),
-            FinderKind::Sort => Box::new(SortFinder),
-        }
-    }
-}
 
 /// The viscosity switch the settings ask for, if any.
 impl From<&SphSettings> for Option<ViscositySwitch> {
@@ -130,7 +120,7 @@ impl Simulation {
             switch,
             reconstruction,
             grid: CellGrid::default(),
-            finder: scene.sph.finder.into(),
+            lanes: LaneForm::chosen(),
             workspace: Workspace::default(),
             last_good: LastGood::default(),
             courant: None,

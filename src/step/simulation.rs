@@ -13,12 +13,13 @@ use super::pass::{Plan, Report};
 use super::stability::{self, particle_time_step, Instability, InstabilityReason, LastGood};
 use super::StepTimes;
 use crate::gas::IdealGas;
+use crate::lanes::{LaneForm, LaneFormError};
 use crate::particles::Particles;
 use crate::scene::{Scene, SmoothingKind};
 use crate::sph::dissipation::{Reconstruction, ViscositySwitch};
 use crate::sph::hydro::{self, Viscosity};
 use crate::sph::neighbors::grid::CellGrid;
-use crate::sph::neighbors::{NeighborFinder, SupportCounts};
+use crate::sph::neighbors::SupportCounts;
 use crate::sph::smoothing;
 
 /// Scratch space owned by the simulation: sized once, reused every step.
@@ -101,7 +102,8 @@ pub struct Simulation {
     pub(super) switch: Option<ViscositySwitch>,
     pub(super) reconstruction: Option<Reconstruction>,
     pub(super) grid: CellGrid,
-    pub(super) finder: Box<dyn NeighborFinder>,
+    /// The form of the lanes the loops run on ([`LaneForm::chosen`] unless set).
+    pub(super) lanes: LaneForm,
     pub(super) workspace: Workspace,
     pub(super) last_good: LastGood,
     /// The Courant step of the state the last [`Simulation::step`] left, from its closing
@@ -177,6 +179,21 @@ impl Simulation {
             self.scene.length,
             &mut p.interacting_pairs,
         );
+    }
+
+    /// The form of the lanes the step's loops run on.
+    pub fn lane_form(&self) -> LaneForm {
+        self.lanes
+    }
+
+    /// Runs the steps on the lanes of `form` instead (the results are the same bit for
+    /// bit); refused when the processor lacks it.
+    pub fn set_lane_form(&mut self, form: LaneForm) -> Result<(), LaneFormError> {
+        if !form.is_supported() {
+            return Err(LaneFormError::Unsupported(form));
+        }
+        self.lanes = form;
+        Ok(())
     }
 
     /// The largest stable time step of the current state: the minimum over the

@@ -152,7 +152,7 @@ pub fn particle_time_step(sph: &SphSettings, p: &Particles, i: usize) -> f64 {
 /// [`particle_time_step`] of a particle with smoothing length `h`, signal velocity
 /// `signal_velocity`, specific energy `u` and its rate `energy_rate`, and acceleration
 /// `acceleration`.
-#[inline]
+#[inline(always)]
 pub fn time_step_of<R: Real>(
     sph: &SphSettings,
     h: R,

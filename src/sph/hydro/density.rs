@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use crate::lanes::{F64x8, Real, LANES};
+use crate::lanes::{LaneForm, Lanewise, Real, Wide, LANES};
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{ring_slot, separation, SupportCounts};
 
@@ -21,8 +21,8 @@ use crate::sph::neighbors::{ring_slot, separation, SupportCounts};
 /// for a partial chunk, the same sums slot by slot. Slots must be in cyclic position
 /// order and every support shorter than half the domain.
 #[allow(clippy::too_many_arguments)]
-#[inline]
-pub fn densities_within<K: Kernel>(
+#[inline(always)]
+pub fn densities_within<W: Wide, K: Kernel>(
     kernel: &K,
     position: &[f64],
     mass: &[f64],
@@ -51,9 +51,9 @@ pub fn densities_within<K: Kernel>(
             starts: (lo, first + ahead),
         };
         if position[lo] < position[hi] && SUPPORT * widest < 0.5 * length {
-            chunk.sums::<false>(density);
+            chunk.sums::<W, false>(density);
         } else {
-            chunk.sums::<true>(density);
+            chunk.sums::<W, true>(density);
         }
         return;
     }
@@ -89,19 +89,16 @@ struct Chunk<'a, K> {
 impl<K: Kernel> Chunk<'_, K> {
     /// The chunk's densities into `density`; plain differences without `WRAP`.
     #[inline(always)]
-    fn sums<const WRAP: bool>(&self, density: &mut [f64]) {
+    fn sums<W: Wide, const WRAP: bool>(&self, density: &mut [f64]) {
         let (position, mass) = (self.position, self.mass);
-        let h = F64x8::load_from(self.smoothing_length, 0);
-        let inverse_h = F64x8::splat(1.0) / h;
-        let (x, reach) = (
-            F64x8::load_from(position, self.first),
-            F64x8::splat(SUPPORT) * h,
-        );
+        let h = W::load_from(self.smoothing_length, 0);
+        let inverse_h = W::splat(1.0) / h;
+        let (x, reach) = (W::load_from(position, self.first), W::splat(SUPPORT) * h);
         let within = (x, reach, inverse_h);
-        let mut sum = F64x8::splat(0.0);
+        let mut sum = W::splat(0.0);
         for start in self.starts.0..=self.starts.1 {
             sum = sum
-                + within_term::<F64x8, K, WRAP>(
+                + within_term::<W, K, WRAP>(
                     self.kernel,
                     position,
                     mass,
@@ -132,8 +129,9 @@ fn within_term<R: Real, K: Kernel, const WRAP: bool>(
     R::select(r.lt(reach), term, R::splat(0.0))
 }
 
-/// [`densities_within`] of every slot, in parallel by chunks of [`LANES`], each chunk
-/// looking as far as its widest support ([`SupportCounts::widest`]).
+/// [`densities_within`] of every slot, in parallel by blocks of slots, each chunk of
+/// [`LANES`] looking as far as its widest support ([`SupportCounts::widest`]), with the
+/// lanes of [`LaneForm::chosen`].
 pub fn density_within_into<K: Kernel>(
     kernel: &K,
     position: &[f64],
@@ -143,22 +141,81 @@ pub fn density_within_into<K: Kernel>(
     counts: &SupportCounts,
     density: &mut [f64],
 ) {
+    let block = crate::PAR_MIN_LEN;
     density
-        .par_chunks_mut(LANES)
+        .par_chunks_mut(block)
         .enumerate()
-        .with_min_len(crate::PAR_MIN_LEN / LANES)
-        .for_each(|(chunk, rho)| {
-            let first = chunk * LANES;
-            let sides = counts.widest(first, rho.len());
-            densities_within(
+        .for_each(|(b, rho)| {
+            let first = b * block;
+            let own = first..first + rho.len();
+            let slots = (
+                &smoothing_length[own.clone()],
+                &counts.before[own.clone()],
+                &counts.after[own],
+            );
+            LaneForm::chosen().run(Densities {
                 kernel,
-                position,
-                mass,
-                &smoothing_length[first..first + rho.len()],
+                columns: (position, mass),
                 length,
                 first,
-                sides,
-                rho,
-            );
+                slots,
+                density: rho,
+            });
         });
+}
+
+/// [`densities_of`] on the lanes it is run with.
+struct Densities<'a, K> {
+    kernel: &'a K,
+    columns: (&'a [f64], &'a [f64]),
+    length: f64,
+    first: usize,
+    slots: (&'a [f64], &'a [u32], &'a [u32]),
+    density: &'a mut [f64],
+}
+
+impl<K: Kernel> Lanewise for Densities<'_, K> {
+    type Output = ();
+    #[inline(always)]
+    fn run<W: Wide>(self) {
+        let (position, mass) = self.columns;
+        let (length, first) = (self.length, self.first);
+        densities_of::<W, K>(
+            self.kernel,
+            position,
+            mass,
+            length,
+            first,
+            self.slots,
+            self.density,
+        )
+    }
+}
+
+/// [`densities_within`] of the slots `first .. first + density.len()` (`first` a
+/// multiple of [`LANES`]), chunk by chunk, from their smoothing lengths and support
+/// counts `(smoothing_length, before, after)` (one entry per slot of the range each).
+#[inline(always)]
+pub fn densities_of<W: Wide, K: Kernel>(
+    kernel: &K,
+    position: &[f64],
+    mass: &[f64],
+    length: f64,
+    first: usize,
+    (smoothing_length, before, after): (&[f64], &[u32], &[u32]),
+    density: &mut [f64],
+) {
+    for (chunk, rho) in density.chunks_mut(LANES).enumerate() {
+        let (at, i0) = (chunk * LANES, first + chunk * LANES);
+        let own = at..at + rho.len();
+        let h = &smoothing_length[own.clone()];
+        let sides = (widest(&before[own.clone()]), widest(&after[own]));
+        densities_within::<W, K>(kernel, position, mass, h, length, i0, sides, rho);
+    }
+}
+
+/// The largest of a chunk's support counts on one side.
+#[inline(always)]
+pub fn widest(counts: &[u32]) -> usize {
+    counts.iter().copied().max().unwrap_or(0) as usize
 }

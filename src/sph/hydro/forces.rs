@@ -8,7 +8,7 @@ use super::pair::{ForceFactors, ForceWorkspace, Pairs};
 use super::pressure::PairPressure;
 use super::views::{ForceInput, ForceOutput, Viscosity};
 use super::viscosity::PairViscosityScale;
-use crate::lanes::{F64x8, Lanes, Real, SlotIndex, LANES};
+use crate::lanes::{LaneForm, Lanes, Lanewise, Real, SlotIndex, Wide, LANES};
 use crate::sph::kernel::Kernel;
 use crate::sph::neighbors::{chunk_start, ring_slot, SupportCounts};
 
@@ -63,13 +63,13 @@ impl Sums {
 
     /// Adds a chunk's pairs, lane by lane.
     #[inline(always)]
-    fn add_chunk(&mut self, t: &PairTerms<F64x8>) {
+    fn add_chunk<W: Wide>(&mut self, t: &PairTerms<W>) {
         let acceleration = &mut self.acceleration;
-        (F64x8::load(acceleration) - t.force).store(acceleration);
+        (W::load(acceleration) - t.force).store(acceleration);
         let energy_rate = &mut self.energy_rate;
-        (F64x8::load(energy_rate) + t.heating).store(energy_rate);
+        (W::load(energy_rate) + t.heating).store(energy_rate);
         let signal = &mut self.signal_velocity;
-        F64x8::load(signal).larger(t.signal).store(signal);
+        W::load(signal).larger(t.signal).store(signal);
     }
 
     /// Adds one pair to lane 0.
@@ -114,17 +114,17 @@ impl Partners {
 
     /// Adds the partners' side of a chunk's pairs to tile slots `t0 .. t0 + LANES`.
     #[inline(always)]
-    fn add_chunk(&mut self, t0: usize, terms: &PairTerms<F64x8>) {
+    fn add_chunk<W: Wide>(&mut self, t0: usize, terms: &PairTerms<W>) {
         #[inline(always)]
         fn lanes(a: &mut [f64; TILE + LANES], t0: usize) -> &mut [f64; LANES] {
             (&mut a[t0..t0 + LANES]).try_into().unwrap()
         }
         let acceleration = lanes(&mut self.acceleration, t0);
-        (F64x8::load(acceleration) - terms.partner_force).store(acceleration);
+        (W::load(acceleration) - terms.partner_force).store(acceleration);
         let energy_rate = lanes(&mut self.energy_rate, t0);
-        (F64x8::load(energy_rate) + terms.partner_heating).store(energy_rate);
+        (W::load(energy_rate) + terms.partner_heating).store(energy_rate);
         let signal = lanes(&mut self.signal_velocity, t0);
-        F64x8::load(signal).larger(terms.signal).store(signal);
+        W::load(signal).larger(terms.signal).store(signal);
     }
 
     /// Adds the partner's side of a pair to tile slot `t`.
@@ -192,17 +192,49 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
                 energy_rate,
                 signal_velocity,
             };
-            forces_of_tiles(
+            LaneForm::chosen().run(Tiles {
                 kernel,
                 viscosity,
                 scale,
                 pressure,
                 input,
-                &factors,
-                tile * TILE,
+                factors: &factors,
+                first: tile * TILE,
                 output,
-            );
+            });
         });
+}
+
+/// [`forces_of_tiles`] on the lanes it is run with.
+struct Tiles<'a, K, S, G> {
+    kernel: &'a K,
+    viscosity: &'a Viscosity,
+    scale: &'a S,
+    pressure: &'a G,
+    input: &'a ForceInput<'a>,
+    factors: &'a ForceFactors<'a>,
+    first: usize,
+    output: ForceOutput<'a>,
+}
+
+impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Lanewise for Tiles<'_, K, S, G> {
+    type Output = ();
+    #[inline(always)]
+    fn run<W: Wide>(self) {
+        let Tiles {
+            kernel,
+            viscosity,
+            scale,
+            pressure,
+            input,
+            factors,
+            first,
+            output,
+        } = self;
+        forces_of_tiles::<W, K, S, G>(
+            kernel, viscosity, scale, pressure, input, factors, first, output,
+        )
+    }
 }
 
 /// The terms of [`forces_into`] for the whole tiles of slots `first .. first +
@@ -212,7 +244,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
 /// [`SupportCounts::forward_extents_of`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn forces_of_tiles<K: Kernel, S: PairViscosityScale, G: PairPressure>(
+pub fn forces_of_tiles<W: Wide, K: Kernel, S: PairViscosityScale, G: PairPressure>(
     kernel: &K,
     viscosity: &Viscosity,
     scale: &S,
@@ -242,7 +274,7 @@ pub fn forces_of_tiles<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         .zip(output.signal_velocity.chunks_mut(TILE))
         .enumerate()
     {
-        walk.tile(
+        walk.tile::<W>(
             first / TILE + tile,
             acceleration,
             energy_rate,
@@ -261,7 +293,7 @@ struct ForwardWalk<'a, K, S, G> {
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
     /// One tile's terms: its halo's pairs into it, then its own slots' walks.
     #[inline(always)]
-    fn tile(
+    fn tile<W: Wide>(
         &self,
         tile: usize,
         acceleration: &mut [f64],
@@ -279,12 +311,12 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let mut unused = Sums::new(0.0);
         for back in (1..=halo).rev() {
             let i = ring_slot(n, first, back, false);
-            walk.pairs_of::<false>(i, back, first, len, &mut partners, &mut unused);
+            walk.pairs_of::<W, false>(i, back, first, len, &mut partners, &mut unused);
         }
         let mut t = 0;
         while t < len {
             if t + LANES <= len {
-                if let Some(sums) = walk.side_by_side(first, t, len, &mut partners) {
+                if let Some(sums) = walk.side_by_side::<W>(first, t, len, &mut partners) {
                     let lanes = t..t + LANES;
                     acceleration[lanes.clone()].copy_from_slice(&sums.acceleration);
                     energy_rate[lanes.clone()].copy_from_slice(&sums.energy_rate);
@@ -294,7 +326,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                 }
             }
             let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
-            walk.pairs_of::<true>(first + t, 1, first, len, &mut partners, &mut sums);
+            walk.pairs_of::<W, true>(first + t, 1, first, len, &mut partners, &mut sums);
             (acceleration[t], energy_rate[t], signal_velocity[t]) = sums.total();
             t += 1;
         }
@@ -346,7 +378,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     /// evaluates those pairs as its halo). The eight slots' own sums, or `None`, with
     /// nothing done, where the steps would run past the end of the slot array.
     #[inline(always)]
-    fn side_by_side(
+    fn side_by_side<W: Wide>(
         &self,
         first: usize,
         t0: usize,
@@ -366,7 +398,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             .unwrap_or(0);
         let mut sums = Sums::per_lane(std::array::from_fn(|l| 2.0 * input.sound_speed[i0 + l]));
         for s in 1..=widest {
-            let t = self.pair_terms::<F64x8, Lanes>(Lanes(i0), i0 + s);
+            let t = self.pair_terms::<W, Lanes>(Lanes(i0), i0 + s);
             sums.add_chunk(&t);
             if t0 + s < len {
                 partners.add_chunk(t0 + s, &t);
@@ -380,7 +412,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
     /// lies in the tile of `len` slots starting at `first`, and slot `i`'s own side to
     /// `own_sums` when `OWNER` (slot `i` lies in the tile; not for its halo).
     #[inline(always)]
-    fn pairs_of<const OWNER: bool>(
+    fn pairs_of<W: Wide, const OWNER: bool>(
         &self,
         i: usize,
         from: usize,
@@ -406,7 +438,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let mut s = from;
         while s <= last {
             if let Some(start) = chunk_start::<LANES>(n, i, s, true, chunk_limit) {
-                let t = self.pair_terms::<F64x8, usize>(i, start);
+                let t = self.pair_terms::<W, usize>(i, start);
                 if OWNER {
                     own_sums.add_chunk(&t);
                 }

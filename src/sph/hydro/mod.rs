@@ -55,7 +55,7 @@ mod pressure;
 mod views;
 mod viscosity;
 
-pub use density::{densities_within, density_within_into};
+pub use density::{densities_of, densities_within, density_within_into, widest};
 pub use forces::{forces_into, forces_of_tiles, TILE};
 pub use interacting::interacting_pairs_into;
 pub use pair::{extent_block, pressure_terms_of, ForceFactors, ForceWorkspace, EXTENT_BLOCK};

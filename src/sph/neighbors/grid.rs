@@ -37,7 +37,7 @@ use rayon::prelude::*;
 
 use super::list::{NeighborFinder, NeighborList};
 use super::ring::{nearer, periodic_distance};
-use crate::lanes::{bits, F64x8, Real, LANES};
+use crate::lanes::{Wide, LANES};
 
 /// Counting sort of particles into cells, producing a position-order permutation.
 #[derive(Clone, Debug, Default)]
@@ -238,16 +238,16 @@ impl Window {
     /// them first, and its last step compares the two slots at $d$. `None` for two
     /// ties or more, or a tie without that rise. Where it is `Some`, it is the window
     /// [`Window::merged`] finds.
-    #[inline]
-    fn counted(position: &[f64], id: &[u32], k: usize, r: usize) -> Option<Window> {
+    #[inline(always)]
+    fn counted<W: Wide>(position: &[f64], id: &[u32], k: usize, r: usize) -> Option<Window> {
         debug_assert!((1..=LANES).contains(&k));
         let looked_at = u8::MAX << (LANES - k);
         let x = position[r];
-        let centre = F64x8::splat(x);
-        let left = centre - F64x8::load_from(position, r - LANES);
-        let right = F64x8::load_from(position, r + k - (LANES - 1)) - centre;
-        let nearer_left = bits(left.lt(right)) & looked_at;
-        let nearer_right = bits(left.gt(right)) & looked_at;
+        let centre = W::splat(x);
+        let left = centre - W::load_from(position, r - LANES);
+        let right = W::load_from(position, r + k - (LANES - 1)) - centre;
+        let nearer_left = W::bits(left.lt(right)) & looked_at;
+        let nearer_right = W::bits(left.gt(right)) & looked_at;
         let ties = looked_at & !(nearer_left | nearer_right);
         let counted = nearer_left.count_ones() as usize;
         if ties == 0 {
@@ -338,7 +338,8 @@ pub struct GridFinder;
 impl NeighborFinder for GridFinder {
     /// The windows of the range: its first slot's merged, then each slid from the one
     /// before (or counted, for $k \le 8$ where the slots around are plain).
-    fn smoothing_lengths_of(
+    #[inline(always)]
+    fn smoothing_lengths_of<W: Wide>(
         &self,
         position: &[f64],
         id: &[u32],
@@ -358,7 +359,7 @@ impl NeighborFinder for GridFinder {
             let plain = Window::plain(position, length, k, r);
             if s > 0 {
                 let counted = if plain && k <= LANES {
-                    Window::counted(position, id, k, r)
+                    Window::counted::<W>(position, id, k, r)
                 } else {
                     None
                 };
@@ -465,7 +466,7 @@ mod tests {
                         if k > LANES {
                             continue;
                         }
-                        match Window::counted(&x, &id, k, r) {
+                        match Window::counted::<crate::lanes::portable::F64x8>(&x, &id, k, r) {
                             Some(counted) => assert_eq!(counted.left, merged.left, "{at}"),
                             None => {
                                 assert!(what != "random" && what != "lattice", "{at}: undecided")

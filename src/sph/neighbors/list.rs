@@ -31,6 +31,7 @@ impl NeighborList {
 use rayon::prelude::*;
 
 use super::support::SupportCounts;
+use crate::lanes::{LaneForm, Lanewise, Wide};
 
 /// Slots per task of the whole-array methods of [`NeighborFinder`]: each task finds its
 /// first slot's window from scratch and slides it along the rest.
@@ -42,16 +43,17 @@ pub const FINDER_RUN: usize = 1024;
 /// them so with [`grid::CellGrid::position_order`]); the reference finder does not rely on it.
 /// A finder finds the slots of a range ([`NeighborFinder::smoothing_lengths_of`]), so
 /// that each thread of a partitioned step finds its own; the whole-array methods run it
-/// on ranges in parallel. The results of a slot do not depend on the range it is found in.
+/// on ranges in parallel, with the lanes of [`LaneForm::chosen`]. The results of a slot
+/// do not depend on the range it is found in, nor on the lanes.
 ///
 /// [`grid::CellGrid::position_order`]: super::grid::CellGrid::position_order
-pub trait NeighborFinder: Send + Sync {
+pub trait NeighborFinder: Sync {
     /// Writes $h_i$ of the slots `first .. first + smoothing_length.len()` and, with
     /// `counts`, their support counts $(b_i, a_i)$ ([`SupportCounts`], whose result a
     /// finder may find another way); returns the largest of those $h_i$ (0 for no slot; a
     /// NaN $h_i$ is passed over, as [`f64::max`] does).
     #[allow(clippy::too_many_arguments)]
-    fn smoothing_lengths_of(
+    fn smoothing_lengths_of<W: Wide>(
         &self,
         position: &[f64],
         id: &[u32],
@@ -76,7 +78,17 @@ pub trait NeighborFinder: Send + Sync {
             .par_chunks_mut(FINDER_RUN)
             .enumerate()
             .map(|(run, h)| {
-                self.smoothing_lengths_of(position, id, length, k, run * FINDER_RUN, h, None)
+                let first = run * FINDER_RUN;
+                let work = Finding {
+                    finder: self,
+                    columns: (position, id),
+                    length,
+                    k,
+                    first,
+                    smoothing_length: h,
+                    counts: None,
+                };
+                LaneForm::chosen().run(work)
             })
             .reduce(|| 0.0, f64::max)
     }
@@ -101,8 +113,16 @@ pub trait NeighborFinder: Send + Sync {
             .enumerate()
             .map(|(run, ((h, before), after))| {
                 let first = run * FINDER_RUN;
-                let counts = Some((before, after));
-                self.smoothing_lengths_of(position, id, length, k, first, h, counts)
+                let work = Finding {
+                    finder: self,
+                    columns: (position, id),
+                    length,
+                    k,
+                    first,
+                    smoothing_length: h,
+                    counts: Some((before, after)),
+                };
+                LaneForm::chosen().run(work)
             })
             .reduce(|| 0.0, f64::max)
     }
@@ -116,4 +136,33 @@ pub trait NeighborFinder: Send + Sync {
         k: usize,
         list: &mut NeighborList,
     );
+}
+
+/// [`NeighborFinder::smoothing_lengths_of`] on the lanes it is run with.
+struct Finding<'a, F: ?Sized> {
+    finder: &'a F,
+    columns: (&'a [f64], &'a [u32]),
+    length: f64,
+    k: usize,
+    first: usize,
+    smoothing_length: &'a mut [f64],
+    counts: Option<(&'a mut [u32], &'a mut [u32])>,
+}
+
+impl<F: NeighborFinder + ?Sized> Lanewise for Finding<'_, F> {
+    type Output = f64;
+    #[inline(always)]
+    fn run<W: Wide>(self) -> f64 {
+        let (position, id) = self.columns;
+        let (length, k, first) = (self.length, self.k, self.first);
+        self.finder.smoothing_lengths_of::<W>(
+            position,
+            id,
+            length,
+            k,
+            first,
+            self.smoothing_length,
+            self.counts,
+        )
+    }
 }

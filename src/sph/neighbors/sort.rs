@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use super::list::{NeighborFinder, NeighborList};
 use super::ring::periodic_distance;
 use super::support::SupportCounts;
+use crate::lanes::Wide;
 
 /// The reference finder: all distances, sorted.
 #[derive(Clone, Copy, Debug, Default)]
@@ -40,7 +41,8 @@ impl NeighborFinder for SortFinder {
     /// Each slot's $k$ nearest by sorting all its distances, and its support counts by
     /// walking out from it ([`SupportCounts::count_of`]). The candidates' buffer is
     /// allocated once per call.
-    fn smoothing_lengths_of(
+    #[inline(always)]
+    fn smoothing_lengths_of<W: Wide>(
         &self,
         position: &[f64],
         id: &[u32],

@@ -1,4 +1,6 @@
 use super::*;
+use crate::lanes::portable::F64x8;
+use crate::lanes::Real;
 use crate::sph::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
 
 /// The outputs of [`solve_into`].
@@ -271,7 +273,7 @@ fn grouped_against_one_particle<K: Kernel>(
     let together = (0..n / LANES)
         .filter(|&g| {
             let guess = F64x8::load_from(guesses, g * LANES);
-            solve_group(
+            solve_group::<F64x8, _>(
                 &kernel,
                 Constraint::new(eta),
                 position,

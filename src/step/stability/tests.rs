@@ -190,10 +190,26 @@ fn time_step_checks() {
 }
 
 /// The lane-wise check agrees with [`check_state_of`] on every mix of special
-/// values, one particle at a time and eight at once.
+/// values, one particle at a time and eight at once, on every lane form.
 #[test]
 fn the_lane_check_agrees_with_the_state_check() {
-    use crate::lanes::{lane, F64x8, LANES};
+    struct Check;
+    impl crate::lanes::Lanewise for Check {
+        type Output = ();
+        #[inline(always)]
+        fn run<W: crate::lanes::Wide>(self) {
+            lane_check_agrees::<W>()
+        }
+    }
+    for form in crate::lanes::LaneForm::supported() {
+        form.run(Check);
+    }
+}
+
+#[inline(always)]
+fn lane_check_agrees<F64x8: crate::lanes::Wide>() {
+    use crate::lanes::LANES;
+    let lane = F64x8::lane;
     let values = [
         1.0,
         0.0,
