@@ -95,7 +95,7 @@ impl SlotIndex for usize {
     }
 }
 
-/// The slots `i .. i + 8`, one per lane of an [`F64x8`] (a slot in the scalar case).
+/// The slots `i .. i + 8`, one per lane of a [`Wide`] number (a slot in the scalar case).
 #[derive(Clone, Copy, Debug)]
 pub struct Lanes(pub usize);
 

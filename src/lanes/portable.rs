@@ -1,4 +1,4 @@
-//! [`F64x8`] as an array, lane by lane.
+//! [`crate::lanes::Wide`] as an array, lane by lane.
 
 use std::ops::{Add, BitAnd, BitAndAssign, BitOr, Div, Mul, Neg, Not, Sub};
 

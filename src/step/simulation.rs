@@ -263,7 +263,7 @@ impl Simulation {
     }
 
     /// Advances by one kick-drift-kick step of length `dt`, one partitioned pass on the
-    /// current rayon pool ([`super::pass`]). On an error `particles` holds a partly
+    /// current rayon pool (module docs of [`crate::step`]). On an error `particles` holds a partly
     /// computed state (fields the step had not yet written hold stale numbers), and the
     /// state at the start of the step can be put back with
     /// [`Simulation::restore_last_good`].

@@ -240,7 +240,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Lanewise for Tiles<'_, K
 /// The terms of [`forces_into`] for the whole tiles of slots `first .. first +
 /// output.acceleration.len()` (`first` a multiple of [`TILE`]), one tile after the
 /// other, from the per-slot factors of every slot (`factors`, of
-/// [`ForceWorkspace::prepare`] or filled range by range with [`super::pressure_terms_of`] and
+/// [`forces_into`]'s workspace or filled range by range with [`super::pressure_terms_of`] and
 /// [`SupportCounts::forward_extents_of`]).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
