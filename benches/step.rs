@@ -121,6 +121,7 @@ fn passes(c: &mut Criterion) {
                 let input = ForceInput {
                     position: &p.position,
                     velocity: &p.velocity,
+                    specific_energy: &p.specific_energy,
                     mass: &p.mass,
                     density: &p.density,
                     pressure: &p.pressure,
@@ -133,6 +134,8 @@ fn passes(c: &mut Criterion) {
                     acceleration: &mut p.acceleration,
                     energy_rate: &mut p.energy_rate,
                     signal_velocity: &mut p.signal_velocity,
+                    gradient: &mut [],
+                    gradient_norm: &mut [],
                 };
                 hydro::forces_into(
                     &CubicSpline,
@@ -140,6 +143,7 @@ fn passes(c: &mut Criterion) {
                     &sph1d::sph::hydro::ConstantViscosity,
                     &sph1d::sph::hydro::AveragedGradient,
                     &input,
+                    hydro::Extras::default(),
                     &counts,
                     &mut workspace,
                     output,

@@ -69,6 +69,7 @@ fn main() {
         let input = ForceInput {
             position: &p.position,
             velocity: &p.velocity,
+            specific_energy: &p.specific_energy,
             mass: &p.mass,
             density: &p.density,
             pressure: &p.pressure,
@@ -81,6 +82,8 @@ fn main() {
             acceleration: &mut p.acceleration,
             energy_rate: &mut p.energy_rate,
             signal_velocity: &mut p.signal_velocity,
+            gradient: &mut [],
+            gradient_norm: &mut [],
         };
         hydro::forces_into(
             &CubicSpline,
@@ -88,6 +91,7 @@ fn main() {
             &ConstantViscosity,
             &AveragedGradient,
             &input,
+            hydro::Extras::default(),
             &counts,
             &mut workspace,
             output,

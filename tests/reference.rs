@@ -419,6 +419,7 @@ fn forces_fast<K: Kernel, S: PairViscosityScale>(
     let input = ForceInput {
         position: &s.position,
         velocity: &s.velocity,
+        specific_energy: &s.specific_energy,
         mass: &s.mass,
         density: &s.density,
         pressure: &s.pressure,
@@ -431,6 +432,8 @@ fn forces_fast<K: Kernel, S: PairViscosityScale>(
         acceleration: &mut acceleration,
         energy_rate: &mut energy_rate,
         signal_velocity: &mut signal,
+        gradient: &mut [],
+        gradient_norm: &mut [],
     };
     fn run<K: Kernel, S: PairViscosityScale, G: PairPressure>(
         kernel: &K,
@@ -448,6 +451,7 @@ fn forces_fast<K: Kernel, S: PairViscosityScale>(
             scale,
             pressure,
             input,
+            hydro::Extras::default(),
             counts,
             &mut workspace,
             output,

@@ -167,6 +167,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
         let input = ForceInput {
             position: &base,
             velocity: &velocity,
+            specific_energy: &velocity,
             mass: &mass,
             density: &rho,
             pressure: &pressure,
@@ -182,6 +183,8 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
                 acceleration: &mut a,
                 energy_rate: &mut dudt,
                 signal_velocity: &mut vsig,
+                gradient: &mut [],
+                gradient_norm: &mut [],
             },
         );
         a
@@ -203,6 +206,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
             &sph1d::sph::hydro::ConstantViscosity,
             pressure,
             input,
+            sph1d::sph::hydro::Extras::default(),
             counts,
             &mut ForceWorkspace::default(),
             output,

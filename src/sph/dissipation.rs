@@ -98,6 +98,10 @@
 //! All loops are parallel gathers over the slots within $k$ places and $2h_{\max}$ of
 //! slot $i$, summing in a fixed order: bitwise identical on any thread count.
 
+mod switch;
+
+pub use switch::{acceleration_gradient_sums_of, SwitchSums};
+
 use rayon::prelude::*;
 
 use crate::lanes::{Real, SlotIndex};

@@ -188,7 +188,7 @@ impl Simulation {
         let p = &mut self.particles;
         let ws = &mut self.workspace;
         let n = p.len();
-        ws.ensure(n, sph.smoothing, self.reconstruction.is_some());
+        ws.ensure(n, sph.smoothing, self.reconstruction.is_some(), self.switch);
         let columns = Columns {
             position: Column::new(&mut p.position),
             velocity: Column::new(&mut p.velocity),
@@ -206,6 +206,9 @@ impl Simulation {
             inverse_smoothing_length: Column::new(&mut ws.inverse_smoothing_length),
             forward_extent: Column::new(&mut ws.forward_extent),
             velocity_gradient: Column::new(&mut ws.velocity_gradient),
+            gradient: Column::new(&mut ws.gradient),
+            gradient_norm: Column::new(&mut ws.gradient_norm),
+            acceleration_gradient: Column::new(&mut ws.acceleration_gradient),
             acceleration: Column::new(&mut p.acceleration),
             energy_rate: Column::new(&mut p.energy_rate),
             signal_velocity: Column::new(&mut p.signal_velocity),

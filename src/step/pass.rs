@@ -33,12 +33,12 @@ use crate::lanes::{LaneForm, Lanewise, Wide};
 use crate::scene::FinderKind;
 use crate::scene::{SmoothingKind, SphSettings};
 use crate::sph::dissipation::{
-    add_conductivity_of, velocity_gradients_of, ConductivityInput, Neighbourhood, Reconstructed,
-    Reconstruction, SwitchInput, ViscositySwitch,
+    acceleration_gradient_sums_of, velocity_gradients_of, Neighbourhood, Reconstructed,
+    Reconstruction, SwitchRule, SwitchSums, ViscositySwitch,
 };
 use crate::sph::hydro::{
-    extent_block, forces_of_tiles, pressure_terms_of, AveragedGradient, ConstantViscosity,
-    ForceFactors, ForceInput, ForceOutput, GradH, PairPressure, PairViscosityScale,
+    extent_block, forces_of_tiles, pressure_terms_of, AveragedGradient, ConstantViscosity, Extras,
+    ForceFactors, ForceInput, ForceOutput, GradH, GradientSums, PairPressure, PairViscosityScale,
     SwitchedViscosity, Viscosity, TILE,
 };
 use crate::sph::kernel::{Kernel, SUPPORT};
@@ -122,6 +122,11 @@ pub(super) struct Columns<'a> {
     pub inverse_smoothing_length: Column<'a, f64>,
     pub forward_extent: Column<'a, u32>,
     pub velocity_gradient: Column<'a, f64>,
+    /// The force loop's sums of the velocity gradient for the switch, $G_i$ and $D_i$,
+    /// and the gather's $A_i$ ([`crate::sph::dissipation::SwitchSums`]).
+    pub gradient: Column<'a, f64>,
+    pub gradient_norm: Column<'a, f64>,
+    pub acceleration_gradient: Column<'a, f64>,
     pub acceleration: Column<'a, f64>,
     pub energy_rate: Column<'a, f64>,
     pub signal_velocity: Column<'a, f64>,
@@ -219,14 +224,18 @@ impl<K: Kernel> Pass<'_, K> {
         let kick = form.run(Forces {
             pass: self,
             range: range.clone(),
-            found: (slots_per_side, largest),
+            found: slots_per_side,
             times: &mut times,
         });
         report(self.reports, t).kick = kick;
         times.kicked = Some(Instant::now());
         if let Some(switch) = self.switch.filter(|_| self.plan.switch_dt > 0.0) {
             self.barrier.wait();
-            self.evolve_switch(switch, range, slots_per_side, largest);
+            form.run(Switch {
+                pass: self,
+                switch,
+                range,
+            });
             times.switched = Some(Instant::now());
         }
         report(self.reports, t).times = times;
@@ -451,16 +460,18 @@ impl<K: Kernel> Pass<'_, K> {
         }
     }
 
-    /// Phase 4's force loop on the range's tiles, and the conductivity.
+    /// Phase 4's force loop on the range's tiles, with the conductivity and the sums of
+    /// the velocity gradient that a scene asks for.
     #[inline(always)]
-    fn forces<W: Wide>(&self, range: Range<usize>, slots_per_side: usize, largest: f64) {
+    fn forces<W: Wide>(&self, range: Range<usize>, slots_per_side: usize) {
         let c = &self.columns;
-        // SAFETY: phase 4 reads every column below but the rates, which it writes for
-        // the range's own slots only (and the kick's and switch's own columns).
+        // SAFETY: phase 4 reads every column below but the rates and sums, which it
+        // writes for the range's own slots only (and the kick's own columns).
         let input = unsafe {
             ForceInput {
                 position: c.position.read(),
                 velocity: c.velocity.read(),
+                specific_energy: c.specific_energy.read(),
                 mass: self.mass,
                 density: c.density.read(),
                 pressure: c.pressure.read(),
@@ -477,11 +488,18 @@ impl<K: Kernel> Pass<'_, K> {
                 forward_extent: c.forward_extent.read(),
             }
         };
+        let extras = self.extras();
+        let own_or_none = |column, wanted: bool| own_slots_if(column, &range, wanted);
         let output = unsafe {
             ForceOutput {
                 acceleration: c.acceleration.write(range.clone()),
                 energy_rate: c.energy_rate.write(range.clone()),
                 signal_velocity: c.signal_velocity.write(range.clone()),
+                gradient: own_or_none(&c.gradient, extras.gradient != GradientSums::None),
+                gradient_norm: own_or_none(
+                    &c.gradient_norm,
+                    extras.gradient == GradientSums::WithNorm,
+                ),
             }
         };
         let alpha = unsafe { c.viscosity_alpha.read() };
@@ -491,6 +509,7 @@ impl<K: Kernel> Pass<'_, K> {
             pass: self,
             input: &input,
             factors: &factors,
+            extras,
             first: range.start,
         };
         match self.sph.smoothing {
@@ -501,32 +520,21 @@ impl<K: Kernel> Pass<'_, K> {
                 loop_with.with_scale::<W, _>(&GradH { omega }, alpha, gradient, output)
             }
         }
-        if self.sph.conductivity {
-            let around = self.neighbourhood(
-                input.position,
-                input.smoothing_length,
-                slots_per_side,
-                largest,
-            );
-            let state = ConductivityInput {
-                velocity: input.velocity,
-                mass: self.mass,
-                density: input.density,
-                pressure: input.pressure,
-                // SAFETY: read-only in phase 4.
-                specific_energy: unsafe { c.specific_energy.read() },
-            };
-            // SAFETY: the range's own rates, written by this thread's force loop above.
-            let energy_rate = unsafe { c.energy_rate.write(range.clone()) };
-            add_conductivity_of(
-                self.kernel,
-                self.sph.alpha_u,
-                self.sph.conductivity_signal,
-                &around,
-                &state,
-                range.start,
-                energy_rate,
-            );
+    }
+
+    /// What the force loop adds for the scene: its conductivity, and the sums its
+    /// viscosity switch needs.
+    fn extras(&self) -> Extras {
+        let sph = self.sph;
+        Extras {
+            conductivity: sph
+                .conductivity
+                .then_some((0.5 * sph.alpha_u, sph.conductivity_signal)),
+            gradient: match self.switch.map(|s| s.rule) {
+                None => GradientSums::None,
+                Some(SwitchRule::MorrisMonaghan) => GradientSums::Numerator,
+                Some(SwitchRule::CullenDehnen) => GradientSums::WithNorm,
+            },
         }
     }
 
@@ -560,31 +568,56 @@ impl<K: Kernel> Pass<'_, K> {
         kick.of_range::<W>(self.sph, range.start, velocity, energy)
     }
 
-    /// After the barrier that follows phase 4: the switch's $\alpha_i$ of `range`.
-    fn evolve_switch(
-        &self,
-        switch: ViscositySwitch,
-        range: Range<usize>,
-        slots_per_side: usize,
-        largest: f64,
-    ) {
+    /// After the barrier that follows phase 4: the switch's $\alpha_i$ of `range`, from
+    /// the force loop's sums (and, for Cullen & Dehnen, the gradient of the
+    /// accelerations, gathered here).
+    #[inline(always)]
+    fn evolve_switch<W: Wide>(&self, switch: ViscositySwitch, range: Range<usize>) {
         let c = &self.columns;
-        // SAFETY: after the barrier nothing but the range's own alpha is written.
-        let (x, h) = unsafe { (c.position.read(), c.smoothing_length.read()) };
-        let state = unsafe {
-            SwitchInput {
-                velocity: c.velocity.read(),
-                acceleration: c.acceleration.read(),
-                mass: self.mass,
-                density: c.density.read(),
-                sound_speed: c.sound_speed.read(),
-                signal_velocity: c.signal_velocity.read(),
-            }
+        // SAFETY: after the barrier nothing but the range's own alpha and A_i is written.
+        let (x, a) = unsafe { (c.position.read(), c.acceleration.read()) };
+        let own = |column| own_slots_to_read(column, &range);
+        let (h, rho, sound_speed, signal) = (
+            own(&c.smoothing_length),
+            own(&c.density),
+            own(&c.sound_speed),
+            own(&c.signal_velocity),
+        );
+        let cullen_dehnen = switch.rule == SwitchRule::CullenDehnen;
+        let gradient = own(&c.gradient);
+        let gradient_norm: &[f64] = if cullen_dehnen {
+            own(&c.gradient_norm)
+        } else {
+            &[]
         };
-        let around = self.neighbourhood(x, h, slots_per_side, largest);
+        let acceleration_gradient: &[f64] = if cullen_dehnen {
+            let (before, after) = unsafe { (c.before.read(), c.after.read()) };
+            let counts = (h, &before[range.clone()], &after[range.clone()]);
+            let sums = own_slots(&c.acceleration_gradient, &range);
+            let columns = (x, self.mass, a);
+            acceleration_gradient_sums_of::<W, K>(
+                self.kernel,
+                columns,
+                self.length,
+                range.start,
+                counts,
+                sums,
+            );
+            sums
+        } else {
+            &[]
+        };
+        let sums = SwitchSums {
+            gradient,
+            gradient_norm,
+            acceleration_gradient,
+            density: rho,
+            sound_speed,
+            smoothing_length: h,
+            signal_velocity: signal,
+        };
         let alpha = unsafe { c.viscosity_alpha.write(range.clone()) };
-        let dt = self.plan.switch_dt;
-        switch.evolve_of(self.kernel, &around, &state, dt, range.start, alpha);
+        switch.advance_from_sums(&sums, self.plan.switch_dt, alpha);
     }
 }
 
@@ -624,11 +657,11 @@ impl<K: Kernel> Lanewise for Smoothing<'_, '_, K> {
 
 /// Phase 4 of a thread, the force loop and the closing kick ([`Pass::forces`],
 /// [`Pass::closing_kick`]), on the lanes it is run with; `found` is the most slots
-/// between two particles that interact and the largest $h$.
+/// between two particles that interact.
 struct Forces<'p, 'a, K> {
     pass: &'p Pass<'a, K>,
     range: Range<usize>,
-    found: (usize, f64),
+    found: usize,
     times: &'p mut PhaseTimes,
 }
 
@@ -637,20 +670,55 @@ impl<K: Kernel> Lanewise for Forces<'_, '_, K> {
     #[inline(always)]
     fn run<W: Wide>(self) -> Option<KickOutcome> {
         let (pass, range) = (self.pass, self.range);
-        let (slots_per_side, largest) = self.found;
-        pass.forces::<W>(range.clone(), slots_per_side, largest);
+        let slots_per_side = self.found;
+        pass.forces::<W>(range.clone(), slots_per_side);
         self.times.forces = Some(Instant::now());
         let half = pass.plan.kick?;
         Some(pass.closing_kick::<W>(half, range))
     }
 }
 
-/// The slots of `range` of `column` in phase 2, to write.
+/// The switch's step of a thread ([`Pass::evolve_switch`]) on the lanes it is run with.
+struct Switch<'p, 'a, K> {
+    pass: &'p Pass<'a, K>,
+    switch: ViscositySwitch,
+    range: Range<usize>,
+}
+
+impl<K: Kernel> Lanewise for Switch<'_, '_, K> {
+    type Output = ();
+    #[inline(always)]
+    fn run<W: Wide>(self) {
+        self.pass.evolve_switch::<W>(self.switch, self.range)
+    }
+}
+
+/// The slots of `range` of `column`, to write (in the phase where they are the thread's own).
 #[allow(clippy::mut_from_ref)]
 fn own_slots<'c>(column: &'c Column<'_, f64>, range: &Range<usize>) -> &'c mut [f64] {
-    // SAFETY: called in phase 2 for the thread's own range, whose slots no other thread
-    // touches in that phase, once per column (each slice is the only borrow of them).
+    // SAFETY: called for the thread's own range, whose slots no other thread touches in
+    // the phase, once per column and phase (each slice is the only borrow of them).
     unsafe { column.write(range.clone()) }
+}
+
+/// [`own_slots`] where `wanted`, else no slots.
+#[allow(clippy::mut_from_ref)]
+fn own_slots_if<'c>(
+    column: &'c Column<'_, f64>,
+    range: &Range<usize>,
+    wanted: bool,
+) -> &'c mut [f64] {
+    if wanted {
+        own_slots(column, range)
+    } else {
+        &mut []
+    }
+}
+
+/// The slots of `range` of `column`, to read (in a phase where no thread writes them).
+fn own_slots_to_read<'c>(column: &'c Column<'_, f64>, range: &Range<usize>) -> &'c [f64] {
+    // SAFETY: called where the column is read-only in the phase.
+    unsafe { &column.read()[range.clone()] }
 }
 
 /// The force loop of a thread's tiles, compiled for each pressure form and viscosity
@@ -659,6 +727,7 @@ struct ForceLoop<'a, 'b, K> {
     pass: &'a Pass<'b, K>,
     input: &'a ForceInput<'a>,
     factors: &'a ForceFactors<'a>,
+    extras: Extras,
     first: usize,
 }
 
@@ -723,6 +792,7 @@ impl<K: Kernel> ForceLoop<'_, '_, K> {
             pressure,
             self.input,
             self.factors,
+            self.extras,
             self.first,
             output,
         );

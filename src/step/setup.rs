@@ -127,7 +127,7 @@ impl Simulation {
             step_times: StepTimes::default(),
         };
         let ws = &mut simulation.workspace;
-        ws.ensure(n, sph.smoothing, reconstruction.is_some());
+        ws.ensure(n, sph.smoothing, reconstruction.is_some(), switch);
         ws.scratch.resize(n, 0.0);
         ws.scratch_u32.resize(n, 0);
         simulation

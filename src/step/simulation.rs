@@ -16,7 +16,7 @@ use crate::gas::IdealGas;
 use crate::lanes::{LaneForm, LaneFormError};
 use crate::particles::Particles;
 use crate::scene::{Scene, SmoothingKind};
-use crate::sph::dissipation::{Reconstruction, ViscositySwitch};
+use crate::sph::dissipation::{Reconstruction, SwitchRule, ViscositySwitch};
 use crate::sph::hydro::{self, Viscosity};
 use crate::sph::neighbors::grid::CellGrid;
 use crate::sph::neighbors::SupportCounts;
@@ -45,6 +45,11 @@ pub(super) struct Workspace {
     pub(super) omega: Vec<f64>,
     /// $(\partial_x v)_i$ of the reconstructed viscosity (with `reconstruction` only).
     pub(super) velocity_gradient: Vec<f64>,
+    /// The switch's sums $G_i$ and, for Cullen & Dehnen, $D_i$ and $A_i$
+    /// ([`crate::sph::dissipation::SwitchSums`]; with a switch only).
+    pub(super) gradient: Vec<f64>,
+    pub(super) gradient_norm: Vec<f64>,
+    pub(super) acceleration_gradient: Vec<f64>,
     /// $h_i$ at the start of the step (density smoothing only): the one field of the
     /// last good state that density smoothing cannot recompute from the others, being
     /// the Newton iteration's result from the step before.
@@ -60,7 +65,13 @@ pub(super) struct Workspace {
 
 impl Workspace {
     /// Every column sized for `n` slots (those of the options not asked for empty).
-    pub(super) fn ensure(&mut self, n: usize, smoothing: SmoothingKind, reconstruction: bool) {
+    pub(super) fn ensure(
+        &mut self,
+        n: usize,
+        smoothing: SmoothingKind,
+        reconstruction: bool,
+        switch: Option<ViscositySwitch>,
+    ) {
         for buffer in [
             &mut self.velocity_half,
             &mut self.energy_half,
@@ -77,6 +88,13 @@ impl Workspace {
         self.omega.resize(if density { n } else { 0 }, 0.0);
         self.velocity_gradient
             .resize(if reconstruction { n } else { 0 }, 0.0);
+        let rule = switch.map(|s| s.rule);
+        let cullen_dehnen = rule == Some(SwitchRule::CullenDehnen);
+        self.gradient
+            .resize(if rule.is_some() { n } else { 0 }, 0.0);
+        for column in [&mut self.gradient_norm, &mut self.acceleration_gradient] {
+            column.resize(if cullen_dehnen { n } else { 0 }, 0.0);
+        }
     }
 }
 

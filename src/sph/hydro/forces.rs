@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::pair::{ForceFactors, ForceWorkspace, Pairs};
+use super::pair::{Extras, ForceFactors, ForceWorkspace, GradientSums, Pairs};
 use super::pressure::PairPressure;
 use super::views::{ForceInput, ForceOutput, Viscosity};
 use super::viscosity::PairViscosityScale;
@@ -29,6 +29,13 @@ struct PairTerms<R: Real> {
     partner_force: R,
     partner_heating: R,
     signal: R,
+    /// $m_j v_{ij} \partial_r W(r_{ij}, h_i) x_{ij}/r_{ij}$ and $m_j \partial_r W(r_{ij},
+    /// h_i) r_{ij}$, the pair's terms of $G_i$ and $D_i$, and the same for $j$ (zero unless
+    /// asked for, [`GradientSums`]).
+    gradient: R,
+    norm: R,
+    partner_gradient: R,
+    partner_norm: R,
 }
 
 /// Running sums of one particle's forward pairs, one per lane of a chunk: lane `l` sums
@@ -40,15 +47,16 @@ struct Sums {
     acceleration: [f64; LANES],
     energy_rate: [f64; LANES],
     signal_velocity: [f64; LANES],
+    gradient: [f64; LANES],
+    norm: [f64; LANES],
 }
+
+/// One slot's totals: $dv/dt$, $du/dt$, $v^{\rm sig}$, $G$ and $D$.
+type Totals = (f64, f64, f64, f64, f64);
 
 impl Sums {
     fn new(signal_velocity: f64) -> Self {
-        Sums {
-            acceleration: [0.0; LANES],
-            energy_rate: [0.0; LANES],
-            signal_velocity: [signal_velocity; LANES],
-        }
+        Sums::per_lane([signal_velocity; LANES])
     }
 
     /// Sums that start from `signal_velocity[l]` in lane `l`: eight slots side by side,
@@ -58,18 +66,26 @@ impl Sums {
             acceleration: [0.0; LANES],
             energy_rate: [0.0; LANES],
             signal_velocity,
+            gradient: [0.0; LANES],
+            norm: [0.0; LANES],
         }
     }
 
-    /// Adds a chunk's pairs, lane by lane.
+    /// Adds a chunk's pairs, lane by lane (the gradient's sums where `gradient` asks).
     #[inline(always)]
-    fn add_chunk<W: Wide>(&mut self, t: &PairTerms<W>) {
+    fn add_chunk<W: Wide>(&mut self, t: &PairTerms<W>, gradient: GradientSums) {
         let acceleration = &mut self.acceleration;
         (W::load(acceleration) - t.force).store(acceleration);
         let energy_rate = &mut self.energy_rate;
         (W::load(energy_rate) + t.heating).store(energy_rate);
         let signal = &mut self.signal_velocity;
         W::load(signal).larger(t.signal).store(signal);
+        if gradient != GradientSums::None {
+            (W::load(&self.gradient) + t.gradient).store(&mut self.gradient);
+        }
+        if gradient == GradientSums::WithNorm {
+            (W::load(&self.norm) + t.norm).store(&mut self.norm);
+        }
     }
 
     /// Adds one pair to lane 0.
@@ -78,11 +94,13 @@ impl Sums {
         self.acceleration[0] -= t.force;
         self.energy_rate[0] += t.heating;
         self.signal_velocity[0] = self.signal_velocity[0].larger(t.signal);
+        self.gradient[0] += t.gradient;
+        self.norm[0] += t.norm;
     }
 
-    /// $(dv/dt, du/dt, v^{\rm sig})$.
+    /// $(dv/dt, du/dt, v^{\rm sig}, G, D)$.
     #[inline(always)]
-    fn total(&self) -> (f64, f64, f64) {
+    fn total(&self) -> Totals {
         (
             self.acceleration.iter().sum(),
             self.energy_rate.iter().sum(),
@@ -90,6 +108,8 @@ impl Sums {
                 .iter()
                 .copied()
                 .fold(f64::NEG_INFINITY, f64::max),
+            self.gradient.iter().sum(),
+            self.norm.iter().sum(),
         )
     }
 }
@@ -101,6 +121,8 @@ struct Partners {
     acceleration: [f64; TILE + LANES],
     energy_rate: [f64; TILE + LANES],
     signal_velocity: [f64; TILE + LANES],
+    gradient: [f64; TILE + LANES],
+    norm: [f64; TILE + LANES],
 }
 
 impl Partners {
@@ -109,12 +131,15 @@ impl Partners {
             acceleration: [0.0; TILE + LANES],
             energy_rate: [0.0; TILE + LANES],
             signal_velocity: [f64::NEG_INFINITY; TILE + LANES],
+            gradient: [0.0; TILE + LANES],
+            norm: [0.0; TILE + LANES],
         }
     }
 
-    /// Adds the partners' side of a chunk's pairs to tile slots `t0 .. t0 + LANES`.
+    /// Adds the partners' side of a chunk's pairs to tile slots `t0 .. t0 + LANES` (the
+    /// gradient's sums where `gradient` asks).
     #[inline(always)]
-    fn add_chunk<W: Wide>(&mut self, t0: usize, terms: &PairTerms<W>) {
+    fn add_chunk<W: Wide>(&mut self, t0: usize, terms: &PairTerms<W>, gradient: GradientSums) {
         #[inline(always)]
         fn lanes(a: &mut [f64; TILE + LANES], t0: usize) -> &mut [f64; LANES] {
             (&mut a[t0..t0 + LANES]).try_into().unwrap()
@@ -125,6 +150,14 @@ impl Partners {
         (W::load(energy_rate) + terms.partner_heating).store(energy_rate);
         let signal = lanes(&mut self.signal_velocity, t0);
         W::load(signal).larger(terms.signal).store(signal);
+        if gradient != GradientSums::None {
+            let sums = lanes(&mut self.gradient, t0);
+            (W::load(sums) + terms.partner_gradient).store(sums);
+        }
+        if gradient == GradientSums::WithNorm {
+            let sums = lanes(&mut self.norm, t0);
+            (W::load(sums) + terms.partner_norm).store(sums);
+        }
     }
 
     /// Adds the partner's side of a pair to tile slot `t`.
@@ -133,6 +166,8 @@ impl Partners {
         self.acceleration[t] -= terms.partner_force;
         self.energy_rate[t] += terms.partner_heating;
         self.signal_velocity[t] = self.signal_velocity[t].larger(terms.signal);
+        self.gradient[t] += terms.partner_gradient;
+        self.norm[t] += terms.partner_norm;
     }
 }
 
@@ -174,24 +209,25 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
     scale: &S,
     pressure: &G,
     input: &ForceInput,
+    extras: Extras,
     counts: &SupportCounts,
     workspace: &mut ForceWorkspace,
     output: ForceOutput<'_>,
 ) {
     workspace.prepare(pressure, input, counts);
     let factors = workspace.factors();
-    output
-        .acceleration
-        .par_chunks_mut(TILE)
-        .zip(output.energy_rate.par_chunks_mut(TILE))
-        .zip(output.signal_velocity.par_chunks_mut(TILE))
+    let tiles = output.acceleration.len().div_ceil(TILE);
+    let mut outputs = Vec::with_capacity(tiles);
+    let mut rest = output;
+    while !rest.acceleration.is_empty() {
+        let (tile, after) = rest.split_at(TILE);
+        outputs.push(tile);
+        rest = after;
+    }
+    outputs
+        .into_par_iter()
         .enumerate()
-        .for_each(|(tile, ((acceleration, energy_rate), signal_velocity))| {
-            let output = ForceOutput {
-                acceleration,
-                energy_rate,
-                signal_velocity,
-            };
+        .for_each(|(tile, output)| {
             LaneForm::chosen().run(Tiles {
                 kernel,
                 viscosity,
@@ -199,6 +235,7 @@ pub fn forces_into<K: Kernel, S: PairViscosityScale, G: PairPressure>(
                 pressure,
                 input,
                 factors: &factors,
+                extras,
                 first: tile * TILE,
                 output,
             });
@@ -213,6 +250,7 @@ struct Tiles<'a, K, S, G> {
     pressure: &'a G,
     input: &'a ForceInput<'a>,
     factors: &'a ForceFactors<'a>,
+    extras: Extras,
     first: usize,
     output: ForceOutput<'a>,
 }
@@ -228,11 +266,12 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Lanewise for Tiles<'_, K
             pressure,
             input,
             factors,
+            extras,
             first,
             output,
         } = self;
         forces_of_tiles::<W, K, S, G>(
-            kernel, viscosity, scale, pressure, input, factors, first, output,
+            kernel, viscosity, scale, pressure, input, factors, extras, first, output,
         )
     }
 }
@@ -251,6 +290,7 @@ pub fn forces_of_tiles<W: Wide, K: Kernel, S: PairViscosityScale, G: PairPressur
     _pressure: &G,
     input: &ForceInput,
     factors: &ForceFactors,
+    extras: Extras,
     first: usize,
     output: ForceOutput<'_>,
 ) {
@@ -263,23 +303,51 @@ pub fn forces_of_tiles<W: Wide, K: Kernel, S: PairViscosityScale, G: PairPressur
             scale,
             input,
             factors,
+            extras,
             pressure: std::marker::PhantomData::<G>,
         },
         side: input.slots_per_side.min((n - 1) / 2),
     };
-    for (tile, ((acceleration, energy_rate), signal_velocity)) in output
-        .acceleration
-        .chunks_mut(TILE)
-        .zip(output.energy_rate.chunks_mut(TILE))
-        .zip(output.signal_velocity.chunks_mut(TILE))
-        .enumerate()
-    {
-        walk.tile::<W>(
-            first / TILE + tile,
-            acceleration,
-            energy_rate,
-            signal_velocity,
-        );
+    let mut rest = output;
+    let mut tile = first / TILE;
+    while !rest.acceleration.is_empty() {
+        let (own, after) = rest.split_at(TILE);
+        walk.tile::<W>(tile, own);
+        rest = after;
+        tile += 1;
+    }
+}
+
+impl<'a> ForceOutput<'a> {
+    /// The first `slots` slots (all of them, if fewer) and the rest.
+    #[inline(always)]
+    fn split_at(self, slots: usize) -> (ForceOutput<'a>, ForceOutput<'a>) {
+        let at = slots.min(self.acceleration.len());
+        let cut = |column: &'a mut [f64]| {
+            let at = at.min(column.len());
+            column.split_at_mut(at)
+        };
+        let (acceleration, acceleration_rest) = cut(self.acceleration);
+        let (energy_rate, energy_rate_rest) = cut(self.energy_rate);
+        let (signal_velocity, signal_velocity_rest) = cut(self.signal_velocity);
+        let (gradient, gradient_rest) = cut(self.gradient);
+        let (gradient_norm, gradient_norm_rest) = cut(self.gradient_norm);
+        (
+            ForceOutput {
+                acceleration,
+                energy_rate,
+                signal_velocity,
+                gradient,
+                gradient_norm,
+            },
+            ForceOutput {
+                acceleration: acceleration_rest,
+                energy_rate: energy_rate_rest,
+                signal_velocity: signal_velocity_rest,
+                gradient: gradient_rest,
+                gradient_norm: gradient_norm_rest,
+            },
+        )
     }
 }
 
@@ -293,18 +361,22 @@ struct ForwardWalk<'a, K, S, G> {
 impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G> {
     /// One tile's terms: its halo's pairs into it, then its own slots' walks.
     #[inline(always)]
-    fn tile<W: Wide>(
-        &self,
-        tile: usize,
-        acceleration: &mut [f64],
-        energy_rate: &mut [f64],
-        signal_velocity: &mut [f64],
-    ) {
+    fn tile<W: Wide>(&self, tile: usize, output: ForceOutput<'_>) {
         let (input, side) = (self.pairs.input, self.side);
+        let gradient_sums = self.pairs.extras.gradient;
         let n = input.position.len();
         let walk = self;
         let first = tile * TILE;
+        let ForceOutput {
+            acceleration,
+            energy_rate,
+            signal_velocity,
+            gradient,
+            gradient_norm,
+        } = output;
         let len = acceleration.len();
+        let with_gradient = gradient_sums != GradientSums::None;
+        let with_norm = gradient_sums == GradientSums::WithNorm;
         let mut partners = Partners::new();
         // The halo, in slot order: only the pairs that reach into the tile.
         let halo = side.min(n - len);
@@ -320,20 +392,43 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
                     let lanes = t..t + LANES;
                     acceleration[lanes.clone()].copy_from_slice(&sums.acceleration);
                     energy_rate[lanes.clone()].copy_from_slice(&sums.energy_rate);
-                    signal_velocity[lanes].copy_from_slice(&sums.signal_velocity);
+                    signal_velocity[lanes.clone()].copy_from_slice(&sums.signal_velocity);
+                    if with_gradient {
+                        gradient[lanes.clone()].copy_from_slice(&sums.gradient);
+                    }
+                    if with_norm {
+                        gradient_norm[lanes].copy_from_slice(&sums.norm);
+                    }
                     t += LANES;
                     continue;
                 }
             }
             let mut sums = Sums::new(2.0 * input.sound_speed[first + t]);
             walk.pairs_of::<W, true>(first + t, 1, first, len, &mut partners, &mut sums);
-            (acceleration[t], energy_rate[t], signal_velocity[t]) = sums.total();
+            let (g, d);
+            (acceleration[t], energy_rate[t], signal_velocity[t], g, d) = sums.total();
+            if with_gradient {
+                gradient[t] = g;
+            }
+            if with_norm {
+                gradient_norm[t] = d;
+            }
             t += 1;
         }
         for t in 0..len {
             acceleration[t] += partners.acceleration[t];
             energy_rate[t] += partners.energy_rate[t];
             signal_velocity[t] = signal_velocity[t].max(partners.signal_velocity[t]);
+        }
+        if with_gradient {
+            for (g, p) in gradient[..len].iter_mut().zip(&partners.gradient[..len]) {
+                *g += *p;
+            }
+        }
+        if with_norm {
+            for (d, p) in gradient_norm[..len].iter_mut().zip(&partners.norm[..len]) {
+                *d += *p;
+            }
         }
     }
 
@@ -360,13 +455,32 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
             -p.direction,
             -p.vij,
         );
-        PairTerms {
+        let mut terms = PairTerms {
             force: R::select(interacts, p.force, zero),
-            heating: R::select(interacts, p.heating, zero),
+            heating: R::select(interacts, p.heating + p.conduction.0, zero),
             partner_force: R::select(interacts, partner_f, zero),
-            partner_heating: R::select(interacts, partner_heating, zero),
+            partner_heating: R::select(interacts, partner_heating + p.conduction.1, zero),
             signal: R::select(interacts, p.signal, R::splat(f64::NEG_INFINITY)),
+            gradient: zero,
+            norm: zero,
+            partner_gradient: zero,
+            partner_norm: zero,
+        };
+        let gradient = self.pairs.extras.gradient;
+        if gradient != GradientSums::None {
+            // x_ij / r_ij = direction; j's terms have v_ji and x_ji, so the same sign.
+            let mass_i = i.value_in::<R>(self.pairs.input.mass);
+            let mass_j = R::load_from(self.pairs.input.mass, j);
+            let along = p.vij * p.direction;
+            terms.gradient = R::select(interacts, mass_j * p.dw_i * along, zero);
+            terms.partner_gradient = R::select(interacts, mass_i * p.dw_j * along, zero);
+            if gradient == GradientSums::WithNorm {
+                let r = p.dx.abs();
+                terms.norm = R::select(interacts, mass_j * p.dw_i * r, zero);
+                terms.partner_norm = R::select(interacts, mass_i * p.dw_j * r, zero);
+            }
         }
+        terms
     }
 
     /// The pairs of the eight tile slots from `t0` on, side by side: step $s$ pairs lane
@@ -399,9 +513,10 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         let mut sums = Sums::per_lane(std::array::from_fn(|l| 2.0 * input.sound_speed[i0 + l]));
         for s in 1..=widest {
             let t = self.pair_terms::<W, Lanes>(Lanes(i0), i0 + s);
-            sums.add_chunk(&t);
+            let gradient = self.pairs.extras.gradient;
+            sums.add_chunk(&t, gradient);
             if t0 + s < len {
-                partners.add_chunk(t0 + s, &t);
+                partners.add_chunk(t0 + s, &t, gradient);
             }
         }
         Some(sums)
@@ -439,13 +554,14 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> ForwardWalk<'_, K, S, G>
         while s <= last {
             if let Some(start) = chunk_start::<LANES>(n, i, s, true, chunk_limit) {
                 let t = self.pair_terms::<W, usize>(i, start);
+                let gradient = self.pairs.extras.gradient;
                 if OWNER {
-                    own_sums.add_chunk(&t);
+                    own_sums.add_chunk(&t, gradient);
                 }
                 // The partners' sums of the chunk's slots, or the padding as a sink when
                 // they lie outside the tile, so that the lanes need no branch.
                 let t0 = tile_slot(start);
-                partners.add_chunk(if t0 < len { t0 } else { TILE }, &t);
+                partners.add_chunk(if t0 < len { t0 } else { TILE }, &t, gradient);
                 s += LANES;
             } else {
                 let j = ring_slot(n, i, s, true);

@@ -58,7 +58,10 @@ mod viscosity;
 pub use density::{densities_of, densities_within, density_within_into, widest};
 pub use forces::{forces_into, forces_of_tiles, TILE};
 pub use interacting::interacting_pairs_into;
-pub use pair::{extent_block, pressure_terms_of, ForceFactors, ForceWorkspace, EXTENT_BLOCK};
+pub use pair::{
+    extent_block, pressure_terms_of, Extras, ForceFactors, ForceWorkspace, GradientSums,
+    EXTENT_BLOCK,
+};
 pub use pressure::{AveragedGradient, GradH, PairPressure};
 pub use views::{ForceInput, ForceOutput, Viscosity};
 pub use viscosity::{ConstantViscosity, PairGeometry, PairViscosityScale, SwitchedViscosity};

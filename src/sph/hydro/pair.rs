@@ -17,6 +17,7 @@ use super::pressure::PairPressure;
 use super::views::{ForceInput, Viscosity};
 use super::viscosity::{PairGeometry, PairViscosityScale};
 use crate::lanes::{Real, SlotIndex};
+use crate::sph::dissipation::ConductivitySignal;
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::SupportCounts;
 
@@ -158,6 +159,36 @@ pub(super) struct Pair<R: Real> {
     pub force: R,
     pub heating: R,
     pub signal: R,
+    /// With conductivity, the pair's conduction to particle $i$ and to particle $j$,
+    /// $m_j X_{ij}$ and $-m_i X_{ij}$ (zero without).
+    pub conduction: (R, R),
+}
+
+/// What the force loop adds to the pressure forces and viscosity, when a scene asks for
+/// it: the artificial conductivity, folded into $du/dt$, and the sums of the
+/// linear-exact velocity gradient that the viscosity switches need
+/// ([`crate::sph::dissipation`]), each pair's terms to both of its particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Extras {
+    /// $\tfrac12\alpha_u$ and the signal velocity of the conductivity.
+    pub conductivity: Option<(f64, ConductivitySignal)>,
+    /// Which sums of the velocity gradient to add.
+    pub gradient: GradientSums,
+}
+
+/// Which sums of the linear-exact velocity gradient
+/// $(\partial_x v)_i = G_i / D_i$ the force loop adds, over each particle's own
+/// support: $G_i = \sum_j m_j v_{ij}\,\partial_r W(r_{ij}, h_i)\,x_{ij}/r_{ij}$ (also
+/// $-\rho_i(\nabla\cdot v)_i$) and $D_i = \sum_j m_j\,\partial_r W(r_{ij}, h_i)\,r_{ij}$.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GradientSums {
+    /// None.
+    #[default]
+    None,
+    /// $G_i$ (the Morris & Monaghan switch).
+    Numerator,
+    /// $G_i$ and $D_i$ (the Cullen & Dehnen switch).
+    WithNorm,
 }
 
 /// What evaluating a pair reads: the kernel, the viscosity and its scale, the state and
@@ -168,6 +199,7 @@ pub(super) struct Pairs<'a, K, S, G> {
     pub scale: &'a S,
     pub input: &'a ForceInput<'a>,
     pub factors: &'a ForceFactors<'a>,
+    pub extras: Extras,
     pub pressure: std::marker::PhantomData<G>,
 }
 
@@ -215,16 +247,18 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
         };
         let approach = scale.viscous_velocity_difference(i, j, vij, &geometry) * dx;
         let half = R::splat(0.5);
+        let rho_mean = half * (own_rho + rhoj);
         let pi = scale.scale::<R, I>(i, j)
             * viscosity.pi(
                 approach,
                 r,
                 half * (own_h + hj),
                 half * (own_c + cj),
-                half * (own_rho + rhoj),
+                rho_mean,
             );
+        let mass_j = R::load_from(input.mass, j);
         let (force, heating) = G::pair(
-            R::load_from(input.mass, j),
+            mass_j,
             i.value_in(factors.pressure_term),
             pressure_term_j,
             pi,
@@ -234,6 +268,23 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
             vij,
         );
         let signal = own_c + cj - R::splat(3.0) * (vij * direction).smaller(zero);
+        let conduction = match self.extras.conductivity {
+            None => (zero, zero),
+            Some((half_alpha_u, kind)) => {
+                // X_ij = alpha_u/2 v^u_ij (u_i - u_j) dW/dr averaged / rho_ij.
+                let signal = match kind {
+                    ConductivitySignal::Pressure => {
+                        let pj = R::load_from(input.pressure, j);
+                        ((i.value_in::<R>(input.pressure) - pj).abs() / rho_mean).sqrt()
+                    }
+                    ConductivitySignal::Velocity => (-(vij * direction)).max(zero),
+                };
+                let du =
+                    i.value_in::<R>(input.specific_energy) - R::load_from(input.specific_energy, j);
+                let x = R::splat(half_alpha_u) * signal * du * (half * (dw_i + dw_j)) / rho_mean;
+                (mass_j * x, -(i.value_in::<R>(input.mass) * x))
+            }
+        };
         Pair {
             dx,
             interacts,
@@ -246,6 +297,7 @@ impl<K: Kernel, S: PairViscosityScale, G: PairPressure> Pairs<'_, K, S, G> {
             force,
             heating,
             signal,
+            conduction,
         }
     }
 }

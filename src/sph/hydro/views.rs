@@ -42,6 +42,8 @@ pub struct ForceInput<'a> {
     pub position: &'a [f64],
     /// Velocities.
     pub velocity: &'a [f64],
+    /// Specific energies (read only with conductivity).
+    pub specific_energy: &'a [f64],
     /// Masses.
     pub mass: &'a [f64],
     /// Densities.
@@ -70,4 +72,10 @@ pub struct ForceOutput<'a> {
     pub energy_rate: &'a mut [f64],
     /// Largest signal velocity over the particle's pairs.
     pub signal_velocity: &'a mut [f64],
+    /// $G_i$ of the velocity gradient, with [`super::GradientSums::Numerator`] or
+    /// [`super::GradientSums::WithNorm`] (empty otherwise).
+    pub gradient: &'a mut [f64],
+    /// $D_i$ of the velocity gradient, with [`super::GradientSums::WithNorm`] (empty
+    /// otherwise).
+    pub gradient_norm: &'a mut [f64],
 }
