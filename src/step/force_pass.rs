@@ -1,7 +1,6 @@
 //! Running a partitioned pass ([`super::pass`]) over the simulation's state: the one
 //! dispatch from the scene's kernel to the loops ([`with_kernel`], so that each is
-//! compiled for one kernel), the ranges balanced by the previous pass's tile weights,
-//! the broadcast, the reordering of the slots when the drift broke their cyclic order,
+//! compiled for one kernel), the broadcast, the reordering of the slots when the drift broke their cyclic order,
 //! and the threads' reports combined into the pass's outcome.
 
 use std::sync::Mutex;
@@ -10,12 +9,11 @@ use rayon::prelude::*;
 use std::time::Instant;
 
 use super::kick::{combine_outcomes, KickOutcome};
-use super::partition::{on_every_thread, Barrier, Column};
+use super::partition::{on_every_thread, Barrier, Claims, Column};
 use super::pass::{Columns, Ended, Pass, PhaseTimes, Plan, Report};
 use super::stability::{Instability, InstabilityReason};
 use super::Simulation;
 use crate::scene::SmoothingKind;
-use crate::sph::hydro::TILE;
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::smoothing::Summary;
 
@@ -55,16 +53,13 @@ pub(super) struct Outcome {
 }
 
 impl Simulation {
-    /// Runs the phases `plan` asks for on every thread of the current pool, each on its
-    /// own range of slots; reorders the slots in between when the drift broke their
+    /// Runs the phases `plan` asks for on every thread of the current pool, each on the
+    /// chunks of slots it claims; reorders the slots in between when the drift broke their
     /// cyclic order. Stores the solve's summary (density smoothing).
     pub(super) fn run_pass(&mut self, plan: Plan) -> Result<Outcome, Instability> {
         let threads = rayon::current_num_threads();
-        let n = self.particles.len();
         {
             let ws = &mut self.workspace;
-            ws.tile_weight.resize(n.div_ceil(TILE), 0);
-            ws.ranges.balance(n, threads, &ws.tile_weight);
             if ws.reports.len() != threads {
                 ws.reports = (0..threads)
                     .map(|_| Mutex::new(Report::default()))
@@ -188,6 +183,7 @@ impl Simulation {
         let p = &mut self.particles;
         let ws = &mut self.workspace;
         let n = p.len();
+        let threads = rayon::current_num_threads();
         ws.ensure(n, sph.smoothing, self.reconstruction.is_some(), self.switch);
         let columns = Columns {
             position: Column::new(&mut p.position),
@@ -215,7 +211,6 @@ impl Simulation {
             velocity_next: Column::new(&mut ws.velocity_next),
             energy_next: Column::new(&mut ws.energy_next),
             viscosity_alpha: Column::new(&mut p.viscosity_alpha),
-            tile_weight: Column::new(&mut ws.tile_weight),
         };
         let pass = Pass {
             kernel,
@@ -232,12 +227,12 @@ impl Simulation {
             mass: &p.mass,
             previous: self.last_good.previous(),
             columns,
-            ranges: &ws.ranges,
-            barrier: Barrier::new(ws.ranges.threads()),
+            claims: Claims::new(n, threads),
+            barrier: Barrier::new(threads),
             reports: &ws.reports,
         };
-        let ended = on_every_thread(|t, threads| {
-            debug_assert_eq!(threads, pass.ranges.threads());
+        let ended = on_every_thread(|t, pool_threads| {
+            debug_assert_eq!(pool_threads, threads);
             pass.run_thread(t)
         });
         ended[0]

@@ -68,14 +68,18 @@ pub(super) fn kick_and_drift_chunk<W: Wide>(
     let next = if last + 1 == n { 0 } else { last + 1 };
     let (half, dt, length) = times;
     let (x_next, _) = drift::<f64>(previous, next, half, dt, length);
-    let ahead = |l: usize| {
-        if l + 1 < len {
+    // A `for` loop, not an iterator's `count`, to stay inlined in the lane form's
+    // function ([`crate::lanes`]).
+    let mut descents = 0;
+    for l in 0..len {
+        let ahead = if l + 1 < len {
             (x[l + 1], id[i0 + l + 1])
         } else {
             (x_next, id[next])
-        }
-    };
-    (0..len).filter(|&l| ahead(l) < (x[l], id[i0 + l])).count()
+        };
+        descents += usize::from(ahead < (x[l], id[i0 + l]));
+    }
+    descents
 }
 
 /// What the closing kick reads: $v^{n+1/2}$, $u^{n+1/2}$, the new rates, and the state

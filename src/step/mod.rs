@@ -39,8 +39,8 @@
 //!
 //! The parts, by role: [`Simulation`] holds the state and takes a step
 //! (`simulation`); `setup` turns the scene's settings into the engine's types;
-//! `partition` cuts the slots into the threads' ranges and shares the columns between
-//! them; `pass` is what a thread runs on its range, phase after phase, with the one
+//! `partition` hands the threads chunks of slots and shares the columns between
+//! them; `pass` is what a thread runs on its chunks, phase after phase, with the one
 //! dispatch from the settings to the loops of [`crate::sph`] (each compiled for one
 //! kernel, pressure form and viscosity scale), and `force_pass` runs a pass over the
 //! simulation's state; `kick` holds the kicks and the drift; `eos` the density and

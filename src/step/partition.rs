@@ -1,24 +1,24 @@
-//! The partitioned step: every thread of the current rayon pool owns one range of slots
-//! for a whole step and runs the passes back to back on it, with a barrier between two
-//! passes where the second reads what the first wrote for the neighbours' slots.
+//! The partitioned step: every thread of the current rayon pool runs the passes of a
+//! step back to back, with a barrier between two passes where the second reads what
+//! the first wrote for the neighbours' slots.
 //!
 //! A step is one [`rayon::broadcast`] ([`on_every_thread`]): one job per thread of the
-//! pool, so `--threads` and `RAYON_NUM_THREADS` keep their meaning. Inside it the threads
-//! wait for each other at a [`Barrier`] (tens of nanoseconds when they arrive together) instead of
-//! forking and joining a pass's tasks through rayon's queues, and a thread's slots stay
-//! in its core's cache from pass to pass.
+//! pool, so `--threads` and `RAYON_NUM_THREADS` keep their meaning. Inside it the
+//! threads wait for each other at a [`Barrier`] (tens of nanoseconds when they arrive
+//! together) instead of forking and joining a pass's tasks through rayon's queues.
 //!
-//! **Ranges.** [`Ranges::balanced`] cuts the slots into one contiguous range per thread,
-//! each made of whole force tiles ([`crate::sph::hydro::TILE`] slots, so that the force
-//! loop's sums keep the order the tiles fix), with about the same work: the work of a
-//! tile is its slots plus the pairs its support counts span ([`tile_weight`]), counted by
-//! the step before. Which thread computes a slot never changes a result: every pass is
-//! a gather whose sums have an order fixed by the slots alone, and the reductions over
-//! threads (the smallest time step, the first failing slot, the largest $h$) do not
-//! depend on how the slots are grouped.
+//! **Chunks.** Within a pass the threads take chunks of whole force tiles
+//! ([`crate::sph::hydro::TILE`] slots, so that the force loop's sums keep the order the
+//! tiles fix) from a shared counter ([`Claims`]) until none is left: a thread that is
+//! woken late or taken off its core by another process leaves its chunks to the
+//! others instead of holding every thread at the next barrier. Which thread computes
+//! a slot never changes a result: every pass is a gather whose sums have an order
+//! fixed by the slots alone, and the reductions over chunks and threads (the smallest
+//! time step, the first failing slot, the largest $h$, the count of slots out of
+//! order) do not depend on how the slots are grouped.
 //!
 //! **Columns.** [`Column`] is the one place where the threads share the state's
-//! columns: within a pass each thread writes only its own range of a column
+//! columns: within a pass each thread writes only the slots of its own chunks
 //! ([`Column::write`]) and reads whole only the columns no thread writes in that pass
 //! ([`Column::read`]); the barrier between two passes orders the writes of one before
 //! the reads of the next.
@@ -120,58 +120,53 @@ impl Barrier {
     }
 }
 
-/// The work of a force tile for balancing the ranges: its slots, each counted with the
-/// slots its support spans on both sides ($1 + b_i + a_i$, the support counts).
-pub(super) fn tile_weight(before: &[u32], after: &[u32]) -> u64 {
-    before
-        .iter()
-        .zip(after)
-        .map(|(&b, &a)| 1 + u64::from(b) + u64::from(a))
-        .sum()
+/// The phases of a pass whose slots the threads claim chunk by chunk ([`Claims`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Phase {
+    Drift,
+    Density,
+    Extents,
+    Forces,
+    Switch,
 }
 
-/// One contiguous range of slots per thread, each of whole tiles of [`TILE`] slots (the
-/// last tile may be shorter): thread `t` owns `bounds[t] .. bounds[t + 1]`.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub(super) struct Ranges {
-    bounds: Vec<usize>,
+/// Chunks a pass's slots are claimed in, per thread and phase: enough that a thread
+/// which starts late or is taken off its core leaves its share to the others, few
+/// enough that the claims and each chunk's set-up cost nothing next to its work.
+const CHUNKS_PER_THREAD: usize = 8;
+
+/// The chunks of slots the threads of a pass take, phase by phase: each chunk is whole
+/// force tiles ([`TILE`] slots, the last one may be shorter), and a thread takes the
+/// next unclaimed chunk of the phase until none is left. Which thread takes a chunk
+/// never changes a result (module docs); on one thread the chunk is every slot.
+#[derive(Debug)]
+pub(super) struct Claims {
+    next: [AtomicUsize; 5],
+    slots: usize,
+    chunk: usize,
 }
 
-impl Ranges {
-    /// The ranges of `n` slots for `threads` threads with about equal work, the work of
-    /// tile `t` being `weights[t]` (every tile alike when `weights` does not hold one per
-    /// tile): thread `t`'s range ends at the first tile boundary where the work before it
-    /// reaches $(t + 1)/T$ of the total.
-    pub(super) fn balance(&mut self, n: usize, threads: usize, weights: &[u64]) {
-        let tiles = n.div_ceil(TILE);
-        let threads = threads.max(1);
-        self.bounds.clear();
-        self.bounds.push(0);
-        let uniform = weights.len() != tiles;
-        let weight = |tile: usize| if uniform { 1 } else { weights[tile].max(1) };
-        let total: u64 = (0..tiles).map(weight).sum();
-        let mut done = 0u64;
-        let mut tile = 0;
-        for t in 1..threads {
-            // Work the first t ranges hold together, rounded to the nearest.
-            let share = (total * t as u64 + threads as u64 / 2) / threads as u64;
-            while tile < tiles && done + weight(tile) / 2 < share {
-                done += weight(tile);
-                tile += 1;
-            }
-            self.bounds.push((tile * TILE).min(n));
+impl Claims {
+    /// The claims of `slots` slots for `threads` threads.
+    pub(super) fn new(slots: usize, threads: usize) -> Claims {
+        let tiles = slots.div_ceil(TILE);
+        let chunk = if threads < 2 {
+            slots.max(1)
+        } else {
+            (tiles / (CHUNKS_PER_THREAD * threads)).max(1) * TILE
+        };
+        Claims {
+            next: Default::default(),
+            slots,
+            chunk,
         }
-        self.bounds.push(n);
     }
 
-    /// Thread `t`'s slots.
-    pub(super) fn of(&self, t: usize) -> Range<usize> {
-        self.bounds[t]..self.bounds[t + 1]
-    }
-
-    /// Number of threads the ranges are cut for.
-    pub(super) fn threads(&self) -> usize {
-        self.bounds.len().saturating_sub(1)
+    /// The next unclaimed chunk of `phase`, if any is left.
+    pub(super) fn next(&self, phase: Phase) -> Option<Range<usize>> {
+        // Relaxed: the barriers between the phases order the chunks' writes and reads.
+        let start = self.next[phase as usize].fetch_add(self.chunk, Ordering::Relaxed);
+        (start < self.slots).then(|| start..(start + self.chunk).min(self.slots))
     }
 }
 
@@ -247,43 +242,42 @@ impl<'a, T> Column<'a, T> {
 mod tests {
     use super::*;
 
-    /// Ranges cover every slot once, in order, cut at tile boundaries, and split the
-    /// work evenly when the tiles weigh alike or differ.
+    /// The chunks of a phase cover every slot once, in order, each of whole tiles, and
+    /// the phases are claimed apart; one thread takes every slot at once.
     #[test]
-    fn ranges_are_whole_tiles_of_about_equal_work() {
-        let mut ranges = Ranges::default();
+    fn claims_cover_every_slot_once_in_whole_tiles() {
         for (n, threads) in [
             (0, 1),
             (100, 2),
+            (3600, 1),
             (3600, 2),
             (3600, 3),
             (36_000, 2),
             (1000, 8),
         ] {
-            ranges.balance(n, threads, &[]);
-            assert_eq!(ranges.threads(), threads);
+            let claims = Claims::new(n, threads);
             let mut next = 0;
-            for t in 0..threads {
-                let range = ranges.of(t);
-                assert_eq!(range.start, next, "n {n}, {threads} threads");
-                assert!(range.start % TILE == 0 || range.start == n);
-                next = range.end;
+            let mut chunks = 0;
+            while let Some(chunk) = claims.next(Phase::Forces) {
+                assert_eq!(chunk.start, next, "n {n}, {threads} threads");
+                assert!(chunk.start % TILE == 0 && !chunk.is_empty());
+                assert!(chunk.end % TILE == 0 || chunk.end == n);
+                next = chunk.end;
+                chunks += 1;
             }
             assert_eq!(next, n);
+            if threads == 1 {
+                assert!(chunks <= 1);
+            }
+            assert_eq!(
+                claims.next(Phase::Drift).map(|c| c.start),
+                (n > 0).then_some(0)
+            );
         }
-        // 15 tiles of equal weight on 2 threads: 8 and 7 tiles (or 7 and 8).
-        ranges.balance(15 * TILE, 2, &[]);
-        assert!(ranges.of(0).len().abs_diff(ranges.of(1).len()) <= TILE);
-        // The first tiles weigh 3 times the others: fewer of them in the first range.
-        let tiles = 20;
-        let weights: Vec<u64> = (0..tiles).map(|t| if t < 10 { 300 } else { 100 }).collect();
-        ranges.balance(tiles * TILE, 2, &weights);
-        let first = ranges.of(0).len() / TILE;
-        let work: u64 = weights[..first].iter().sum();
-        let total: u64 = weights.iter().sum();
-        assert!(
-            (work as f64 / total as f64 - 0.5).abs() < 0.1,
-            "{first} tiles, {work}"
+        // 15 tiles on 2 threads: one tile a chunk, so a late thread loses little.
+        assert_eq!(
+            Claims::new(15 * TILE, 2).next(Phase::Density),
+            Some(0..TILE)
         );
     }
 

@@ -1,5 +1,5 @@
 //! One partitioned pass over the state ([`super::partition`]): what each thread runs on
-//! its own range of slots, phase after phase, and what it reports.
+//! the chunks of slots it claims, phase after phase, and what it reports.
 //!
 //! The phases of a step, with the barriers between them:
 //! 1. the opening kick and drift; *barrier*; if the slots left cyclic position order,
@@ -9,7 +9,7 @@
 //!    state checks, and the force loop's per-slot pressure terms; *barrier*;
 //! 3. the forward extents of the force walks (and the velocity gradients of the
 //!    reconstruction); *barrier*;
-//! 4. the force loop on the thread's tiles, the conductivity, and the closing kick with
+//! 4. the force loop on the chunk's tiles, the conductivity, and the closing kick with
 //!    its checks and Courant step; with a viscosity switch, *barrier*, then the switch's
 //!    $\alpha_i$.
 //!
@@ -22,11 +22,11 @@
 
 use std::ops::Range;
 use std::sync::Mutex;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use super::eos::{density_and_equation_of_state_of, equation_of_state_of};
-use super::kick::{kick_and_drift_of, Kick, KickOutcome};
-use super::partition::{tile_weight, Barrier, Column, Ranges};
+use super::kick::{combine_outcomes, kick_and_drift_of, Kick, KickOutcome};
+use super::partition::{Barrier, Claims, Column, Phase};
 use super::stability::{InstabilityReason, Previous};
 use crate::gas::IdealGas;
 use crate::lanes::{LaneForm, Lanewise, Wide};
@@ -39,7 +39,7 @@ use crate::sph::dissipation::{
 use crate::sph::hydro::{
     extent_block, forces_of_tiles, pressure_terms_of, AveragedGradient, ConstantViscosity, Extras,
     ForceFactors, ForceInput, ForceOutput, GradH, GradientSums, PairPressure, PairViscosityScale,
-    SwitchedViscosity, Viscosity, TILE,
+    SwitchedViscosity, Viscosity,
 };
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{GridFinder, NeighborFinder, SortFinder, SupportCounts};
@@ -76,18 +76,58 @@ pub(super) struct Report {
     pub times: PhaseTimes,
 }
 
-/// When a thread left each phase of a pass.
+/// What a chunk of phase 2 found: its first failing state, its solve of $h$ (density
+/// smoothing) and its largest $h$.
+type Chunk = (
+    Option<(usize, InstabilityReason)>,
+    Option<Result<Summary, Failure>>,
+    f64,
+);
+
+/// What a thread's chunks of phase 2 found, chunk after chunk.
+#[derive(Debug, Default)]
+struct Found {
+    state: Option<(usize, InstabilityReason)>,
+    smoothing: Option<Result<Summary, Failure>>,
+    largest: f64,
+}
+
+impl Found {
+    /// One more chunk's first failing state, solve and largest $h$
+    /// ([`Pass::smoothing_and_density`]).
+    fn add(&mut self, (state, smoothing, largest): Chunk) {
+        self.state = match (self.state, state) {
+            (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+            (a, b) => a.or(b),
+        };
+        self.smoothing = match (self.smoothing.take(), smoothing) {
+            (Some(Err(a)), Some(Err(b))) => Some(Err(if b.slot < a.slot { b } else { a })),
+            (Some(Err(a)), _) | (_, Some(Err(a))) => Some(Err(a)),
+            (Some(Ok(a)), Some(Ok(b))) => Some(Ok(Summary {
+                slots_per_side: a.slots_per_side.max(b.slots_per_side),
+                max_smoothing_length: a.max_smoothing_length.max(b.max_smoothing_length),
+                iterations: a.iterations + b.iterations,
+                bisections: a.bisections + b.bisections,
+            })),
+            (a, b) => a.or(b),
+        };
+        self.largest = self.largest.max(largest);
+    }
+}
+
+/// When a thread left each phase of a pass, and how long it spent on the parts that
+/// its chunks interleave with another (thread 0's are the pass's part times).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct PhaseTimes {
     /// The barrier after the drift.
     pub drifted: Option<Instant>,
-    /// The smoothing lengths found.
-    pub smoothed: Option<Instant>,
+    /// Time spent finding smoothing lengths, within phase 2.
+    pub smoothing: Duration,
     /// The barrier after the density and equation of state.
     pub densities: Option<Instant>,
-    /// The force loop and the conductivity done.
-    pub forces: Option<Instant>,
-    /// The closing kick done.
+    /// Time spent in the closing kick, within phase 4.
+    pub kick: Duration,
+    /// The force loop, the conductivity and the closing kick done.
     pub kicked: Option<Instant>,
     /// The switch done.
     pub switched: Option<Instant>,
@@ -133,12 +173,10 @@ pub(super) struct Columns<'a> {
     pub velocity_next: Column<'a, f64>,
     pub energy_next: Column<'a, f64>,
     pub viscosity_alpha: Column<'a, f64>,
-    /// One entry per force tile: its weight for the next step's ranges.
-    pub tile_weight: Column<'a, u64>,
 }
 
 /// Everything a pass reads besides the columns: the settings, the columns no phase
-/// writes, the state the step starts from, the ranges and the threads' reports.
+/// writes, the state the step starts from, the chunks' claims and the threads' reports.
 pub(super) struct Pass<'a, K> {
     pub kernel: &'a K,
     pub sph: &'a SphSettings,
@@ -154,7 +192,7 @@ pub(super) struct Pass<'a, K> {
     pub mass: &'a [f64],
     pub previous: Previous<'a>,
     pub columns: Columns<'a>,
-    pub ranges: &'a Ranges,
+    pub claims: Claims,
     pub barrier: Barrier,
     pub reports: &'a [Mutex<Report>],
 }
@@ -177,19 +215,21 @@ impl<K: Kernel> Pass<'_, K> {
         value
     }
 
-    /// Thread `t`'s pass on its range ([`Ranges::of`]).
+    /// Thread `t`'s part of the pass: in each phase, the chunks it claims
+    /// ([`Claims::next`]).
     pub(super) fn run_thread(&self, t: usize) -> Ended {
-        let range = self.ranges.of(t);
         *report(self.reports, t) = Report::default();
         let mut times = PhaseTimes::default();
         let form = self.form;
         if let Some(drift) = self.plan.drift {
-            let range = range.clone();
-            let descents = form.run(Drift {
-                pass: self,
-                drift,
-                range,
-            });
+            let mut descents = 0;
+            while let Some(range) = self.claims.next(Phase::Drift) {
+                descents += form.run(Drift {
+                    pass: self,
+                    drift,
+                    range,
+                });
+            }
             report(self.reports, t).descents = descents;
             self.barrier.wait();
             times.drifted = Some(Instant::now());
@@ -198,14 +238,19 @@ impl<K: Kernel> Pass<'_, K> {
                 return Ended::Reorder;
             }
         }
-        let (state, smoothing, largest) = form.run(Smoothing {
-            pass: self,
-            range: range.clone(),
-            times: &mut times,
-        });
+        let mut found = Found::default();
+        while let Some(range) = self.claims.next(Phase::Density) {
+            let chunk = form.run(Smoothing {
+                pass: self,
+                range,
+                times: &mut times,
+            });
+            found.add(chunk);
+        }
         {
             let mut own = report(self.reports, t);
-            (own.state, own.smoothing, own.largest_smoothing_length) = (state, smoothing, largest);
+            (own.state, own.smoothing, own.largest_smoothing_length) =
+                (found.state, found.smoothing, found.largest);
         }
         self.barrier.wait();
         times.densities = Some(Instant::now());
@@ -219,23 +264,38 @@ impl<K: Kernel> Pass<'_, K> {
         if !self.plan.forces {
             return Ended::Done;
         }
-        self.extents_and_gradients(range.clone(), slots_per_side, largest);
+        while let Some(range) = self.claims.next(Phase::Extents) {
+            form.run(Extents {
+                pass: self,
+                range,
+                found: (slots_per_side, largest),
+            });
+        }
         self.barrier.wait();
-        let kick = form.run(Forces {
-            pass: self,
-            range: range.clone(),
-            found: slots_per_side,
-            times: &mut times,
-        });
+        let mut kick = None;
+        while let Some(range) = self.claims.next(Phase::Forces) {
+            let chunk = form.run(Forces {
+                pass: self,
+                range,
+                found: slots_per_side,
+                times: &mut times,
+            });
+            kick = match (kick, chunk) {
+                (Some(a), Some(b)) => Some(combine_outcomes(a, b)),
+                (a, b) => a.or(b),
+            };
+        }
         report(self.reports, t).kick = kick;
         times.kicked = Some(Instant::now());
         if let Some(switch) = self.switch.filter(|_| self.plan.switch_dt > 0.0) {
             self.barrier.wait();
-            form.run(Switch {
-                pass: self,
-                switch,
-                range,
-            });
+            while let Some(range) = self.claims.next(Phase::Switch) {
+                form.run(Switch {
+                    pass: self,
+                    switch,
+                    range,
+                });
+            }
             times.switched = Some(Instant::now());
         }
         report(self.reports, t).times = times;
@@ -263,19 +323,11 @@ impl<K: Kernel> Pass<'_, K> {
     }
 
     /// Phase 2 on `range`: smoothing lengths and support counts, density, equation of
-    /// state and checks, pressure terms and tile weights. The range's first failing
+    /// state and checks, and pressure terms. The range's first failing
     /// state, its solve of $h$ (density smoothing) and its largest $h$.
-    #[allow(clippy::type_complexity)]
     #[inline(always)]
-    fn smoothing_and_density<W: Wide>(
-        &self,
-        range: Range<usize>,
-        times: &mut PhaseTimes,
-    ) -> (
-        Option<(usize, InstabilityReason)>,
-        Option<Result<Summary, Failure>>,
-        f64,
-    ) {
+    fn smoothing_and_density<W: Wide>(&self, range: Range<usize>, times: &mut PhaseTimes) -> Chunk {
+        let started = Instant::now();
         let c = &self.columns;
         let first = range.start;
         // SAFETY: phase 2 reads the positions, velocities and energies, which no thread
@@ -311,7 +363,7 @@ impl<K: Kernel> Pass<'_, K> {
                         SortFinder.smoothing_lengths_of::<W>(x, id, length, k, first, h, counts)
                     }
                 };
-                times.smoothed = Some(Instant::now());
+                times.smoothing += started.elapsed();
                 // A support of half the ring or more stops the step before the density.
                 if SUPPORT * largest >= 0.5 * self.length || largest.is_nan() {
                     return (None, None, largest);
@@ -331,7 +383,7 @@ impl<K: Kernel> Pass<'_, K> {
                 let (kernel, mass, length) = (self.kernel, self.mass, self.length);
                 let solve =
                     smoothing::solve_of::<W, K>(kernel, constraint, x, mass, length, first, solved);
-                times.smoothed = Some(Instant::now());
+                times.smoothing += started.elapsed();
                 let failed = solve.is_err();
                 smoothing = Some(solve);
                 if failed {
@@ -367,17 +419,6 @@ impl<K: Kernel> Pass<'_, K> {
             SmoothingKind::Density => {
                 let form = GradH { omega };
                 pressure_terms_of(&form, 0, slots, pressure_term, inverse_h)
-            }
-        }
-        if !range.is_empty() {
-            let tiles = range.start / TILE..range.end.div_ceil(TILE);
-            // SAFETY: the range's own tiles: ranges are whole tiles.
-            let weights = unsafe { c.tile_weight.write(tiles) };
-            for (w, (b, a)) in weights
-                .iter_mut()
-                .zip(before.chunks(TILE).zip(after.chunks(TILE)))
-            {
-                *w = tile_weight(b, a);
             }
         }
         (state, smoothing, largest)
@@ -432,6 +473,7 @@ impl<K: Kernel> Pass<'_, K> {
 
     /// Phase 3 on `range`: the forward extents of the force walks, and the velocity
     /// gradients of the reconstruction.
+    #[inline(always)]
     fn extents_and_gradients(&self, range: Range<usize>, slots_per_side: usize, largest: f64) {
         let c = &self.columns;
         let n = c.position.len();
@@ -644,14 +686,27 @@ struct Smoothing<'p, 'a, K> {
 }
 
 impl<K: Kernel> Lanewise for Smoothing<'_, '_, K> {
-    type Output = (
-        Option<(usize, InstabilityReason)>,
-        Option<Result<Summary, Failure>>,
-        f64,
-    );
+    type Output = Chunk;
     #[inline(always)]
     fn run<W: Wide>(self) -> Self::Output {
         self.pass.smoothing_and_density::<W>(self.range, self.times)
+    }
+}
+
+/// Phase 3 of a thread ([`Pass::extents_and_gradients`]) on the lanes it is run with;
+/// `found` is the most slots between two particles that interact and the largest $h$.
+struct Extents<'p, 'a, K> {
+    pass: &'p Pass<'a, K>,
+    range: Range<usize>,
+    found: (usize, f64),
+}
+
+impl<K: Kernel> Lanewise for Extents<'_, '_, K> {
+    type Output = ();
+    #[inline(always)]
+    fn run<W: Wide>(self) {
+        let (side, largest) = self.found;
+        self.pass.extents_and_gradients(self.range, side, largest)
     }
 }
 
@@ -672,9 +727,11 @@ impl<K: Kernel> Lanewise for Forces<'_, '_, K> {
         let (pass, range) = (self.pass, self.range);
         let slots_per_side = self.found;
         pass.forces::<W>(range.clone(), slots_per_side);
-        self.times.forces = Some(Instant::now());
         let half = pass.plan.kick?;
-        Some(pass.closing_kick::<W>(half, range))
+        let started = Instant::now();
+        let kick = pass.closing_kick::<W>(half, range);
+        self.times.kick += started.elapsed();
+        Some(kick)
     }
 }
 

@@ -8,7 +8,6 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::partition::Ranges;
 use super::pass::{Plan, Report};
 use super::stability::{self, particle_time_step, Instability, InstabilityReason, LastGood};
 use super::StepTimes;
@@ -54,11 +53,6 @@ pub(super) struct Workspace {
     /// last good state that density smoothing cannot recompute from the others, being
     /// the Newton iteration's result from the step before.
     pub(super) last_good_smoothing_length: Vec<f64>,
-    /// The work of each force tile in the last pass, which balances the next pass's
-    /// ranges ([`Ranges::balance`]).
-    pub(super) tile_weight: Vec<u64>,
-    /// Each thread's range of slots in the current pass.
-    pub(super) ranges: Ranges,
     /// What each thread found in the current pass.
     pub(super) reports: Vec<Mutex<Report>>,
 }
@@ -314,18 +308,22 @@ impl Simulation {
         // up to it.
         let t = outcome.times;
         let drifted = outcome.reordered.or(t.drifted).unwrap_or(start).max(start);
-        let smoothed = t.smoothed.unwrap_or(drifted).max(drifted);
-        let densities = t.densities.unwrap_or(smoothed).max(smoothed);
-        let forces = t.forces.unwrap_or(densities).max(densities);
-        let kicked = t.kicked.unwrap_or(forces).max(forces);
+        let densities = t.densities.unwrap_or(drifted).max(drifted);
+        let kicked = t.kicked.unwrap_or(densities).max(densities);
         let switched = t.switched.unwrap_or(kicked).max(kicked);
         let seconds = |from: Instant, to: Instant| (to - from).as_secs_f64();
+        // The parts the chunks interleave: thread 0's own time in them, at most the
+        // phase's wall time.
+        let phase_2 = seconds(drifted, densities);
+        let smoothing = t.smoothing.as_secs_f64().min(phase_2);
+        let phase_4 = seconds(densities, kicked);
+        let kick = t.kick.as_secs_f64().min(phase_4);
         let times = &mut self.step_times;
         times.drift += seconds(start, drifted);
-        times.smoothing += seconds(drifted, smoothed);
-        times.density += seconds(smoothed, densities);
-        times.forces += seconds(densities, forces) + seconds(kicked, switched);
-        times.kick += seconds(forces, kicked) + seconds(switched, end.max(switched));
+        times.smoothing += smoothing;
+        times.density += phase_2 - smoothing;
+        times.forces += phase_4 - kick + seconds(kicked, switched);
+        times.kick += kick + seconds(switched, end.max(switched));
         let (bad, courant) = outcome.kick.unwrap_or((None, f64::INFINITY));
         match bad {
             None => {

@@ -19,8 +19,8 @@ fn run(scene: &Scene, threads: usize, steps: usize) -> Simulation {
     })
 }
 
-/// Any number of threads, and so any cut of the slots into ranges (the ranges of 3 and 5
-/// threads end inside the denser half, away from the tiles' natural halves), gives the
+/// Any number of threads, and so any sharing of the chunks between them (chunks of one
+/// tile on 2, 3 and 5 threads, taken in whatever order the threads come), gives the
 /// state of one thread bit for bit: positions, velocities, energies, rates, the time and
 /// the next time step; at k = 64, on short supports (k = 4), with density smoothing, a
 /// viscosity switch, and conductivity with the reconstruction.

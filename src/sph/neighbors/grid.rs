@@ -154,7 +154,7 @@ struct Window {
 }
 
 /// The slot `s < n` steps before slot `r` on the ring of `n` slots.
-#[inline]
+#[inline(always)]
 fn before(n: usize, r: usize, s: usize) -> usize {
     if r >= s {
         r - s
@@ -164,7 +164,7 @@ fn before(n: usize, r: usize, s: usize) -> usize {
 }
 
 /// The slot `s < n` steps after slot `r` on the ring of `n` slots.
-#[inline]
+#[inline(always)]
 fn after(n: usize, r: usize, s: usize) -> usize {
     if r + s >= n {
         r + s - n
@@ -188,25 +188,52 @@ impl Window {
     /// all come before the two slots just outside it, which (with distances increasing
     /// slot by slot on each side) is the set of the $k$ nearest the merge finds.
     /// $O(1)$ amortised, since windows move right with $r$.
+    // Inlined, with its comparison, into the lane form's function that calls it
+    // ([`crate::lanes`]), so that it is compiled with that form's instructions.
+    #[inline(always)]
     fn slid(self, position: &[f64], id: &[u32], length: f64, k: usize, r: usize) -> Window {
         let n = position.len();
         let x = position[r];
-        let precedes = |a: usize, b: usize| {
+        #[inline(always)]
+        fn precedes_of(
+            x: f64,
+            (position, id): (&[f64], &[u32]),
+            length: f64,
+            a: usize,
+            b: usize,
+        ) -> bool {
             nearer(
                 periodic_distance(x, position[a], length),
                 id[a],
                 periodic_distance(x, position[b], length),
                 id[b],
             )
-        };
+        }
+        let columns = (position, id);
         let mut left = (self.left + 1).min(k);
         let mut moved = false;
-        while left > 0 && precedes(after(n, r, k - left + 1), before(n, r, left)) {
+        while left > 0
+            && precedes_of(
+                x,
+                columns,
+                length,
+                after(n, r, k - left + 1),
+                before(n, r, left),
+            )
+        {
             left -= 1;
             moved = true;
         }
         if !moved {
-            while left < k && precedes(before(n, r, left + 1), after(n, r, k - left)) {
+            while left < k
+                && precedes_of(
+                    x,
+                    columns,
+                    length,
+                    before(n, r, left + 1),
+                    after(n, r, k - left),
+                )
+            {
                 left += 1;
             }
         }

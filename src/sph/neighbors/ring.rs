@@ -71,13 +71,13 @@ pub fn chunk_start<const LANES: usize>(
 }
 
 /// Periodic distance $|x_i - x_j|$ on the ring of length $L$.
-#[inline]
+#[inline(always)]
 pub fn periodic_distance(xi: f64, xj: f64, length: f64) -> f64 {
     periodic_separation(xi, xj, length).abs()
 }
 
 /// The ordering of candidates: nearer first, then smaller id.
-#[inline]
+#[inline(always)]
 pub fn nearer(distance_a: f64, id_a: u32, distance_b: f64, id_b: u32) -> bool {
     distance_a < distance_b || (distance_a == distance_b && id_a < id_b)
 }

@@ -127,6 +127,7 @@ impl SupportCounts {
 
     /// [`SupportCounts::forward_extents_into`] from the counts `before` and `after` of
     /// every slot.
+    #[inline(always)]
     pub fn forward_extents_of(
         before: &[u32],
         after: &[u32],
