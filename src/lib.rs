@@ -28,12 +28,16 @@
 pub mod atomic;
 pub mod cli;
 pub mod exact;
+pub mod fnv;
 pub mod gas;
 pub mod lanes;
 pub mod particles;
 pub mod plot;
+pub mod progress;
+pub mod provenance;
 pub mod run;
 pub mod scene;
+pub mod scheme;
 pub mod snapshot;
 pub mod sph;
 pub mod step;

@@ -11,9 +11,9 @@
 //! pair counts must be equal. `checker_sees_one_missing_pair` shows that the comparison
 //! catches a sum that drops one pair.
 
+use sph1d::scheme::ConductivitySignal;
 use sph1d::sph::dissipation::{
-    self, ConductivitySignal, Neighbourhood, Reconstructed, Reconstruction, SlopeLimiter,
-    SwitchInput,
+    self, Neighbourhood, Reconstructed, Reconstruction, SlopeLimiter, SwitchInput,
 };
 use sph1d::sph::hydro::{
     self, AveragedGradient, ConstantViscosity, ForceInput, ForceOutput, ForceWorkspace, GradH,
@@ -847,7 +847,7 @@ fn density_mode_density_and_omega_match_all_pairs() {
             let n = s.len();
             let mut h = vec![0.0; n];
             let (mut density, mut omega) = (vec![0.0; n], vec![0.0; n]);
-            smoothing::solve_into(&kernel, smoothing::Constraint::new(1.2), &s.position, &s.mass, s.length, smoothing::Solved {
+            smoothing::solve_into(&kernel, sph1d::scheme::Constraint::new(1.2), &s.position, &s.mass, s.length, smoothing::Solved {
                 smoothing_length: &mut h,
                 density: &mut density,
                 omega: &mut omega,

@@ -6,7 +6,7 @@ use crate::common::in_pool;
 
 use sph1d::particles::Particles;
 use sph1d::scene::{Scene, SmoothingKind};
-use sph1d::sph::smoothing::TOLERANCE;
+use sph1d::scheme::TOLERANCE;
 use sph1d::step::Simulation;
 
 /// The seed's Sod tube with fewer particles, in density mode.
@@ -137,7 +137,7 @@ fn grad_h_forces_are_minus_the_gradient_of_the_thermal_energy() {
         let mut counts = SupportCounts::default();
         solve_into(
             &CubicSpline,
-            sph1d::sph::smoothing::Constraint::new(eta),
+            sph1d::scheme::Constraint::new(eta),
             position,
             &mass,
             length,

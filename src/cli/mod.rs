@@ -30,7 +30,7 @@ pub use run::RunArgs;
 
 /// What `sph1d --version` prints: the version, the commit the binary was built from,
 /// and the CPU it was built for (the target features its pair loops may use, and
-/// which form [`crate::lanes::F64x8`] takes, [`crate::lanes::FORM`]).
+/// which form [`crate::lanes::F64x8`] takes, [`crate::provenance::lane_form`]).
 pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     let features: Vec<&str> = [
         ("avx512f", cfg!(target_feature = "avx512f")),
@@ -47,11 +47,11 @@ pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     } else {
         features.join(", ")
     };
-    let lanes = format!("{} lanes", crate::lanes::FORM);
+    let lanes = format!("{} lanes", crate::provenance::lane_form());
     format!(
         "{} (commit {}; built for {} with {features}; {lanes})",
-        env!("CARGO_PKG_VERSION"),
-        env!("SPH1D_COMMIT"),
+        crate::provenance::VERSION,
+        crate::provenance::COMMIT,
         std::env::consts::ARCH,
     )
 });

@@ -20,7 +20,6 @@
 //! exceeds the budget, no larger $N$ of that finder is run. The memory: an $N$ the memory
 //! check of [`crate::run::memory`] refuses is not started, nor any larger one.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -33,6 +32,7 @@ use super::values::{self, whole};
 use super::WriteFailure;
 use crate::atomic;
 use crate::plot::{self, PowerLawLine, PowerLawPanel};
+use crate::progress;
 use crate::run::{self, memory};
 use crate::scene::{FinderKind, Scene, SmoothingKind};
 use crate::sph::neighbors;
@@ -289,19 +289,6 @@ fn fit_name(fit: &ScalingFit, threads_vary: bool) -> String {
     format!("{} {}{threads}: {p}", fit.finder.name(), fit.part)
 }
 
-fn progress_bar(wanted: bool, total: usize) -> Option<indicatif::ProgressBar> {
-    if !wanted || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::new(total as u64);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} {elapsed_precise} {msg}")
-    {
-        bar.set_style(style);
-    }
-    Some(bar)
-}
-
 /// `sph1d scaling`.
 pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     let mut base = super::load_scene(&args.scene)?.with_overrides(&args.set)?;
@@ -350,7 +337,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
     let total = pools.len() * finders.len() * particles.len();
-    let bar = progress_bar(!args.quiet, total);
+    let bar = progress::bar(!args.quiet, total as u64, progress::Counting::Items);
     let note = |text: String| match &bar {
         Some(bar) => bar.println(text),
         None => crate::note!("{text}"),

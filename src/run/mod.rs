@@ -33,11 +33,11 @@ pub mod output;
 pub mod restart;
 mod summary;
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::atomic;
+use crate::progress;
 use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
 use crate::scene::Scene;
@@ -301,7 +301,7 @@ fn drive(
         write_snapshot(&mut simulation, 0)?;
         record.snapshots += 1;
     }
-    let bar = progress_bar(options.progress);
+    let bar = progress::bar(options.progress, 1000, progress::Counting::Percent);
     let mut index = next_snapshot_index(simulation.time, scene.snapshot_every);
     let mut failure = None;
     let mut interrupted = None;
@@ -464,19 +464,6 @@ pub fn prepare_output(out: &Path) -> Result<(), RunError> {
         path: out.to_path_buf(),
         problem: OutputProblem::Create(e),
     })
-}
-
-fn progress_bar(wanted: bool) -> Option<indicatif::ProgressBar> {
-    if !wanted || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::new(1000);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {elapsed_precise} {msg}")
-    {
-        bar.set_style(style);
-    }
-    Some(bar)
 }
 
 #[cfg(test)]

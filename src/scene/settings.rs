@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sph::dissipation::ConductivitySignal;
+use crate::scheme::{ConductivitySignal, Constraint, TOLERANCE};
 
 /// The SPH smoothing kernel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -324,8 +324,8 @@ mod is_default {
 impl SphSettings {
     /// The density constraint of `smoothing = "density"`: $\eta$ and the tolerance of
     /// its solve.
-    pub fn constraint(&self) -> crate::sph::smoothing::Constraint {
-        crate::sph::smoothing::Constraint {
+    pub fn constraint(&self) -> Constraint {
+        Constraint {
             eta: self.eta,
             tolerance: self.smoothing_tolerance,
         }
@@ -363,7 +363,7 @@ impl Default for SphSettings {
             // ndspmhd's default hfact: 2.4 spacings each way, the usual choice for the
             // cubic spline (Price 2012), where density noise stays small at low cost.
             eta: 1.2,
-            smoothing_tolerance: crate::sph::smoothing::TOLERANCE,
+            smoothing_tolerance: TOLERANCE,
             reconstruction: ReconstructionKind::None,
             reconstruction_eta_crit: 0.0,
             // Rosswog (2020).

@@ -101,6 +101,7 @@
 use rayon::prelude::*;
 
 use crate::lanes::{Real, SlotIndex};
+use crate::scheme::ConductivitySignal;
 use crate::sph::hydro::{PairGeometry, PairViscosityScale};
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{periodic_separation, ring_slot};
@@ -455,28 +456,6 @@ pub fn velocity_gradients_into<K: Kernel>(
         .for_each(|(i, g)| {
             [*g] = linear_gradients(kernel, around, mass, [velocity], i);
         });
-}
-
-/// The signal velocity $v^u_{ij}$ of the conductivity (module docs), the scene's
-/// `sph.conductivity_signal`.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum ConductivitySignal {
-    /// Price (2008): $\sqrt{|P_i - P_j|/\bar\rho_{ij}}$ (default).
-    #[default]
-    Pressure,
-    /// Approaching pairs only: $\max(0, -v_{ij}x_{ij}/r_{ij})$.
-    Velocity,
 }
 
 /// Adds the conductivity term with coefficient `alpha_u` and the signal velocity

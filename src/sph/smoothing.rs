@@ -45,32 +45,9 @@
 use rayon::prelude::*;
 
 use crate::lanes::{lane, F64x8, Real, LANES};
+use crate::scheme::Constraint;
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{periodic_distance, periodic_separation, ring_slot, SupportCounts};
-
-/// The density constraint $\rho_i h_i = \eta m_i$ and the relative residual at which
-/// its solve stops.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Constraint {
-    /// $\eta$.
-    pub eta: f64,
-    /// Stop once $|f| \le$ `tolerance` $\eta m_i / h$.
-    pub tolerance: f64,
-}
-
-impl Constraint {
-    /// $\eta$ with the default [`TOLERANCE`].
-    pub fn new(eta: f64) -> Constraint {
-        Constraint {
-            eta,
-            tolerance: TOLERANCE,
-        }
-    }
-}
-
-/// Default relative tolerance on the density constraint, $|f| \le$ `tolerance`
-/// $\eta m_i / h$ (the scene key `sph.smoothing_tolerance`).
-pub const TOLERANCE: f64 = 1e-10;
 
 /// Most evaluations of $f$ per particle. Newton from the previous step's $h$ takes one
 /// to three; a bisection from the whole bracket $(0, L/4]$ to the tolerance about 50.

@@ -212,14 +212,9 @@ fn check_fields(path: &Path, file: &ShardFile) -> Result<(), BadInput> {
     Ok(())
 }
 
-/// The 64-bit FNV-1a digest of `text`, as 16 hex digits.
+/// The 64-bit FNV-1a digest of `text` ([`crate::fnv`]), as 16 hex digits.
 pub fn digest(text: &str) -> String {
-    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for byte in text.bytes() {
-        hash ^= u64::from(byte);
-        hash = hash.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{hash:016x}")
+    format!("{:016x}", crate::fnv::fnv1a(text.as_bytes()))
 }
 
 /// One run of a shard.

@@ -1,4 +1,5 @@
 use super::*;
+use crate::scheme::TOLERANCE;
 use crate::sph::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
 
 /// The outputs of [`solve_into`].
