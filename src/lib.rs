@@ -31,6 +31,7 @@ pub mod exact;
 pub mod fnv;
 pub mod gas;
 pub mod lanes;
+pub mod npy;
 pub mod particles;
 pub mod plot;
 pub mod progress;

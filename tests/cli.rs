@@ -239,12 +239,8 @@ fn postprocessing_refuses_files_that_are_not_snapshots() {
     let text = dir.path().join("notes.npy");
     std::fs::write(&text, "not a snapshot\n").unwrap();
     // A valid NPY file of another program: a float64 vector of 4.
-    let mut foreign = b"\x93NUMPY\x01\x00".to_vec();
     let header = "{'descr': '<f8', 'fortran_order': False, 'shape': (4,), }";
-    let padded = format!("{header:<117}\n");
-    foreign.extend((padded.len() as u16).to_le_bytes());
-    foreign.extend(padded.as_bytes());
-    foreign.extend([0u8; 32]);
+    let foreign = sph1d::npy::file(1, header, &[0u8; 32]).unwrap();
     let foreign_path = dir.path().join("foreign.npy");
     std::fs::write(&foreign_path, &foreign).unwrap();
     // A real snapshot cut short.

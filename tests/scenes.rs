@@ -212,25 +212,15 @@ fn a_sweep_of_a_scene_without_exact_solution_reports_cost_only() {
 
 /// An NPY file of one record with `<f8` arrays `columns`, as `np.save` writes it.
 fn npy(path: &std::path::Path, columns: &[(&str, &[f64])]) {
-    let descr: Vec<String> = columns
+    use sph1d::npy::{Dtype, Field};
+    let columns: Vec<(Field, Vec<u8>)> = columns
         .iter()
-        .map(|(name, values)| format!("('{name}', '<f8', ({},))", values.len()))
+        .map(|(name, values)| {
+            let bytes = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+            (Field::array(name, Dtype::Float64, values.len()), bytes)
+        })
         .collect();
-    let mut header = format!(
-        "{{'descr': [{}], 'fortran_order': False, 'shape': (), }}",
-        descr.join(", ")
-    );
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    bytes.extend((header.len() as u16).to_le_bytes());
-    bytes.extend(header.as_bytes());
-    for (_, values) in columns {
-        bytes.extend(values.iter().flat_map(|v| v.to_le_bytes()));
-    }
-    std::fs::write(path, bytes).unwrap();
+    std::fs::write(path, sph1d::npy::record_file(1, &columns, false).unwrap()).unwrap();
 }
 
 #[test]

@@ -1,18 +1,19 @@
-//! The NPY header format of a snapshot: the record's fields and their dtypes, the header
-//! text padded so that the data starts on a 64-byte boundary, the sizes it implies, and
-//! the check of a header read back against every layout: with or without `alpha`, and
-//! with or without the closing `crc32` field (the CRC-32 of each other field's bytes,
-//! in field order; snapshots written before it have none).
+//! The record of a snapshot: its fields and their dtypes ([`fields`]), the header text
+//! numpy reads ([`header`], through [`crate::npy`]), the sizes it implies, and which
+//! layout a header read back describes ([`Layout::of`]): with or without `alpha`, and
+//! with or without the closing `crc32` field (the CRC-32 of each other field's bytes, in
+//! field order; snapshots written before it have none).
 
+use crate::npy::{self, Dtype, Field};
 use crate::particles::Particles;
 
-pub(super) const MAGIC: &[u8; 6] = b"\x93NUMPY";
-pub(super) const PREAMBLE: usize = 10;
-const SCALARS: [(&str, &str); 4] = [
-    ("time", "<f8"),
-    ("step", "<u8"),
-    ("gamma", "<f8"),
-    ("length", "<f8"),
+/// Bytes before the header text (NPY version 1.0).
+pub(super) const PREAMBLE: usize = npy::PREAMBLE_V1;
+const SCALARS: [(&str, Dtype); 4] = [
+    ("time", Dtype::Float64),
+    ("step", Dtype::Unsigned64),
+    ("gamma", Dtype::Float64),
+    ("length", Dtype::Float64),
 ];
 const U32_FIELD_NAMES: [&str; 2] = ["id", "neighbors"];
 
@@ -22,30 +23,30 @@ pub const ALPHA_FIELD_NAME: &str = "alpha";
 /// Name of the last field: the CRC-32 of each other field, in field order.
 pub const CHECKSUM_FIELD_NAME: &str = "crc32";
 
-/// The fields of a record: name, NPY dtype, element count (0 for a scalar).
-fn fields(
+/// The fields of a record.
+pub(super) fn fields(
     n: usize,
     scene_bytes: usize,
     with_alpha: bool,
     with_checksums: bool,
-) -> Vec<(String, String, usize)> {
-    let mut fields: Vec<(String, String, usize)> = SCALARS
+) -> Vec<Field> {
+    let mut fields: Vec<Field> = SCALARS
         .iter()
-        .map(|(name, dtype)| (name.to_string(), dtype.to_string(), 0))
+        .map(|&(name, dtype)| Field::scalar(name, dtype))
         .collect();
     for name in Particles::FLOAT_FIELD_NAMES {
-        fields.push((name.to_string(), "<f8".to_string(), n));
+        fields.push(Field::array(name, Dtype::Float64, n));
     }
     if with_alpha {
-        fields.push((ALPHA_FIELD_NAME.to_string(), "<f8".to_string(), n));
+        fields.push(Field::array(ALPHA_FIELD_NAME, Dtype::Float64, n));
     }
     for name in U32_FIELD_NAMES {
-        fields.push((name.to_string(), "<u4".to_string(), n));
+        fields.push(Field::array(name, Dtype::Unsigned32, n));
     }
-    fields.push(("scene".to_string(), format!("|S{scene_bytes}"), 0));
+    fields.push(Field::scalar("scene", Dtype::Bytes(scene_bytes)));
     if with_checksums {
         let count = fields.len();
-        fields.push((CHECKSUM_FIELD_NAME.to_string(), "<u4".to_string(), count));
+        fields.push(Field::array(CHECKSUM_FIELD_NAME, Dtype::Unsigned32, count));
     }
     fields
 }
@@ -54,7 +55,7 @@ fn fields(
 pub(super) fn checksummed_field_names(with_alpha: bool) -> Vec<String> {
     fields(0, 8, with_alpha, false)
         .into_iter()
-        .map(|(name, _, _)| name)
+        .map(|field| field.name)
         .collect()
 }
 
@@ -64,31 +65,18 @@ pub(super) fn header(n: usize, scene_bytes: usize, with_alpha: bool) -> String {
     header_of(n, scene_bytes, with_alpha, true)
 }
 
-/// The NPY header text of any layout.
+/// The NPY header text of any layout, after the 10-byte preamble of version 1.0.
 pub(super) fn header_of(
     n: usize,
     scene_bytes: usize,
     with_alpha: bool,
     with_checksums: bool,
 ) -> String {
-    let descr: Vec<String> = fields(n, scene_bytes, with_alpha, with_checksums)
-        .iter()
-        .map(|(name, dtype, count)| match count {
-            0 => format!("('{name}', '{dtype}')"),
-            _ => format!("('{name}', '{dtype}', ({count},))"),
-        })
-        .collect();
-    let mut text = format!(
-        "{{'descr': [{}], 'fortran_order': False, 'shape': (), }}",
-        descr.join(", ")
-    );
-    let unpadded = PREAMBLE + text.len() + 1;
-    text.extend(std::iter::repeat_n(
-        ' ',
-        unpadded.next_multiple_of(64) - unpadded,
-    ));
-    text.push('\n');
-    text
+    let dictionary =
+        npy::record_dictionary(&fields(n, scene_bytes, with_alpha, with_checksums), false);
+    // A snapshot's header is a few hundred bytes: it always fits version 1.0.
+    let bytes = npy::header(1, &dictionary).unwrap_or_default();
+    String::from_utf8_lossy(bytes.get(PREAMBLE..).unwrap_or_default()).into_owned()
 }
 
 /// Bytes of one particle across all columns.
@@ -102,19 +90,6 @@ fn checksum_bytes(with_alpha: bool, with_checksums: bool) -> usize {
         true => 4 * checksummed_field_names(with_alpha).len(),
         false => 0,
     }
-}
-
-/// Size of the record, or `None` if a (damaged) header describes more than `usize` holds.
-pub(super) fn record_bytes(
-    n: usize,
-    scene_bytes: usize,
-    with_alpha: bool,
-    with_checksums: bool,
-) -> Option<usize> {
-    n.checked_mul(particle_bytes(with_alpha))?
-        .checked_add(8 * SCALARS.len())?
-        .checked_add(scene_bytes)?
-        .checked_add(checksum_bytes(with_alpha, with_checksums))
 }
 
 /// The size of the snapshot file of `n` particles with a scene text of `scene_len` bytes,
@@ -147,46 +122,28 @@ pub(super) struct Layout {
     pub with_checksums: bool,
 }
 
-/// Checks a header against the snapshot schema (any layout).
-pub(super) fn parse_header(text: &str) -> Result<Layout, String> {
-    let text = text.trim_end();
-    let descr_start = text
-        .find("'descr':")
-        .ok_or("header has no 'descr' (not an sph1d snapshot)")?;
-    // The particle count is the length of the `x` column; the scene size is in its dtype.
-    let n = text[descr_start..]
-        .split("('x', '<f8', (")
-        .nth(1)
-        .and_then(|rest| rest.split(',').next())
-        .and_then(|count| count.trim().parse::<usize>().ok())
-        .ok_or("header has no `x` column of <f8 (not an sph1d snapshot)")?;
-    let scene_bytes = text
-        .split("('scene', '|S")
-        .nth(1)
-        .and_then(|rest| rest.split('\'').next())
-        .and_then(|size| size.parse::<usize>().ok())
-        .ok_or("header has no `scene` field (not an sph1d snapshot)")?;
-    let found = normalise(text);
-    let layouts = [(false, true), (true, true), (false, false), (true, false)];
-    match layouts.into_iter().find(|&(with_alpha, with_checksums)| {
-        found == normalise(&header_of(n, scene_bytes, with_alpha, with_checksums))
-    }) {
-        Some((with_alpha, with_checksums)) => Ok(Layout {
-            n,
-            scene_bytes,
-            with_alpha,
-            with_checksums,
-        }),
-        None => Err(format!(
-            "header does not describe the sph1d record layout for N = {n}: found {}",
-            text.chars().take(300).collect::<String>()
-        )),
+impl Layout {
+    /// The snapshot layout `found` is, if any: the particle count is the length of the
+    /// `x` column and the scene's size that of the `scene` field, and then the fields
+    /// must be those of one of the layouts, in order.
+    pub(super) fn of(found: &[Field]) -> Option<Layout> {
+        let field = |name: &str| found.iter().find(|field| field.name == name);
+        let n = field("x")?.count?;
+        let Dtype::Bytes(scene_bytes) = field("scene")?.dtype else {
+            return None;
+        };
+        [(false, true), (true, true), (false, false), (true, false)]
+            .into_iter()
+            .find(|&(with_alpha, with_checksums)| {
+                found == fields(n, scene_bytes, with_alpha, with_checksums)
+            })
+            .map(|(with_alpha, with_checksums)| Layout {
+                n,
+                scene_bytes,
+                with_alpha,
+                with_checksums,
+            })
     }
-}
-
-/// A header with all white space removed, for comparison.
-fn normalise(text: &str) -> String {
-    text.chars().filter(|c| !c.is_whitespace()).collect()
 }
 
 #[cfg(test)]
@@ -205,22 +162,24 @@ mod tests {
     }
 
     #[test]
-    fn every_layout_parses_back() {
+    fn every_layout_is_told_apart() {
         for with_alpha in [false, true] {
             for with_checksums in [false, true] {
-                let text = header_of(3600, 376, with_alpha, with_checksums);
-                let layout = parse_header(&text).unwrap();
+                let found = fields(3600, 376, with_alpha, with_checksums);
                 assert_eq!(
-                    layout,
-                    Layout {
+                    Layout::of(&found),
+                    Some(Layout {
                         n: 3600,
                         scene_bytes: 376,
                         with_alpha,
                         with_checksums
-                    }
+                    })
                 );
             }
         }
+        let mut renamed = fields(3600, 376, false, true);
+        renamed[8].name = "rhx".to_string();
+        assert_eq!(Layout::of(&renamed), None);
         let text = header(300, 376, false);
         assert!(
             text.contains("('scene', '|S376'), ('crc32', '<u4', (18,))]"),

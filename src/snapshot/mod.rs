@@ -25,12 +25,12 @@
 //! `SIGBUS`), unmapped and fsynced, then renamed; every failure removes the temporary
 //! file. The destination must be a regular file or a missing name (a symbolic link is
 //! written through): [`crate::atomic::destination`]. Reads check magic, version,
-//! header, field set (any layout) and file length before reading any column, then every
-//! field against its CRC-32 ([`SnapshotError::Checksum`] names the first that
-//! differs). A file written before the checksums (no `crc32` field) reads as before,
-//! with a warning on stderr.
+//! header and file length ([`crate::npy::open`], any NPY version) and the field set
+//! (any layout) before reading any column, then every field against its CRC-32
+//! ([`SnapshotError::Checksum`] names the first that differs). A file written before
+//! the checksums (no `crc32` field) reads as before, with a warning on stderr.
 //!
-//! The header format is in `layout`; this module writes and reads the files, and
+//! The record's fields are in `layout`; this module writes and reads the files, and
 //! `record` reads a starting state from any single-record NPY file ([`read_initial`]).
 
 mod layout;
@@ -43,13 +43,14 @@ use std::path::{Path, PathBuf};
 use memmap2::{MmapMut, MmapOptions};
 
 use crate::atomic::{AtomicFile, AtomicWriteError, DestinationError};
+use crate::npy::{self, NpyError};
 use crate::particles::Particles;
 
 #[cfg(target_endian = "big")]
 compile_error!("snapshots are written as little-endian memory images");
 
 pub use layout::{file_bytes, ALPHA_FIELD_NAME, CHECKSUM_FIELD_NAME};
-use layout::{header, parse_header, record_bytes, scene_field_bytes, Layout, MAGIC, PREAMBLE};
+use layout::{header, scene_field_bytes, Layout};
 pub use record::{read_initial, InitialColumns, InitialError, Requirement};
 
 /// Why a snapshot could not be written or read.
@@ -94,13 +95,47 @@ pub enum SnapshotError {
         /// The field whose bytes changed.
         field: String,
     },
-    /// The file is not a complete sph1d snapshot.
-    #[error("{path}: not a valid sph1d snapshot: {reason}")]
-    Invalid {
+    /// The file is not an NPY file of one record, or its length is not the one its
+    /// header describes.
+    #[error("{}: not an sph1d snapshot: {source}", path.display())]
+    Format {
         /// The file concerned.
         path: PathBuf,
         /// What is wrong with it.
-        reason: String,
+        source: NpyError,
+    },
+    /// The record's fields are not those of a snapshot.
+    #[error(
+        "{}: not an sph1d snapshot: the header does not describe the sph1d record layout \
+         (its fields are {found})",
+        path.display()
+    )]
+    Layout {
+        /// The file concerned.
+        path: PathBuf,
+        /// Its fields, as the header describes them.
+        found: String,
+    },
+    /// The `alpha` column to write is not one value per particle.
+    #[error(
+        "{}: {} for {}",
+        path.display(),
+        crate::counted(values, "alpha value"),
+        crate::counted(particles, "particle")
+    )]
+    AlphaLength {
+        /// The snapshot that was to be written.
+        path: PathBuf,
+        /// The `alpha` values given.
+        values: usize,
+        /// The particles.
+        particles: usize,
+    },
+    /// The `scene` field is not UTF-8 text.
+    #[error("{}: not an sph1d snapshot: the scene text is not UTF-8", path.display())]
+    SceneText {
+        /// The file concerned.
+        path: PathBuf,
     },
 }
 
@@ -212,13 +247,10 @@ fn write_reserving(
     let alpha = &particles.viscosity_alpha;
     let with_alpha = !alpha.is_empty();
     if with_alpha && alpha.len() != n {
-        return Err(SnapshotError::Invalid {
+        return Err(SnapshotError::AlphaLength {
             path: path.to_path_buf(),
-            reason: format!(
-                "{} for {}",
-                crate::counted(alpha.len(), "alpha value"),
-                crate::counted(n, "particle")
-            ),
+            values: alpha.len(),
+            particles: n,
         });
     }
     let mut out = AtomicFile::create(path)?;
@@ -244,7 +276,7 @@ fn write_reserving(
         Ok(())
     };
     let mut fill = || -> std::io::Result<()> {
-        put(MAGIC, false)?;
+        put(&npy::MAGIC[..], false)?;
         put(&[1, 0], false)?;
         put(&(header.len() as u16).to_le_bytes(), false)?;
         put(header.as_bytes(), false)?;
@@ -276,110 +308,74 @@ fn write_reserving(
 
 /// A snapshot file opened, its header parsed and its length checked against it.
 struct Opened {
-    file: File,
-    /// Offset of the record.
-    data: usize,
+    reader: std::io::BufReader<File>,
+    header: npy::Header,
     layout: Layout,
 }
 
-/// Opens `path` and checks magic, version, header and length.
+/// Opens `path` and checks magic, version, header, length and field set.
 fn open_checked(path: &Path) -> Result<Opened, SnapshotError> {
-    let invalid = |reason: String| SnapshotError::Invalid {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let mut file = File::open(path).map_err(io(path, "open"))?;
-    let file_len = file.metadata().map_err(io(path, "stat"))?.len() as usize;
-    let mut preamble = [0u8; PREAMBLE];
-    if file_len < PREAMBLE {
-        return Err(invalid(format!(
-            "{} is too short for an NPY file",
-            crate::counted(file_len, "byte")
-        )));
-    }
-    file.read_exact(&mut preamble).map_err(io(path, "read"))?;
-    if &preamble[..6] != MAGIC {
-        return Err(invalid("no NPY magic (not a .npy file)".to_string()));
-    }
-    if preamble[6..8] != [1, 0] {
-        return Err(invalid(format!(
-            "NPY version {}.{}, expected 1.0",
-            preamble[6], preamble[7]
-        )));
-    }
-    let header_len = u16::from_le_bytes([preamble[8], preamble[9]]) as usize;
-    if PREAMBLE + header_len > file_len {
-        return Err(invalid(format!(
-            "header of {header_len} bytes runs past the end of the {file_len}-byte file"
-        )));
-    }
-    let mut header_bytes = vec![0u8; header_len];
-    file.read_exact(&mut header_bytes)
-        .map_err(io(path, "read"))?;
-    let text = std::str::from_utf8(&header_bytes)
-        .map_err(|_| invalid("header is not text".to_string()))?;
-    let layout = parse_header(text).map_err(invalid)?;
-    let Layout {
-        n,
-        scene_bytes,
-        with_alpha,
-        with_checksums,
-    } = layout;
-    let expected_len = record_bytes(n, scene_bytes, with_alpha, with_checksums)
-        .and_then(|record| record.checked_add(PREAMBLE + header_len))
-        .ok_or_else(|| {
-            invalid(format!(
-                "header describes N = {n} particles and a {scene_bytes}-byte scene, \
-                 more than any file can hold"
-            ))
-        })?;
-    if file_len != expected_len {
-        return Err(invalid(format!(
-            "file is {}, but its header describes {expected_len} (truncated or damaged)",
-            crate::counted(file_len, "byte")
-        )));
-    }
+    let (reader, header) = npy::open(path).map_err(|error| match error {
+        NpyError::Io { action, source } => SnapshotError::Io {
+            path: path.to_path_buf(),
+            action,
+            source,
+        },
+        source => SnapshotError::Format {
+            path: path.to_path_buf(),
+            source,
+        },
+    })?;
+    let layout = Layout::of(&header.fields).ok_or_else(|| {
+        let found: Vec<String> = header.fields.iter().map(ToString::to_string).collect();
+        SnapshotError::Layout {
+            path: path.to_path_buf(),
+            found: found.join(", "),
+        }
+    })?;
     Ok(Opened {
-        file,
-        data: PREAMBLE + header_len,
+        reader,
+        header,
         layout,
     })
+}
+
+/// The bytes of field `name` of an opened snapshot, read without the columns.
+fn read_field(path: &Path, opened: &mut Opened, name: &str) -> Result<Vec<u8>, SnapshotError> {
+    use std::io::{Seek, SeekFrom};
+    let (offset, bytes) = match (opened.header.offset_of(name), opened.header.field(name)) {
+        (Some(offset), Some(field)) => (offset, field.bytes().unwrap_or(0)),
+        _ => (0, 0),
+    };
+    let at = opened.header.data_offset + offset as u64;
+    opened
+        .reader
+        .seek(SeekFrom::Start(at))
+        .map_err(io(path, "seek"))?;
+    let mut raw = vec![0u8; bytes];
+    opened
+        .reader
+        .read_exact(&mut raw)
+        .map_err(io(path, "read"))?;
+    Ok(raw)
 }
 
 /// The scene text stored in a snapshot, read without the columns (and without checking
 /// their checksums): what a run folder's earlier run was.
 pub fn read_scene(path: &Path) -> Result<String, SnapshotError> {
-    use std::io::{Seek, SeekFrom};
-    let Opened {
-        mut file,
-        data,
-        layout,
-    } = open_checked(path)?;
-    let Layout {
-        n,
-        scene_bytes,
-        with_alpha,
-        ..
-    } = layout;
-    let before_scene = record_bytes(n, 0, with_alpha, false).unwrap_or(usize::MAX);
-    file.seek(SeekFrom::Start((data + before_scene) as u64))
-        .map_err(io(path, "seek"))?;
-    let mut raw = vec![0u8; scene_bytes];
-    file.read_exact(&mut raw).map_err(io(path, "read"))?;
+    let mut opened = open_checked(path)?;
+    let raw = read_field(path, &mut opened, "scene")?;
     scene_text(path, &raw)
 }
 
 /// The time and the scene text stored in a snapshot, read without the columns (and
 /// without checking their checksums): where an earlier run's snapshot lies in its run.
 pub fn read_time_and_scene(path: &Path) -> Result<(f64, String), SnapshotError> {
-    use std::io::{Seek, SeekFrom};
-    let scene = read_scene(path)?;
-    let Opened { mut file, data, .. } = open_checked(path)?;
-    file.seek(SeekFrom::Start(data as u64))
-        .map_err(io(path, "seek"))?;
-    let mut raw = [0u8; 8];
-    file.read_exact(&mut raw).map_err(io(path, "read"))?;
-    Ok((f64::from_le_bytes(raw), scene))
+    let mut opened = open_checked(path)?;
+    let scene = scene_text(path, &read_field(path, &mut opened, "scene")?)?;
+    let raw = read_field(path, &mut opened, "time")?;
+    let time = <[u8; 8]>::try_from(raw.as_slice()).map_or(f64::NAN, f64::from_le_bytes);
+    Ok((time, scene))
 }
 
 /// The scene text of a `scene` field's bytes (NUL-padded UTF-8).
@@ -387,22 +383,16 @@ fn scene_text(path: &Path, raw: &[u8]) -> Result<String, SnapshotError> {
     let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
     std::str::from_utf8(&raw[..end])
         .map(str::to_string)
-        .map_err(|_| SnapshotError::Invalid {
+        .map_err(|_| SnapshotError::SceneText {
             path: path.to_path_buf(),
-            reason: "scene text is not UTF-8".to_string(),
         })
 }
 
 /// Reads and validates a snapshot.
 pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
-    use std::io::{Seek, SeekFrom};
     let Opened {
-        mut file,
-        data,
-        layout,
+        mut reader, layout, ..
     } = open_checked(path)?;
-    file.seek(SeekFrom::Start(data as u64))
-        .map_err(io(path, "seek"))?;
     let Layout {
         n,
         scene_bytes,
@@ -411,7 +401,6 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     } = layout;
     // Read in order, straight into the (aligned) columns, so the file's own alignment
     // never matters; the length was checked against the header just above.
-    let mut reader = std::io::BufReader::new(file);
     let mut computed = Vec::new();
     // The next `bytes.len()` bytes of the record into `bytes`; a field's bytes also get
     // their CRC-32 when the file carries checksums.

@@ -13,15 +13,14 @@
 //! what [`read_initial`] promises.
 
 mod error;
-mod header;
 
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
+use crate::npy::{self, Dtype, Field, NpyError};
 use error::CHECKSUM_FIX;
 pub use error::{InitialError, Requirement};
-use header::{record_fields, Dtype, Field, HeaderProblem};
 
 /// The particle columns of a starting state, in file order (slot $i$ is entry $i$).
 #[derive(Clone, Debug, PartialEq)]
@@ -103,86 +102,20 @@ fn io<'a>(
     }
 }
 
-/// Opens `path`, parses its preamble and header and checks the file's length: returns a
-/// reader at the start of the record, and its fields.
+/// Opens `path` ([`npy::open`]): a reader at the start of the record, and its fields.
 fn open(path: &Path) -> Result<(BufReader<File>, Vec<Field>), InitialError> {
-    let format = |reason: String| InitialError::Format {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let file = File::open(path).map_err(io(path, "open"))?;
-    let bytes = file.metadata().map_err(io(path, "stat"))?.len();
-    let mut reader = BufReader::new(file);
-    let mut preamble = [0u8; 12];
-    let short = || {
-        format(format!(
-            "{} is too short for an NPY file",
-            crate::counted(bytes, "byte")
-        ))
-    };
-    if bytes < 10 {
-        return Err(short());
-    }
-    reader
-        .read_exact(&mut preamble[..10])
-        .map_err(io(path, "read"))?;
-    if &preamble[..6] != super::layout::MAGIC {
-        return Err(format("no NPY magic (not a .npy file)".to_string()));
-    }
-    let (major, minor) = (preamble[6], preamble[7]);
-    let (prefix, header_len) = match (major, minor) {
-        (1, 0) => (
-            10,
-            u64::from(u16::from_le_bytes([preamble[8], preamble[9]])),
-        ),
-        (2 | 3, 0) if bytes >= 12 => {
-            reader
-                .read_exact(&mut preamble[10..])
-                .map_err(io(path, "read"))?;
-            let word = [8, 9, 10, 11].map(|k| preamble[k]);
-            (12, u64::from(u32::from_le_bytes(word)))
-        }
-        (2 | 3, 0) => return Err(short()),
-        _ => {
-            return Err(format(format!(
-                "NPY version {major}.{minor}; 1.0, 2.0 and 3.0 are read"
-            )))
-        }
-    };
-    if prefix + header_len > bytes {
-        return Err(format(format!(
-            "a header of {header_len} bytes runs past the end of the {bytes}-byte file"
-        )));
-    }
-    let mut raw = vec![0u8; header_len as usize];
-    reader.read_exact(&mut raw).map_err(io(path, "read"))?;
-    // Versions 1.0 and 2.0 are latin-1, 3.0 is UTF-8.
-    let text = match major {
-        3 => String::from_utf8(raw).map_err(|_| format("the header is not UTF-8".to_string()))?,
-        _ => raw.iter().map(|&b| char::from(b)).collect(),
-    };
-    let fields = record_fields(&text).map_err(|problem| match problem {
-        HeaderProblem::Format(reason) => format(reason),
-        HeaderProblem::Dtype { field, dtype } => InitialError::Dtype {
+    let (reader, header) = npy::open(path).map_err(|error| match error {
+        NpyError::Io { action, source } => InitialError::Io {
             path: path.to_path_buf(),
-            field,
-            dtype,
+            action,
+            source,
+        },
+        source => InitialError::Format {
+            path: path.to_path_buf(),
+            source,
         },
     })?;
-    let expected = fields
-        .iter()
-        .try_fold(prefix + header_len, |sum, field| {
-            sum.checked_add(u64::try_from(field.bytes()?).ok()?)
-        })
-        .ok_or_else(|| format("the header describes more bytes than any file holds".to_string()))?;
-    if bytes != expected {
-        return Err(InitialError::Length {
-            path: path.to_path_buf(),
-            bytes,
-            expected,
-        });
-    }
-    Ok((reader, fields))
+    Ok((reader, header.fields))
 }
 
 /// What each field is read as, and the particle count $N$ (the length of `x`).

@@ -1,5 +1,6 @@
 use super::*;
 use crate::scene::Scene;
+use layout::PREAMBLE;
 
 fn sample() -> (SnapshotMeta, Particles) {
     let scene = Scene::seed();
@@ -105,7 +106,7 @@ fn the_alpha_column_round_trips_and_only_when_present() {
     );
     std::fs::write(&path, with_header(&bytes, &short_alpha)).unwrap();
     let err = read(&path).unwrap_err().to_string();
-    assert!(err.contains("record layout"), "{err}");
+    assert!(err.contains("truncated or damaged"), "{err}");
     // A header that announces alpha on a file without the column is short.
     let announced = header(n, scene_field_bytes(meta.scene.len()), true);
     std::fs::write(&path, with_header(&plain, &announced)).unwrap();
@@ -174,7 +175,7 @@ fn hand_damaged_headers_give_errors() {
         (
             "N beyond any file",
             with_header(&good, &header(usize::MAX / 4, scene_bytes, false)),
-            "more than any file can hold",
+            "more bytes than any file holds",
         ),
         (
             "N not a number",
@@ -182,7 +183,7 @@ fn hand_damaged_headers_give_errors() {
                 &good,
                 &header(n, scene_bytes, false).replace("(3600,)", "(36x0,)"),
             ),
-            "no `x` column",
+            "not a Python literal",
         ),
         ("header length past the end", past_end, "runs past the end"),
         (
@@ -198,7 +199,7 @@ fn hand_damaged_headers_give_errors() {
         (
             "header not text",
             [&good[..PREAMBLE], &[0xff, 0xfe], &good[PREAMBLE + 2..]].concat(),
-            "not text",
+            "not a Python literal",
         ),
         (
             "one column shorter",
@@ -210,7 +211,7 @@ fn hand_damaged_headers_give_errors() {
                     1,
                 ),
             ),
-            "record layout",
+            "truncated or damaged",
         ),
         (
             "fortran order",
@@ -218,7 +219,7 @@ fn hand_damaged_headers_give_errors() {
                 &good,
                 &header(n, scene_bytes, false).replace("False", "True"),
             ),
-            "record layout",
+            "Fortran-ordered",
         ),
         (
             "scene size larger than the file",
@@ -238,15 +239,10 @@ fn hand_damaged_headers_give_errors() {
 
 #[test]
 fn foreign_numpy_file_is_refused() {
-    // The exact bytes of `np.save("a.npy", np.arange(10))` (numpy 2.4).
-    let mut header = "{'descr': '<i8', 'fortran_order': False, 'shape': (10,), }".to_string();
-    header.extend(std::iter::repeat_n(' ', 128 - PREAMBLE - header.len() - 1));
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00\x76\x00".to_vec();
-    bytes.extend_from_slice(header.as_bytes());
-    for i in 0..10i64 {
-        bytes.extend_from_slice(&i.to_le_bytes());
-    }
+    // The bytes of `np.save("a.npy", np.arange(10))` (numpy 2.4): an array, no record.
+    let dictionary = "{'descr': '<i8', 'fortran_order': False, 'shape': (10,), }";
+    let data: Vec<u8> = (0..10i64).flat_map(i64::to_le_bytes).collect();
+    let bytes = crate::npy::file(1, dictionary, &data).unwrap();
     assert_eq!(bytes.len(), 208);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("a.npy");
@@ -256,6 +252,16 @@ fn foreign_numpy_file_is_refused() {
         err.contains("a.npy") && err.contains("not an sph1d snapshot"),
         "{err}"
     );
+    // A record of other fields is refused by its layout.
+    let fields = [crate::npy::Field::array(
+        "x",
+        crate::npy::Dtype::Float64,
+        10,
+    )];
+    let dictionary = crate::npy::record_dictionary(&fields, false);
+    std::fs::write(&path, crate::npy::file(1, &dictionary, &[0; 80]).unwrap()).unwrap();
+    let err = read(&path).unwrap_err();
+    assert!(matches!(err, SnapshotError::Layout { .. }), "{err}");
 }
 
 #[test]

@@ -67,42 +67,14 @@ pub enum InitialError {
         /// The I/O error.
         source: std::io::Error,
     },
-    /// The file is not an NPY file of one structured record.
-    #[error("{}: not an NPY file of one record: {reason}", path.display())]
+    /// The file is not an NPY file of one structured record of the dtypes read, or its
+    /// length is not the one its header describes.
+    #[error("{}: not an NPY file of one record: {source}", path.display())]
     Format {
         /// The file.
         path: PathBuf,
         /// What is wrong.
-        reason: String,
-    },
-    /// A field has a dtype (or shape) that is not read.
-    #[error(
-        "{}: field `{field}` has dtype `{dtype}`, which sph1d does not read (it reads \
-         <f8, <u4, <u8, <i8, |u1 and |S<n>, as scalars or one-dimensional arrays, \
-         little-endian, packed)",
-        path.display()
-    )]
-    Dtype {
-        /// The file.
-        path: PathBuf,
-        /// The field.
-        field: String,
-        /// Its dtype as the header writes it.
-        dtype: String,
-    },
-    /// The file's length is not that of its header and one record.
-    #[error(
-        "{}: the file is {}, but its header describes {expected} (truncated or damaged)",
-        path.display(),
-        crate::counted(bytes, "byte")
-    )]
-    Length {
-        /// The file.
-        path: PathBuf,
-        /// Its length.
-        bytes: u64,
-        /// The length its header describes.
-        expected: u64,
+        source: crate::npy::NpyError,
     },
     /// A required column is missing.
     #[error(

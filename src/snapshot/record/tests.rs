@@ -27,30 +27,12 @@ fn dictionary(columns: &[Column], shape: &str) -> String {
     )
 }
 
-/// An NPY file as numpy 1.x and 2.x write it: magic, version, header length (`u16` for
-/// 1.0, `u32` for 2.0 and 3.0), the dictionary padded with spaces so that the data
-/// starts on a 64-byte boundary and ending in a newline, then the record. (For
-/// `state()` this is byte for byte the file numpy 2.4's `np.save` writes.)
+/// An NPY file as numpy writes it ([`crate::npy::file`]) of `dictionary` and the
+/// bytes of `columns`. (For `state()` this is byte for byte the file numpy 2.4's
+/// `np.save` writes.)
 fn npy_with(version: u8, dictionary: &str, columns: &[Column]) -> Vec<u8> {
-    let prefix = if version == 1 { 10 } else { 12 };
-    let mut header = dictionary.to_string();
-    let unpadded = prefix + header.len() + 1;
-    header.extend(std::iter::repeat_n(
-        ' ',
-        unpadded.next_multiple_of(64) - unpadded,
-    ));
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY".to_vec();
-    bytes.extend([version, 0]);
-    match version {
-        1 => bytes.extend((header.len() as u16).to_le_bytes()),
-        _ => bytes.extend((header.len() as u32).to_le_bytes()),
-    }
-    bytes.extend(header.as_bytes());
-    for (_, _, _, data) in columns {
-        bytes.extend(data);
-    }
-    bytes
+    let data: Vec<u8> = columns.iter().flat_map(|c| c.3.clone()).collect();
+    crate::npy::file(version, dictionary, &data).unwrap()
 }
 
 fn npy(columns: &[Column]) -> Vec<u8> {
@@ -255,23 +237,17 @@ fn a_missing_column_is_named_with_the_fields_found() {
     );
 }
 
+/// A field of a dtype not read at all is refused by the format ([`crate::npy`]); a
+/// column of a dtype read, but not a float, is refused here.
 #[test]
-fn a_dtype_not_read_is_named_with_its_field() {
-    for (dtype, shown) in [
-        ("<f4", "`<f4`"),
-        (">f8", "`>f8`"),
-        ("|O", "`|O`"),
-        ("|V8", "`|V8`"),
-        ("<c16", "`<c16`"),
-    ] {
-        let mut columns = state();
-        columns.insert(1, ("extra", dtype, None, vec![0; 8]));
-        let message = refusal(&columns);
-        assert!(
-            message.contains(&format!("field `extra` has dtype {shown}")),
-            "{message}"
-        );
-    }
+fn a_column_of_another_dtype_is_named() {
+    let mut columns = state();
+    columns.insert(1, ("extra", "<f4", None, vec![0; 4]));
+    let message = refusal(&columns);
+    assert!(
+        message.contains("field `extra` has dtype `<f4`"),
+        "{message}"
+    );
     let mut columns = state();
     columns[1].1 = "<u8";
     let message = refusal(&columns);
@@ -279,69 +255,6 @@ fn a_dtype_not_read_is_named_with_its_field() {
         message.contains("column ('v', '<u8', (4,)) must be an <f8 array"),
         "{message}"
     );
-    // A two-dimensional field, a dict-form descr, Fortran order, several records.
-    let text = dictionary(&state(), "()").replace("(4,))]", "(2, 2))]");
-    let message = read_bytes(&npy_with(1, &text, &state()))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        message.contains("field `u` has dtype `<f8, shape (2, 2)`"),
-        "{message}"
-    );
-    for (from, to, said) in [
-        (
-            "[('x'",
-            "{'names': ['x'], 'formats': ['<f8'], 'offsets': [0]}, 'x': [('x'",
-            "keys",
-        ),
-        ("False", "True", "Fortran-ordered"),
-        ("'shape': ()", "'shape': (2,)", "shape () or (1,)"),
-    ] {
-        let text = dictionary(&state(), "()").replacen(from, to, 1);
-        let message = read_bytes(&npy_with(1, &text, &state()))
-            .unwrap_err()
-            .to_string();
-        assert!(message.contains(said), "{message}");
-    }
-    let text = "{'descr': {'names': ['x'], 'formats': ['<f8'], 'offsets': [8]}, \
-                'fortran_order': False, 'shape': (), }";
-    let message = read_bytes(&npy_with(1, text, &state()))
-        .unwrap_err()
-        .to_string();
-    assert!(message.contains("'descr' is {'names'"), "{message}");
-    let text = dictionary(&state(), "()").replace(
-        "(4,)",
-        "((((((((((((((((((4,),),),),),),),),),),),),),),),),),)",
-    );
-    let message = read_bytes(&npy_with(1, &text, &state()))
-        .unwrap_err()
-        .to_string();
-    assert!(message.contains("nested deeper"), "{message}");
-}
-
-#[test]
-fn a_file_of_the_wrong_length_is_refused() {
-    let bytes = npy(&state());
-    for cut in [
-        &bytes[..bytes.len() - 1],
-        &[bytes.as_slice(), &[0]].concat()[..],
-    ] {
-        let message = read_bytes(cut).unwrap_err().to_string();
-        assert!(message.contains("but its header describes"), "{message}");
-        assert!(message.contains("truncated"), "{message}");
-    }
-    let message = read_bytes(&bytes[..50]).unwrap_err().to_string();
-    assert!(message.contains("runs past the end"), "{message}");
-    let message = read_bytes(&bytes[..6]).unwrap_err().to_string();
-    assert!(message.contains("too short"), "{message}");
-    let message = read_bytes(b"PK\x03\x04 not an npy")
-        .unwrap_err()
-        .to_string();
-    assert!(message.contains("no NPY magic"), "{message}");
-    let mut other = bytes.clone();
-    other[6] = 4;
-    let message = read_bytes(&other).unwrap_err().to_string();
-    assert!(message.contains("NPY version 4.0"), "{message}");
 }
 
 #[test]
