@@ -30,6 +30,7 @@ pub mod cli;
 pub mod exact;
 pub mod fnv;
 pub mod gas;
+pub mod initial;
 pub mod lanes;
 pub mod npy;
 pub mod particles;

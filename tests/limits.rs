@@ -75,7 +75,8 @@ fn neighbor_counts_up_to_the_periodic_limit_run() {
 
 /// Mean |rho - rho_exact| over the particles.
 fn l1_density(scene: &Scene, p: &Particles, t: f64) -> f64 {
-    sph1d::exact::diagnostics::compare(scene, p, t, None)
+    sph1d::exact::solution::ExactSolution::of(scene)
+        .and_then(|exact| exact.compare(p, t, None))
         .unwrap()
         .l1
         .rho
@@ -160,7 +161,7 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
     let t_end = scene.t_end;
     assert!(
         t_end
-            <= sph1d::exact::diagnostics::exact_solution(&scene)
+            <= sph1d::exact::solution::ExactSolution::of(&scene)
                 .unwrap()
                 .validity_time()
     );
@@ -202,7 +203,8 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
         "{summary:?}"
     );
     // Much closer to the exact solution than the initial state is.
-    let l1 = sph1d::exact::diagnostics::compare(&scene, p, t_end, None)
+    let l1 = sph1d::exact::solution::ExactSolution::of(&scene)
+        .and_then(|exact| exact.compare(p, t_end, None))
         .unwrap()
         .l1;
     let mut still = Particles::from_scene(&scene);
@@ -215,7 +217,8 @@ fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit
         still.density[i] = state.density;
         still.pressure[i] = state.pressure;
     }
-    let standing = sph1d::exact::diagnostics::compare(&scene, &still, t_end, None)
+    let standing = sph1d::exact::solution::ExactSolution::of(&scene)
+        .and_then(|exact| exact.compare(&still, t_end, None))
         .unwrap()
         .l1;
     println!(

@@ -4,7 +4,7 @@ use crate::common::in_pool;
 
 use std::path::Path;
 
-use sph1d::exact::diagnostics;
+use sph1d::exact::solution::ExactSolution;
 use sph1d::run::{run, snapshot_name, RunOptions, RunSummary};
 use sph1d::scene::{FinderKind, Scene};
 use sph1d::snapshot;
@@ -74,7 +74,10 @@ fn seed_scene_runs_to_the_end_physically() {
     // The L1 norms against the exact solution are in the summary, computed from the
     // final state (the last snapshot); measured 0.0058, 0.014, 0.0065, 0.018.
     let l1 = summary.l1.expect("t_end = 0.1 is within the validity time");
-    let comparison = diagnostics::compare(&scene, p, 0.1, None).unwrap();
+    let comparison = ExactSolution::of(&scene)
+        .unwrap()
+        .compare(p, 0.1, None)
+        .unwrap();
     assert_eq!(comparison.l1, l1);
     assert!(l1.rho > 0.0 && l1.rho < 0.01, "{l1:?}");
     assert!(l1.v > 0.0 && l1.v < 0.03, "{l1:?}");

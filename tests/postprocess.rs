@@ -6,8 +6,9 @@ use std::path::Path;
 
 use clap::Parser;
 use sph1d::cli::{self, Cli};
-use sph1d::exact::diagnostics::{self, Window};
+use sph1d::exact::diagnostics::Window;
 use sph1d::exact::reference;
+use sph1d::exact::solution::ExactSolution;
 use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -168,7 +169,10 @@ fn compare_window_restricts_the_mean() {
     // The same numbers as the library's comparison.
     let scene = Scene::from_toml(&s.meta.scene, "stored").unwrap();
     let window = Some(Window::new(0.2, 0.3).unwrap());
-    let direct = diagnostics::compare(&scene, &s.particles, s.meta.time, window).unwrap();
+    let direct = ExactSolution::of(&scene)
+        .unwrap()
+        .compare(&s.particles, s.meta.time, window)
+        .unwrap();
     assert_eq!(quiet["l1"]["p"].as_f64().unwrap(), direct.l1.p);
 
     let err = sph1d(&["compare", path_str(&snap), "--window", "0.3", "0.2"]).unwrap_err();

@@ -225,7 +225,7 @@ fn npy(path: &std::path::Path, columns: &[(&str, &[f64])]) {
 
 #[test]
 fn a_snapshot_fed_back_as_initial_runs_as_the_restart_from_it() {
-    use sph1d::exact::diagnostics::compare;
+    use sph1d::exact::solution::ExactSolution;
     use sph1d::scene::Scene;
     let dir = tempfile::tempdir().unwrap();
     let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
@@ -283,8 +283,9 @@ fn a_snapshot_fed_back_as_initial_runs_as_the_restart_from_it() {
         read(format!("{c}/snapshot_0001.npy")),
     );
     let sod = Scene::seed();
-    let l1_b = compare(&sod, &end_b.particles, 0.05, None).unwrap().l1;
-    let l1_c = compare(&sod, &end_c.particles, 0.05, None).unwrap().l1;
+    let exact = ExactSolution::of(&sod).unwrap();
+    let l1_b = exact.compare(&end_b.particles, 0.05, None).unwrap().l1;
+    let l1_c = exact.compare(&end_c.particles, 0.05, None).unwrap().l1;
     for (x, y) in [
         (l1_b.rho, l1_c.rho),
         (l1_b.v, l1_c.v),

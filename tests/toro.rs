@@ -6,7 +6,7 @@
 //! eighth of the particles to keep the suite fast. The errors at full resolution are in
 //! docs/accuracy.md.
 
-use sph1d::exact::diagnostics::exact_solution;
+use sph1d::exact::solution::ExactSolution;
 use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -25,7 +25,7 @@ fn toro_tubes_hold_the_exact_solution_to_toros_end_time() {
         let scene = Scene::load(name).unwrap();
         assert_eq!(scene.t_end, t_end, "{name}");
         assert_eq!(scene.gamma, 1.4, "{name}");
-        let validity = exact_solution(&scene).unwrap().validity_time();
+        let validity = ExactSolution::of(&scene).unwrap().validity_time();
         assert!(
             t_end <= validity,
             "{name}: t_end {t_end} > validity {validity}"
@@ -42,7 +42,8 @@ fn toro_tubes_hold_the_exact_solution_to_toros_end_time() {
 
 /// L1 norms (mean over the particles) of density and pressure at `t`.
 fn l1_density_pressure(scene: &Scene, p: &sph1d::particles::Particles, t: f64) -> (f64, f64) {
-    let l1 = sph1d::exact::diagnostics::compare(scene, p, t, None)
+    let l1 = ExactSolution::of(scene)
+        .and_then(|exact| exact.compare(p, t, None))
         .unwrap()
         .l1;
     (l1.rho, l1.p)

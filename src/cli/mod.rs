@@ -348,7 +348,7 @@ pub fn load_scene(name_or_path: &str) -> anyhow::Result<crate::scene::Scene> {
     scene_input(name_or_path)?;
     let scene = crate::scene::Scene::load(name_or_path)?;
     // An `initial` file gives N, and is checked before anything runs.
-    Ok(crate::run::initial::counted(&scene)?)
+    Ok(crate::initial::counted(&scene)?)
 }
 
 /// The message of an error and its causes, `: `-separated, each cause once: a cause

@@ -3,7 +3,7 @@
 //! - `exact SCENE --time T` samples the scene's exact solution (the superposition of
 //!   the periodic tube's two Riemann problems, [`crate::exact::riemann::PeriodicTube`]) on the
 //!   uniform grid $x_j = (j + \tfrac12) L / M$ and writes it as a snapshot-format NPY file
-//!   ([`crate::exact::diagnostics::exact_profile`] says which columns hold what) or as CSV.
+//!   ([`ExactSolution::profile`] says which columns hold what) or as CSV.
 //! - `compare SNAPSHOT` computes the L1 norms of a snapshot against the exact solution at
 //!   its time ([`crate::exact::diagnostics`]), over the scene's `l1_window` unless
 //!   `--window A B` or `--all` says otherwise, prints them with the window and writes
@@ -30,9 +30,10 @@ use serde::Serialize;
 use super::values::{self, whole};
 use super::{BadInput, WriteFailure};
 use crate::atomic;
-use crate::exact::diagnostics::{self, Comparison, DiagnosticsError, Window};
+use crate::exact::diagnostics::{Comparison, DiagnosticsError, Window};
 use crate::exact::reference::compare_with_reference;
-use crate::exact::riemann::{ExactRiemann, RiemannError};
+use crate::exact::riemann::RiemannError;
+use crate::exact::solution::{ExactForm, ExactSolution};
 use crate::particles::Particles;
 use crate::plot::{self, Profile, Units};
 use crate::run::restart;
@@ -135,9 +136,10 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
     if !(time >= 0.0 && time.is_finite()) {
         bail!("--time {time}: must be finite and >= 0");
     }
-    let solution = diagnostics::exact_solution(&scene)?;
-    let profile =
-        diagnostics::exact_profile(&scene, time, args.points as usize).with_context(|| {
+    let solution = ExactSolution::of(&scene)?;
+    let profile = solution
+        .profile(time, args.points as usize)
+        .with_context(|| {
             format!(
                 "cannot give the exact solution of scene `{}` at t = {time}",
                 scene.name
@@ -171,9 +173,8 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
         crate::counted(profile.len(), "point"),
         solution.validity_time()
     );
-    let regions = scene.regions();
-    if let [left, right] = &regions[..] {
-        let interface = ExactRiemann::new(left.state(), right.state(), scene.gamma)?;
+    if let ExactForm::Tube(tube) = &solution.form {
+        let interface = tube.interface();
         crate::say!(
             "  at the interface: p* = {:.6}, u* = {:.6}, rho*L = {:.6}, rho*R = {:.6}",
             interface.star_pressure(),
@@ -283,8 +284,9 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
             (comparison, None, against, None)
         }
         None => {
-            let solution = diagnostics::exact_solution(&scene)?;
-            let comparison = diagnostics::compare(&scene, &snapshot.particles, time, window)
+            let solution = ExactSolution::of(&scene)?;
+            let comparison = solution
+                .compare(&snapshot.particles, time, window)
                 .with_context(|| {
                     format!("cannot compare {} with the exact solution", path.display())
                 })?;
@@ -454,7 +456,9 @@ pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<St
         scene.sph.finder.name(),
         scene.sph.smoothing_scale()
     );
-    let (exact, note) = match diagnostics::exact_profile(&scene, time, EXACT_PLOT_POINTS) {
+    let profile =
+        ExactSolution::of(&scene).and_then(|solution| solution.profile(time, EXACT_PLOT_POINTS));
+    let (exact, note) = match profile {
         Ok(exact) => (Some(exact), String::new()),
         Err(DiagnosticsError::Exact(RiemannError::BeyondValidity { validity_time, .. })) => {
             let _ = write!(

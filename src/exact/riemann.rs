@@ -345,6 +345,11 @@ impl PeriodicTube {
         })
     }
 
+    /// The Riemann problem at the interface $x_0$, left | right.
+    pub fn interface(&self) -> &ExactRiemann {
+        &self.fan_a
+    }
+
     /// Time at which the fans of the two problems first meet (could be f64::INFINITY if they
     /// never do).
     pub fn validity_time(&self) -> f64 {

@@ -88,6 +88,17 @@ impl SimpleWave {
         wave
     }
 
+    /// The wave of a scene's `[wave]` table on its tube.
+    pub fn of_scene(wave: &crate::scene::SoundWave, length: f64, gamma: f64) -> SimpleWave {
+        SimpleWave::new(
+            wave.background(),
+            wave.amplitude,
+            wave.wavelengths,
+            length,
+            gamma,
+        )
+    }
+
     /// $\max_\xi (-s'(\xi))$: sampled on 4096 phases, then refined by golden section.
     fn steepest_compression(&self) -> f64 {
         if self.amplitude == 0.0 {

@@ -44,6 +44,11 @@ pub const MAGIC: &[u8; 6] = b"\x93NUMPY";
 /// Bytes before the header text in version 1.0 (magic, version, `u16` length).
 pub const PREAMBLE_V1: usize = 10;
 
+/// The name of the field that may close a record with the `<u4` CRC-32 of each earlier
+/// field's bytes, in field order: sph1d's snapshots end in one, and its readers check
+/// it wherever they find it.
+pub const CHECKSUM_FIELD: &str = "crc32";
+
 /// The dtypes a field may have: little-endian numbers and byte strings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Dtype {

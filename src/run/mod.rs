@@ -26,7 +26,6 @@
 
 pub mod conservation;
 pub mod folder;
-pub mod initial;
 pub mod interrupt;
 pub mod memory;
 pub mod output;
@@ -37,6 +36,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::atomic;
+use crate::initial::{self, InitialStateError};
 use crate::progress;
 use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
@@ -96,7 +96,7 @@ pub enum RunError {
     InitialState(Instability),
     /// The particles of an `initial` file cannot be read or do not fit the scene.
     #[error(transparent)]
-    InitialFile(Box<initial::InitialStateError>),
+    InitialFile(Box<InitialStateError>),
     /// Not enough memory for the particle count.
     #[error(transparent)]
     Memory(#[from] MemoryError),
@@ -161,8 +161,8 @@ pub fn last_good_name(step: u64) -> String {
     format!("last_good_step_{step:06}.npy")
 }
 
-impl From<initial::InitialStateError> for RunError {
-    fn from(error: initial::InitialStateError) -> Self {
+impl From<InitialStateError> for RunError {
+    fn from(error: InitialStateError) -> Self {
         RunError::InitialFile(Box::new(error))
     }
 }
@@ -204,13 +204,17 @@ impl Default for RunOptions {
 pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     check_output(out)?;
-    let (scene, from_file) = initial::load(scene)?;
-    memory::check(scene.particles, memory::available_bytes())?;
-    let simulation = match from_file {
-        Some(particles) => Simulation::from_state(&scene, particles, 0.0, 0),
-        None => Simulation::new(&scene),
+    // A placed scene is checked before its particles are made, a file's once read.
+    let from_file = scene.initial.is_some();
+    if !from_file {
+        memory::check(scene.particles, memory::available_bytes())?;
     }
-    .map_err(RunError::InitialState)?;
+    let (scene, particles) = initial::load(scene)?;
+    if from_file {
+        memory::check(scene.particles, memory::available_bytes())?;
+    }
+    let simulation =
+        Simulation::from_state(&scene, particles, 0.0, 0).map_err(RunError::InitialState)?;
     let keep = folder::Keep::Nothing;
     let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
     drive(simulation, None, 0, out, options, started)

@@ -8,7 +8,8 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::exact::diagnostics::{self, L1Norms, Window};
+use crate::exact::diagnostics::{L1Norms, Window};
+use crate::exact::solution::ExactSolution;
 use crate::particles::Totals;
 use crate::scene::SmoothingScale;
 use crate::step::{Simulation, StepTimes};
@@ -119,11 +120,12 @@ pub(super) fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
     let window = scene
         .l1_window
         .and_then(|[lower, upper]| Window::new(lower, upper).ok());
-    let (l1, l1_note) =
-        match diagnostics::compare(scene, &simulation.particles, simulation.time, window) {
-            Ok(comparison) => (Some(comparison.l1), scene.l1_note()),
-            Err(error) => (None, Some(format!("no L1 norms: {error}"))),
-        };
+    let compared = ExactSolution::of(scene)
+        .and_then(|exact| exact.compare(&simulation.particles, simulation.time, window));
+    let (l1, l1_note) = match compared {
+        Ok(comparison) => (Some(comparison.l1), scene.l1_note()),
+        Err(error) => (None, Some(format!("no L1 norms: {error}"))),
+    };
     let (initial, finals) = (record.initial, simulation.particles.totals());
     let momentum_scale = finals.momentum_scale.max(initial.momentum_scale);
     let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };

@@ -20,9 +20,6 @@ const U32_FIELD_NAMES: [&str; 2] = ["id", "neighbors"];
 /// Name of the optional column of the viscosity switch's $\alpha_i$.
 pub const ALPHA_FIELD_NAME: &str = "alpha";
 
-/// Name of the last field: the CRC-32 of each other field, in field order.
-pub const CHECKSUM_FIELD_NAME: &str = "crc32";
-
 /// The fields of a record.
 pub(super) fn fields(
     n: usize,
@@ -46,7 +43,7 @@ pub(super) fn fields(
     fields.push(Field::scalar("scene", Dtype::Bytes(scene_bytes)));
     if with_checksums {
         let count = fields.len();
-        fields.push(Field::array(CHECKSUM_FIELD_NAME, Dtype::Unsigned32, count));
+        fields.push(Field::array(npy::CHECKSUM_FIELD, Dtype::Unsigned32, count));
     }
     fields
 }

@@ -30,11 +30,10 @@
 //! ([`SnapshotError::Checksum`] names the first that differs). A file written before
 //! the checksums (no `crc32` field) reads as before, with a warning on stderr.
 //!
-//! The record's fields are in `layout`; this module writes and reads the files, and
-//! `record` reads a starting state from any single-record NPY file ([`read_initial`]).
+//! The record's fields are in `layout`; this module writes and reads the files.
+//! A snapshot is also a starting state ([`crate::initial::file`]).
 
 mod layout;
-mod record;
 
 use std::fs::File;
 use std::io::Read;
@@ -49,9 +48,8 @@ use crate::particles::Particles;
 #[cfg(target_endian = "big")]
 compile_error!("snapshots are written as little-endian memory images");
 
-pub use layout::{file_bytes, ALPHA_FIELD_NAME, CHECKSUM_FIELD_NAME};
+pub use layout::{file_bytes, ALPHA_FIELD_NAME};
 use layout::{header, scene_field_bytes, Layout};
-pub use record::{read_initial, InitialColumns, InitialError, Requirement};
 
 /// Why a snapshot could not be written or read.
 #[derive(Debug, thiserror::Error)]

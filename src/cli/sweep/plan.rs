@@ -12,7 +12,8 @@ use std::sync::{mpsc, Arc};
 
 use serde::{Deserialize, Serialize};
 
-use crate::exact::diagnostics::{self, DiagnosticsError, L1Norms};
+use crate::exact::diagnostics::{DiagnosticsError, L1Norms};
+use crate::exact::solution::ExactSolution;
 use crate::run::{self, RunError, RunSummary};
 use crate::scene::{FinderKind, KernelKind, Scene, SceneError, SmoothingScale};
 use crate::step::stability::Instability;
@@ -304,7 +305,7 @@ impl SweepPlan {
             };
             // No exact solution at all (three regions, a file): the sweep reports cost
             // only, or L1 against a reference.
-            let solution = match diagnostics::exact_solution(&scene) {
+            let solution = match ExactSolution::of(&scene) {
                 Ok(solution) => solution,
                 Err(reason @ DiagnosticsError::NoExact { .. }) => {
                     if !cost_only {

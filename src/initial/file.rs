@@ -2,15 +2,13 @@
 //! one that numpy wrote (`np.save(path, rec)` of a record with fields `x v m u`, each
 //! an `<f8` array of length $N$) or an sph1d snapshot.
 //!
-//! The file is NPY format 1.0, 2.0 or 3.0 (a `u16` header length for 1.0, `u32` for the
-//! others), its header the Python literal of `header`: fields packed in descr order,
-//! shape `()` or `(1,)`, so the file is exactly the header and one record of
-//! $\sum_k s_k c_k$ bytes (item size $s_k$, element count $c_k$). The file's length is
-//! checked against it before any column is read. Columns are then read in file order
+//! The file is NPY format 1.0, 2.0 or 3.0 ([`crate::npy`]): fields packed in descr
+//! order, shape `()` or `(1,)`, its length checked against the header before any
+//! column is read. Columns are then read in file order
 //! into the bytes of their `Vec`s (never a cast of the file's bytes, which need not be
 //! aligned), CRC-32 by CRC-32 when the record ends in a `crc32` field; other fields are
 //! skipped, so a snapshot reads as well. The values are checked last, column by column:
-//! what [`read_initial`] promises.
+//! what [`read`] promises.
 
 mod error;
 
@@ -48,7 +46,7 @@ pub struct InitialColumns {
 const FLOAT_COLUMNS: [&str; 6] = ["x", "v", "m", "u", "h", "alpha"];
 const REQUIRED: usize = 4;
 const ID: &str = "id";
-const CHECKSUM: &str = super::CHECKSUM_FIELD_NAME;
+const CHECKSUM: &str = npy::CHECKSUM_FIELD;
 
 /// What is done with a field's bytes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +77,7 @@ enum Role {
 /// its slots in), which also makes the positions distinct; $m_i > 0$, $u_i \ge 0$,
 /// $h_i > 0$, $\alpha_i \ge 0$; the ids a permutation of $0, \dots, N-1$. Each refusal
 /// ([`InitialError`]) names the column, the slot and the value.
-pub fn read_initial(path: &Path, length: f64) -> Result<InitialColumns, InitialError> {
+pub fn read(path: &Path, length: f64) -> Result<InitialColumns, InitialError> {
     if !(length > 0.0 && length.is_finite()) {
         return Err(InitialError::TubeLength { length });
     }

@@ -54,7 +54,7 @@ fn read_bytes(bytes: &[u8]) -> Result<InitialColumns, InitialError> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("state.npy");
     std::fs::write(&path, bytes).unwrap();
-    read_initial(&path, 1.0)
+    read(&path, 1.0)
 }
 
 /// The message of reading `columns`, which must fail.
@@ -168,7 +168,7 @@ fn a_snapshot_round_trips_bit_for_bit() {
     let path = dir.path().join("snapshot_0001.npy");
     for (shift, with_alpha) in [(0, false), (1234, true)] {
         let particles = seed_snapshot(&path, shift, with_alpha);
-        let read = read_initial(&path, Scene::seed().length).unwrap();
+        let read = read(&path, Scene::seed().length).unwrap();
         assert!(read.checked);
         assert_eq!(bits(&read.position), bits(&particles.position));
         assert_eq!(bits(&read.velocity), bits(&particles.velocity));
@@ -293,7 +293,7 @@ fn positions_must_lie_in_the_tube() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("state.npy");
     std::fs::write(&path, npy(&state())).unwrap();
-    let error = read_initial(&path, 0.5).unwrap_err();
+    let error = read(&path, 0.5).unwrap_err();
     assert!(
         matches!(
             error,
@@ -305,7 +305,7 @@ fn positions_must_lie_in_the_tube() {
         ),
         "{error}"
     );
-    let error = read_initial(&path, f64::NAN).unwrap_err();
+    let error = read(&path, f64::NAN).unwrap_err();
     assert!(error.to_string().contains("tube length NaN"), "{error}");
 }
 

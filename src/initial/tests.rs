@@ -226,6 +226,10 @@ fn a_sound_wave_is_placed_on_its_profile() {
         scene.length,
         scene.gamma,
     );
+    assert_eq!(
+        exact,
+        crate::exact::wave::SimpleWave::of_scene(&wave, scene.length, scene.gamma)
+    );
     for placement in [Placement::EqualMass, Placement::EqualSpacing] {
         scene.placement = placement;
         let p = Particles::from_scene(&scene);

@@ -42,8 +42,9 @@
 //! the sharp lattice's are of the sharp one; where cells are narrow against $R$, $v$ and
 //! $u$ approach the profile's values at $x_i$.
 
-use super::{Lattice, Particles};
+use super::Lattice;
 use crate::gas::FluidState;
+use crate::particles::Particles;
 use crate::scene::{Region, Scene};
 use crate::sph::kernel::CubicSpline;
 

@@ -1,4 +1,4 @@
-//! The refusals of [`super::read_initial`]: each names the file, and the column, slot
+//! The refusals of [`super::read`]: each names the file, and the column, slot
 //! and value where there is one; [`Requirement`] says what a value must be.
 
 use std::fmt;
