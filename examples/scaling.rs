@@ -1,6 +1,6 @@
 //! Prints the scaling table of the `step`, `passes` and `finders` benchmarks from
 //! criterion's results, with the exponent $p$ of a least-squares fit
-//! $t \propto N^p$ per variant ([`sph1d::cli::fit::power_law`]). A developer's tool for
+//! $t \propto N^p$ per variant ([`sph1d::study::fit::power_law`]). A developer's tool for
 //! the benchmarks; users measure the same with `sph1d scaling` (README, "Scaling").
 //!
 //! ```text
@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use sph1d::cli::fit::power_law;
+use sph1d::study::fit::power_law;
 
 /// Median time in nanoseconds of one benchmark.
 fn median_ns(dir: &Path) -> Result<f64> {

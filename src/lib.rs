@@ -43,6 +43,7 @@ pub mod scheme;
 pub mod snapshot;
 pub mod sph;
 pub mod step;
+pub mod study;
 pub mod testing;
 
 /// Smallest number of particles a rayon task handles in the per-particle loops: enough
@@ -57,6 +58,26 @@ pub fn counted(count: impl std::fmt::Display, noun: &str) -> String {
         "1" => format!("1 {noun}"),
         _ => format!("{count} {noun}s"),
     }
+}
+
+/// The message of an error and its causes, `: `-separated, each cause once: a cause
+/// whose text the message already shows (quoting aside) is not repeated. What the
+/// command line prints for an error, and a sweep's `error` column.
+pub fn message_of(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = String::new();
+    let mut next = Some(error);
+    while let Some(cause) = next {
+        next = cause.source();
+        let part = cause.to_string();
+        if text.replace('`', "").contains(&part.replace('`', "")) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
 }
 
 /// Prints a line of results on stdout ([`cli::say`]): a closed pipe (`sph1d ... |

@@ -170,7 +170,7 @@ fn a_sweep_on_a_full_disk_names_each_cause_once() {
     let mount = dir.path().join("mount");
     std::fs::create_dir_all(&mount).unwrap();
     let script = r#"mount -t tmpfs -o size=256k tmpfs "$1" || exit 99
-dd if=/dev/zero of="$1/fill" bs=4096 count=50 2>/dev/null
+dd if=/dev/zero of="$1/fill" bs=4096 count=54 2>/dev/null
 "$2" sweep sod --particles 200,400 --set sph.neighbors=16 --set t_end=0.01 \
   --set snapshot_every=0.01 --jobs 1 --out "$1/s" >/dev/null"#;
     let output = Command::new("unshare")
@@ -428,12 +428,13 @@ fn snapshots_without_checksums_restart_with_a_warning() {
     let out = dir.path().join("run");
     short_run(&out);
     let reference = std::fs::read(out.join("snapshot_0004.npy")).unwrap();
-    // The file as sph1d wrote it before the `crc32` field: its description replaced by
-    // spaces in the header (so the data offset stays), the field's bytes cut off.
+    // The file as sph1d wrote it before the `crc32` and `provenance` fields: their
+    // descriptions replaced by spaces in the header (so the data offset stays), their
+    // bytes cut off.
     let good = std::fs::read(out.join("snapshot_0002.npy")).unwrap();
     let data = data_offset(&good);
     let header = std::str::from_utf8(&good[10..data]).unwrap();
-    let field = ", ('crc32', '<u4', (18,))";
+    let field = ", ('provenance', '|S256'), ('crc32', '<u4', (19,))";
     assert!(header.contains(field), "{header}");
     let old_header = header.replacen(field, "", 1);
     let old_header = format!(
@@ -444,7 +445,7 @@ fn snapshots_without_checksums_restart_with_a_warning() {
     assert_eq!(old_header.len(), header.len());
     let mut old = good[..10].to_vec();
     old.extend_from_slice(old_header.as_bytes());
-    old.extend_from_slice(&good[data..good.len() - 18 * 4]);
+    old.extend_from_slice(&good[data..good.len() - 19 * 4 - sph1d::snapshot::PROVENANCE_BYTES]);
     let from = out.join("snapshot_0002.npy");
     std::fs::write(&from, &old).unwrap();
     let output = sph1d(&["compare", from.to_str().unwrap()]);

@@ -1,6 +1,6 @@
 //! Whole runs: conservation, determinism across threads and finders, the seed scene.
 
-use crate::common::in_pool;
+use crate::common::{in_pool, state_bytes};
 
 use std::path::Path;
 
@@ -45,26 +45,19 @@ fn seed_scene_runs_to_the_end_physically() {
         "{summary:?}"
     );
     assert!(summary.energy_relative_change.abs() < 1e-4, "{summary:?}");
-    // The step loop's time by part: every part was timed, and together they are the
-    // step loop less the step's own overhead.
+    // The step loop's time by part is reported, each part a duration (how much of the
+    // step loop the parts cover is measured by benches/scripts/profile.sh, not here: a
+    // test asserts no wall-clock time).
     let parts = summary.step_seconds;
-    for (name, seconds) in [
-        ("drift", parts.drift),
-        ("smoothing", parts.smoothing),
-        ("density", parts.density),
-        ("forces", parts.forces),
-        ("kick", parts.kick),
+    for seconds in [
+        parts.drift,
+        parts.smoothing,
+        parts.density,
+        parts.forces,
+        parts.kick,
     ] {
-        assert!(seconds > 0.0, "{name}: {parts:?}");
+        assert!(seconds.is_finite() && seconds >= 0.0, "{parts:?}");
     }
-    assert!(
-        parts.total() <= summary.wall_seconds,
-        "{parts:?} {summary:?}"
-    );
-    assert!(
-        parts.total() > 0.5 * summary.wall_seconds,
-        "{parts:?} {summary:?}"
-    );
     // Far from both fans the initial states are untouched.
     for i in 0..p.len() {
         if (p.position[i] - 0.3).abs() < 0.02 {
@@ -88,6 +81,12 @@ fn seed_scene_runs_to_the_end_physically() {
     for (q, value) in [("rho", l1.rho), ("v", l1.v), ("p", l1.p), ("u", l1.u)] {
         assert_eq!(parsed["l1"][q].as_f64(), Some(value), "l1.{q}");
     }
+    for part in ["drift", "smoothing", "density", "forces", "kick"] {
+        assert!(parsed["step_seconds"][part].is_f64(), "step_seconds.{part}");
+    }
+    let made: sph1d::provenance::Provenance =
+        serde_json::from_value(parsed["provenance"].clone()).unwrap();
+    assert_eq!(made, sph1d::provenance::Provenance::of_this_build(2));
     for key in [
         "particles",
         "steps",
@@ -128,8 +127,9 @@ fn energy_drift_shrinks_with_the_courant_number() {
     assert!(drift[1] < 0.5 * drift[0], "{drift:?}");
 }
 
+/// Snapshot `index` in `dir` but for its provenance, which records the thread count.
 fn snapshot_bytes(dir: &Path, index: usize) -> Vec<u8> {
-    std::fs::read(dir.join(snapshot_name(index))).unwrap()
+    state_bytes(&dir.join(snapshot_name(index)))
 }
 
 #[test]
@@ -145,6 +145,11 @@ fn snapshots_are_bitwise_identical_on_one_and_two_threads() {
             snapshot_bytes(two.path(), index),
             "snapshot {index} differs between 1 and 2 threads"
         );
+        let threads = |dir: &Path| {
+            let snapshot = snapshot::read(&dir.join(snapshot_name(index))).unwrap();
+            snapshot.provenance.unwrap().threads
+        };
+        assert_eq!((threads(one.path()), threads(two.path())), (1, 2));
     }
 }
 

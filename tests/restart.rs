@@ -1,7 +1,7 @@
 //! Restart: a run continued from one of its snapshots writes, from then on, the same
 //! bytes as the uninterrupted run; bad restarts give clear errors.
 
-use crate::common::{binary, in_pool};
+use crate::common::{binary, in_pool, state_bytes};
 
 use std::path::Path;
 
@@ -27,6 +27,11 @@ fn scene(t_end: f64) -> Scene {
 
 fn bytes(dir: &Path, name: &str) -> Vec<u8> {
     std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
+}
+
+/// A snapshot's bytes but for its provenance, which records the thread count.
+fn state(dir: &Path, name: &str) -> Vec<u8> {
+    state_bytes(&dir.join(name))
 }
 
 fn changes(t_end: Option<f64>) -> Changes {
@@ -64,7 +69,7 @@ fn restarted_runs_write_the_uninterrupted_bytes() {
     for index in 3..=6 {
         let name = snapshot_name(index);
         assert!(
-            bytes(full.path(), &name) == bytes(other.path(), &name),
+            state(full.path(), &name) == state(other.path(), &name),
             "{name} differs after a restart from snapshot 2"
         );
     }
@@ -136,7 +141,7 @@ fn switch_scenes_restart_bitwise_and_check_their_alpha_column() {
         for index in 3..=6 {
             let name = snapshot_name(index);
             assert!(
-                bytes(full.path(), &name) == bytes(other.path(), &name),
+                state(full.path(), &name) == state(other.path(), &name),
                 "{switch}: {name} differs after a restart from snapshot 2"
             );
         }
@@ -292,7 +297,7 @@ fn equal_spacing_with_the_energy_limit_restarts_bitwise() {
     for index in 3..=4 {
         let name = snapshot_name(index);
         assert!(
-            bytes(full.path(), &name) == bytes(other.path(), &name),
+            state(full.path(), &name) == state(other.path(), &name),
             "{name} differs after a restart from snapshot 2"
         );
     }

@@ -248,7 +248,7 @@ fn a_density_mode_restart_writes_the_uninterrupted_bytes() {
     .unwrap();
     for index in 2..=4 {
         let name = snapshot_name(index);
-        let read = |dir: &std::path::Path| std::fs::read(dir.join(&name)).unwrap();
+        let read = |dir: &std::path::Path| crate::common::state_bytes(&dir.join(&name));
         assert!(
             read(full.path()) == read(other.path()),
             "{name} differs after a restart"

@@ -171,11 +171,12 @@ fn an_interrupt_writes_the_state_and_restarting_from_it_is_bitwise() {
         snapshot_name(2),
         conservation::FILE_NAME.into(),
     ] {
-        assert!(
-            std::fs::read(dir.path().join(&name)).unwrap()
-                == std::fs::read(full.path().join(&name)).unwrap(),
-            "{name} differs"
-        );
+        // Snapshots but for their provenance (the thread count differs).
+        let read = |dir: &std::path::Path| match name.ends_with(".npy") {
+            true => crate::common::state_bytes(&dir.join(&name)),
+            false => std::fs::read(dir.join(&name)).unwrap(),
+        };
+        assert!(read(dir.path()) == read(full.path()), "{name} differs");
     }
 }
 

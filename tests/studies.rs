@@ -3,7 +3,7 @@
 //! the current run or point with what is done written and exit 130 or 143; a rerun of
 //! the sweep does not run its finished runs again.
 
-use crate::common::{binary, sph1d, stderr};
+use crate::common::{binary, sph1d, state_bytes, stderr};
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -125,7 +125,8 @@ fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
     let text = stderr(&output);
     assert_eq!(output.status.code(), Some(0), "{text}");
     assert_eq!(
-        text.matches("finished before: not run again").count(),
+        text.matches("finished before by this build: not run again")
+            .count(),
         6 - not_run,
         "{text}"
     );
@@ -382,6 +383,7 @@ fn jobs_run_combinations_side_by_side_with_the_same_results() {
             "total_wall_seconds",
             "particle_updates_per_second",
             "pareto",
+            "threads",
         ];
         lines
             .map(|line| {
@@ -399,7 +401,7 @@ fn jobs_run_combinations_side_by_side_with_the_same_results() {
         for snapshot in ["snapshot_0000.npy", "snapshot_0001.npy"] {
             let path = |out: &Path| out.join("runs").join(run).join(snapshot);
             assert!(
-                std::fs::read(path(&one)).unwrap() == std::fs::read(path(&two)).unwrap(),
+                state_bytes(&path(&one)) == state_bytes(&path(&two)),
                 "runs/{run}/{snapshot} differs"
             );
         }
@@ -408,4 +410,31 @@ fn jobs_run_combinations_side_by_side_with_the_same_results() {
     assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
     assert!(stderr(&output).contains("--jobs 3"), "{}", stderr(&output));
     assert!(!refused.join("runs").exists());
+}
+
+/// `--rerun` runs the finished runs of a sweep again; without it they are kept.
+#[test]
+fn rerun_runs_the_finished_runs_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("s");
+    let sweep = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "sod",
+            "--particles",
+            "400",
+            "--neighbors",
+            "8",
+            "--t-end",
+            "0.002",
+        ];
+        args.extend(["--out", out.to_str().unwrap()]);
+        args.extend(extra);
+        let output = sph1d(&args);
+        assert!(output.status.success(), "{}", stderr(&output));
+        stderr(&output)
+    };
+    assert!(!sweep(&[]).contains("not run again"));
+    assert!(sweep(&[]).contains("finished before by this build: not run again"));
+    assert!(!sweep(&["--rerun"]).contains("not run again"));
 }

@@ -28,4 +28,5 @@ mod snapshot_format;
 mod stability;
 mod stopping;
 mod studies;
+mod sweeps;
 mod toro;

@@ -3,15 +3,14 @@
 //! Without a subcommand the arguments are those of `run` (clap's
 //! `args_conflicts_with_subcommands`: a first argument that names no subcommand is the
 //! scene), so `sph1d`, `sph1d toro1` and `sph1d --out X` all run. [`mod@run`] is `sph1d
-//! run`, [`postprocess`] holds `exact`, `compare` and `plot`, [`sweep`] runs many
-//! scenes scored against each other (and merges the shards of one spread over
-//! machines), [`scaling`] times the finders and the step against $N$, [`generate`]
-//! writes shell completions and man pages, [`fit`] is the power-law fit behind
-//! scaling exponents and convergence orders, and [`values`] parses option values with
-//! their ranges. Exit codes ([`exit_code`]): 0 success, 1 a run that became unstable or
-//! output that could not be written, 2 bad input.
+//! run`, [`postprocess`] holds `exact`, `compare` and `plot`, [`sweep`] drives a sweep
+//! of many runs scored against each other (and merges the shards of one spread over
+//! machines), [`scaling`] drives the measurement of the finders and the step against
+//! $N$ (both studies are [`crate::study`]'s), [`generate`] writes shell completions and
+//! man pages, and [`values`] parses option values with their ranges. Exit codes
+//! ([`exit_code`]): 0 success, 1 a run that became unstable or output that could not be
+//! written, 2 bad input.
 
-pub mod fit;
 pub mod generate;
 pub mod help;
 pub mod keys;
@@ -354,25 +353,7 @@ pub fn load_scene(name_or_path: &str) -> anyhow::Result<crate::scene::Scene> {
 /// The message of an error and its causes, `: `-separated, each cause once: a cause
 /// whose text the message already shows (quoting aside) is not repeated.
 pub fn message(error: &anyhow::Error) -> String {
-    message_of(error.as_ref())
-}
-
-/// [`message`] of any error: its text, then its sources'.
-pub fn message_of(error: &(dyn std::error::Error + 'static)) -> String {
-    let mut text = String::new();
-    let mut next = Some(error);
-    while let Some(cause) = next {
-        next = cause.source();
-        let part = cause.to_string();
-        if text.replace('`', "").contains(&part.replace('`', "")) {
-            continue;
-        }
-        if !text.is_empty() {
-            text.push_str(": ");
-        }
-        text.push_str(&part);
-    }
-    text
+    crate::message_of(error.as_ref())
 }
 
 /// Runs the parsed command line; a result line that could not be written to standard
@@ -431,6 +412,12 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
     }
     if let Some(stopped) = error.downcast_ref::<Stopped>() {
         return (128 + stopped.signal).clamp(1, 255) as u8;
+    }
+    if error
+        .downcast_ref::<crate::study::shard::ShardError>()
+        .is_some()
+    {
+        return 2;
     }
     if let Some(folder) = error.downcast_ref::<crate::run::folder::FolderError>() {
         return if folder.is_refusal() { 2 } else { 1 };

@@ -39,6 +39,7 @@ use crate::plot::{self, Profile, Units};
 use crate::run::restart;
 use crate::scene::Scene;
 use crate::snapshot::{self, Snapshot, SnapshotMeta};
+use crate::study::table::csv_text;
 
 /// Grid points of the exact line drawn in a figure.
 pub const EXACT_PLOT_POINTS: usize = 4000;
@@ -187,28 +188,21 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The columns `x,rho,v,p,u` of an exact profile as CSV (the `csv` crate's writer),
-/// shortest round-trip decimals.
+/// The columns `x,rho,v,p,u` of an exact profile as CSV ([`csv_text`]), shortest
+/// round-trip decimals.
 fn exact_csv(profile: &Particles) -> String {
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    // Writing into memory cannot fail.
-    let _ = writer.write_record(["x", "rho", "v", "p", "u"]);
+    let mut records = vec![["x", "rho", "v", "p", "u"].map(String::from).to_vec()];
     for i in 0..profile.len() {
-        let _ = writer.write_record(
-            [
-                profile.position[i],
-                profile.density[i],
-                profile.velocity[i],
-                profile.pressure[i],
-                profile.specific_energy[i],
-            ]
-            .map(|value| value.to_string()),
-        );
+        let values = [
+            profile.position[i],
+            profile.density[i],
+            profile.velocity[i],
+            profile.pressure[i],
+            profile.specific_energy[i],
+        ];
+        records.push(values.map(|value| value.to_string()).to_vec());
     }
-    writer
-        .into_inner()
-        .map(|bytes| String::from_utf8_lossy(&bytes).into_owned())
-        .unwrap_or_default()
+    csv_text(&records)
 }
 
 /// A snapshot and the scene it was run from.
@@ -380,8 +374,8 @@ pub fn run_snapshots(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         let number = path
             .file_name()
             .and_then(|name| name.to_str())
-            .and_then(|name| name.strip_prefix("snapshot_")?.strip_suffix(".npy"))
-            .and_then(|digits| digits.parse::<u64>().ok());
+            .and_then(|name| name.strip_suffix(".npy"))
+            .and_then(crate::run::snapshot_number);
         if let Some(number) = number {
             numbered.push((number, path));
         }

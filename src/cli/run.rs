@@ -14,6 +14,7 @@ use clap::Args;
 use super::values::{self, whole, MAX_STEPS};
 use crate::run::{self, restart, RunSummary};
 use crate::scene::{FinderKind, Scene, SceneError};
+use crate::study::scaling::sort_step_seconds;
 
 /// Options of `sph1d run` (also taken by `sph1d` without a subcommand).
 #[derive(Debug, Default, Args)]
@@ -108,21 +109,8 @@ impl RunArgs {
     }
 }
 
-/// Seconds per $N^2 \log_2 N$ and thread of one step with the sort finder, measured
-/// on the 2-core development machine (shared, 2 threads, k = 64, the seed scene):
-/// N = 5 000, 10 000, 20 000 took 0.87, 3.5 and 18 s per step, so
-/// $6 \times 10^{-9}$ s $\times N^2 \log_2 N$ / threads is about right (within a
-/// factor of 2; 1 thread at N = 10 000 took 4.4 s).
-pub const SORT_SECONDS_PER_PAIR_LOG: f64 = 6e-9;
-
 /// Above this estimated time per step, a run with the sort finder says so first.
 pub const SLOW_STEP_SECONDS: f64 = 60.0;
-
-/// The estimated wall time of one step of the O(N² log N) sort finder.
-pub fn sort_step_seconds(particles: usize, threads: usize) -> f64 {
-    let n = particles as f64;
-    SORT_SECONDS_PER_PAIR_LOG * n * n * n.max(2.0).log2() / threads.max(1) as f64
-}
 
 /// A warning for a run with the sort finder that would take more than
 /// [`SLOW_STEP_SECONDS`] per step, or nothing.
@@ -204,7 +192,7 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
         summary.particles,
         summary.smoothing,
         summary.finder,
-        crate::counted(summary.threads, "thread"),
+        crate::counted(summary.provenance.threads, "thread"),
         summary.time,
         crate::counted(summary.steps, "step")
     );
@@ -269,9 +257,6 @@ mod tests {
         assert_eq!(slow_finder_note(&scene, 2), None);
         scene.sph.finder = FinderKind::Sort;
         assert_eq!(slow_finder_note(&scene, 2), None);
-        // The measured point: N = 20 000 on 2 threads, 18 s per step.
-        let estimate = sort_step_seconds(20_000, 2);
-        assert!((9.0..36.0).contains(&estimate), "{estimate}");
         scene.particles = 1_000_000;
         let note = slow_finder_note(&scene, 2).unwrap();
         assert!(

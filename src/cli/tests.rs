@@ -35,7 +35,7 @@ fn a_summary_that_cannot_be_written_gives_its_cause() {
         }),
     };
     assert_eq!(
-        message_of(&error),
+        crate::message_of(&error),
         format!(
             "output folder out: cannot write summary.json: cannot write `out/summary.json`: {}",
             std::io::Error::from_raw_os_error(28)

@@ -8,7 +8,7 @@
 //! line's $x$ range; the legend, in a column beside the plot so that it covers no data,
 //! has the line's name (which the caller gives the exponent) and an entry for the
 //! dashed fits. The fit is an input: this module draws what it is given and computes
-//! nothing (the fit is [`crate::cli::fit`]'s). Axes are the axes of [`super::axes`],
+//! nothing (the fit is [`crate::study::fit`]'s). Axes are the axes of [`super::axes`],
 //! logarithmic (the x axis linear where the panel says so); points that cannot go on
 //! the axes are skipped.
 

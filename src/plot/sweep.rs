@@ -2,7 +2,7 @@
 //! one colour and marker per series, the Pareto front joined, ringed and labelled.
 //!
 //! The front is an input: this module draws the front that `sph1d sweep` computes
-//! ([`crate::cli::sweep`]) and imports nothing from it. The axes are the log axes of
+//! ([`crate::study`]) and imports nothing from it. The axes are the log axes of
 //! [`super::axes`]; the legend is a column beside the plot; the front's labels are
 //! placed by `annotate_front` at the first candidate spot clear of other labels and,
 //! if possible, of markers.
@@ -32,7 +32,7 @@ const FRONT_RING: u32 = 14;
 /// wall-clock time, with the Pareto front `front` marked.
 ///
 /// `front` holds the indices `(series, point)` of the front's points, as the caller
-/// computed them (`sph1d sweep` does, [`crate::cli::sweep::pareto_front`]); they are
+/// computed them (`sph1d sweep` does, [`crate::study::pareto::pareto_front`]); they are
 /// drawn in order of wall time whatever their order here. Each series gets its own
 /// colour and marker and a legend entry (the legend sits beside the plot, so it never
 /// covers data). The front is joined by a bold dashed line, its points are ringed and

@@ -194,14 +194,6 @@ enum Kind {
     Temporary,
 }
 
-/// The number of `snapshot_NNNN` (at least four digits), or `None`.
-fn snapshot_number(stem: &str) -> Option<usize> {
-    let digits = stem.strip_prefix("snapshot_")?;
-    (digits.len() >= 4 && digits.bytes().all(|b| b.is_ascii_digit()))
-        .then(|| digits.parse().ok())
-        .flatten()
-}
-
 /// Whether `stem` is `last_good_step_NNNNNN` or `interrupted_step_NNNNNN` (at least six
 /// digits): a state written when a run stopped early, handled alike.
 fn is_last_good(stem: &str) -> bool {
@@ -239,7 +231,7 @@ fn kind(name: &str) -> Option<Kind> {
     } else {
         return None;
     };
-    match (snapshot_number(stem), is_last_good(stem), product) {
+    match (super::snapshot_number(stem), is_last_good(stem), product) {
         (Some(number), _, false) => Some(Kind::Snapshot(number)),
         (Some(number), _, true) => Some(Kind::SnapshotProduct(number)),
         (None, true, false) => Some(Kind::LastGood),

@@ -142,6 +142,15 @@ pub fn snapshot_name(index: usize) -> String {
     format!("snapshot_{index:04}.npy")
 }
 
+/// The number of the file stem `snapshot_NNNN` (at least four digits, as
+/// [`snapshot_name`] writes them), or `None`: the one reading of a snapshot's name.
+pub fn snapshot_number(stem: &str) -> Option<usize> {
+    let digits = stem.strip_prefix("snapshot_")?;
+    (digits.len() >= 4 && digits.bytes().all(|b| b.is_ascii_digit()))
+        .then(|| digits.parse().ok())
+        .flatten()
+}
+
 /// The number of the first snapshot after `time`: the smallest $i \ge 1$ with
 /// $i \cdot$ `snapshot_every` $>$ `time`. Snapshot times are stored exactly as computed,
 /// $i \cdot$ `snapshot_every`, so a restart from snapshot $i$ goes on with $i + 1$.

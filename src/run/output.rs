@@ -21,6 +21,7 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crate::particles::Particles;
+use crate::provenance::Provenance;
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
 
 /// Largest particle count whose snapshots are written from a copy in the background.
@@ -49,7 +50,8 @@ pub struct SnapshotWriter {
 
 impl SnapshotWriter {
     /// Starts writing `particles` with `meta` to `path` in the background, after the
-    /// previous write has finished.
+    /// previous write has finished. The snapshot records the provenance of the caller's
+    /// pool, the run's, not the writer thread's.
     pub fn submit(
         &mut self,
         path: PathBuf,
@@ -58,8 +60,9 @@ impl SnapshotWriter {
     ) -> Result<(), SnapshotError> {
         let clock = Instant::now();
         self.wait()?;
+        let provenance = Provenance::current();
         if particles.len() > BACKGROUND_LIMIT {
-            let result = snapshot::write(&path, &meta, particles);
+            let result = snapshot::write_with_provenance(&path, &meta, &provenance, particles);
             let seconds = clock.elapsed().as_secs_f64();
             self.write_seconds += seconds;
             self.wait_seconds += seconds;
@@ -70,7 +73,7 @@ impl SnapshotWriter {
         copy_state(particles, &mut copy);
         self.pending = Some(std::thread::spawn(move || {
             let clock = Instant::now();
-            let result = snapshot::write(&path, &meta, &copy);
+            let result = snapshot::write_with_provenance(&path, &meta, &provenance, &copy);
             Written {
                 particles: copy,
                 result,

@@ -279,7 +279,9 @@ impl Expected {
 /// applied to the recorded scene (the end time must lie after the snapshot's time, the
 /// step limit above its step).
 pub fn load(path: &Path, changes: &Changes) -> Result<Simulation, RestartError> {
-    let Snapshot { meta, particles } = snapshot::read(path)?;
+    let Snapshot {
+        meta, particles, ..
+    } = snapshot::read(path)?;
     let state = |reason: RestartRefusal| RestartError::State {
         path: path.to_path_buf(),
         reason,

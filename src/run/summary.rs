@@ -1,4 +1,5 @@
-//! What a finished run reports, `summary.json`: the scene and settings, steps and
+//! What a finished run reports, `summary.json`: the scene and settings, the build and
+//! thread count that ran it ([`Provenance`]), steps and
 //! timings (particle updates per second $= N \times$ steps / step-loop wall time), the
 //! relative change of total energy and momentum, and the L1 norms against the exact
 //! solution over the scene's window where it exists.
@@ -11,6 +12,7 @@ use serde::Serialize;
 use crate::exact::diagnostics::{L1Norms, Window};
 use crate::exact::solution::ExactSolution;
 use crate::particles::Totals;
+use crate::provenance::Provenance;
 use crate::scene::SmoothingScale;
 use crate::step::{Simulation, StepTimes};
 
@@ -27,8 +29,8 @@ pub struct RunSummary {
     pub smoothing: SmoothingScale,
     /// Neighbour finder.
     pub finder: String,
-    /// Worker threads.
-    pub threads: usize,
+    /// The build that ran it and its worker threads.
+    pub provenance: Provenance,
     /// Steps taken.
     pub steps: u64,
     /// Final simulation time.
@@ -136,7 +138,7 @@ pub(super) fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
         particles: n,
         smoothing: scene.sph.smoothing_scale(),
         finder: scene.sph.finder.name().to_string(),
-        threads: rayon::current_num_threads(),
+        provenance: Provenance::current(),
         steps: simulation.step,
         time: simulation.time,
         wall_seconds: record.step_seconds,

@@ -54,10 +54,6 @@ pub use settings::{
 };
 pub use validate::MAX_NAME_BYTES;
 
-fn is_zero(value: &f64) -> bool {
-    *value == 0.0
-}
-
 fn is_zero_count(value: &usize) -> bool {
     *value == 0
 }
@@ -102,19 +98,18 @@ pub struct Scene {
     /// Total particle count $N$; with `initial`, the file's (0 until it is read).
     #[serde(default, skip_serializing_if = "is_zero_count")]
     pub particles: usize,
-    /// How the particles are split between the sides and what they weigh. Written out
-    /// only when not the default, so an equal-mass scene serialises as before.
-    #[serde(default, skip_serializing_if = "Placement::is_default")]
+    /// How the particles are split between the sides and what they weigh.
+    #[serde(default)]
     pub placement: Placement,
     /// Where both interfaces ($x_0$ and $0 \equiv L$) fall in the particle lattice: a
     /// fraction $\varphi \in [0, 1)$ into a particle's cell ([`crate::particles`]). 0
-    /// (default) puts them between two cells. Written out only when not 0.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    /// (default) puts them between two cells.
+    #[serde(default)]
     pub interface_phase: f64,
     /// A smoothed start: the width $w$ of both jumps, in left spacings $\Delta x_L$ (each
     /// spans $x_c \pm w \Delta x_L$, [`crate::particles`]). 0 (default) is the sharp
-    /// start. Written out only when not 0.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    /// start.
+    #[serde(default)]
     pub interface_width: f64,
     /// Adiabatic index $\gamma$.
     #[serde(default = "default_gamma")]
@@ -414,11 +409,12 @@ mod tests {
         let (total_left, total_right) = scene.part_masses();
         assert!((m_left * 1800.0 - total_left).abs() < 1e-15);
         assert!((m_right * 1800.0 - total_right).abs() < 1e-15);
-        // Written out when not the default, and read back.
+        // Written out, the default too, and read back.
         assert!(scene.to_toml().contains("placement = \"equal-spacing\""));
         assert_eq!(Scene::from_toml(&scene.to_toml(), "t").unwrap(), scene);
-        // The default is not written, so equal-mass scenes serialise as before.
-        assert!(!Scene::seed().to_toml().contains("placement"));
+        assert!(Scene::seed()
+            .to_toml()
+            .contains("placement = \"equal-mass\""));
         let err = Scene::seed()
             .with_overrides(&["placement=equal-volume"])
             .unwrap_err()
@@ -430,10 +426,10 @@ mod tests {
     }
 
     #[test]
-    fn density_smoothing_is_a_scene_key_written_only_when_asked_for() {
+    fn density_smoothing_is_a_scene_key_written_with_its_default() {
         let seed = Scene::seed();
         let text = seed.to_toml();
-        assert!(!text.contains("smoothing") && !text.lines().any(|l| l.starts_with("eta")));
+        assert!(text.contains("smoothing = \"neighbors\"") && text.contains("\neta = 1.2"));
         let scene = seed
             .with_overrides(&["sph.smoothing=density", "sph.eta=1.5"])
             .unwrap();
@@ -455,8 +451,8 @@ mod tests {
     }
 
     #[test]
-    fn interface_phase_is_a_checked_key_written_only_when_not_zero() {
-        assert!(!Scene::seed().to_toml().contains("interface_phase"));
+    fn interface_phase_is_a_checked_key_written_with_its_default() {
+        assert!(Scene::seed().to_toml().contains("interface_phase = 0.0"));
         let scene = Scene::seed()
             .with_overrides(&["interface_phase=0.25"])
             .unwrap();
@@ -487,7 +483,7 @@ mod tests {
     #[test]
     fn interface_width_is_checked_against_the_room_between_the_interfaces() {
         let matched = Scene::load("sod-matched").unwrap();
-        assert!(!matched.to_toml().contains("interface_width"));
+        assert!(matched.to_toml().contains("interface_width = 0.0"));
         // x0 = 1 and L - x0 = 1 hold two jumps of 2 R = 2 w / 6400 each up to w = 3200.
         for good in ["1", "1.5", "1e-6", "3200"] {
             let scene = matched
@@ -525,9 +521,9 @@ mod tests {
         let regions = Scene::load("blast-waves").unwrap().to_toml();
         for text in [
             file.to_string(),
-            format!("interface_width = 1.0\n{wave}"),
-            format!("interface_width = 1.0\n{regions}"),
-            format!("interface_width = nan\n{wave}"),
+            wave.replace("interface_width = 0.0\n", "interface_width = 1.0\n"),
+            regions.replace("interface_width = 0.0\n", "interface_width = 1.0\n"),
+            wave.replace("interface_width = 0.0\n", "interface_width = nan\n"),
         ] {
             match Scene::from_toml(&text, "t") {
                 Err(SceneError::Invalid { key, expected, .. }) => {

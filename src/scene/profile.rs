@@ -512,7 +512,9 @@ pressure = 100.0
         let (key, _, _) = refusal(&seed.replace("interface = 0.5\n", ""));
         assert_eq!(key, "interface");
         let wave = Scene::load("sound-wave").unwrap().to_toml();
-        let (key, _, _) = refusal(&wave.replace("name = ", "interface_phase = 0.5\nname = "));
+        assert!(wave.contains("interface_phase = 0.0\n"), "{wave}");
+        let (key, _, _) =
+            refusal(&wave.replace("interface_phase = 0.0\n", "interface_phase = 0.5\n"));
         assert_eq!(key, "interface_phase");
         let (key, _, _) = refusal(&wave.replace("particles = 800\n", ""));
         assert_eq!(key, "particles");

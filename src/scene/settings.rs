@@ -123,10 +123,6 @@ impl Placement {
             Placement::EqualSpacing => "equal-spacing",
         }
     }
-
-    pub(super) fn is_default(&self) -> bool {
-        *self == Placement::default()
-    }
 }
 /// How the smoothing lengths are set.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -213,112 +209,43 @@ pub struct SphSettings {
     /// Constant viscosity, or the Morris & Monaghan or Cullen & Dehnen switch (which use
     /// `alpha_min`, `alpha_max` and `alpha_decay` in place of `alpha`, and scale `beta`
     /// with it).
-    #[serde(skip_serializing_if = "is_default::viscosity")]
     pub viscosity: ViscosityKind,
     /// Floor $\alpha_{\min}$ of the viscosity switch.
-    #[serde(skip_serializing_if = "is_default::alpha_min")]
     pub alpha_min: f64,
     /// Ceiling $\alpha_{\max}$ of the viscosity switch.
-    #[serde(skip_serializing_if = "is_default::alpha_max")]
     pub alpha_max: f64,
     /// $\ell$ in the switch's decay time $\tau = h / (\ell c)$.
-    #[serde(skip_serializing_if = "is_default::alpha_decay")]
     pub alpha_decay: f64,
     /// Price (2008) artificial conductivity on or off.
-    #[serde(skip_serializing_if = "is_default::conductivity")]
     pub conductivity: bool,
     /// Conductivity coefficient $\alpha_u$.
-    #[serde(skip_serializing_if = "is_default::alpha_u")]
     pub alpha_u: f64,
     /// The conductivity's signal velocity: from the pressure jump (default) or from
     /// approaching pairs.
-    #[serde(skip_serializing_if = "is_default::conductivity_signal")]
     pub conductivity_signal: ConductivitySignal,
     /// Energy limit on the time step, $\Delta t \le C_u\, u_i / |\dot u_i|$
     /// ([`crate::step`]); 0 (default) turns it off.
-    #[serde(skip_serializing_if = "is_default::energy_cfl")]
     pub energy_cfl: f64,
     /// Force limit on the time step, $\Delta t \le C_a \sqrt{h_i / |a_i|}$; 0 (default)
     /// turns it off.
-    #[serde(skip_serializing_if = "is_default::force_cfl")]
     pub force_cfl: f64,
     /// Smoothing lengths from the neighbour count, or from the density.
-    #[serde(skip_serializing_if = "is_default::smoothing")]
     pub smoothing: SmoothingKind,
     /// $\eta$ of $h = \eta m/\rho$ (`smoothing = "density"`): the support reaches $2\eta$
     /// particle spacings each way.
-    #[serde(skip_serializing_if = "is_default::eta")]
     pub eta: f64,
     /// Relative residual at which the solve for $h = \eta m/\rho$ stops
     /// ([`crate::sph::smoothing`]): where a smooth flow's density differences between
     /// neighbours fall towards it, it is the error's floor (docs/accuracy.md).
-    #[serde(skip_serializing_if = "is_default::smoothing_tolerance")]
     pub smoothing_tolerance: f64,
     /// Viscosity on velocities reconstructed to each pair's midpoint with a slope
     /// limiter, or not (default).
-    #[serde(skip_serializing_if = "is_default::reconstruction")]
     pub reconstruction: ReconstructionKind,
     /// Rosswog's $\eta_c$: pairs closer than $\eta_c \max(h_i, h_j)$ have the
     /// reconstruction faded out; 0 (default) turns it off.
-    #[serde(skip_serializing_if = "is_default::reconstruction_eta_crit")]
     pub reconstruction_eta_crit: f64,
     /// Rosswog's $\eta_f$, the width of that fade in units of $h$.
-    #[serde(skip_serializing_if = "is_default::reconstruction_eta_fold")]
     pub reconstruction_eta_fold: f64,
-}
-
-/// The dissipation options are written out only when they differ from their defaults,
-/// so a scene that does not use them serialises (and is stored in snapshots) as before.
-mod is_default {
-    use super::{
-        ConductivitySignal, ReconstructionKind, SmoothingKind, SphSettings, ViscosityKind,
-    };
-
-    pub fn viscosity(value: &ViscosityKind) -> bool {
-        *value == SphSettings::default().viscosity
-    }
-    pub fn alpha_min(value: &f64) -> bool {
-        *value == SphSettings::default().alpha_min
-    }
-    pub fn alpha_max(value: &f64) -> bool {
-        *value == SphSettings::default().alpha_max
-    }
-    pub fn alpha_decay(value: &f64) -> bool {
-        *value == SphSettings::default().alpha_decay
-    }
-    pub fn conductivity(value: &bool) -> bool {
-        *value == SphSettings::default().conductivity
-    }
-    pub fn alpha_u(value: &f64) -> bool {
-        *value == SphSettings::default().alpha_u
-    }
-    pub fn conductivity_signal(value: &ConductivitySignal) -> bool {
-        *value == SphSettings::default().conductivity_signal
-    }
-    pub fn energy_cfl(value: &f64) -> bool {
-        *value == SphSettings::default().energy_cfl
-    }
-    pub fn force_cfl(value: &f64) -> bool {
-        *value == SphSettings::default().force_cfl
-    }
-    pub fn smoothing(value: &SmoothingKind) -> bool {
-        *value == SphSettings::default().smoothing
-    }
-    pub fn eta(value: &f64) -> bool {
-        *value == SphSettings::default().eta
-    }
-    pub fn smoothing_tolerance(value: &f64) -> bool {
-        *value == SphSettings::default().smoothing_tolerance
-    }
-    pub fn reconstruction(value: &ReconstructionKind) -> bool {
-        *value == SphSettings::default().reconstruction
-    }
-    pub fn reconstruction_eta_crit(value: &f64) -> bool {
-        *value == SphSettings::default().reconstruction_eta_crit
-    }
-    pub fn reconstruction_eta_fold(value: &f64) -> bool {
-        *value == SphSettings::default().reconstruction_eta_fold
-    }
 }
 
 impl SphSettings {

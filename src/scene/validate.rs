@@ -206,8 +206,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_smoothing_tolerance_is_checked_and_written_only_when_set() {
-        assert!(!Scene::seed().to_toml().contains("smoothing_tolerance"));
+    fn the_smoothing_tolerance_is_checked_and_written_with_its_default() {
+        let seed = Scene::seed().to_toml();
+        assert!(
+            seed.lines()
+                .any(|l| l.starts_with("smoothing_tolerance = ")),
+            "{seed}"
+        );
         let tight = Scene::seed()
             .with_overrides(&["sph.smoothing_tolerance=1e-13"])
             .unwrap();

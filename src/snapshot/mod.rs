@@ -9,9 +9,12 @@
 //!   per-particle viscosity coefficient $\alpha_i$) only when the scene uses a viscosity
 //!   switch, so a scene without one writes exactly the layout it always had;
 //! - `<u4` arrays of length $N$: `id neighbors`;
-//! - `scene`: the scene's TOML text as bytes (`|S<n>`), so a snapshot is self-contained;
-//! - `crc32` (`<u4` array of $K$): the CRC-32 of each field above, in order ($K = 18$,
-//!   19 with `alpha`). numpy refuses extra keys in the header dictionary, so the
+//! - `scene`: the scene's TOML text as bytes (`|S<n>`), every key written, defaults
+//!   included, so a snapshot alone reproduces its run;
+//! - `provenance`: the JSON of what wrote it ([`Provenance`]: version, commit, lane
+//!   form, thread count), NUL-padded to [`PROVENANCE_BYTES`] (`|S256`);
+//! - `crc32` (`<u4` array of $K$): the CRC-32 of each field above, in order ($K = 19$,
+//!   20 with `alpha`). numpy refuses extra keys in the header dictionary, so the
 //!   checksums are a field: numpy still loads and re-saves the file byte for byte.
 //!
 //! Every `f8` column starts on an 8-byte boundary, so the columns are written through
@@ -28,7 +31,8 @@
 //! header and file length ([`crate::npy::open`], any NPY version) and the field set
 //! (any layout) before reading any column, then every field against its CRC-32
 //! ([`SnapshotError::Checksum`] names the first that differs). A file written before
-//! the checksums (no `crc32` field) reads as before, with a warning on stderr.
+//! the checksums (no `crc32` field), or before the provenance, reads as before, with a
+//! warning on stderr for the missing checksums.
 //!
 //! The record's fields are in `layout`; this module writes and reads the files.
 //! A snapshot is also a starting state ([`crate::initial::file`]).
@@ -44,12 +48,14 @@ use memmap2::{MmapMut, MmapOptions};
 use crate::atomic::{AtomicFile, AtomicWriteError, DestinationError};
 use crate::npy::{self, NpyError};
 use crate::particles::Particles;
+use crate::provenance::Provenance;
 
 #[cfg(target_endian = "big")]
 compile_error!("snapshots are written as little-endian memory images");
 
 pub use layout::{file_bytes, ALPHA_FIELD_NAME};
-use layout::{header, scene_field_bytes, Layout};
+use layout::{scene_field_bytes, Layout};
+pub use layout::{PROVENANCE_BYTES, PROVENANCE_FIELD_NAME};
 
 /// Why a snapshot could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -129,6 +135,26 @@ pub enum SnapshotError {
         /// The particles.
         particles: usize,
     },
+    /// The provenance to write does not fit its field.
+    #[error(
+        "{}: the provenance text of {bytes} bytes does not fit the {PROVENANCE_BYTES} of \
+         its field",
+        path.display()
+    )]
+    ProvenanceLength {
+        /// The snapshot that was to be written.
+        path: PathBuf,
+        /// The length of the provenance's JSON text.
+        bytes: usize,
+    },
+    /// The `provenance` field is not the JSON of a provenance.
+    #[error("{}: not an sph1d snapshot: the provenance is not readable: {source}", path.display())]
+    Provenance {
+        /// The file concerned.
+        path: PathBuf,
+        /// What the JSON reader says.
+        source: serde_json::Error,
+    },
     /// The `scene` field is not UTF-8 text.
     #[error("{}: not an sph1d snapshot: the scene text is not UTF-8", path.display())]
     SceneText {
@@ -152,11 +178,14 @@ pub struct SnapshotMeta {
     pub scene: String,
 }
 
-/// A snapshot read back: its run-level values and the particle state.
+/// A snapshot read back: its run-level values, what wrote it and the particle state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {
     /// Run-level values.
     pub meta: SnapshotMeta,
+    /// The build and thread count that wrote it; `None` for a snapshot written before
+    /// snapshots recorded them.
+    pub provenance: Option<Provenance>,
     /// Every particle field.
     pub particles: Particles,
 }
@@ -226,18 +255,34 @@ fn reserve_space(file: &File, bytes: u64) -> std::io::Result<()> {
 /// (its target is replaced); a folder, device, FIFO or socket is refused
 /// ([`crate::atomic::destination`]). On every error the temporary file is removed and an
 /// earlier file at `path` is left as it was.
+///
+/// The `provenance` field records this build and the thread count of the calling
+/// thread's rayon pool ([`Provenance::current`]); [`write_with_provenance`] takes it
+/// given, for a writer thread outside the run's pool.
 pub fn write(
     path: &Path,
     meta: &SnapshotMeta,
     particles: &Particles,
 ) -> Result<usize, SnapshotError> {
-    write_reserving(path, meta, particles, reserve_space)
+    write_reserving(path, meta, &Provenance::current(), particles, reserve_space)
 }
 
-/// [`write`] with the space reservation given, so tests can make it fail.
+/// [`write`] with the `provenance` to record.
+pub fn write_with_provenance(
+    path: &Path,
+    meta: &SnapshotMeta,
+    provenance: &Provenance,
+    particles: &Particles,
+) -> Result<usize, SnapshotError> {
+    write_reserving(path, meta, provenance, particles, reserve_space)
+}
+
+/// [`write_with_provenance`] with the space reservation given, so tests can make it
+/// fail.
 fn write_reserving(
     path: &Path,
     meta: &SnapshotMeta,
+    provenance: &Provenance,
     particles: &Particles,
     reserve: impl FnOnce(&File, u64) -> std::io::Result<()>,
 ) -> Result<usize, SnapshotError> {
@@ -251,11 +296,21 @@ fn write_reserving(
             particles: n,
         });
     }
+    // Serialising a struct of strings and a number cannot fail.
+    let mut made = serde_json::to_string(provenance)
+        .unwrap_or_default()
+        .into_bytes();
+    if made.len() > PROVENANCE_BYTES {
+        return Err(SnapshotError::ProvenanceLength {
+            path: path.to_path_buf(),
+            bytes: made.len(),
+        });
+    }
+    made.resize(PROVENANCE_BYTES, 0);
     let mut out = AtomicFile::create(path)?;
     let path = &out.path().to_path_buf();
-    let scene_bytes = scene_field_bytes(meta.scene.len());
-    let header = header(n, scene_bytes, with_alpha);
-    let total = file_bytes(n, meta.scene.len(), with_alpha);
+    let layout = Layout::today(n, scene_field_bytes(meta.scene.len()), with_alpha);
+    let (scene_bytes, header, total) = (layout.scene_bytes, layout.header(), layout.file_bytes());
     reserve(out.file(), total as u64).map_err(|source| SnapshotError::Reserve {
         path: path.to_path_buf(),
         bytes: total as u64,
@@ -263,7 +318,7 @@ fn write_reserving(
     })?;
     let file = out.file_mut();
     let mut cursor = 0;
-    let mut checksums = Vec::with_capacity(layout::checksummed_field_names(with_alpha).len());
+    let mut checksums = Vec::with_capacity(layout.checksummed_field_names().len());
     // Copies `bytes` into the file; a field's bytes also get their CRC-32.
     let mut put = |bytes: &[u8], field: bool| -> std::io::Result<()> {
         if field {
@@ -292,7 +347,8 @@ fn write_reserving(
         put(bytemuck::cast_slice(&particles.interacting_pairs), true)?;
         let mut scene = meta.scene.as_bytes().to_vec();
         scene.resize(scene_bytes, 0);
-        put(&scene, true)
+        put(&scene, true)?;
+        put(&made, true)
     };
     fill().map_err(io(path, "write"))?;
     write_mapped(file, cursor, bytemuck::cast_slice(&checksums)).map_err(io(path, "write"))?;
@@ -386,6 +442,15 @@ fn scene_text(path: &Path, raw: &[u8]) -> Result<String, SnapshotError> {
         })
 }
 
+/// The provenance of a `provenance` field's bytes (NUL-padded JSON).
+fn provenance_of(path: &Path, raw: &[u8]) -> Result<Provenance, SnapshotError> {
+    let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
+    serde_json::from_slice(&raw[..end]).map_err(|source| SnapshotError::Provenance {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 /// Reads and validates a snapshot.
 pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     let Opened {
@@ -395,6 +460,7 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         n,
         scene_bytes,
         with_alpha,
+        with_provenance,
         with_checksums,
     } = layout;
     // Read in order, straight into the (aligned) columns, so the file's own alignment
@@ -434,10 +500,14 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     }
     let mut scene_raw = vec![0u8; scene_bytes];
     take(&mut scene_raw)?;
+    let mut provenance_raw = vec![0u8; if with_provenance { PROVENANCE_BYTES } else { 0 }];
+    if with_provenance {
+        take(&mut provenance_raw)?;
+    }
     if with_checksums {
         let mut stored = vec![0u8; 4 * computed.len()];
         reader.read_exact(&mut stored).map_err(io(path, "read"))?;
-        let names = layout::checksummed_field_names(with_alpha);
+        let names = layout.checksummed_field_names();
         let mismatch = names
             .iter()
             .zip(&computed)
@@ -460,6 +530,10 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         );
     }
     let scene = scene_text(path, &scene_raw)?;
+    let provenance = match with_provenance {
+        true => Some(provenance_of(path, &provenance_raw)?),
+        false => None,
+    };
     Ok(Snapshot {
         meta: SnapshotMeta {
             time,
@@ -468,6 +542,7 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
             length,
             scene,
         },
+        provenance,
         particles,
     })
 }

@@ -1,6 +1,11 @@
 use super::*;
 use crate::scene::Scene;
-use layout::PREAMBLE;
+use layout::{PREAMBLE, PROVENANCE_BYTES};
+
+/// The header text written today for `n` particles.
+fn header(n: usize, scene_bytes: usize, with_alpha: bool) -> String {
+    Layout::today(n, scene_bytes, with_alpha).header()
+}
 
 fn sample() -> (SnapshotMeta, Particles) {
     let scene = Scene::seed();
@@ -34,8 +39,13 @@ fn round_trip_keeps_every_field() {
     let back = read(&path).unwrap();
     assert_eq!(back.meta, meta);
     assert_eq!(back.particles, particles);
+    assert_eq!(back.provenance, Some(Provenance::current()));
     assert_eq!(read_scene(&path).unwrap(), meta.scene);
     assert_eq!(names(dir.path()), ["snapshot_0001.npy"]);
+    // A provenance given is the one recorded.
+    let made = Provenance::of_this_build(7);
+    write_with_provenance(&path, &meta, &made, &particles).unwrap();
+    assert_eq!(read(&path).unwrap().provenance, Some(made));
 }
 
 /// Columns longer than a map window (64 KiB in the tests) are written through several
@@ -299,7 +309,8 @@ fn a_full_disk_is_an_error_that_keeps_the_old_file() {
     write(&path, &meta, &particles).unwrap();
     let old = std::fs::read(&path).unwrap();
     let full = |_: &File, _: u64| Err(std::io::Error::from_raw_os_error(28));
-    let error = write_reserving(&path, &meta, &particles, full).unwrap_err();
+    let error =
+        write_reserving(&path, &meta, &Provenance::current(), &particles, full).unwrap_err();
     let bytes = file_bytes(particles.len(), meta.scene.len(), false);
     assert!(matches!(error, SnapshotError::Reserve { .. }), "{error}");
     let message = format!("{:#}", anyhow::Error::from(error));
@@ -339,7 +350,8 @@ fn refused_and_failed_writes_leave_no_temporary() {
         std::fs::write(path.join("inside"), "x")?;
         reserve_space(file, bytes)
     };
-    let error = write_reserving(&path, &meta, &particles, racing).unwrap_err();
+    let error =
+        write_reserving(&path, &meta, &Provenance::current(), &particles, racing).unwrap_err();
     assert!(
         matches!(
             error,
@@ -395,12 +407,13 @@ fn field_offsets(
     let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
     let mut offset = PREAMBLE + header_len;
     let mut offsets = Vec::new();
-    for name in layout::checksummed_field_names(with_alpha) {
+    for name in Layout::today(n, scene_bytes, with_alpha).checksummed_field_names() {
         offsets.push((name.clone(), offset));
         offset += match name.as_str() {
             "time" | "step" | "gamma" | "length" => 8,
             "id" | "neighbors" => 4 * n,
             "scene" => scene_bytes,
+            "provenance" => PROVENANCE_BYTES,
             _ => 8 * n,
         };
     }
@@ -419,13 +432,13 @@ fn a_flipped_bit_in_any_field_is_caught_and_named() {
     let good = std::fs::read(&path).unwrap();
     let scene_bytes = scene_field_bytes(meta.scene.len());
     let offsets = field_offsets(&good, n, scene_bytes, true);
-    assert_eq!(offsets.len(), 19);
+    assert_eq!(offsets.len(), 20);
     for (name, offset) in offsets {
         // A bit in the middle of the field (for a scalar, its last byte).
         let mut bytes = good.clone();
         let at = match name.as_str() {
             "time" | "step" | "gamma" | "length" => offset + 7,
-            "scene" => offset + 3,
+            "scene" | "provenance" => offset + 3,
             "id" | "neighbors" => offset + 2 * n + 1,
             _ => offset + 4 * n + 1,
         };
@@ -448,7 +461,7 @@ fn a_flipped_bit_in_any_field_is_caught_and_named() {
     bytes[last] ^= 0x01;
     std::fs::write(&path, &bytes).unwrap();
     let error = read(&path).unwrap_err().to_string();
-    assert!(error.contains("`scene`"), "{error}");
+    assert!(error.contains("`provenance`"), "{error}");
 }
 
 #[test]
@@ -459,9 +472,15 @@ fn snapshots_without_checksums_still_read() {
     write(&path, &meta, &particles).unwrap();
     let good = std::fs::read(&path).unwrap();
     let scene_bytes = scene_field_bytes(meta.scene.len());
-    let checksums = 4 * layout::checksummed_field_names(false).len();
-    let old_header = layout::header_of(particles.len(), scene_bytes, false, false);
-    let mut old = with_header(&good[..good.len() - checksums], &old_header);
+    let today = Layout::today(particles.len(), scene_bytes, false);
+    let checksums = 4 * today.checksummed_field_names().len();
+    let old = Layout {
+        with_provenance: false,
+        with_checksums: false,
+        ..today
+    };
+    let cut = good.len() - checksums - PROVENANCE_BYTES;
+    let mut old = with_header(&good[..cut], &old.header());
     std::fs::write(&path, &old).unwrap();
     let back = read(&path).unwrap();
     assert_eq!(back.meta, meta);
@@ -472,6 +491,47 @@ fn snapshots_without_checksums_still_read() {
     old[PREAMBLE + header_len + 40] ^= 0x10;
     std::fs::write(&path, &old).unwrap();
     assert_ne!(read(&path).unwrap().particles, particles);
+}
+
+/// A snapshot written before the `provenance` field (checksums, no provenance) reads,
+/// with no provenance; one written today records this build.
+#[test]
+fn snapshots_without_provenance_still_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("old.npy");
+    let (meta, particles) = sample();
+    write(&path, &meta, &particles).unwrap();
+    assert_eq!(read(&path).unwrap().provenance, Some(Provenance::current()));
+    let good = std::fs::read(&path).unwrap();
+    let n = particles.len();
+    let scene_bytes = scene_field_bytes(meta.scene.len());
+    let offsets = field_offsets(&good, n, scene_bytes, false);
+    let (at, _) = offsets
+        .iter()
+        .position(|(name, _)| name == "provenance")
+        .map(|k| (offsets[k].1, k))
+        .unwrap();
+    let mut crc = Vec::new();
+    for (k, (name, offset)) in offsets.iter().enumerate() {
+        let end = offsets
+            .get(k + 1)
+            .map_or(good.len() - 4 * offsets.len(), |next| next.1);
+        if name != "provenance" {
+            crc.extend(crc32fast::hash(&good[*offset..end]).to_le_bytes());
+        }
+    }
+    let old = Layout {
+        with_provenance: false,
+        ..Layout::today(n, scene_bytes, false)
+    };
+    let mut bytes = with_header(&good[..at], &old.header());
+    bytes.extend(crc);
+    std::fs::write(&path, &bytes).unwrap();
+    let back = read(&path).unwrap();
+    assert_eq!(
+        (back.meta, back.particles, back.provenance),
+        (meta, particles, None)
+    );
 }
 
 #[test]
@@ -486,4 +546,92 @@ fn file_bytes_is_the_written_size() {
         file_bytes(particles.len(), meta.scene.len(), false),
         on_disk
     );
+}
+
+/// The seed scene's state, with every column set, as a snapshot; rotated by `shift`
+/// slots as the integrator leaves them after particles cross the wrap.
+fn seed_snapshot(path: &Path, shift: usize, with_alpha: bool) -> Particles {
+    let scene = Scene::seed();
+    let mut particles = Particles::from_scene(&scene);
+    let n = particles.len();
+    for (i, h) in particles.smoothing_length.iter_mut().enumerate() {
+        *h = 1e-3 * (1.0 + (i as f64 * 0.37).sin().abs());
+    }
+    particles.velocity[7] = -0.0;
+    particles.density.iter_mut().for_each(|rho| *rho = 1.5);
+    if with_alpha {
+        particles.viscosity_alpha = (0..n).map(|i| 0.1 + i as f64 * 1e-4).collect();
+    }
+    for column in particles.float_fields_mut() {
+        column.rotate_left(shift);
+    }
+    if with_alpha {
+        particles.viscosity_alpha.rotate_left(shift);
+    }
+    particles.id.rotate_left(shift);
+    let meta = SnapshotMeta {
+        time: 0.05,
+        step: 12,
+        gamma: scene.gamma,
+        length: scene.length,
+        scene: scene.to_toml(),
+    };
+    write(path, &meta, &particles).unwrap();
+    particles
+}
+
+#[test]
+fn a_snapshot_reads_as_a_starting_state_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("snapshot_0001.npy");
+    for (shift, with_alpha) in [(0, false), (1234, true)] {
+        let particles = seed_snapshot(&path, shift, with_alpha);
+        let read = crate::initial::file::read(&path, Scene::seed().length).unwrap();
+        assert!(read.checked);
+        assert_eq!(bits(&read.position), bits(&particles.position));
+        assert_eq!(bits(&read.velocity), bits(&particles.velocity));
+        assert_eq!(bits(&read.mass), bits(&particles.mass));
+        assert_eq!(
+            bits(&read.specific_energy),
+            bits(&particles.specific_energy)
+        );
+        let h = read.smoothing_length.unwrap();
+        assert_eq!(bits(&h), bits(&particles.smoothing_length));
+        match with_alpha {
+            true => assert_eq!(read.viscosity_alpha.unwrap(), particles.viscosity_alpha),
+            false => assert_eq!(read.viscosity_alpha, None),
+        }
+        assert_eq!(read.id.unwrap(), particles.id);
+    }
+}
+
+#[test]
+fn a_damaged_snapshot_is_refused_as_a_starting_state_with_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.npy");
+    let particles = seed_snapshot(&path, 0, false);
+    let mut bytes = std::fs::read(&path).unwrap();
+    // The last byte of `rho`, the fifth column after the four scalars.
+    let data = 10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let rho_end = data + 32 + 5 * 8 * particles.len();
+    bytes[rho_end - 1] ^= 1;
+    std::fs::write(&path, &bytes).unwrap();
+    let message = crate::initial::file::read(&path, 1.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("the `rho` field does not match"),
+        "{message}"
+    );
+    assert!(
+        message.contains("drop_fields") && message.contains("zlib.crc32"),
+        "{message}"
+    );
+    bytes[rho_end - 1] ^= 1;
+    std::fs::write(&path, &bytes).unwrap();
+    assert!(crate::initial::file::read(&path, 1.0).is_ok());
+}
+
+fn bits(values: &[f64]) -> Vec<u64> {
+    values.iter().map(|v| v.to_bits()).collect()
 }

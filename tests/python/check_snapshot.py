@@ -4,14 +4,17 @@ Usage: python3 tests/python/check_snapshot.py SNAPSHOT.npy N
 
 Loads the file memory-mapped, checks the field names, dtypes, contiguity and the
 particle count N (with the optional `alpha` column exactly when the scene uses a viscosity
-switch, its values in [alpha_min, alpha_max]), the closing `crc32` field against zlib's
-CRC-32 of every other field, the equation of state P = (gamma - 1) rho u and c^2 = gamma P / rho to
+switch, its values in [alpha_min, alpha_max]), the `provenance` JSON (version, commit,
+lane form, thread count), the closing `crc32` field against zlib's CRC-32 of every other
+field, the equation of state P = (gamma - 1) rho u and c^2 = gamma P / rho to
 1e-12 relative, and that numpy's own re-save of the record is byte-identical to the file.
 The block between the README markers is quoted verbatim in README.md (a Rust test,
 tests/snapshot_format.rs, keeps the two in sync).
 """
 
+import json
 import os
+import re
 import sys
 import tempfile
 import zlib
@@ -29,11 +32,20 @@ order = np.argsort(x)  # rows are in cyclic position order; sort to plot against
 # README example ends
 
 FLOAT_FIELDS = ["x", "v", "u", "m", "rho", "p", "c", "h", "a", "dudt", "vsig"]
-# The scene TOML names `viscosity` only when it is not the default "constant".
-switched = "\nviscosity = " in scene
+
+
+def sph_key(key):  # the stored scene writes every key, defaults included
+    found = re.search(rf"^{key} = (\S+)$", scene, re.MULTILINE)
+    assert found, f"the stored scene has no `{key}`"
+    return found.group(1)
+
+
+switched = sph_key("viscosity") != '"constant"'
 if switched:
     FLOAT_FIELDS.append("alpha")
-checksummed = ["time", "step", "gamma", "length", *FLOAT_FIELDS, "id", "neighbors", "scene"]
+checksummed = [
+    "time", "step", "gamma", "length", *FLOAT_FIELDS, "id", "neighbors", "scene", "provenance"
+]
 names = [*checksummed, "crc32"]
 assert s.shape == (), s.shape
 assert list(s.dtype.names) == names, s.dtype.names
@@ -45,6 +57,10 @@ for name, kind in [*((f, "<f8") for f in FLOAT_FIELDS), ("id", "<u4"), ("neighbo
     assert column.shape == (n_expected,), (name, column.shape)
     assert column.flags["C_CONTIGUOUS"] and column.flags["ALIGNED"], name
 assert s["scene"].dtype.kind == "S"
+assert s["provenance"].dtype == np.dtype("S256"), s["provenance"].dtype
+made = json.loads(s["provenance"].item())
+assert sorted(made) == ["commit", "lanes", "threads", "version"], made
+assert made["lanes"] in ("AVX-512", "AVX2", "portable") and made["threads"] >= 1, made
 crc = s["crc32"]
 assert crc.dtype == np.dtype("<u4") and crc.shape == (len(checksummed),), (crc.dtype, crc.shape)
 for name, stored in zip(checksummed, crc):
@@ -53,13 +69,7 @@ assert f"particles = {n_expected}\n" in scene, scene
 assert np.array_equal(np.sort(s["id"]), np.arange(n_expected, dtype=np.uint32))
 assert time >= 0.0 and gamma > 1.0
 if switched:
-    import re
-
-    def sph_key(key, default):  # written only when not the default
-        found = re.search(rf"^{key} = (\S+)$", scene, re.MULTILINE)
-        return float(found.group(1)) if found else default
-
-    low, high = sph_key("alpha_min", 0.1), sph_key("alpha_max", 1.0)
+    low, high = float(sph_key("alpha_min")), float(sph_key("alpha_max"))
     alpha = s["alpha"]
     assert np.all((alpha >= low) & (alpha <= high)), (float(alpha.min()), float(alpha.max()))
 
@@ -78,6 +88,7 @@ with tempfile.TemporaryDirectory() as folder:
 
 print(
     f"{path}: numpy {np.__version__} reads N = {x.size} at t = {time}, step {int(s['step'])}"
-    f"{' with alpha' if switched else ''}; "
+    f"{' with alpha' if switched else ''}, written by sph1d {made['version']} "
+    f"({made['commit']}, {made['lanes']} lanes, {made['threads']} threads); "
     f"P = (gamma-1) rho u to {worst:.1e}, c to {worst_c:.1e}; numpy re-save identical"
 )

@@ -31,41 +31,34 @@
 //! over the phases of every series that differs only in it are printed and written to
 //! `phase_spread.csv` and `phase_spread.png` ([`phase_spread`]).
 //!
-//! The plan and its rows are in `plan`, the front and the figure's series in `pareto`, the
-//! CSV text in `csv`, the phase spread in `phase_spread`; this module holds the
-//! command's options and its driver.
-
-mod convergence;
-mod csv;
-mod jobs;
-mod pareto;
-mod phase_spread;
-mod plan;
-pub mod shard;
+//! A finished run is not run again by the same build: a sweep given again continues
+//! where it stopped. `--rerun` runs every combination again, and a run made by another
+//! build (version, commit or lane form) is always run again
+//! ([`crate::study::execute::finished_before`]).
+//!
+//! The plan, the executor, the front, the convergence orders, the phase spread, the
+//! shards and the tables are [`crate::study`]'s; this module holds the command's
+//! options, the `--vary` parsing, the folder, the progress lines and the outputs.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
 
-pub use convergence::{convergence, ConvergenceSeries};
-pub use csv::{convergence_csv, to_csv};
-pub use jobs::SMALL_RUN;
-use jobs::{job_pools, jobs_of, threads_text};
-pub use pareto::{figure_series, pareto_front, pareto_rows};
-pub use phase_spread::{phase_spread, phase_spread_csv, PhaseSeries};
-pub use plan::{
-    finished_before, run_folder, run_sweep, run_sweep_indices, RunRecord, SweepOutcome, SweepPlan,
-    SweepRefusal, SweepRow,
-};
-pub use shard::Shard;
-
 use crate::atomic;
 use crate::cli::values::{self, whole};
-use crate::cli::WriteFailure;
+use crate::cli::{BadInput, WriteFailure};
 use crate::plot;
+use crate::provenance::Provenance;
 use crate::run;
 use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
+use crate::study::convergence::{self, convergence};
+use crate::study::execute::{default_jobs, execute, job_pools, Execution};
+use crate::study::pareto::{figure_series, pareto_rows};
+use crate::study::phase_spread::{self, phase_spread, phase_spread_csv};
+use crate::study::plan::{SweepOutcome, SweepPlan, SweepRow};
+use crate::study::shard::{self, Shard};
+use crate::study::table::{convergence_csv, to_csv};
 
 /// `sph1d sweep`: a sweep, or `sph1d sweep merge`.
 #[derive(Debug, Args)]
@@ -156,6 +149,10 @@ pub struct SweepArgs {
     /// sweep.
     #[arg(long)]
     pub overwrite: bool,
+    /// Run every combination again, also those whose run folder holds a finished run
+    /// of this build (a run of another build is always run again).
+    #[arg(long)]
+    pub rerun: bool,
 }
 
 /// Why a sweep's output folder is refused.
@@ -224,7 +221,8 @@ fn earlier_sweep_scene(out: &Path, runs: &[(usize, PathBuf)]) -> Option<String> 
 /// Readies a locked sweep folder: refuses one holding another scene's sweep unless
 /// `overwrite`, removes the sweep files of an earlier sweep, and the run folders past
 /// the plan's combinations (all of them, for another scene's sweep). The runs of the
-/// plan stay, so that a finished one is not run again ([`plan::finished_before`]).
+/// plan stay, so that a finished one is not run again
+/// ([`crate::study::execute::finished_before`]).
 fn prepare_folder(
     out: &Path,
     scene: &str,
@@ -277,7 +275,7 @@ fn parse_vary(item: &str) -> anyhow::Result<(String, Vec<String>)> {
         bail!("--vary {item:?}: needs a key and non-empty values");
     }
     if let Some((_, option)) = OWN_AXES.iter().find(|(k, _)| *k == key.trim()) {
-        return Err(crate::cli::BadInput(format!(
+        return Err(BadInput(format!(
             "--vary {item:?}: `{}` is a sweep axis of its own: use {option} {}",
             key.trim(),
             values.join(",")
@@ -344,6 +342,32 @@ pub fn sweep_plan(args: &SweepArgs) -> anyhow::Result<(Scene, SweepPlan)> {
     Ok((base, plan))
 }
 
+/// "1 thread", "2 threads"; with several jobs, "2 runs at a time, 1 thread each".
+fn threads_text(threads: usize, jobs: usize) -> String {
+    match jobs {
+        1 => crate::counted(threads, "thread"),
+        jobs => format!(
+            "{jobs} runs at a time, {} each",
+            crate::counted(threads / jobs, "thread")
+        ),
+    }
+}
+
+/// Runs at a time: `--jobs`, at most the thread count; by default one per thread when
+/// every run has at most [`crate::study::execute::SMALL_RUN`] particles, else 1 ([`default_jobs`]).
+fn jobs_of(jobs: Option<u16>, threads: usize, plan: &SweepPlan) -> anyhow::Result<usize> {
+    match jobs {
+        Some(jobs) if jobs as usize > threads => Err(BadInput(format!(
+            "--jobs {jobs}: more runs at a time than the sweep's {} (each run needs one; \
+             give --threads)",
+            threads_text(threads, 1)
+        ))
+        .into()),
+        Some(jobs) => Ok(jobs as usize),
+        None => Ok(default_jobs(threads, plan)),
+    }
+}
+
 /// What the outputs' titles say of a sweep.
 struct Described {
     scene: String,
@@ -362,52 +386,27 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let pool = super::thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let jobs = jobs_of(args.jobs, threads, &plan)?;
-    let pools = job_pools(pool, jobs, threads)?;
+    let pools =
+        job_pools(pool, jobs, threads).context("cannot start the worker threads of a sweep job")?;
     let _lock = run::folder::lock_folder(out)?;
     let shard = args.shard;
-    let keep = |i: usize| shard.is_none_or(|s| s.holds(i));
     prepare_folder(out, &base.name, plan.combinations().len(), args.overwrite)?;
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
     let stop = || interrupt.signal().is_some();
-    let indexed = {
-        run_sweep_indices(
-            &base,
-            &plan,
-            out,
-            keep,
-            stop,
-            &pools,
-            |done, total, index, row| {
-                let what = match (&row.outcome, row.outcome.record()) {
-                    (outcome, Some(s)) => format!(
-                        "{:.3} s, {}, {:.3e} updates/s, L1(rho) {}{}",
-                        s.wall_seconds,
-                        crate::counted(s.steps, "step"),
-                        s.particle_updates_per_second,
-                        s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
-                        match outcome {
-                            SweepOutcome::Recorded(_) => " (finished before: not run again)",
-                            _ => "",
-                        }
-                    ),
-                    (outcome, None) => format!("failed: {outcome}"),
-                };
-                let which = match shard {
-                    Some(_) => format!(" #{index}"),
-                    None => String::new(),
-                };
-                if !args.quiet || row.outcome.record().is_none() {
-                    crate::note!(
-                        "[{done}/{total}]{which} N = {}, {}, {}: {what}",
-                        row.particles,
-                        row.smoothing,
-                        row.series()
-                    );
-                }
-            },
-        )
+    let execution = Execution {
+        shard,
+        stop: &stop,
+        pools: &pools,
+        rerun: args.rerun,
     };
+    let mut progress = |done: usize, total: usize, index: usize, row: &SweepRow| {
+        if !args.quiet || row.outcome.record().is_none() {
+            let which = shard.map(|_| format!(" #{index}")).unwrap_or_default();
+            crate::note!("[{done}/{total}]{which} {}", progress_line(row));
+        }
+    };
+    let indexed = execute(&base, &plan, out, &execution, &mut progress);
     let done = indexed
         .iter()
         .filter(|(_, row)| !matches!(row.outcome, SweepOutcome::NotRun))
@@ -452,7 +451,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             scene: base.name.clone(),
             t_end: base.t_end,
             window: base.l1_window,
-            threads: threads / jobs,
+            provenance: Provenance::of_this_build(threads / jobs),
             rows: indexed
                 .iter()
                 .map(|(index, row)| shard::ShardRow::of(*index, row))
@@ -480,6 +479,31 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         threads: threads_text(threads, jobs),
     };
     write_outputs(out, &described, &rows)
+}
+
+/// The progress line of a finished row: its settings, then its cost and accuracy, or
+/// why it failed.
+fn progress_line(row: &SweepRow) -> String {
+    let what = match (&row.outcome, row.outcome.record()) {
+        (outcome, Some(s)) => format!(
+            "{:.3} s, {}, {:.3e} updates/s, L1(rho) {}{}",
+            s.wall_seconds,
+            crate::counted(s.steps, "step"),
+            s.particle_updates_per_second,
+            s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
+            match outcome {
+                SweepOutcome::Recorded(_) => " (finished before by this build: not run again)",
+                _ => "",
+            }
+        ),
+        (outcome, None) => format!("failed: {outcome}"),
+    };
+    format!(
+        "N = {}, {}, {}: {what}",
+        row.particles,
+        row.smoothing,
+        row.series()
+    )
 }
 
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
@@ -558,7 +582,7 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
         "{}: L₁ at t = {}{window} against where the interfaces fall in the lattice",
         described.scene, described.t_end
     );
-    phase_spread::write_phase_spread(out, &title, rows)?;
+    write_phase_spread(out, &title, rows)?;
     let mut counts: Vec<usize> = rows.iter().map(|r| r.particles).collect();
     counts.sort_unstable();
     counts.dedup();
@@ -583,6 +607,37 @@ fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow
     );
     let png = out.join("convergence.png");
     match plot::plot_power_laws(&png, &title, &convergence::panels(&series)) {
+        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
+        // A figure that cannot be written is a failed output (exit 1); one that
+        // cannot be drawn (nothing to draw) is said and skipped.
+        Err(error @ plot::PlotError::Io { .. }) => {
+            return Err(anyhow::Error::new(error)
+                .context(format!("wrote {}, but not the figure", csv.display())))
+        }
+        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
+    }
+    Ok(())
+}
+
+/// When `rows` vary `interface_phase`, prints the spread of each series and writes
+/// [`phase_spread::FILE_NAME`] and [`phase_spread::FIGURE_NAME`] (under `title`) into `out`.
+fn write_phase_spread(out: &Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
+    let series = phase_spread(rows);
+    if series.is_empty() {
+        return Ok(());
+    }
+    crate::say!(
+        "spread over {} (series that differ only in it):",
+        phase_spread::PHASE_KEY
+    );
+    for line in phase_spread::summary_lines(&series) {
+        crate::say!("{line}");
+    }
+    let csv = out.join(phase_spread::FILE_NAME);
+    atomic::write_atomically(&csv, phase_spread_csv(&series).as_bytes())
+        .map_err(|e| WriteFailure::new(&csv, e))?;
+    let png = out.join(phase_spread::FIGURE_NAME);
+    match plot::plot_power_laws(&png, title, &phase_spread::panels(&series)) {
         Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
         // A figure that cannot be written is a failed output (exit 1); one that
         // cannot be drawn (nothing to draw) is said and skipped.

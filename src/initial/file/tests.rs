@@ -1,7 +1,4 @@
 use super::*;
-use crate::particles::Particles;
-use crate::scene::Scene;
-use crate::snapshot::{write, SnapshotMeta};
 
 /// One field of a record built by hand: name, dtype, element count (`None`: scalar)
 /// and its bytes.
@@ -70,10 +67,6 @@ fn with(column: &'static str, values: &[f64]) -> Vec<Column> {
     columns
 }
 
-fn bits(values: &[f64]) -> Vec<u64> {
-    values.iter().map(|v| v.to_bits()).collect()
-}
-
 #[test]
 fn reads_the_state_numpy_writes() {
     let columns = read_bytes(&npy(&state())).unwrap();
@@ -130,85 +123,10 @@ fn reads_every_version_shape_and_extra_field() {
     assert_eq!(read_bytes(&bytes).unwrap().mass, [0.25, 0.25, 0.125, 0.125]);
 }
 
-/// The seed scene's state, with every column set, as a snapshot; rotated by `shift`
-/// slots as the integrator leaves them after particles cross the wrap.
-fn seed_snapshot(path: &Path, shift: usize, with_alpha: bool) -> Particles {
-    let scene = Scene::seed();
-    let mut particles = Particles::from_scene(&scene);
-    let n = particles.len();
-    for (i, h) in particles.smoothing_length.iter_mut().enumerate() {
-        *h = 1e-3 * (1.0 + (i as f64 * 0.37).sin().abs());
-    }
-    particles.velocity[7] = -0.0;
-    particles.density.iter_mut().for_each(|rho| *rho = 1.5);
-    if with_alpha {
-        particles.viscosity_alpha = (0..n).map(|i| 0.1 + i as f64 * 1e-4).collect();
-    }
-    for column in particles.float_fields_mut() {
-        column.rotate_left(shift);
-    }
-    if with_alpha {
-        particles.viscosity_alpha.rotate_left(shift);
-    }
-    particles.id.rotate_left(shift);
-    let meta = SnapshotMeta {
-        time: 0.05,
-        step: 12,
-        gamma: scene.gamma,
-        length: scene.length,
-        scene: scene.to_toml(),
-    };
-    write(path, &meta, &particles).unwrap();
-    particles
-}
-
+/// A record that ends in a `crc32` field is checked against it, and the field must
+/// be the one sph1d writes.
 #[test]
-fn a_snapshot_round_trips_bit_for_bit() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("snapshot_0001.npy");
-    for (shift, with_alpha) in [(0, false), (1234, true)] {
-        let particles = seed_snapshot(&path, shift, with_alpha);
-        let read = read(&path, Scene::seed().length).unwrap();
-        assert!(read.checked);
-        assert_eq!(bits(&read.position), bits(&particles.position));
-        assert_eq!(bits(&read.velocity), bits(&particles.velocity));
-        assert_eq!(bits(&read.mass), bits(&particles.mass));
-        assert_eq!(
-            bits(&read.specific_energy),
-            bits(&particles.specific_energy)
-        );
-        let h = read.smoothing_length.unwrap();
-        assert_eq!(bits(&h), bits(&particles.smoothing_length));
-        match with_alpha {
-            true => assert_eq!(read.viscosity_alpha.unwrap(), particles.viscosity_alpha),
-            false => assert_eq!(read.viscosity_alpha, None),
-        }
-        assert_eq!(read.id.unwrap(), particles.id);
-    }
-}
-
-#[test]
-fn a_damaged_or_edited_snapshot_is_refused_with_the_fix() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("s.npy");
-    let particles = seed_snapshot(&path, 0, false);
-    let mut bytes = std::fs::read(&path).unwrap();
-    // The last byte of `rho`, the fifth column after the four scalars.
-    let data = 10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    let rho_end = data + 32 + 5 * 8 * particles.len();
-    bytes[rho_end - 1] ^= 1;
-    let message = read_bytes(&bytes).unwrap_err().to_string();
-    assert!(
-        message.contains("the `rho` field does not match"),
-        "{message}"
-    );
-    assert!(
-        message.contains("drop_fields") && message.contains("zlib.crc32"),
-        "{message}"
-    );
-    bytes[rho_end - 1] ^= 1;
-    assert!(read_bytes(&bytes).is_ok());
-
+fn a_checksum_field_is_verified() {
     let mut columns = state();
     columns.push(("crc32", "<u4", Some(3), vec![0; 12]));
     let message = refusal(&columns);
@@ -218,8 +136,19 @@ fn a_damaged_or_edited_snapshot_is_refused_with_the_fix() {
         .iter()
         .flat_map(|c| crc32fast::hash(&c.3).to_le_bytes())
         .collect();
-    columns.push(("crc32", "<u4", Some(4), crc));
+    columns.push(("crc32", "<u4", Some(4), crc.clone()));
     assert!(read_bytes(&npy(&columns)).unwrap().checked);
+    columns[2].3[0] ^= 1;
+    let message = refusal(&columns);
+    assert!(
+        message.contains("the `m` field does not match"),
+        "{message}"
+    );
+    assert!(
+        message.contains("drop_fields") && message.contains("zlib.crc32"),
+        "{message}"
+    );
+    columns[2].3[0] ^= 1;
     columns.push(floats("note", &[1.0]));
     let message = refusal(&columns);
     assert!(message.contains("followed by `note`"), "{message}");

@@ -175,7 +175,7 @@ fn a_zero_width_is_the_sharp_start_bit_for_bit() {
         let zero = scene.with_overrides(&["interface_width=0"]).unwrap();
         assert_eq!(zero, scene, "{name}");
         assert_eq!(zero.to_toml(), scene.to_toml(), "{name}");
-        assert!(!zero.to_toml().contains("interface_width"), "{name}");
+        assert!(zero.to_toml().contains("interface_width = 0.0"), "{name}");
         assert_eq!(
             Particles::from_scene(&zero),
             Particles::from_scene(&scene),

@@ -7,14 +7,10 @@
 //! fall in the particle lattice ([`crate::particles`]). A series needs two such runs.
 //! `phase_spread.png` draws each series' $L_1(q)$ against $\varphi$, a panel per $q$.
 
-use std::path::Path;
-
-use super::csv::{csv_text, SmoothingColumns};
 use super::plan::SweepRow;
-use crate::atomic;
-use crate::cli::WriteFailure;
+use super::table::{csv_text, SmoothingColumns};
 use crate::exact::diagnostics::L1Norms;
-use crate::plot::{self, PowerLawLine, PowerLawPanel};
+use crate::plot::{PowerLawLine, PowerLawPanel};
 use crate::scene::{FinderKind, KernelKind, SmoothingScale};
 
 /// The scene key whose values a phase spread runs over.
@@ -242,38 +238,11 @@ pub fn panels(series: &[PhaseSeries]) -> Vec<PowerLawPanel> {
         .collect()
 }
 
-/// When `rows` vary `interface_phase`, prints the spread of each series and writes
-/// [`FILE_NAME`] and [`FIGURE_NAME`] (under `title`) into `out`.
-pub(super) fn write_phase_spread(out: &Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
-    let series = phase_spread(rows);
-    if series.is_empty() {
-        return Ok(());
-    }
-    crate::say!("spread over {PHASE_KEY} (series that differ only in it):");
-    for line in summary_lines(&series) {
-        crate::say!("{line}");
-    }
-    let csv = out.join(FILE_NAME);
-    atomic::write_atomically(&csv, phase_spread_csv(&series).as_bytes())
-        .map_err(|e| WriteFailure::new(&csv, e))?;
-    let png = out.join(FIGURE_NAME);
-    match plot::plot_power_laws(&png, title, &panels(&series)) {
-        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
-        // A figure that cannot be written is a failed output (exit 1); one that
-        // cannot be drawn (nothing to draw) is said and skipped.
-        Err(error @ plot::PlotError::Io { .. }) => {
-            return Err(anyhow::Error::new(error)
-                .context(format!("wrote {}, but not the figure", csv.display())))
-        }
-        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cli::sweep::plan::{RunRecord, SweepOutcome};
+    use crate::provenance::Provenance;
+    use crate::study::plan::{RunRecord, SweepOutcome};
 
     fn row(particles: usize, cfl: &str, phase: &str, rho: f64) -> SweepRow {
         let record = RunRecord {
@@ -288,6 +257,7 @@ mod tests {
                 u: 4.0 * rho,
             }),
             l1_note: None,
+            provenance: Provenance::of_this_build(1),
         };
         SweepRow {
             particles,

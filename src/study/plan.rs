@@ -1,19 +1,17 @@
 //! What a sweep runs: the plan of combinations ([`SweepPlan`]), checked as a whole
-//! before any run ([`SweepPlan::check`], [`SweepRefusal`]), one row per run
+//! before any run ([`SweepPlan::check`], [`SweepRefusal`]), and one row per run
 //! ([`SweepRow`]) with how it ended ([`SweepOutcome`]; [`RunRecord`] is what the CSV,
-//! the front and the convergence fit read of a finished run, and what a shard keeps),
-//! and the loop that runs the rows ([`run_sweep`], or some of them, one or several at
-//! a time, [`run_sweep_indices`]).
+//! the front and the convergence fit read of a finished run, and what a shard keeps).
+//! [`super::execute`] runs the rows.
 
 use std::fmt::Write as _;
-use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
 use crate::exact::diagnostics::{DiagnosticsError, L1Norms};
 use crate::exact::solution::ExactSolution;
+use crate::provenance::Provenance;
 use crate::run::{self, RunError, RunSummary};
 use crate::scene::{FinderKind, KernelKind, Scene, SceneError, SmoothingScale};
 use crate::step::stability::Instability;
@@ -51,11 +49,11 @@ pub enum SweepOutcome {
     Rejected(Arc<SceneError>),
     /// The run became unstable, or its initial state failed the checks
     /// ([`RunError::Unstable`], [`RunError::InitialState`]).
-    #[error("{}", crate::cli::message_of(.0.as_ref()))]
+    #[error("{}", crate::message_of(.0.as_ref()))]
     Unstable(Arc<RunError>),
     /// The run failed otherwise (memory, output), with the causes of its error (the
     /// operating system's, for an output error).
-    #[error("{}", crate::cli::message_of(.0.as_ref()))]
+    #[error("{}", crate::message_of(.0.as_ref()))]
     Failed(Arc<RunError>),
     /// A finished run read back from a shard (`sph1d sweep merge`).
     #[error("finished")]
@@ -82,6 +80,8 @@ pub struct RunRecord {
     pub l1: Option<L1Norms>,
     /// Why there are no L1 norms, or what restricts them.
     pub l1_note: Option<String>,
+    /// The build and thread count of the run.
+    pub provenance: Provenance,
 }
 
 impl RunRecord {
@@ -94,6 +94,7 @@ impl RunRecord {
             particle_updates_per_second: summary.particle_updates_per_second,
             l1: summary.l1,
             l1_note: summary.l1_note.clone(),
+            provenance: summary.provenance.clone(),
         }
     }
 }
@@ -152,7 +153,7 @@ impl SweepRow {
     }
 
     /// $(t_{\rm wall}, L_1(\rho))$ of a run that finished with L1 norms.
-    pub(super) fn cost_and_error(&self) -> Option<(f64, f64)> {
+    pub fn cost_and_error(&self) -> Option<(f64, f64)> {
         let record = self.outcome.record()?;
         Some((record.wall_seconds, record.l1?.rho))
     }
@@ -329,7 +330,7 @@ impl SweepPlan {
 
 /// The scene of one row: `base` with the row's settings, snapshots only at the start and
 /// the end.
-fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, SceneError> {
+pub(super) fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, SceneError> {
     let mut scene = base.clone();
     scene.particles = row.particles;
     match row.smoothing {
@@ -345,147 +346,6 @@ fn row_scene(base: &Scene, row: &SweepRow) -> Result<Scene, SceneError> {
         .map(|(key, value)| format!("{key}={value}"))
         .collect();
     scene.with_overrides(&overrides)
-}
-
-/// Runs every row of `plan` on `base` one after another, writing each run into
-/// `out/runs/NNN`, and calls `progress` after each run.
-pub fn run_sweep(
-    base: &Scene,
-    plan: &SweepPlan,
-    out: &Path,
-    mut progress: impl FnMut(usize, usize, &SweepRow),
-) -> Vec<SweepRow> {
-    run_sweep_indices(
-        base,
-        plan,
-        out,
-        |_| true,
-        || false,
-        &[],
-        |done, total, _, row| progress(done, total, row),
-    )
-    .into_iter()
-    .map(|(_, row)| row)
-    .collect()
-}
-
-/// Runs the rows of `plan` whose index (in [`SweepPlan::combinations`]'s order) `keep`
-/// admits, writing each into `out/runs/NNN` (NNN its index), and calls
-/// `progress(done, total, index, row)` after each, in the order they finish; returns the
-/// rows with their indices, in the plan's order. With no `pools` the rows run one after
-/// another in the current thread pool; with pools, each pool runs one row at a time,
-/// taking the next row not yet taken, so that `pools.len()` rows run at once (a run's
-/// results do not depend on its pool's thread count, and each measures its own wall
-/// time). A row whose folder holds a finished run of its scene ([`finished_before`]) is
-/// not run again: its outcome is that run's record. Once `stop()` is true (checked
-/// before each run) no row is started: the rows not run are left
-/// [`SweepOutcome::NotRun`].
-pub fn run_sweep_indices(
-    base: &Scene,
-    plan: &SweepPlan,
-    out: &Path,
-    keep: impl Fn(usize) -> bool,
-    stop: impl Fn() -> bool + Sync,
-    pools: &[rayon::ThreadPool],
-    mut progress: impl FnMut(usize, usize, usize, &SweepRow),
-) -> Vec<(usize, SweepRow)> {
-    let mut rows: Vec<(usize, SweepRow)> = plan
-        .combinations()
-        .into_iter()
-        .enumerate()
-        .filter(|(index, _)| keep(*index))
-        .collect();
-    let total = rows.len();
-    if pools.len() <= 1 {
-        for (done, (index, row)) in rows.iter_mut().enumerate() {
-            if stop() {
-                break;
-            }
-            match pools.first() {
-                Some(pool) => pool.install(|| run_row(base, out, *index, row)),
-                None => run_row(base, out, *index, row),
-            }
-            progress(done + 1, total, *index, row);
-        }
-        return rows;
-    }
-    let planned = rows.clone();
-    let next = AtomicUsize::new(0);
-    let (finished, results) = mpsc::channel::<(usize, SweepRow)>();
-    std::thread::scope(|scope| {
-        for pool in pools {
-            let finished = finished.clone();
-            let (planned, next, stop) = (&planned, &next, &stop);
-            scope.spawn(move || {
-                while !stop() {
-                    let slot = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((index, row)) = planned.get(slot) else {
-                        break;
-                    };
-                    let mut row = row.clone();
-                    pool.install(|| run_row(base, out, *index, &mut row));
-                    if finished.send((slot, row)).is_err() {
-                        break;
-                    }
-                }
-            });
-        }
-        drop(finished);
-        for (done, (slot, row)) in results.iter().enumerate() {
-            rows[slot].1 = row;
-            let (index, row) = &rows[slot];
-            progress(done + 1, total, *index, row);
-        }
-    });
-    rows
-}
-
-/// Runs `row` (number `index` of the plan) into `out/runs/NNN`, or takes the record of
-/// the finished run there, and sets its outcome.
-fn run_row(base: &Scene, out: &Path, index: usize, row: &mut SweepRow) {
-    let folder = run_folder(out, index);
-    row.outcome = match row_scene(base, row) {
-        Ok(scene) => {
-            row.smoothing = scene.sph.smoothing_scale();
-            match finished_before(&folder, &scene) {
-                Some(record) => SweepOutcome::Recorded(Box::new(record)),
-                None => {
-                    // runs/NNN is the sweep's own: a new sweep replaces whatever ran
-                    // there.
-                    let options = run::RunOptions {
-                        overwrite: true,
-                        ..run::RunOptions::default()
-                    };
-                    SweepOutcome::of_run(run::run(&scene, &folder, &options))
-                }
-            }
-        }
-        Err(error) => SweepOutcome::Rejected(Arc::new(error)),
-    };
-}
-
-/// The folder of the sweep's run number `index`: `out/runs/NNN`.
-pub fn run_folder(out: &Path, index: usize) -> std::path::PathBuf {
-    out.join("runs").join(format!("{index:03}"))
-}
-
-/// The record of a run of `scene` that finished in `folder`, if there is one: its
-/// `summary.json` names the scene, its particle count and end time, and its snapshot at
-/// the end time holds exactly `scene` (every setting, varied or not).
-pub fn finished_before(folder: &Path, scene: &Scene) -> Option<RunRecord> {
-    let bytes = std::fs::read(folder.join("summary.json")).ok()?;
-    let summary: serde_json::Value = serde_json::from_slice(&bytes).ok()?;
-    let matches = summary.get("scene")?.as_str()? == scene.name
-        && summary.get("particles")?.as_u64()? == scene.particles as u64
-        && summary.get("time")?.as_f64()?.to_bits() == scene.t_end.to_bits();
-    if !matches {
-        return None;
-    }
-    let stored = crate::snapshot::read_scene(&folder.join(run::snapshot_name(1))).ok()?;
-    if stored != scene.to_toml() {
-        return None;
-    }
-    serde_json::from_value(summary).ok()
 }
 
 #[cfg(test)]

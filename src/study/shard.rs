@@ -10,8 +10,9 @@
 //! finished run is kept as a [`RunRecord`] (JSON with round-trip floats), so the merged
 //! rows carry the L1 norms and step counts of the runs bit for bit: the merged
 //! `sweep.csv` is the unsharded one but for the wall times (and the Pareto column,
-//! which depends on them). The thread count is not part of the plan, as the results do
-//! not depend on it.
+//! which depends on them) and the provenance of each run. The thread count is not part
+//! of the plan, as the results do not depend on it; the shard records it with the build
+//! that ran it ([`ShardFile::provenance`]). Refusals are [`ShardError`]s.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -19,14 +20,160 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::plan::{RunRecord, SweepOutcome, SweepPlan, SweepRow};
-use crate::cli::BadInput;
-use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
+use crate::provenance::Provenance;
+use crate::scene::{FinderKind, KernelKind, Scene, SceneError, SmoothingScale};
 
 /// The shard file's name in its folder.
 pub const FILE_NAME: &str = "shard.json";
 
 /// What `format` holds in a shard file of this version.
-pub const FORMAT: &str = "sph1d sweep shard 1";
+pub const FORMAT: &str = "sph1d sweep shard 2";
+
+/// Why shards could not be merged: each names the shard file or folder.
+#[derive(Debug, thiserror::Error)]
+pub enum ShardError {
+    /// The shard file cannot be read.
+    #[error("{}: cannot read", path.display())]
+    Read {
+        /// The shard file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not the JSON of a shard.
+    #[error("{}: not a sweep shard: {source}", path.display())]
+    NotAShard {
+        /// The shard file.
+        path: PathBuf,
+        /// What the JSON reader says.
+        source: serde_json::Error,
+    },
+    /// The shard is of another format.
+    #[error("{}: format {found:?}, not {FORMAT:?}", path.display())]
+    Format {
+        /// The shard file.
+        path: PathBuf,
+        /// Its `format`.
+        found: String,
+    },
+    /// The plan text does not match its digest.
+    #[error("{}: the plan does not match its digest {digest} (edited?)", path.display())]
+    Digest {
+        /// The shard file.
+        path: PathBuf,
+        /// The digest it records.
+        digest: String,
+    },
+    /// A field disagrees with the plan.
+    #[error("{}: field `{field}` {problem} (edited?)", path.display())]
+    Field {
+        /// The shard file.
+        path: PathBuf,
+        /// The field.
+        field: String,
+        /// How it disagrees.
+        problem: String,
+    },
+    /// The plan's scene is not a valid scene.
+    #[error("{}: the plan's scene: {source}", path.display())]
+    PlanScene {
+        /// The shard file.
+        path: PathBuf,
+        /// What the scene says.
+        source: SceneError,
+    },
+    /// Two shards are of different sweeps.
+    #[error(
+        "{} is a shard of another sweep than {}: plan digest {digest} against {first_digest} \
+         (the scene, its settings or the lists differ)",
+        folder.display(),
+        first.display()
+    )]
+    OtherSweep {
+        /// The shard's folder.
+        folder: PathBuf,
+        /// The first shard's folder.
+        first: PathBuf,
+        /// The shard's digest.
+        digest: String,
+        /// The first shard's digest.
+        first_digest: String,
+    },
+    /// No shard folders were given.
+    #[error("no shard folders given")]
+    NoShards,
+    /// A row's index is past the plan.
+    #[error("{}: index {index} is past the plan's {}", folder.display(), crate::counted(total, "combination"))]
+    PastPlan {
+        /// The shard's folder.
+        folder: PathBuf,
+        /// The index.
+        index: usize,
+        /// The plan's combinations.
+        total: usize,
+    },
+    /// Combinations missing from every shard, or in several.
+    #[error("cannot merge {}: {}", crate::counted(shards, "shard"), coverage(missing, duplicates, *total))]
+    Coverage {
+        /// Shards given.
+        shards: usize,
+        /// The plan's combinations.
+        total: usize,
+        /// Indices in no shard.
+        missing: Vec<usize>,
+        /// Indices in several shards, with their folders.
+        duplicates: Vec<(usize, Vec<PathBuf>)>,
+    },
+    /// A row is not a sweep row.
+    #[error("{}: combination {index}: {problem}", path.display())]
+    Row {
+        /// The shard file.
+        path: PathBuf,
+        /// The row's index.
+        index: usize,
+        /// What is wrong with it.
+        problem: RowProblem,
+    },
+}
+
+/// What is wrong with a shard's row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RowProblem {
+    /// Neither or both of `neighbors` and `eta`.
+    #[error("needs one of `neighbors` and `eta`")]
+    Smoothing,
+    /// Neither or both of `finished` and `error`.
+    #[error("needs one of `finished` and `error`")]
+    Outcome,
+}
+
+/// The text of [`ShardError::Coverage`].
+fn coverage(missing: &[usize], duplicates: &[(usize, Vec<PathBuf>)], total: usize) -> String {
+    let mut problems = Vec::new();
+    if !missing.is_empty() {
+        let list: Vec<String> = missing.iter().map(usize::to_string).collect();
+        problems.push(format!(
+            "missing combinations {} of {total} (shard I/N holds the indices i with i mod N \
+             = I)",
+            list.join(", ")
+        ));
+    }
+    if !duplicates.is_empty() {
+        let list: Vec<String> = duplicates
+            .iter()
+            .map(|(i, folders)| {
+                let folders: Vec<String> =
+                    folders.iter().map(|f| f.display().to_string()).collect();
+                format!("{i} (in {})", folders.join(", "))
+            })
+            .collect();
+        problems.push(format!(
+            "combinations in more than one shard: {}",
+            list.join("; ")
+        ));
+    }
+    problems.join("; ")
+}
 
 /// `--shard I/N`: the combinations with index $i \bmod N = I$.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,12 +237,13 @@ fn combination_line(i: usize, row: &SweepRow) -> String {
 /// (whose digest has been checked): the count of combinations, the scene's name, end
 /// time and window, the shard's indices, each row's settings, and that each finished
 /// run's costs and norms are finite and not negative. The error names the field.
-fn check_fields(path: &Path, file: &ShardFile) -> Result<(), BadInput> {
+fn check_fields(path: &Path, file: &ShardFile) -> Result<(), ShardError> {
     let refuse = |field: &str, problem: String| {
-        Err(BadInput(format!(
-            "{}: field `{field}` {problem} (edited?)",
-            path.display()
-        )))
+        Err(ShardError::Field {
+            path: path.to_path_buf(),
+            field: field.to_string(),
+            problem,
+        })
     };
     let (scene_text, lines) = match file.plan.split_once("\n# combinations\n") {
         Some(parts) => parts,
@@ -108,8 +256,12 @@ fn check_fields(path: &Path, file: &ShardFile) -> Result<(), BadInput> {
             format!("= {}, but the plan has {}", file.combinations, lines.len()),
         );
     }
-    let scene = Scene::from_toml(scene_text, &path.display().to_string())
-        .map_err(|e| BadInput(format!("{}: the plan's scene: {e}", path.display())))?;
+    let scene = Scene::from_toml(scene_text, &path.display().to_string()).map_err(|source| {
+        ShardError::PlanScene {
+            path: path.to_path_buf(),
+            source,
+        }
+    })?;
     if file.scene != scene.name {
         return refuse(
             "scene",
@@ -131,24 +283,22 @@ fn check_fields(path: &Path, file: &ShardFile) -> Result<(), BadInput> {
             ),
         );
     }
-    let shard = Shard::parse(&file.shard).map_err(|e| {
-        BadInput(format!(
-            "{}: field `shard` = {:?}: {e}",
-            path.display(),
-            file.shard
-        ))
-    })?;
-    if file.threads == 0 {
-        return refuse("threads", "= 0".to_string());
+    let shard = match Shard::parse(&file.shard) {
+        Ok(shard) => shard,
+        Err(problem) => return refuse("shard", format!("= {:?}: {problem}", file.shard)),
+    };
+    if file.provenance.threads == 0 {
+        return refuse("provenance.threads", "= 0".to_string());
     }
     for row in &file.rows {
         let at = format!("rows[index {}]", row.index);
         if !shard.holds(row.index) || row.index >= lines.len() {
             return refuse(&at, format!("is not a combination of shard {shard}"));
         }
-        let recorded = row
-            .row()
-            .map_err(|e| BadInput(format!("{}: {at}: {e}", path.display())))?;
+        let recorded = match row.row() {
+            Ok(recorded) => recorded,
+            Err(problem) => return refuse(&at, problem.to_string()),
+        };
         // The smoothing scale of a row is the run's effective one, not the plan's: a
         // density-mode row's eta (a `--vary sph.eta` sets it), and the mode a
         // `--vary sph.smoothing` gives the row. Compared only where neither applies.
@@ -262,16 +412,16 @@ impl ShardRow {
     }
 
     /// The sweep row it records.
-    fn row(&self) -> Result<SweepRow, String> {
+    fn row(&self) -> Result<SweepRow, RowProblem> {
         let smoothing = match (self.neighbors, self.eta) {
             (Some(k), None) => SmoothingScale::Neighbors(k),
             (None, Some(eta)) => SmoothingScale::Eta(eta),
-            _ => return Err("needs one of `neighbors` and `eta`".into()),
+            _ => return Err(RowProblem::Smoothing),
         };
         let outcome = match (&self.finished, &self.error) {
             (Some(record), None) => SweepOutcome::Recorded(Box::new(record.clone())),
             (None, Some(error)) => SweepOutcome::RecordedFailure(error.clone()),
-            _ => return Err("needs one of `finished` and `error`".into()),
+            _ => return Err(RowProblem::Outcome),
         };
         Ok(SweepRow {
             particles: self.particles,
@@ -303,8 +453,8 @@ pub struct ShardFile {
     pub t_end: f64,
     /// The L1 window, if any.
     pub window: Option<[f64; 2]>,
-    /// Worker threads of each run.
-    pub threads: usize,
+    /// The build that ran the shard, and the worker threads of each run.
+    pub provenance: Provenance,
     /// The runs, by index.
     pub rows: Vec<ShardRow>,
 }
@@ -324,48 +474,49 @@ pub struct Merged {
     pub threads: (usize, usize),
 }
 
-/// Reads `DIR/shard.json` of each folder and merges them; refuses (as [`BadInput`]) a
-/// folder without a readable shard, shards of different sweeps, and missing or
-/// duplicate indices, naming them.
-pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, BadInput> {
+/// Reads `DIR/shard.json` of each folder and merges them; refuses a folder without a
+/// readable shard, shards of different sweeps, and missing or duplicate indices, naming
+/// them.
+pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, ShardError> {
     let mut shards: Vec<(&Path, ShardFile)> = Vec::new();
     for folder in folders {
         let path = folder.join(FILE_NAME);
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| BadInput(format!("{}: cannot read: {e}", path.display())))?;
-        let file: ShardFile = serde_json::from_str(&text)
-            .map_err(|e| BadInput(format!("{}: not a sweep shard: {e}", path.display())))?;
+        let text = std::fs::read_to_string(&path).map_err(|source| ShardError::Read {
+            path: path.clone(),
+            source,
+        })?;
+        let file: ShardFile =
+            serde_json::from_str(&text).map_err(|source| ShardError::NotAShard {
+                path: path.clone(),
+                source,
+            })?;
         if file.format != FORMAT {
-            return Err(BadInput(format!(
-                "{}: format {:?}, not {FORMAT:?}",
-                path.display(),
-                file.format
-            )));
+            return Err(ShardError::Format {
+                path,
+                found: file.format,
+            });
         }
         if digest(&file.plan) != file.digest {
-            return Err(BadInput(format!(
-                "{}: the plan does not match its digest {} (edited?)",
-                path.display(),
-                file.digest
-            )));
+            return Err(ShardError::Digest {
+                path,
+                digest: file.digest,
+            });
         }
         check_fields(&path, &file)?;
         if let Some((first, other)) = shards.first() {
             if other.digest != file.digest {
-                return Err(BadInput(format!(
-                    "{} is a shard of another sweep than {}: plan digest {} against {} (the \
-                     scene, its settings or the lists differ)",
-                    folder.display(),
-                    first.display(),
-                    file.digest,
-                    other.digest
-                )));
+                return Err(ShardError::OtherSweep {
+                    folder: folder.clone(),
+                    first: first.to_path_buf(),
+                    digest: file.digest,
+                    first_digest: other.digest.clone(),
+                });
             }
         }
         shards.push((folder, file));
     }
     let Some((_, first)) = shards.first() else {
-        return Err(BadInput("no shard folders given".into()));
+        return Err(ShardError::NoShards);
     };
     let total = first.combinations;
     let mut slots: Vec<Vec<(&Path, &ShardRow)>> = vec![Vec::new(); total];
@@ -374,63 +525,40 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, BadInput> {
             match slots.get_mut(row.index) {
                 Some(slot) => slot.push((folder, row)),
                 None => {
-                    return Err(BadInput(format!(
-                        "{}: index {} is past the plan's {}",
-                        folder.display(),
-                        row.index,
-                        crate::counted(total, "combination")
-                    )))
+                    return Err(ShardError::PastPlan {
+                        folder: folder.to_path_buf(),
+                        index: row.index,
+                        total,
+                    })
                 }
             }
         }
     }
     let missing: Vec<usize> = (0..total).filter(|&i| slots[i].is_empty()).collect();
-    let duplicates: Vec<String> = (0..total)
+    let duplicates: Vec<(usize, Vec<PathBuf>)> = (0..total)
         .filter(|&i| slots[i].len() > 1)
-        .map(|i| {
-            let folders: Vec<String> = slots[i]
-                .iter()
-                .map(|(f, _)| f.display().to_string())
-                .collect();
-            format!("{i} (in {})", folders.join(", "))
-        })
+        .map(|i| (i, slots[i].iter().map(|(f, _)| f.to_path_buf()).collect()))
         .collect();
     if !missing.is_empty() || !duplicates.is_empty() {
-        let mut problems = Vec::new();
-        if !missing.is_empty() {
-            let list: Vec<String> = missing.iter().map(usize::to_string).collect();
-            problems.push(format!(
-                "missing combinations {} of {total} (shard I/N holds the indices i with i \
-                 mod N = I)",
-                list.join(", ")
-            ));
-        }
-        if !duplicates.is_empty() {
-            problems.push(format!(
-                "combinations in more than one shard: {}",
-                duplicates.join("; ")
-            ));
-        }
-        return Err(BadInput(format!(
-            "cannot merge {}: {}",
-            crate::counted(shards.len(), "shard"),
-            problems.join("; ")
-        )));
+        return Err(ShardError::Coverage {
+            shards: shards.len(),
+            total,
+            missing,
+            duplicates,
+        });
     }
     let rows = slots
         .iter()
         .map(|slot| {
             let (folder, row) = slot[0];
-            row.row().map_err(|e| {
-                BadInput(format!(
-                    "{}: combination {}: {e}",
-                    folder.join(FILE_NAME).display(),
-                    row.index
-                ))
+            row.row().map_err(|problem| ShardError::Row {
+                path: folder.join(FILE_NAME),
+                index: row.index,
+                problem,
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let threads = shards.iter().map(|(_, f)| f.threads);
+    let threads = shards.iter().map(|(_, f)| f.provenance.threads);
     Ok(Merged {
         rows,
         scene: first.scene.clone(),

@@ -1,15 +1,17 @@
-//! The sweep's CSV files, written with the `csv` crate (a field holding a comma, a quote
-//! or a line break is quoted): `sweep.csv`, one row per run with its settings, cost, L1
-//! norms, whether it is on the Pareto front and the error of a run that failed; and
-//! `convergence.csv`, one row per series and quantity with the fitted order.
+//! The studies' tables, written with the `csv` crate (a field holding a comma, a quote
+//! or a line break is quoted) by one function, [`csv_text`]: `sweep.csv`, one row per
+//! run with its settings, cost, L1 norms, whether it is on the Pareto front, the
+//! provenance of the run and the error of a run that failed; `convergence.csv`, one
+//! row per series and quantity with the fitted order; and the tables of
+//! [`super::phase_spread`], [`super::scaling`] and `sph1d exact --csv`.
 
 use super::convergence::{ConvergenceSeries, QUANTITIES};
 use super::pareto::pareto_rows;
 use super::plan::SweepRow;
 use crate::scene::SmoothingScale;
 
-/// `records` as CSV text.
-pub(super) fn csv_text(records: &[Vec<String>]) -> String {
+/// `records` as CSV text: the one writer of every table (rows may differ in length).
+pub fn csv_text(records: &[Vec<String>]) -> String {
     let mut writer = csv::WriterBuilder::new()
         .flexible(true)
         .from_writer(Vec::new());
@@ -26,13 +28,14 @@ pub(super) fn csv_text(records: &[Vec<String>]) -> String {
 /// Which smoothing columns a set of rows needs: `neighbors` ($k$) for neighbour-mode
 /// rows, `eta` for density-mode rows, both when both occur (`neighbors` when there are
 /// no rows at all).
-pub(super) struct SmoothingColumns {
+pub struct SmoothingColumns {
     k: bool,
     eta: bool,
 }
 
 impl SmoothingColumns {
-    pub(super) fn of(scales: &[SmoothingScale]) -> SmoothingColumns {
+    /// The columns `scales` need.
+    pub fn of(scales: &[SmoothingScale]) -> SmoothingColumns {
         let is_eta = |s: &SmoothingScale| matches!(s, SmoothingScale::Eta(_));
         SmoothingColumns {
             k: scales.is_empty() || !scales.iter().all(is_eta),
@@ -40,7 +43,8 @@ impl SmoothingColumns {
         }
     }
 
-    pub(super) fn header(&self, record: &mut Vec<String>) {
+    /// Appends the columns' names to a header `record`.
+    pub fn header(&self, record: &mut Vec<String>) {
         if self.k {
             record.push("neighbors".into());
         }
@@ -49,7 +53,8 @@ impl SmoothingColumns {
         }
     }
 
-    pub(super) fn fields(&self, scale: SmoothingScale, record: &mut Vec<String>) {
+    /// Appends a row's cells for `scale` to `record`.
+    pub fn fields(&self, scale: SmoothingScale, record: &mut Vec<String>) {
         let (k, eta) = match scale {
             SmoothingScale::Neighbors(k) => (k.to_string(), String::new()),
             SmoothingScale::Eta(eta) => (String::new(), eta.to_string()),
@@ -63,7 +68,8 @@ impl SmoothingColumns {
     }
 }
 
-/// The sweep as CSV: one row per run, the varied keys as extra columns after `finder`.
+/// The sweep as CSV: one row per run, the varied keys as extra columns after `finder`,
+/// and the version, commit, lane form and thread count of each finished run.
 /// The smoothing scale is a `neighbors` column ($k$) for neighbour-mode runs and an `eta`
 /// column for density-mode runs (both, each row filling its own, when the sweep varies
 /// `sph.smoothing`).
@@ -88,6 +94,10 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
             "l1_p",
             "l1_u",
             "pareto",
+            "version",
+            "commit",
+            "lanes",
+            "threads",
             "error",
         ]
         .map(String::from),
@@ -113,6 +123,13 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
                     None => record.extend(std::iter::repeat_n(String::new(), 4)),
                 }
                 record.push(front.binary_search(&i).is_ok().to_string());
+                let made = &r.provenance;
+                record.extend([
+                    made.version.clone(),
+                    made.commit.clone(),
+                    made.lanes.clone(),
+                    made.threads.to_string(),
+                ]);
                 // A note beside L1 norms (a smoothed start) is no error.
                 let error = r.l1_note.filter(|_| r.l1.is_none());
                 record.push(error.unwrap_or_default());
@@ -120,6 +137,7 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
             None => {
                 record.extend(std::iter::repeat_n(String::new(), 8));
                 record.push("false".into());
+                record.extend(std::iter::repeat_n(String::new(), 4));
                 record.push(row.outcome.to_string());
             }
         }

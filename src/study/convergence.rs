@@ -1,14 +1,14 @@
 //! Convergence orders of a sweep over the particle count: for each series (the runs
 //! that share smoothing scale, kernel, finder and varied values) and each quantity
 //! $q \in \{\rho, v, P, u\}$, the order $p$ of $L_1(q) \propto N^{-p}$, minus the
-//! least-squares slope of $\ln L_1$ against $\ln N$ ([`crate::cli::fit::power_law`]).
+//! least-squares slope of $\ln L_1$ against $\ln N$ ([`crate::study::fit::power_law`]).
 //!
 //! A series needs finished runs with L1 norms at two particle counts or more. At fixed
 //! $k$ (or $\eta$) the smoothing length shrinks as $1/N$, so for a shock tube, whose
 //! error is dominated by the smeared discontinuities, $p \approx 1$ is what to expect.
 
+use super::fit::{power_law, PowerLaw};
 use super::plan::SweepRow;
-use crate::cli::fit::{power_law, PowerLaw};
 use crate::exact::diagnostics::L1Norms;
 use crate::plot::{PowerLawLine, PowerLawPanel};
 use crate::scene::{FinderKind, KernelKind, SmoothingScale};

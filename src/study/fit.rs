@@ -10,7 +10,7 @@
 //! least two distinct $x$ are needed.
 //!
 //! ```
-//! use sph1d::cli::fit::power_law;
+//! use sph1d::study::fit::power_law;
 //! let fit = power_law(&[(1e3, 2.0e-3), (1e4, 2.0e-1), (1e5, 2.0e1)]).unwrap();
 //! assert!((fit.exponent - 2.0).abs() < 1e-12);
 //! assert!((fit.at(1e6) / 2.0e3 - 1.0).abs() < 1e-9);
