@@ -1,28 +1,42 @@
 //! sph1d: fast, data-oriented, parallel 1D Smoothed Particle Hydrodynamics.
 //!
-//! Data flows one way, and the folders depend on each other in that order:
-//! - [`lanes`] (the SIMD lane type the loops are generic over) and [`gas`] (the ideal
-//!   gas and its uniform states) at the bottom: the scene, the engine and the exact
-//!   solution all use them;
-//! - [`scene`] (TOML) → [`particles`] (structure of arrays);
-//! - [`sph`], the physics engine: [`sph::neighbors`] and smoothing lengths (or
-//!   [`sph::smoothing`]: $h = \eta m/\rho$) → density ([`sph::hydro`]) and the equation of state ([`gas`])
-//!   → forces ([`sph::hydro`], [`sph::dissipation`]);
-//! - [`step`]: the kick-drift-kick integrator ([`step::Simulation`]) and its stability
-//!   checks ([`step::stability`]);
-//! - [`run`]: the run loop, writing [`snapshot`]s ([`run::output`]), the conservation
-//!   log ([`run::conservation`]) and summaries; [`run::restart`] continues a run from a
-//!   snapshot;
-//! - [`exact`]: the exact Riemann solution ([`exact::riemann`]) and the error norms
-//!   against it ([`exact::diagnostics`]);
-//! - [`plot`]: PNG figures of profiles and sweeps;
-//! - [`atomic`]: the atomic write of every output file, snapshots included (used by
-//!   [`snapshot`], [`run`], [`plot`] and [`cli`]; it depends on nothing else here);
-//! - [`cli`]: the command line, with the `exact`, `compare` and `plot` subcommands
-//!   ([`cli::postprocess`]) and `sweep` ([`cli::sweep`]).
+//! Dependencies point one way. The layers, bottom first: a module imports only from
+//! modules of its own layer or the layers before it, and no modules import each other
+//! in a cycle (`tests/layers.rs` reads `src/` and fails on any import that points up):
+//!
+//! 1. [`lanes`], [`gas`], [`scheme`], [`npy`], [`atomic`], [`fnv`], [`provenance`] and
+//!    [`progress`]: the SIMD lane type the loops are generic over, the ideal gas and its
+//!    uniform states, the scheme's choices the scene names and the engine implements,
+//!    the NPY format, the atomic write of every output file, the digest, what made an
+//!    output, and progress bars;
+//! 2. [`particles`]: the structure of arrays;
+//! 3. [`scene`]: the TOML description of a problem, its keys and checks;
+//! 4. [`sph`]: the physics engine: [`sph::neighbors`] and smoothing lengths (or
+//!    [`sph::smoothing`]: $h = \eta m/\rho$) → density ([`sph::hydro`]) and the equation
+//!    of state ([`gas`]) → forces ([`sph::hydro`], [`sph::dissipation`]);
+//! 5. [`exact`]: the exact Riemann solution ([`exact::riemann`]), the sound wave, a
+//!    scene's exact solution ([`exact::solution`]) and the error norms against it or a
+//!    reference run ([`exact::diagnostics`]);
+//! 6. [`initial`]: a scene's particles at $t = 0$: two states, regions, a wave, a
+//!    smoothed start, or a numpy file;
+//! 7. [`step`]: the kick-drift-kick integrator ([`step::Simulation`]) and its stability
+//!    checks ([`step::stability`]);
+//! 8. [`snapshot`]: the snapshot files;
+//! 9. [`run`]: the run loop, writing snapshots ([`run::output`]), the conservation log
+//!    ([`run::conservation`]) and summaries; [`run::restart`] continues a run from a
+//!    snapshot;
+//! 10. [`plot`]: PNG figures of profiles, sweeps and power laws;
+//! 11. [`study`]: sweeps and their analyses, shards, and the scaling measurement;
+//! 12. [`cli`]: the command line, with the `exact`, `compare` and `plot` subcommands
+//!     ([`cli::postprocess`]), `sweep` ([`cli::sweep`]) and `scaling`;
+//! 13. [`testing`]: what only tests and benches use.
+//!
+//! The crate root holds what every layer may use: [`counted`], [`message_of`],
+//! [`PAR_MIN_LEN`] and the [`note!`] macro; [`say!`] prints through [`cli`], so only the
+//! command line uses it.
 //!
 //! Every item has one public path, the one its folder shows (`sph1d::sph::kernel`,
-//! `sph1d::step::Simulation`); [`testing`] holds what only tests and benches use.
+//! `sph1d::step::Simulation`).
 #![deny(missing_docs)]
 
 pub mod atomic;

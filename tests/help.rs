@@ -152,7 +152,7 @@ fn keys_lists_every_scene_key() {
     let output = sph1d(&["keys"]);
     assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
     let text = String::from_utf8(output.stdout).unwrap();
-    for key in sph1d::cli::keys::KEYS {
+    for key in sph1d::scene::keys::KEYS {
         assert!(
             text.lines()
                 .any(|line| line.starts_with(&format!("{} (", key.key))),

@@ -11,6 +11,7 @@ mod finders;
 mod golden;
 mod help;
 mod kill;
+mod layers;
 mod limits;
 mod options;
 mod outputs;

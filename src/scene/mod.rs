@@ -37,6 +37,7 @@
 
 mod builtin;
 mod error;
+pub mod keys;
 mod load;
 mod profile;
 mod settings;

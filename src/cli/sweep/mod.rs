@@ -40,7 +40,10 @@
 //! shards and the tables are [`crate::study`]'s; this module holds the command's
 //! options, the `--vary` parsing, the folder, the progress lines and the outputs.
 
-use std::path::{Path, PathBuf};
+mod folder;
+mod outputs;
+
+use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
@@ -48,17 +51,15 @@ use clap::{Args, Subcommand};
 use crate::atomic;
 use crate::cli::values::{self, whole};
 use crate::cli::{BadInput, WriteFailure};
-use crate::plot;
 use crate::provenance::Provenance;
 use crate::run;
 use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
-use crate::study::convergence::{self, convergence};
 use crate::study::execute::{default_jobs, execute, job_pools, Execution};
-use crate::study::pareto::{figure_series, pareto_rows};
-use crate::study::phase_spread::{self, phase_spread, phase_spread_csv};
 use crate::study::plan::{SweepOutcome, SweepPlan, SweepRow};
 use crate::study::shard::{self, Shard};
-use crate::study::table::{convergence_csv, to_csv};
+use folder::prepare_folder;
+pub use folder::SweepFolderError;
+use outputs::{write_outputs, Described};
 
 /// `sph1d sweep`: a sweep, or `sph1d sweep merge`.
 #[derive(Debug, Args)]
@@ -153,107 +154,6 @@ pub struct SweepArgs {
     /// of this build (a run of another build is always run again).
     #[arg(long)]
     pub rerun: bool,
-}
-
-/// Why a sweep's output folder is refused.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepFolderError {
-    /// The folder holds the sweep of another scene.
-    #[error(
-        "output folder {} holds a sweep of scene `{found}`, not `{wanted}`: use another \
-         --out, or --overwrite to replace the sweep's files there",
-        path.display()
-    )]
-    OtherScene {
-        /// The folder.
-        path: PathBuf,
-        /// The scene of the earlier sweep.
-        found: String,
-        /// The scene of this sweep.
-        wanted: String,
-    },
-}
-
-/// The files a sweep writes in its folder besides `runs/`.
-const SWEEP_FILES: [&str; 7] = [
-    "sweep.csv",
-    "sweep.png",
-    "convergence.csv",
-    "convergence.png",
-    phase_spread::FILE_NAME,
-    phase_spread::FIGURE_NAME,
-    shard::FILE_NAME,
-];
-
-/// The run folders `runs/NNN` in `out`, with their numbers.
-fn run_folders(out: &Path) -> Vec<(usize, PathBuf)> {
-    let Ok(entries) = std::fs::read_dir(out.join("runs")) else {
-        return Vec::new();
-    };
-    let mut folders: Vec<(usize, PathBuf)> = entries
-        .filter_map(|entry| {
-            let entry = entry.ok()?;
-            let name = entry.file_name().into_string().ok()?;
-            let number = (name.len() >= 3 && name.bytes().all(|b| b.is_ascii_digit()))
-                .then(|| name.parse().ok())
-                .flatten()?;
-            entry
-                .file_type()
-                .ok()?
-                .is_dir()
-                .then(|| (number, entry.path()))
-        })
-        .collect();
-    folders.sort();
-    folders
-}
-
-/// The scene of the sweep whose files are in `out`: `shard.json`'s `scene`, else the
-/// scene of its lowest-numbered run that tells.
-fn earlier_sweep_scene(out: &Path, runs: &[(usize, PathBuf)]) -> Option<String> {
-    let from_shard = std::fs::read(out.join(shard::FILE_NAME))
-        .ok()
-        .and_then(|bytes| serde_json::from_slice::<serde_json::Value>(&bytes).ok())
-        .and_then(|file| file.get("scene")?.as_str().map(str::to_string));
-    from_shard.or_else(|| runs.iter().find_map(|(_, dir)| run::folder::scene_of(dir)))
-}
-
-/// Readies a locked sweep folder: refuses one holding another scene's sweep unless
-/// `overwrite`, removes the sweep files of an earlier sweep, and the run folders past
-/// the plan's combinations (all of them, for another scene's sweep). The runs of the
-/// plan stay, so that a finished one is not run again
-/// ([`crate::study::execute::finished_before`]).
-fn prepare_folder(
-    out: &Path,
-    scene: &str,
-    combinations: usize,
-    overwrite: bool,
-) -> anyhow::Result<()> {
-    let runs = run_folders(out);
-    let foreign = earlier_sweep_scene(out, &runs).filter(|found| found != scene);
-    if let Some(found) = &foreign {
-        if !overwrite {
-            return Err(SweepFolderError::OtherScene {
-                path: out.to_path_buf(),
-                found: found.clone(),
-                wanted: scene.to_string(),
-            }
-            .into());
-        }
-    }
-    for name in SWEEP_FILES {
-        let path = out.join(name);
-        if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) {
-            std::fs::remove_file(&path).map_err(|e| WriteFailure::new(&path, e))?;
-        }
-    }
-    // The runs of other shards stay: they are runs of this plan.
-    for (index, dir) in runs {
-        if foreign.is_some() || index >= combinations {
-            run::folder::remove_run(&dir, scene)?;
-        }
-    }
-    Ok(())
 }
 
 /// The scene keys with an axis of their own, and its option: `--vary` refuses them
@@ -366,14 +266,6 @@ fn jobs_of(jobs: Option<u16>, threads: usize, plan: &SweepPlan) -> anyhow::Resul
         Some(jobs) => Ok(jobs as usize),
         None => Ok(default_jobs(threads, plan)),
     }
-}
-
-/// What the outputs' titles say of a sweep.
-struct Described {
-    scene: String,
-    t_end: f64,
-    window: Option<[f64; 2]>,
-    threads: String,
 }
 
 /// `sph1d sweep`: runs the sweep (or its shard), prints a line per run, and writes
@@ -526,128 +418,6 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
         threads,
     };
     write_outputs(&args.out, &described, &merged.rows)
-}
-
-/// Writes `sweep.csv` and `sweep.png`, prints the Pareto front and the phase spread
-/// (writing `phase_spread.csv` and `.png` when the sweep varies `interface_phase`),
-/// and, when the rows have two particle counts or more, prints the convergence orders
-/// and writes `convergence.csv` and `convergence.png`.
-fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow::Result<()> {
-    let csv = out.join("sweep.csv");
-    atomic::write_atomically(&csv, to_csv(rows).as_bytes())
-        .map_err(|e| WriteFailure::new(&csv, e))?;
-    let window = described
-        .window
-        .map(|[a, b]| format!(", {a} < x < {b}"))
-        .unwrap_or_default();
-    let title = format!(
-        "{}: L₁(ρ) at t = {}{window} against step-loop wall time, {}",
-        described.scene, described.t_end, described.threads
-    );
-    let png = out.join("sweep.png");
-    let (series, front) = figure_series(rows);
-    match plot::plot_sweep(&png, &title, &series, &front) {
-        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
-        // A figure that cannot be written is a failed output (exit 1); one that
-        // cannot be drawn (nothing to draw) is said and skipped.
-        Err(error @ plot::PlotError::Io { .. }) => {
-            return Err(anyhow::Error::new(error)
-                .context(format!("wrote {}, but not the figure", csv.display())))
-        }
-        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
-    }
-    let mut front = pareto_rows(rows);
-    match front.is_empty() {
-        true => crate::say!("no Pareto front: no run has L1 norms"),
-        false => crate::say!("Pareto front (fastest first):"),
-    }
-    front.sort_by(|&a, &b| {
-        let (ta, tb) = (rows[a].cost_and_error(), rows[b].cost_and_error());
-        ta.map(|t| t.0)
-            .partial_cmp(&tb.map(|t| t.0))
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    for i in front {
-        let row = &rows[i];
-        if let Some((wall, l1)) = row.cost_and_error() {
-            crate::say!(
-                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, {}, {}",
-                row.particles,
-                row.smoothing,
-                row.series()
-            );
-        }
-    }
-    let title = format!(
-        "{}: L₁ at t = {}{window} against where the interfaces fall in the lattice",
-        described.scene, described.t_end
-    );
-    write_phase_spread(out, &title, rows)?;
-    let mut counts: Vec<usize> = rows.iter().map(|r| r.particles).collect();
-    counts.sort_unstable();
-    counts.dedup();
-    if counts.len() < 2 {
-        return Ok(());
-    }
-    let series = convergence(rows);
-    if series.is_empty() {
-        crate::say!("no convergence orders: no series has L1 norms at two particle counts");
-        return Ok(());
-    }
-    crate::say!("convergence orders p of L1 ∝ N^-p (least squares of log L1 against log N):");
-    for line in convergence::summary_lines(&series) {
-        crate::say!("{line}");
-    }
-    let csv = out.join("convergence.csv");
-    atomic::write_atomically(&csv, convergence_csv(&series).as_bytes())
-        .map_err(|e| WriteFailure::new(&csv, e))?;
-    let title = format!(
-        "{}: L₁ at t = {}{window} against N, with the fitted orders p of L₁ ∝ N^-p",
-        described.scene, described.t_end
-    );
-    let png = out.join("convergence.png");
-    match plot::plot_power_laws(&png, &title, &convergence::panels(&series)) {
-        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
-        // A figure that cannot be written is a failed output (exit 1); one that
-        // cannot be drawn (nothing to draw) is said and skipped.
-        Err(error @ plot::PlotError::Io { .. }) => {
-            return Err(anyhow::Error::new(error)
-                .context(format!("wrote {}, but not the figure", csv.display())))
-        }
-        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
-    }
-    Ok(())
-}
-
-/// When `rows` vary `interface_phase`, prints the spread of each series and writes
-/// [`phase_spread::FILE_NAME`] and [`phase_spread::FIGURE_NAME`] (under `title`) into `out`.
-fn write_phase_spread(out: &Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
-    let series = phase_spread(rows);
-    if series.is_empty() {
-        return Ok(());
-    }
-    crate::say!(
-        "spread over {} (series that differ only in it):",
-        phase_spread::PHASE_KEY
-    );
-    for line in phase_spread::summary_lines(&series) {
-        crate::say!("{line}");
-    }
-    let csv = out.join(phase_spread::FILE_NAME);
-    atomic::write_atomically(&csv, phase_spread_csv(&series).as_bytes())
-        .map_err(|e| WriteFailure::new(&csv, e))?;
-    let png = out.join(phase_spread::FIGURE_NAME);
-    match plot::plot_power_laws(&png, title, &phase_spread::panels(&series)) {
-        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
-        // A figure that cannot be written is a failed output (exit 1); one that
-        // cannot be drawn (nothing to draw) is said and skipped.
-        Err(error @ plot::PlotError::Io { .. }) => {
-            return Err(anyhow::Error::new(error)
-                .context(format!("wrote {}, but not the figure", csv.display())))
-        }
-        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
-    }
-    Ok(())
 }
 
 #[cfg(test)]
