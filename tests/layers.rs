@@ -269,7 +269,7 @@ fn the_check_finds_imports_that_point_up() {
         file(&["scene"], "fn f() { crate::say!(\"x\"); }"),
     ];
     for case in cases {
-        let problems = violations(&[case.clone()], &layers);
+        let problems = violations(std::slice::from_ref(&case), &layers);
         assert_eq!(problems.len(), 1, "{case:?}: {problems:?}");
         assert!(problems[0].contains("imports `cli`"), "{problems:?}");
     }
