@@ -3,7 +3,7 @@
 //! is no panic, and behind stdout a failure (exit 1); `--quiet` silences the progress of
 //! every command that has any; counts read "1 thread", "2 threads".
 
-use crate::common::{binary, sph1d, stderr};
+use crate::common::{binary, path_str, sph1d, stderr};
 
 use std::path::Path;
 use std::process::{Output, Stdio};
@@ -26,10 +26,6 @@ fn with_full(stream: &str, args: &[&str]) -> Output {
         _ => command.stderr(full_disk()),
     };
     command.output().unwrap()
-}
-
-fn path_str(path: &Path) -> &str {
-    path.to_str().unwrap()
 }
 
 /// A short seed run into `out`.

@@ -1,6 +1,6 @@
 //! The `exact`, `compare` and `plot` subcommands, driven through the command line.
 
-use crate::common::in_pool;
+use crate::common::{in_pool, path_str};
 
 use std::path::Path;
 
@@ -40,10 +40,6 @@ fn png_size(path: &Path) -> (u32, u32) {
     assert_eq!(&bytes[12..16], b"IHDR");
     let word = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
     (word(16), word(20))
-}
-
-fn path_str(path: &Path) -> &str {
-    path.to_str().unwrap()
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! Restart: a run continued from one of its snapshots writes, from then on, the same
 //! bytes as the uninterrupted run; bad restarts give clear errors.
 
-use crate::common::{binary, in_pool, state_bytes};
+use crate::common::{code_and_stderr, in_pool, sod_run, state_bytes};
 
 use std::path::Path;
 
@@ -201,84 +201,6 @@ fn next_snapshot_index_follows_the_time() {
     assert_eq!(run::next_snapshot_index(0.025, 0.01), 3);
 }
 
-fn sph1d(args: &[&str]) -> (Option<i32>, String) {
-    let output = binary().args(args).output().unwrap();
-    (
-        output.status.code(),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
-
-#[test]
-fn the_binary_restarts_and_refuses_bad_restarts() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("run");
-    let out_s = out.to_str().unwrap();
-    let (code, err) = sph1d(&[
-        "run",
-        "sod",
-        "--particles",
-        "600",
-        "--neighbors",
-        "8",
-        "--t-end",
-        "0.004",
-        "--snapshot-every",
-        "0.001",
-        "--out",
-        out_s,
-        "--quiet",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    let last = bytes(&out, &snapshot_name(4));
-    let from = out.join(snapshot_name(2));
-    let from_s = from.to_str().unwrap();
-    // No --out: the run goes on in the snapshot's own folder.
-    std::fs::remove_file(out.join(snapshot_name(4))).unwrap();
-    let (code, err) = sph1d(&["run", "--restart", from_s, "--quiet"]);
-    assert_eq!(code, Some(0), "{err}");
-    assert!(
-        bytes(&out, &snapshot_name(4)) == last,
-        "restart in place differs"
-    );
-
-    // Conflicting options are refused by the parser (exit 2), naming both.
-    let (code, err) = sph1d(&["run", "--restart", from_s, "--particles", "700"]);
-    assert_eq!(code, Some(2));
-    assert!(
-        err.contains("--restart") && err.contains("--particles"),
-        "{err}"
-    );
-    // An end time not after the snapshot's time.
-    let (code, err) = sph1d(&["run", "--restart", from_s, "--t-end", "0.002", "--quiet"]);
-    assert_eq!(code, Some(2));
-    assert!(
-        err.contains("not after") && err.contains("snapshot_0002.npy"),
-        "{err}"
-    );
-    // A damaged snapshot.
-    let damaged = dir.path().join("damaged.npy");
-    let good = bytes(&out, &snapshot_name(2));
-    std::fs::write(&damaged, &good[..good.len() / 2]).unwrap();
-    let (code, err) = sph1d(&["run", "--restart", damaged.to_str().unwrap(), "--quiet"]);
-    assert_eq!(code, Some(2));
-    assert!(
-        err.contains("damaged.npy") && err.contains("truncated"),
-        "{err}"
-    );
-    // A valid snapshot file whose state was tampered with (an id repeated).
-    let mut snapshot = sph1d::snapshot::read(&from).unwrap();
-    snapshot.particles.id[1] = snapshot.particles.id[0];
-    let tampered = dir.path().join("tampered.npy");
-    sph1d::snapshot::write(&tampered, &snapshot.meta, &snapshot.particles).unwrap();
-    let (code, err) = sph1d(&["run", "--restart", tampered.to_str().unwrap(), "--quiet"]);
-    assert_eq!(code, Some(2));
-    assert!(
-        err.contains("tampered.npy") && err.contains("permutation"),
-        "{err}"
-    );
-}
-
 #[test]
 fn equal_spacing_with_the_energy_limit_restarts_bitwise() {
     // Two masses and a time step set by u / |du/dt|: both come back from the snapshot
@@ -327,7 +249,7 @@ fn a_restart_may_raise_the_step_limit_and_change_only_limits_and_cadence() {
         let mut args = vec!["run", "--out", out];
         args.extend(small);
         args.extend(extra);
-        sph1d(&args)
+        code_and_stderr(&args)
     };
     let (code, err) = run_with(&path("reference"), &["--max-steps", "1000"]);
     assert_eq!(code, Some(0), "{err}");
@@ -335,14 +257,14 @@ fn a_restart_may_raise_the_step_limit_and_change_only_limits_and_cadence() {
     assert_eq!(code, Some(1), "{err}");
     let last_good = path("stopped/last_good_step_000005.npy");
 
-    let (code, err) = sph1d(&["run", "--restart", &last_good, "--quiet"]);
+    let (code, err) = code_and_stderr(&["run", "--restart", &last_good, "--quiet"]);
     assert_eq!(code, Some(2), "{err}");
     assert!(
         err.contains("at step 5, not below the limit max_steps = 5")
             && err.contains("give a larger --max-steps"),
         "{err}"
     );
-    let (code, err) = sph1d(&[
+    let (code, err) = code_and_stderr(&[
         "run",
         "--restart",
         &last_good,
@@ -370,14 +292,14 @@ fn a_restart_may_raise_the_step_limit_and_change_only_limits_and_cadence() {
 
     let from = path("reference/snapshot_0002.npy");
     for set in ["sph.cfl=0.2", "particles=700", "gamma=1.6"] {
-        let (code, err) = sph1d(&["run", "--restart", &from, "--set", set, "--quiet"]);
+        let (code, err) = code_and_stderr(&["run", "--restart", &from, "--set", set, "--quiet"]);
         assert_eq!(code, Some(2), "{set}: {err}");
         assert!(
             err.contains(set) && err.contains("a restart may change only t_end"),
             "{set}: {err}"
         );
     }
-    let (code, err) = sph1d(&[
+    let (code, err) = code_and_stderr(&[
         "run",
         "--restart",
         &from,
@@ -396,177 +318,6 @@ fn a_restart_may_raise_the_step_limit_and_change_only_limits_and_cadence() {
     assert_eq!(summary["l1_window"]["lower"], 0.2);
 }
 
-/// The time stored in each `snapshot_NNNN.npy` of `dir`, by number.
-fn snapshot_times(dir: &Path) -> Vec<(usize, f64)> {
-    let mut times: Vec<(usize, f64)> = std::fs::read_dir(dir)
-        .unwrap()
-        .filter_map(|entry| {
-            let name = entry.unwrap().file_name().into_string().unwrap();
-            let number = name.strip_prefix("snapshot_")?.strip_suffix(".npy")?;
-            let number: usize = number.parse().ok()?;
-            let (time, _) = sph1d::snapshot::read_time_and_scene(&dir.join(&name)).unwrap();
-            Some((number, time))
-        })
-        .collect();
-    times.sort_by_key(|&(number, _)| number);
-    times
-}
-
-/// A small Sod run into `out`: snapshots 0-5 at t = 0, 0.01, ..., 0.05.
-fn small_run(out: &Path, particles: &str) {
-    let (code, err) = sph1d(&[
-        "run",
-        "sod",
-        "--particles",
-        particles,
-        "--neighbors",
-        "16",
-        "--t-end",
-        "0.05",
-        "--snapshot-every",
-        "0.01",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-}
-
-/// A restart in its own folder with another snapshot interval keeps the snapshot it
-/// starts from and every earlier one byte for byte, removes the later ones of the old
-/// run, and numbers its own so that the times rise with the number.
-#[test]
-fn a_restart_in_place_keeps_its_origin_and_times_rise_with_the_number() {
-    let dir = tempfile::tempdir().unwrap();
-    for (every, expected) in [
-        ("0.02", vec![0.0, 0.01, 0.02, 0.04, 0.05]),
-        (
-            "0.005",
-            vec![0.0, 0.01, 0.02, 0.025, 0.03, 0.035, 0.04, 0.045, 0.05],
-        ),
-    ] {
-        let out = dir.path().join(every);
-        small_run(&out, "400");
-        let before: Vec<Vec<u8>> = (0..=2).map(|i| bytes(&out, &snapshot_name(i))).collect();
-        // A figure of every snapshot and an L1 file of the last, which the restart
-        // replaces or removes.
-        let (code, err) = sph1d(&["plot", out.to_str().unwrap(), "--all"]);
-        assert_eq!(code, Some(0), "{err}");
-        let last = out.join(snapshot_name(5));
-        let (code, err) = sph1d(&["compare", last.to_str().unwrap()]);
-        assert_eq!(code, Some(0), "{err}");
-        assert!(
-            out.join("snapshot_0005.png").exists() && out.join("snapshot_0005.l1.json").exists()
-        );
-        let source = out.join(snapshot_name(2));
-        let (code, err) = sph1d(&[
-            "run",
-            "--restart",
-            source.to_str().unwrap(),
-            "--snapshot-every",
-            every,
-            "--quiet",
-        ]);
-        assert_eq!(code, Some(0), "{every}: {err}");
-        for (i, old) in before.iter().enumerate() {
-            assert!(
-                bytes(&out, &snapshot_name(i)) == *old,
-                "{every}: snapshot {i} was replaced by the restart"
-            );
-        }
-        let times = snapshot_times(&out);
-        assert!(
-            times.windows(2).all(|w| w[0].1 < w[1].1),
-            "{every}: times do not rise with the number: {times:?}"
-        );
-        let found: Vec<f64> = times.iter().map(|&(_, t)| t).collect();
-        assert_eq!(found.len(), expected.len(), "{every}: {times:?}");
-        for (t, e) in found.iter().zip(&expected) {
-            assert!((t - e).abs() < 1e-12, "{every}: {times:?}");
-        }
-        let summary: serde_json::Value =
-            serde_json::from_slice(&bytes(&out, "summary.json")).unwrap();
-        let from = Path::new(summary["restarted_from"].as_str().unwrap());
-        let (time, _) = sph1d::snapshot::read_time_and_scene(from).unwrap();
-        assert_eq!(time, 0.02, "{every}: restarted_from names another state");
-        // No figure or L1 file of a removed or replaced snapshot is left either: only
-        // the kept snapshots' figures remain.
-        for entry in std::fs::read_dir(&out).unwrap() {
-            let name = entry.unwrap().file_name().into_string().unwrap();
-            if name.ends_with(".png") || name.ends_with(".l1.json") {
-                let number: usize = name["snapshot_".len()..][..4].parse().unwrap();
-                assert!(number <= 2, "{every}: {name} of the old run is left");
-            }
-        }
-        for (number, _) in &times {
-            assert!(out.join(snapshot_name(*number)).exists());
-        }
-    }
-}
-
-/// A restart into a folder holding another run of the same scene (another N) is
-/// refused, leaving that run as it was; with --overwrite it replaces that run whole.
-#[test]
-fn a_restart_into_another_run_of_the_scene_is_refused_without_overwrite() {
-    let dir = tempfile::tempdir().unwrap();
-    let (other, mine) = (dir.path().join("n800"), dir.path().join("n400"));
-    small_run(&other, "800");
-    small_run(&mine, "400");
-    let listing = |dir: &Path| -> Vec<(String, Vec<u8>)> {
-        let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().into_string().unwrap())
-            // The lock file records the PID of the last process that locked the folder.
-            .filter(|name| name != run::folder::LOCK_FILE_NAME)
-            .map(|name| {
-                let content = std::fs::read(dir.join(&name)).unwrap();
-                (name, content)
-            })
-            .collect();
-        files.sort();
-        files
-    };
-    let before = listing(&other);
-    let source = mine.join(snapshot_name(2));
-    let restart = |extra: &[&str]| {
-        let mut args = vec![
-            "run",
-            "--restart",
-            source.to_str().unwrap(),
-            "--out",
-            other.to_str().unwrap(),
-            "--quiet",
-        ];
-        args.extend(extra);
-        sph1d(&args)
-    };
-    let (code, err) = restart(&[]);
-    assert_eq!(code, Some(2), "{err}");
-    assert!(
-        err.contains("holds another run of scene `sod`")
-            && err.contains("particles = 800, not 400")
-            && err.contains("--overwrite"),
-        "{err}"
-    );
-    assert!(
-        listing(&other) == before,
-        "the refused restart changed the folder"
-    );
-    let (code, err) = restart(&["--overwrite"]);
-    assert_eq!(code, Some(0), "{err}");
-    for (number, _) in snapshot_times(&other) {
-        let scene = sph1d::snapshot::read_scene(&other.join(snapshot_name(number))).unwrap();
-        assert!(
-            scene.contains("particles = 400"),
-            "snapshot {number}: {scene}"
-        );
-    }
-    let log = String::from_utf8(bytes(&other, conservation::FILE_NAME)).unwrap();
-    let start: serde_json::Value = serde_json::from_slice(&bytes(&other, "summary.json")).unwrap();
-    let first_step = log.lines().nth(1).unwrap().split(',').next().unwrap();
-    assert_eq!(first_step, start["start_step"].to_string(), "{log}");
-}
-
 /// A snapshot whose state a step would stop as unstable (written with valid checksums)
 /// is refused by a restart with exit 2, naming the check: the support 2h reaching half
 /// the tube, a density or pressure not > 0.
@@ -574,7 +325,7 @@ fn a_restart_into_another_run_of_the_scene_is_refused_without_overwrite() {
 fn a_restart_applies_the_state_checks_of_a_step() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    small_run(&out, "400");
+    sod_run(&out, "400");
     let stored = sph1d::snapshot::read(&out.join(snapshot_name(2))).unwrap();
     type Edit = fn(&mut sph1d::particles::Particles);
     let cases: [(&str, Edit, &str); 3] = [
@@ -591,7 +342,7 @@ fn a_restart_applies_the_state_checks_of_a_step() {
         edit(&mut snapshot.particles);
         let bad = dir.path().join(format!("{name}.npy"));
         sph1d::snapshot::write(&bad, &snapshot.meta, &snapshot.particles).unwrap();
-        let (code, err) = sph1d(&[
+        let (code, err) = code_and_stderr(&[
             "run",
             "--restart",
             bad.to_str().unwrap(),
@@ -616,7 +367,7 @@ fn a_restart_applies_the_state_checks_of_a_step() {
 fn a_scene_edited_in_a_snapshot_is_validated_and_run_as_edited() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
-    small_run(&out, "400");
+    sod_run(&out, "400");
     let stored = sph1d::snapshot::read(&out.join(snapshot_name(2))).unwrap();
     let original = "kernel = \"cubic-spline\"";
     assert!(
@@ -633,7 +384,7 @@ fn a_scene_edited_in_a_snapshot_is_validated_and_run_as_edited() {
         let edited = dir.path().join(format!("{kernel}.npy"));
         sph1d::snapshot::write(&edited, &snapshot.meta, &snapshot.particles).unwrap();
         let folder = dir.path().join(kernel);
-        let (code, err) = sph1d(&[
+        let (code, err) = code_and_stderr(&[
             "run",
             "--restart",
             edited.to_str().unwrap(),

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use crate::common::{sph1d, stderr};
+use crate::common::{csv_table, sph1d, stderr};
 
 /// The seed scene with h = eta m / rho and the density-mode settings of
 /// docs/accuracy.md ("Recommended settings": eta = 1, alpha = 0.25, beta = 2, cfl 0.8),
@@ -35,19 +35,9 @@ fn sweep(extra: &[&str]) -> std::process::Output {
     sph1d(&args)
 }
 
-fn table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::Reader::from_path(path).unwrap();
-    let header = reader.headers().unwrap().iter().map(String::from).collect();
-    let rows = reader
-        .records()
-        .map(|r| r.unwrap().iter().map(String::from).collect())
-        .collect();
-    (header, rows)
-}
-
 /// `sweep.csv` without the columns that depend on the wall time.
 fn without_wall_times(path: &Path) -> Vec<HashMap<String, String>> {
-    let (header, rows) = table(path);
+    let (header, rows) = csv_table(path);
     rows.into_iter()
         .map(|row| {
             header
@@ -79,7 +69,7 @@ fn sod_converges_at_first_order_and_shards_merge_into_the_same_sweep() {
     assert!(stdout.contains("convergence orders p of L1"), "{stdout}");
 
     // First order for the discontinuities of Sod's problem, in each series.
-    let (header, rows) = table(&path("all/convergence.csv"));
+    let (header, rows) = csv_table(&path("all/convergence.csv"));
     assert_eq!(
         header,
         [
@@ -167,8 +157,8 @@ fn sod_converges_at_first_order_and_shards_merge_into_the_same_sweep() {
     assert_eq!(merged.len(), 6);
     assert_eq!(merged, without_wall_times(&path("all/sweep.csv")));
     assert_eq!(
-        table(&path("merged/sweep.csv")).0,
-        table(&path("all/sweep.csv")).0
+        csv_table(&path("merged/sweep.csv")).0,
+        csv_table(&path("all/sweep.csv")).0
     );
     assert_eq!(
         std::fs::read(path("merged/convergence.csv")).unwrap(),
@@ -334,7 +324,7 @@ fn shards_that_vary_the_smoothing_mode_merge() {
             &arg(&format!("{shard}-all")),
         ]);
         assert!(output.status.success(), "{base_mode}: {}", stderr(&output));
-        let (header, rows) = table(&dir.path().join(format!("{shard}-all/sweep.csv")));
+        let (header, rows) = csv_table(&dir.path().join(format!("{shard}-all/sweep.csv")));
         let column = |name: &str| header.iter().position(|h| h == name).unwrap();
         assert_eq!(rows.len(), 2);
         assert_eq!(rows[0][column("neighbors")], "64", "{rows:?}");

@@ -3,7 +3,7 @@
 //! 130 or 143; continuing gives the uninterrupted run's bytes. The conservation log
 //! always has a row for the last step.
 
-use crate::common::{binary, in_pool, sph1d, stderr};
+use crate::common::{binary, in_pool, long_scene, sph1d, stderr};
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -11,21 +11,6 @@ use std::time::{Duration, Instant};
 
 use sph1d::run::conservation;
 use sph1d::run::{self, snapshot_name, Interrupt, RunError, RunOptions};
-
-/// A scene long enough (about a second) that a signal sent after its first snapshot
-/// lands mid-run.
-fn long_scene(dir: &Path) -> String {
-    let mut scene = sph1d::scene::Scene::seed();
-    scene.name = "long".to_string();
-    scene.particles = 10_000;
-    scene.sph.neighbors = 16;
-    scene.t_end = 0.01;
-    scene.snapshot_every = 0.001;
-    scene.validate().unwrap();
-    let path = dir.join("long.toml");
-    std::fs::write(&path, scene.to_toml()).unwrap();
-    path.to_str().unwrap().to_string()
-}
 
 fn run_args<'a>(scene: &'a str, out: &'a Path) -> Vec<&'a str> {
     vec![
@@ -66,7 +51,7 @@ fn signalled(scene: &str, out: &Path, signal: &str) -> (Option<i32>, String) {
 #[test]
 fn a_signal_stops_after_the_step_and_the_printed_restart_continues_bitwise() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = long_scene(dir.path());
+    let scene = long_scene(dir.path(), "long", 0.001);
     let reference = dir.path().join("reference");
     let output = sph1d(&run_args(&scene, &reference));
     assert!(output.status.success(), "{}", stderr(&output));
@@ -226,7 +211,7 @@ fn the_last_step_is_always_logged() {
 fn the_printed_restart_repeats_log_every_and_quotes_any_path() {
     use std::os::unix::ffi::OsStrExt;
     let dir = tempfile::tempdir().unwrap();
-    let scene = long_scene(dir.path());
+    let scene = long_scene(dir.path(), "long", 0.001);
     let reference = dir.path().join("reference");
     let mut args = run_args(&scene, &reference);
     args.extend(["--log-every", "7"]);

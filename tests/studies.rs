@@ -3,25 +3,11 @@
 //! the current run or point with what is done written and exit 130 or 143; a rerun of
 //! the sweep does not run its finished runs again.
 
-use crate::common::{binary, sph1d, state_bytes, stderr};
+use crate::common::{binary, long_scene, sph1d, state_bytes, stderr};
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// A scene of about a second a run, so that a signal lands mid-sweep.
-fn long_scene(dir: &Path, name: &str) -> String {
-    let mut scene = sph1d::scene::Scene::seed();
-    scene.name = name.to_string();
-    scene.particles = 10_000;
-    scene.sph.neighbors = 16;
-    scene.t_end = 0.01;
-    scene.snapshot_every = 0.01;
-    scene.validate().unwrap();
-    let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, scene.to_toml()).unwrap();
-    path.to_str().unwrap().to_string()
-}
 
 fn sweep_args<'a>(scene: &'a str, particles: &'a str, out: &'a Path) -> Vec<&'a str> {
     vec![
@@ -75,7 +61,7 @@ fn csv_rows(path: &Path) -> Vec<csv::StringRecord> {
 #[test]
 fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = long_scene(dir.path(), "long");
+    let scene = long_scene(dir.path(), "long", 0.01);
     let out = dir.path().join("sweep");
     // Six runs: with one run per core (the default for runs this small) at most three
     // have started when the first has finished.

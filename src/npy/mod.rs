@@ -26,7 +26,7 @@
 //! let fields = [Field::array("x", Dtype::Float64, 2)];
 //! let dictionary = npy::record_dictionary(&fields, false);
 //! let bytes = npy::file(1, &dictionary, &[0u8; 16]).unwrap();
-//! assert_eq!(bytes.len(), 64 + 16);
+//! assert_eq!(bytes.len(), 128 + 16); // the header padded to a 64-byte boundary
 //! ```
 
 mod literal;
