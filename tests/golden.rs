@@ -24,6 +24,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use sph1d::fnv::fnv1a;
 use sph1d::particles::Particles;
 use sph1d::run::{run, RunOptions};
 use sph1d::scene::Scene;
@@ -31,13 +32,6 @@ use sph1d::snapshot;
 
 /// Where the digests live, from the crate root.
 const DIGESTS: &str = "tests/golden/digests.txt";
-
-/// 64-bit FNV-1a: enough to notice any changed byte, no crypto crate needed.
-fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |hash, &b| {
-        (hash ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
 
 /// One golden run: a label, a built-in scene and the overrides applied to it.
 struct Case {

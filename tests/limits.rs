@@ -1,4 +1,4 @@
-//! Extreme parameters (README, "Limits"): the fewest particles a neighbour count allows,
+//! Extreme parameters (docs/limits.md): the fewest particles a neighbour count allows,
 //! neighbour counts up to the periodic limit, several adiabatic indices, density and
 //! pressure ratios of 1e5, and a long run through many wave crossings.
 
@@ -153,7 +153,7 @@ fn long_run_keeps_energy_and_momentum() {
 #[test]
 fn density_ratio_of_1e5_with_equal_spacing_runs_to_its_end_with_the_energy_limit() {
     // The built-in `ratio-1e5` (rho = 1 | 1e-5, P = 1 | 1e-5, equal spacing) at a quarter
-    // of its particles. Full resolution: README, "Limits".
+    // of its particles. Full resolution: docs/limits.md.
     let mut scene = Scene::load("ratio-1e5").unwrap();
     scene.particles /= 4;
     scene.snapshot_every = scene.t_end;

@@ -324,7 +324,7 @@ fn write_failures_are_exit_1() {
         assert_eq!(cli::exit_code(&err), 1, "{args:?}: {message}");
         assert!(message.contains("cannot write"), "{args:?}: {message}");
     }
-    // An output file that is a folder is refused as bad input (README, exit codes).
+    // An output file that is a folder is refused as bad input (README.md, "Exit codes").
     let args = ["exact", "sod", "--time", "0.1", "-o", path_str(dir.path())];
     let err = sph1d(&args).unwrap_err();
     assert_eq!(cli::exit_code(&err), 2, "{err:#}");

@@ -2,7 +2,7 @@
 //! its periodic two-problem superposition ([`riemann`]), the smooth sound wave
 //! ([`wave`]), the exact solution of a scene ([`solution`]), and the L1 norms of a
 //! particle state over a window of the tube ([`diagnostics`]) against it or against a
-//! reference run ([`reference`]).
+//! reference run ([`mod@reference`]).
 
 pub mod diagnostics;
 pub mod reference;

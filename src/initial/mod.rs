@@ -1,7 +1,7 @@
 //! The initial state of a scene, built in one place: its particles at $t = 0$ from the
 //! scene's form of initial state ([`crate::scene::Profile`]) — two states, uniform
-//! regions, a sound wave ([`crate::exact::wave`]), a smoothed start ([`smoothed`]) — or
-//! read from an NPY file ([`file`]). [`load`] gives the particles of any scene;
+//! regions, a sound wave ([`crate::exact::wave`]), a smoothed start (`smoothed`) — or
+//! read from an NPY file ([`mod@file`]). [`load`] gives the particles of any scene;
 //! `Particles::from_scene` places those of the forms that are placed.
 //!
 //! Initial conditions of two states: $N_L$ particles evenly spaced on $[0, x_0)$ at
@@ -39,7 +39,7 @@
 //!
 //! With `interface_width` $w > 0$ the two states are joined over $\pm w$ left spacings
 //! by the cumulative cubic spline, on the same lattice, each particle taking its cell's
-//! mass-weighted share of the smoothed profile ([`smoothed`]).
+//! mass-weighted share of the smoothed profile (`initial/smoothed.rs`).
 //!
 //! A sound wave ([`crate::exact::wave`]) is placed in the same way without interfaces:
 //! cell $i$ is centred on $q_i = (i + \tfrac12) w$, in the mass coordinate $M(x)$ for

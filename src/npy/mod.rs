@@ -12,13 +12,13 @@
 //! header and $\sum_k s_k c_k$ bytes.
 //!
 //! **Reading.** [`open`] checks magic, version and header length against the file's
-//! size, parses the header ([`literal`]), checks that it describes one record (shape
+//! size, parses the header (`literal`), checks that it describes one record (shape
 //! `()` or `(1,)`, C order, a list descr of scalars and one-dimensional arrays of the
 //! [`Dtype`]s read, no name twice), and that the file's length is that of the header
 //! and one record, before any data is read. Every refusal is an [`NpyError`].
 //!
 //! **Writing.** [`record_dictionary`] is the header literal of a list of fields, as
-//! numpy writes it, and [`header`] its preamble and padding; [`file`] is a whole small
+//! numpy writes it, and [`header`] its preamble and padding; [`file()`] is a whole small
 //! file.
 //!
 //! ```

@@ -8,7 +8,7 @@
 //! below $2^{20}$ particles also the background writer's copy of the state, 96 bytes).
 //! The peak resident size measured for one step of the seed scene (k = 16) was 215
 //! bytes per particle at $N = 4 \times 10^6$, and 214 at $N = 3.6 \times 10^6$ with
-//! k = 64 over three snapshots (README, "Limits"); the estimate
+//! k = 64 over three snapshots (docs/limits.md, "Large N and memory"); the estimate
 //! $N \times$ [`BYTES_PER_PARTICLE`] is compared with `MemAvailable` in `/proc/meminfo`
 //! (where there is one).
 

@@ -22,14 +22,14 @@
 //!   density ratio of $10^5$ needs, where equal masses would leave the thin side
 //!   $10^{-5}$ of the particles.
 //!
-//! Regions and waves are placed the same two ways ([`crate::particles`]).
+//! Regions and waves are placed the same two ways ([`crate::initial`]).
 //!
 //! The optional `interface_phase` $\varphi \in [0, 1)$ shifts the lattice of either
 //! placement so that the first interface lies a fraction $\varphi$ into a particle's
-//! cell; that particle takes the mass-weighted mix of the states ([`crate::particles`]).
+//! cell; that particle takes the mass-weighted mix of the states ([`crate::initial`]).
 //!
 //! The optional `interface_width` $w$ of a two-state scene smooths both jumps over
-//! $\pm w$ left spacings with the cumulative cubic spline ([`crate::particles`]).
+//! $\pm w$ left spacings with the cumulative cubic spline ([`crate::initial`]).
 //!
 //! The value types are in `settings`, the forms of the initial state in `profile`, the
 //! built-in scenes in `builtin`, reading, writing and overrides in `load`, the checks in
@@ -103,12 +103,12 @@ pub struct Scene {
     #[serde(default)]
     pub placement: Placement,
     /// Where both interfaces ($x_0$ and $0 \equiv L$) fall in the particle lattice: a
-    /// fraction $\varphi \in [0, 1)$ into a particle's cell ([`crate::particles`]). 0
+    /// fraction $\varphi \in [0, 1)$ into a particle's cell ([`crate::initial`]). 0
     /// (default) puts them between two cells.
     #[serde(default)]
     pub interface_phase: f64,
     /// A smoothed start: the width $w$ of both jumps, in left spacings $\Delta x_L$ (each
-    /// spans $x_c \pm w \Delta x_L$, [`crate::particles`]). 0 (default) is the sharp
+    /// spans $x_c \pm w \Delta x_L$, [`crate::initial`]). 0 (default) is the sharp
     /// start.
     #[serde(default)]
     pub interface_width: f64,

@@ -267,7 +267,7 @@ pub fn write(
     write_reserving(path, meta, &Provenance::current(), particles, reserve_space)
 }
 
-/// [`write`] with the `provenance` to record.
+/// [`write()`] with the `provenance` to record.
 pub fn write_with_provenance(
     path: &Path,
     meta: &SnapshotMeta,

@@ -4,7 +4,7 @@
 //! $\bar L_1(q) = \frac1n \sum_\varphi L_1(q; \varphi)$, the minimum and the maximum over
 //! its $n$ finished runs with L1 norms, and the phases of the smallest and largest
 //! $L_1(\rho)$. It measures how much of an error is the luck of where the interfaces
-//! fall in the particle lattice ([`crate::particles`]). A series needs two such runs.
+//! fall in the particle lattice ([`crate::initial`]). A series needs two such runs.
 //! `phase_spread.png` draws each series' $L_1(q)$ against $\varphi$, a panel per $q$.
 
 use super::plan::SweepRow;

@@ -11,25 +11,24 @@
 //! over the scene's `l1_window` or the sweep's `--window`.
 //!
 //! A run is on the Pareto front when no other run is both at least as fast and at least
-//! as accurate in $L_1(\rho)$, and strictly better in one of them ([`pareto_front`]);
-//! this module computes the front, and [`crate::plot::plot_sweep`] draws the front it is
-//! given. The command refuses, with exit 2 and before any run, a plan with a
+//! as accurate in $L_1(\rho)$, and strictly better in one of them
+//! ([`crate::study::pareto`]); [`crate::plot::plot_sweep`] draws the front it is given. The command refuses, with exit 2 and before any run, a plan with a
 //! combination the scene rejects or one without L1 norms at its end time (no exact
 //! solution, or past its validity) ([`SweepPlan::check`]). `DIR/sweep.csv` holds one
-//! row per run (a run that failed — an instability, or in [`run_sweep`] a combination
-//! the scene rejects — is a row with its error), and `DIR/sweep.png` draws
+//! row per run (a run that failed — an instability, or a combination the scene
+//! rejects — is a row with its error), and `DIR/sweep.png` draws
 //! $L_1(\rho)$ against wall time, log-log, one series per combination of kernel, finder
 //! and varied keys, the front marked. Both are written atomically ([`crate::atomic`]).
 //!
 //! When the sweep varies the particle count, the convergence orders $p$ of
 //! $L_1 \propto N^{-p}$ of each series are printed and written to `convergence.csv` and
-//! `convergence.png` ([`convergence`]). With `--shard I/N` a sweep runs only every N-th
+//! `convergence.png` ([`crate::study::convergence`]). With `--shard I/N` a sweep runs only every N-th
 //! combination and writes `shard.json`; `sph1d sweep merge DIR... --out DIR` combines
-//! the shards into the outputs of the whole sweep ([`shard`]).
+//! the shards into the outputs of the whole sweep ([`crate::study::shard`]).
 //!
 //! When the sweep varies `interface_phase`, the mean, minimum and maximum of each L1
 //! over the phases of every series that differs only in it are printed and written to
-//! `phase_spread.csv` and `phase_spread.png` ([`phase_spread`]).
+//! `phase_spread.csv` and `phase_spread.png` ([`crate::study::phase_spread`]).
 //!
 //! A finished run is not run again by the same build: a sweep given again continues
 //! where it stopped. `--rerun` runs every combination again, and a run made by another
