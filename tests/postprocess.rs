@@ -1,13 +1,14 @@
 //! The `exact`, `compare` and `plot` subcommands, driven through the command line.
 
-use crate::common::in_pool;
+use crate::common::{in_pool, path_str};
 
 use std::path::Path;
 
 use clap::Parser;
 use sph1d::cli::{self, Cli};
-use sph1d::exact::diagnostics::{self, Window};
+use sph1d::exact::diagnostics::Window;
 use sph1d::exact::reference;
+use sph1d::exact::solution::ExactSolution;
 use sph1d::run::{run, snapshot_name, RunOptions};
 use sph1d::scene::Scene;
 use sph1d::snapshot;
@@ -39,10 +40,6 @@ fn png_size(path: &Path) -> (u32, u32) {
     assert_eq!(&bytes[12..16], b"IHDR");
     let word = |at: usize| u32::from_be_bytes(bytes[at..at + 4].try_into().unwrap());
     (word(16), word(20))
-}
-
-fn path_str(path: &Path) -> &str {
-    path.to_str().unwrap()
 }
 
 #[test]
@@ -168,7 +165,10 @@ fn compare_window_restricts_the_mean() {
     // The same numbers as the library's comparison.
     let scene = Scene::from_toml(&s.meta.scene, "stored").unwrap();
     let window = Some(Window::new(0.2, 0.3).unwrap());
-    let direct = diagnostics::compare(&scene, &s.particles, s.meta.time, window).unwrap();
+    let direct = ExactSolution::of(&scene)
+        .unwrap()
+        .compare(&s.particles, s.meta.time, window)
+        .unwrap();
     assert_eq!(quiet["l1"]["p"].as_f64().unwrap(), direct.l1.p);
 
     let err = sph1d(&["compare", path_str(&snap), "--window", "0.3", "0.2"]).unwrap_err();
@@ -324,7 +324,7 @@ fn write_failures_are_exit_1() {
         assert_eq!(cli::exit_code(&err), 1, "{args:?}: {message}");
         assert!(message.contains("cannot write"), "{args:?}: {message}");
     }
-    // An output file that is a folder is refused as bad input (README, exit codes).
+    // An output file that is a folder is refused as bad input (README.md, "Exit codes").
     let args = ["exact", "sod", "--time", "0.1", "-o", path_str(dir.path())];
     let err = sph1d(&args).unwrap_err();
     assert_eq!(cli::exit_code(&err), 2, "{err:#}");

@@ -3,15 +3,14 @@
 //! Without a subcommand the arguments are those of `run` (clap's
 //! `args_conflicts_with_subcommands`: a first argument that names no subcommand is the
 //! scene), so `sph1d`, `sph1d toro1` and `sph1d --out X` all run. [`mod@run`] is `sph1d
-//! run`, [`postprocess`] holds `exact`, `compare` and `plot`, [`sweep`] runs many
-//! scenes scored against each other (and merges the shards of one spread over
-//! machines), [`scaling`] times the finders and the step against $N$, [`generate`]
-//! writes shell completions and man pages, [`fit`] is the power-law fit behind
-//! scaling exponents and convergence orders, and [`values`] parses option values with
-//! their ranges. Exit codes ([`exit_code`]): 0 success, 1 a run that became unstable or
-//! output that could not be written, 2 bad input.
+//! run`, [`postprocess`] holds `exact`, `compare` and `plot`, [`sweep`] drives a sweep
+//! of many runs scored against each other (and merges the shards of one spread over
+//! machines), [`scaling`] drives the measurement of the finders and the step against
+//! $N$ (both studies are [`crate::study`]'s), [`generate`] writes shell completions and
+//! man pages, and [`values`] parses option values with their ranges. Exit codes
+//! ([`exit_code`]): 0 success, 1 a run that became unstable or output that could not be
+//! written, 2 bad input.
 
-pub mod fit;
 pub mod generate;
 pub mod help;
 pub mod keys;
@@ -30,7 +29,7 @@ pub use run::RunArgs;
 
 /// What `sph1d --version` prints: the version, the commit the binary was built from,
 /// the CPU it was built for, and the form of the lanes its pair loops run on here (the
-/// widest this processor has, or `SPH1D_LANES`'s: [`crate::lanes::LaneForm::chosen`]).
+/// widest this processor has, or `SPH1D_LANES`'s: [`crate::provenance::lane_form`]).
 pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     let features: Vec<&str> = [
         ("avx512f", cfg!(target_feature = "avx512f")),
@@ -47,11 +46,11 @@ pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
     } else {
         features.join(", ")
     };
-    let lanes = format!("{} lanes", crate::lanes::LaneForm::chosen().name());
+    let lanes = format!("{} lanes", crate::provenance::lane_form());
     format!(
         "{} (commit {}; built for {} with {features}; {lanes})",
-        env!("CARGO_PKG_VERSION"),
-        env!("SPH1D_COMMIT"),
+        crate::provenance::VERSION,
+        crate::provenance::COMMIT,
         std::env::consts::ARCH,
     )
 });
@@ -348,31 +347,13 @@ pub fn load_scene(name_or_path: &str) -> anyhow::Result<crate::scene::Scene> {
     scene_input(name_or_path)?;
     let scene = crate::scene::Scene::load(name_or_path)?;
     // An `initial` file gives N, and is checked before anything runs.
-    Ok(crate::run::initial::counted(&scene)?)
+    Ok(crate::initial::counted(&scene)?)
 }
 
 /// The message of an error and its causes, `: `-separated, each cause once: a cause
 /// whose text the message already shows (quoting aside) is not repeated.
 pub fn message(error: &anyhow::Error) -> String {
-    message_of(error.as_ref())
-}
-
-/// [`message`] of any error: its text, then its sources'.
-pub fn message_of(error: &(dyn std::error::Error + 'static)) -> String {
-    let mut text = String::new();
-    let mut next = Some(error);
-    while let Some(cause) = next {
-        next = cause.source();
-        let part = cause.to_string();
-        if text.replace('`', "").contains(&part.replace('`', "")) {
-            continue;
-        }
-        if !text.is_empty() {
-            text.push_str(": ");
-        }
-        text.push_str(&part);
-    }
-    text
+    crate::message_of(error.as_ref())
 }
 
 /// Runs the parsed command line; a result line that could not be written to standard
@@ -433,6 +414,12 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
     }
     if let Some(stopped) = error.downcast_ref::<Stopped>() {
         return (128 + stopped.signal).clamp(1, 255) as u8;
+    }
+    if error
+        .downcast_ref::<crate::study::shard::ShardError>()
+        .is_some()
+    {
+        return 2;
     }
     if let Some(folder) = error.downcast_ref::<crate::run::folder::FolderError>() {
         return if folder.is_refusal() { 2 } else { 1 };

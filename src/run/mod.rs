@@ -26,18 +26,18 @@
 
 pub mod conservation;
 pub mod folder;
-pub mod initial;
 pub mod interrupt;
 pub mod memory;
 pub mod output;
 pub mod restart;
 mod summary;
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use crate::atomic;
+use crate::initial::{self, InitialStateError};
+use crate::progress;
 use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
 use crate::scene::Scene;
@@ -96,7 +96,7 @@ pub enum RunError {
     InitialState(Instability),
     /// The particles of an `initial` file cannot be read or do not fit the scene.
     #[error(transparent)]
-    InitialFile(Box<initial::InitialStateError>),
+    InitialFile(Box<InitialStateError>),
     /// Not enough memory for the particle count.
     #[error(transparent)]
     Memory(#[from] MemoryError),
@@ -142,6 +142,15 @@ pub fn snapshot_name(index: usize) -> String {
     format!("snapshot_{index:04}.npy")
 }
 
+/// The number of the file stem `snapshot_NNNN` (at least four digits, as
+/// [`snapshot_name`] writes them), or `None`: the one reading of a snapshot's name.
+pub fn snapshot_number(stem: &str) -> Option<usize> {
+    let digits = stem.strip_prefix("snapshot_")?;
+    (digits.len() >= 4 && digits.bytes().all(|b| b.is_ascii_digit()))
+        .then(|| digits.parse().ok())
+        .flatten()
+}
+
 /// The number of the first snapshot after `time`: the smallest $i \ge 1$ with
 /// $i \cdot$ `snapshot_every` $>$ `time`. Snapshot times are stored exactly as computed,
 /// $i \cdot$ `snapshot_every`, so a restart from snapshot $i$ goes on with $i + 1$.
@@ -161,8 +170,8 @@ pub fn last_good_name(step: u64) -> String {
     format!("last_good_step_{step:06}.npy")
 }
 
-impl From<initial::InitialStateError> for RunError {
-    fn from(error: initial::InitialStateError) -> Self {
+impl From<InitialStateError> for RunError {
+    fn from(error: InitialStateError) -> Self {
         RunError::InitialFile(Box::new(error))
     }
 }
@@ -204,13 +213,17 @@ impl Default for RunOptions {
 pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary, RunError> {
     let started = Instant::now();
     check_output(out)?;
-    let (scene, from_file) = initial::load(scene)?;
-    memory::check(scene.particles, memory::available_bytes())?;
-    let simulation = match from_file {
-        Some(particles) => Simulation::from_state(&scene, particles, 0.0, 0),
-        None => Simulation::new(&scene),
+    // A placed scene is checked before its particles are made, a file's once read.
+    let from_file = scene.initial.is_some();
+    if !from_file {
+        memory::check(scene.particles, memory::available_bytes())?;
     }
-    .map_err(RunError::InitialState)?;
+    let (scene, particles) = initial::load(scene)?;
+    if from_file {
+        memory::check(scene.particles, memory::available_bytes())?;
+    }
+    let simulation =
+        Simulation::from_state(&scene, particles, 0.0, 0).map_err(RunError::InitialState)?;
     let keep = folder::Keep::Nothing;
     let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
     drive(simulation, None, 0, out, options, started)
@@ -301,7 +314,7 @@ fn drive(
         write_snapshot(&mut simulation, 0)?;
         record.snapshots += 1;
     }
-    let bar = progress_bar(options.progress);
+    let bar = progress::bar(options.progress, 1000, progress::Counting::Percent);
     let mut index = next_snapshot_index(simulation.time, scene.snapshot_every);
     let mut failure = None;
     let mut interrupted = None;
@@ -464,19 +477,6 @@ pub fn prepare_output(out: &Path) -> Result<(), RunError> {
         path: out.to_path_buf(),
         problem: OutputProblem::Create(e),
     })
-}
-
-fn progress_bar(wanted: bool) -> Option<indicatif::ProgressBar> {
-    if !wanted || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::new(1000);
-    if let Ok(style) =
-        indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% {elapsed_precise} {msg}")
-    {
-        bar.set_style(style);
-    }
-    Some(bar)
 }
 
 #[cfg(test)]

@@ -1,4 +1,5 @@
-//! What a finished run reports, `summary.json`: the scene and settings, steps and
+//! What a finished run reports, `summary.json`: the scene and settings, the build and
+//! thread count that ran it ([`Provenance`]), steps and
 //! timings (particle updates per second $= N \times$ steps / step-loop wall time), the
 //! relative change of total energy and momentum, and the L1 norms against the exact
 //! solution over the scene's window where it exists.
@@ -8,8 +9,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::exact::diagnostics::{self, L1Norms, Window};
+use crate::exact::diagnostics::{L1Norms, Window};
+use crate::exact::solution::ExactSolution;
 use crate::particles::Totals;
+use crate::provenance::Provenance;
 use crate::scene::SmoothingScale;
 use crate::step::{Simulation, StepTimes};
 
@@ -26,8 +29,8 @@ pub struct RunSummary {
     pub smoothing: SmoothingScale,
     /// Neighbour finder.
     pub finder: String,
-    /// Worker threads.
-    pub threads: usize,
+    /// The build that ran it and its worker threads.
+    pub provenance: Provenance,
     /// Steps taken.
     pub steps: u64,
     /// Final simulation time.
@@ -119,11 +122,12 @@ pub(super) fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
     let window = scene
         .l1_window
         .and_then(|[lower, upper]| Window::new(lower, upper).ok());
-    let (l1, l1_note) =
-        match diagnostics::compare(scene, &simulation.particles, simulation.time, window) {
-            Ok(comparison) => (Some(comparison.l1), scene.l1_note()),
-            Err(error) => (None, Some(format!("no L1 norms: {error}"))),
-        };
+    let compared = ExactSolution::of(scene)
+        .and_then(|exact| exact.compare(&simulation.particles, simulation.time, window));
+    let (l1, l1_note) = match compared {
+        Ok(comparison) => (Some(comparison.l1), scene.l1_note()),
+        Err(error) => (None, Some(format!("no L1 norms: {error}"))),
+    };
     let (initial, finals) = (record.initial, simulation.particles.totals());
     let momentum_scale = finals.momentum_scale.max(initial.momentum_scale);
     let ratio = |a: f64, b: f64| if b > 0.0 { a / b } else { 0.0 };
@@ -134,7 +138,7 @@ pub(super) fn summarise(simulation: &Simulation, record: Record) -> RunSummary {
         particles: n,
         smoothing: scene.sph.smoothing_scale(),
         finder: scene.sph.finder.name().to_string(),
-        threads: rayon::current_num_threads(),
+        provenance: Provenance::current(),
         steps: simulation.step,
         time: simulation.time,
         wall_seconds: record.step_seconds,

@@ -9,9 +9,12 @@
 //!   per-particle viscosity coefficient $\alpha_i$) only when the scene uses a viscosity
 //!   switch, so a scene without one writes exactly the layout it always had;
 //! - `<u4` arrays of length $N$: `id neighbors`;
-//! - `scene`: the scene's TOML text as bytes (`|S<n>`), so a snapshot is self-contained;
-//! - `crc32` (`<u4` array of $K$): the CRC-32 of each field above, in order ($K = 18$,
-//!   19 with `alpha`). numpy refuses extra keys in the header dictionary, so the
+//! - `scene`: the scene's TOML text as bytes (`|S<n>`), every key written, defaults
+//!   included, so a snapshot alone reproduces its run;
+//! - `provenance`: the JSON of what wrote it ([`Provenance`]: version, commit, lane
+//!   form, thread count), NUL-padded to [`PROVENANCE_BYTES`] (`|S256`);
+//! - `crc32` (`<u4` array of $K$): the CRC-32 of each field above, in order ($K = 19$,
+//!   20 with `alpha`). numpy refuses extra keys in the header dictionary, so the
 //!   checksums are a field: numpy still loads and re-saves the file byte for byte.
 //!
 //! Every `f8` column starts on an 8-byte boundary, so the columns are written through
@@ -25,16 +28,16 @@
 //! `SIGBUS`), unmapped and fsynced, then renamed; every failure removes the temporary
 //! file. The destination must be a regular file or a missing name (a symbolic link is
 //! written through): [`crate::atomic::destination`]. Reads check magic, version,
-//! header, field set (any layout) and file length before reading any column, then every
-//! field against its CRC-32 ([`SnapshotError::Checksum`] names the first that
-//! differs). A file written before the checksums (no `crc32` field) reads as before,
-//! with a warning on stderr.
+//! header and file length ([`crate::npy::open`], any NPY version) and the field set
+//! (any layout) before reading any column, then every field against its CRC-32
+//! ([`SnapshotError::Checksum`] names the first that differs). A file written before
+//! the checksums (no `crc32` field), or before the provenance, reads as before, with a
+//! warning on stderr for the missing checksums.
 //!
-//! The header format is in `layout`; this module writes and reads the files, and
-//! `record` reads a starting state from any single-record NPY file ([`read_initial`]).
+//! The record's fields are in `layout`; this module writes and reads the files.
+//! A snapshot is also a starting state ([`crate::initial::file`]).
 
 mod layout;
-mod record;
 
 use std::fs::File;
 use std::io::Read;
@@ -43,14 +46,16 @@ use std::path::{Path, PathBuf};
 use memmap2::{MmapMut, MmapOptions};
 
 use crate::atomic::{AtomicFile, AtomicWriteError, DestinationError};
+use crate::npy::{self, NpyError};
 use crate::particles::Particles;
+use crate::provenance::Provenance;
 
 #[cfg(target_endian = "big")]
 compile_error!("snapshots are written as little-endian memory images");
 
-pub use layout::{file_bytes, ALPHA_FIELD_NAME, CHECKSUM_FIELD_NAME};
-use layout::{header, parse_header, record_bytes, scene_field_bytes, Layout, MAGIC, PREAMBLE};
-pub use record::{read_initial, InitialColumns, InitialError, Requirement};
+pub use layout::{file_bytes, ALPHA_FIELD_NAME};
+use layout::{scene_field_bytes, Layout};
+pub use layout::{PROVENANCE_BYTES, PROVENANCE_FIELD_NAME};
 
 /// Why a snapshot could not be written or read.
 #[derive(Debug, thiserror::Error)]
@@ -94,13 +99,67 @@ pub enum SnapshotError {
         /// The field whose bytes changed.
         field: String,
     },
-    /// The file is not a complete sph1d snapshot.
-    #[error("{path}: not a valid sph1d snapshot: {reason}")]
-    Invalid {
+    /// The file is not an NPY file of one record, or its length is not the one its
+    /// header describes.
+    #[error("{}: not an sph1d snapshot: {source}", path.display())]
+    Format {
         /// The file concerned.
         path: PathBuf,
         /// What is wrong with it.
-        reason: String,
+        source: NpyError,
+    },
+    /// The record's fields are not those of a snapshot.
+    #[error(
+        "{}: not an sph1d snapshot: the header does not describe the sph1d record layout \
+         (its fields are {found})",
+        path.display()
+    )]
+    Layout {
+        /// The file concerned.
+        path: PathBuf,
+        /// Its fields, as the header describes them.
+        found: String,
+    },
+    /// The `alpha` column to write is not one value per particle.
+    #[error(
+        "{}: {} for {}",
+        path.display(),
+        crate::counted(values, "alpha value"),
+        crate::counted(particles, "particle")
+    )]
+    AlphaLength {
+        /// The snapshot that was to be written.
+        path: PathBuf,
+        /// The `alpha` values given.
+        values: usize,
+        /// The particles.
+        particles: usize,
+    },
+    /// The provenance to write does not fit its field.
+    #[error(
+        "{}: the provenance text of {bytes} bytes does not fit the {PROVENANCE_BYTES} of \
+         its field",
+        path.display()
+    )]
+    ProvenanceLength {
+        /// The snapshot that was to be written.
+        path: PathBuf,
+        /// The length of the provenance's JSON text.
+        bytes: usize,
+    },
+    /// The `provenance` field is not the JSON of a provenance.
+    #[error("{}: not an sph1d snapshot: the provenance is not readable: {source}", path.display())]
+    Provenance {
+        /// The file concerned.
+        path: PathBuf,
+        /// What the JSON reader says.
+        source: serde_json::Error,
+    },
+    /// The `scene` field is not UTF-8 text.
+    #[error("{}: not an sph1d snapshot: the scene text is not UTF-8", path.display())]
+    SceneText {
+        /// The file concerned.
+        path: PathBuf,
     },
 }
 
@@ -119,11 +178,14 @@ pub struct SnapshotMeta {
     pub scene: String,
 }
 
-/// A snapshot read back: its run-level values and the particle state.
+/// A snapshot read back: its run-level values, what wrote it and the particle state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {
     /// Run-level values.
     pub meta: SnapshotMeta,
+    /// The build and thread count that wrote it; `None` for a snapshot written before
+    /// snapshots recorded them.
+    pub provenance: Option<Provenance>,
     /// Every particle field.
     pub particles: Particles,
 }
@@ -193,18 +255,34 @@ fn reserve_space(file: &File, bytes: u64) -> std::io::Result<()> {
 /// (its target is replaced); a folder, device, FIFO or socket is refused
 /// ([`crate::atomic::destination`]). On every error the temporary file is removed and an
 /// earlier file at `path` is left as it was.
+///
+/// The `provenance` field records this build and the thread count of the calling
+/// thread's rayon pool ([`Provenance::current`]); [`write_with_provenance`] takes it
+/// given, for a writer thread outside the run's pool.
 pub fn write(
     path: &Path,
     meta: &SnapshotMeta,
     particles: &Particles,
 ) -> Result<usize, SnapshotError> {
-    write_reserving(path, meta, particles, reserve_space)
+    write_reserving(path, meta, &Provenance::current(), particles, reserve_space)
 }
 
-/// [`write`] with the space reservation given, so tests can make it fail.
+/// [`write()`] with the `provenance` to record.
+pub fn write_with_provenance(
+    path: &Path,
+    meta: &SnapshotMeta,
+    provenance: &Provenance,
+    particles: &Particles,
+) -> Result<usize, SnapshotError> {
+    write_reserving(path, meta, provenance, particles, reserve_space)
+}
+
+/// [`write_with_provenance`] with the space reservation given, so tests can make it
+/// fail.
 fn write_reserving(
     path: &Path,
     meta: &SnapshotMeta,
+    provenance: &Provenance,
     particles: &Particles,
     reserve: impl FnOnce(&File, u64) -> std::io::Result<()>,
 ) -> Result<usize, SnapshotError> {
@@ -212,20 +290,27 @@ fn write_reserving(
     let alpha = &particles.viscosity_alpha;
     let with_alpha = !alpha.is_empty();
     if with_alpha && alpha.len() != n {
-        return Err(SnapshotError::Invalid {
+        return Err(SnapshotError::AlphaLength {
             path: path.to_path_buf(),
-            reason: format!(
-                "{} for {}",
-                crate::counted(alpha.len(), "alpha value"),
-                crate::counted(n, "particle")
-            ),
+            values: alpha.len(),
+            particles: n,
         });
     }
+    // Serialising a struct of strings and a number cannot fail.
+    let mut made = serde_json::to_string(provenance)
+        .unwrap_or_default()
+        .into_bytes();
+    if made.len() > PROVENANCE_BYTES {
+        return Err(SnapshotError::ProvenanceLength {
+            path: path.to_path_buf(),
+            bytes: made.len(),
+        });
+    }
+    made.resize(PROVENANCE_BYTES, 0);
     let mut out = AtomicFile::create(path)?;
     let path = &out.path().to_path_buf();
-    let scene_bytes = scene_field_bytes(meta.scene.len());
-    let header = header(n, scene_bytes, with_alpha);
-    let total = file_bytes(n, meta.scene.len(), with_alpha);
+    let layout = Layout::today(n, scene_field_bytes(meta.scene.len()), with_alpha);
+    let (scene_bytes, header, total) = (layout.scene_bytes, layout.header(), layout.file_bytes());
     reserve(out.file(), total as u64).map_err(|source| SnapshotError::Reserve {
         path: path.to_path_buf(),
         bytes: total as u64,
@@ -233,7 +318,7 @@ fn write_reserving(
     })?;
     let file = out.file_mut();
     let mut cursor = 0;
-    let mut checksums = Vec::with_capacity(layout::checksummed_field_names(with_alpha).len());
+    let mut checksums = Vec::with_capacity(layout.checksummed_field_names().len());
     // Copies `bytes` into the file; a field's bytes also get their CRC-32.
     let mut put = |bytes: &[u8], field: bool| -> std::io::Result<()> {
         if field {
@@ -244,7 +329,7 @@ fn write_reserving(
         Ok(())
     };
     let mut fill = || -> std::io::Result<()> {
-        put(MAGIC, false)?;
+        put(&npy::MAGIC[..], false)?;
         put(&[1, 0], false)?;
         put(&(header.len() as u16).to_le_bytes(), false)?;
         put(header.as_bytes(), false)?;
@@ -262,7 +347,8 @@ fn write_reserving(
         put(bytemuck::cast_slice(&particles.interacting_pairs), true)?;
         let mut scene = meta.scene.as_bytes().to_vec();
         scene.resize(scene_bytes, 0);
-        put(&scene, true)
+        put(&scene, true)?;
+        put(&made, true)
     };
     fill().map_err(io(path, "write"))?;
     write_mapped(file, cursor, bytemuck::cast_slice(&checksums)).map_err(io(path, "write"))?;
@@ -276,110 +362,74 @@ fn write_reserving(
 
 /// A snapshot file opened, its header parsed and its length checked against it.
 struct Opened {
-    file: File,
-    /// Offset of the record.
-    data: usize,
+    reader: std::io::BufReader<File>,
+    header: npy::Header,
     layout: Layout,
 }
 
-/// Opens `path` and checks magic, version, header and length.
+/// Opens `path` and checks magic, version, header, length and field set.
 fn open_checked(path: &Path) -> Result<Opened, SnapshotError> {
-    let invalid = |reason: String| SnapshotError::Invalid {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let mut file = File::open(path).map_err(io(path, "open"))?;
-    let file_len = file.metadata().map_err(io(path, "stat"))?.len() as usize;
-    let mut preamble = [0u8; PREAMBLE];
-    if file_len < PREAMBLE {
-        return Err(invalid(format!(
-            "{} is too short for an NPY file",
-            crate::counted(file_len, "byte")
-        )));
-    }
-    file.read_exact(&mut preamble).map_err(io(path, "read"))?;
-    if &preamble[..6] != MAGIC {
-        return Err(invalid("no NPY magic (not a .npy file)".to_string()));
-    }
-    if preamble[6..8] != [1, 0] {
-        return Err(invalid(format!(
-            "NPY version {}.{}, expected 1.0",
-            preamble[6], preamble[7]
-        )));
-    }
-    let header_len = u16::from_le_bytes([preamble[8], preamble[9]]) as usize;
-    if PREAMBLE + header_len > file_len {
-        return Err(invalid(format!(
-            "header of {header_len} bytes runs past the end of the {file_len}-byte file"
-        )));
-    }
-    let mut header_bytes = vec![0u8; header_len];
-    file.read_exact(&mut header_bytes)
-        .map_err(io(path, "read"))?;
-    let text = std::str::from_utf8(&header_bytes)
-        .map_err(|_| invalid("header is not text".to_string()))?;
-    let layout = parse_header(text).map_err(invalid)?;
-    let Layout {
-        n,
-        scene_bytes,
-        with_alpha,
-        with_checksums,
-    } = layout;
-    let expected_len = record_bytes(n, scene_bytes, with_alpha, with_checksums)
-        .and_then(|record| record.checked_add(PREAMBLE + header_len))
-        .ok_or_else(|| {
-            invalid(format!(
-                "header describes N = {n} particles and a {scene_bytes}-byte scene, \
-                 more than any file can hold"
-            ))
-        })?;
-    if file_len != expected_len {
-        return Err(invalid(format!(
-            "file is {}, but its header describes {expected_len} (truncated or damaged)",
-            crate::counted(file_len, "byte")
-        )));
-    }
+    let (reader, header) = npy::open(path).map_err(|error| match error {
+        NpyError::Io { action, source } => SnapshotError::Io {
+            path: path.to_path_buf(),
+            action,
+            source,
+        },
+        source => SnapshotError::Format {
+            path: path.to_path_buf(),
+            source,
+        },
+    })?;
+    let layout = Layout::of(&header.fields).ok_or_else(|| {
+        let found: Vec<String> = header.fields.iter().map(ToString::to_string).collect();
+        SnapshotError::Layout {
+            path: path.to_path_buf(),
+            found: found.join(", "),
+        }
+    })?;
     Ok(Opened {
-        file,
-        data: PREAMBLE + header_len,
+        reader,
+        header,
         layout,
     })
+}
+
+/// The bytes of field `name` of an opened snapshot, read without the columns.
+fn read_field(path: &Path, opened: &mut Opened, name: &str) -> Result<Vec<u8>, SnapshotError> {
+    use std::io::{Seek, SeekFrom};
+    let (offset, bytes) = match (opened.header.offset_of(name), opened.header.field(name)) {
+        (Some(offset), Some(field)) => (offset, field.bytes().unwrap_or(0)),
+        _ => (0, 0),
+    };
+    let at = opened.header.data_offset + offset as u64;
+    opened
+        .reader
+        .seek(SeekFrom::Start(at))
+        .map_err(io(path, "seek"))?;
+    let mut raw = vec![0u8; bytes];
+    opened
+        .reader
+        .read_exact(&mut raw)
+        .map_err(io(path, "read"))?;
+    Ok(raw)
 }
 
 /// The scene text stored in a snapshot, read without the columns (and without checking
 /// their checksums): what a run folder's earlier run was.
 pub fn read_scene(path: &Path) -> Result<String, SnapshotError> {
-    use std::io::{Seek, SeekFrom};
-    let Opened {
-        mut file,
-        data,
-        layout,
-    } = open_checked(path)?;
-    let Layout {
-        n,
-        scene_bytes,
-        with_alpha,
-        ..
-    } = layout;
-    let before_scene = record_bytes(n, 0, with_alpha, false).unwrap_or(usize::MAX);
-    file.seek(SeekFrom::Start((data + before_scene) as u64))
-        .map_err(io(path, "seek"))?;
-    let mut raw = vec![0u8; scene_bytes];
-    file.read_exact(&mut raw).map_err(io(path, "read"))?;
+    let mut opened = open_checked(path)?;
+    let raw = read_field(path, &mut opened, "scene")?;
     scene_text(path, &raw)
 }
 
 /// The time and the scene text stored in a snapshot, read without the columns (and
 /// without checking their checksums): where an earlier run's snapshot lies in its run.
 pub fn read_time_and_scene(path: &Path) -> Result<(f64, String), SnapshotError> {
-    use std::io::{Seek, SeekFrom};
-    let scene = read_scene(path)?;
-    let Opened { mut file, data, .. } = open_checked(path)?;
-    file.seek(SeekFrom::Start(data as u64))
-        .map_err(io(path, "seek"))?;
-    let mut raw = [0u8; 8];
-    file.read_exact(&mut raw).map_err(io(path, "read"))?;
-    Ok((f64::from_le_bytes(raw), scene))
+    let mut opened = open_checked(path)?;
+    let scene = scene_text(path, &read_field(path, &mut opened, "scene")?)?;
+    let raw = read_field(path, &mut opened, "time")?;
+    let time = <[u8; 8]>::try_from(raw.as_slice()).map_or(f64::NAN, f64::from_le_bytes);
+    Ok((time, scene))
 }
 
 /// The scene text of a `scene` field's bytes (NUL-padded UTF-8).
@@ -387,31 +437,34 @@ fn scene_text(path: &Path, raw: &[u8]) -> Result<String, SnapshotError> {
     let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
     std::str::from_utf8(&raw[..end])
         .map(str::to_string)
-        .map_err(|_| SnapshotError::Invalid {
+        .map_err(|_| SnapshotError::SceneText {
             path: path.to_path_buf(),
-            reason: "scene text is not UTF-8".to_string(),
         })
+}
+
+/// The provenance of a `provenance` field's bytes (NUL-padded JSON).
+fn provenance_of(path: &Path, raw: &[u8]) -> Result<Provenance, SnapshotError> {
+    let end = raw.iter().position(|&b| b == 0).unwrap_or(raw.len());
+    serde_json::from_slice(&raw[..end]).map_err(|source| SnapshotError::Provenance {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Reads and validates a snapshot.
 pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
-    use std::io::{Seek, SeekFrom};
     let Opened {
-        mut file,
-        data,
-        layout,
+        mut reader, layout, ..
     } = open_checked(path)?;
-    file.seek(SeekFrom::Start(data as u64))
-        .map_err(io(path, "seek"))?;
     let Layout {
         n,
         scene_bytes,
         with_alpha,
+        with_provenance,
         with_checksums,
     } = layout;
     // Read in order, straight into the (aligned) columns, so the file's own alignment
     // never matters; the length was checked against the header just above.
-    let mut reader = std::io::BufReader::new(file);
     let mut computed = Vec::new();
     // The next `bytes.len()` bytes of the record into `bytes`; a field's bytes also get
     // their CRC-32 when the file carries checksums.
@@ -447,10 +500,14 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     }
     let mut scene_raw = vec![0u8; scene_bytes];
     take(&mut scene_raw)?;
+    let mut provenance_raw = vec![0u8; if with_provenance { PROVENANCE_BYTES } else { 0 }];
+    if with_provenance {
+        take(&mut provenance_raw)?;
+    }
     if with_checksums {
         let mut stored = vec![0u8; 4 * computed.len()];
         reader.read_exact(&mut stored).map_err(io(path, "read"))?;
-        let names = layout::checksummed_field_names(with_alpha);
+        let names = layout.checksummed_field_names();
         let mismatch = names
             .iter()
             .zip(&computed)
@@ -473,6 +530,10 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
         );
     }
     let scene = scene_text(path, &scene_raw)?;
+    let provenance = match with_provenance {
+        true => Some(provenance_of(path, &provenance_raw)?),
+        false => None,
+    };
     Ok(Snapshot {
         meta: SnapshotMeta {
             time,
@@ -481,6 +542,7 @@ pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
             length,
             scene,
         },
+        provenance,
         particles,
     })
 }

@@ -1,5 +1,11 @@
 use super::*;
 use crate::scene::Scene;
+use layout::{PREAMBLE, PROVENANCE_BYTES};
+
+/// The header text written today for `n` particles.
+fn header(n: usize, scene_bytes: usize, with_alpha: bool) -> String {
+    Layout::today(n, scene_bytes, with_alpha).header()
+}
 
 fn sample() -> (SnapshotMeta, Particles) {
     let scene = Scene::seed();
@@ -33,8 +39,13 @@ fn round_trip_keeps_every_field() {
     let back = read(&path).unwrap();
     assert_eq!(back.meta, meta);
     assert_eq!(back.particles, particles);
+    assert_eq!(back.provenance, Some(Provenance::current()));
     assert_eq!(read_scene(&path).unwrap(), meta.scene);
     assert_eq!(names(dir.path()), ["snapshot_0001.npy"]);
+    // A provenance given is the one recorded.
+    let made = Provenance::of_this_build(7);
+    write_with_provenance(&path, &meta, &made, &particles).unwrap();
+    assert_eq!(read(&path).unwrap().provenance, Some(made));
 }
 
 /// Columns longer than a map window (64 KiB in the tests) are written through several
@@ -105,7 +116,7 @@ fn the_alpha_column_round_trips_and_only_when_present() {
     );
     std::fs::write(&path, with_header(&bytes, &short_alpha)).unwrap();
     let err = read(&path).unwrap_err().to_string();
-    assert!(err.contains("record layout"), "{err}");
+    assert!(err.contains("truncated or damaged"), "{err}");
     // A header that announces alpha on a file without the column is short.
     let announced = header(n, scene_field_bytes(meta.scene.len()), true);
     std::fs::write(&path, with_header(&plain, &announced)).unwrap();
@@ -174,7 +185,7 @@ fn hand_damaged_headers_give_errors() {
         (
             "N beyond any file",
             with_header(&good, &header(usize::MAX / 4, scene_bytes, false)),
-            "more than any file can hold",
+            "more bytes than any file holds",
         ),
         (
             "N not a number",
@@ -182,7 +193,7 @@ fn hand_damaged_headers_give_errors() {
                 &good,
                 &header(n, scene_bytes, false).replace("(3600,)", "(36x0,)"),
             ),
-            "no `x` column",
+            "not a Python literal",
         ),
         ("header length past the end", past_end, "runs past the end"),
         (
@@ -198,7 +209,7 @@ fn hand_damaged_headers_give_errors() {
         (
             "header not text",
             [&good[..PREAMBLE], &[0xff, 0xfe], &good[PREAMBLE + 2..]].concat(),
-            "not text",
+            "not a Python literal",
         ),
         (
             "one column shorter",
@@ -210,7 +221,7 @@ fn hand_damaged_headers_give_errors() {
                     1,
                 ),
             ),
-            "record layout",
+            "truncated or damaged",
         ),
         (
             "fortran order",
@@ -218,7 +229,7 @@ fn hand_damaged_headers_give_errors() {
                 &good,
                 &header(n, scene_bytes, false).replace("False", "True"),
             ),
-            "record layout",
+            "Fortran-ordered",
         ),
         (
             "scene size larger than the file",
@@ -238,15 +249,10 @@ fn hand_damaged_headers_give_errors() {
 
 #[test]
 fn foreign_numpy_file_is_refused() {
-    // The exact bytes of `np.save("a.npy", np.arange(10))` (numpy 2.4).
-    let mut header = "{'descr': '<i8', 'fortran_order': False, 'shape': (10,), }".to_string();
-    header.extend(std::iter::repeat_n(' ', 128 - PREAMBLE - header.len() - 1));
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00\x76\x00".to_vec();
-    bytes.extend_from_slice(header.as_bytes());
-    for i in 0..10i64 {
-        bytes.extend_from_slice(&i.to_le_bytes());
-    }
+    // The bytes of `np.save("a.npy", np.arange(10))` (numpy 2.4): an array, no record.
+    let dictionary = "{'descr': '<i8', 'fortran_order': False, 'shape': (10,), }";
+    let data: Vec<u8> = (0..10i64).flat_map(i64::to_le_bytes).collect();
+    let bytes = crate::npy::file(1, dictionary, &data).unwrap();
     assert_eq!(bytes.len(), 208);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("a.npy");
@@ -256,6 +262,16 @@ fn foreign_numpy_file_is_refused() {
         err.contains("a.npy") && err.contains("not an sph1d snapshot"),
         "{err}"
     );
+    // A record of other fields is refused by its layout.
+    let fields = [crate::npy::Field::array(
+        "x",
+        crate::npy::Dtype::Float64,
+        10,
+    )];
+    let dictionary = crate::npy::record_dictionary(&fields, false);
+    std::fs::write(&path, crate::npy::file(1, &dictionary, &[0; 80]).unwrap()).unwrap();
+    let err = read(&path).unwrap_err();
+    assert!(matches!(err, SnapshotError::Layout { .. }), "{err}");
 }
 
 #[test]
@@ -293,7 +309,8 @@ fn a_full_disk_is_an_error_that_keeps_the_old_file() {
     write(&path, &meta, &particles).unwrap();
     let old = std::fs::read(&path).unwrap();
     let full = |_: &File, _: u64| Err(std::io::Error::from_raw_os_error(28));
-    let error = write_reserving(&path, &meta, &particles, full).unwrap_err();
+    let error =
+        write_reserving(&path, &meta, &Provenance::current(), &particles, full).unwrap_err();
     let bytes = file_bytes(particles.len(), meta.scene.len(), false);
     assert!(matches!(error, SnapshotError::Reserve { .. }), "{error}");
     let message = format!("{:#}", anyhow::Error::from(error));
@@ -333,7 +350,8 @@ fn refused_and_failed_writes_leave_no_temporary() {
         std::fs::write(path.join("inside"), "x")?;
         reserve_space(file, bytes)
     };
-    let error = write_reserving(&path, &meta, &particles, racing).unwrap_err();
+    let error =
+        write_reserving(&path, &meta, &Provenance::current(), &particles, racing).unwrap_err();
     assert!(
         matches!(
             error,
@@ -389,12 +407,13 @@ fn field_offsets(
     let header_len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
     let mut offset = PREAMBLE + header_len;
     let mut offsets = Vec::new();
-    for name in layout::checksummed_field_names(with_alpha) {
+    for name in Layout::today(n, scene_bytes, with_alpha).checksummed_field_names() {
         offsets.push((name.clone(), offset));
         offset += match name.as_str() {
             "time" | "step" | "gamma" | "length" => 8,
             "id" | "neighbors" => 4 * n,
             "scene" => scene_bytes,
+            "provenance" => PROVENANCE_BYTES,
             _ => 8 * n,
         };
     }
@@ -413,13 +432,13 @@ fn a_flipped_bit_in_any_field_is_caught_and_named() {
     let good = std::fs::read(&path).unwrap();
     let scene_bytes = scene_field_bytes(meta.scene.len());
     let offsets = field_offsets(&good, n, scene_bytes, true);
-    assert_eq!(offsets.len(), 19);
+    assert_eq!(offsets.len(), 20);
     for (name, offset) in offsets {
         // A bit in the middle of the field (for a scalar, its last byte).
         let mut bytes = good.clone();
         let at = match name.as_str() {
             "time" | "step" | "gamma" | "length" => offset + 7,
-            "scene" => offset + 3,
+            "scene" | "provenance" => offset + 3,
             "id" | "neighbors" => offset + 2 * n + 1,
             _ => offset + 4 * n + 1,
         };
@@ -442,7 +461,7 @@ fn a_flipped_bit_in_any_field_is_caught_and_named() {
     bytes[last] ^= 0x01;
     std::fs::write(&path, &bytes).unwrap();
     let error = read(&path).unwrap_err().to_string();
-    assert!(error.contains("`scene`"), "{error}");
+    assert!(error.contains("`provenance`"), "{error}");
 }
 
 #[test]
@@ -453,9 +472,15 @@ fn snapshots_without_checksums_still_read() {
     write(&path, &meta, &particles).unwrap();
     let good = std::fs::read(&path).unwrap();
     let scene_bytes = scene_field_bytes(meta.scene.len());
-    let checksums = 4 * layout::checksummed_field_names(false).len();
-    let old_header = layout::header_of(particles.len(), scene_bytes, false, false);
-    let mut old = with_header(&good[..good.len() - checksums], &old_header);
+    let today = Layout::today(particles.len(), scene_bytes, false);
+    let checksums = 4 * today.checksummed_field_names().len();
+    let old = Layout {
+        with_provenance: false,
+        with_checksums: false,
+        ..today
+    };
+    let cut = good.len() - checksums - PROVENANCE_BYTES;
+    let mut old = with_header(&good[..cut], &old.header());
     std::fs::write(&path, &old).unwrap();
     let back = read(&path).unwrap();
     assert_eq!(back.meta, meta);
@@ -466,6 +491,47 @@ fn snapshots_without_checksums_still_read() {
     old[PREAMBLE + header_len + 40] ^= 0x10;
     std::fs::write(&path, &old).unwrap();
     assert_ne!(read(&path).unwrap().particles, particles);
+}
+
+/// A snapshot written before the `provenance` field (checksums, no provenance) reads,
+/// with no provenance; one written today records this build.
+#[test]
+fn snapshots_without_provenance_still_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("old.npy");
+    let (meta, particles) = sample();
+    write(&path, &meta, &particles).unwrap();
+    assert_eq!(read(&path).unwrap().provenance, Some(Provenance::current()));
+    let good = std::fs::read(&path).unwrap();
+    let n = particles.len();
+    let scene_bytes = scene_field_bytes(meta.scene.len());
+    let offsets = field_offsets(&good, n, scene_bytes, false);
+    let (at, _) = offsets
+        .iter()
+        .position(|(name, _)| name == "provenance")
+        .map(|k| (offsets[k].1, k))
+        .unwrap();
+    let mut crc = Vec::new();
+    for (k, (name, offset)) in offsets.iter().enumerate() {
+        let end = offsets
+            .get(k + 1)
+            .map_or(good.len() - 4 * offsets.len(), |next| next.1);
+        if name != "provenance" {
+            crc.extend(crc32fast::hash(&good[*offset..end]).to_le_bytes());
+        }
+    }
+    let old = Layout {
+        with_provenance: false,
+        ..Layout::today(n, scene_bytes, false)
+    };
+    let mut bytes = with_header(&good[..at], &old.header());
+    bytes.extend(crc);
+    std::fs::write(&path, &bytes).unwrap();
+    let back = read(&path).unwrap();
+    assert_eq!(
+        (back.meta, back.particles, back.provenance),
+        (meta, particles, None)
+    );
 }
 
 #[test]
@@ -481,3 +547,5 @@ fn file_bytes_is_the_written_size() {
         on_disk
     );
 }
+
+mod as_start;

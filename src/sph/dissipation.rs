@@ -105,6 +105,7 @@ pub use switch::{acceleration_gradient_sums_of, SwitchSums};
 use rayon::prelude::*;
 
 use crate::lanes::{Real, SlotIndex};
+use crate::scheme::ConductivitySignal;
 use crate::sph::hydro::{PairGeometry, PairViscosityScale};
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::{periodic_separation, ring_slot};
@@ -464,28 +465,6 @@ pub fn velocity_gradients_of<K: Kernel>(
     for (s, g) in gradient.iter_mut().enumerate() {
         [*g] = linear_gradients(kernel, around, mass, [velocity], first + s);
     }
-}
-
-/// The signal velocity $v^u_{ij}$ of the conductivity (module docs), the scene's
-/// `sph.conductivity_signal`.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum ConductivitySignal {
-    /// Price (2008): $\sqrt{|P_i - P_j|/\bar\rho_{ij}}$ (default).
-    #[default]
-    Pressure,
-    /// Approaching pairs only: $\max(0, -v_{ij}x_{ij}/r_{ij})$.
-    Velocity,
 }
 
 /// What the conductivity reads of every slot.

@@ -11,61 +11,54 @@
 //! over the scene's `l1_window` or the sweep's `--window`.
 //!
 //! A run is on the Pareto front when no other run is both at least as fast and at least
-//! as accurate in $L_1(\rho)$, and strictly better in one of them ([`pareto_front`]);
-//! this module computes the front, and [`crate::plot::plot_sweep`] draws the front it is
-//! given. The command refuses, with exit 2 and before any run, a plan with a
+//! as accurate in $L_1(\rho)$, and strictly better in one of them
+//! ([`crate::study::pareto`]); [`crate::plot::plot_sweep`] draws the front it is given. The command refuses, with exit 2 and before any run, a plan with a
 //! combination the scene rejects or one without L1 norms at its end time (no exact
 //! solution, or past its validity) ([`SweepPlan::check`]). `DIR/sweep.csv` holds one
-//! row per run (a run that failed — an instability, or in [`run_sweep`] a combination
-//! the scene rejects — is a row with its error), and `DIR/sweep.png` draws
+//! row per run (a run that failed — an instability, or a combination the scene
+//! rejects — is a row with its error), and `DIR/sweep.png` draws
 //! $L_1(\rho)$ against wall time, log-log, one series per combination of kernel, finder
 //! and varied keys, the front marked. Both are written atomically ([`crate::atomic`]).
 //!
 //! When the sweep varies the particle count, the convergence orders $p$ of
 //! $L_1 \propto N^{-p}$ of each series are printed and written to `convergence.csv` and
-//! `convergence.png` ([`convergence`]). With `--shard I/N` a sweep runs only every N-th
+//! `convergence.png` ([`crate::study::convergence`]). With `--shard I/N` a sweep runs only every N-th
 //! combination and writes `shard.json`; `sph1d sweep merge DIR... --out DIR` combines
-//! the shards into the outputs of the whole sweep ([`shard`]).
+//! the shards into the outputs of the whole sweep ([`crate::study::shard`]).
 //!
 //! When the sweep varies `interface_phase`, the mean, minimum and maximum of each L1
 //! over the phases of every series that differs only in it are printed and written to
-//! `phase_spread.csv` and `phase_spread.png` ([`phase_spread`]).
+//! `phase_spread.csv` and `phase_spread.png` ([`crate::study::phase_spread`]).
 //!
-//! The plan and its rows are in `plan`, the front and the figure's series in `pareto`, the
-//! CSV text in `csv`, the phase spread in `phase_spread`; this module holds the
-//! command's options and its driver.
+//! A finished run is not run again by the same build: a sweep given again continues
+//! where it stopped. `--rerun` runs every combination again, and a run made by another
+//! build (version, commit or lane form) is always run again
+//! ([`crate::study::execute::finished_before`]).
+//!
+//! The plan, the executor, the front, the convergence orders, the phase spread, the
+//! shards and the tables are [`crate::study`]'s; this module holds the command's
+//! options, the `--vary` parsing, the folder, the progress lines and the outputs.
 
-mod convergence;
-mod csv;
-mod jobs;
-mod pareto;
-mod phase_spread;
-mod plan;
-pub mod shard;
+mod folder;
+mod outputs;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand};
 
-pub use convergence::{convergence, ConvergenceSeries};
-pub use csv::{convergence_csv, to_csv};
-pub use jobs::SMALL_RUN;
-use jobs::{job_pools, jobs_of, threads_text};
-pub use pareto::{figure_series, pareto_front, pareto_rows};
-pub use phase_spread::{phase_spread, phase_spread_csv, PhaseSeries};
-pub use plan::{
-    finished_before, run_folder, run_sweep, run_sweep_indices, RunRecord, SweepOutcome, SweepPlan,
-    SweepRefusal, SweepRow,
-};
-pub use shard::Shard;
-
 use crate::atomic;
 use crate::cli::values::{self, whole};
-use crate::cli::WriteFailure;
-use crate::plot;
+use crate::cli::{BadInput, WriteFailure};
+use crate::provenance::Provenance;
 use crate::run;
 use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
+use crate::study::execute::{default_jobs, execute, job_pools, Execution};
+use crate::study::plan::{SweepOutcome, SweepPlan, SweepRow};
+use crate::study::shard::{self, Shard};
+use folder::prepare_folder;
+pub use folder::SweepFolderError;
+use outputs::{write_outputs, Described};
 
 /// `sph1d sweep`: a sweep, or `sph1d sweep merge`.
 #[derive(Debug, Args)]
@@ -156,106 +149,10 @@ pub struct SweepArgs {
     /// sweep.
     #[arg(long)]
     pub overwrite: bool,
-}
-
-/// Why a sweep's output folder is refused.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepFolderError {
-    /// The folder holds the sweep of another scene.
-    #[error(
-        "output folder {} holds a sweep of scene `{found}`, not `{wanted}`: use another \
-         --out, or --overwrite to replace the sweep's files there",
-        path.display()
-    )]
-    OtherScene {
-        /// The folder.
-        path: PathBuf,
-        /// The scene of the earlier sweep.
-        found: String,
-        /// The scene of this sweep.
-        wanted: String,
-    },
-}
-
-/// The files a sweep writes in its folder besides `runs/`.
-const SWEEP_FILES: [&str; 7] = [
-    "sweep.csv",
-    "sweep.png",
-    "convergence.csv",
-    "convergence.png",
-    phase_spread::FILE_NAME,
-    phase_spread::FIGURE_NAME,
-    shard::FILE_NAME,
-];
-
-/// The run folders `runs/NNN` in `out`, with their numbers.
-fn run_folders(out: &Path) -> Vec<(usize, PathBuf)> {
-    let Ok(entries) = std::fs::read_dir(out.join("runs")) else {
-        return Vec::new();
-    };
-    let mut folders: Vec<(usize, PathBuf)> = entries
-        .filter_map(|entry| {
-            let entry = entry.ok()?;
-            let name = entry.file_name().into_string().ok()?;
-            let number = (name.len() >= 3 && name.bytes().all(|b| b.is_ascii_digit()))
-                .then(|| name.parse().ok())
-                .flatten()?;
-            entry
-                .file_type()
-                .ok()?
-                .is_dir()
-                .then(|| (number, entry.path()))
-        })
-        .collect();
-    folders.sort();
-    folders
-}
-
-/// The scene of the sweep whose files are in `out`: `shard.json`'s `scene`, else the
-/// scene of its lowest-numbered run that tells.
-fn earlier_sweep_scene(out: &Path, runs: &[(usize, PathBuf)]) -> Option<String> {
-    let from_shard = std::fs::read(out.join(shard::FILE_NAME))
-        .ok()
-        .and_then(|bytes| serde_json::from_slice::<serde_json::Value>(&bytes).ok())
-        .and_then(|file| file.get("scene")?.as_str().map(str::to_string));
-    from_shard.or_else(|| runs.iter().find_map(|(_, dir)| run::folder::scene_of(dir)))
-}
-
-/// Readies a locked sweep folder: refuses one holding another scene's sweep unless
-/// `overwrite`, removes the sweep files of an earlier sweep, and the run folders past
-/// the plan's combinations (all of them, for another scene's sweep). The runs of the
-/// plan stay, so that a finished one is not run again ([`plan::finished_before`]).
-fn prepare_folder(
-    out: &Path,
-    scene: &str,
-    combinations: usize,
-    overwrite: bool,
-) -> anyhow::Result<()> {
-    let runs = run_folders(out);
-    let foreign = earlier_sweep_scene(out, &runs).filter(|found| found != scene);
-    if let Some(found) = &foreign {
-        if !overwrite {
-            return Err(SweepFolderError::OtherScene {
-                path: out.to_path_buf(),
-                found: found.clone(),
-                wanted: scene.to_string(),
-            }
-            .into());
-        }
-    }
-    for name in SWEEP_FILES {
-        let path = out.join(name);
-        if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_file()) {
-            std::fs::remove_file(&path).map_err(|e| WriteFailure::new(&path, e))?;
-        }
-    }
-    // The runs of other shards stay: they are runs of this plan.
-    for (index, dir) in runs {
-        if foreign.is_some() || index >= combinations {
-            run::folder::remove_run(&dir, scene)?;
-        }
-    }
-    Ok(())
+    /// Run every combination again, also those whose run folder holds a finished run
+    /// of this build (a run of another build is always run again).
+    #[arg(long)]
+    pub rerun: bool,
 }
 
 /// The scene keys with an axis of their own, and its option: `--vary` refuses them
@@ -277,7 +174,7 @@ fn parse_vary(item: &str) -> anyhow::Result<(String, Vec<String>)> {
         bail!("--vary {item:?}: needs a key and non-empty values");
     }
     if let Some((_, option)) = OWN_AXES.iter().find(|(k, _)| *k == key.trim()) {
-        return Err(crate::cli::BadInput(format!(
+        return Err(BadInput(format!(
             "--vary {item:?}: `{}` is a sweep axis of its own: use {option} {}",
             key.trim(),
             values.join(",")
@@ -344,12 +241,30 @@ pub fn sweep_plan(args: &SweepArgs) -> anyhow::Result<(Scene, SweepPlan)> {
     Ok((base, plan))
 }
 
-/// What the outputs' titles say of a sweep.
-struct Described {
-    scene: String,
-    t_end: f64,
-    window: Option<[f64; 2]>,
-    threads: String,
+/// "1 thread", "2 threads"; with several jobs, "2 runs at a time, 1 thread each".
+fn threads_text(threads: usize, jobs: usize) -> String {
+    match jobs {
+        1 => crate::counted(threads, "thread"),
+        jobs => format!(
+            "{jobs} runs at a time, {} each",
+            crate::counted(threads / jobs, "thread")
+        ),
+    }
+}
+
+/// Runs at a time: `--jobs`, at most the thread count; by default one per thread when
+/// every run has at most [`crate::study::execute::SMALL_RUN`] particles, else 1 ([`default_jobs`]).
+fn jobs_of(jobs: Option<u16>, threads: usize, plan: &SweepPlan) -> anyhow::Result<usize> {
+    match jobs {
+        Some(jobs) if jobs as usize > threads => Err(BadInput(format!(
+            "--jobs {jobs}: more runs at a time than the sweep's {} (each run needs one; \
+             give --threads)",
+            threads_text(threads, 1)
+        ))
+        .into()),
+        Some(jobs) => Ok(jobs as usize),
+        None => Ok(default_jobs(threads, plan)),
+    }
 }
 
 /// `sph1d sweep`: runs the sweep (or its shard), prints a line per run, and writes
@@ -362,52 +277,27 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let pool = super::thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let jobs = jobs_of(args.jobs, threads, &plan)?;
-    let pools = job_pools(pool, jobs, threads)?;
+    let pools =
+        job_pools(pool, jobs, threads).context("cannot start the worker threads of a sweep job")?;
     let _lock = run::folder::lock_folder(out)?;
     let shard = args.shard;
-    let keep = |i: usize| shard.is_none_or(|s| s.holds(i));
     prepare_folder(out, &base.name, plan.combinations().len(), args.overwrite)?;
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
     let stop = || interrupt.signal().is_some();
-    let indexed = {
-        run_sweep_indices(
-            &base,
-            &plan,
-            out,
-            keep,
-            stop,
-            &pools,
-            |done, total, index, row| {
-                let what = match (&row.outcome, row.outcome.record()) {
-                    (outcome, Some(s)) => format!(
-                        "{:.3} s, {}, {:.3e} updates/s, L1(rho) {}{}",
-                        s.wall_seconds,
-                        crate::counted(s.steps, "step"),
-                        s.particle_updates_per_second,
-                        s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
-                        match outcome {
-                            SweepOutcome::Recorded(_) => " (finished before: not run again)",
-                            _ => "",
-                        }
-                    ),
-                    (outcome, None) => format!("failed: {outcome}"),
-                };
-                let which = match shard {
-                    Some(_) => format!(" #{index}"),
-                    None => String::new(),
-                };
-                if !args.quiet || row.outcome.record().is_none() {
-                    crate::note!(
-                        "[{done}/{total}]{which} N = {}, {}, {}: {what}",
-                        row.particles,
-                        row.smoothing,
-                        row.series()
-                    );
-                }
-            },
-        )
+    let execution = Execution {
+        shard,
+        stop: &stop,
+        pools: &pools,
+        rerun: args.rerun,
     };
+    let mut progress = |done: usize, total: usize, index: usize, row: &SweepRow| {
+        if !args.quiet || row.outcome.record().is_none() {
+            let which = shard.map(|_| format!(" #{index}")).unwrap_or_default();
+            crate::note!("[{done}/{total}]{which} {}", progress_line(row));
+        }
+    };
+    let indexed = execute(&base, &plan, out, &execution, &mut progress);
     let done = indexed
         .iter()
         .filter(|(_, row)| !matches!(row.outcome, SweepOutcome::NotRun))
@@ -452,7 +342,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             scene: base.name.clone(),
             t_end: base.t_end,
             window: base.l1_window,
-            threads: threads / jobs,
+            provenance: Provenance::of_this_build(threads / jobs),
             rows: indexed
                 .iter()
                 .map(|(index, row)| shard::ShardRow::of(*index, row))
@@ -482,6 +372,31 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     write_outputs(out, &described, &rows)
 }
 
+/// The progress line of a finished row: its settings, then its cost and accuracy, or
+/// why it failed.
+fn progress_line(row: &SweepRow) -> String {
+    let what = match (&row.outcome, row.outcome.record()) {
+        (outcome, Some(s)) => format!(
+            "{:.3} s, {}, {:.3e} updates/s, L1(rho) {}{}",
+            s.wall_seconds,
+            crate::counted(s.steps, "step"),
+            s.particle_updates_per_second,
+            s.l1.map_or("-".to_string(), |l1| format!("{:.4e}", l1.rho)),
+            match outcome {
+                SweepOutcome::Recorded(_) => " (finished before by this build: not run again)",
+                _ => "",
+            }
+        ),
+        (outcome, None) => format!("failed: {outcome}"),
+    };
+    format!(
+        "N = {}, {}, {}: {what}",
+        row.particles,
+        row.smoothing,
+        row.series()
+    )
+}
+
 /// `sph1d sweep merge`: the shards' rows, then the files of an unsharded sweep.
 pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let merged = shard::merge_shards(&args.shards)?;
@@ -502,97 +417,6 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
         threads,
     };
     write_outputs(&args.out, &described, &merged.rows)
-}
-
-/// Writes `sweep.csv` and `sweep.png`, prints the Pareto front and the phase spread
-/// (writing `phase_spread.csv` and `.png` when the sweep varies `interface_phase`),
-/// and, when the rows have two particle counts or more, prints the convergence orders
-/// and writes `convergence.csv` and `convergence.png`.
-fn write_outputs(out: &Path, described: &Described, rows: &[SweepRow]) -> anyhow::Result<()> {
-    let csv = out.join("sweep.csv");
-    atomic::write_atomically(&csv, to_csv(rows).as_bytes())
-        .map_err(|e| WriteFailure::new(&csv, e))?;
-    let window = described
-        .window
-        .map(|[a, b]| format!(", {a} < x < {b}"))
-        .unwrap_or_default();
-    let title = format!(
-        "{}: L₁(ρ) at t = {}{window} against step-loop wall time, {}",
-        described.scene, described.t_end, described.threads
-    );
-    let png = out.join("sweep.png");
-    let (series, front) = figure_series(rows);
-    match plot::plot_sweep(&png, &title, &series, &front) {
-        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
-        // A figure that cannot be written is a failed output (exit 1); one that
-        // cannot be drawn (nothing to draw) is said and skipped.
-        Err(error @ plot::PlotError::Io { .. }) => {
-            return Err(anyhow::Error::new(error)
-                .context(format!("wrote {}, but not the figure", csv.display())))
-        }
-        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
-    }
-    let mut front = pareto_rows(rows);
-    match front.is_empty() {
-        true => crate::say!("no Pareto front: no run has L1 norms"),
-        false => crate::say!("Pareto front (fastest first):"),
-    }
-    front.sort_by(|&a, &b| {
-        let (ta, tb) = (rows[a].cost_and_error(), rows[b].cost_and_error());
-        ta.map(|t| t.0)
-            .partial_cmp(&tb.map(|t| t.0))
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    for i in front {
-        let row = &rows[i];
-        if let Some((wall, l1)) = row.cost_and_error() {
-            crate::say!(
-                "  {wall:.3} s  L1(rho) {l1:.4e}  N = {}, {}, {}",
-                row.particles,
-                row.smoothing,
-                row.series()
-            );
-        }
-    }
-    let title = format!(
-        "{}: L₁ at t = {}{window} against where the interfaces fall in the lattice",
-        described.scene, described.t_end
-    );
-    phase_spread::write_phase_spread(out, &title, rows)?;
-    let mut counts: Vec<usize> = rows.iter().map(|r| r.particles).collect();
-    counts.sort_unstable();
-    counts.dedup();
-    if counts.len() < 2 {
-        return Ok(());
-    }
-    let series = convergence(rows);
-    if series.is_empty() {
-        crate::say!("no convergence orders: no series has L1 norms at two particle counts");
-        return Ok(());
-    }
-    crate::say!("convergence orders p of L1 ∝ N^-p (least squares of log L1 against log N):");
-    for line in convergence::summary_lines(&series) {
-        crate::say!("{line}");
-    }
-    let csv = out.join("convergence.csv");
-    atomic::write_atomically(&csv, convergence_csv(&series).as_bytes())
-        .map_err(|e| WriteFailure::new(&csv, e))?;
-    let title = format!(
-        "{}: L₁ at t = {}{window} against N, with the fitted orders p of L₁ ∝ N^-p",
-        described.scene, described.t_end
-    );
-    let png = out.join("convergence.png");
-    match plot::plot_power_laws(&png, &title, &convergence::panels(&series)) {
-        Ok(()) => crate::note!("wrote {} and {}", csv.display(), png.display()),
-        // A figure that cannot be written is a failed output (exit 1); one that
-        // cannot be drawn (nothing to draw) is said and skipped.
-        Err(error @ plot::PlotError::Io { .. }) => {
-            return Err(anyhow::Error::new(error)
-                .context(format!("wrote {}, but not the figure", csv.display())))
-        }
-        Err(error) => crate::note!("wrote {}; no figure: {error}", csv.display()),
-    }
-    Ok(())
 }
 
 #[cfg(test)]

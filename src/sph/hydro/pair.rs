@@ -17,7 +17,7 @@ use super::pressure::PairPressure;
 use super::views::{ForceInput, Viscosity};
 use super::viscosity::{PairGeometry, PairViscosityScale};
 use crate::lanes::{Real, SlotIndex};
-use crate::sph::dissipation::ConductivitySignal;
+use crate::scheme::ConductivitySignal;
 use crate::sph::kernel::{Kernel, SUPPORT};
 use crate::sph::neighbors::SupportCounts;
 

@@ -1,6 +1,7 @@
 use super::*;
 use crate::lanes::portable::F64x8;
 use crate::lanes::Real;
+use crate::scheme::TOLERANCE;
 use crate::sph::kernel::{CubicSpline, QuinticSpline, WendlandC2, WendlandC4};
 
 /// The outputs of [`solve_into`].

@@ -2,26 +2,23 @@
 //! one that numpy wrote (`np.save(path, rec)` of a record with fields `x v m u`, each
 //! an `<f8` array of length $N$) or an sph1d snapshot.
 //!
-//! The file is NPY format 1.0, 2.0 or 3.0 (a `u16` header length for 1.0, `u32` for the
-//! others), its header the Python literal of `header`: fields packed in descr order,
-//! shape `()` or `(1,)`, so the file is exactly the header and one record of
-//! $\sum_k s_k c_k$ bytes (item size $s_k$, element count $c_k$). The file's length is
-//! checked against it before any column is read. Columns are then read in file order
+//! The file is NPY format 1.0, 2.0 or 3.0 ([`crate::npy`]): fields packed in descr
+//! order, shape `()` or `(1,)`, its length checked against the header before any
+//! column is read. Columns are then read in file order
 //! into the bytes of their `Vec`s (never a cast of the file's bytes, which need not be
 //! aligned), CRC-32 by CRC-32 when the record ends in a `crc32` field; other fields are
 //! skipped, so a snapshot reads as well. The values are checked last, column by column:
-//! what [`read_initial`] promises.
+//! what [`read`] promises.
 
 mod error;
-mod header;
 
 use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::Path;
 
+use crate::npy::{self, Dtype, Field, NpyError};
 use error::CHECKSUM_FIX;
 pub use error::{InitialError, Requirement};
-use header::{record_fields, Dtype, Field, HeaderProblem};
 
 /// The particle columns of a starting state, in file order (slot $i$ is entry $i$).
 #[derive(Clone, Debug, PartialEq)]
@@ -49,7 +46,7 @@ pub struct InitialColumns {
 const FLOAT_COLUMNS: [&str; 6] = ["x", "v", "m", "u", "h", "alpha"];
 const REQUIRED: usize = 4;
 const ID: &str = "id";
-const CHECKSUM: &str = super::CHECKSUM_FIELD_NAME;
+const CHECKSUM: &str = npy::CHECKSUM_FIELD;
 
 /// What is done with a field's bytes.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,7 +77,7 @@ enum Role {
 /// its slots in), which also makes the positions distinct; $m_i > 0$, $u_i \ge 0$,
 /// $h_i > 0$, $\alpha_i \ge 0$; the ids a permutation of $0, \dots, N-1$. Each refusal
 /// ([`InitialError`]) names the column, the slot and the value.
-pub fn read_initial(path: &Path, length: f64) -> Result<InitialColumns, InitialError> {
+pub fn read(path: &Path, length: f64) -> Result<InitialColumns, InitialError> {
     if !(length > 0.0 && length.is_finite()) {
         return Err(InitialError::TubeLength { length });
     }
@@ -103,86 +100,20 @@ fn io<'a>(
     }
 }
 
-/// Opens `path`, parses its preamble and header and checks the file's length: returns a
-/// reader at the start of the record, and its fields.
+/// Opens `path` ([`npy::open`]): a reader at the start of the record, and its fields.
 fn open(path: &Path) -> Result<(BufReader<File>, Vec<Field>), InitialError> {
-    let format = |reason: String| InitialError::Format {
-        path: path.to_path_buf(),
-        reason,
-    };
-    let file = File::open(path).map_err(io(path, "open"))?;
-    let bytes = file.metadata().map_err(io(path, "stat"))?.len();
-    let mut reader = BufReader::new(file);
-    let mut preamble = [0u8; 12];
-    let short = || {
-        format(format!(
-            "{} is too short for an NPY file",
-            crate::counted(bytes, "byte")
-        ))
-    };
-    if bytes < 10 {
-        return Err(short());
-    }
-    reader
-        .read_exact(&mut preamble[..10])
-        .map_err(io(path, "read"))?;
-    if &preamble[..6] != super::layout::MAGIC {
-        return Err(format("no NPY magic (not a .npy file)".to_string()));
-    }
-    let (major, minor) = (preamble[6], preamble[7]);
-    let (prefix, header_len) = match (major, minor) {
-        (1, 0) => (
-            10,
-            u64::from(u16::from_le_bytes([preamble[8], preamble[9]])),
-        ),
-        (2 | 3, 0) if bytes >= 12 => {
-            reader
-                .read_exact(&mut preamble[10..])
-                .map_err(io(path, "read"))?;
-            let word = [8, 9, 10, 11].map(|k| preamble[k]);
-            (12, u64::from(u32::from_le_bytes(word)))
-        }
-        (2 | 3, 0) => return Err(short()),
-        _ => {
-            return Err(format(format!(
-                "NPY version {major}.{minor}; 1.0, 2.0 and 3.0 are read"
-            )))
-        }
-    };
-    if prefix + header_len > bytes {
-        return Err(format(format!(
-            "a header of {header_len} bytes runs past the end of the {bytes}-byte file"
-        )));
-    }
-    let mut raw = vec![0u8; header_len as usize];
-    reader.read_exact(&mut raw).map_err(io(path, "read"))?;
-    // Versions 1.0 and 2.0 are latin-1, 3.0 is UTF-8.
-    let text = match major {
-        3 => String::from_utf8(raw).map_err(|_| format("the header is not UTF-8".to_string()))?,
-        _ => raw.iter().map(|&b| char::from(b)).collect(),
-    };
-    let fields = record_fields(&text).map_err(|problem| match problem {
-        HeaderProblem::Format(reason) => format(reason),
-        HeaderProblem::Dtype { field, dtype } => InitialError::Dtype {
+    let (reader, header) = npy::open(path).map_err(|error| match error {
+        NpyError::Io { action, source } => InitialError::Io {
             path: path.to_path_buf(),
-            field,
-            dtype,
+            action,
+            source,
+        },
+        source => InitialError::Format {
+            path: path.to_path_buf(),
+            source,
         },
     })?;
-    let expected = fields
-        .iter()
-        .try_fold(prefix + header_len, |sum, field| {
-            sum.checked_add(u64::try_from(field.bytes()?).ok()?)
-        })
-        .ok_or_else(|| format("the header describes more bytes than any file holds".to_string()))?;
-    if bytes != expected {
-        return Err(InitialError::Length {
-            path: path.to_path_buf(),
-            bytes,
-            expected,
-        });
-    }
-    Ok((reader, fields))
+    Ok((reader, header.fields))
 }
 
 /// What each field is read as, and the particle count $N$ (the length of `x`).

@@ -1,7 +1,4 @@
 use super::*;
-use crate::particles::Particles;
-use crate::scene::Scene;
-use crate::snapshot::{write, SnapshotMeta};
 
 /// One field of a record built by hand: name, dtype, element count (`None`: scalar)
 /// and its bytes.
@@ -27,30 +24,12 @@ fn dictionary(columns: &[Column], shape: &str) -> String {
     )
 }
 
-/// An NPY file as numpy 1.x and 2.x write it: magic, version, header length (`u16` for
-/// 1.0, `u32` for 2.0 and 3.0), the dictionary padded with spaces so that the data
-/// starts on a 64-byte boundary and ending in a newline, then the record. (For
-/// `state()` this is byte for byte the file numpy 2.4's `np.save` writes.)
+/// An NPY file as numpy writes it ([`crate::npy::file`]) of `dictionary` and the
+/// bytes of `columns`. (For `state()` this is byte for byte the file numpy 2.4's
+/// `np.save` writes.)
 fn npy_with(version: u8, dictionary: &str, columns: &[Column]) -> Vec<u8> {
-    let prefix = if version == 1 { 10 } else { 12 };
-    let mut header = dictionary.to_string();
-    let unpadded = prefix + header.len() + 1;
-    header.extend(std::iter::repeat_n(
-        ' ',
-        unpadded.next_multiple_of(64) - unpadded,
-    ));
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY".to_vec();
-    bytes.extend([version, 0]);
-    match version {
-        1 => bytes.extend((header.len() as u16).to_le_bytes()),
-        _ => bytes.extend((header.len() as u32).to_le_bytes()),
-    }
-    bytes.extend(header.as_bytes());
-    for (_, _, _, data) in columns {
-        bytes.extend(data);
-    }
-    bytes
+    let data: Vec<u8> = columns.iter().flat_map(|c| c.3.clone()).collect();
+    crate::npy::file(version, dictionary, &data).unwrap()
 }
 
 fn npy(columns: &[Column]) -> Vec<u8> {
@@ -72,7 +51,7 @@ fn read_bytes(bytes: &[u8]) -> Result<InitialColumns, InitialError> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("state.npy");
     std::fs::write(&path, bytes).unwrap();
-    read_initial(&path, 1.0)
+    read(&path, 1.0)
 }
 
 /// The message of reading `columns`, which must fail.
@@ -86,10 +65,6 @@ fn with(column: &'static str, values: &[f64]) -> Vec<Column> {
     let at = columns.iter().position(|c| c.0 == column).unwrap();
     columns[at] = floats(column, values);
     columns
-}
-
-fn bits(values: &[f64]) -> Vec<u64> {
-    values.iter().map(|v| v.to_bits()).collect()
 }
 
 #[test]
@@ -148,85 +123,10 @@ fn reads_every_version_shape_and_extra_field() {
     assert_eq!(read_bytes(&bytes).unwrap().mass, [0.25, 0.25, 0.125, 0.125]);
 }
 
-/// The seed scene's state, with every column set, as a snapshot; rotated by `shift`
-/// slots as the integrator leaves them after particles cross the wrap.
-fn seed_snapshot(path: &Path, shift: usize, with_alpha: bool) -> Particles {
-    let scene = Scene::seed();
-    let mut particles = Particles::from_scene(&scene);
-    let n = particles.len();
-    for (i, h) in particles.smoothing_length.iter_mut().enumerate() {
-        *h = 1e-3 * (1.0 + (i as f64 * 0.37).sin().abs());
-    }
-    particles.velocity[7] = -0.0;
-    particles.density.iter_mut().for_each(|rho| *rho = 1.5);
-    if with_alpha {
-        particles.viscosity_alpha = (0..n).map(|i| 0.1 + i as f64 * 1e-4).collect();
-    }
-    for column in particles.float_fields_mut() {
-        column.rotate_left(shift);
-    }
-    if with_alpha {
-        particles.viscosity_alpha.rotate_left(shift);
-    }
-    particles.id.rotate_left(shift);
-    let meta = SnapshotMeta {
-        time: 0.05,
-        step: 12,
-        gamma: scene.gamma,
-        length: scene.length,
-        scene: scene.to_toml(),
-    };
-    write(path, &meta, &particles).unwrap();
-    particles
-}
-
+/// A record that ends in a `crc32` field is checked against it, and the field must
+/// be the one sph1d writes.
 #[test]
-fn a_snapshot_round_trips_bit_for_bit() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("snapshot_0001.npy");
-    for (shift, with_alpha) in [(0, false), (1234, true)] {
-        let particles = seed_snapshot(&path, shift, with_alpha);
-        let read = read_initial(&path, Scene::seed().length).unwrap();
-        assert!(read.checked);
-        assert_eq!(bits(&read.position), bits(&particles.position));
-        assert_eq!(bits(&read.velocity), bits(&particles.velocity));
-        assert_eq!(bits(&read.mass), bits(&particles.mass));
-        assert_eq!(
-            bits(&read.specific_energy),
-            bits(&particles.specific_energy)
-        );
-        let h = read.smoothing_length.unwrap();
-        assert_eq!(bits(&h), bits(&particles.smoothing_length));
-        match with_alpha {
-            true => assert_eq!(read.viscosity_alpha.unwrap(), particles.viscosity_alpha),
-            false => assert_eq!(read.viscosity_alpha, None),
-        }
-        assert_eq!(read.id.unwrap(), particles.id);
-    }
-}
-
-#[test]
-fn a_damaged_or_edited_snapshot_is_refused_with_the_fix() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("s.npy");
-    let particles = seed_snapshot(&path, 0, false);
-    let mut bytes = std::fs::read(&path).unwrap();
-    // The last byte of `rho`, the fifth column after the four scalars.
-    let data = 10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
-    let rho_end = data + 32 + 5 * 8 * particles.len();
-    bytes[rho_end - 1] ^= 1;
-    let message = read_bytes(&bytes).unwrap_err().to_string();
-    assert!(
-        message.contains("the `rho` field does not match"),
-        "{message}"
-    );
-    assert!(
-        message.contains("drop_fields") && message.contains("zlib.crc32"),
-        "{message}"
-    );
-    bytes[rho_end - 1] ^= 1;
-    assert!(read_bytes(&bytes).is_ok());
-
+fn a_checksum_field_is_verified() {
     let mut columns = state();
     columns.push(("crc32", "<u4", Some(3), vec![0; 12]));
     let message = refusal(&columns);
@@ -236,8 +136,19 @@ fn a_damaged_or_edited_snapshot_is_refused_with_the_fix() {
         .iter()
         .flat_map(|c| crc32fast::hash(&c.3).to_le_bytes())
         .collect();
-    columns.push(("crc32", "<u4", Some(4), crc));
+    columns.push(("crc32", "<u4", Some(4), crc.clone()));
     assert!(read_bytes(&npy(&columns)).unwrap().checked);
+    columns[2].3[0] ^= 1;
+    let message = refusal(&columns);
+    assert!(
+        message.contains("the `m` field does not match"),
+        "{message}"
+    );
+    assert!(
+        message.contains("drop_fields") && message.contains("zlib.crc32"),
+        "{message}"
+    );
+    columns[2].3[0] ^= 1;
     columns.push(floats("note", &[1.0]));
     let message = refusal(&columns);
     assert!(message.contains("followed by `note`"), "{message}");
@@ -255,23 +166,17 @@ fn a_missing_column_is_named_with_the_fields_found() {
     );
 }
 
+/// A field of a dtype not read at all is refused by the format ([`crate::npy`]); a
+/// column of a dtype read, but not a float, is refused here.
 #[test]
-fn a_dtype_not_read_is_named_with_its_field() {
-    for (dtype, shown) in [
-        ("<f4", "`<f4`"),
-        (">f8", "`>f8`"),
-        ("|O", "`|O`"),
-        ("|V8", "`|V8`"),
-        ("<c16", "`<c16`"),
-    ] {
-        let mut columns = state();
-        columns.insert(1, ("extra", dtype, None, vec![0; 8]));
-        let message = refusal(&columns);
-        assert!(
-            message.contains(&format!("field `extra` has dtype {shown}")),
-            "{message}"
-        );
-    }
+fn a_column_of_another_dtype_is_named() {
+    let mut columns = state();
+    columns.insert(1, ("extra", "<f4", None, vec![0; 4]));
+    let message = refusal(&columns);
+    assert!(
+        message.contains("field `extra` has dtype `<f4`"),
+        "{message}"
+    );
     let mut columns = state();
     columns[1].1 = "<u8";
     let message = refusal(&columns);
@@ -279,69 +184,6 @@ fn a_dtype_not_read_is_named_with_its_field() {
         message.contains("column ('v', '<u8', (4,)) must be an <f8 array"),
         "{message}"
     );
-    // A two-dimensional field, a dict-form descr, Fortran order, several records.
-    let text = dictionary(&state(), "()").replace("(4,))]", "(2, 2))]");
-    let message = read_bytes(&npy_with(1, &text, &state()))
-        .unwrap_err()
-        .to_string();
-    assert!(
-        message.contains("field `u` has dtype `<f8, shape (2, 2)`"),
-        "{message}"
-    );
-    for (from, to, said) in [
-        (
-            "[('x'",
-            "{'names': ['x'], 'formats': ['<f8'], 'offsets': [0]}, 'x': [('x'",
-            "keys",
-        ),
-        ("False", "True", "Fortran-ordered"),
-        ("'shape': ()", "'shape': (2,)", "shape () or (1,)"),
-    ] {
-        let text = dictionary(&state(), "()").replacen(from, to, 1);
-        let message = read_bytes(&npy_with(1, &text, &state()))
-            .unwrap_err()
-            .to_string();
-        assert!(message.contains(said), "{message}");
-    }
-    let text = "{'descr': {'names': ['x'], 'formats': ['<f8'], 'offsets': [8]}, \
-                'fortran_order': False, 'shape': (), }";
-    let message = read_bytes(&npy_with(1, text, &state()))
-        .unwrap_err()
-        .to_string();
-    assert!(message.contains("'descr' is {'names'"), "{message}");
-    let text = dictionary(&state(), "()").replace(
-        "(4,)",
-        "((((((((((((((((((4,),),),),),),),),),),),),),),),),),)",
-    );
-    let message = read_bytes(&npy_with(1, &text, &state()))
-        .unwrap_err()
-        .to_string();
-    assert!(message.contains("nested deeper"), "{message}");
-}
-
-#[test]
-fn a_file_of_the_wrong_length_is_refused() {
-    let bytes = npy(&state());
-    for cut in [
-        &bytes[..bytes.len() - 1],
-        &[bytes.as_slice(), &[0]].concat()[..],
-    ] {
-        let message = read_bytes(cut).unwrap_err().to_string();
-        assert!(message.contains("but its header describes"), "{message}");
-        assert!(message.contains("truncated"), "{message}");
-    }
-    let message = read_bytes(&bytes[..50]).unwrap_err().to_string();
-    assert!(message.contains("runs past the end"), "{message}");
-    let message = read_bytes(&bytes[..6]).unwrap_err().to_string();
-    assert!(message.contains("too short"), "{message}");
-    let message = read_bytes(b"PK\x03\x04 not an npy")
-        .unwrap_err()
-        .to_string();
-    assert!(message.contains("no NPY magic"), "{message}");
-    let mut other = bytes.clone();
-    other[6] = 4;
-    let message = read_bytes(&other).unwrap_err().to_string();
-    assert!(message.contains("NPY version 4.0"), "{message}");
 }
 
 #[test]
@@ -380,7 +222,7 @@ fn positions_must_lie_in_the_tube() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("state.npy");
     std::fs::write(&path, npy(&state())).unwrap();
-    let error = read_initial(&path, 0.5).unwrap_err();
+    let error = read(&path, 0.5).unwrap_err();
     assert!(
         matches!(
             error,
@@ -392,7 +234,7 @@ fn positions_must_lie_in_the_tube() {
         ),
         "{error}"
     );
-    let error = read_initial(&path, f64::NAN).unwrap_err();
+    let error = read(&path, f64::NAN).unwrap_err();
     assert!(error.to_string().contains("tube length NaN"), "{error}");
 }
 
