@@ -24,18 +24,18 @@
 //! particle's $u$. It matters where the Courant step does not see the rate: with a
 //! density ratio of $10^5$ and equal spacing, the thin-side particles next to the
 //! interface have summed densities far above their own and cool by expansion at a rate
-//! that took $u < 0$ within 10 to 30 Courant steps (README, "Limits").
+//! that took $u < 0$ within 10 to 30 Courant steps (docs/limits.md).
 //! With $h$ set by a neighbour count, $h_i \approx (k/4)\,\Delta x_i$ (16 spacings at
 //! $k = 64$). Particles do overtake each other at the contact at $k = 64$, but a step
 //! limited by the spacing $m_i/\rho_i$ instead (16 times smaller) gives the same
-//! crossings and the same profile (README, "Time step"): the crossing comes from the
+//! crossings and the same profile (docs/time-step.md): the crossing comes from the
 //! contact's pressure blip, not from the integration. The finder and the force loop stay
 //! exact through it, since the slots are re-sorted whenever the order changes.
 //!
-//! A step is one partitioned pass (`partition`, `pass`): each thread of the rayon pool
-//! owns a range of slots and runs the phases of the step on it back to back, with a
-//! barrier between phases where a phase reads what the one before wrote for other
-//! threads' slots.
+//! A step is one partitioned pass (`partition`, `pass`): every thread of the rayon pool
+//! runs the phases of the step back to back, each on the chunks of slots it claims from
+//! a shared counter, with a barrier between phases where a phase reads what the one
+//! before wrote for other slots.
 //!
 //! The parts, by role: [`Simulation`] holds the state and takes a step
 //! (`simulation`); `setup` turns the scene's settings into the engine's types;
