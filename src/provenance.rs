@@ -4,7 +4,8 @@
 //! result says which build and pool produced it, and a sweep can tell a run of another
 //! build from its own ([`Provenance::same_build`]).
 //!
-//! The lane form is read through [`lane_form`] alone.
+//! The lane form is read through [`lane_form`] alone: the form chosen when the program
+//! started ([`crate::lanes::LaneForm::chosen`]).
 //!
 //! ```
 //! let made = sph1d::provenance::Provenance::of_this_build(2);
@@ -66,7 +67,7 @@ impl Provenance {
     }
 
     /// The one-line text of `sph1d --version` and of the outputs' titles: `0.1.0
-    /// (commit 52d4239abcde, AVX2 lanes, 2 threads)`.
+    /// (commit 52d4239abcde, avx2 lanes, 2 threads)`.
     pub fn describe(&self) -> String {
         format!(
             "{} (commit {}, {} lanes, {})",

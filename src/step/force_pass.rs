@@ -3,13 +3,13 @@
 //! compiled for one kernel), the broadcast, the reordering of the slots when the drift broke their cyclic order,
 //! and the threads' reports combined into the pass's outcome.
 
-use std::sync::Mutex;
+use std::sync::{Mutex, PoisonError};
 
 use rayon::prelude::*;
 use std::time::Instant;
 
 use super::kick::{combine_outcomes, KickOutcome};
-use super::partition::{on_every_thread, Barrier, Claims, Column};
+use super::partition::{on_every_thread, Claims, Column};
 use super::pass::{Columns, Ended, Pass, PhaseTimes, Plan, Report};
 use super::stability::{Instability, InstabilityReason};
 use super::Simulation;
@@ -177,13 +177,17 @@ impl Simulation {
     }
 
     /// One broadcast of the pass `plan` with `kernel`: how thread 0's part ended (every
-    /// thread decides alike after each barrier).
+    /// thread decides alike once each phase is done).
     fn broadcast<K: Kernel>(&mut self, kernel: &K, plan: Plan) -> Ended {
         let sph = &self.scene.sph;
         let p = &mut self.particles;
         let ws = &mut self.workspace;
         let n = p.len();
         let threads = rayon::current_num_threads();
+        // The threads add their chunks to their reports: each pass starts from empty ones.
+        for report in &mut ws.reports {
+            *report.get_mut().unwrap_or_else(PoisonError::into_inner) = Report::default();
+        }
         ws.ensure(n, sph.smoothing, self.reconstruction.is_some(), self.switch);
         let columns = Columns {
             position: Column::new(&mut p.position),
@@ -228,7 +232,6 @@ impl Simulation {
             previous: self.last_good.previous(),
             columns,
             claims: Claims::new(n, threads),
-            barrier: Barrier::new(threads),
             reports: &ws.reports,
         };
         let ended = on_every_thread(|t, pool_threads| {

@@ -38,87 +38,14 @@ use std::time::{Duration, Instant};
 
 use crate::sph::hydro::TILE;
 
-/// How long a waiting thread polls before it sleeps until the last thread arrives:
-/// longer than the wait for a balanced pass's last thread on a quiet machine (a few
+/// How long a waiting thread polls before it sleeps until the phase is done: longer
+/// than the wait for a balanced phase's last chunk on a quiet machine (a few
 /// microseconds), short enough that a thread waiting for one the operating system has
 /// taken off its core (another process running) gives its core back soon.
 const SPIN: Duration = Duration::from_micros(50);
 
 /// Polls between two looks at the clock while spinning.
 const POLLS_PER_CLOCK: u32 = 64;
-
-/// A barrier for the threads of one broadcast: [`Barrier::wait`] returns once every
-/// thread has called it, and every write a thread made before its call is visible to
-/// every thread after theirs. A waiting thread spins for [`SPIN`], then sleeps.
-#[derive(Debug)]
-pub(super) struct Barrier {
-    threads: usize,
-    arrived: AtomicUsize,
-    generation: AtomicUsize,
-    /// Threads asleep in the current generation.
-    sleepers: AtomicUsize,
-    lock: Mutex<()>,
-    woken: Condvar,
-}
-
-impl Barrier {
-    /// A barrier for `threads` threads.
-    pub(super) fn new(threads: usize) -> Barrier {
-        Barrier {
-            threads,
-            arrived: AtomicUsize::new(0),
-            generation: AtomicUsize::new(0),
-            sleepers: AtomicUsize::new(0),
-            lock: Mutex::new(()),
-            woken: Condvar::new(),
-        }
-    }
-
-    /// Waits until all threads have arrived. The last to arrive opens the next
-    /// generation: the arrivals' read-modify-writes carry every earlier arrival's writes
-    /// to it (acquire-release), and its store of the generation carries them to the
-    /// waiters; it wakes those asleep. A sleeper counts itself, then looks at the
-    /// generation, under the lock it waits on, and the last arrival stores the
-    /// generation before it looks at the count (all sequentially consistent): either
-    /// it sees the sleeper, or the sleeper sees the new generation.
-    pub(super) fn wait(&self) {
-        if self.threads < 2 {
-            return;
-        }
-        let generation = self.generation.load(Ordering::SeqCst);
-        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.threads {
-            self.arrived.store(0, Ordering::Relaxed);
-            self.generation.store(generation + 1, Ordering::SeqCst);
-            if self.sleepers.load(Ordering::SeqCst) > 0 {
-                let _guard = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
-                self.woken.notify_all();
-            }
-            return;
-        }
-        let opened = || self.generation.load(Ordering::SeqCst) != generation;
-        let started = Instant::now();
-        let mut polls = 0u32;
-        while !opened() {
-            polls += 1;
-            if polls.is_multiple_of(POLLS_PER_CLOCK) && started.elapsed() > SPIN {
-                break;
-            }
-            std::hint::spin_loop();
-        }
-        if opened() {
-            return;
-        }
-        let mut guard = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
-        self.sleepers.fetch_add(1, Ordering::SeqCst);
-        while !opened() {
-            guard = self
-                .woken
-                .wait(guard)
-                .unwrap_or_else(PoisonError::into_inner);
-        }
-        self.sleepers.fetch_sub(1, Ordering::SeqCst);
-    }
-}
 
 /// The phases of a pass whose slots the threads claim chunk by chunk ([`Claims`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -135,15 +62,27 @@ pub(super) enum Phase {
 /// enough that the claims and each chunk's set-up cost nothing next to its work.
 const CHUNKS_PER_THREAD: usize = 8;
 
-/// The chunks of slots the threads of a pass take, phase by phase: each chunk is whole
-/// force tiles ([`TILE`] slots, the last one may be shorter), and a thread takes the
-/// next unclaimed chunk of the phase until none is left. Which thread takes a chunk
-/// never changes a result (module docs); on one thread the chunk is every slot.
+/// The chunks of slots the threads of a pass take, phase by phase, and the gate between
+/// two phases. Each chunk is whole force tiles ([`TILE`] slots, the last one may be
+/// shorter); a thread takes the next unclaimed chunk of the phase ([`Claims::next`])
+/// until none is left, marking each done when its writes and its report are made
+/// ([`Claims::finish`]), then waits until every chunk of the phase is done
+/// ([`Claims::wait`]) before it reads what other chunks wrote. The gate counts chunks,
+/// not threads: a thread that starts late (rayon wakes a sleeping thread in tens of
+/// microseconds) finds the early phases done by the others and joins where they are.
+/// Which thread takes a chunk never changes a result (module docs); on one thread the
+/// chunk is every slot.
 #[derive(Debug)]
 pub(super) struct Claims {
     next: [AtomicUsize; 5],
+    done: [AtomicUsize; 5],
     slots: usize,
     chunk: usize,
+    chunks: usize,
+    /// Threads asleep in [`Claims::wait`].
+    sleepers: AtomicUsize,
+    lock: Mutex<()>,
+    woken: Condvar,
 }
 
 impl Claims {
@@ -157,16 +96,63 @@ impl Claims {
         };
         Claims {
             next: Default::default(),
+            done: Default::default(),
             slots,
             chunk,
+            chunks: slots.div_ceil(chunk),
+            sleepers: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            woken: Condvar::new(),
         }
     }
 
     /// The next unclaimed chunk of `phase`, if any is left.
     pub(super) fn next(&self, phase: Phase) -> Option<Range<usize>> {
-        // Relaxed: the barriers between the phases order the chunks' writes and reads.
+        // Relaxed: the gate between the phases orders the chunks' writes and reads.
         let start = self.next[phase as usize].fetch_add(self.chunk, Ordering::Relaxed);
         (start < self.slots).then(|| start..(start + self.chunk).min(self.slots))
+    }
+
+    /// Marks one chunk of `phase` done: every write made for it before the call is
+    /// seen by every thread after its [`Claims::wait`] of the phase. The last chunk
+    /// wakes the threads asleep there.
+    pub(super) fn finish(&self, phase: Phase) {
+        if self.done[phase as usize].fetch_add(1, Ordering::SeqCst) + 1 == self.chunks
+            && self.sleepers.load(Ordering::SeqCst) > 0
+        {
+            let _guard = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+            self.woken.notify_all();
+        }
+    }
+
+    /// Waits until every chunk of `phase` is done, spinning for [`SPIN`], then asleep.
+    /// A sleeper counts itself, then looks at the count of done chunks, under the lock
+    /// it waits on, and the last chunk's [`Claims::finish`] adds to that count before
+    /// it looks at the sleepers (all sequentially consistent): either it sees the
+    /// sleeper, or the sleeper sees the phase done.
+    pub(super) fn wait(&self, phase: Phase) {
+        let done = || self.done[phase as usize].load(Ordering::SeqCst) >= self.chunks;
+        let started = Instant::now();
+        let mut polls = 0u32;
+        while !done() {
+            polls += 1;
+            if polls.is_multiple_of(POLLS_PER_CLOCK) && started.elapsed() > SPIN {
+                break;
+            }
+            std::hint::spin_loop();
+        }
+        if done() {
+            return;
+        }
+        let mut guard = self.lock.lock().unwrap_or_else(PoisonError::into_inner);
+        self.sleepers.fetch_add(1, Ordering::SeqCst);
+        while !done() {
+            guard = self
+                .woken
+                .wait(guard)
+                .unwrap_or_else(PoisonError::into_inner);
+        }
+        self.sleepers.fetch_sub(1, Ordering::SeqCst);
     }
 }
 
@@ -281,34 +267,48 @@ mod tests {
         );
     }
 
-    /// The barrier orders every thread's writes before every thread's reads, round
-    /// after round.
+    /// The gate orders every chunk's writes before every read of the next phase, pass
+    /// after pass, also when a thread starts after the others have done the first
+    /// phase.
     #[test]
-    fn the_barrier_separates_rounds() {
+    fn the_gate_separates_phases() {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(3)
             .build()
             .unwrap();
-        let rounds = 500;
-        let mut values = vec![0u64; 3];
-        let barrier = Barrier::new(3);
-        let column = Column::new(&mut values);
-        let sums = pool.install(|| {
-            on_every_thread(|t, threads| {
-                assert_eq!(threads, 3);
-                let mut seen = 0;
-                for round in 1..=rounds {
-                    // SAFETY: each thread writes its own slot, then all read after the
-                    // barrier, and write again only after a second one.
-                    unsafe { column.write(t..t + 1)[0] = round };
-                    barrier.wait();
-                    seen += unsafe { column.read() }.iter().sum::<u64>();
-                    barrier.wait();
-                }
-                seen
-            })
-        });
-        let expected: u64 = (1..=rounds).map(|r| 3 * r).sum();
-        assert_eq!(sums, vec![expected; 3]);
+        let slots = 40 * TILE;
+        let (mut written, mut seen) = (vec![0u64; slots], vec![0u64; slots]);
+        for pass in 1..=200u64 {
+            let claims = Claims::new(slots, 3);
+            let (written_column, seen_column) = (Column::new(&mut written), Column::new(&mut seen));
+            pool.install(|| {
+                on_every_thread(|t, _| {
+                    if t == 2 && pass % 50 == 0 {
+                        std::thread::sleep(Duration::from_millis(2));
+                    }
+                    while let Some(chunk) = claims.next(Phase::Drift) {
+                        // SAFETY: the chunk's own slots, in the phase that writes them.
+                        for (s, w) in unsafe { written_column.write(chunk.clone()) }
+                            .iter_mut()
+                            .enumerate()
+                        {
+                            *w = pass * (chunk.start + s) as u64;
+                        }
+                        claims.finish(Phase::Drift);
+                    }
+                    claims.wait(Phase::Drift);
+                    while let Some(chunk) = claims.next(Phase::Density) {
+                        // SAFETY: `written` is read-only in this phase, `seen` written
+                        // for the chunk's own slots.
+                        let total: u64 = unsafe { written_column.read() }.iter().sum();
+                        unsafe { seen_column.write(chunk) }.fill(total);
+                        claims.finish(Phase::Density);
+                    }
+                    claims.wait(Phase::Density);
+                })
+            });
+            let expected = pass * (slots as u64 * (slots as u64 - 1) / 2);
+            assert!(seen.iter().all(|&v| v == expected), "pass {pass}");
+        }
     }
 }

@@ -1,24 +1,25 @@
 //! One partitioned pass over the state ([`super::partition`]): what each thread runs on
 //! the chunks of slots it claims, phase after phase, and what it reports.
 //!
-//! The phases of a step, with the barriers between them:
-//! 1. the opening kick and drift; *barrier*; if the slots left cyclic position order,
+//! The phases of a step, each done (every chunk of it, [`Claims::wait`]) before the
+//! next reads what it wrote:
+//! 1. the opening kick and drift; *done*; if the slots left cyclic position order,
 //!    every thread stops here, and the step reorders them and starts again at 2;
 //! 2. the smoothing lengths and support counts (the neighbour finder, or the solve of
 //!    $h = \eta m/\rho$ with the density), the density, the equation of state with the
-//!    state checks, and the force loop's per-slot pressure terms; *barrier*;
+//!    state checks, and the force loop's per-slot pressure terms; *done*;
 //! 3. the forward extents of the force walks (and the velocity gradients of the
-//!    reconstruction); *barrier*;
+//!    reconstruction); *done*;
 //! 4. the force loop on the chunk's tiles, the conductivity, and the closing kick with
-//!    its checks and Courant step; with a viscosity switch, *barrier*, then the switch's
+//!    its checks and Courant step; with a viscosity switch, *done*, then the switch's
 //!    $\alpha_i$.
 //!
 //! Phase 2 needs only the positions of the other slots (and its own smoothing lengths),
 //! phase 3 their support counts, phase 4 their densities, pressures, sound speeds,
-//! pressure terms and extents, the switch their accelerations: each barrier comes
+//! pressure terms and extents, the switch their accelerations: each wait comes
 //! before the first read of what the other threads wrote. A failure found in a phase
 //! (a support too wide, an $h$ that does not converge, a bad state) stops every thread
-//! after the barrier that follows it, and the step reports the first failing slot.
+//! once its phase is done, and the step reports the first failing slot.
 
 use std::ops::Range;
 use std::sync::Mutex;
@@ -26,7 +27,7 @@ use std::time::{Duration, Instant};
 
 use super::eos::{density_and_equation_of_state_of, equation_of_state_of};
 use super::kick::{combine_outcomes, kick_and_drift_of, Kick, KickOutcome};
-use super::partition::{Barrier, Claims, Column, Phase};
+use super::partition::{Claims, Column, Phase};
 use super::stability::{InstabilityReason, Previous};
 use crate::gas::IdealGas;
 use crate::lanes::{LaneForm, Lanewise, Wide};
@@ -58,7 +59,7 @@ pub(super) struct Plan {
     pub switch_dt: f64,
 }
 
-/// What one thread found in a pass, read by the others after a barrier and by the step
+/// What one thread found in a pass, read by the others once a phase is done and by the step
 /// after the pass.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Report {
@@ -84,15 +85,7 @@ type Chunk = (
     f64,
 );
 
-/// What a thread's chunks of phase 2 found, chunk after chunk.
-#[derive(Debug, Default)]
-struct Found {
-    state: Option<(usize, InstabilityReason)>,
-    smoothing: Option<Result<Summary, Failure>>,
-    largest: f64,
-}
-
-impl Found {
+impl Report {
     /// One more chunk's first failing state, solve and largest $h$
     /// ([`Pass::smoothing_and_density`]).
     fn add(&mut self, (state, smoothing, largest): Chunk) {
@@ -111,7 +104,7 @@ impl Found {
             })),
             (a, b) => a.or(b),
         };
-        self.largest = self.largest.max(largest);
+        self.largest_smoothing_length = self.largest_smoothing_length.max(largest);
     }
 }
 
@@ -119,11 +112,11 @@ impl Found {
 /// its chunks interleave with another (thread 0's are the pass's part times).
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct PhaseTimes {
-    /// The barrier after the drift.
+    /// The drift done.
     pub drifted: Option<Instant>,
     /// Time spent finding smoothing lengths, within phase 2.
     pub smoothing: Duration,
-    /// The barrier after the density and equation of state.
+    /// The density and equation of state done.
     pub densities: Option<Instant>,
     /// Time spent in the closing kick, within phase 4.
     pub kick: Duration,
@@ -193,7 +186,6 @@ pub(super) struct Pass<'a, K> {
     pub previous: Previous<'a>,
     pub columns: Columns<'a>,
     pub claims: Claims,
-    pub barrier: Barrier,
     pub reports: &'a [Mutex<Report>],
 }
 
@@ -216,43 +208,40 @@ impl<K: Kernel> Pass<'_, K> {
     }
 
     /// Thread `t`'s part of the pass: in each phase, the chunks it claims
-    /// ([`Claims::next`]).
+    /// ([`Claims::next`]), each added to the thread's report before it is marked done,
+    /// then the wait for the phase's last chunk. A thread that starts late finds the
+    /// phases the others finished done and joins the first one still open.
     pub(super) fn run_thread(&self, t: usize) -> Ended {
-        *report(self.reports, t) = Report::default();
         let mut times = PhaseTimes::default();
         let form = self.form;
+        let claims = &self.claims;
         if let Some(drift) = self.plan.drift {
-            let mut descents = 0;
-            while let Some(range) = self.claims.next(Phase::Drift) {
-                descents += form.run(Drift {
+            while let Some(range) = claims.next(Phase::Drift) {
+                let descents = form.run(Drift {
                     pass: self,
                     drift,
                     range,
                 });
+                report(self.reports, t).descents += descents;
+                claims.finish(Phase::Drift);
             }
-            report(self.reports, t).descents = descents;
-            self.barrier.wait();
+            claims.wait(Phase::Drift);
             times.drifted = Some(Instant::now());
-            report(self.reports, t).times = times;
             if self.fold(0, |sum, r| sum + r.descents) > 1 {
+                report(self.reports, t).times = times;
                 return Ended::Reorder;
             }
         }
-        let mut found = Found::default();
-        while let Some(range) = self.claims.next(Phase::Density) {
+        while let Some(range) = claims.next(Phase::Density) {
             let chunk = form.run(Smoothing {
                 pass: self,
                 range,
                 times: &mut times,
             });
-            found.add(chunk);
+            report(self.reports, t).add(chunk);
+            claims.finish(Phase::Density);
         }
-        {
-            let mut own = report(self.reports, t);
-            (own.state, own.smoothing, own.largest_smoothing_length) =
-                (found.state, found.smoothing, found.largest);
-        }
-        self.barrier.wait();
+        claims.wait(Phase::Density);
         times.densities = Some(Instant::now());
         report(self.reports, t).times = times;
         let Some((slots_per_side, largest)) = self.smoothing_found() else {
@@ -264,37 +253,40 @@ impl<K: Kernel> Pass<'_, K> {
         if !self.plan.forces {
             return Ended::Done;
         }
-        while let Some(range) = self.claims.next(Phase::Extents) {
+        while let Some(range) = claims.next(Phase::Extents) {
             form.run(Extents {
                 pass: self,
                 range,
                 found: (slots_per_side, largest),
             });
+            claims.finish(Phase::Extents);
         }
-        self.barrier.wait();
-        let mut kick = None;
-        while let Some(range) = self.claims.next(Phase::Forces) {
+        claims.wait(Phase::Extents);
+        while let Some(range) = claims.next(Phase::Forces) {
             let chunk = form.run(Forces {
                 pass: self,
                 range,
                 found: slots_per_side,
                 times: &mut times,
             });
-            kick = match (kick, chunk) {
+            let mut own = report(self.reports, t);
+            own.kick = match (own.kick, chunk) {
                 (Some(a), Some(b)) => Some(combine_outcomes(a, b)),
                 (a, b) => a.or(b),
             };
+            drop(own);
+            claims.finish(Phase::Forces);
         }
-        report(self.reports, t).kick = kick;
         times.kicked = Some(Instant::now());
         if let Some(switch) = self.switch.filter(|_| self.plan.switch_dt > 0.0) {
-            self.barrier.wait();
-            while let Some(range) = self.claims.next(Phase::Switch) {
+            claims.wait(Phase::Forces);
+            while let Some(range) = claims.next(Phase::Switch) {
                 form.run(Switch {
                     pass: self,
                     switch,
                     range,
                 });
+                claims.finish(Phase::Switch);
             }
             times.switched = Some(Instant::now());
         }
@@ -610,13 +602,13 @@ impl<K: Kernel> Pass<'_, K> {
         kick.of_range::<W>(self.sph, range.start, velocity, energy)
     }
 
-    /// After the barrier that follows phase 4: the switch's $\alpha_i$ of `range`, from
+    /// Once phase 4 is done: the switch's $\alpha_i$ of `range`, from
     /// the force loop's sums (and, for Cullen & Dehnen, the gradient of the
     /// accelerations, gathered here).
     #[inline(always)]
     fn evolve_switch<W: Wide>(&self, switch: ViscositySwitch, range: Range<usize>) {
         let c = &self.columns;
-        // SAFETY: after the barrier nothing but the range's own alpha and A_i is written.
+        // SAFETY: once phase 4 is done nothing but the range's own alpha and A_i is written.
         let (x, a) = unsafe { (c.position.read(), c.acceleration.read()) };
         let own = |column| own_slots_to_read(column, &range);
         let (h, rho, sound_speed, signal) = (

@@ -60,7 +60,7 @@ assert s["scene"].dtype.kind == "S"
 assert s["provenance"].dtype == np.dtype("S256"), s["provenance"].dtype
 made = json.loads(s["provenance"].item())
 assert sorted(made) == ["commit", "lanes", "threads", "version"], made
-assert made["lanes"] in ("AVX-512", "AVX2", "portable") and made["threads"] >= 1, made
+assert made["lanes"] in ("avx512", "avx2", "portable") and made["threads"] >= 1, made
 crc = s["crc32"]
 assert crc.dtype == np.dtype("<u4") and crc.shape == (len(checksummed),), (crc.dtype, crc.shape)
 for name, stored in zip(checksummed, crc):
