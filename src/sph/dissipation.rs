@@ -394,7 +394,7 @@ impl ViscositySwitch {
         first: usize,
         alpha: &mut [f64],
     ) {
-        let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
+        let decay = self.decay;
         match self.rule {
             // The backward-Euler step.
             SwitchRule::MorrisMonaghan => {
@@ -402,10 +402,8 @@ impl ViscositySwitch {
                     let i = first + s;
                     let h = around.smoothing_length[i];
                     let divergence = velocity_divergence(kernel, around, state, i);
-                    let source = (-divergence).max(0.0);
                     let inverse_tau = decay * state.sound_speed[i] / h;
-                    *a = (*a + dt * (alpha_min * inverse_tau + source * alpha_max))
-                        / (1.0 + dt * (inverse_tau + source));
+                    *a = self.morris_monaghan_step(*a, dt, divergence, inverse_tau);
                 }
             }
             // alpha_loc from the rate of change of the divergence, a jump up to it or an
@@ -414,26 +412,59 @@ impl ViscositySwitch {
                 for (s, a) in alpha.iter_mut().enumerate() {
                     let i = first + s;
                     let h = around.smoothing_length[i];
-                    let divergence_rate = divergence_rate(kernel, around, state, i);
-                    let shock = (-divergence_rate).max(0.0);
-                    let signal = 0.5 * state.signal_velocity[i];
-                    let support = SUPPORT * h;
-                    let h2_shock = support * support * shock;
-                    let alpha_local = if h2_shock > 0.0 {
-                        alpha_max * h2_shock / (signal * signal + h2_shock)
-                    } else {
-                        0.0
-                    };
-                    let next = if *a < alpha_local {
-                        alpha_local
-                    } else {
-                        let inverse_tau = decay * state.sound_speed[i] / h;
-                        alpha_local + (*a - alpha_local) * (-dt * inverse_tau).exp()
-                    };
-                    *a = next.clamp(alpha_min, alpha_max);
+                    let rate = divergence_rate(kernel, around, state, i);
+                    let signal = state.signal_velocity[i];
+                    let inverse_tau = decay * state.sound_speed[i] / h;
+                    *a = self.cullen_dehnen_step(*a, dt, (rate, signal, h), inverse_tau);
                 }
             }
         }
+    }
+
+    /// Morris & Monaghan's backward-Euler step of $\alpha$ by `dt`, from the velocity
+    /// divergence and $1/\tau = \ell c/h$: the one place of the formula.
+    #[inline(always)]
+    pub(crate) fn morris_monaghan_step(
+        &self,
+        alpha: f64,
+        dt: f64,
+        divergence: f64,
+        inverse_tau: f64,
+    ) -> f64 {
+        let (alpha_min, alpha_max) = (self.alpha_min, self.alpha_max);
+        let source = (-divergence).max(0.0);
+        (alpha + dt * (alpha_min * inverse_tau + source * alpha_max))
+            / (1.0 + dt * (inverse_tau + source))
+    }
+
+    /// Cullen & Dehnen's step of $\alpha$ by `dt`, from the rate of change of the
+    /// divergence, the signal velocity and $h$ (`(rate, signal, h)`) and $1/\tau$:
+    /// $\alpha_\text{loc}$, a jump up to it or an exponential decay towards it, within
+    /// [`alpha_min`, `alpha_max`]. The one place of the formula.
+    #[inline(always)]
+    pub(crate) fn cullen_dehnen_step(
+        &self,
+        alpha: f64,
+        dt: f64,
+        (rate, signal_velocity, h): (f64, f64, f64),
+        inverse_tau: f64,
+    ) -> f64 {
+        let (alpha_min, alpha_max) = (self.alpha_min, self.alpha_max);
+        let shock = (-rate).max(0.0);
+        let signal = 0.5 * signal_velocity;
+        let support = SUPPORT * h;
+        let h2_shock = support * support * shock;
+        let alpha_local = if h2_shock > 0.0 {
+            alpha_max * h2_shock / (signal * signal + h2_shock)
+        } else {
+            0.0
+        };
+        let next = if alpha < alpha_local {
+            alpha_local
+        } else {
+            alpha_local + (alpha - alpha_local) * (-dt * inverse_tau).exp()
+        };
+        next.clamp(alpha_min, alpha_max)
     }
 }
 

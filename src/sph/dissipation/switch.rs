@@ -43,16 +43,14 @@ impl ViscositySwitch {
     /// Advances the $\alpha_i$ of a range of slots by `dt` from their sums `sums`.
     #[inline(always)]
     pub fn advance_from_sums(&self, sums: &SwitchSums, dt: f64, alpha: &mut [f64]) {
-        let (alpha_min, alpha_max, decay) = (self.alpha_min, self.alpha_max, self.decay);
+        let decay = self.decay;
         for (s, a) in alpha.iter_mut().enumerate() {
             let h = sums.smoothing_length[s];
             let inverse_tau = decay * sums.sound_speed[s] / h;
             match self.rule {
                 SwitchRule::MorrisMonaghan => {
                     let divergence = -sums.gradient[s] / sums.density[s];
-                    let source = (-divergence).max(0.0);
-                    *a = (*a + dt * (alpha_min * inverse_tau + source * alpha_max))
-                        / (1.0 + dt * (inverse_tau + source));
+                    *a = self.morris_monaghan_step(*a, dt, divergence, inverse_tau);
                 }
                 SwitchRule::CullenDehnen => {
                     let norm = sums.gradient_norm[s];
@@ -66,21 +64,8 @@ impl ViscositySwitch {
                         (0.0, 0.0)
                     };
                     let rate = acceleration_gradient - velocity_gradient * velocity_gradient;
-                    let shock = (-rate).max(0.0);
-                    let signal = 0.5 * sums.signal_velocity[s];
-                    let support = SUPPORT * h;
-                    let h2_shock = support * support * shock;
-                    let alpha_local = if h2_shock > 0.0 {
-                        alpha_max * h2_shock / (signal * signal + h2_shock)
-                    } else {
-                        0.0
-                    };
-                    let next = if *a < alpha_local {
-                        alpha_local
-                    } else {
-                        alpha_local + (*a - alpha_local) * (-dt * inverse_tau).exp()
-                    };
-                    *a = next.clamp(alpha_min, alpha_max);
+                    let signal = sums.signal_velocity[s];
+                    *a = self.cullen_dehnen_step(*a, dt, (rate, signal, h), inverse_tau);
                 }
             }
         }
