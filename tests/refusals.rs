@@ -33,6 +33,42 @@ fn within_a_minute(args: &[&str], env: &[(&str, &str)]) -> std::process::Output 
     child.wait_with_output().unwrap()
 }
 
+/// An empty (or blank) `RAYON_NUM_THREADS` counts as unset, as rayon takes it: the run
+/// starts one thread per core.
+#[test]
+fn an_empty_rayon_num_threads_counts_as_unset() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    for value in ["", " "] {
+        let args = [
+            "run",
+            "sod",
+            "--particles",
+            "400",
+            "--t-end",
+            "0.002",
+            "--out",
+            out,
+            "--quiet",
+            "--overwrite",
+        ];
+        let output = within_a_minute(&args, &[("RAYON_NUM_THREADS", value)]);
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{value:?}: {}",
+            stderr(&output)
+        );
+        let summary = std::fs::read_to_string(Path::new(out).join("summary.json")).unwrap();
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        assert!(
+            summary.contains(&format!("\"threads\": {cores}")),
+            "{value:?}: {summary}"
+        );
+    }
+}
+
 /// More than four threads per core, by the flag or by `RAYON_NUM_THREADS`, is refused
 /// before any starts or anything is written.
 #[test]

@@ -276,8 +276,8 @@ fn cores() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
 }
 
-/// A pool of `threads` worker threads, or of `RAYON_NUM_THREADS` without, or of one per
-/// core; more than [`THREADS_PER_CORE`] per core is refused (exit 2) before any starts.
+/// A pool of `threads` worker threads, or of `RAYON_NUM_THREADS` without (empty or blank
+/// counts as unset), or of one per core; more than [`THREADS_PER_CORE`] per core is refused (exit 2) before any starts.
 pub fn thread_pool(threads: Option<u16>) -> anyhow::Result<rayon::ThreadPool> {
     let max = THREADS_PER_CORE * cores();
     let refuse = |what: String| -> anyhow::Error {
@@ -292,7 +292,10 @@ pub fn thread_pool(threads: Option<u16>) -> anyhow::Result<rayon::ThreadPool> {
         if threads as usize > max {
             return Err(refuse(format!("--threads {threads}")));
         }
-    } else if let Some(value) = std::env::var_os("RAYON_NUM_THREADS") {
+    } else if let Some(value) = std::env::var_os("RAYON_NUM_THREADS")
+        // Empty or blank counts as unset, as rayon takes it.
+        .filter(|v| !v.to_str().is_some_and(|v| v.trim().is_empty()))
+    {
         match value.to_str().map(|v| v.trim().parse::<usize>()) {
             Some(Ok(n)) if n > max => return Err(refuse(format!("RAYON_NUM_THREADS = {n}"))),
             Some(Ok(_)) => {}
