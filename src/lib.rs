@@ -4,11 +4,11 @@
 //! modules of its own layer or the layers before it, and no modules import each other
 //! in a cycle (`tests/layers.rs` reads `src/` and fails on any import that points up):
 //!
-//! 1. [`lanes`], [`gas`], [`scheme`], [`npy`], [`atomic`], [`fnv`], [`provenance`] and
-//!    [`progress`]: the SIMD lane type the loops are generic over, the ideal gas and its
-//!    uniform states, the scheme's choices the scene names and the engine implements,
-//!    the NPY format, the atomic write of every output file, the digest, what made an
-//!    output, and progress bars;
+//! 1. [`lanes`], [`gas`], [`scheme`], [`npy`], [`atomic`], [`input`], [`fnv`],
+//!    [`provenance`] and [`progress`]: the SIMD lane type the loops are generic over, the
+//!    ideal gas and its uniform states, the scheme's choices the scene names and the
+//!    engine implements, the NPY format, the atomic write of every output file, the
+//!    opening of every input file, the digest, what made an output, and progress bars;
 //! 2. [`particles`]: the structure of arrays;
 //! 3. [`scene`]: the TOML description of a problem, its keys and checks;
 //! 4. [`sph`]: the physics engine: [`sph::neighbors`] and smoothing lengths (or
@@ -32,7 +32,7 @@
 //! 13. [`testing`]: what only tests and benches use.
 //!
 //! The crate root holds what every layer may use: [`counted`], [`message_of`],
-//! [`PAR_MIN_LEN`] and the [`note!`] macro; [`say!`] prints through [`cli`], so only the
+//! [`PAR_MIN_LEN`] and the [`note!`] macro ([`note`]); [`say!`] prints through [`cli`], so only the
 //! command line uses it.
 //!
 //! Every item has one public path, the one its folder shows (`sph1d::sph::kernel`,
@@ -45,6 +45,7 @@ pub mod exact;
 pub mod fnv;
 pub mod gas;
 pub mod initial;
+pub mod input;
 pub mod lanes;
 pub mod npy;
 pub mod particles;
@@ -75,7 +76,8 @@ pub fn counted(count: impl std::fmt::Display, noun: &str) -> String {
 }
 
 /// The message of an error and its causes, `: `-separated, each cause once: a cause
-/// whose text the message already shows (quoting aside) is not repeated. What the
+/// whose text the message already shows (quoting aside) is not repeated, nor the name
+/// of a file the message already names that a cause starts with (`FILE: ...`). What the
 /// command line prints for an error, and a sweep's `error` column.
 pub fn message_of(error: &(dyn std::error::Error + 'static)) -> String {
     let mut text = String::new();
@@ -83,9 +85,21 @@ pub fn message_of(error: &(dyn std::error::Error + 'static)) -> String {
     while let Some(cause) = next {
         next = cause.source();
         let part = cause.to_string();
-        if text.replace('`', "").contains(&part.replace('`', "")) {
+        let shown = text.replace('`', "");
+        if shown.contains(&part.replace('`', "")) {
             continue;
         }
+        // A cause that starts by naming a file the message already names: its rest.
+        let part = match part.split_once(": ") {
+            Some((name, rest))
+                if !name.contains(' ')
+                    && name.contains(['/', '.'])
+                    && shown.contains(name.trim_matches('`')) =>
+            {
+                rest.to_string()
+            }
+            _ => part,
+        };
         if !text.is_empty() {
             text.push_str(": ");
         }
@@ -105,13 +119,43 @@ macro_rules! say {
 }
 
 /// Prints a line of status, progress or warning on stderr (`wrote FILE`, `[3/8] N =
-/// ...`, an error message), ignoring a write that fails: `eprintln!` panics on a stderr
-/// that is a full disk (`2>/dev/full`), which would replace the exit code the command
-/// earned by 101.
+/// ...`, an error message) through [`note`]: `eprintln!` panics on a stderr that is a
+/// full disk (`2>/dev/full`), which would replace the exit code the command earned by
+/// 101.
 #[macro_export]
 macro_rules! note {
-    ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), $($arg)*);
-    }};
+    ($($arg:tt)*) => {
+        $crate::note(format_args!($($arg)*))
+    };
+}
+
+/// The first failure to write a line to standard error ([`note`]).
+static STDERR_FAILURE: std::sync::Mutex<Option<std::io::Error>> = std::sync::Mutex::new(None);
+
+/// Writes one line to standard error (the [`note!`] macro) without ever panicking. A
+/// closed pipe is ignored; any other failure (a full disk) is kept, and
+/// [`stderr_failure`] hands it to the command line, which ends a command that
+/// otherwise succeeded with exit 1: its messages were lost.
+pub fn note(line: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let mut stderr = std::io::stderr().lock();
+    let written = stderr
+        .write_fmt(line)
+        .and_then(|()| stderr.write_all(b"\n"))
+        .and_then(|()| stderr.flush());
+    if let Err(error) = written {
+        if error.kind() != std::io::ErrorKind::BrokenPipe {
+            if let Ok(mut first) = STDERR_FAILURE.lock() {
+                first.get_or_insert(error);
+            }
+        }
+    }
+}
+
+/// The first failure of [`note`] to write standard error, if any (taken once).
+pub fn stderr_failure() -> Option<std::io::Error> {
+    STDERR_FAILURE
+        .lock()
+        .ok()
+        .and_then(|mut first| first.take())
 }

@@ -1,6 +1,6 @@
 //! The conventions of the command line: results on stdout, status (`wrote FILE`),
 //! progress and errors on stderr, each message once; a full disk behind either stream
-//! is no panic, and behind stdout a failure (exit 1); `--quiet` silences the progress of
+//! is no panic, and a failure (exit 1) when a message or result is lost; `--quiet` silences the progress of
 //! every command that has any; counts read "1 thread", "2 threads".
 
 use crate::common::{binary, path_str, sph1d, stderr};
@@ -87,17 +87,18 @@ fn results_go_to_stdout_and_status_to_stderr() {
     )));
 }
 
-/// With stderr on a full disk, a command ends with the exit code it earned (0, or 2 for
-/// bad input), not with a panic's 101.
+/// With stderr on a full disk, a command never panics (101): one whose messages were
+/// lost ends with exit 1 (its files written), bad input keeps its 2, and a command
+/// with nothing to say keeps its 0.
 #[test]
-fn a_full_stderr_keeps_the_exit_code() {
+fn a_full_stderr_is_no_panic() {
     let dir = tempfile::tempdir().unwrap();
     let exact = dir.path().join("exact.npy");
     let output = with_full(
         "stderr",
         &["exact", "sod", "--time", "0.1", "-o", path_str(&exact)],
     );
-    assert_eq!(output.status.code(), Some(0));
+    assert_eq!(output.status.code(), Some(1));
     assert!(exact.exists());
     let output = with_full("stderr", &["exact", "no-such-scene", "--time", "0.1"]);
     assert_eq!(output.status.code(), Some(2));
@@ -136,7 +137,7 @@ fn a_full_stderr_keeps_the_exit_code() {
             path_str(&sweep),
         ],
     );
-    assert_eq!(output.status.code(), Some(0));
+    assert_eq!(output.status.code(), Some(1));
     assert!(sweep.join("sweep.csv").exists());
 }
 

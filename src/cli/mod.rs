@@ -7,13 +7,15 @@
 //! of many runs scored against each other (and merges the shards of one spread over
 //! machines), [`scaling`] drives the measurement of the finders and the step against
 //! $N$ (both studies are [`crate::study`]'s), [`generate`] writes shell completions and
-//! man pages, and [`values`] parses option values with their ranges. Exit codes
+//! man pages, [`values`] parses option values with their ranges, and [`output`] says
+//! where an output file may go. Exit codes
 //! ([`exit_code`]): 0 success, 1 a run that became unstable or output that could not be
 //! written, 2 bad input.
 
 pub mod generate;
 pub mod help;
 pub mod keys;
+pub mod output;
 pub mod postprocess;
 pub mod run;
 pub mod scaling;
@@ -22,7 +24,7 @@ pub mod values;
 
 use clap::{FromArgMatches as _, Parser, Subcommand};
 
-use crate::run::{OutputProblem, RunError};
+use crate::run::RunError;
 use crate::step::stability::Instability;
 use postprocess::{CompareArgs, ExactArgs, PlotArgs};
 pub use run::RunArgs;
@@ -158,16 +160,18 @@ pub fn say(line: std::fmt::Arguments<'_>) {
     }
 }
 
-/// The failure [`say`] kept, as a [`WriteFailure`] of standard output.
+/// The failure [`say`] kept, as a [`WriteFailure`] of standard output, or else the one
+/// [`crate::note`] kept, of standard error.
 fn stdout_failure() -> anyhow::Result<()> {
-    match STDOUT_FAILURE
+    let stdout = STDOUT_FAILURE
         .lock()
         .ok()
-        .and_then(|mut first| first.take())
-    {
-        Some(error) => {
-            Err(WriteFailure::new(std::path::Path::new("standard output"), error).into())
-        }
+        .and_then(|mut first| first.take());
+    if let Some(error) = stdout {
+        return Err(WriteFailure::new(std::path::Path::new("standard output"), error).into());
+    }
+    match crate::stderr_failure() {
+        Some(error) => Err(WriteFailure::new(std::path::Path::new("standard error"), error).into()),
         None => Ok(()),
     }
 }
@@ -214,27 +218,40 @@ impl WriteFailure {
     ) -> WriteFailure {
         let source = source.into();
         // An atomic write's error names the destination again: keep only its cause
-        // where that is all it adds ("cannot write X: cannot inspect `X`: …").
-        let source = match source.downcast::<crate::atomic::AtomicWriteError>() {
-            Ok(atomic) => match *atomic {
-                crate::atomic::AtomicWriteError::Write { source, .. }
-                | crate::atomic::AtomicWriteError::Refused(
-                    crate::atomic::DestinationError::Inspect { source, .. },
-                ) => source.into(),
-                crate::atomic::AtomicWriteError::CreateTemporary { folder, source, .. } => {
-                    let text = format!(
-                        "cannot create a temporary file in `{}`: {source}",
-                        folder.display()
-                    );
-                    std::io::Error::new(source.kind(), text).into()
-                }
+        // where that is all it adds ("cannot write X: cannot inspect `X`: …"), also
+        // inside a snapshot's error.
+        let source = match source.downcast::<crate::snapshot::SnapshotError>() {
+            Ok(snapshot) => match *snapshot {
+                crate::snapshot::SnapshotError::Write(atomic) => Self::cause_of(atomic),
                 other => other.into(),
             },
-            Err(source) => source,
+            Err(source) => match source.downcast::<crate::atomic::AtomicWriteError>() {
+                Ok(atomic) => Self::cause_of(*atomic),
+                Err(source) => source,
+            },
         };
         WriteFailure {
             path: path.to_path_buf(),
             source,
+        }
+    }
+
+    /// What an atomic write's error adds to the name of its destination.
+    fn cause_of(
+        atomic: crate::atomic::AtomicWriteError,
+    ) -> Box<dyn std::error::Error + Send + Sync> {
+        use crate::atomic::{AtomicWriteError, DestinationError};
+        match atomic {
+            AtomicWriteError::Write { source, .. }
+            | AtomicWriteError::Refused(DestinationError::Inspect { source, .. }) => source.into(),
+            AtomicWriteError::CreateTemporary { folder, source, .. } => {
+                let text = format!(
+                    "cannot create a temporary file in `{}`: {source}",
+                    folder.display()
+                );
+                std::io::Error::new(source.kind(), text).into()
+            }
+            other => other.into(),
         }
     }
 }
@@ -334,14 +351,19 @@ pub fn regular_input(path: &std::path::Path) -> anyhow::Result<()> {
     }
 }
 
-/// Refuses a scene path (not a built-in name) that is not a regular file.
-pub fn scene_input(name_or_path: &str) -> anyhow::Result<()> {
+/// The scene file that `name_or_path` names, or `None` for a built-in scene's name.
+pub fn scene_file(name_or_path: &str) -> Option<&std::path::Path> {
     let built_in = crate::scene::BUILT_IN
         .iter()
         .any(|(name, _)| *name == name_or_path);
-    match built_in {
-        true => Ok(()),
-        false => regular_input(std::path::Path::new(name_or_path)),
+    (!built_in).then(|| std::path::Path::new(name_or_path))
+}
+
+/// Refuses a scene path (not a built-in name) that is not a regular file.
+pub fn scene_input(name_or_path: &str) -> anyhow::Result<()> {
+    match scene_file(name_or_path) {
+        None => Ok(()),
+        Some(path) => regular_input(path),
     }
 }
 
@@ -360,7 +382,8 @@ pub fn message(error: &anyhow::Error) -> String {
 }
 
 /// Runs the parsed command line; a result line that could not be written to standard
-/// output fails a command that otherwise succeeded ([`say`]).
+/// output ([`say`]), or a message to standard error ([`crate::note`]), fails a command
+/// that otherwise succeeded (exit 1).
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     run_command(cli).and_then(|()| stdout_failure())
 }
@@ -442,10 +465,7 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         Some(RunError::Unstable { .. })
         | Some(RunError::Snapshot(_))
         | Some(RunError::Log(_))
-        | Some(RunError::Output {
-            problem: OutputProblem::Summary(_),
-            ..
-        }) => 1,
+        | Some(RunError::Summary(_)) => 1,
         Some(RunError::Output { .. })
         | Some(RunError::Restart(_))
         | Some(RunError::InitialState(_))

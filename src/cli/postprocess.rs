@@ -16,6 +16,11 @@
 //!   of the last snapshot of a run folder, or of every snapshot (`--all`), with the exact
 //!   solution as a line wherever it is valid.
 //!
+//! Each output goes where [`super::output`] allows: never over an input or a run's
+//! file, `-` for standard output. The report against a reference is
+//! `snapshot_NNNN.reference.l1.json` ([`report_extension`]), beside the one against the
+//! exact solution; an exact solution's file is drawn as one ([`figure_text`]).
+//!
 //! The scene of a snapshot is the TOML text stored in it, so a snapshot is compared and
 //! plotted against exactly the problem that produced it. This is the command-line edge:
 //! errors are `anyhow` chains carrying the library's typed errors.
@@ -27,6 +32,7 @@ use anyhow::{bail, Context};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 
+use super::output::{Format, Output, Request};
 use super::values::{self, whole};
 use super::{BadInput, WriteFailure};
 use crate::atomic;
@@ -53,9 +59,13 @@ pub struct ExactArgs {
     /// Time at which to sample the exact solution.
     #[arg(long, allow_negative_numbers = true, value_parser = values::non_negative)]
     pub time: f64,
-    /// Output file [default: output/SCENE-NAME/exact_tT.npy, or .csv with --csv].
+    /// Output file (`-`: standard output) [default: output/SCENE-NAME/exact_tT.npy, or
+    /// .csv with --csv].
     #[arg(short, long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Write a name a run folder owns, or into a folder a running sph1d has locked.
+    #[arg(long)]
+    pub overwrite: bool,
     /// Write CSV (header `x,rho,v,p,u`) instead of NPY.
     #[arg(long)]
     pub csv: bool,
@@ -80,9 +90,13 @@ pub struct CompareArgs {
     /// same time), interpolated linearly in x, instead of the exact solution.
     #[arg(long, value_name = "REF")]
     pub reference: Option<PathBuf>,
-    /// JSON output file [default: the snapshot's name with `.l1.json` for `.npy`].
+    /// JSON output file (`-`: standard output) [default: the snapshot's name with
+    /// `.l1.json` for `.npy`, or `.reference.l1.json` with --reference].
     #[arg(short, long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Write a name a run folder owns, or into a folder a running sph1d has locked.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Units of a figure.
@@ -101,9 +115,13 @@ pub enum UnitsArg {
 pub struct PlotArgs {
     /// A snapshot file, or a run folder (its last snapshot is drawn).
     pub input: PathBuf,
-    /// Output PNG [default: the snapshot's name with `.png` for `.npy`].
+    /// Output PNG (`-`: standard output) [default: the snapshot's name with `.png` for
+    /// `.npy`].
     #[arg(short, long, value_name = "FILE", conflicts_with = "all")]
     pub out: Option<PathBuf>,
+    /// Write a name a run folder owns, or into a folder a running sph1d has locked.
+    #[arg(long)]
+    pub overwrite: bool,
     /// Units of pressure and energy.
     #[arg(long, value_enum, default_value_t = UnitsArg::Code)]
     pub units: UnitsArg,
@@ -152,22 +170,35 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
             .join(&scene.name)
             .join(format!("exact_t{time}.{extension}"))
     });
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| WriteFailure::new(dir, e))?;
+    let inputs: Vec<&Path> = super::scene_file(&args.scene).into_iter().collect();
+    let output = Output::check(Request {
+        path: &out,
+        format: if args.csv { Format::Csv } else { Format::Npy },
+        inputs: &inputs,
+        product: None,
+        overwrite: args.overwrite,
+    })?;
+    if let Output::File(out) = &output {
+        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| WriteFailure::new(dir, e))?;
+        }
     }
-    if args.csv {
-        atomic::write_atomically(&out, exact_csv(&profile).as_bytes())
-            .map_err(|e| WriteFailure::new(&out, e))?;
-    } else {
-        let meta = SnapshotMeta {
-            time,
-            step: 0,
-            gamma: scene.gamma,
-            length: scene.length,
-            scene: scene.to_toml(),
-        };
-        snapshot::write(&out, &meta, &profile).map_err(|e| WriteFailure::new(&out, e))?;
-    }
+    output.write(|out| {
+        if args.csv {
+            atomic::write_atomically(out, exact_csv(&profile).as_bytes())
+                .map_err(|e| WriteFailure::new(out, e))?;
+        } else {
+            let meta = SnapshotMeta {
+                time,
+                step: 0,
+                gamma: scene.gamma,
+                length: scene.length,
+                scene: scene.to_toml(),
+            };
+            snapshot::write(out, &meta, &profile).map_err(|e| WriteFailure::new(out, e))?;
+        }
+        Ok(())
+    })?;
     crate::say!(
         "{}: exact solution at t = {time} on {}, valid until t = {:.6}",
         scene.name,
@@ -184,7 +215,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
             interface.star_density_right()
         );
     }
-    crate::note!("wrote {}", out.display());
+    crate::note!("wrote {}", output.shown().display());
     Ok(())
 }
 
@@ -300,10 +331,22 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
         l1_note: l1_note.clone(),
         comparison,
     };
-    let out = args.out.clone().unwrap_or_else(|| sibling(path, "l1.json"));
+    let product = sibling(path, report_extension(args.reference.is_some()));
+    let out = args.out.clone().unwrap_or_else(|| product.clone());
+    let mut inputs = vec![path.as_path()];
+    inputs.extend(args.reference.as_deref());
+    let output = Output::check(Request {
+        path: &out,
+        format: Format::Json,
+        inputs: &inputs,
+        product: Some(&product),
+        overwrite: args.overwrite,
+    })?;
     let json = serde_json::to_string_pretty(&report).context("cannot encode the report")?;
-    atomic::write_atomically(&out, (json + "\n").as_bytes())
-        .map_err(|e| WriteFailure::new(&out, e))?;
+    output.write(|out| {
+        atomic::write_atomically(out, (json + "\n").as_bytes())
+            .map_err(|e| WriteFailure::new(out, e).into())
+    })?;
     let within = match window {
         Some(w) => format!(" with {} < x < {}{source}", w.lower, w.upper),
         None => " (all particles)".to_string(),
@@ -327,8 +370,18 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     if let Some(note) = l1_note {
         crate::say!("  {note}");
     }
-    crate::note!("wrote {}", out.display());
+    crate::note!("wrote {}", output.shown().display());
     Ok(())
+}
+
+/// The extension `compare` gives its report beside the snapshot: `l1.json` against the
+/// exact solution, `reference.l1.json` against a reference, so neither replaces the
+/// other.
+pub fn report_extension(with_reference: bool) -> &'static str {
+    match with_reference {
+        true => "reference.l1.json",
+        false => "l1.json",
+    }
 }
 
 /// The reference snapshot of `sph1d compare --reference`: its columns must be numbers,
@@ -423,26 +476,46 @@ pub fn plot(args: &PlotArgs) -> anyhow::Result<()> {
         UnitsArg::Si => Units::Si,
     };
     for path in &snapshots {
-        let out = match &args.out {
-            Some(out) => out.clone(),
-            None => sibling(path, "png"),
-        };
-        let note = plot_snapshot(path, &out, units)?;
-        crate::note!("wrote {}{note}", out.display());
+        let product = sibling(path, "png");
+        let out = args.out.clone().unwrap_or_else(|| product.clone());
+        let output = Output::check(Request {
+            path: &out,
+            format: Format::Png,
+            inputs: &[path],
+            product: Some(&product),
+            overwrite: args.overwrite,
+        })?;
+        let mut note = String::new();
+        output.write(|out| {
+            note = plot_snapshot(path, out, units)?;
+            Ok(())
+        })?;
+        crate::note!("wrote {}{note}", output.shown().display());
     }
     Ok(())
 }
 
-/// Draws one snapshot into `out`; returns a note for the user (empty if none).
-pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<String> {
-    let (snapshot, scene) = read_with_scene(path)?;
+/// What a figure of a snapshot says: its title and the legend's name of its points. A
+/// run's snapshot is titled with its scene, time, particle count, finder and
+/// smoothing; an exact solution's file (`sph1d exact`) with its scene, time and point
+/// count, its points named as what they are.
+pub fn figure_text(snapshot: &Snapshot, scene: &Scene, units: Units) -> (String, &'static str) {
     let time = snapshot.meta.time;
     let p = &snapshot.particles;
     let shown_time = match units {
         Units::Code => format_time(time),
         Units::Si => format!("{} s", format_time(time / 1e5f64.sqrt())),
     };
-    let mut title = format!(
+    if ExactSolution::is_profile(p) {
+        let title = format!(
+            "{} — exact solution at t = {} — {}",
+            scene.name,
+            shown_time,
+            crate::counted(p.len(), "point")
+        );
+        return (title, "exact solution (sph1d exact)");
+    }
+    let title = format!(
         "{} — t = {} — N = {}, {} finder, {}",
         scene.name,
         shown_time,
@@ -450,6 +523,21 @@ pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<St
         scene.sph.finder.name(),
         scene.sph.smoothing_scale()
     );
+    (title, plot::PARTICLES_LABEL)
+}
+
+/// Draws one snapshot into `out`; returns a note for the user (empty if none).
+pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<String> {
+    let (snapshot, scene) = read_with_scene(path)?;
+    let time = snapshot.meta.time;
+    let p = &snapshot.particles;
+    let (mut title, label) = figure_text(&snapshot, &scene, units);
+    let window = scene.l1_window.map(|[a, b]| (a, b));
+    if ExactSolution::is_profile(p) {
+        // The file is the exact solution: no second line of it.
+        plot::plot_samples_in_window(out, &title, label, &view(p), None, units, window)?;
+        return Ok(String::new());
+    }
     let profile =
         ExactSolution::of(&scene).and_then(|solution| solution.profile(time, EXACT_PLOT_POINTS));
     let (exact, note) = match profile {
@@ -468,7 +556,14 @@ pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<St
         Err(error) => (None, format!(" (no exact line: {error})")),
     };
     let exact_view = exact.as_ref().map(view);
-    let window = scene.l1_window.map(|[a, b]| (a, b));
-    plot::plot_profiles_in_window(out, &title, &view(p), exact_view.as_ref(), units, window)?;
+    plot::plot_samples_in_window(
+        out,
+        &title,
+        label,
+        &view(p),
+        exact_view.as_ref(),
+        units,
+        window,
+    )?;
     Ok(note)
 }

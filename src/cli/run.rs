@@ -148,6 +148,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         log_every: args.log_every.max(1),
         overwrite: args.overwrite,
         interrupt: Some(interrupt),
+        scene_file: super::scene_file(&args.scene).map(PathBuf::from),
     };
     let pool = super::thread_pool(args.threads)?;
     let (summary, out) = match &args.restart {

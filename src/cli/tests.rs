@@ -27,17 +27,14 @@ fn a_write_failure_names_its_path_and_cause_once() {
 #[test]
 fn a_summary_that_cannot_be_written_gives_its_cause() {
     let path = std::path::Path::new("out/summary.json");
-    let error = crate::run::RunError::Output {
-        path: "out".into(),
-        problem: crate::run::OutputProblem::Summary(crate::atomic::AtomicWriteError::Write {
-            path: path.to_path_buf(),
-            source: std::io::Error::from_raw_os_error(28),
-        }),
-    };
+    let error = crate::run::RunError::Summary(crate::atomic::AtomicWriteError::Write {
+        path: path.to_path_buf(),
+        source: std::io::Error::from_raw_os_error(28),
+    });
     assert_eq!(
         crate::message_of(&error),
         format!(
-            "output folder out: cannot write summary.json: cannot write `out/summary.json`: {}",
+            "cannot write `out/summary.json`: {}",
             std::io::Error::from_raw_os_error(28)
         )
     );

@@ -116,6 +116,7 @@ impl ExactSolution {
     /// `smoothing_length`, `acceleration`, `energy_rate` and `signal_velocity` have no
     /// meaning for an exact profile and are NaN; `interacting_pairs` is 0.
     pub fn profile(&self, time: f64, points: usize) -> Result<Particles, DiagnosticsError> {
+        // `is_profile` tells a profile by these NaN masses.
         if points == 0 {
             return Err(DiagnosticsError::NoPoints(points));
         }
@@ -144,6 +145,13 @@ impl ExactSolution {
             profile.sound_speed[j] = eos.sound_speed(state.density, state.pressure);
         }
         Ok(profile)
+    }
+
+    /// Whether `particles` are an exact profile ([`ExactSolution::profile`], as `sph1d
+    /// exact` writes it) rather than a run's particles: every mass is NaN, where a run's
+    /// are positive.
+    pub fn is_profile(particles: &Particles) -> bool {
+        !particles.is_empty() && particles.mass.iter().all(|m| m.is_nan())
     }
 }
 

@@ -295,7 +295,7 @@ fn io(action: &'static str) -> impl FnOnce(std::io::Error) -> NpyError {
 /// Opens `path`, reads its preamble and header, and checks the file's length against
 /// them: returns a reader at the start of the record, and the header.
 pub fn open(path: &Path) -> Result<(BufReader<File>, Header), NpyError> {
-    let file = File::open(path).map_err(io("open"))?;
+    let file = crate::input::open(path).map_err(io("open"))?;
     let bytes = file.metadata().map_err(io("stat"))?.len();
     let mut reader = BufReader::new(file);
     let mut preamble = [0u8; 12];

@@ -99,8 +99,16 @@ impl From<AtomicWriteError> for PlotError {
                 ("write", path, source)
             }
             AtomicWriteError::Refused(refusal) => return PlotError::Refused(refusal),
-            AtomicWriteError::CreateTemporary { folder, source, .. } => {
-                ("create a temporary file in", folder, source)
+            AtomicWriteError::CreateTemporary {
+                path,
+                folder,
+                source,
+            } => {
+                let text = format!(
+                    "cannot create a temporary file in `{}`: {source}",
+                    folder.display()
+                );
+                ("write", path, std::io::Error::new(source.kind(), text))
             }
             AtomicWriteError::Write { path, source } => ("write", path, source),
             AtomicWriteError::Persist { path, source } => {

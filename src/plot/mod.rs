@@ -39,5 +39,7 @@ mod testing;
 pub use error::PlotError;
 pub use input::{Profile, SweepPoint, SweepSeries, Units};
 pub use power_law::{plot_power_laws, PowerLawLine, PowerLawPanel};
-pub use profile::{plot_profiles, plot_profiles_in_window};
+pub use profile::{
+    plot_profiles, plot_profiles_in_window, plot_samples_in_window, PARTICLES_LABEL,
+};
 pub use sweep::plot_sweep;

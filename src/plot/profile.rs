@@ -49,11 +49,36 @@ pub fn plot_profiles(
     plot_profiles_in_window(path, title, particles, exact, units, None)
 }
 
+/// The legend's name of the points of a run's snapshot.
+pub const PARTICLES_LABEL: &str = "SPH particles";
+
 /// [`plot_profiles`] with the L1 window `A < x < B` (in code units) shaded in every panel
 /// and named in the legend.
 pub fn plot_profiles_in_window(
     path: &Path,
     title: &str,
+    particles: &Profile,
+    exact: Option<&Profile>,
+    units: Units,
+    window: Option<(f64, f64)>,
+) -> Result<(), PlotError> {
+    plot_samples_in_window(
+        path,
+        title,
+        PARTICLES_LABEL,
+        particles,
+        exact,
+        units,
+        window,
+    )
+}
+
+/// [`plot_profiles_in_window`] with the points named `label` in the legend instead of
+/// [`PARTICLES_LABEL`]: the samples of an exact solution are no particles.
+pub fn plot_samples_in_window(
+    path: &Path,
+    title: &str,
+    label: &str,
     particles: &Profile,
     exact: Option<&Profile>,
     units: Units,
@@ -65,7 +90,7 @@ pub fn plot_profiles_in_window(
     }
     let panels = build_panels(particles, exact, units, window)?;
     render_png(path, PROFILE_SIZE, |root| {
-        draw_profiles(root, title, &panels)
+        draw_profiles(root, title, label, &panels)
     })
 }
 
@@ -246,7 +271,7 @@ pub(super) fn build_panels(
     Ok(panels)
 }
 
-fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
+fn draw_profiles(root: &Area, title: &str, part_label: &str, panels: &[Panel]) -> DrawResult {
     let (width, _) = root.dim_in_pixel();
     let (header, body) = root.split_vertically(84);
 
@@ -254,7 +279,6 @@ fn draw_profiles(root: &Area, title: &str, panels: &[Panel]) -> DrawResult {
     let has_exact = panels.iter().any(|p| !p.exact.is_empty());
     let has_window = panels.iter().any(|p| p.window.is_some());
     let legend = font(LEGEND_PX).color(&BLACK);
-    let part_label = "SPH particles";
     let exact_label = "exact solution";
     let window_label = "L₁ window";
     let text_w = |s: &str| {

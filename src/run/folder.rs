@@ -13,7 +13,8 @@
 //!   without locks (`ENOLCK`, `EOPNOTSUPP`) the run goes on with a warning.
 //! - **Which files are sph1d's.** Only regular files with the names a run or the
 //!   post-processing of its snapshots writes: `snapshot_NNNN.npy` and its
-//!   `snapshot_NNNN.png` and `snapshot_NNNN.l1.json`, the same three of
+//!   `snapshot_NNNN.png`, `snapshot_NNNN.l1.json` and `snapshot_NNNN.reference.l1.json`,
+//!   the same four of
 //!   `last_good_step_NNNNNN` and of `interrupted_step_NNNNNN`, `summary.json`,
 //!   `conservation.csv`, and the temporaries of all of these (`NAME.tmp`,
 //!   `.NAME.XXXXXX.tmp`). Every other file or folder is left alone, so a folder holding
@@ -37,6 +38,11 @@
 //!   scene (other physics: any key but the restart's own) is refused
 //!   ([`FolderError::OtherRun`]) unless asked to overwrite, which removes all of that
 //!   run's files.
+//!
+//! - **What the run reads.** A file the run reads (its scene file, its `initial` file)
+//!   is never removed or written over: a folder in which a name of sph1d's is that file
+//!   (or a link to it) is refused ([`FolderError::Input`]), `--overwrite` or not. The
+//!   snapshot a restart continues from is kept, as above, and never written.
 //!
 //! A name of sph1d's that is not a regular file is never removed: a symbolic link is
 //! written through and a device, FIFO or socket refused ([`crate::atomic::destination`]),
@@ -123,11 +129,29 @@ pub enum FolderError {
         /// Where the link points.
         target: PathBuf,
     },
+    /// A name of sph1d's in the folder is a file the run reads.
+    #[error(
+        "{} is the run's {role}{}, and a run into {} removes or replaces that name: \
+         move the file out of the folder, or use another --out",
+        path.display(),
+        if path == input { String::new() } else { format!(" ({})", input.display()) },
+        folder.display()
+    )]
+    Input {
+        /// The name in the folder.
+        path: PathBuf,
+        /// The file the run reads, as given.
+        input: PathBuf,
+        /// What the run reads it as: `"scene file"`, `"initial file"`.
+        role: &'static str,
+        /// The folder.
+        folder: PathBuf,
+    },
     /// A file with a name the run writes is not a regular file (nor a link to one).
     #[error(transparent)]
     Refused(#[from] crate::atomic::DestinationError),
     /// Creating, locking, listing or clearing the folder failed.
-    #[error("output folder {}: cannot {action}", path.display())]
+    #[error("cannot {action} {}", path.display())]
     Io {
         /// The file or folder concerned.
         path: PathBuf,
@@ -166,6 +190,15 @@ pub enum Keep<'a> {
     },
 }
 
+/// A file a run reads, which its folder must not remove or replace ([`claim`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Input<'a> {
+    /// The file, as given.
+    pub path: &'a Path,
+    /// What the run reads it as: `"scene file"`, `"initial file"`.
+    pub role: &'static str,
+}
+
 /// A locked output folder; the lock is released when this is dropped.
 #[derive(Debug)]
 pub struct ClaimedFolder {
@@ -180,11 +213,11 @@ pub struct ClaimedFolder {
 enum Kind {
     /// `snapshot_NNNN.npy`.
     Snapshot(usize),
-    /// `snapshot_NNNN.png` or `snapshot_NNNN.l1.json`.
+    /// `snapshot_NNNN.png`, `snapshot_NNNN.l1.json` or `snapshot_NNNN.reference.l1.json`.
     SnapshotProduct(usize),
     /// `last_good_step_NNNNNN.npy` or `interrupted_step_NNNNNN.npy`.
     LastGood,
-    /// `last_good_step_NNNNNN.png` or `.l1.json`.
+    /// `last_good_step_NNNNNN.png`, `.l1.json` or `.reference.l1.json`.
     LastGoodProduct,
     /// `summary.json`.
     Summary,
@@ -226,6 +259,8 @@ fn kind(name: &str) -> Option<Kind> {
         (stem, false)
     } else if let Some(stem) = name.strip_suffix(".png") {
         (stem, true)
+    } else if let Some(stem) = name.strip_suffix(".reference.l1.json") {
+        (stem, true)
     } else if let Some(stem) = name.strip_suffix(".l1.json") {
         (stem, true)
     } else {
@@ -242,12 +277,14 @@ fn kind(name: &str) -> Option<Kind> {
 
 /// Creates `out` if needed, locks it and removes what an earlier run left there (see
 /// the module documentation): refuses a folder in use by another run, and one holding
-/// the output of a scene named other than `scene_name` unless `overwrite`.
+/// the output of a scene named other than `scene_name` unless `overwrite`, and one in
+/// which a name of sph1d's is one of the `inputs` the run reads.
 pub fn claim(
     out: &Path,
     scene_name: &str,
     keep: Keep<'_>,
     overwrite: bool,
+    inputs: &[Input<'_>],
 ) -> Result<ClaimedFolder, FolderError> {
     let io_error = |path: &Path, action: &'static str| {
         let path = path.to_path_buf();
@@ -270,16 +307,17 @@ pub fn claim(
             });
         }
     }
-    std::fs::create_dir_all(out).map_err(io_error(out, "create"))?;
+    std::fs::create_dir_all(out).map_err(io_error(out, "create the output folder"))?;
     let lock = lock(out)?;
     let mut ours = Vec::new();
-    for entry in std::fs::read_dir(out).map_err(io_error(out, "list"))? {
-        let entry = entry.map_err(io_error(out, "list"))?;
+    for entry in std::fs::read_dir(out).map_err(io_error(out, "list the output folder"))? {
+        let entry = entry.map_err(io_error(out, "list the output folder"))?;
         let name = entry.file_name();
         let Some(kind) = name.to_str().and_then(kind) else {
             continue;
         };
         let path = entry.path();
+        refuse_inputs(out, &path, inputs)?;
         let file_type = entry.file_type().map_err(io_error(&path, "inspect"))?;
         if file_type.is_file() {
             ours.push((kind, path));
@@ -322,6 +360,19 @@ pub fn claim(
         _lock: lock,
         first_number,
     })
+}
+
+/// Refuses the name `path` in the folder `out` when it is (or links to) one of `inputs`.
+fn refuse_inputs(out: &Path, path: &Path, inputs: &[Input<'_>]) -> Result<(), FolderError> {
+    match inputs.iter().find(|input| same_file(path, input.path)) {
+        Some(input) => Err(FolderError::Input {
+            path: path.to_path_buf(),
+            input: input.path.to_path_buf(),
+            role: input.role,
+            folder: out.to_path_buf(),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The scene keys of `scene` that are its physics: all but the [`RESTART_KEYS`].
@@ -450,7 +501,7 @@ pub fn lock_folder(out: &Path) -> Result<ClaimedFolder, FolderError> {
     }
     std::fs::create_dir_all(out).map_err(|source| FolderError::Io {
         path: out.to_path_buf(),
-        action: "create",
+        action: "create the output folder",
         source,
     })?;
     Ok(ClaimedFolder {
@@ -476,10 +527,38 @@ pub fn scene_of(out: &Path) -> Option<String> {
     earlier_scene(&files)
 }
 
+/// Whether `name` is a name a run folder owns: one a run, or the `plot` and `compare`
+/// of its snapshots, writes (see the module documentation).
+pub fn owns(name: &str) -> bool {
+    kind(name).is_some()
+}
+
+/// Whether `dir` is the folder of an sph1d run (or sweep, or scaling study): it has
+/// the lock file, or files that tell a run's scene.
+pub fn is_run_folder(dir: &Path) -> bool {
+    std::fs::symlink_metadata(dir.join(LOCK_FILE_NAME)).is_ok() || scene_of(dir).is_some()
+}
+
+/// The process holding the lock of `dir` now, if one does (`Some(None)`: one whose PID
+/// cannot be read); `None` when no sph1d run, sweep or scaling study is writing there.
+pub fn holder(dir: &Path) -> Option<Option<u32>> {
+    let mut file = crate::input::open(&dir.join(LOCK_FILE_NAME)).ok()?;
+    use rustix::fs::FlockOperation;
+    match rustix::fs::flock(&file, FlockOperation::NonBlockingLockShared) {
+        Err(rustix::io::Errno::WOULDBLOCK) => {
+            let mut text = String::new();
+            let _ = file.read_to_string(&mut text);
+            Some(text.trim().parse().ok())
+        }
+        // Closing the file drops the shared lock at once.
+        _ => None,
+    }
+}
+
 /// Removes a run's folder: sph1d's files in it (as [`claim`] with nothing kept), its
 /// lock file, then the folder itself if nothing else is left in it.
 pub fn remove_run(out: &Path, scene_name: &str) -> Result<(), FolderError> {
-    drop(claim(out, scene_name, Keep::Nothing, true)?);
+    drop(claim(out, scene_name, Keep::Nothing, true, &[])?);
     let lock = out.join(LOCK_FILE_NAME);
     match std::fs::remove_file(&lock) {
         Err(error) if error.kind() != io::ErrorKind::NotFound => {
@@ -496,10 +575,11 @@ pub fn remove_run(out: &Path, scene_name: &str) -> Result<(), FolderError> {
     Ok(())
 }
 
-/// Whether `a` and `b` name the same file.
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(a), Ok(b)) => a == b,
+/// Whether `a` and `b` name the same file (links followed, hard links included).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt as _;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(a), Ok(b)) => (a.dev(), a.ino()) == (b.dev(), b.ino()),
         _ => false,
     }
 }
@@ -541,7 +621,7 @@ fn lock(out: &Path) -> Result<File, FolderError> {
                 std::io::Error::from(errno)
             );
         }
-        Err(errno) => return Err(error("lock")(errno.into())),
+        Err(errno) => return Err(error("take the lock of")(errno.into())),
     }
     file.set_len(0).map_err(error("write the lock file"))?;
     file.rewind().map_err(error("write the lock file"))?;
@@ -556,7 +636,7 @@ fn earlier_scene(files: &[(Kind, PathBuf)]) -> Option<String> {
     let from_summary = files
         .iter()
         .find(|(kind, _)| *kind == Kind::Summary)
-        .and_then(|(_, path)| std::fs::read(path).ok())
+        .and_then(|(_, path)| crate::input::read(path).ok())
         .and_then(|bytes| serde_json::from_slice::<serde_json::Value>(&bytes).ok())
         .and_then(|summary| summary.get("scene")?.as_str().map(str::to_string));
     if from_summary.is_some() {

@@ -112,6 +112,9 @@ pub enum RunError {
     /// The output folder is in use, holds another scene's output, or cannot be cleared.
     #[error(transparent)]
     Folder(#[from] folder::FolderError),
+    /// `summary.json` could not be written (the error names it).
+    #[error(transparent)]
+    Summary(crate::atomic::AtomicWriteError),
     /// The output folder could not be used.
     #[error("output folder {path}: {problem}")]
     Output {
@@ -132,9 +135,6 @@ pub enum OutputProblem {
     /// The folder could not be created.
     #[error("cannot create: {0}")]
     Create(std::io::Error),
-    /// `summary.json` could not be written.
-    #[error("cannot write summary.json: {0}")]
-    Summary(#[source] crate::atomic::AtomicWriteError),
 }
 
 /// The file name of snapshot number `index`.
@@ -189,6 +189,9 @@ pub struct RunOptions {
     pub overwrite: bool,
     /// Stop cleanly after the step in which this flag is set (see [`interrupt`]).
     pub interrupt: Option<Interrupt>,
+    /// The scene file the run was read from, if any: never removed or replaced
+    /// ([`folder::Input`]).
+    pub scene_file: Option<PathBuf>,
 }
 
 impl Default for RunOptions {
@@ -198,6 +201,7 @@ impl Default for RunOptions {
             log_every: 1,
             overwrite: false,
             interrupt: None,
+            scene_file: None,
         }
     }
 }
@@ -225,7 +229,15 @@ pub fn run(scene: &Scene, out: &Path, options: &RunOptions) -> Result<RunSummary
     let simulation =
         Simulation::from_state(&scene, particles, 0.0, 0).map_err(RunError::InitialState)?;
     let keep = folder::Keep::Nothing;
-    let _folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
+    let initial = scene.initial.as_deref().map(Path::new);
+    let inputs: Vec<folder::Input> = [
+        (options.scene_file.as_deref(), "scene file"),
+        (initial, "initial file"),
+    ]
+    .into_iter()
+    .filter_map(|(path, role)| Some(folder::Input { path: path?, role }))
+    .collect();
+    let _folder = folder::claim(out, &scene.name, keep, options.overwrite, &inputs)?;
     drive(simulation, None, 0, out, options, started)
 }
 
@@ -251,7 +263,7 @@ pub fn resume(
         source: snapshot,
         scene,
     };
-    let folder = folder::claim(out, &scene.name, keep, options.overwrite)?;
+    let folder = folder::claim(out, &scene.name, keep, options.overwrite, &[])?;
     let shift = folder.first_number - first_new;
     drive(simulation, Some(snapshot), shift, out, options, started)
 }
@@ -380,7 +392,13 @@ fn drive(
         if let Some(bar) = bar {
             bar.finish_and_clear();
         }
-        return Err(stop(&mut simulation, instability, out, &meta));
+        return Err(stop(
+            &mut simulation,
+            instability,
+            out,
+            restarted_from,
+            &meta,
+        ));
     }
     if let Some(signal) = interrupted {
         if let Some(bar) = bar {
@@ -388,7 +406,10 @@ fn drive(
         }
         simulation.prepare_output();
         let snapshot = out.join(interrupted_name(simulation.step));
-        snapshot::write(&snapshot, &meta(&simulation), &simulation.particles)?;
+        // Stopped before its first step, a restart from this very file keeps it as it is.
+        if !restarted_from.is_some_and(|source| folder::same_file(source, &snapshot)) {
+            snapshot::write(&snapshot, &meta(&simulation), &simulation.particles)?;
+        }
         return Err(RunError::Interrupted {
             signal,
             snapshot,
@@ -404,12 +425,8 @@ fn drive(
     }
     let summary = summarise(&simulation, record);
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
-    atomic::write_atomically(&out.join("summary.json"), (json + "\n").as_bytes()).map_err(|e| {
-        RunError::Output {
-            path: out.to_path_buf(),
-            problem: OutputProblem::Summary(e),
-        }
-    })?;
+    atomic::write_atomically(&out.join("summary.json"), (json + "\n").as_bytes())
+        .map_err(RunError::Summary)?;
     Ok(summary)
 }
 
@@ -439,16 +456,22 @@ pub fn shell_word(word: &std::ffi::OsStr) -> String {
 }
 
 /// Writes the current (last good) state of `simulation` as [`last_good_name`] and
-/// returns the error to report.
+/// returns the error to report. A restart from that very file (failing at its first
+/// step) keeps it as it is.
 fn stop(
     simulation: &mut Simulation,
     instability: Instability,
     out: &Path,
+    restarted_from: Option<&Path>,
     meta: &dyn Fn(&Simulation) -> SnapshotMeta,
 ) -> RunError {
     simulation.prepare_output();
     let last_good = out.join(last_good_name(simulation.step));
-    match snapshot::write(&last_good, &meta(simulation), &simulation.particles) {
+    let written = match restarted_from.is_some_and(|source| folder::same_file(source, &last_good)) {
+        true => Ok(0),
+        false => snapshot::write(&last_good, &meta(simulation), &simulation.particles),
+    };
+    match written {
         Ok(_bytes) => RunError::Unstable {
             instability,
             last_good,

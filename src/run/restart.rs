@@ -64,6 +64,12 @@ pub enum RestartRefusal {
         /// The stored time.
         time: f64,
     },
+    /// The file holds an exact solution (`sph1d exact`), not a run's particles.
+    #[error(
+        "it holds an exact solution (written by `sph1d exact`), not a run's snapshot: \
+         restart from a snapshot that a run wrote"
+    )]
+    ExactProfile,
     /// The end time is not after the snapshot's time.
     #[error(
         "the end time t_end = {t_end} is not after the snapshot's time {time}; give a later --t-end"
@@ -290,6 +296,9 @@ pub fn load(path: &Path, changes: &Changes) -> Result<Simulation, RestartError> 
         path: path.to_path_buf(),
         source,
     };
+    if crate::exact::solution::ExactSolution::is_profile(&particles) {
+        return Err(state(RestartRefusal::ExactProfile));
+    }
     let recorded =
         Scene::from_toml(&meta.scene, &path.display().to_string()).map_err(scene_error)?;
     let scene = changes.apply(&recorded).map_err(scene_error)?;

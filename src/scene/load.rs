@@ -29,7 +29,7 @@ impl Scene {
         if !path.exists() {
             return Err(SceneError::Unknown(name_or_path.to_string()));
         }
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+        let text = crate::input::read_to_string(path).map_err(|source| SceneError::Read {
             path: path.display().to_string(),
             source,
         })?;

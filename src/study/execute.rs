@@ -201,7 +201,7 @@ pub fn run_folder(out: &Path, index: usize) -> PathBuf {
 /// provenance of this build ([`Provenance::same_build`]), and its snapshot at the end
 /// time holds exactly `scene` (every setting, varied or not).
 pub fn finished_before(folder: &Path, scene: &Scene) -> Option<RunRecord> {
-    let bytes = std::fs::read(folder.join("summary.json")).ok()?;
+    let bytes = crate::input::read(&folder.join("summary.json")).ok()?;
     let summary: serde_json::Value = serde_json::from_slice(&bytes).ok()?;
     let matches = summary.get("scene")?.as_str()? == scene.name
         && summary.get("particles")?.as_u64()? == scene.particles as u64

@@ -481,7 +481,7 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, ShardError> {
     let mut shards: Vec<(&Path, ShardFile)> = Vec::new();
     for folder in folders {
         let path = folder.join(FILE_NAME);
-        let text = std::fs::read_to_string(&path).map_err(|source| ShardError::Read {
+        let text = crate::input::read_to_string(&path).map_err(|source| ShardError::Read {
             path: path.clone(),
             source,
         })?;

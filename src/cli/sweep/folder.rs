@@ -66,7 +66,7 @@ fn run_folders(out: &Path) -> Vec<(usize, PathBuf)> {
 /// The scene of the sweep whose files are in `out`: `shard.json`'s `scene`, else the
 /// scene of its lowest-numbered run that tells.
 fn earlier_sweep_scene(out: &Path, runs: &[(usize, PathBuf)]) -> Option<String> {
-    let from_shard = std::fs::read(out.join(shard::FILE_NAME))
+    let from_shard = crate::input::read(&out.join(shard::FILE_NAME))
         .ok()
         .and_then(|bytes| serde_json::from_slice::<serde_json::Value>(&bytes).ok())
         .and_then(|file| file.get("scene")?.as_str().map(str::to_string));

@@ -44,11 +44,11 @@ fn links_to_folders_are_followed_and_others_refused() {
     std::fs::create_dir(&real).unwrap();
     let link = dir.path().join("link");
     std::os::unix::fs::symlink(&real, &link).unwrap();
-    drop(claim(&link, "sod", Keep::Nothing, false).unwrap());
+    drop(claim(&link, "sod", Keep::Nothing, false, &[]).unwrap());
     assert!(real.join(LOCK_FILE_NAME).exists());
     let dangling = dir.path().join("dangling");
     std::os::unix::fs::symlink("nowhere", &dangling).unwrap();
-    let error = claim(&dangling, "sod", Keep::Nothing, false).unwrap_err();
+    let error = claim(&dangling, "sod", Keep::Nothing, false, &[]).unwrap_err();
     assert!(matches!(error, FolderError::DanglingLink { .. }), "{error}");
     assert!(
         error.is_refusal() && error.to_string().contains("nowhere"),
@@ -57,21 +57,21 @@ fn links_to_folders_are_followed_and_others_refused() {
     // A socket named as the summary: refused, not removed, not written to.
     let socket = real.join("summary.json");
     let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
-    let error = claim(&real, "sod", Keep::Nothing, false).unwrap_err();
+    let error = claim(&real, "sod", Keep::Nothing, false, &[]).unwrap_err();
     assert!(
         error.is_refusal() && error.to_string().contains("socket"),
         "{error}"
     );
     assert!(std::fs::symlink_metadata(&socket).is_ok());
-    let error = claim(Path::new("/dev/null"), "sod", Keep::Nothing, false).unwrap_err();
+    let error = claim(Path::new("/dev/null"), "sod", Keep::Nothing, false, &[]).unwrap_err();
     assert!(matches!(error, FolderError::NotAFolder { .. }), "{error}");
 }
 
 #[test]
 fn a_second_claim_is_refused_naming_the_first_process() {
     let dir = tempfile::tempdir().unwrap();
-    let first = claim(dir.path(), "sod", Keep::Nothing, false).unwrap();
-    let error = claim(dir.path(), "sod", Keep::Nothing, false).unwrap_err();
+    let first = claim(dir.path(), "sod", Keep::Nothing, false, &[]).unwrap();
+    let error = claim(dir.path(), "sod", Keep::Nothing, false, &[]).unwrap_err();
     let pid = std::process::id();
     assert!(
         matches!(error, FolderError::InUse { pid: Some(p), .. } if p == pid),
@@ -83,5 +83,5 @@ fn a_second_claim_is_refused_naming_the_first_process() {
     );
     assert!(error.is_refusal());
     drop(first);
-    claim(dir.path(), "sod", Keep::Nothing, false).unwrap();
+    claim(dir.path(), "sod", Keep::Nothing, false, &[]).unwrap();
 }
