@@ -44,9 +44,12 @@ pub fn open(path: &Path) -> io::Result<File> {
         Some(crate::atomic::kind_name(file_type))
     } else {
         rustix::fs::fstatfs(&file).ok().and_then(|fs| {
+            // `f_type` is `i64` here but narrower on other targets.
+            #[allow(clippy::unnecessary_cast)]
+            let magic = fs.f_type as i64;
             PSEUDO_FILE_SYSTEMS
                 .iter()
-                .find(|(magic, _)| fs.f_type as i64 == *magic)
+                .find(|(known, _)| magic == *known)
                 .map(|(_, kind)| *kind)
         })
     };

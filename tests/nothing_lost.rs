@@ -330,7 +330,7 @@ fn inputs_that_are_not_regular_files_are_refused_without_blocking() {
     // A shard.json that is a FIFO.
     let shard = dir.path().join("shard");
     std::fs::create_dir(&shard).unwrap();
-    rustix::fs::mkfifoat(rustix::fs::CWD, &shard.join("shard.json"), mode).unwrap();
+    rustix::fs::mkfifoat(rustix::fs::CWD, shard.join("shard.json"), mode).unwrap();
     let merged = dir.path().join("merged");
     let (code, err) = bounded(&[
         "sweep",
