@@ -32,7 +32,7 @@
 //! 13. [`testing`]: what only tests and benches use.
 //!
 //! The crate root holds what every layer may use: [`counted`], [`message_of`],
-//! [`PAR_MIN_LEN`] and the [`note!`] macro ([`note`]); [`say!`] prints through [`cli`], so only the
+//! [`PAR_MIN_LEN`] and the [`note!`] macro ([`note()`]); [`say!`] prints through [`cli`], so only the
 //! command line uses it.
 //!
 //! Every item has one public path, the one its folder shows (`sph1d::sph::kernel`,
@@ -119,7 +119,7 @@ macro_rules! say {
 }
 
 /// Prints a line of status, progress or warning on stderr (`wrote FILE`, `[3/8] N =
-/// ...`, an error message) through [`note`]: `eprintln!` panics on a stderr that is a
+/// ...`, an error message) through [`note()`]: `eprintln!` panics on a stderr that is a
 /// full disk (`2>/dev/full`), which would replace the exit code the command earned by
 /// 101.
 #[macro_export]
@@ -129,7 +129,7 @@ macro_rules! note {
     };
 }
 
-/// The first failure to write a line to standard error ([`note`]).
+/// The first failure to write a line to standard error ([`note()`]).
 static STDERR_FAILURE: std::sync::Mutex<Option<std::io::Error>> = std::sync::Mutex::new(None);
 
 /// Writes one line to standard error (the [`note!`] macro) without ever panicking. A
@@ -152,7 +152,7 @@ pub fn note(line: std::fmt::Arguments<'_>) {
     }
 }
 
-/// The first failure of [`note`] to write standard error, if any (taken once).
+/// The first failure of [`note()`] to write standard error, if any (taken once).
 pub fn stderr_failure() -> Option<std::io::Error> {
     STDERR_FAILURE
         .lock()

@@ -161,7 +161,7 @@ pub fn say(line: std::fmt::Arguments<'_>) {
 }
 
 /// The failure [`say`] kept, as a [`WriteFailure`] of standard output, or else the one
-/// [`crate::note`] kept, of standard error.
+/// [`crate::note()`] kept, of standard error.
 fn stdout_failure() -> anyhow::Result<()> {
     let stdout = STDOUT_FAILURE
         .lock()
@@ -382,7 +382,7 @@ pub fn message(error: &anyhow::Error) -> String {
 }
 
 /// Runs the parsed command line; a result line that could not be written to standard
-/// output ([`say`]), or a message to standard error ([`crate::note`]), fails a command
+/// output ([`say`]), or a message to standard error ([`crate::note()`]), fails a command
 /// that otherwise succeeded (exit 1).
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     run_command(cli).and_then(|()| stdout_failure())
