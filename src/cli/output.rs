@@ -109,7 +109,12 @@ impl Output {
             });
         }
         check_extension(path, request.format)?;
-        let destination = crate::atomic::destination(path)?;
+        // A name that cannot be inspected (under a regular file) fails when written: exit 1.
+        let destination = match crate::atomic::destination(path) {
+            Ok(destination) => destination,
+            Err(refusal) if refusal.is_refusal() => return Err(refusal.into()),
+            Err(_) => path.to_path_buf(),
+        };
         if let Some(input) = request
             .inputs
             .iter()
