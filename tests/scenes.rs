@@ -203,10 +203,8 @@ fn a_sweep_of_a_scene_without_exact_solution_reports_cost_only() {
     let rows: Vec<&str> = csv.lines().skip(1).collect();
     assert_eq!(rows.len(), 2, "{csv}");
     for row in rows {
-        assert!(
-            row.contains(",,,,false,") && row.contains("no exact solution"),
-            "{row}"
-        );
+        // A finished run has no error: the sweep said once why it has no L1 norms.
+        assert!(row.contains(",,,,false,") && row.ends_with(','), "{row}");
     }
 }
 

@@ -1,7 +1,8 @@
 //! Sweeps and scaling studies keep what they did: one sweep at a time in a folder, no
-//! sweep into another scene's folder without --overwrite, and a signal stops them after
-//! the current run or point with what is done written and exit 130 or 143; a rerun of
-//! the sweep does not run its finished runs again.
+//! sweep into another scene's folder without --overwrite, and a signal stops them (a
+//! sweep's running runs at their next step, a scaling study after the current point)
+//! with what is done written and exit 130 or 143; a rerun of the sweep does not run its
+//! finished runs again.
 
 use crate::common::{binary, long_scene, sph1d, state_bytes, stderr};
 
@@ -56,8 +57,9 @@ fn csv_rows(path: &Path) -> Vec<csv::StringRecord> {
 }
 
 /// A second sweep into a folder a sweep is writing is refused naming the first; SIGINT
-/// stops the first after its current run with a partial sweep.csv, exit 130 and the
-/// command that continues it, which does not run the finished runs again.
+/// stops the first, its running runs at their next step, with a partial sweep.csv,
+/// exit 130 and the command that continues it, which does not run the finished runs
+/// again.
 #[test]
 fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
     let dir = tempfile::tempdir().unwrap();
@@ -98,6 +100,16 @@ fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
         .filter(|r| r.iter().next_back() == Some("not run"))
         .count();
     assert!((1..6).contains(&not_run), "{rows:?}");
+    // The runs running at the signal stopped at a step, and go on from there.
+    let stopped = rows
+        .iter()
+        .filter(|r| {
+            r.iter()
+                .next_back()
+                .unwrap()
+                .starts_with("interrupted at step")
+        })
+        .count();
     // The printed command continues the sweep: the finished runs are not run again.
     let command = text.lines().last().unwrap();
     let command = command.split("): ").nth(1).unwrap();
@@ -113,7 +125,7 @@ fn a_sweep_is_locked_stops_on_sigint_and_resumes_without_rerunning() {
     assert_eq!(
         text.matches("finished before by this build: not run again")
             .count(),
-        6 - not_run,
+        6 - not_run - stopped,
         "{text}"
     );
     assert!(

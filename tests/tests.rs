@@ -32,5 +32,6 @@ mod snapshot_format;
 mod stability;
 mod stopping;
 mod studies;
+mod sweep_safety;
 mod sweeps;
 mod toro;

@@ -7,7 +7,8 @@
 //! of many runs scored against each other (and merges the shards of one spread over
 //! machines), [`scaling`] drives the measurement of the finders and the step against
 //! $N$ (both studies are [`crate::study`]'s), [`generate`] writes shell completions and
-//! man pages, and [`values`] parses option values with their ranges. Exit codes
+//! man pages, [`values`] parses option values with their ranges, and [`repeated`]
+//! refuses a scene key given twice. Exit codes
 //! ([`exit_code`]): 0 success, 1 a run that became unstable or output that could not be
 //! written, 2 bad input.
 
@@ -15,6 +16,7 @@ pub mod generate;
 pub mod help;
 pub mod keys;
 pub mod postprocess;
+pub mod repeated;
 pub mod run;
 pub mod scaling;
 pub mod sweep;

@@ -141,6 +141,7 @@ fn duration(seconds: f64) -> String {
 
 /// Runs `sph1d run`: the scene (or the restart), then the summary on stdout.
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    super::repeated::refuse_repeated_keys(&[("--set", &args.set)])?;
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
     let options = run::RunOptions {

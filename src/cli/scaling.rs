@@ -59,13 +59,14 @@ pub struct ScalingArgs {
     /// stay).
     #[arg(short, long)]
     pub quiet: bool,
-    /// Output folder: scaling.csv and scaling.png.
+    /// Output folder: scaling.csv and scaling.png [default: output/SCENE-NAME-scaling].
     #[arg(short, long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub out: Option<PathBuf>,
 }
 
 /// `sph1d scaling`.
 pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
+    super::repeated::refuse_repeated_keys(&[("--set", &args.set)])?;
     let mut base = super::load_scene(&args.scene)?.with_overrides(&args.set)?;
     if let Some(file) = &base.initial {
         return Err(super::BadInput(format!(
@@ -109,7 +110,11 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
         .into_iter()
         .map(super::thread_pool)
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let _lock = run::folder::lock_folder(&args.out)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("output").join(format!("{}-scaling", base.name)));
+    let _lock = run::folder::lock_folder(&out)?;
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
     let total = pools.len() * finders.len() * particles.len();
@@ -184,7 +189,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
         let written = match rows.is_empty() {
             true => "nothing measured, nothing written".to_string(),
             false => {
-                write_results(&args.out, &base, &rows)?;
+                write_results(&out, &base, &rows)?;
                 format!(
                     "scaling.csv and scaling.png hold the {} measured",
                     crate::counted(rows.len(), "point")
@@ -207,7 +212,7 @@ pub fn scaling(args: &ScalingArgs) -> anyhow::Result<()> {
     if rows.is_empty() {
         bail!("nothing measured: every point is over the budget or the memory (see above)");
     }
-    write_results(&args.out, &base, &rows)
+    write_results(&out, &base, &rows)
 }
 
 /// Writes `scaling.csv` and `scaling.png` and prints the table and the exponents.

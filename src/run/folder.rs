@@ -10,7 +10,10 @@
 //!   its PID, for the message only). The kernel drops the lock when that process dies,
 //!   however it dies, so a lock file left by a killed run never blocks; the file itself
 //!   stays (deleting it would let two runs lock two different files). On a file system
-//!   without locks (`ENOLCK`, `EOPNOTSUPP`) the run goes on with a warning.
+//!   without locks (`ENOLCK`, `EOPNOTSUPP`) the run goes on with a warning. A folder
+//!   inside one that another process holds locked (a run into a running sweep's
+//!   `runs/NNN`) is refused too ([`FolderError::InsideInUse`]); the sweep's own runs,
+//!   in the process that holds the lock, are not.
 //! - **Which files are sph1d's.** Only regular files with the names a run or the
 //!   post-processing of its snapshots writes: `snapshot_NNNN.npy` and its
 //!   `snapshot_NNNN.png` and `snapshot_NNNN.l1.json`, the same three of
@@ -77,6 +80,26 @@ pub enum FolderError {
         /// The folder.
         path: PathBuf,
         /// The PID recorded by the run holding the lock, if it could be read.
+        pid: Option<u32>,
+    },
+    /// The folder is inside the folder of another process's run, sweep or scaling
+    /// study, such as a sweep's `runs/NNN`.
+    #[error(
+        "output folder {} is inside {}, which another sph1d process is writing ({}): \
+         wait for it to finish or use another --out",
+        path.display(),
+        holder.display(),
+        match pid {
+            Some(pid) => format!("process {pid}"),
+            None => "process unknown".to_string(),
+        }
+    )]
+    InsideInUse {
+        /// The folder.
+        path: PathBuf,
+        /// The locked folder it is inside.
+        holder: PathBuf,
+        /// The PID recorded by the process holding that lock, if it could be read.
         pid: Option<u32>,
     },
     /// The folder holds the output of a scene of another name.
@@ -504,8 +527,54 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Takes the folder's lock and records this process's PID in the lock file.
+/// Refuses `out` when a folder above it is locked by another process (see the module
+/// documentation). A lock file is only opened when it is a regular file, and only
+/// tried, with a shared lock released at once.
+fn refuse_locked_ancestor(out: &Path) -> Result<(), FolderError> {
+    let Ok(absolute) = std::path::absolute(out) else {
+        return Ok(());
+    };
+    // The nearest folder that exists, with links and `..` resolved.
+    let Some(existing) = absolute
+        .ancestors()
+        .find_map(|folder| std::fs::canonicalize(folder).ok())
+    else {
+        return Ok(());
+    };
+    let same = std::fs::canonicalize(out).is_ok_and(|own| own == existing);
+    let above = existing.ancestors().skip(usize::from(same));
+    for holder in above {
+        let path = holder.join(LOCK_FILE_NAME);
+        if !std::fs::metadata(&path).is_ok_and(|m| m.is_file()) {
+            continue;
+        }
+        let Ok(mut file) = File::open(&path) else {
+            continue;
+        };
+        use rustix::fs::FlockOperation;
+        if let Err(rustix::io::Errno::WOULDBLOCK) =
+            rustix::fs::flock(&file, FlockOperation::NonBlockingLockShared)
+        {
+            let mut text = String::new();
+            let _ = file.read_to_string(&mut text);
+            let pid: Option<u32> = text.trim().parse().ok();
+            // The lock of this very process: a sweep's own run.
+            if pid != Some(std::process::id()) {
+                return Err(FolderError::InsideInUse {
+                    path: out.to_path_buf(),
+                    holder: holder.to_path_buf(),
+                    pid,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Takes the folder's lock and records this process's PID in the lock file; refuses a
+/// folder inside one another process holds locked first.
 fn lock(out: &Path) -> Result<File, FolderError> {
+    refuse_locked_ancestor(out)?;
     let path = out.join(LOCK_FILE_NAME);
     let error = |action: &'static str| {
         let path = path.clone();

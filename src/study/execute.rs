@@ -12,6 +12,13 @@
 //! outcome is that run's record, its wall time and provenance included. A run made by
 //! another build (version, commit or lane form, [`Provenance::same_build`]) is run
 //! again. Each finished run is reported to the [`Progress`] sink as it ends.
+//!
+//! A termination signal ([`Execution::interrupt`]) reaches the running runs: each stops
+//! at its next step and writes its state as `interrupted_step_NNNNNN.npy`
+//! ([`crate::run::interrupt`]), its row [`SweepOutcome::Interrupted`], and no run starts
+//! after it. A row whose folder holds such a state of exactly its scene
+//! ([`interrupted_before`]) continues from it ([`run::resume`]), unless asked to run
+//! again, so the sweep given again goes on where each run stopped.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -20,7 +27,7 @@ use std::sync::{mpsc, Arc};
 use super::plan::{row_scene, RunRecord, SweepOutcome, SweepPlan, SweepRow};
 use super::shard::Shard;
 use crate::provenance::Provenance;
-use crate::run;
+use crate::run::{self, Interrupt};
 use crate::scene::Scene;
 
 /// The largest particle count of a run that the default `--jobs` runs beside others,
@@ -74,17 +81,13 @@ impl<F: FnMut(usize, usize, usize, &SweepRow)> Progress for F {
     }
 }
 
-fn never() -> bool {
-    false
-}
-
 /// How a sweep's rows are run.
 pub struct Execution<'a> {
     /// Only the rows of this shard, or all of them.
     pub shard: Option<Shard>,
-    /// Checked before each run: once true, no run starts, and the rows not run are
-    /// left [`SweepOutcome::NotRun`].
-    pub stop: &'a (dyn Fn() -> bool + Sync),
+    /// Set by a termination signal: once set, no run starts, the rows not run are left
+    /// [`SweepOutcome::NotRun`], and the running runs stop at their next step.
+    pub interrupt: Option<Interrupt>,
     /// The pools the runs share, one run at a time each; none: one run at a time in the
     /// current pool.
     pub pools: &'a [rayon::ThreadPool],
@@ -97,7 +100,7 @@ impl Default for Execution<'_> {
     fn default() -> Self {
         Execution {
             shard: None,
-            stop: &never,
+            interrupt: None,
             pools: &[],
             rerun: false,
         }
@@ -122,15 +125,17 @@ pub fn execute(
         .filter(|(index, _)| execution.shard.is_none_or(|shard| shard.holds(*index)))
         .collect();
     let total = rows.len();
-    let (stop, rerun, pools) = (execution.stop, execution.rerun, execution.pools);
+    let pools = execution.pools;
+    let interrupt = execution.interrupt.as_ref();
+    let stop = || interrupt.and_then(Interrupt::signal).is_some();
     if pools.len() <= 1 {
         for (done, (index, row)) in rows.iter_mut().enumerate() {
             if stop() {
                 break;
             }
             match pools.first() {
-                Some(pool) => pool.install(|| run_row(base, out, *index, row, rerun)),
-                None => run_row(base, out, *index, row, rerun),
+                Some(pool) => pool.install(|| run_row(base, out, *index, row, execution)),
+                None => run_row(base, out, *index, row, execution),
             }
             progress.finished(done + 1, total, *index, row);
         }
@@ -142,7 +147,7 @@ pub fn execute(
     std::thread::scope(|scope| {
         for pool in pools {
             let finished = finished.clone();
-            let (planned, next) = (&planned, &next);
+            let (planned, next, stop) = (&planned, &next, &stop);
             scope.spawn(move || {
                 while !stop() {
                     let slot = next.fetch_add(1, Ordering::Relaxed);
@@ -150,7 +155,7 @@ pub fn execute(
                         break;
                     };
                     let mut row = row.clone();
-                    pool.install(|| run_row(base, out, *index, &mut row, rerun));
+                    pool.install(|| run_row(base, out, *index, &mut row, execution));
                     if finished.send((slot, row)).is_err() {
                         break;
                     }
@@ -168,27 +173,65 @@ pub fn execute(
 }
 
 /// Runs `row` (number `index` of the plan) into `out/runs/NNN`, or takes the record of
-/// the finished run there (unless `rerun`), and sets its outcome.
-fn run_row(base: &Scene, out: &Path, index: usize, row: &mut SweepRow, rerun: bool) {
+/// the finished run there, or continues its interrupted run (neither when
+/// [`Execution::rerun`]), and sets its outcome.
+fn run_row(base: &Scene, out: &Path, index: usize, row: &mut SweepRow, execution: &Execution) {
     let folder = run_folder(out, index);
+    let rerun = execution.rerun;
     row.outcome = match row_scene(base, row) {
         Ok(scene) => {
             row.smoothing = scene.sph.smoothing_scale();
+            // runs/NNN is the sweep's own: a new sweep replaces whatever ran there.
+            let options = run::RunOptions {
+                overwrite: true,
+                interrupt: execution.interrupt.clone(),
+                ..run::RunOptions::default()
+            };
             match finished_before(&folder, &scene).filter(|_| !rerun) {
                 Some(record) => SweepOutcome::Recorded(Box::new(record)),
-                None => {
-                    // runs/NNN is the sweep's own: a new sweep replaces whatever ran
-                    // there.
-                    let options = run::RunOptions {
-                        overwrite: true,
-                        ..run::RunOptions::default()
-                    };
-                    SweepOutcome::of_run(run::run(&scene, &folder, &options))
-                }
+                None => match interrupted_before(&folder, &scene).filter(|_| !rerun) {
+                    Some(state) => SweepOutcome::of_run(run::resume(
+                        &state,
+                        &run::restart::Changes::default(),
+                        &folder,
+                        &options,
+                    )),
+                    None => SweepOutcome::of_run(run::run(&scene, &folder, &options)),
+                },
             }
         }
         Err(error) => SweepOutcome::Rejected(Arc::new(error)),
     };
+}
+
+/// The state a run of exactly `scene` wrote in `folder` when a signal stopped it: the
+/// `interrupted_step_NNNNNN.npy` of the highest step whose stored scene is `scene`'s
+/// text, if there is one.
+pub fn interrupted_before(folder: &Path, scene: &Scene) -> Option<PathBuf> {
+    let text = scene.to_toml();
+    let mut states: Vec<(String, PathBuf)> = std::fs::read_dir(folder)
+        .ok()?
+        .filter_map(|entry| {
+            let entry = entry.ok()?;
+            let name = entry.file_name().into_string().ok()?;
+            let digits = name
+                .strip_prefix("interrupted_step_")?
+                .strip_suffix(".npy")?;
+            let step = (digits.len() >= 6 && digits.bytes().all(|b| b.is_ascii_digit()))
+                .then(|| format!("{digits:0>20}"))?;
+            entry
+                .file_type()
+                .ok()?
+                .is_file()
+                .then(|| (step, entry.path()))
+        })
+        .collect();
+    states.sort();
+    states
+        .into_iter()
+        .rev()
+        .find(|(_, path)| crate::snapshot::read_scene(path).is_ok_and(|stored| stored == text))
+        .map(|(_, path)| path)
 }
 
 /// The folder of the sweep's run number `index`: `out/runs/NNN`.

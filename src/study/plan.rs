@@ -55,6 +55,21 @@ pub enum SweepOutcome {
     /// operating system's, for an output error).
     #[error("{}", crate::message_of(.0.as_ref()))]
     Failed(Arc<RunError>),
+    /// A termination signal stopped the run at a step; its state is in `state`, from
+    /// which the sweep given again continues it.
+    #[error(
+        "interrupted at step {step}, t = {time:.6e}: the state is in {}; the sweep given \
+         again continues it",
+        state.display()
+    )]
+    Interrupted {
+        /// The `interrupted_step_NNNNNN.npy` written.
+        state: std::path::PathBuf,
+        /// Its step.
+        step: u64,
+        /// Its time.
+        time: f64,
+    },
     /// A finished run read back from a shard (`sph1d sweep merge`).
     #[error("finished")]
     Recorded(Box<RunRecord>),
@@ -104,11 +119,29 @@ impl SweepOutcome {
     pub fn of_run(result: Result<RunSummary, RunError>) -> SweepOutcome {
         match result {
             Ok(summary) => SweepOutcome::Finished(Box::new(summary)),
+            Err(RunError::Interrupted {
+                snapshot,
+                step,
+                time,
+                ..
+            }) => SweepOutcome::Interrupted {
+                state: snapshot,
+                step,
+                time,
+            },
             Err(error @ (RunError::Unstable { .. } | RunError::InitialState(_))) => {
                 SweepOutcome::Unstable(Arc::new(error))
             }
             Err(error) => SweepOutcome::Failed(Arc::new(error)),
         }
+    }
+
+    /// Whether the run is still to be done: not run, or stopped by a signal.
+    pub fn is_unfinished(&self) -> bool {
+        matches!(
+            self,
+            SweepOutcome::NotRun | SweepOutcome::Interrupted { .. }
+        )
     }
 
     /// The summary of a finished run.

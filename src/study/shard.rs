@@ -6,7 +6,8 @@
 //! A shard records its plan as text — the base scene's TOML (with `--set`, `--t-end`
 //! and `--window` applied) and one line per combination — and the 64-bit FNV-1a digest
 //! of that text ([`plan_text`], [`digest`]); shards whose digests differ are of
-//! different sweeps and are refused, and so are missing or duplicate indices. Each
+//! different sweeps and are refused, and so are missing or duplicate indices, and
+//! shards that split the sweep differently (`I/N` of another N, or an I twice). Each
 //! finished run is kept as a [`RunRecord`] (JSON with round-trip floats), so the merged
 //! rows carry the L1 norms and step counts of the runs bit for bit: the merged
 //! `sweep.csv` is the unsharded one but for the wall times (and the Pareto column,
@@ -98,6 +99,24 @@ pub enum ShardError {
         digest: String,
         /// The first shard's digest.
         first_digest: String,
+    },
+    /// Two shards split the sweep differently (another N of `I/N`), or are the same
+    /// shard.
+    #[error(
+        "{} is shard {shard}, but {} is shard {first_shard}: the shards of one sweep are \
+         I/N with one N and each I once (edited?)",
+        folder.display(),
+        first.display()
+    )]
+    Split {
+        /// The shard's folder.
+        folder: PathBuf,
+        /// Its `shard`.
+        shard: Shard,
+        /// The folder of the shard it disagrees with.
+        first: PathBuf,
+        /// That shard's `shard`.
+        first_shard: Shard,
     },
     /// No shard folders were given.
     #[error("no shard folders given")]
@@ -472,6 +491,38 @@ pub struct Merged {
     pub window: Option<[f64; 2]>,
     /// The thread counts of the shards, smallest and largest.
     pub threads: (usize, usize),
+    /// The plan's digest.
+    pub digest: String,
+}
+
+/// The `I/N` of a shard file whose fields have been checked ([`check_fields`]).
+fn split_of(file: &ShardFile) -> Option<Shard> {
+    Shard::parse(&file.shard).ok()
+}
+
+/// Refuses a shard whose `I/N` has another N than a shard read before, or the same I.
+fn refuse_split(
+    folder: &Path,
+    file: &ShardFile,
+    before: &[(&Path, ShardFile)],
+) -> Result<(), ShardError> {
+    let Some(shard) = split_of(file) else {
+        return Ok(());
+    };
+    for (first, other) in before {
+        let Some(first_shard) = split_of(other) else {
+            continue;
+        };
+        if first_shard.count != shard.count || first_shard.index == shard.index {
+            return Err(ShardError::Split {
+                folder: folder.to_path_buf(),
+                shard,
+                first: first.to_path_buf(),
+                first_shard,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Reads `DIR/shard.json` of each folder and merges them; refuses a folder without a
@@ -513,6 +564,7 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, ShardError> {
                 });
             }
         }
+        refuse_split(folder, &file, &shards)?;
         shards.push((folder, file));
     }
     let Some((_, first)) = shards.first() else {
@@ -568,6 +620,7 @@ pub fn merge_shards(folders: &[PathBuf]) -> Result<Merged, ShardError> {
             threads.clone().min().unwrap_or(0),
             threads.max().unwrap_or(0),
         ),
+        digest: first.digest.clone(),
     })
 }
 

@@ -1,7 +1,8 @@
 //! The studies' tables, written with the `csv` crate (a field holding a comma, a quote
 //! or a line break is quoted) by one function, [`csv_text`]: `sweep.csv`, one row per
 //! run with its settings, cost, L1 norms, whether it is on the Pareto front, the
-//! provenance of the run and the error of a run that failed; `convergence.csv`, one
+//! provenance of the run and the error of a run that failed (empty for every run that
+//! finished, with or without L1 norms); `convergence.csv`, one
 //! row per series and quantity with the fitted order; and the tables of
 //! [`super::phase_spread`], [`super::scaling`] and `sph1d exact --csv`.
 
@@ -130,9 +131,9 @@ pub fn to_csv(rows: &[SweepRow]) -> String {
                     made.lanes.clone(),
                     made.threads.to_string(),
                 ]);
-                // A note beside L1 norms (a smoothed start) is no error.
-                let error = r.l1_note.filter(|_| r.l1.is_none());
-                record.push(error.unwrap_or_default());
+                // A finished run has no error, also one without L1 norms (a cost-only
+                // sweep says why once, before its runs).
+                record.push(String::new());
             }
             None => {
                 record.extend(std::iter::repeat_n(String::new(), 8));

@@ -31,7 +31,9 @@
 //! `phase_spread.csv` and `phase_spread.png` ([`crate::study::phase_spread`]).
 //!
 //! A finished run is not run again by the same build: a sweep given again continues
-//! where it stopped. `--rerun` runs every combination again, and a run made by another
+//! where it stopped. SIGINT or SIGTERM stop the running runs at their next step, each
+//! with its state written, and the sweep exits $128 + n$ with the command that
+//! continues them from those states ([`crate::study::execute`]). `--rerun` runs every combination again, and a run made by another
 //! build (version, commit or lane form) is always run again
 //! ([`crate::study::execute::finished_before`]).
 //!
@@ -56,8 +58,8 @@ use crate::scene::{FinderKind, KernelKind, Scene, SmoothingScale};
 use crate::study::execute::{default_jobs, execute, job_pools, Execution};
 use crate::study::plan::{SweepOutcome, SweepPlan, SweepRow};
 use crate::study::shard::{self, Shard};
-use folder::prepare_folder;
-pub use folder::SweepFolderError;
+use folder::{prepare_folder, prepare_merge_folder, SweepMark};
+pub use folder::{SweepFolderError, MARK_FILE};
 use outputs::{write_outputs, Described};
 
 /// `sph1d sweep`: a sweep, or `sph1d sweep merge`.
@@ -89,6 +91,9 @@ pub struct MergeArgs {
     /// Output folder: sweep.csv, sweep.png, convergence.csv and .png.
     #[arg(short, long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Replace the files and runs of another sweep in the output folder.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Options of `sph1d sweep`.
@@ -138,15 +143,16 @@ pub struct SweepArgs {
     /// for `sph1d sweep merge` (instead of sweep.csv and sweep.png).
     #[arg(long, value_name = "I/N", value_parser = Shard::parse)]
     pub shard: Option<Shard>,
-    /// Output folder: sweep.csv, sweep.png and runs/ (shard.json with --shard).
-    #[arg(short, long, required = true, value_name = "DIR")]
+    /// Output folder: sweep.csv, sweep.png, sweep.json and runs/ (shard.json with
+    /// --shard) [default: output/SCENE-NAME-sweep].
+    #[arg(short, long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// No progress: no line per finished run on stderr (a run that failed is still
     /// reported; the results stay).
     #[arg(short, long)]
     pub quiet: bool,
     /// Replace the sweep files and runs in an output folder that holds another scene's
-    /// sweep.
+    /// sweep, or runs the sweep did not make.
     #[arg(long)]
     pub overwrite: bool,
     /// Run every combination again, also those whose run folder holds a finished run
@@ -197,6 +203,7 @@ pub fn sweep_plan(args: &SweepArgs) -> anyhow::Result<(Scene, SweepPlan)> {
     let Some(scene) = &args.scene else {
         bail!("sph1d sweep needs a scene");
     };
+    super::repeated::refuse_repeated_keys(&[("--set", &args.set), ("--vary", &args.vary)])?;
     let mut base = crate::cli::load_scene(scene)?.with_overrides(&args.set)?;
     if let Some(t) = args.t_end {
         base.t_end = t;
@@ -241,6 +248,25 @@ pub fn sweep_plan(args: &SweepArgs) -> anyhow::Result<(Scene, SweepPlan)> {
     Ok((base, plan))
 }
 
+/// The folder of a sweep of scene `name` without `--out`: `output/NAME-sweep`, beside
+/// a run's `output/NAME`.
+pub fn default_out(name: &str) -> PathBuf {
+    PathBuf::from("output").join(format!("{name}-sweep"))
+}
+
+/// The scene names of the runs `rows` of a sweep of a scene named `name`: `name`, and
+/// the values of a `--vary name=...`.
+fn run_scenes(name: &str, rows: &[SweepRow]) -> Vec<String> {
+    let mut names = vec![name.to_string()];
+    for row in rows {
+        let varied = row.varied.iter().filter(|(key, _)| key == "name");
+        names.extend(varied.map(|(_, value)| value.clone()));
+    }
+    names.sort();
+    names.dedup();
+    names
+}
+
 /// "1 thread", "2 threads"; with several jobs, "2 runs at a time, 1 thread each".
 fn threads_text(threads: usize, jobs: usize) -> String {
     match jobs {
@@ -271,9 +297,7 @@ fn jobs_of(jobs: Option<u16>, threads: usize, plan: &SweepPlan) -> anyhow::Resul
 /// `sweep.csv`, `sweep.png` and the convergence files (or `shard.json`).
 pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let (base, plan) = sweep_plan(args)?;
-    let Some(out) = &args.out else {
-        bail!("sph1d sweep needs --out DIR");
-    };
+    let out = &args.out.clone().unwrap_or_else(|| default_out(&base.name));
     let pool = super::thread_pool(args.threads)?;
     let threads = pool.current_num_threads();
     let jobs = jobs_of(args.jobs, threads, &plan)?;
@@ -281,13 +305,17 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         job_pools(pool, jobs, threads).context("cannot start the worker threads of a sweep job")?;
     let _lock = run::folder::lock_folder(out)?;
     let shard = args.shard;
-    prepare_folder(out, &base.name, plan.combinations().len(), args.overwrite)?;
+    let mark = SweepMark::new(
+        &base.name,
+        &shard::digest(&shard::plan_text(&base, &plan)),
+        &run_scenes(&base.name, &plan.combinations()),
+    );
+    prepare_folder(out, &mark, plan.combinations().len(), args.overwrite)?;
     let interrupt = run::Interrupt::on_termination_signals()
         .context("cannot install the SIGINT and SIGTERM handlers")?;
-    let stop = || interrupt.signal().is_some();
     let execution = Execution {
         shard,
-        stop: &stop,
+        interrupt: Some(interrupt.clone()),
         pools: &pools,
         rerun: args.rerun,
     };
@@ -300,10 +328,28 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let indexed = execute(&base, &plan, out, &execution, &mut progress);
     let done = indexed
         .iter()
-        .filter(|(_, row)| !matches!(row.outcome, SweepOutcome::NotRun))
+        .filter(|(_, row)| !row.outcome.is_unfinished())
         .count();
-    // A signal during the last run lets the sweep finish.
-    if let Some(signal) = interrupt.signal().filter(|_| done < indexed.len()) {
+    let stopped = indexed
+        .iter()
+        .filter(|(_, row)| matches!(row.outcome, SweepOutcome::Interrupted { .. }))
+        .count();
+    // A signal stops the sweep, its running runs at their next step; one that came
+    // when the last runs were in their last steps still says that the sweep was
+    // stopped, with everything written.
+    if let Some(signal) = interrupt.signal() {
+        if done == indexed.len() {
+            write_whole(out, shard, &base, &plan, &indexed, threads, jobs)?;
+            return Err(super::Stopped {
+                signal,
+                message: format!(
+                    "sweep interrupted by {} after its last run had finished: every run \
+                     is done and written",
+                    run::interrupt::signal_name(signal)
+                ),
+            }
+            .into());
+        }
         let rows: Vec<SweepRow> = indexed.into_iter().map(|(_, row)| row).collect();
         let what = match shard {
             // A shard's file is written only whole: `sweep merge` takes it as complete.
@@ -316,14 +362,25 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
                     threads: format!("{}, partial", threads_text(threads, jobs)),
                 };
                 write_outputs(out, &described, &rows)?;
-                "sweep.csv is partial: the runs not done have the error `not run`".to_string()
+                "sweep.csv is partial: the runs not done have the error `not run` or \
+                 `interrupted`"
+                    .to_string()
             }
+        };
+        let running = match stopped {
+            0 => String::new(),
+            n => format!(
+                " ({} stopped at a step, {} state written)",
+                crate::counted(n, "run"),
+                if n == 1 { "its" } else { "each its" }
+            ),
         };
         return Err(super::Stopped {
             signal,
             message: format!(
-                "sweep interrupted by {} after {done} of {}; {what}\n\
-                 continue with (the finished runs are not run again): {}",
+                "sweep interrupted by {} after {done} of {}{running}; {what}\n\
+                 continue with (the finished runs are not run again, the stopped ones go \
+                 on from their state): {}",
                 run::interrupt::signal_name(signal),
                 crate::counted(rows.len(), "run"),
                 super::shell_command()
@@ -331,8 +388,22 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         }
         .into());
     }
+    write_whole(out, shard, &base, &plan, &indexed, threads, jobs)
+}
+
+/// Writes the outputs of a sweep whose every row is done: `shard.json` for a shard,
+/// else `sweep.csv`, the figures and the front.
+fn write_whole(
+    out: &std::path::Path,
+    shard: Option<Shard>,
+    base: &Scene,
+    plan: &SweepPlan,
+    indexed: &[(usize, SweepRow)],
+    threads: usize,
+    jobs: usize,
+) -> anyhow::Result<()> {
     if let Some(shard) = shard {
-        let text = shard::plan_text(&base, &plan);
+        let text = shard::plan_text(base, plan);
         let file = shard::ShardFile {
             format: shard::FORMAT.to_string(),
             digest: shard::digest(&text),
@@ -362,7 +433,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let rows: Vec<SweepRow> = indexed.into_iter().map(|(_, row)| row).collect();
+    let rows: Vec<SweepRow> = indexed.iter().map(|(_, row)| row.clone()).collect();
     let described = Described {
         scene: base.name.clone(),
         t_end: base.t_end,
@@ -387,6 +458,7 @@ fn progress_line(row: &SweepRow) -> String {
                 _ => "",
             }
         ),
+        (outcome @ SweepOutcome::Interrupted { .. }, None) => outcome.to_string(),
         (outcome, None) => format!("failed: {outcome}"),
     };
     format!(
@@ -401,6 +473,9 @@ fn progress_line(row: &SweepRow) -> String {
 pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
     let merged = shard::merge_shards(&args.shards)?;
     let _lock = run::folder::lock_folder(&args.out)?;
+    let names = run_scenes(&merged.scene, &merged.rows);
+    let mark = SweepMark::new(&merged.scene, &merged.digest, &names);
+    prepare_merge_folder(&args.out, &mark, args.overwrite)?;
     let threads = match merged.threads {
         (lo, hi) if lo == hi => threads_text(lo, 1),
         (lo, hi) => format!("{lo}-{hi} threads"),
