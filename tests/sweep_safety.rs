@@ -63,7 +63,6 @@ fn a_key_given_twice_is_refused_naming_it() {
     for args in [
         &["--vary", "gamma=1.4", "--vary", "gamma=1.6"][..],
         &["--set", "sph.cfl=0.2", "--set", "sph.cfl=0.3"],
-        &["--set", "sph.alpha=0.5", "--vary", "sph.alpha=1,2"],
     ] {
         let mut all = vec!["--particles", "400", "--out", out];
         all.extend_from_slice(args);

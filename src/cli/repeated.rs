@@ -1,7 +1,8 @@
-//! A scene key given twice on one command line is refused (exit 2), naming the key and
-//! the two options: `--set KEY=A --set KEY=B`, `--vary KEY=... --vary KEY=...` or a key
-//! both set and varied. The later one would win without a word, so every run would
-//! use one value while the table or the command line says another.
+//! A scene key given twice to one option is refused (exit 2), naming the key and both
+//! items: `--set KEY=A --set KEY=B`, `--vary KEY=... --vary KEY=...`. The later one
+//! would win without a word, so every run would use one value while the table or the
+//! command line says another. A key both set and varied is not refused: `--set` gives
+//! the base scene (whose checks may need it), `--vary` each run's value.
 
 use super::BadInput;
 
@@ -11,26 +12,22 @@ fn key_of(item: &str) -> Option<&str> {
     item.split_once('=').map(|(key, _)| key.trim())
 }
 
-/// Refuses a key that two of `given` name: each is an option (`--set`, `--vary`) with
-/// its items, in the order given.
+/// Refuses a key that two items of one option of `given` name: each is an option
+/// (`--set`, `--vary`) with its items, in the order given.
 pub fn refuse_repeated_keys(given: &[(&str, &[String])]) -> Result<(), BadInput> {
-    let mut seen: Vec<(&str, &str, &str)> = Vec::new();
     for &(option, items) in given {
+        let mut seen: Vec<(&str, &str)> = Vec::new();
         for item in items {
             let Some(key) = key_of(item) else {
                 continue;
             };
-            if let Some((_, first_option, first_item)) = seen.iter().find(|(k, ..)| *k == key) {
-                let how = match *first_option == option {
-                    true => format!("given twice to {option}"),
-                    false => format!("given to both {first_option} and {option}"),
-                };
+            if let Some((_, first)) = seen.iter().find(|(k, _)| *k == key) {
                 return Err(BadInput(format!(
-                    "`{key}` is {how} ({first_option} {first_item}, {option} {item}): \
+                    "`{key}` is given twice to {option} ({option} {first}, {option} {item}): \
                      give each key once"
                 )));
             }
-            seen.push((key, option, item));
+            seen.push((key, item));
         }
     }
     Ok(())
@@ -53,7 +50,6 @@ mod tests {
              give each key once"
         );
         let both = ["sph.alpha=0.2".to_string()];
-        let error = refuse_repeated_keys(&[("--set", &both), ("--vary", &vary)]).unwrap_err();
-        assert!(error.to_string().contains("given to both --set and --vary"));
+        assert!(refuse_repeated_keys(&[("--set", &both), ("--vary", &vary)]).is_ok());
     }
 }

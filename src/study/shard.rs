@@ -7,7 +7,7 @@
 //! and `--window` applied) and one line per combination — and the 64-bit FNV-1a digest
 //! of that text ([`plan_text`], [`digest`]); shards whose digests differ are of
 //! different sweeps and are refused, and so are missing or duplicate indices, and
-//! shards that split the sweep differently (`I/N` of another N, or an I twice). Each
+//! shards that split the sweep differently (`I/N` of another N). Each
 //! finished run is kept as a [`RunRecord`] (JSON with round-trip floats), so the merged
 //! rows carry the L1 norms and step counts of the runs bit for bit: the merged
 //! `sweep.csv` is the unsharded one but for the wall times (and the Pareto column,
@@ -100,11 +100,10 @@ pub enum ShardError {
         /// The first shard's digest.
         first_digest: String,
     },
-    /// Two shards split the sweep differently (another N of `I/N`), or are the same
-    /// shard.
+    /// Two shards split the sweep differently (another N of `I/N`).
     #[error(
         "{} is shard {shard}, but {} is shard {first_shard}: the shards of one sweep are \
-         I/N with one N and each I once (edited?)",
+         I/N with one N (edited?)",
         folder.display(),
         first.display()
     )]
@@ -500,7 +499,8 @@ fn split_of(file: &ShardFile) -> Option<Shard> {
     Shard::parse(&file.shard).ok()
 }
 
-/// Refuses a shard whose `I/N` has another N than a shard read before, or the same I.
+/// Refuses a shard whose `I/N` has another N than a shard read before (the same I
+/// twice is a duplicate, said with the indices by [`ShardError::Coverage`]).
 fn refuse_split(
     folder: &Path,
     file: &ShardFile,
@@ -513,7 +513,7 @@ fn refuse_split(
         let Some(first_shard) = split_of(other) else {
             continue;
         };
-        if first_shard.count != shard.count || first_shard.index == shard.index {
+        if first_shard.count != shard.count {
             return Err(ShardError::Split {
                 folder: folder.to_path_buf(),
                 shard,
