@@ -31,7 +31,8 @@
 //!     ([`cli::postprocess`]), `sweep` ([`cli::sweep`]) and `scaling`;
 //! 13. [`testing`]: what only tests and benches use.
 //!
-//! The crate root holds what every layer may use: [`counted`], [`message_of`],
+//! The crate root holds what every layer may use: [`counted`], [`Shortest`],
+//! [`whole_number`], [`did_you_mean`], [`message_of`],
 //! [`PAR_MIN_LEN`] and the [`note!`] macro; [`say!`] prints through [`cli`], so only the
 //! command line uses it.
 //!
@@ -71,6 +72,129 @@ pub fn counted(count: impl std::fmt::Display, noun: &str) -> String {
     match count.as_str() {
         "1" => format!("1 {noun}"),
         _ => format!("{count} {noun}s"),
+    }
+}
+
+/// A number in shortest form, for messages and names: the shorter of Rust's plain and
+/// scientific round-trip notations, the plain one on a tie (`0.1`, `1500`, `1e-15`,
+/// `1e300`, `5e-324`), so that no number is printed as hundreds of digits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shortest(pub f64);
+
+impl std::fmt::Display for Shortest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let plain = self.0.to_string();
+        let scientific = format!("{:e}", self.0);
+        match scientific.len() < plain.len() {
+            true => f.write_str(&scientific),
+            false => f.write_str(&plain),
+        }
+    }
+}
+
+/// The exact whole number that `text` writes, in plain or scientific notation (`10000`,
+/// `1e4`, `1.5e3`, `-2`); `None` for anything else (`1.5`, `1e-3`, `1e400`, `ten`).
+/// Decimal digits are taken as written, never through a float, so `1e18` is exact.
+pub fn whole_number(text: &str) -> Option<i128> {
+    let text = text.trim();
+    let (mantissa, exponent) = match text.find(['e', 'E']) {
+        Some(at) => (&text[..at], text[at + 1..].parse::<i32>().ok()?),
+        None => (text, 0),
+    };
+    let (negative, digits) = match mantissa.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, mantissa.strip_prefix('+').unwrap_or(mantissa)),
+    };
+    let (whole, fraction) = digits.split_once('.').unwrap_or((digits, ""));
+    let all = format!("{whole}{fraction}");
+    if all.is_empty() || !all.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    // The value is all * 10^shift.
+    let shift = i64::from(exponent) - fraction.len() as i64;
+    let significant = all.trim_end_matches('0');
+    let zeros = (all.len() - significant.len()) as i64;
+    if shift + zeros < 0 {
+        return None;
+    }
+    let mut value: i128 = match significant {
+        "" => 0,
+        digits => digits.parse().ok()?,
+    };
+    // Past 10^40 a nonzero value has overflowed i128 already.
+    for _ in 0..(shift + zeros).min(40) {
+        value = value.checked_mul(10)?;
+    }
+    Some(if negative { -value } else { value })
+}
+
+/// The Damerau-Levenshtein distance between `a` and `b` (adjacent transpositions count
+/// one edit), in characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut rows = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in rows.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    for j in 0..=b.len() {
+        rows[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut best = (rows[i - 1][j] + 1)
+                .min(rows[i][j - 1] + 1)
+                .min(rows[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                best = best.min(rows[i - 2][j - 2] + 1);
+            }
+            rows[i][j] = best;
+        }
+    }
+    rows[a.len()][b.len()]
+}
+
+/// The candidates `word` was probably meant to be, for a "did you mean": those it
+/// begins (`wendland` of `wendland-c2`), or those that end in `.WORD` (`kernel` of
+/// `sph.kernel`), else the nearest within about a third of its length in edits
+/// (`sod-mached` of `sod-matched`). Empty when none is close.
+pub fn did_you_mean<'a>(word: &str, candidates: &[&'a str]) -> Vec<&'a str> {
+    let word = word.to_lowercase();
+    let extending: Vec<&str> = candidates
+        .iter()
+        .copied()
+        .filter(|c| word.len() >= 3 && c.starts_with(&word) || c.ends_with(&format!(".{word}")))
+        .collect();
+    if !extending.is_empty() {
+        return extending;
+    }
+    let limit = (word.chars().count() / 3).max(1);
+    let distances: Vec<usize> = candidates.iter().map(|c| edit_distance(&word, c)).collect();
+    let best = distances.iter().copied().min().unwrap_or(usize::MAX);
+    candidates
+        .iter()
+        .zip(&distances)
+        .filter(|&(_, &d)| d == best && d <= limit)
+        .map(|(c, _)| *c)
+        .collect()
+}
+
+/// "; did you mean `A`?" (or "`A` or `B`") for the [`did_you_mean`] candidates of
+/// `word`, or nothing.
+pub fn did_you_mean_text(word: &str, candidates: &[&str]) -> String {
+    let close: Vec<String> = did_you_mean(word, candidates)
+        .iter()
+        .map(|c| format!("`{c}`"))
+        .collect();
+    match close.len() {
+        0 => String::new(),
+        n => format!(
+            "; did you mean {}?",
+            match n {
+                1 => close[0].clone(),
+                _ => format!("{} or {}", close[..n - 1].join(", "), close[n - 1]),
+            }
+        ),
     }
 }
 

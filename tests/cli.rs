@@ -33,11 +33,7 @@ fn success_is_0_and_instability_is_1() {
     let message = stderr(&output);
     assert_eq!(output.status.code(), Some(1), "{message}");
     assert!(
-        message.starts_with("error: unstable at step 3, t = "),
-        "{message}"
-    );
-    assert!(
-        message.contains("particle id ") && message.contains("max_steps = 3"),
+        message.starts_with("error: reached the step limit max_steps = 3 at t = "),
         "{message}"
     );
     assert!(message.contains("last_good_step_000003.npy"), "{message}");

@@ -47,13 +47,21 @@ fn max_steps_stops_the_run_and_keeps_the_last_good_state() {
     let dir = tempfile::tempdir().unwrap();
     let mut scene = small_seed();
     scene.max_steps = 7;
-    let (message, last_good, step) = unstable(run(&scene, dir.path(), &RunOptions::default()));
-    assert!(message.starts_with("unstable at step 7, t = "), "{message}");
+    let error = run(&scene, dir.path(), &RunOptions::default()).unwrap_err();
+    let message = error.to_string();
+    let RunError::StepLimit {
+        snapshot: last_good,
+        max_steps,
+        ..
+    } = error
+    else {
+        panic!("expected the step limit, got {message}");
+    };
     assert!(
-        message.contains("particle id") && message.contains("max_steps = 7"),
+        message.starts_with("reached the step limit max_steps = 7 at t = "),
         "{message}"
     );
-    assert_eq!(step, 7);
+    assert_eq!(max_steps, 7);
     assert_eq!(last_good, dir.path().join(last_good_name(7)));
     assert!(message.contains("last_good_step_000007.npy"), "{message}");
     // The first snapshot is intact; the last good state is the one 7 steps produce.

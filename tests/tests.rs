@@ -14,6 +14,7 @@ mod help;
 mod kill;
 mod layers;
 mod limits;
+mod messages;
 mod options;
 mod outputs;
 mod physics;

@@ -33,7 +33,9 @@ pub const EXIT_STATUS: &[(&str, &str)] = &[
     (
         "1",
         "A run became unstable (the state before the failed step is in \
-         last_good_step_NNNNNN.npy), or output could not be written.",
+         last_good_step_NNNNNN.npy), or reached max_steps before t_end (the state then is \
+         in last_good_step_NNNNNN.npy; run --restart it with a larger --max-steps), or \
+         output could not be written.",
     ),
     (
         "2",
@@ -329,6 +331,21 @@ pub const PAGES: &[Page] = &[
             Example {
                 command: "sph1d keys --markdown",
                 what: "The table of README.md's Scene keys section.",
+            },
+        ],
+        files: SCENE_FILES,
+    },
+    Page {
+        path: &["scenes"],
+        note: "",
+        examples: &[
+            Example {
+                command: "sph1d scenes",
+                what: "List the built-in scenes, one line each.",
+            },
+            Example {
+                command: "sph1d scenes --show toro1 > my-scene.toml",
+                what: "Start a scene file of your own from a built-in one.",
             },
         ],
         files: SCENE_FILES,

@@ -5,11 +5,11 @@
 //! scene), so `sph1d`, `sph1d toro1` and `sph1d --out X` all run. [`mod@run`] is `sph1d
 //! run`, [`postprocess`] holds `exact`, `compare` and `plot`, [`sweep`] drives a sweep
 //! of many runs scored against each other (and merges the shards of one spread over
-//! machines), [`scaling`] drives the measurement of the finders and the step against
+//! machines), [`scenes`] lists the built-in scenes, [`scaling`] drives the measurement of the finders and the step against
 //! $N$ (both studies are [`crate::study`]'s), [`generate`] writes shell completions and
 //! man pages, and [`values`] parses option values with their ranges. Exit codes
-//! ([`exit_code`]): 0 success, 1 a run that became unstable or output that could not be
-//! written, 2 bad input.
+//! ([`exit_code`]): 0 success, 1 a run that became unstable or reached its step limit, or
+//! output that could not be written, 2 bad input.
 
 pub mod generate;
 pub mod help;
@@ -17,6 +17,7 @@ pub mod keys;
 pub mod postprocess;
 pub mod run;
 pub mod scaling;
+pub mod scenes;
 pub mod sweep;
 pub mod values;
 
@@ -89,6 +90,8 @@ pub enum Command {
     Scaling(scaling::ScalingArgs),
     /// List the scene keys (for scene files and --set) with type, default and range.
     Keys(keys::KeysArgs),
+    /// List the built-in scenes, or print one's TOML with --show NAME.
+    Scenes(scenes::ScenesArgs),
     /// Print a shell completion script.
     Completions(generate::CompletionsArgs),
     /// Print the man page (or write every page with --out).
@@ -377,14 +380,15 @@ fn run_command(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Sweep(args)) => sweep::command(&args),
         Some(Command::Scaling(args)) => scaling::scaling(&args),
         Some(Command::Keys(args)) => keys::keys(&args),
+        Some(Command::Scenes(args)) => scenes::scenes(&args),
         Some(Command::Completions(args)) => generate::completions(&args),
         Some(Command::Man(args)) => generate::man(&args),
         None => run::run(&cli.run),
     }
 }
 
-/// The process exit code for an error: 1 for an unstable run or failed output (a
-/// figure among it), 2 for
+/// The process exit code for an error: 1 for an unstable run, a run stopped at its
+/// step limit or failed output (a figure among it), 2 for
 /// bad input (an output path that may not be replaced, such as a device, among it),
 /// $128 + n$ for a run stopped by signal $n$ (130 SIGINT, 143 SIGTERM).
 pub fn exit_code(error: &anyhow::Error) -> u8 {
@@ -440,6 +444,7 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
             false => 1,
         },
         Some(RunError::Unstable { .. })
+        | Some(RunError::StepLimit { .. })
         | Some(RunError::Snapshot(_))
         | Some(RunError::Log(_))
         | Some(RunError::Output {

@@ -134,15 +134,16 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
     crate::run::memory::check(args.points as usize, crate::run::memory::available_bytes())
         .with_context(|| format!("--points {}", args.points))?;
     let time = args.time;
+    let shown = crate::Shortest(time);
     if !(time >= 0.0 && time.is_finite()) {
-        bail!("--time {time}: must be finite and >= 0");
+        bail!("--time {shown}: must be finite and >= 0");
     }
     let solution = ExactSolution::of(&scene)?;
     let profile = solution
         .profile(time, args.points as usize)
         .with_context(|| {
             format!(
-                "cannot give the exact solution of scene `{}` at t = {time}",
+                "cannot give the exact solution of scene `{}` at t = {shown}",
                 scene.name
             )
         })?;
@@ -150,7 +151,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
     let out = args.out.clone().unwrap_or_else(|| {
         PathBuf::from("output")
             .join(&scene.name)
-            .join(format!("exact_t{time}.{extension}"))
+            .join(format!("exact_t{shown}.{extension}"))
     });
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| WriteFailure::new(dir, e))?;
@@ -169,7 +170,7 @@ pub fn exact(args: &ExactArgs) -> anyhow::Result<()> {
         snapshot::write(&out, &meta, &profile).map_err(|e| WriteFailure::new(&out, e))?;
     }
     crate::say!(
-        "{}: exact solution at t = {time} on {}, valid until t = {:.6}",
+        "{}: exact solution at t = {shown} on {}, valid until t = {:.6}",
         scene.name,
         crate::counted(profile.len(), "point"),
         solution.validity_time()
@@ -255,7 +256,18 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     let time = snapshot.meta.time;
     let (comparison, validity_time, against, l1_note) = match &args.reference {
         Some(reference_path) => {
-            let reference = read_reference(reference_path, path, &snapshot.meta)?;
+            let reference = read_reference(reference_path, path, &snapshot.meta, &scene)?;
+            if reference.particles.len() <= snapshot.particles.len() {
+                crate::note!(
+                    "warning: the reference {} has {}, not more than the {} of {}: a \
+                     reference should be a finer run of the scene, or its own error \
+                     dominates the norms",
+                    reference_path.display(),
+                    crate::counted(reference.particles.len(), "particle"),
+                    crate::counted(snapshot.particles.len(), "particle"),
+                    path.display()
+                );
+            }
             let comparison = compare_with_reference(
                 &snapshot.particles,
                 &reference.particles,
@@ -305,7 +317,11 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
     atomic::write_atomically(&out, (json + "\n").as_bytes())
         .map_err(|e| WriteFailure::new(&out, e))?;
     let within = match window {
-        Some(w) => format!(" with {} < x < {}{source}", w.lower, w.upper),
+        Some(w) => format!(
+            " with {} < x < {}{source}",
+            crate::Shortest(w.lower),
+            crate::Shortest(w.upper)
+        ),
         None => " (all particles)".to_string(),
     };
     crate::say!(
@@ -332,10 +348,27 @@ pub fn compare(args: &CompareArgs) -> anyhow::Result<()> {
 }
 
 /// The reference snapshot of `sph1d compare --reference`: its columns must be numbers,
-/// and its time, tube length and $\gamma$ those of `snapshot` (`meta`); else bad input.
-fn read_reference(path: &Path, snapshot: &Path, meta: &SnapshotMeta) -> anyhow::Result<Snapshot> {
+/// its scene the problem of the snapshot's `scene` ([`same_problem`]), and its time,
+/// tube length and $\gamma$ those of `snapshot` (`meta`); else bad input.
+fn read_reference(
+    path: &Path,
+    snapshot: &Path,
+    meta: &SnapshotMeta,
+    scene: &Scene,
+) -> anyhow::Result<Snapshot> {
     super::regular_input(path)?;
     let reference = snapshot::read(path)?;
+    let theirs = Scene::from_toml(&reference.meta.scene, &path.display().to_string())
+        .with_context(|| format!("{}: the stored scene is not valid", path.display()))?;
+    if let Some(difference) = same_problem(scene, &theirs) {
+        return Err(BadInput(format!(
+            "the reference {} is not of the problem of {}: {difference}; a reference must \
+             be a run of the same scene at higher resolution",
+            path.display(),
+            snapshot.display()
+        ))
+        .into());
+    }
     restart::check_finite(&reference.particles, &["x", "rho", "v", "p", "u"])
         .with_context(|| format!("{}: cannot compare with it", path.display()))?;
     let theirs = &reference.meta;
@@ -360,6 +393,39 @@ fn read_reference(path: &Path, snapshot: &Path, meta: &SnapshotMeta) -> anyhow::
         return Err(differ("gamma", meta.gamma, theirs.gamma));
     }
     Ok(reference)
+}
+
+/// How the problem of scene `theirs` differs from that of `ours`, or `None` if it is
+/// the same: the name, the initial state (any form, `interface_width` among it) and
+/// $\gamma$ must agree; the resolution, the SPH settings, the placement and lattice
+/// phase, the times and limits may differ, and so may the file of an `initial` scene.
+fn same_problem(ours: &Scene, theirs: &Scene) -> Option<String> {
+    if ours.name != theirs.name {
+        return Some(format!(
+            "it is of scene `{}`, not `{}`",
+            theirs.name, ours.name
+        ));
+    }
+    let problem = |scene: &Scene| {
+        let mut problem = scene.clone();
+        problem.particles = 0;
+        problem.sph = Default::default();
+        problem.placement = Default::default();
+        problem.interface_phase = 0.0;
+        problem.t_end = 1.0;
+        problem.snapshot_every = 1.0;
+        problem.max_steps = 1;
+        problem.time_step_floor = 0.0;
+        problem.l1_window = None;
+        problem.initial = problem.initial.map(|_| String::new());
+        problem
+    };
+    (problem(ours) != problem(theirs)).then(|| {
+        format!(
+            "its scene `{}` has other initial states or another gamma",
+            theirs.name
+        )
+    })
 }
 
 /// The snapshots of a run folder, in order of their number.
@@ -461,7 +527,8 @@ pub fn plot_snapshot(path: &Path, out: &Path, units: Units) -> anyhow::Result<St
                 format_time(validity_time)
             );
             let note = format!(
-                " (no exact line: t = {time} is past the validity time {validity_time:.6})"
+                " (no exact line: t = {} is past the validity time {validity_time:.6})",
+                crate::Shortest(time)
             );
             (None, note)
         }

@@ -13,7 +13,7 @@ use clap::Args;
 
 use super::values::{self, whole, MAX_STEPS};
 use crate::run::{self, restart, RunSummary};
-use crate::scene::{FinderKind, Scene, SceneError};
+use crate::scene::{FinderKind, KernelKind, Scene, SceneError};
 use crate::study::scaling::sort_step_seconds;
 
 /// Options of `sph1d run` (also taken by `sph1d` without a subcommand).
@@ -31,6 +31,9 @@ pub struct RunArgs {
     /// Neighbour count k.
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<usize>(2, u64::MAX))]
     pub neighbors: Option<usize>,
+    /// Smoothing kernel [default: the scene's].
+    #[arg(long, value_parser = values::choice::<KernelKind>())]
+    pub kernel: Option<KernelKind>,
     /// Neighbour finder.
     #[arg(long, value_parser = values::choice::<FinderKind>())]
     pub finder: Option<FinderKind>,
@@ -40,7 +43,8 @@ pub struct RunArgs {
     /// Interval between snapshots.
     #[arg(long, allow_negative_numbers = true, value_parser = values::positive)]
     pub snapshot_every: Option<f64>,
-    /// Stop as unstable after this many steps [default: the scene's, 10^7].
+    /// Stop after this many steps if t_end is not reached (exit 1) [default: the scene's,
+    /// 10^7].
     #[arg(long, allow_negative_numbers = true, value_parser = whole::<u64>(1, MAX_STEPS))]
     pub max_steps: Option<u64>,
     /// Stop as unstable when the time step falls below this fraction of the end time
@@ -65,7 +69,7 @@ pub struct RunArgs {
     #[arg(
         long,
         value_name = "SNAPSHOT",
-        conflicts_with_all = ["scene", "particles", "neighbors", "finder"]
+        conflicts_with_all = ["scene", "particles", "neighbors", "kernel", "finder"]
     )]
     pub restart: Option<PathBuf>,
     /// Replace sph1d's files in an output folder that holds another scene's output.
@@ -85,6 +89,9 @@ impl RunArgs {
         }
         if let Some(k) = self.neighbors {
             scene.sph.neighbors = k;
+        }
+        if let Some(kernel) = self.kernel {
+            scene.sph.kernel = kernel;
         }
         if let Some(finder) = self.finder {
             scene.sph.finder = finder;
@@ -228,7 +235,13 @@ fn report(summary: &RunSummary, out: &std::path::Path) {
             "  L1 against the exact solution{}: rho {:.4e}, v {:.4e}, p {:.4e}, u {:.4e}",
             summary
                 .l1_window
-                .map(|w| format!(" over {} < x < {}", w.lower, w.upper))
+                .map(|w| {
+                    format!(
+                        " over {} < x < {}",
+                        crate::Shortest(w.lower),
+                        crate::Shortest(w.upper)
+                    )
+                })
                 .unwrap_or_default(),
             l1.rho,
             l1.v,

@@ -8,7 +8,8 @@
 /// The largest step count a scene can hold: TOML integers are signed 64-bit.
 pub const MAX_STEPS: u64 = i64::MAX as u64;
 
-/// A whole number in `[min, max]`, as `T`; `max = u64::MAX` means no upper bound.
+/// A whole number in `[min, max]`, as `T`, in plain or scientific notation (`10000`,
+/// `1e4`: [`crate::whole_number`]); `max = u64::MAX` means no upper bound.
 pub fn whole<T>(
     min: u64,
     max: u64,
@@ -21,8 +22,8 @@ where
             u64::MAX => format!("must be a whole number >= {min}"),
             _ => format!("must be a whole number in [{min}, {max}]"),
         };
-        match text.trim().parse::<i128>() {
-            Ok(n) if n >= i128::from(min) && n <= i128::from(max) => {
+        match crate::whole_number(text) {
+            Some(n) if n >= i128::from(min) && n <= i128::from(max) => {
                 T::try_from(n as u64).map_err(|_| range)
             }
             _ => Err(range),
@@ -196,7 +197,9 @@ mod tests {
     fn ranges_are_checked_and_named() {
         let threads = whole::<u16>(1, u16::MAX as u64);
         assert_eq!(threads("4"), Ok(4));
-        for bad in ["0", "-2", "65536", "1.5", "many"] {
+        assert_eq!(threads("1e3"), Ok(1000));
+        assert_eq!(threads("2.5e1"), Ok(25));
+        for bad in ["0", "-2", "65536", "1.5", "many", "1e-3", "1e400", "7e4"] {
             assert_eq!(
                 threads(bad),
                 Err("must be a whole number in [1, 65535]".to_string()),

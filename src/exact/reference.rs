@@ -13,7 +13,9 @@
 //! (all particles when no window is given)
 //! $$L_1(q) = \frac{1}{|W|} \sum_{i \in W} \big|q_i - q_{\rm ref}(x_i)\big|,$$
 //! summed in storage order, so the norms are the same on any number of threads. An
-//! empty window is an error.
+//! empty window is an error, and so is a reference that is not a physical state to
+//! interpolate: $\rho \le 0$, $P \le 0$ or $u < 0$ anywhere, or two particles at one
+//! position (all at one position among them), between which no line is defined.
 
 use crate::exact::diagnostics::{l1_against, Comparison, DiagnosticsError, Window};
 use crate::particles::Particles;
@@ -38,6 +40,31 @@ pub enum ReferenceError {
         position: f64,
         /// The tube's length $L$.
         length: f64,
+    },
+    /// A reference density or pressure is not $> 0$, or a specific energy not $\ge 0$.
+    #[error("the reference's `{column}` is {value} in slot {slot}: must be {requirement}")]
+    Unphysical {
+        /// The column, `rho`, `p` or `u`.
+        column: &'static str,
+        /// The reference's slot.
+        slot: usize,
+        /// Its value.
+        value: f64,
+        /// `> 0` or `>= 0`.
+        requirement: &'static str,
+    },
+    /// Two reference particles share a position.
+    #[error(
+        "the reference's slots {first} and {second} are both at x = {position}: a reference's \
+         positions must be distinct to interpolate between"
+    )]
+    SharedPosition {
+        /// One slot.
+        first: usize,
+        /// The other.
+        second: usize,
+        /// Their position.
+        position: f64,
     },
     /// No particles to compare, or none in the window.
     #[error(transparent)]
@@ -74,8 +101,37 @@ impl ReferenceProfile {
                 length,
             });
         }
+        let columns = [
+            ("rho", &reference.density, "> 0"),
+            ("p", &reference.pressure, "> 0"),
+            ("u", &reference.specific_energy, ">= 0"),
+        ];
+        for (column, values, requirement) in columns {
+            let bad = |q: f64| match requirement {
+                "> 0" => !(q > 0.0),
+                _ => !(q >= 0.0),
+            };
+            if let Some(slot) = values.iter().position(|&q| bad(q)) {
+                return Err(ReferenceError::Unphysical {
+                    column,
+                    slot,
+                    value: values[slot],
+                    requirement,
+                });
+            }
+        }
         let mut order: Vec<usize> = (0..reference.len()).collect();
         order.sort_by(|&a, &b| reference.position[a].total_cmp(&reference.position[b]));
+        if let Some(pair) = order
+            .windows(2)
+            .find(|pair| reference.position[pair[0]] == reference.position[pair[1]])
+        {
+            return Err(ReferenceError::SharedPosition {
+                first: pair[0].min(pair[1]),
+                second: pair[0].max(pair[1]),
+                position: reference.position[pair[0]],
+            });
+        }
         Ok(ReferenceProfile {
             length,
             position: order.iter().map(|&j| reference.position[j]).collect(),
@@ -281,5 +337,33 @@ mod tests {
         assert!(none.is_err());
         let bad = compare_with_reference(&state, &reference, f64::NAN, 0.0, None);
         assert!(matches!(bad, Err(ReferenceError::Length(_))));
+    }
+
+    #[test]
+    fn a_reference_must_be_physical_with_distinct_positions() {
+        let state = linear(&[0.5]);
+        let mut negative = linear(&[0.2, 0.4, 0.6]);
+        negative.density[1] = -1.0;
+        let error = compare_with_reference(&state, &negative, 1.0, 0.0, None).unwrap_err();
+        assert!(
+            error
+                .to_string()
+                .contains("`rho` is -1 in slot 1: must be > 0"),
+            "{error}"
+        );
+        let shared = compare_with_reference(&state, &linear(&[0.4, 0.2, 0.4]), 1.0, 0.0, None);
+        assert!(
+            matches!(
+                shared,
+                Err(ReferenceError::SharedPosition {
+                    first: 0,
+                    second: 2,
+                    ..
+                })
+            ),
+            "{shared:?}"
+        );
+        let same = compare_with_reference(&state, &linear(&[0.3, 0.3]), 1.0, 0.0, None);
+        assert!(matches!(same, Err(ReferenceError::SharedPosition { .. })));
     }
 }

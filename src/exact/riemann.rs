@@ -73,8 +73,10 @@ pub enum RiemannError {
     },
     /// The requested time is past the moment the two fans of a periodic tube meet.
     #[error(
-        "time {time} is beyond the validity time {validity_time} of the periodic tube's exact \
-         solution (the waves of its two Riemann problems meet then)"
+        "time {} is beyond the validity time {} of the periodic tube's exact solution (the \
+         waves of its two Riemann problems meet then)",
+        crate::Shortest(*time),
+        crate::Shortest(*validity_time)
     )]
     BeyondValidity {
         /// Requested time.

@@ -54,8 +54,9 @@ pub struct SimpleWave {
 /// The wave has steepened into a shock: no smooth exact solution exists past $t_b$.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[error(
-    "time {time} is past the break time {break_time:.6} of the sound wave (a shock forms \
-     then, and the smooth exact solution ends)"
+    "time {} is past the break time {break_time:.6} of the sound wave (a shock forms \
+     then, and the smooth exact solution ends)",
+    crate::Shortest(*time)
 )]
 pub struct WaveBreaks {
     /// Requested time.

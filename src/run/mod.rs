@@ -42,7 +42,7 @@ use crate::run::conservation::{ConservationLog, LogError};
 use crate::run::output::SnapshotWriter;
 use crate::scene::Scene;
 use crate::snapshot::{self, SnapshotError, SnapshotMeta};
-use crate::step::stability::Instability;
+use crate::step::stability::{Instability, InstabilityReason};
 use crate::step::Simulation;
 pub use interrupt::{interrupted_name, Interrupt};
 use memory::MemoryError;
@@ -65,6 +65,31 @@ pub enum RunError {
         step: u64,
         /// Its time.
         time: f64,
+    },
+    /// The run took `max_steps` steps before its end time (not an instability: the
+    /// state is good); that state was written to `snapshot`, from which a restart with a
+    /// larger `--max-steps` continues.
+    #[error(
+        "reached the step limit max_steps = {max_steps} at t = {time:.6e}, before t_end = \
+         {}; the time step is dt = {dt:.6e}, so about {} more steps reach t_end\n\
+         the state is in {}\n\
+         continue with: sph1d run --restart {} --max-steps N (N > {max_steps})",
+        crate::Shortest(*t_end),
+        steps_left(*time, *t_end, *dt),
+        snapshot.display(),
+        shell_word(snapshot.as_os_str())
+    )]
+    StepLimit {
+        /// The scene's `max_steps`, the steps taken.
+        max_steps: u64,
+        /// The time reached.
+        time: f64,
+        /// The scene's end time.
+        t_end: f64,
+        /// The Courant step the next step would take.
+        dt: f64,
+        /// The snapshot of the state at the limit.
+        snapshot: PathBuf,
     },
     /// A termination signal stopped the run after a step; that state was written to
     /// `snapshot`.
@@ -438,8 +463,19 @@ pub fn shell_word(word: &std::ffi::OsStr) -> String {
     }
 }
 
+/// Steps of length `dt` from `time` to `t_end`, rounded up (for the step limit's
+/// message).
+fn steps_left(time: f64, t_end: f64, dt: f64) -> String {
+    let steps = ((t_end - time) / dt).ceil();
+    match steps.is_finite() && steps >= 0.0 {
+        true => format!("{steps:.0}"),
+        false => "an unknown number of".to_string(),
+    }
+}
+
 /// Writes the current (last good) state of `simulation` as [`last_good_name`] and
-/// returns the error to report.
+/// returns the error to report: [`RunError::StepLimit`] at the step limit, else
+/// [`RunError::Unstable`].
 fn stop(
     simulation: &mut Simulation,
     instability: Instability,
@@ -449,11 +485,25 @@ fn stop(
     simulation.prepare_output();
     let last_good = out.join(last_good_name(simulation.step));
     match snapshot::write(&last_good, &meta(simulation), &simulation.particles) {
-        Ok(_bytes) => RunError::Unstable {
-            instability,
-            last_good,
-            step: simulation.step,
-            time: simulation.time,
+        Ok(_bytes) => match instability.reason {
+            InstabilityReason::StepLimit {
+                max_steps,
+                t_end,
+                dt,
+                ..
+            } => RunError::StepLimit {
+                max_steps,
+                time: simulation.time,
+                t_end,
+                dt,
+                snapshot: last_good,
+            },
+            _ => RunError::Unstable {
+                instability,
+                last_good,
+                step: simulation.step,
+                time: simulation.time,
+            },
         },
         Err(error) => error.into(),
     }

@@ -59,14 +59,16 @@ pub enum RestartError {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RestartRefusal {
     /// The stored time is negative or not finite.
-    #[error("time {time} is not finite and >= 0")]
+    #[error("time {} is not finite and >= 0", crate::Shortest(*time))]
     Time {
         /// The stored time.
         time: f64,
     },
     /// The end time is not after the snapshot's time.
     #[error(
-        "the end time t_end = {t_end} is not after the snapshot's time {time}; give a later --t-end"
+        "the end time t_end = {} is not after the snapshot's time {}; give a later --t-end",
+        crate::Shortest(*t_end),
+        crate::Shortest(*time)
     )]
     EndTimeNotAfter {
         /// The (new or recorded) end time.

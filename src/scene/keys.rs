@@ -106,7 +106,7 @@ pub const KEYS: &[Key] = &[
         kind: "integer",
         default: "`10000000`",
         range: "≥ 1",
-        meaning: "stop as unstable beyond this many steps",
+        meaning: "stop at this many steps if `t_end` is not reached (exit 1)",
     },
     Key {
         key: "time_step_floor",
@@ -162,7 +162,7 @@ pub const KEYS: &[Key] = &[
         kind: "float",
         default: "form",
         range: "0, then the previous `to`",
-        meaning: "`[[region]]`: start of a uniform region",
+        meaning: "`[[region]]`: start of a uniform region (`--set region.N.from`, N from 1)",
     },
     Key {
         key: "region.to",
@@ -396,7 +396,10 @@ const MARKDOWN_HEADER: &str =
 
 /// A name that is neither a scene key nor a table of keys.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("`{0}` is not a scene key or table (sph1d keys lists them)")]
+#[error(
+    "`{0}` is not a scene key or table{hint} (sph1d keys lists them)",
+    hint = super::schema::hint(.0)
+)]
 pub struct UnknownKey(pub String);
 
 /// The keys `selection` names (a key, or a table's keys), in table order; all of them

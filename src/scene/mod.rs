@@ -32,14 +32,15 @@
 //! $\pm w$ left spacings with the cumulative cubic spline ([`crate::initial`]).
 //!
 //! The value types are in `settings`, the forms of the initial state in `profile`, the
-//! built-in scenes in `builtin`, reading, writing and overrides in `load`, the checks in
-//! `validate`, and [`SceneError`] in `error`.
+//! built-in scenes in `builtin`, reading, writing and overrides in `load`, the check of the
+//! raw keys and values in `schema`, the checks in `validate`, and [`SceneError`] in `error`.
 
 mod builtin;
 mod error;
 pub mod keys;
 mod load;
 mod profile;
+mod schema;
 mod settings;
 mod validate;
 
@@ -127,7 +128,8 @@ pub struct Scene {
         deserialize_with = "validate::two_numbers"
     )]
     pub l1_window: Option<[f64; 2]>,
-    /// The run stops as unstable when it would need more steps than this.
+    /// The run stops at this many steps, reporting the step limit (not an instability),
+    /// when it has not reached `t_end`.
     #[serde(default = "default_max_steps")]
     pub max_steps: u64,
     /// The run stops as unstable when the Courant step falls below
