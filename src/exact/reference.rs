@@ -71,6 +71,25 @@ pub enum ReferenceError {
     Diagnostics(#[from] DiagnosticsError),
 }
 
+/// Refuses a reference column `values` with a value that `admits` refuses: `column`
+/// must be `requirement` in every slot.
+fn physical(
+    column: &'static str,
+    values: &[f64],
+    requirement: &'static str,
+    admits: fn(f64) -> bool,
+) -> Result<(), ReferenceError> {
+    match values.iter().position(|&q| !admits(q)) {
+        Some(slot) => Err(ReferenceError::Unphysical {
+            column,
+            slot,
+            value: values[slot],
+            requirement,
+        }),
+        None => Ok(()),
+    }
+}
+
 /// The reference's columns sorted by position, for interpolation.
 struct ReferenceProfile {
     /// The tube's length $L$.
@@ -101,25 +120,9 @@ impl ReferenceProfile {
                 length,
             });
         }
-        let columns = [
-            ("rho", &reference.density, "> 0"),
-            ("p", &reference.pressure, "> 0"),
-            ("u", &reference.specific_energy, ">= 0"),
-        ];
-        for (column, values, requirement) in columns {
-            let bad = |q: f64| match requirement {
-                "> 0" => !(q > 0.0),
-                _ => !(q >= 0.0),
-            };
-            if let Some(slot) = values.iter().position(|&q| bad(q)) {
-                return Err(ReferenceError::Unphysical {
-                    column,
-                    slot,
-                    value: values[slot],
-                    requirement,
-                });
-            }
-        }
+        physical("rho", &reference.density, "> 0", |q| q > 0.0)?;
+        physical("p", &reference.pressure, "> 0", |q| q > 0.0)?;
+        physical("u", &reference.specific_energy, ">= 0", |q| q >= 0.0)?;
         let mut order: Vec<usize> = (0..reference.len()).collect();
         order.sort_by(|&a, &b| reference.position[a].total_cmp(&reference.position[b]));
         if let Some(pair) = order

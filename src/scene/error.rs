@@ -39,14 +39,15 @@ pub enum SceneError {
         expected: String,
     },
     /// A key that is not a scene key, with the keys it was probably meant to be.
-    #[error("unknown scene key `{key}` in {origin}{hint} (sph1d keys lists them)")]
+    #[error(
+        "unknown scene key `{key}` in {origin}{hint} (sph1d keys lists them)",
+        hint = super::schema::hint(key)
+    )]
     UnknownKey {
         /// The key, with its table.
         key: String,
         /// Where it was given: a scene file, a built-in name, or a `KEY=VALUE`.
         origin: String,
-        /// "; did you mean ...?", or empty.
-        hint: String,
     },
     /// A `KEY=VALUE` that cannot be applied to the scene as it is: a key of another form
     /// of initial state, or a region without its number.

@@ -59,7 +59,6 @@ pub(super) fn known(key: &str, origin: &str) -> Result<&'static Key, SceneError>
         .ok_or_else(|| SceneError::UnknownKey {
             key: key.to_string(),
             origin: origin.to_string(),
-            hint: hint(key),
         })
 }
 
