@@ -60,7 +60,7 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("", &["--t-end", "-1"], &["'-1' for '--t-end", "must be finite and > 0"]),
         ("", &["--t-end", "nan"], &["'nan' for '--t-end", "finite"]),
         ("", &["--snapshot-every", "0"], &["'0' for '--snapshot-every", "> 0"]),
-        ("", &["--snapshot-every", "1e-9"], &["`snapshot_every` = 0.000000001", "at most 100000 snapshots"]),
+        ("", &["--snapshot-every", "1e-9"], &["`snapshot_every` = 1e-9", "at most 100000 snapshots"]),
         ("", &["--max-steps", "0"], &["'0' for '--max-steps", "[1, 9223372036854775807]"]),
         ("", &["--max-steps", "18446744073709551615"], &["'18446744073709551615' for '--max-steps", "[1, 9223372036854775807]"]),
         ("", &["--time-step-floor", "1.5"], &["'1.5' for '--time-step-floor", "[0, 1)"]),

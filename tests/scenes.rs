@@ -144,9 +144,13 @@ fn bad_keys_of_each_form_are_exit_2_naming_key_value_and_range() {
         (
             "blast-waves",
             "sph.neighbors=2",
-            ["particles", "5", "region[0]"],
+            ["particles", "5", "region.1"],
         ),
-        ("sod", "wave.amplitude=0.1", ["wave", "density", "missing"]),
+        (
+            "sod",
+            "wave.amplitude=0.1",
+            ["wave.amplitude", "sound-wave scene", "two-state scene"],
+        ),
     ] {
         // blast-waves with 5 particles: the fewest k = 2 allows, too few for its regions.
         let few = ["--set", "particles=5"];
@@ -170,7 +174,7 @@ fn bad_keys_of_each_form_are_exit_2_naming_key_value_and_range() {
     let err = stderr(&output);
     assert_eq!(output.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("region[2].from") && err.contains("region[1].to = 0.9"),
+        err.contains("region.3.from") && err.contains("region.2.to = 0.9"),
         "{err}"
     );
 }

@@ -274,13 +274,14 @@ impl Scene {
     fn validate_regions(&self) -> Result<(), SceneError> {
         let regions = &self.region;
         let mut end = 0.0;
+        // Regions are numbered from 1 in messages, as `--set region.N.KEY` takes them.
         for (j, region) in regions.iter().enumerate() {
-            let key = |field: &str| format!("region[{j}].{field}");
+            let key = |field: &str| format!("region.{}.{field}", j + 1);
             if region.from != end {
                 let want = if j == 0 {
                     "must be 0: the regions cover [0, length) in order".to_string()
                 } else {
-                    format!("must equal region[{}].to = {end}: the regions touch", j - 1)
+                    format!("must equal region.{j}.to = {end}: the regions touch")
                 };
                 return Err(invalid(&key("from"), region.from, &want));
             }
@@ -294,13 +295,13 @@ impl Scene {
                     ),
                 ));
             }
-            check_state(&format!("region[{j}]"), &region.state())?;
+            check_state(&format!("region.{}", j + 1), &region.state())?;
             end = region.to;
         }
         if end != self.length {
-            let last = regions.len() - 1;
+            let last = regions.len();
             return Err(invalid(
-                &format!("region[{last}].to"),
+                &format!("region.{last}.to"),
                 end,
                 &format!(
                     "must equal length = {}: the regions cover the tube",
@@ -321,7 +322,7 @@ impl Scene {
             return Err(invalid(
                 "particles",
                 self.particles,
-                &format!("too few to put a particle in region[{j}]"),
+                &format!("too few to put a particle in region.{}", j + 1),
             ));
         }
         Ok(())
@@ -427,31 +428,31 @@ pressure = 100.0
             (
                 "from = 0.0\nto = 0.1",
                 "from = 0.05\nto = 0.1",
-                "region[0].from",
+                "region.1.from",
                 "must be 0",
             ),
             (
                 "from = 0.1\nto = 0.9",
                 "from = 0.2\nto = 0.9",
-                "region[1].from",
-                "region[0].to",
+                "region.2.from",
+                "region.1.to",
             ),
             (
                 "from = 0.1\nto = 0.9",
                 "from = 0.1\nto = 0.1",
-                "region[1].to",
+                "region.2.to",
                 "(from = 0.1",
             ),
             (
                 "from = 0.9\nto = 1.0",
                 "from = 0.9\nto = 0.95",
-                "region[2].to",
+                "region.3.to",
                 "length = 1",
             ),
             (
                 "from = 0.9\nto = 1.0",
                 "from = 0.9\nto = 1.5",
-                "region[2].to",
+                "region.3.to",
                 "length = 1",
             ),
         ] {
@@ -464,14 +465,14 @@ pressure = 100.0
             (
                 "density = 1.0\nvelocity = 0.0\npressure = 0.01",
                 "density = -1.0\nvelocity = 0.0\npressure = 0.01",
-                "region[1].density",
+                "region.2.density",
             ),
-            ("pressure = 100.0", "pressure = 0.0", "region[2].pressure"),
-            ("pressure = 100.0", "pressure = inf", "region[2].pressure"),
+            ("pressure = 100.0", "pressure = 0.0", "region.3.pressure"),
+            ("pressure = 100.0", "pressure = inf", "region.3.pressure"),
             (
                 "velocity = 0.0\npressure = 1000.0",
                 "velocity = nan\npressure = 1000.0",
-                "region[0].velocity",
+                "region.1.velocity",
             ),
         ] {
             let (k, _, _) = refusal(&REGIONS.replacen(from, to, 1));
@@ -480,7 +481,7 @@ pressure = 100.0
         let few = REGIONS.replace("particles = 300", "particles = 5") + "[sph]\nneighbors = 2\n";
         let (key, _, expected) = refusal(&few);
         assert_eq!(key, "particles");
-        assert!(expected.contains("region[0]"), "{expected}");
+        assert!(expected.contains("region.1"), "{expected}");
     }
 
     #[test]

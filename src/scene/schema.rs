@@ -15,6 +15,7 @@ const TABLES: [&str; 5] = ["left", "right", "region", "wave", "sph"];
 /// Checks every key and value of a scene's `table` (from `origin`, for messages), and
 /// writes the whole numbers given as floats as integers.
 pub(super) fn check_table(table: &mut toml::Table, origin: &str) -> Result<(), SceneError> {
+    required("", table, origin)?;
     for (name, value) in table.iter_mut() {
         match (name.as_str(), value) {
             ("region", toml::Value::Array(regions)) => {
@@ -45,10 +46,36 @@ pub(super) fn check_table(table: &mut toml::Table, origin: &str) -> Result<(), S
 
 /// Checks the keys of the table `prefix` (`sph`, `left`, ..., or one region).
 fn check_keys(prefix: &str, table: &mut toml::Table, origin: &str) -> Result<(), SceneError> {
+    required(prefix, table, origin)?;
     for (name, value) in table.iter_mut() {
         check_value(known(&format!("{prefix}.{name}"), origin)?, value)?;
     }
     Ok(())
+}
+
+/// Refuses a `table` (the scene's, `prefix` empty, or a table of keys) without one of
+/// its required keys: the scene's `required` ones, and in a table of a form of initial
+/// state (`[left]`, `[wave]`, a `[[region]]`) those of that form without a default.
+fn required(prefix: &str, table: &toml::Table, origin: &str) -> Result<(), SceneError> {
+    let missing = KEYS.iter().find(|key| {
+        let (table_name, name) = key.key.rsplit_once('.').unwrap_or(("", key.key));
+        let needed = match prefix {
+            "" => key.default == "required",
+            _ => key.default == "form",
+        };
+        table_name == prefix && needed && !table.contains_key(name)
+    });
+    match missing {
+        Some(key) => Err(SceneError::Parse {
+            origin: origin.to_string(),
+            message: match prefix {
+                "" => format!("the key `{}` is required", key.key),
+                "region" => format!("each [[region]] needs `{}`", key.key),
+                table_name => format!("[{table_name}] needs `{}`", key.key),
+            },
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The scene key `key` (dotted, `sph.kernel`), or its refusal with the keys it was
@@ -180,6 +207,19 @@ mod tests {
         assert!(error.contains("did you mean `left.density`?"), "{error}");
         let error = known("colour", "t").unwrap_err().to_string();
         assert!(!error.contains("did you mean"), "{error}");
+    }
+
+    #[test]
+    fn missing_keys_are_named() {
+        let mut wave: toml::Table = "name = \"w\"\nlength = 1.0\nt_end = 1.0\n\
+            snapshot_every = 1.0\n[wave]\ndensity = 1.0\npressure = 1.0\n"
+            .parse()
+            .unwrap();
+        let error = check_table(&mut wave, "t").unwrap_err().to_string();
+        assert!(error.contains("[wave] needs `wave.amplitude`"), "{error}");
+        let mut bare: toml::Table = "name = \"w\"\nlength = 1.0\n".parse().unwrap();
+        let error = check_table(&mut bare, "t").unwrap_err().to_string();
+        assert!(error.contains("the key `t_end` is required"), "{error}");
     }
 
     #[test]
