@@ -82,7 +82,7 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("density = 0.125 => density = -0.125", &[], &["`right.density` = -0.125", "> 0"]),
         ("pressure = 1.0 => pressure = 0.0", &[], &["`left.pressure` = 0", "> 0"]),
         ("velocity = 0.0 => velocity = nan", &[], &["`left.velocity` = NaN", "finite"]),
-        ("particles = 3600 => particles = \"many\"", &[], &["particles = \"many\"", "line 4"]),
+        ("particles = 3600 => particles = \"many\"", &[], &["`particles` = \"many\"", "must be a whole number"]),
         ("finder = \"grid\" => finder = \"octree\"", &[], &["octree", "grid", "sort"]),
         ("kernel = \"cubic-spline\" => kernel = \"gauss\"", &[], &["gauss", "cubic-spline"]),
         ("colour = 3", &[], &["colour"]),
