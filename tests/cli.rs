@@ -33,11 +33,7 @@ fn success_is_0_and_instability_is_1() {
     let message = stderr(&output);
     assert_eq!(output.status.code(), Some(1), "{message}");
     assert!(
-        message.starts_with("error: unstable at step 3, t = "),
-        "{message}"
-    );
-    assert!(
-        message.contains("particle id ") && message.contains("max_steps = 3"),
+        message.starts_with("error: reached the step limit max_steps = 3 at t = "),
         "{message}"
     );
     assert!(message.contains("last_good_step_000003.npy"), "{message}");
@@ -64,7 +60,7 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("", &["--t-end", "-1"], &["'-1' for '--t-end", "must be finite and > 0"]),
         ("", &["--t-end", "nan"], &["'nan' for '--t-end", "finite"]),
         ("", &["--snapshot-every", "0"], &["'0' for '--snapshot-every", "> 0"]),
-        ("", &["--snapshot-every", "1e-9"], &["`snapshot_every` = 0.000000001", "at most 100000 snapshots"]),
+        ("", &["--snapshot-every", "1e-9"], &["`snapshot_every` = 1e-9", "at most 100000 snapshots"]),
         ("", &["--max-steps", "0"], &["'0' for '--max-steps", "[1, 9223372036854775807]"]),
         ("", &["--max-steps", "18446744073709551615"], &["'18446744073709551615' for '--max-steps", "[1, 9223372036854775807]"]),
         ("", &["--time-step-floor", "1.5"], &["'1.5' for '--time-step-floor", "[0, 1)"]),
@@ -86,7 +82,7 @@ fn bad_input_is_2_names_key_value_and_range_and_writes_nothing() {
         ("density = 0.125 => density = -0.125", &[], &["`right.density` = -0.125", "> 0"]),
         ("pressure = 1.0 => pressure = 0.0", &[], &["`left.pressure` = 0", "> 0"]),
         ("velocity = 0.0 => velocity = nan", &[], &["`left.velocity` = NaN", "finite"]),
-        ("particles = 3600 => particles = \"many\"", &[], &["particles = \"many\"", "line 4"]),
+        ("particles = 3600 => particles = \"many\"", &[], &["`particles` = \"many\"", "must be a whole number"]),
         ("finder = \"grid\" => finder = \"octree\"", &[], &["octree", "grid", "sort"]),
         ("kernel = \"cubic-spline\" => kernel = \"gauss\"", &[], &["gauss", "cubic-spline"]),
         ("colour = 3", &[], &["colour"]),

@@ -15,6 +15,7 @@ mod kill;
 mod layers;
 mod limits;
 mod nothing_lost;
+mod messages;
 mod options;
 mod outputs;
 mod physics;
