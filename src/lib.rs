@@ -17,19 +17,21 @@
 //! 5. [`exact`]: the exact Riemann solution ([`exact::riemann`]), the sound wave, a
 //!    scene's exact solution ([`exact::solution`]) and the error norms against it or a
 //!    reference run ([`exact::diagnostics`]);
-//! 6. [`initial`]: a scene's particles at $t = 0$: two states, regions, a wave, a
+//! 6. [`initial`]: a scene's particles (or cells) at $t = 0$: two states, regions, a wave, a
 //!    smoothed start, or a numpy file;
-//! 7. [`step`]: the kick-drift-kick integrator ([`step::Simulation`]) and its stability
+//! 7. [`finite_volume`]: a second-order finite-volume solution of a scene's Euler
+//!    problem, the reference for scenes without an exact solution;
+//! 8. [`step`]: the kick-drift-kick integrator ([`step::Simulation`]) and its stability
 //!    checks ([`step::stability`]);
-//! 8. [`snapshot`]: the snapshot files;
-//! 9. [`run`]: the run loop, writing snapshots ([`run::output`]), the conservation log
-//!    ([`run::conservation`]) and summaries; [`run::restart`] continues a run from a
-//!    snapshot;
-//! 10. [`plot`]: PNG figures of profiles, sweeps and power laws;
-//! 11. [`study`]: sweeps and their analyses, shards, and the scaling measurement;
-//! 12. [`cli`]: the command line, with the `exact`, `compare` and `plot` subcommands
-//!     ([`cli::postprocess`]), `sweep` ([`cli::sweep`]) and `scaling`;
-//! 13. [`testing`]: what only tests and benches use.
+//! 9. [`snapshot`]: the snapshot files;
+//! 10. [`run`]: the run loop, writing snapshots ([`run::output`]), the conservation log
+//!     ([`run::conservation`]) and summaries; [`run::restart`] continues a run from a
+//!     snapshot;
+//! 11. [`plot`]: PNG figures of profiles, sweeps and power laws;
+//! 12. [`study`]: sweeps and their analyses, shards, and the scaling measurement;
+//! 13. [`cli`]: the command line, with the `exact`, `compare`, `reference` and `plot`
+//!     subcommands ([`cli::postprocess`]), `sweep` ([`cli::sweep`]) and `scaling`;
+//! 14. [`testing`]: what only tests and benches use.
 //!
 //! The crate root holds what every layer may use: [`counted`], [`message_of`],
 //! [`PAR_MIN_LEN`] and the [`note!`] macro; [`say!`] prints through [`cli`], so only the
@@ -42,6 +44,7 @@
 pub mod atomic;
 pub mod cli;
 pub mod exact;
+pub mod finite_volume;
 pub mod fnv;
 pub mod gas;
 pub mod initial;

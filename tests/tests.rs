@@ -21,6 +21,7 @@ mod postprocess;
 mod properties;
 mod readme;
 mod reference;
+mod reference_solver;
 mod refusals;
 mod restart;
 mod restart_folders;

@@ -15,6 +15,7 @@ pub mod generate;
 pub mod help;
 pub mod keys;
 pub mod postprocess;
+pub mod reference;
 pub mod run;
 pub mod scaling;
 pub mod sweep;
@@ -83,6 +84,8 @@ pub enum Command {
     Compare(CompareArgs),
     /// Draw a snapshot (or a run folder's last snapshot) as a 2x2 PNG.
     Plot(PlotArgs),
+    /// Solve the scene's Euler problem on a fine grid (finite volumes): a reference.
+    Reference(reference::ReferenceArgs),
     /// Run every combination of settings; write sweep.csv and sweep.png (L1 vs time).
     Sweep(crate::cli::sweep::SweepCommand),
     /// Time the neighbour finders and the step against N; write scaling.csv and .png.
@@ -374,6 +377,7 @@ fn run_command(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Exact(args)) => postprocess::exact(&args),
         Some(Command::Compare(args)) => postprocess::compare(&args),
         Some(Command::Plot(args)) => postprocess::plot(&args),
+        Some(Command::Reference(args)) => reference::reference(&args),
         Some(Command::Sweep(args)) => sweep::command(&args),
         Some(Command::Scaling(args)) => scaling::scaling(&args),
         Some(Command::Keys(args)) => keys::keys(&args),
@@ -428,6 +432,9 @@ pub fn exit_code(error: &anyhow::Error) -> u8 {
         return if folder.is_refusal() { 2 } else { 1 };
     }
     if error.downcast_ref::<Instability>().is_some()
+        || error
+            .downcast_ref::<crate::finite_volume::FiniteVolumeError>()
+            .is_some()
         || error.downcast_ref::<WriteFailure>().is_some()
     {
         return 1;

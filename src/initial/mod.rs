@@ -55,6 +55,7 @@
 //! `alpha` starts the viscosity switch (its ceiling without one). Densities and forces
 //! come from the first force pass, as for any scene.
 
+pub mod cells;
 pub mod file;
 mod lattice;
 mod smoothed;

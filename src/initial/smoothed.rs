@@ -61,7 +61,7 @@ const MAX_ITERATIONS: usize = 100;
 
 /// Nodes and weights of seven-point Gauss–Legendre quadrature on $[-1, 1]$, exact for
 /// polynomials of degree 13.
-const GAUSS_LEGENDRE_7: [(f64, f64); 7] = [
+pub(super) const GAUSS_LEGENDRE_7: [(f64, f64); 7] = [
     (-0.949_107_912_342_758_5, 0.129_484_966_168_869_7),
     (-0.741_531_185_599_394_4, 0.279_705_391_489_276_7),
     (-0.405_845_151_377_397_2, 0.381_830_050_505_118_9),
@@ -97,7 +97,7 @@ impl Jump {
 }
 
 /// The smoothed profile on the sharp start's lattice (see the module's documentation).
-struct SmoothedStart<'a> {
+pub(super) struct SmoothedStart<'a> {
     lattice: Lattice<'a>,
     /// The jumps at 0, $x_0$ and $L$, in that order.
     jumps: [Jump; 3],
@@ -110,7 +110,7 @@ struct SmoothedStart<'a> {
 }
 
 impl<'a> SmoothedStart<'a> {
-    fn of(scene: &'a Scene, regions: &'a [Region]) -> SmoothedStart<'a> {
+    pub(super) fn of(scene: &'a Scene, regions: &'a [Region]) -> SmoothedStart<'a> {
         let lattice = Lattice::of(scene, regions);
         let (left, right) = match regions {
             [left, right] => (left.state(), right.state()),
@@ -288,7 +288,7 @@ impl<'a> SmoothedStart<'a> {
 
     /// $\int \rho$, $\int \rho v$, $\int P/(\gamma - 1)$ and $\int \tfrac12 \rho v^2$ over
     /// $[a, b]$, by Gauss–Legendre quadrature between the spline's knots.
-    fn integrals(&self, a: f64, b: f64) -> [f64; 4] {
+    pub(super) fn integrals(&self, a: f64, b: f64) -> [f64; 4] {
         let mut totals = [0.0; 4];
         let mut from = a;
         for jump in &self.jumps {
