@@ -91,7 +91,7 @@ pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
     let halved = fine.halved().unwrap_or_default();
     if let Some([rho, v, p, u]) = l1_distance(
         &halved,
-        coarse.primitive(),
+        &coarse.primitives(),
         scene.length,
         scene.gamma,
         window,

@@ -27,54 +27,60 @@
 //! $$U_{*K} = \rho_K\frac{S_K - v_K}{S_K - S_*}\Big(1,\ S_*,\ \frac{E_K}{\rho_K} +
 //! (S_* - v_K)\Big(S_* + \frac{P_K}{\rho_K (S_K - v_K)}\Big)\Big).$$
 
-/// A primitive state $(\rho, v, P)$.
+use crate::lanes::Real;
+
+/// A primitive state $(\rho, v, P)$ of one cell (`R = f64`) or of eight side by side.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Primitive {
+pub struct State<R> {
     /// Density $\rho$.
-    pub density: f64,
+    pub density: R,
     /// Velocity $v$.
-    pub velocity: f64,
+    pub velocity: R,
     /// Pressure $P$.
-    pub pressure: f64,
+    pub pressure: R,
 }
 
-/// Mass, momentum and energy: a conserved state $(\rho, \rho v, E)$ or its flux.
-pub type Conserved = [f64; 3];
+/// The primitive state of one cell.
+pub type Primitive = State<f64>;
 
-impl Primitive {
-    /// The conserved state $(\rho, \rho v, P/(\gamma - 1) + \tfrac12\rho v^2)$.
-    #[inline]
-    pub fn conserved(self, gamma: f64) -> Conserved {
+/// Mass, momentum and energy: a conserved state $(\rho, \rho v, E)$ or its flux.
+pub type Conserved<R = f64> = [R; 3];
+
+impl<R: Real> State<R> {
+    /// The conserved state $(\rho, \rho v, P/(\gamma - 1) + \tfrac12\rho v^2)$;
+    /// `thermal` is $1/(\gamma - 1)$.
+    #[inline(always)]
+    pub fn conserved(self, thermal: R) -> Conserved<R> {
         let momentum = self.density * self.velocity;
         [
             self.density,
             momentum,
-            self.pressure / (gamma - 1.0) + 0.5 * momentum * self.velocity,
+            self.pressure * thermal + R::splat(0.5) * momentum * self.velocity,
         ]
     }
 
-    /// The primitive state of a conserved one.
-    #[inline]
-    pub fn of(state: Conserved, gamma: f64) -> Primitive {
+    /// The primitive state of a conserved one; `adiabatic` is $\gamma - 1$.
+    #[inline(always)]
+    pub fn of(state: Conserved<R>, adiabatic: R) -> State<R> {
         let [density, momentum, energy] = state;
         let velocity = momentum / density;
-        Primitive {
+        State {
             density,
             velocity,
-            pressure: (gamma - 1.0) * (energy - 0.5 * momentum * velocity),
+            pressure: adiabatic * (energy - R::splat(0.5) * momentum * velocity),
         }
     }
 
     /// Sound speed $c = \sqrt{\gamma P/\rho}$.
-    #[inline]
-    pub fn sound_speed(self, gamma: f64) -> f64 {
+    #[inline(always)]
+    pub fn sound_speed(self, gamma: R) -> R {
         (gamma * self.pressure / self.density).sqrt()
     }
 
     /// The Euler flux $(\rho v, \rho v^2 + P, (E + P) v)$ of the state, whose conserved
     /// form is `state`.
-    #[inline]
-    fn flux(self, state: Conserved) -> Conserved {
+    #[inline(always)]
+    fn flux(self, state: Conserved<R>) -> Conserved<R> {
         let [_, momentum, energy] = state;
         [
             momentum,
@@ -83,128 +89,192 @@ impl Primitive {
         ]
     }
 
-    /// Whether the state is one the update can hold: $\rho > 0$, $P \ge 0$, finite.
-    #[inline]
-    pub fn is_physical(self) -> bool {
-        self.density > 0.0
-            && self.pressure >= 0.0
-            && self.density.is_finite()
-            && self.velocity.is_finite()
-            && self.pressure.is_finite()
+    /// Where the state is one the update can hold: $\rho > 0$, $P \ge 0$, all finite.
+    #[inline(always)]
+    pub fn physical(self) -> R::Mask {
+        let (zero, infinity) = (R::splat(0.0), R::splat(f64::INFINITY));
+        self.density.gt(zero)
+            & self.density.lt(infinity)
+            & self.pressure.ge(zero)
+            & self.pressure.lt(infinity)
+            & self.velocity.abs().lt(infinity)
     }
 
-    fn components(self) -> [f64; 3] {
-        [self.density, self.velocity, self.pressure]
+    /// `yes` where `mask` holds, `no` elsewhere.
+    #[inline(always)]
+    fn select(mask: R::Mask, yes: State<R>, no: State<R>) -> State<R> {
+        State {
+            density: R::select(mask, yes.density, no.density),
+            velocity: R::select(mask, yes.velocity, no.velocity),
+            pressure: R::select(mask, yes.pressure, no.pressure),
+        }
     }
+}
 
-    fn from_components([density, velocity, pressure]: [f64; 3]) -> Primitive {
-        Primitive {
-            density,
-            velocity,
-            pressure,
+/// The gas's constants as the formulas take them: $\gamma$, $\gamma - 1$ and
+/// $1/(\gamma - 1)$.
+#[derive(Clone, Copy, Debug)]
+pub struct Gas<R> {
+    /// $\gamma$.
+    pub gamma: R,
+    /// $\gamma - 1$.
+    pub adiabatic: R,
+    /// $1/(\gamma - 1)$.
+    pub thermal: R,
+}
+
+impl<R: Real> Gas<R> {
+    /// The constants of $\gamma$.
+    #[inline(always)]
+    pub fn of(gamma: f64) -> Gas<R> {
+        Gas {
+            gamma: R::splat(gamma),
+            adiabatic: R::splat(gamma - 1.0),
+            thermal: R::splat(1.0 / (gamma - 1.0)),
         }
     }
 }
 
 /// The van Leer slope of the differences `a` (backward) and `b` (forward).
-#[inline]
-fn van_leer(a: f64, b: f64) -> f64 {
-    if a * b > 0.0 {
-        2.0 * a * b / (a + b)
-    } else {
-        0.0
-    }
+#[inline(always)]
+fn van_leer<R: Real>(a: R, b: R) -> R {
+    let product = a * b;
+    R::select(
+        product.gt(R::splat(0.0)),
+        R::splat(2.0) * product / (a + b),
+        R::splat(0.0),
+    )
 }
 
 /// The face states of cell `here` ($W_j$) between `before` ($W_{j-1}$) and `after`
 /// ($W_{j+1}$), half a step `ratio` $= \Delta t/\Delta x$ on: $(\bar U^-_j, \bar U^+_j)$
 /// as primitive states, or the cell's own state at both faces where those would not be
 /// physical.
-#[inline]
-pub fn evolved_faces(
-    before: Primitive,
-    here: Primitive,
-    after: Primitive,
-    ratio: f64,
-    gamma: f64,
-) -> (Primitive, Primitive) {
-    let (w0, w1, w2) = (before.components(), here.components(), after.components());
-    let mut lower = [0.0; 3];
-    let mut upper = [0.0; 3];
-    for q in 0..3 {
-        let half_slope = 0.5 * van_leer(w1[q] - w0[q], w2[q] - w1[q]);
-        lower[q] = w1[q] - half_slope;
-        upper[q] = w1[q] + half_slope;
-    }
-    let (lower, upper) = (
-        Primitive::from_components(lower),
-        Primitive::from_components(upper),
+#[inline(always)]
+pub fn evolved_faces<R: Real>(
+    before: State<R>,
+    here: State<R>,
+    after: State<R>,
+    ratio: R,
+    gas: Gas<R>,
+) -> (State<R>, State<R>) {
+    let half = R::splat(0.5);
+    let half_slope = [
+        half * van_leer(here.density - before.density, after.density - here.density),
+        half * van_leer(
+            here.velocity - before.velocity,
+            after.velocity - here.velocity,
+        ),
+        half * van_leer(
+            here.pressure - before.pressure,
+            after.pressure - here.pressure,
+        ),
+    ];
+    let lower = State {
+        density: here.density - half_slope[0],
+        velocity: here.velocity - half_slope[1],
+        pressure: here.pressure - half_slope[2],
+    };
+    let upper = State {
+        density: here.density + half_slope[0],
+        velocity: here.velocity + half_slope[1],
+        pressure: here.pressure + half_slope[2],
+    };
+    let (u_lower, u_upper) = (lower.conserved(gas.thermal), upper.conserved(gas.thermal));
+    let (f_lower, f_upper) = (lower.flux(u_lower), upper.flux(u_upper));
+    let change = [
+        half * ratio * (f_lower[0] - f_upper[0]),
+        half * ratio * (f_lower[1] - f_upper[1]),
+        half * ratio * (f_lower[2] - f_upper[2]),
+    ];
+    let evolved_lower = State::of(
+        [
+            u_lower[0] + change[0],
+            u_lower[1] + change[1],
+            u_lower[2] + change[2],
+        ],
+        gas.adiabatic,
     );
-    if lower.is_physical() && upper.is_physical() {
-        let (u_lower, u_upper) = (lower.conserved(gamma), upper.conserved(gamma));
-        let (f_lower, f_upper) = (lower.flux(u_lower), upper.flux(u_upper));
-        let mut evolved_lower = [0.0; 3];
-        let mut evolved_upper = [0.0; 3];
-        for q in 0..3 {
-            let change = 0.5 * ratio * (f_lower[q] - f_upper[q]);
-            evolved_lower[q] = u_lower[q] + change;
-            evolved_upper[q] = u_upper[q] + change;
-        }
-        let (lower, upper) = (
-            Primitive::of(evolved_lower, gamma),
-            Primitive::of(evolved_upper, gamma),
-        );
-        if lower.is_physical() && upper.is_physical() {
-            return (lower, upper);
-        }
-    }
-    (here, here)
+    let evolved_upper = State::of(
+        [
+            u_upper[0] + change[0],
+            u_upper[1] + change[1],
+            u_upper[2] + change[2],
+        ],
+        gas.adiabatic,
+    );
+    let usable =
+        lower.physical() & upper.physical() & evolved_lower.physical() & evolved_upper.physical();
+    (
+        State::select(usable, evolved_lower, here),
+        State::select(usable, evolved_upper, here),
+    )
 }
 
 /// The HLLC flux between the states `left` and `right` of a face.
-#[inline]
-pub fn hllc(left: Primitive, right: Primitive, gamma: f64) -> Conserved {
-    let (u_left, u_right) = (left.conserved(gamma), right.conserved(gamma));
-    let (c_left, c_right) = (left.sound_speed(gamma), right.sound_speed(gamma));
+#[inline(always)]
+pub fn hllc<R: Real>(left: State<R>, right: State<R>, gas: Gas<R>) -> Conserved<R> {
+    let (u_left, u_right) = (left.conserved(gas.thermal), right.conserved(gas.thermal));
+    let (c_left, c_right) = (left.sound_speed(gas.gamma), right.sound_speed(gas.gamma));
     // Roe averages, weights sqrt(rho).
     let (root_left, root_right) = (left.density.sqrt(), right.density.sqrt());
-    let weight = 1.0 / (root_left + root_right);
+    let weight = R::splat(1.0) / (root_left + root_right);
     let velocity = (root_left * left.velocity + root_right * right.velocity) * weight;
-    let enthalpy = |p: Primitive, u: Conserved| (u[2] + p.pressure) / p.density;
-    let roe_enthalpy =
-        (root_left * enthalpy(left, u_left) + root_right * enthalpy(right, u_right)) * weight;
-    let roe_sound = ((gamma - 1.0) * (roe_enthalpy - 0.5 * velocity * velocity))
-        .max(0.0)
+    let enthalpy_left = (u_left[2] + left.pressure) / left.density;
+    let enthalpy_right = (u_right[2] + right.pressure) / right.density;
+    let roe_enthalpy = (root_left * enthalpy_left + root_right * enthalpy_right) * weight;
+    let roe_sound = (gas.adiabatic * (roe_enthalpy - R::splat(0.5) * velocity * velocity))
+        .max(R::splat(0.0))
         .sqrt();
     let s_left = (left.velocity - c_left).min(velocity - roe_sound);
     let s_right = (right.velocity + c_right).max(velocity + roe_sound);
-    if s_left >= 0.0 {
-        return left.flux(u_left);
-    }
-    if s_right <= 0.0 {
-        return right.flux(u_right);
-    }
     let mass_left = left.density * (s_left - left.velocity);
     let mass_right = right.density * (s_right - right.velocity);
     let s_star = (right.pressure - left.pressure + left.velocity * mass_left
         - right.velocity * mass_right)
         / (mass_left - mass_right);
-    let star = |p: Primitive, u: Conserved, s: f64, mass: f64| -> Conserved {
-        let factor = mass / (s - s_star);
-        [
-            factor,
-            factor * s_star,
-            factor * (u[2] / p.density + (s_star - p.velocity) * (s_star + p.pressure / mass)),
-        ]
-    };
-    let (p, u, s, mass) = if s_star >= 0.0 {
-        (left, u_left, s_left, mass_left)
-    } else {
-        (right, u_right, s_right, mass_right)
-    };
-    let outer = p.flux(u);
-    let u_star = star(p, u, s, mass);
-    [0, 1, 2].map(|q| outer[q] + s * (u_star[q] - u[q]))
+    // The side of the contact the face lies on.
+    let on_left = s_star.ge(R::splat(0.0));
+    let side = State::select(on_left, left, right);
+    let u = [
+        R::select(on_left, u_left[0], u_right[0]),
+        R::select(on_left, u_left[1], u_right[1]),
+        R::select(on_left, u_left[2], u_right[2]),
+    ];
+    let s = R::select(on_left, s_left, s_right);
+    let mass = R::select(on_left, mass_left, mass_right);
+    let factor = mass / (s - s_star);
+    let u_star = [
+        factor,
+        factor * s_star,
+        factor * (u[2] / side.density + (s_star - side.velocity) * (s_star + side.pressure / mass)),
+    ];
+    let outer = side.flux(u);
+    let starred = [
+        outer[0] + s * (u_star[0] - u[0]),
+        outer[1] + s * (u_star[1] - u[1]),
+        outer[2] + s * (u_star[2] - u[2]),
+    ];
+    let (f_left, f_right) = (left.flux(u_left), right.flux(u_right));
+    let supersonic_left = s_left.ge(R::splat(0.0));
+    let supersonic_right = R::splat(0.0).ge(s_right);
+    [
+        R::select(
+            supersonic_left,
+            f_left[0],
+            R::select(supersonic_right, f_right[0], starred[0]),
+        ),
+        R::select(
+            supersonic_left,
+            f_left[1],
+            R::select(supersonic_right, f_right[1], starred[1]),
+        ),
+        R::select(
+            supersonic_left,
+            f_left[2],
+            R::select(supersonic_right, f_right[2], starred[2]),
+        ),
+    ]
 }
 
 #[cfg(test)]
@@ -213,8 +283,12 @@ mod tests {
 
     const GAMMA: f64 = 1.4;
 
+    fn gas() -> Gas<f64> {
+        Gas::of(GAMMA)
+    }
+
     fn state(density: f64, velocity: f64, pressure: f64) -> Primitive {
-        Primitive {
+        State {
             density,
             velocity,
             pressure,
@@ -228,8 +302,8 @@ mod tests {
             state(0.1, -5.0, 1e-3),
             state(2.0, 0.0, 1.0),
         ] {
-            let expected = w.flux(w.conserved(GAMMA));
-            let flux = hllc(w, w, GAMMA);
+            let expected = w.flux(w.conserved(gas().thermal));
+            let flux = hllc(w, w, gas());
             for q in 0..3 {
                 assert!((flux[q] - expected[q]).abs() <= 1e-14 * expected[q].abs().max(1.0));
             }
@@ -238,7 +312,7 @@ mod tests {
 
     #[test]
     fn a_stationary_contact_carries_no_mass() {
-        let flux = hllc(state(1.0, 0.0, 1.0), state(0.125, 0.0, 1.0), GAMMA);
+        let flux = hllc(state(1.0, 0.0, 1.0), state(0.125, 0.0, 1.0), gas());
         assert_eq!(flux[0], 0.0);
         assert_eq!(flux[1], 1.0);
         assert_eq!(flux[2], 0.0);
@@ -247,9 +321,9 @@ mod tests {
     #[test]
     fn mirrored_states_give_the_mirrored_flux() {
         let (left, right) = (state(1.0, 0.75, 1.0), state(0.125, 0.0, 0.1));
-        let flux = hllc(left, right, GAMMA);
+        let flux = hllc(left, right, gas());
         let mirror = |w: Primitive| state(w.density, -w.velocity, w.pressure);
-        let mirrored = hllc(mirror(right), mirror(left), GAMMA);
+        let mirrored = hllc(mirror(right), mirror(left), gas());
         for (q, sign) in [(0, -1.0), (1, 1.0), (2, -1.0)] {
             assert!((flux[q] - sign * mirrored[q]).abs() <= 1e-15 * flux[q].abs().max(1.0));
         }
@@ -258,7 +332,7 @@ mod tests {
     #[test]
     fn conversions_round_trip() {
         let w = state(0.7, -1.3, 0.4);
-        let back = Primitive::of(w.conserved(GAMMA), GAMMA);
+        let back = Primitive::of(w.conserved(gas().thermal), gas().adiabatic);
         assert!((back.velocity - w.velocity).abs() < 1e-15);
         assert!((back.pressure - w.pressure).abs() < 1e-15);
     }
@@ -272,7 +346,7 @@ mod tests {
             state(2.0, 0.0, 1.0),
             state(1.0, 0.0, 1.0),
             0.0,
-            GAMMA,
+            gas(),
         );
         assert_eq!(lower.density, 2.0);
         assert_eq!(upper.density, 2.0);

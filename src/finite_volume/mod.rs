@@ -15,33 +15,33 @@
 //! cut so that the solve ends on $t_{\rm end}$ exactly. The scheme is second order
 //! where the flow is smooth and first order at shocks and contacts.
 //!
-//! A step runs in two passes, each parallel over fixed blocks of faces or cells: the
-//! fluxes (each block evolves the faces of the cells it needs, one more than it owns),
-//! then the update with the primitive states and the largest signal speed. Every
-//! number is computed by the same operations whatever the block a thread takes, so the
-//! solution is the same bit for bit on any number of threads.
+//! A step runs in three passes ([`passes`]), each parallel over fixed blocks of cells and
+//! eight cells at a time on the lanes of the form chosen at run time: the face states,
+//! the fluxes, then the update with the primitive states and the largest signal speed.
+//! Every number is computed by the same operations whatever the lanes, the block or the
+//! thread, so the solution is the same bit for bit on any number of threads and any
+//! lane form.
 //!
 //! A cell that leaves the states the gas can hold ($\rho > 0$, $P \ge 0$, finite)
 //! stops the solve with [`FiniteVolumeError::Unphysical`], naming the cell and time.
 
 pub mod flux;
+mod passes;
 
-use rayon::prelude::*;
-
-use crate::initial::cells::{cell_averages, CellAverages};
+use crate::initial::cells::cell_averages;
 use crate::initial::InitialStateError;
+use crate::lanes::LaneForm;
 use crate::particles::Particles;
 use crate::scene::Scene;
-use flux::{evolved_faces, hllc, Conserved, Primitive};
+use flux::{Conserved, Primitive};
+use passes::Columns;
+pub use passes::BLOCK;
 
 /// The Courant number $C$ of the time step: MUSCL–Hancock is stable up to 1.
 pub const COURANT: f64 = 0.9;
 
 /// Fewest cells a solve takes: the reconstruction reaches two cells to each side.
 pub const MIN_CELLS: usize = 4;
-
-/// Cells (or faces) per block of a parallel pass.
-const BLOCK: usize = 1024;
 
 /// Why a finite-volume solve cannot start or went wrong.
 #[derive(Debug, thiserror::Error)]
@@ -97,12 +97,19 @@ pub struct FiniteVolume {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
-    /// The conserved averages.
-    conserved: CellAverages,
-    /// The primitive state of each cell.
-    primitive: Vec<Primitive>,
-    /// The flux through face $j - \tfrac12$, the left face of cell $j$.
-    flux: Vec<Conserved>,
+    /// The lanes the passes run on.
+    lanes: LaneForm,
+    /// The conserved averages $(\rho, \rho v, E)$ of each cell.
+    conserved: Columns,
+    /// The primitive states $(\rho, v, P)$, with the periodic ghosts ([`passes`]).
+    primitive: Columns,
+    /// The lower face states of each cell.
+    lower: Columns,
+    /// The upper face states of each cell, one place on.
+    upper: Columns,
+    /// The flux through face $j - \tfrac12$, the left face of cell $j$, and through
+    /// the last face again.
+    flux: Columns,
     /// $\max_j (|v_j| + c_j)$ of the current state.
     signal_speed: f64,
 }
@@ -113,37 +120,35 @@ impl FiniteVolume {
         if cells < MIN_CELLS {
             return Err(FiniteVolumeError::Cells(cells));
         }
-        let conserved = cell_averages(scene, cells)?;
+        let averages = cell_averages(scene, cells)?;
+        let columns = |len: usize| [vec![0.0; len], vec![0.0; len], vec![0.0; len]];
         let mut solve = FiniteVolume {
             gamma: scene.gamma,
             length: scene.length,
             time: 0.0,
             steps: 0,
-            primitive: vec![
-                Primitive {
-                    density: 0.0,
-                    velocity: 0.0,
-                    pressure: 0.0
-                };
-                cells
-            ],
-            flux: vec![[0.0; 3]; cells],
-            conserved,
+            lanes: LaneForm::chosen(),
+            conserved: [averages.density, averages.momentum, averages.energy],
+            primitive: columns(cells + 2),
+            lower: columns(cells),
+            upper: columns(cells + 1),
+            flux: columns(cells + 1),
             signal_speed: 0.0,
         };
-        let found = primitives(
-            &mut solve.conserved,
-            &mut solve.primitive,
-            solve.gamma,
-            |_, _| {},
-        );
-        solve.signal_speed = found.map_err(|cell| solve.unphysical(cell))?;
+        // With no flux, the update only sets the primitive states.
+        solve.signal_speed = solve.update(0.0)?;
         Ok(solve)
+    }
+
+    /// The solve with its passes on `lanes` (the form chosen at run time otherwise).
+    pub fn on_lanes(mut self, lanes: LaneForm) -> FiniteVolume {
+        self.lanes = lanes.checked();
+        self
     }
 
     /// The number of cells $M$.
     pub fn cells(&self) -> usize {
-        self.primitive.len()
+        self.conserved[0].len()
     }
 
     /// The cell width $\Delta x$.
@@ -152,15 +157,21 @@ impl FiniteVolume {
     }
 
     /// The primitive state of each cell.
-    pub fn primitive(&self) -> &[Primitive] {
-        &self.primitive
+    pub fn primitives(&self) -> Vec<Primitive> {
+        let [density, velocity, pressure] = &self.primitive;
+        (1..=self.cells())
+            .map(|i| Primitive {
+                density: density[i],
+                velocity: velocity[i],
+                pressure: pressure[i],
+            })
+            .collect()
     }
 
     /// Total mass, momentum and energy, $\Delta x \sum_j U_j$ (summed in cell order).
     pub fn totals(&self) -> Conserved {
-        let c = &self.conserved;
-        [&c.density, &c.momentum, &c.energy]
-            .map(|column| column.iter().sum::<f64>() * self.spacing())
+        let spacing = self.spacing();
+        [0, 1, 2].map(|q| self.conserved[q].iter().sum::<f64>() * spacing)
     }
 
     /// Steps on until `time` (at or after the time reached).
@@ -193,61 +204,36 @@ impl FiniteVolume {
         Ok(())
     }
 
-    /// One step of `step_size`: the fluxes, then the update of each cell with its
-    /// primitive state.
+    /// One step of `step_size`: the face states, the fluxes, then the update of each
+    /// cell with its primitive state.
     fn step(&mut self, step_size: f64) -> Result<(), FiniteVolumeError> {
         let (gamma, ratio) = (self.gamma, step_size / self.spacing());
-        let cells = self.cells();
-        let primitive = &self.primitive;
-        let at = |j: usize| primitive[wrapped(j, cells)];
-        // The faces of cell j < M: its neighbours are j - 1 and j + 1, taken as
-        // j + M - 1 and j + 1 before wrapping, so that no index is negative.
-        let faces_of = |j: usize| evolved_faces(at(j + cells - 1), at(j), at(j + 1), ratio, gamma);
-        self.flux
-            .par_chunks_mut(BLOCK)
-            .enumerate()
-            .for_each(|(block, fluxes)| {
-                let first = block * BLOCK;
-                let mut upper_before = faces_of(wrapped(first + cells - 1, cells)).1;
-                for (k, flux) in fluxes.iter_mut().enumerate() {
-                    let (lower, upper) = faces_of(first + k);
-                    *flux = hllc(upper_before, lower, gamma);
-                    upper_before = upper;
-                }
-            });
+        let faces = (&mut self.lower, &mut self.upper);
+        passes::faces(self.lanes, &self.primitive, faces, ratio, gamma);
+        let faces = (&self.lower, &self.upper);
+        passes::fluxes(self.lanes, faces, &mut self.flux, gamma);
         self.steps += 1;
         self.signal_speed = self.update(ratio)?;
         Ok(())
     }
 
-    /// Updates each cell by its fluxes times `ratio` $= \Delta t/\Delta x$ and sets its
-    /// primitive state; returns the largest signal speed.
+    /// The update of every cell by its fluxes times `ratio` ([`passes::update`]).
     fn update(&mut self, ratio: f64) -> Result<f64, FiniteVolumeError> {
-        let (flux, cells) = (&self.flux, self.cells());
-        let found = primitives(
-            &mut self.conserved,
-            &mut self.primitive,
-            self.gamma,
-            |j, [density, momentum, energy]| {
-                let (lower, upper) = (flux[j], flux[wrapped(j + 1, cells)]);
-                *density -= ratio * (upper[0] - lower[0]);
-                *momentum -= ratio * (upper[1] - lower[1]);
-                *energy -= ratio * (upper[2] - lower[2]);
-            },
-        );
-        found.map_err(|cell| self.unphysical(cell))
+        let cells = (&mut self.conserved, &mut self.primitive);
+        passes::update(self.lanes, &self.flux, cells, ratio, self.gamma)
+            .map_err(|cell| self.unphysical(cell))
     }
 
     /// The error of a cell that is not physical.
     fn unphysical(&self, cell: usize) -> FiniteVolumeError {
-        let state = self.primitive[cell];
+        let [density, _, pressure] = &self.primitive;
         FiniteVolumeError::Unphysical {
             cell,
             position: (cell as f64 + 0.5) * self.spacing(),
             time: self.time,
             step: self.steps,
-            density: state.density,
-            pressure: state.pressure,
+            density: density[cell + 1],
+            pressure: pressure[cell + 1],
         }
     }
 
@@ -267,7 +253,7 @@ impl FiniteVolume {
             field.fill(f64::NAN);
         }
         let spacing = self.spacing();
-        for (j, state) in self.primitive.iter().enumerate() {
+        for (j, state) in self.primitives().into_iter().enumerate() {
             profile.id[j] = j as u32;
             profile.position[j] = (j as f64 + 0.5) * spacing;
             profile.density[j] = state.density;
@@ -287,71 +273,13 @@ impl FiniteVolume {
             return None;
         }
         let c = &self.conserved;
-        let pair = |column: &[f64], k: usize| 0.5 * (column[2 * k] + column[2 * k + 1]);
+        let pair = |q: usize, k: usize| 0.5 * (c[q][2 * k] + c[q][2 * k + 1]);
+        let adiabatic = self.gamma - 1.0;
         Some(
             (0..self.cells() / 2)
-                .map(|k| {
-                    Primitive::of(
-                        [
-                            pair(&c.density, k),
-                            pair(&c.momentum, k),
-                            pair(&c.energy, k),
-                        ],
-                        self.gamma,
-                    )
-                })
+                .map(|k| Primitive::of([pair(0, k), pair(1, k), pair(2, k)], adiabatic))
                 .collect(),
         )
-    }
-}
-
-/// Applies `change` to each cell's conserved state in `conserved`, then sets its
-/// `primitive` state; returns the largest signal speed $|v| + c$, or the first cell
-/// that is not physical.
-fn primitives(
-    conserved: &mut CellAverages,
-    primitive: &mut [Primitive],
-    gamma: f64,
-    change: impl Fn(usize, [&mut f64; 3]) + Sync,
-) -> Result<f64, usize> {
-    let c = conserved;
-    let found = primitive
-        .par_chunks_mut(BLOCK)
-        .zip(c.density.par_chunks_mut(BLOCK))
-        .zip(c.momentum.par_chunks_mut(BLOCK))
-        .zip(c.energy.par_chunks_mut(BLOCK))
-        .enumerate()
-        .map(|(block, (((primitives, density), momentum), energy))| {
-            let first = block * BLOCK;
-            let mut speed: f64 = 0.0;
-            for (k, primitive) in primitives.iter_mut().enumerate() {
-                change(
-                    first + k,
-                    [&mut density[k], &mut momentum[k], &mut energy[k]],
-                );
-                *primitive = Primitive::of([density[k], momentum[k], energy[k]], gamma);
-                if !primitive.is_physical() {
-                    return Err(first + k);
-                }
-                speed = speed.max(primitive.velocity.abs() + primitive.sound_speed(gamma));
-            }
-            Ok(speed)
-        })
-        .collect::<Vec<_>>();
-    let mut speed: f64 = 0.0;
-    for block in found {
-        speed = speed.max(block?);
-    }
-    Ok(speed)
-}
-
-/// `j` in $[0, 2M)$ wrapped onto the ring of `cells` $= M$ cells.
-#[inline(always)]
-fn wrapped(j: usize, cells: usize) -> usize {
-    if j >= cells {
-        j - cells
-    } else {
-        j
     }
 }
 

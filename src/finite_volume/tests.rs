@@ -1,5 +1,6 @@
 use super::*;
 use crate::exact::solution::ExactSolution;
+use crate::lanes::LaneForm;
 
 fn scene(name: &str) -> Scene {
     Scene::load(name).unwrap()
@@ -28,7 +29,14 @@ fn l1_exact(scene: &Scene, solve: &FiniteVolume) -> [f64; 4] {
             }
         })
         .collect();
-    l1_distance(solve.primitive(), &states, solve.length, solve.gamma, None).unwrap()
+    l1_distance(
+        &solve.primitives(),
+        &states,
+        solve.length,
+        solve.gamma,
+        None,
+    )
+    .unwrap()
 }
 
 /// The order $p$ of the fit $L_1 \propto M^{-p}$ through the first and last points.
@@ -121,7 +129,7 @@ fn the_solution_is_the_same_on_any_number_of_threads() {
     };
     let (one, three) = (on(1), on(3));
     assert_eq!(one.steps, three.steps);
-    for (a, b) in one.primitive().iter().zip(three.primitive()) {
+    for (a, b) in one.primitives().iter().zip(three.primitives().iter()) {
         assert_eq!(a.density.to_bits(), b.density.to_bits());
         assert_eq!(a.velocity.to_bits(), b.velocity.to_bits());
         assert_eq!(a.pressure.to_bits(), b.pressure.to_bits());
@@ -160,4 +168,33 @@ fn halving_keeps_the_totals() {
     assert!((mass - solve.totals()[0]).abs() < 1e-13);
     let odd = FiniteVolume::new(&blast, 201).unwrap();
     assert!(odd.halved().is_none());
+}
+
+#[test]
+fn the_solution_is_the_same_on_every_lane_form() {
+    let blast = scene("blast-waves");
+    let solves: Vec<Vec<Primitive>> = LaneForm::supported()
+        .map(|form| {
+            let mut solve = FiniteVolume::new(&blast, 2 * BLOCK + 13)
+                .unwrap()
+                .on_lanes(form);
+            solve.advance_to(0.004).unwrap();
+            solve.primitives()
+        })
+        .collect();
+    let bits = |states: &[Primitive]| -> Vec<[u64; 3]> {
+        states
+            .iter()
+            .map(|w| {
+                [
+                    w.density.to_bits(),
+                    w.velocity.to_bits(),
+                    w.pressure.to_bits(),
+                ]
+            })
+            .collect()
+    };
+    for other in &solves[1..] {
+        assert!(bits(other) == bits(&solves[0]));
+    }
 }
