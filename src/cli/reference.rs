@@ -43,7 +43,7 @@ pub struct ReferenceArgs {
 pub fn reference(args: &ReferenceArgs) -> anyhow::Result<()> {
     let scene = super::load_scene(&args.scene)?;
     let cells = args.cells as usize;
-    if cells % 2 != 0 {
+    if !cells.is_multiple_of(2) {
         return Err(BadInput(format!(
             "--cells {cells}: must be even (the error estimate solves on half the cells)"
         ))

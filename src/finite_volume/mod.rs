@@ -187,7 +187,7 @@ impl FiniteVolume {
             } else {
                 courant
             };
-            if !(step_size > 1e-12 * time) {
+            if step_size.is_nan() || step_size <= 1e-12 * time {
                 return Err(FiniteVolumeError::StepCollapse {
                     step_size,
                     time: self.time,
@@ -269,7 +269,7 @@ impl FiniteVolume {
     /// The solve restricted to half as many cells: each pair of cells $(2k, 2k + 1)$
     /// averaged into one, conservatively. `None` for an odd number of cells.
     pub fn halved(&self) -> Option<Vec<Primitive>> {
-        if self.cells() % 2 != 0 {
+        if !self.cells().is_multiple_of(2) {
             return None;
         }
         let c = &self.conserved;
