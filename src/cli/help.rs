@@ -206,6 +206,23 @@ pub const PAGES: &[Page] = &[
         )],
     },
     Page {
+        path: &["reference"],
+        note: "The solve's error estimate is the L1 distance to the same solve on half the \
+               cells, over the scene's l1_window; `compare --reference` takes the file.",
+        examples: &[
+            Example {
+                command: "sph1d reference blast-waves --cells 20000 -o \
+                          output/blast-waves/reference.npy",
+                what: "Solve the interacting blast waves on 20000 cells to t_end.",
+            },
+            Example {
+                command: "sph1d reference toro3 --cells 4000 --time 0.01 -o toro3_ref.npy",
+                what: "Solve Toro's test 3 on 4000 cells to t = 0.01.",
+            },
+        ],
+        files: &[("output/SCENE/reference_tT.npy", "The output without -o.")],
+    },
+    Page {
         path: &["compare"],
         note: "",
         examples: &[

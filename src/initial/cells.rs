@@ -139,6 +139,13 @@ fn add_uniform(averages: &mut CellAverages, a: f64, b: f64, density: [f64; 3], s
     let last = (((b / spacing).ceil() as usize).max(first + 1)).min(cells);
     for j in first..last {
         let (from, to) = (j as f64 * spacing, (j + 1) as f64 * spacing);
+        if from >= a && to <= b {
+            // A cell the interval covers holds its density exactly.
+            averages.density[j] += density[0];
+            averages.momentum[j] += density[1];
+            averages.energy[j] += density[2];
+            continue;
+        }
         let overlap = to.min(b) - from.max(a);
         if overlap > 0.0 {
             averages.add(j, density.map(|q| q * overlap), spacing);
