@@ -15,7 +15,7 @@
 //! cut so that the solve ends on $t_{\rm end}$ exactly. The scheme is second order
 //! where the flow is smooth and first order at shocks and contacts.
 //!
-//! A step runs in three passes ([`passes`]), each parallel over fixed blocks of cells and
+//! A step runs in three passes (`finite_volume/passes.rs`), each parallel over fixed blocks of cells and
 //! eight cells at a time on the lanes of the form chosen at run time: the face states,
 //! the fluxes, then the update with the primitive states and the largest signal speed.
 //! Every number is computed by the same operations whatever the lanes, the block or the
